@@ -1,0 +1,44 @@
+//! Worlds: the static geometry the robot drives in, its landmarks, start pose
+//! and magnetic field. Loaded from a TOML world file or a ROS map_server map.
+
+pub mod file;
+pub mod map_server;
+
+use crate::field::MagneticField;
+use crate::pose::Pose2;
+use crate::shapes::{Bounds, Shape};
+
+/// A named place in the world (a destination, the charging station, ...).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Landmark {
+    /// The name scenarios and the CLI use.
+    pub name: String,
+    /// x in metres (map frame).
+    pub x: f64,
+    /// y in metres (map frame).
+    pub y: f64,
+}
+
+/// A loaded world.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// A short name for reports.
+    pub name: String,
+    /// The extent of the map.
+    pub bounds: Bounds,
+    /// Static solids.
+    pub shapes: Vec<Shape>,
+    /// Named places.
+    pub landmarks: Vec<Landmark>,
+    /// Where a robot starts unless a scenario says otherwise.
+    pub start: Pose2,
+    /// The magnetic field everywhere in the world.
+    pub field: MagneticField,
+}
+
+impl World {
+    /// The landmark with this name, if any.
+    pub fn landmark(&self, name: &str) -> Option<&Landmark> {
+        self.landmarks.iter().find(|l| l.name == name)
+    }
+}
