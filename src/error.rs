@@ -69,3 +69,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         Error::io(path, e)
     })
 }
+
+/// Parses a TOML document into `T`, naming the file and the line of any error.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|span| text[..span.start.min(text.len())].lines().count().max(1));
+        let field = line.map_or_else(|| "document".to_string(), |l| format!("line {l}"));
+        Error::invalid(path, field, e.message().trim().to_string())
+    })
+}

@@ -6,3 +6,8 @@
 pub mod error; // one error type naming the file and field
 pub mod pose; // planar poses and angles (REP-103)
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
+pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
+pub mod interface; // the robot's face to the services (sim or real)
+pub mod msg; // ROS-shaped message types
+pub mod noise; // seeded named random streams
+pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock

@@ -1,0 +1,258 @@
+//! ROS-shaped messages: the same fields, units (SI, tesla) and frames as
+//! `sensor_msgs`, `nav_msgs` and `geometry_msgs`, so a bridge to a real robot
+//! is a translation, not a redesign.
+
+
+/// `builtin_interfaces/Time`: seconds and nanoseconds of the simulated clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
+pub struct Time {
+    /// Whole seconds.
+    pub sec: i32,
+    /// Nanoseconds within the second.
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// The time of a whole number of nanoseconds.
+    pub fn from_nanos(nanos: u64) -> Time {
+        Time {
+            sec: (nanos / 1_000_000_000) as i32,
+            nanosec: (nanos % 1_000_000_000) as u32,
+        }
+    }
+
+    /// Seconds as a float.
+    pub fn seconds(&self) -> f64 {
+        self.sec as f64 + self.nanosec as f64 * 1e-9
+    }
+}
+
+/// `std_msgs/Header`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Header {
+    /// When the data was taken.
+    pub stamp: Time,
+    /// The frame the data is expressed in.
+    pub frame_id: String,
+}
+
+impl Header {
+    /// A header for `frame` at `stamp`.
+    pub fn new(stamp: Time, frame: &str) -> Header {
+        Header {
+            stamp,
+            frame_id: frame.to_string(),
+        }
+    }
+}
+
+/// `geometry_msgs/Vector3`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Vector3 {
+    /// x component.
+    pub x: f64,
+    /// y component.
+    pub y: f64,
+    /// z component.
+    pub z: f64,
+}
+
+impl Vector3 {
+    /// A vector from its components.
+    pub const fn new(x: f64, y: f64, z: f64) -> Vector3 {
+        Vector3 { x, y, z }
+    }
+}
+
+/// `geometry_msgs/Quaternion`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quaternion {
+    /// x component.
+    pub x: f64,
+    /// y component.
+    pub y: f64,
+    /// z component.
+    pub z: f64,
+    /// w component.
+    pub w: f64,
+}
+
+impl Quaternion {
+    /// A pure rotation about +z by `yaw` radians.
+    pub fn from_yaw(yaw: f64) -> Quaternion {
+        let (s, c) = (yaw / 2.0).sin_cos();
+        Quaternion { x: 0.0, y: 0.0, z: s, w: c }
+    }
+
+    /// The rotation about +z (assumes roll and pitch are zero or small).
+    pub fn yaw(&self) -> f64 {
+        (2.0 * (self.w * self.z + self.x * self.y))
+            .atan2(1.0 - 2.0 * (self.y * self.y + self.z * self.z))
+    }
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Quaternion::from_yaw(0.0)
+    }
+}
+
+/// `geometry_msgs/Twist`: linear in m/s, angular in rad/s, body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Twist {
+    /// Linear velocity.
+    pub linear: Vector3,
+    /// Angular velocity.
+    pub angular: Vector3,
+}
+
+impl Twist {
+    /// A planar twist: forward speed and turn rate.
+    pub fn planar(linear_x: f64, angular_z: f64) -> Twist {
+        Twist {
+            linear: Vector3::new(linear_x, 0.0, 0.0),
+            angular: Vector3::new(0.0, 0.0, angular_z),
+        }
+    }
+}
+
+/// `geometry_msgs/Pose`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// Position in metres.
+    pub position: Vector3,
+    /// Orientation.
+    pub orientation: Quaternion,
+}
+
+impl Pose {
+    /// A pose in the plane.
+    pub fn planar(p: &crate::pose::Pose2) -> Pose {
+        Pose {
+            position: Vector3::new(p.x, p.y, 0.0),
+            orientation: Quaternion::from_yaw(p.yaw),
+        }
+    }
+
+    /// The planar part of this pose.
+    pub fn to_pose2(&self) -> crate::pose::Pose2 {
+        crate::pose::Pose2::new(self.position.x, self.position.y, self.orientation.yaw())
+    }
+}
+
+/// `sensor_msgs/LaserScan`. Index `i` is the beam at `angle_min + i·angle_increment`
+/// counter-clockwise from the sensor's +x; 0.0 marks "no return" as on the LDS-01.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LaserScan {
+    /// Stamp (end of the sweep, as the LDS-01 driver) and frame `base_scan`.
+    pub header: Header,
+    /// Angle of the first beam, rad.
+    pub angle_min: f32,
+    /// Angle of the last beam, rad.
+    pub angle_max: f32,
+    /// Angle between beams, rad.
+    pub angle_increment: f32,
+    /// Time between measurements, s.
+    pub time_increment: f32,
+    /// Time between scans, s.
+    pub scan_time: f32,
+    /// Smallest valid range, m.
+    pub range_min: f32,
+    /// Largest valid range, m.
+    pub range_max: f32,
+    /// Ranges, m.
+    pub ranges: Vec<f32>,
+    /// Intensities (empty here).
+    pub intensities: Vec<f32>,
+}
+
+/// `geometry_msgs/PoseWithCovariance`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseWithCovariance {
+    /// The pose.
+    pub pose: Pose,
+    /// Row-major 6×6 covariance of (x, y, z, roll, pitch, yaw).
+    pub covariance: [f64; 36],
+}
+
+/// `geometry_msgs/TwistWithCovariance`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TwistWithCovariance {
+    /// The twist.
+    pub twist: Twist,
+    /// Row-major 6×6 covariance.
+    pub covariance: [f64; 36],
+}
+
+/// `nav_msgs/Odometry`: pose in `header.frame_id` (`odom`), twist in `child_frame_id`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Odometry {
+    /// Stamp and frame `odom`.
+    pub header: Header,
+    /// `base_footprint`.
+    pub child_frame_id: String,
+    /// Pose estimate.
+    pub pose: PoseWithCovariance,
+    /// Velocity estimate.
+    pub twist: TwistWithCovariance,
+}
+
+/// `sensor_msgs/Imu`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Imu {
+    /// Stamp and frame `imu_link`.
+    pub header: Header,
+    /// Orientation integrated on the board.
+    pub orientation: Quaternion,
+    /// Row-major 3×3 covariance.
+    pub orientation_covariance: [f64; 9],
+    /// Gyro, rad/s.
+    pub angular_velocity: Vector3,
+    /// Row-major 3×3 covariance.
+    pub angular_velocity_covariance: [f64; 9],
+    /// Accelerometer, m/s² (gravity included, +z up at rest).
+    pub linear_acceleration: Vector3,
+    /// Row-major 3×3 covariance.
+    pub linear_acceleration_covariance: [f64; 9],
+}
+
+/// `sensor_msgs/MagneticField`, tesla, in the sensor frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MagneticField {
+    /// Stamp and frame `mag_link`.
+    pub header: Header,
+    /// Field, tesla.
+    pub magnetic_field: Vector3,
+    /// Row-major 3×3 covariance, T².
+    pub magnetic_field_covariance: [f64; 9],
+}
+
+/// `sensor_msgs/JointState` of the two wheels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointState {
+    /// Stamp.
+    pub header: Header,
+    /// Joint names.
+    pub name: Vec<String>,
+    /// Joint angles from the encoders, rad.
+    pub position: Vec<f64>,
+    /// Joint speeds, rad/s.
+    pub velocity: Vec<f64>,
+    /// Efforts (empty here).
+    pub effort: Vec<f64>,
+}
+
+/// Any message the robot publishes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Message {
+    /// `/scan`.
+    Scan(LaserScan),
+    /// `/odom`.
+    Odom(Odometry),
+    /// `/imu`.
+    Imu(Imu),
+    /// `/magnetic_field`.
+    Mag(MagneticField),
+    /// `/joint_states`.
+    Joints(JointState),
+}

@@ -1,0 +1,201 @@
+//! Settings of the simulated robot: physics rate and each sensor's rate and
+//! noise. Every default is the TurtleBot3's (shared reference
+//! turtlebot3-facts.md); a scenario's `[physics]` and `[sensors.*]` sections
+//! override them field by field.
+
+use serde::Deserialize;
+
+/// Physics settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhysicsConfig {
+    /// Fixed physics rate, Hz.
+    pub rate: f64,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        PhysicsConfig { rate: 500.0 }
+    }
+}
+
+/// LDS-01 settings (facts §3).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LidarConfig {
+    /// Scan rate, Hz (300 rpm = 5 Hz; real units measure 4.91–4.97 Hz, facts §10).
+    pub rate: f64,
+    /// Beams per revolution.
+    pub beams: usize,
+    /// Shortest valid range, m.
+    pub range_min: f64,
+    /// Longest valid range, m; farther beams read 0.0.
+    pub range_max: f64,
+    /// Range σ below 0.5 m, m. Default: the datasheet's ±15 mm read as a 2σ band.
+    pub sigma_near: f64,
+    /// Range σ above 0.5 m as a fraction of the range. Default: the datasheet's
+    /// ±3.5 % precision read as a 2σ band.
+    pub sigma_far_fraction: f64,
+    /// Probability that a beam with a target returns nothing (0.0): 2.7 %
+    /// measured on a still robot (facts §10).
+    pub dropout: f64,
+    /// Range resolution, m (the driver reports whole millimetres).
+    pub resolution: f64,
+}
+
+impl Default for LidarConfig {
+    fn default() -> Self {
+        LidarConfig {
+            rate: 5.0,
+            beams: 360,
+            range_min: 0.12,
+            range_max: 3.5,
+            sigma_near: 0.0075,
+            sigma_far_fraction: 0.0175,
+            dropout: 0.027,
+            resolution: 0.001,
+        }
+    }
+}
+
+/// IMU settings (facts §4).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImuConfig {
+    /// Sample and publish rate, Hz (ROS 1 firmware: 200 Hz).
+    pub rate: f64,
+    /// Gyro white noise per sample, rad/s (Gazebo model: 2e-4, facts §4.2).
+    pub gyro_noise: f64,
+    /// σ of the gyro bias left after the start-up calibration, rad/s.
+    pub gyro_bias_sigma: f64,
+    /// Gyro bias random walk, rad/s per √s.
+    pub gyro_bias_walk: f64,
+    /// Firmware dead-band: |raw| ≤ 3 LSB reads 0 (≈ 0.0032 rad/s, facts §4.1).
+    pub gyro_dead_band: f64,
+    /// Gyro resolution, rad/s per LSB (±2000 °/s over 16 bits, facts §4.1).
+    pub gyro_resolution: f64,
+    /// Accelerometer white noise per sample, m/s² (Gazebo model: 1.7e-2).
+    pub accel_noise: f64,
+}
+
+impl Default for ImuConfig {
+    fn default() -> Self {
+        ImuConfig {
+            rate: 200.0,
+            gyro_noise: 2e-4,
+            gyro_bias_sigma: 5e-4,
+            gyro_bias_walk: 5e-5,
+            gyro_dead_band: 0.0032,
+            gyro_resolution: 0.0010642,
+            accel_noise: 1.7e-2,
+        }
+    }
+}
+
+/// Firmware odometry settings (facts §2.5).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OdometryConfig {
+    /// Publish rate, Hz (ROS 1 firmware: 30 Hz, facts §2.4).
+    pub rate: f64,
+}
+
+impl Default for OdometryConfig {
+    fn default() -> Self {
+        OdometryConfig { rate: 30.0 }
+    }
+}
+
+/// RM3100 settings (facts §7).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MagnetometerConfig {
+    /// Sample rate, Hz.
+    pub rate: f64,
+    /// White noise per axis, tesla (15 nT at cycle count 200).
+    pub noise: f64,
+    /// Resolution, tesla (1/75 µT = 13.3 nT at cycle count 200).
+    pub resolution: f64,
+    /// Hard-iron offset of the robot's own steel and motors, sensor frame, tesla.
+    pub hard_iron: [f64; 3],
+    /// Per-axis gain (soft-iron and scale errors on the diagonal).
+    pub gain: [f64; 3],
+}
+
+impl Default for MagnetometerConfig {
+    fn default() -> Self {
+        MagnetometerConfig {
+            rate: 10.0,
+            noise: 15e-9,
+            resolution: 1e-6 / 75.0,
+            hard_iron: [1.5e-6, -0.8e-6, 0.6e-6],
+            gain: [1.0, 1.0, 1.0],
+        }
+    }
+}
+
+/// All sensor settings.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorConfig {
+    /// LiDAR.
+    pub lidar: LidarConfig,
+    /// IMU.
+    pub imu: ImuConfig,
+    /// Odometry.
+    pub odometry: OdometryConfig,
+    /// Magnetometer.
+    pub magnetometer: MagnetometerConfig,
+}
+
+impl SensorConfig {
+    /// Every rate must be positive and every noise finite and non-negative;
+    /// returns the offending field's dotted name and the problem.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let rates = [
+            ("sensors.lidar.rate", self.lidar.rate),
+            ("sensors.imu.rate", self.imu.rate),
+            ("sensors.odometry.rate", self.odometry.rate),
+            ("sensors.magnetometer.rate", self.magnetometer.rate),
+            ("sensors.lidar.range_max", self.lidar.range_max),
+            ("sensors.lidar.resolution", self.lidar.resolution),
+        ];
+        for (field, v) in rates {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((field.into(), format!("must be a positive number, got {v}")));
+            }
+        }
+        let noises = [
+            ("sensors.lidar.range_min", self.lidar.range_min),
+            ("sensors.lidar.sigma_near", self.lidar.sigma_near),
+            ("sensors.lidar.sigma_far_fraction", self.lidar.sigma_far_fraction),
+            ("sensors.imu.gyro_noise", self.imu.gyro_noise),
+            ("sensors.imu.gyro_bias_sigma", self.imu.gyro_bias_sigma),
+            ("sensors.imu.gyro_bias_walk", self.imu.gyro_bias_walk),
+            ("sensors.imu.gyro_dead_band", self.imu.gyro_dead_band),
+            ("sensors.imu.gyro_resolution", self.imu.gyro_resolution),
+            ("sensors.imu.accel_noise", self.imu.accel_noise),
+            ("sensors.magnetometer.noise", self.magnetometer.noise),
+            ("sensors.magnetometer.resolution", self.magnetometer.resolution),
+        ];
+        for (field, v) in noises {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((field.into(), format!("must be zero or positive, got {v}")));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.lidar.dropout) {
+            return Err(("sensors.lidar.dropout".into(), "must be a probability in [0, 1]".into()));
+        }
+        if self.lidar.beams == 0 {
+            return Err(("sensors.lidar.beams".into(), "must be at least 1".into()));
+        }
+        if self.lidar.range_min >= self.lidar.range_max {
+            return Err(("sensors.lidar.range_min".into(), "must be below range_max".into()));
+        }
+        let m = &self.magnetometer;
+        if m.hard_iron.iter().chain(m.gain.iter()).any(|v| !v.is_finite()) {
+            return Err(("sensors.magnetometer".into(), "hard_iron and gain must be finite".into()));
+        }
+        Ok(())
+    }
+}

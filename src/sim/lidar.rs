@@ -1,0 +1,88 @@
+//! The LDS-01 LiDAR (facts §3): 360 beams a revolution, each cast at its own
+//! instant of the sweep from the pose the robot has then, so motion distorts
+//! the scan as on the real sensor.
+//!
+//! The head turns clockwise; the driver stores raw sample k at index 359 − k,
+//! so index i (angle i° CCW from forward) is sampled at
+//! `start + (beams − 1 − i) · scan_time / beams`. The scan is stamped at the
+//! end of the sweep, as the ROS 2 driver does (facts §10).
+
+use super::config::LidarConfig;
+use super::physics::Physics;
+use super::schedule::Schedule;
+use crate::msg::{Header, LaserScan, Time};
+use crate::noise::NoiseStream;
+use crate::pose::Pose2;
+use crate::robot::Mount;
+
+/// The LiDAR's state between beams.
+pub struct Lidar {
+    config: LidarConfig,
+    mount: Mount,
+    beams: Schedule,
+    ranges: Vec<f32>,
+    noise: NoiseStream,
+}
+
+impl Lidar {
+    /// A LiDAR on `mount`, drawing noise from `noise`.
+    pub fn new(config: &LidarConfig, mount: Mount, noise: NoiseStream) -> Lidar {
+        Lidar {
+            beams: Schedule::new(config.rate * config.beams as f64),
+            ranges: vec![0.0; config.beams],
+            config: config.clone(),
+            mount,
+            noise,
+        }
+    }
+
+    /// Casts every beam due by `now_ns` from `pose`; returns a scan when a sweep ends.
+    pub fn sample(&mut self, now_ns: u64, pose: &Pose2, physics: &Physics) -> Option<LaserScan> {
+        let n = self.config.beams as u64;
+        let mut done = None;
+        while let Some(k) = self.beams.take_due(now_ns) {
+            let in_sweep = (k % n) as usize;
+            let index = self.config.beams - 1 - in_sweep;
+            self.ranges[index] = self.measure(index, pose, physics);
+            if in_sweep + 1 == self.config.beams {
+                done = Some(self.scan(Time::from_nanos(self.beams.next_ns())));
+            }
+        }
+        done
+    }
+
+    fn measure(&mut self, index: usize, pose: &Pose2, physics: &Physics) -> f32 {
+        let (x, y) = pose.transform_point(self.mount.x, self.mount.y);
+        let angle = pose.yaw + self.mount.yaw + self.angle_increment() * index as f64;
+        let c = &self.config;
+        let Some(range) = physics.cast_ray(x, y, angle, c.range_max) else {
+            return 0.0;
+        };
+        if self.noise.uniform() < c.dropout {
+            return 0.0;
+        }
+        let sigma = if range < 0.5 { c.sigma_near } else { c.sigma_far_fraction * range };
+        let noisy = ((range + self.noise.gaussian(sigma)) / c.resolution).round() * c.resolution;
+        if noisy < c.range_min || noisy > c.range_max { 0.0 } else { noisy as f32 }
+    }
+
+    fn angle_increment(&self) -> f64 {
+        std::f64::consts::TAU / self.config.beams as f64
+    }
+
+    fn scan(&self, stamp: Time) -> LaserScan {
+        let scan_time = 1.0 / self.config.rate;
+        LaserScan {
+            header: Header::new(stamp, "base_scan"),
+            angle_min: 0.0,
+            angle_max: (self.angle_increment() * (self.config.beams - 1) as f64) as f32,
+            angle_increment: self.angle_increment() as f32,
+            time_increment: (scan_time / self.config.beams as f64) as f32,
+            scan_time: scan_time as f32,
+            range_min: self.config.range_min as f32,
+            range_max: self.config.range_max as f32,
+            ranges: self.ranges.clone(),
+            intensities: Vec::new(),
+        }
+    }
+}
