@@ -4,5 +4,7 @@
 //! The crate map, one line a module:
 
 pub mod error; // one error type naming the file and field
+pub mod field; // the synthetic geomagnetic field: Earth plus dipoles, currents, bars
 pub mod pose; // planar poses and angles (REP-103)
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
+pub mod world; // world files, map_server maps, landmarks, start pose

@@ -1,0 +1,407 @@
+//! World files: a TOML description (bounds, walls, boxes, polygons, circles,
+//! landmarks, start pose, magnetic sources, optionally a map_server map), or
+//! a map_server `.yaml` on its own. Lengths in metres, angles in radians.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::map_server::{self, MapServerMap};
+use super::{Landmark, World};
+use crate::error::{Error, Result, read_text};
+use crate::field::{FieldSpec, MagneticField, exact};
+use crate::pose::Pose2;
+use crate::shapes::{Bounds, Rect, Shape, convex_ccw};
+
+/// Wall thickness when a `[[walls]]` entry leaves it out, metres.
+pub const DEFAULT_WALL_THICKNESS: f64 = 0.1;
+
+/// Loads a world: `.toml` as a world file, `.yaml`/`.yml` as a map_server map
+/// alone (its extent as bounds, occupied cells as shapes, start at the origin
+/// or the free cell nearest to it, no landmarks, Earth's field only).
+pub fn load(path: &Path) -> Result<World> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("toml") => from_toml_str(&read_text(path)?, path),
+        Some("yaml") | Some("yml") => {
+            let map = map_server::load(path)?;
+            from_map(&map, &file_stem(path), path)
+        }
+        _ => Err(Error::invalid(
+            path,
+            "(file name)",
+            "a world is a .toml world file or a map_server .yaml",
+        )),
+    }
+}
+
+/// Parses a TOML world; `path` names it in errors and anchors a relative `map`.
+pub fn from_toml_str(text: &str, path: &Path) -> Result<World> {
+    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, "(toml)", &e, text))?;
+    let spec: WorldSpec = serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        toml_error(path, &field, e.inner(), text)
+    })?;
+    build(spec, path)
+}
+
+/// A world made of a map_server map alone.
+pub fn from_map(map: &MapServerMap, name: &str, path: &Path) -> Result<World> {
+    let shapes: Vec<Shape> = map_server::occupied_rects(map)
+        .into_iter()
+        .map(Shape::Rect)
+        .collect();
+    let start = match map.cell_at(0.0, 0.0) {
+        Some((c, r)) if map.get(c, r) != Some(map_server::OCCUPIED) => Pose2::default(),
+        _ => nearest_free_cell(map, 0.0, 0.0)
+            .ok_or_else(|| Error::invalid(path, "(map)", "the map has no free cell to start in"))?,
+    };
+    Ok(World {
+        name: name.to_string(),
+        bounds: map.extent(),
+        shapes,
+        landmarks: Vec::new(),
+        start,
+        field: MagneticField::default(),
+    })
+}
+
+/// The centre of the free cell nearest to (x, y), heading 0.
+fn nearest_free_cell(map: &MapServerMap, x: f64, y: f64) -> Option<Pose2> {
+    let mut best: Option<(f64, Pose2)> = None;
+    for row in 0..map.height {
+        for col in 0..map.width {
+            if map.get(col, row) == Some(map_server::FREE) {
+                let (cx, cy) = map.cell_center(col, row);
+                let d = (cx - x).hypot(cy - y);
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, Pose2::new(cx, cy, 0.0)));
+                }
+            }
+        }
+    }
+    best.map(|(_, p)| p)
+}
+
+fn file_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "world".into())
+}
+
+/// A TOML error as ours: its message, with the line and column when known.
+fn toml_error(path: &Path, field: &str, e: &toml::de::Error, text: &str) -> Error {
+    let field = if field.is_empty() || field == "." {
+        "(toml)"
+    } else {
+        field
+    };
+    let at = e.span().map(|s| {
+        let before = &text[..s.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+        format!(" (line {line}, column {col})")
+    });
+    Error::invalid(
+        path,
+        field,
+        format!("{}{}", e.message().trim_end(), at.unwrap_or_default()),
+    )
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WorldSpec {
+    name: Option<String>,
+    map: Option<String>,
+    bounds: Option<BoundsSpec>,
+    start: Option<StartSpec>,
+    #[serde(default)]
+    walls: Vec<WallSpec>,
+    #[serde(default)]
+    boxes: Vec<BoxSpec>,
+    #[serde(default)]
+    polygons: Vec<PolygonSpec>,
+    #[serde(default)]
+    circles: Vec<CircleSpec>,
+    #[serde(default)]
+    landmarks: Vec<LandmarkSpec>,
+    #[serde(default)]
+    field: FieldSpec,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoundsSpec {
+    #[serde(deserialize_with = "exact")]
+    min: [f64; 2],
+    #[serde(deserialize_with = "exact")]
+    max: [f64; 2],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StartSpec {
+    x: f64,
+    y: f64,
+    #[serde(default)]
+    yaw: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WallSpec {
+    #[serde(deserialize_with = "exact")]
+    from: [f64; 2],
+    #[serde(deserialize_with = "exact")]
+    to: [f64; 2],
+    #[serde(default = "default_thickness")]
+    thickness: f64,
+}
+
+fn default_thickness() -> f64 {
+    DEFAULT_WALL_THICKNESS
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoxSpec {
+    #[serde(deserialize_with = "exact")]
+    center: [f64; 2],
+    #[serde(deserialize_with = "exact")]
+    size: [f64; 2],
+    #[serde(default)]
+    yaw: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolygonSpec {
+    points: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CircleSpec {
+    #[serde(deserialize_with = "exact")]
+    center: [f64; 2],
+    radius: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LandmarkSpec {
+    name: String,
+    #[serde(deserialize_with = "exact")]
+    position: [f64; 2],
+}
+
+/// Fails unless every number is finite, naming `field`.
+fn finite(path: &Path, field: &str, values: &[f64]) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path,
+            field,
+            format!("every number must be finite, got {values:?}"),
+        ))
+    }
+}
+
+/// Fails unless `v` is a finite number above zero, naming `field`.
+fn positive(path: &Path, field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path,
+            field,
+            format!("must be a positive length, got {v}"),
+        ))
+    }
+}
+
+/// Checks the spec and turns it into a world.
+fn build(spec: WorldSpec, path: &Path) -> Result<World> {
+    let mut shapes: Vec<Shape> = Vec::new();
+    let mut labels: Vec<String> = Vec::new();
+
+    for (i, w) in spec.walls.iter().enumerate() {
+        let at = format!("walls[{i}]");
+        finite(path, &format!("{at}.from"), &w.from)?;
+        finite(path, &format!("{at}.to"), &w.to)?;
+        positive(path, &format!("{at}.thickness"), w.thickness)?;
+        let rect = Rect::from_segment((w.from[0], w.from[1]), (w.to[0], w.to[1]), w.thickness)
+            .ok_or_else(|| Error::invalid(path, &at, "zero length: `from` equals `to`"))?;
+        shapes.push(Shape::Rect(rect));
+        labels.push(at);
+    }
+    for (i, b) in spec.boxes.iter().enumerate() {
+        let at = format!("boxes[{i}]");
+        finite(path, &format!("{at}.center"), &b.center)?;
+        finite(path, &format!("{at}.yaw"), &[b.yaw])?;
+        positive(path, &format!("{at}.size"), b.size[0])?;
+        positive(path, &format!("{at}.size"), b.size[1])?;
+        shapes.push(Shape::Rect(Rect {
+            cx: b.center[0],
+            cy: b.center[1],
+            half_x: 0.5 * b.size[0],
+            half_y: 0.5 * b.size[1],
+            yaw: b.yaw,
+        }));
+        labels.push(at);
+    }
+    for (i, p) in spec.polygons.iter().enumerate() {
+        let at = format!("polygons[{i}]");
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        for (j, q) in p.points.iter().enumerate() {
+            let field = format!("{at}.points[{j}]");
+            finite(path, &field, q)?;
+            match q[..] {
+                [x, y] => pts.push((x, y)),
+                _ => {
+                    return Err(Error::invalid(
+                        path,
+                        field,
+                        format!("a point is 2 numbers [x, y], got {}", q.len()),
+                    ));
+                }
+            }
+        }
+        let ccw = convex_ccw(&pts).map_err(|m| Error::invalid(path, format!("{at}.points"), m))?;
+        shapes.push(Shape::Polygon(ccw));
+        labels.push(at);
+    }
+    for (i, c) in spec.circles.iter().enumerate() {
+        let at = format!("circles[{i}]");
+        finite(path, &format!("{at}.center"), &c.center)?;
+        positive(path, &format!("{at}.radius"), c.radius)?;
+        shapes.push(Shape::Circle {
+            cx: c.center[0],
+            cy: c.center[1],
+            radius: c.radius,
+        });
+        labels.push(at);
+    }
+
+    let map = match &spec.map {
+        Some(rel) => {
+            let yaml = path.parent().unwrap_or(Path::new(".")).join(rel);
+            let map = map_server::load(&yaml)?;
+            for r in map_server::occupied_rects(&map) {
+                labels.push(format!(
+                    "map {rel} (occupied cells around ({:.2}, {:.2}))",
+                    r.cx, r.cy
+                ));
+                shapes.push(Shape::Rect(r));
+            }
+            Some(map)
+        }
+        None => None,
+    };
+
+    let bounds = match (&spec.bounds, &map) {
+        (Some(b), _) => {
+            finite(path, "bounds.min", &b.min)?;
+            finite(path, "bounds.max", &b.max)?;
+            if !(b.min[0] < b.max[0] && b.min[1] < b.max[1]) {
+                return Err(Error::invalid(
+                    path,
+                    "bounds",
+                    format!(
+                        "min must be below max in both x and y, got min {:?}, max {:?}",
+                        b.min, b.max
+                    ),
+                ));
+            }
+            Bounds {
+                min_x: b.min[0],
+                min_y: b.min[1],
+                max_x: b.max[0],
+                max_y: b.max[1],
+            }
+        }
+        (None, Some(m)) => m.extent(),
+        (None, None) => {
+            return Err(Error::invalid(
+                path,
+                "bounds",
+                "missing: give [bounds] min and max, or a `map` to take them from",
+            ));
+        }
+    };
+
+    // A place must be on the map and in free space; say which solid is in the way.
+    let place_check = |field: &str, x: f64, y: f64| -> Result<()> {
+        finite(path, field, &[x, y])?;
+        if !bounds.contains(x, y) {
+            return Err(Error::invalid(
+                path,
+                field,
+                format!(
+                    "({x}, {y}) is outside the bounds x {}..{}, y {}..{}",
+                    bounds.min_x, bounds.max_x, bounds.min_y, bounds.max_y
+                ),
+            ));
+        }
+        if let Some(i) = shapes.iter().position(|s| s.contains(x, y)) {
+            return Err(Error::invalid(
+                path,
+                field,
+                format!("({x}, {y}) is inside {}", labels[i]),
+            ));
+        }
+        Ok(())
+    };
+
+    let start = match &spec.start {
+        Some(s) => {
+            finite(path, "start.yaw", &[s.yaw])?;
+            Pose2::new(s.x, s.y, s.yaw)
+        }
+        None => Pose2::default(),
+    };
+    place_check("start", start.x, start.y)?;
+
+    let mut landmarks: Vec<Landmark> = Vec::new();
+    for (i, l) in spec.landmarks.iter().enumerate() {
+        let at = format!("landmarks[{i}]");
+        if l.name.trim().is_empty() {
+            return Err(Error::invalid(
+                path,
+                format!("{at}.name"),
+                "must not be empty",
+            ));
+        }
+        if landmarks.iter().any(|o| o.name == l.name) {
+            return Err(Error::invalid(
+                path,
+                format!("{at}.name"),
+                format!("duplicate landmark name `{}`", l.name),
+            ));
+        }
+        place_check(&format!("{at}.position"), l.position[0], l.position[1])?;
+        landmarks.push(Landmark {
+            name: l.name.clone(),
+            x: l.position[0],
+            y: l.position[1],
+        });
+    }
+
+    let field = MagneticField::from_spec(&spec.field, path)?;
+    let name = match spec.name {
+        Some(n) if n.trim().is_empty() => {
+            return Err(Error::invalid(path, "name", "must not be empty"));
+        }
+        Some(n) => n,
+        None => file_stem(path),
+    };
+    Ok(World {
+        name,
+        bounds,
+        shapes,
+        landmarks,
+        start,
+        field,
+    })
+}

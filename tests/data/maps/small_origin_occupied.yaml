@@ -1,0 +1,7 @@
+# The map origin (0, 0) falls in an occupied corner cell.
+image: small.pgm
+resolution: 0.5
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
