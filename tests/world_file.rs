@@ -285,3 +285,13 @@ fn wrong_counts_of_numbers_are_named() {
     assert_eq!(field, "polygons[0].points[2]");
     assert!(message.contains("2 numbers"), "{message}");
 }
+
+#[test]
+fn clearance_and_free_space_queries() {
+    let w = file::from_toml_str(GOOD, &world_path()).unwrap();
+    // (1, 1): nearest solid is the inner wall at x = 2 − 0.1.
+    assert!((w.clearance(1.0, 1.0) - 0.9).abs() < 1e-12);
+    assert!(w.is_free(1.0, 1.0));
+    assert!(!w.is_free(2.0, 1.0));
+    assert!(!w.is_free(6.0, 1.0));
+}

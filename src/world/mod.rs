@@ -37,6 +37,24 @@ pub struct World {
 }
 
 impl World {
+    /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`file::load`].
+    pub fn load(path: &std::path::Path) -> crate::error::Result<World> {
+        file::load(path)
+    }
+
+    /// Distance from a point to the nearest solid (infinite when there is none).
+    pub fn clearance(&self, x: f64, y: f64) -> f64 {
+        self.shapes
+            .iter()
+            .map(|s| s.distance(x, y))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether a point is inside the bounds and outside every solid.
+    pub fn is_free(&self, x: f64, y: f64) -> bool {
+        self.bounds.contains(x, y) && !self.shapes.iter().any(|s| s.contains(x, y))
+    }
+
     /// The landmark with this name, if any.
     pub fn landmark(&self, name: &str) -> Option<&Landmark> {
         self.landmarks.iter().find(|l| l.name == name)
