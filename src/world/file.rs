@@ -1,6 +1,37 @@
 //! World files: a TOML description (bounds, walls, boxes, polygons, circles,
 //! landmarks, start pose, magnetic sources, optionally a map_server map), or
 //! a map_server `.yaml` on its own. Lengths in metres, angles in radians.
+//!
+//! ```toml
+//! name = "apartment"          # optional, default: the file stem
+//! map = "maps/lab.yaml"       # optional: a map_server map, relative to this file
+//! [bounds]                    # optional with a map (its extent), else required
+//! min = [-1.15, -3.5]
+//! max = [4.85, 1.8]
+//! [start]                     # optional, default (0, 0, 0)
+//! x = 0.0
+//! y = 0.0
+//! yaw = 0.0                   # optional
+//! [[walls]]                   # centre line, square caps of half the thickness
+//! from = [-1.1, -3.45]
+//! to = [4.8, -3.45]
+//! thickness = 0.1             # optional, default 0.1
+//! [[boxes]]
+//! center = [1.0, 0.5]
+//! size = [0.8, 0.4]
+//! yaw = 0.3                   # optional
+//! [[polygons]]                # convex, either winding
+//! points = [[0, 0], [1, 0], [0.5, 0.8]]
+//! [[circles]]
+//! center = [2.0, -1.0]
+//! radius = 0.15
+//! [[landmarks]]
+//! name = "door"
+//! position = [-0.04, 0.84]
+//! [[field.dipoles]]           # and [field.earth], [[field.currents]], [[field.bars]]:
+//! position = [2.1, 1.75, 0.45] # see crate::field::FieldSpec
+//! moment = [0.5, 1.8, -2.2]
+//! ```
 
 use std::path::Path;
 
@@ -96,7 +127,7 @@ fn toml_error(path: &Path, field: &str, e: &toml::de::Error, text: &str) -> Erro
         field
     };
     let at = e.span().map(|s| {
-        let before = &text[..s.start.min(text.len())];
+        let before = text.get(..s.start).unwrap_or(text);
         let line = before.matches('\n').count() + 1;
         let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
         format!(" (line {line}, column {col})")
