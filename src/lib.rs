@@ -10,6 +10,7 @@ pub mod msg; // ROS-shaped message types
 pub mod noise; // seeded named random streams
 pub mod pose; // planar poses and angles (REP-103)
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
+pub mod scenario;
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
 pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock
-pub mod world; // world files, map_server import, landmarks
+pub mod world; // world files, map_server import, landmarks // scenario files, the headless runner, reports and CSV logs

@@ -91,3 +91,32 @@ impl RobotModel {
         ((self.center_of_mass.0 - caster_x) / (0.0 - caster_x)).clamp(0.0, 1.0)
     }
 }
+
+impl RobotModel {
+    /// A few lines describing the model, for `navtwin robot`.
+    pub fn describe(&self) -> String {
+        let fp = &self.footprint;
+        let mount = |m: &Mount| format!("({:+.3}, {:+.3}, {:.3}) yaw {:+.3}", m.x, m.y, m.z, m.yaw);
+        format!(
+            "{}\n  wheels: radius {:.4} m, separation {:.4} m\n  footprint: x {:+.3}..{:+.3}, y {:+.3}..{:+.3} m\n  \
+             mass {:.4} kg, centre of mass ({:+.4}, {:+.4}), yaw inertia {:.5} kg m2\n  \
+             base_scan {}\n  imu_link {}\n  mag_link {}\n  limits: {} m/s, {} rad/s",
+            self.name,
+            self.wheel_radius,
+            self.wheel_separation,
+            fp.min_x,
+            fp.max_x,
+            fp.min_y,
+            fp.max_y,
+            self.mass,
+            self.center_of_mass.0,
+            self.center_of_mass.1,
+            self.yaw_inertia,
+            mount(&self.scan_mount),
+            mount(&self.imu_mount),
+            mount(&self.mag_mount),
+            self.params.drive.max_linear,
+            self.params.drive.max_angular,
+        )
+    }
+}

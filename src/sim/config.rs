@@ -11,11 +11,17 @@ use serde::Deserialize;
 pub struct PhysicsConfig {
     /// Fixed physics rate, Hz.
     pub rate: f64,
+    /// Constraint-solver iterations per step. One body against static walls
+    /// needs few: the contact tests pass at 1; 2 leaves a margin.
+    pub solver_iterations: usize,
 }
 
 impl Default for PhysicsConfig {
     fn default() -> Self {
-        PhysicsConfig { rate: 500.0 }
+        PhysicsConfig {
+            rate: 500.0,
+            solver_iterations: 2,
+        }
     }
 }
 
@@ -168,7 +174,10 @@ impl SensorConfig {
         let noises = [
             ("sensors.lidar.range_min", self.lidar.range_min),
             ("sensors.lidar.sigma_near", self.lidar.sigma_near),
-            ("sensors.lidar.sigma_far_fraction", self.lidar.sigma_far_fraction),
+            (
+                "sensors.lidar.sigma_far_fraction",
+                self.lidar.sigma_far_fraction,
+            ),
             ("sensors.imu.gyro_noise", self.imu.gyro_noise),
             ("sensors.imu.gyro_bias_sigma", self.imu.gyro_bias_sigma),
             ("sensors.imu.gyro_bias_walk", self.imu.gyro_bias_walk),
@@ -176,7 +185,10 @@ impl SensorConfig {
             ("sensors.imu.gyro_resolution", self.imu.gyro_resolution),
             ("sensors.imu.accel_noise", self.imu.accel_noise),
             ("sensors.magnetometer.noise", self.magnetometer.noise),
-            ("sensors.magnetometer.resolution", self.magnetometer.resolution),
+            (
+                "sensors.magnetometer.resolution",
+                self.magnetometer.resolution,
+            ),
         ];
         for (field, v) in noises {
             if !(v.is_finite() && v >= 0.0) {
@@ -184,17 +196,30 @@ impl SensorConfig {
             }
         }
         if !(0.0..=1.0).contains(&self.lidar.dropout) {
-            return Err(("sensors.lidar.dropout".into(), "must be a probability in [0, 1]".into()));
+            return Err((
+                "sensors.lidar.dropout".into(),
+                "must be a probability in [0, 1]".into(),
+            ));
         }
         if self.lidar.beams == 0 {
             return Err(("sensors.lidar.beams".into(), "must be at least 1".into()));
         }
         if self.lidar.range_min >= self.lidar.range_max {
-            return Err(("sensors.lidar.range_min".into(), "must be below range_max".into()));
+            return Err((
+                "sensors.lidar.range_min".into(),
+                "must be below range_max".into(),
+            ));
         }
         let m = &self.magnetometer;
-        if m.hard_iron.iter().chain(m.gain.iter()).any(|v| !v.is_finite()) {
-            return Err(("sensors.magnetometer".into(), "hard_iron and gain must be finite".into()));
+        if m.hard_iron
+            .iter()
+            .chain(m.gain.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err((
+                "sensors.magnetometer".into(),
+                "hard_iron and gain must be finite".into(),
+            ));
         }
         Ok(())
     }

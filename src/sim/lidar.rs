@@ -40,10 +40,11 @@ impl Lidar {
     pub fn sample(&mut self, now_ns: u64, pose: &Pose2, physics: &Physics) -> Option<LaserScan> {
         let n = self.config.beams as u64;
         let mut done = None;
+        let origin = pose.transform_point(self.mount.x, self.mount.y);
         while let Some(k) = self.beams.take_due(now_ns) {
             let in_sweep = (k % n) as usize;
             let index = self.config.beams - 1 - in_sweep;
-            self.ranges[index] = self.measure(index, pose, physics);
+            self.ranges[index] = self.measure(index, origin, pose.yaw, physics);
             if in_sweep + 1 == self.config.beams {
                 done = Some(self.scan(Time::from_nanos(self.beams.next_ns())));
             }
@@ -51,9 +52,8 @@ impl Lidar {
         done
     }
 
-    fn measure(&mut self, index: usize, pose: &Pose2, physics: &Physics) -> f32 {
-        let (x, y) = pose.transform_point(self.mount.x, self.mount.y);
-        let angle = pose.yaw + self.mount.yaw + self.angle_increment() * index as f64;
+    fn measure(&mut self, index: usize, (x, y): (f64, f64), yaw: f64, physics: &Physics) -> f32 {
+        let angle = yaw + self.mount.yaw + self.angle_increment() * index as f64;
         let c = &self.config;
         let Some(range) = physics.cast_ray(x, y, angle, c.range_max) else {
             return 0.0;
@@ -61,9 +61,17 @@ impl Lidar {
         if self.noise.uniform() < c.dropout {
             return 0.0;
         }
-        let sigma = if range < 0.5 { c.sigma_near } else { c.sigma_far_fraction * range };
+        let sigma = if range < 0.5 {
+            c.sigma_near
+        } else {
+            c.sigma_far_fraction * range
+        };
         let noisy = ((range + self.noise.gaussian(sigma)) / c.resolution).round() * c.resolution;
-        if noisy < c.range_min || noisy > c.range_max { 0.0 } else { noisy as f32 }
+        if noisy < c.range_min || noisy > c.range_max {
+            0.0
+        } else {
+            noisy as f32
+        }
     }
 
     fn angle_increment(&self) -> f64 {

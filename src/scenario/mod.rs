@@ -1,0 +1,309 @@
+//! Scenario files: a world, a robot, a start pose, a seed, a duration and a
+//! timeline of commands and obstacle events. Paths are relative to the
+//! scenario file. Later sections (goals, planners, expectations) grow here.
+//!
+//! ```toml
+//! name = "station_to_kitchen"        # optional, default: file stem
+//! world = "../worlds/apartment.toml"
+//! robot = "../robots/turtlebot3_waffle_pi.urdf"
+//! seed = 7
+//! duration = 40.0                    # simulated seconds
+//! [start]                            # optional, default: the world's start
+//! x = 0.0
+//! y = 0.0
+//! yaw = 0.0
+//! [physics]                          # optional, see sim::config
+//! rate = 500.0
+//! [sensors.lidar]                    # optional, any sensor field
+//! dropout = 0.0
+//! [[timeline]]                       # a velocity command, held until the next
+//! at = 0.0
+//! linear = 0.1
+//! angular = 0.0
+//! [[timeline]]                       # place (or replace) a kinematic obstacle
+//! at = 5.0
+//! obstacle = "box"
+//! shape = "box"                      # or "circle" with radius = ...
+//! size = [0.3, 0.3]
+//! x = 1.0
+//! y = 0.0
+//! [[timeline]]                       # move it (no shape: a move)
+//! at = 8.0
+//! obstacle = "box"
+//! x = 1.2
+//! y = 0.0
+//! [[timeline]]                       # and take it away
+//! at = 12.0
+//! obstacle = "box"
+//! remove = true
+//! ```
+
+pub mod log;
+pub mod report;
+pub mod runner;
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::pose::Pose2;
+use crate::shapes::{Rect, Shape};
+use crate::sim::config::{PhysicsConfig, SensorConfig};
+
+/// The file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: Option<String>,
+    world: PathBuf,
+    robot: PathBuf,
+    #[serde(default)]
+    seed: u64,
+    duration: f64,
+    start: Option<StartSpec>,
+    #[serde(default)]
+    physics: PhysicsConfig,
+    #[serde(default)]
+    sensors: SensorConfig,
+    #[serde(default)]
+    timeline: Vec<EventSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StartSpec {
+    x: f64,
+    y: f64,
+    #[serde(default)]
+    yaw: f64,
+}
+
+/// One timeline entry as written: which kind it is follows from its keys.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EventSpec {
+    at: f64,
+    linear: Option<f64>,
+    angular: Option<f64>,
+    obstacle: Option<String>,
+    shape: Option<String>,
+    size: Option<[f64; 2]>,
+    radius: Option<f64>,
+    x: Option<f64>,
+    y: Option<f64>,
+    yaw: Option<f64>,
+    remove: Option<bool>,
+}
+
+/// What happens at an instant of the timeline.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Hold this velocity command (re-sent at 10 Hz, as teleop does).
+    Command {
+        /// Forward speed, m/s.
+        linear: f64,
+        /// Turn rate, rad/s.
+        angular: f64,
+    },
+    /// Place (or replace) a kinematic obstacle.
+    PlaceObstacle {
+        /// Its name.
+        name: String,
+        /// Its shape, in its own frame.
+        shape: Shape,
+        /// Where it goes.
+        pose: Pose2,
+    },
+    /// Move an obstacle.
+    MoveObstacle {
+        /// Its name.
+        name: String,
+        /// Where it goes.
+        pose: Pose2,
+    },
+    /// Remove an obstacle.
+    RemoveObstacle {
+        /// Its name.
+        name: String,
+    },
+}
+
+/// A timeline event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Simulated time, s.
+    pub at: f64,
+    /// What happens.
+    pub action: Action,
+}
+
+/// A loaded scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// Its name.
+    pub name: String,
+    /// The world file.
+    pub world: PathBuf,
+    /// The robot URDF.
+    pub robot: PathBuf,
+    /// The run's one seed.
+    pub seed: u64,
+    /// Simulated seconds to run.
+    pub duration: f64,
+    /// Start pose, if not the world's.
+    pub start: Option<Pose2>,
+    /// Physics settings.
+    pub physics: PhysicsConfig,
+    /// Sensor settings.
+    pub sensors: SensorConfig,
+    /// Events in time order.
+    pub timeline: Vec<Event>,
+}
+
+impl Scenario {
+    /// Reads and checks a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario> {
+        let text = crate::error::read_text(path)?;
+        let file: ScenarioFile = crate::error::parse_toml(path, &text)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let bad = |field: &str, msg: String| Error::invalid(path, field, msg);
+        if !(file.duration.is_finite() && file.duration > 0.0) {
+            return Err(bad(
+                "duration",
+                format!(
+                    "must be a positive number of seconds, got {}",
+                    file.duration
+                ),
+            ));
+        }
+        if !(file.physics.rate.is_finite() && file.physics.rate > 0.0) {
+            return Err(bad(
+                "physics.rate",
+                format!("must be a positive rate in Hz, got {}", file.physics.rate),
+            ));
+        }
+        file.sensors
+            .check()
+            .map_err(|(field, msg)| bad(&field, msg))?;
+        let start = match file.start {
+            Some(s) if [s.x, s.y, s.yaw].iter().all(|v| v.is_finite()) => {
+                Some(Pose2::new(s.x, s.y, s.yaw))
+            }
+            Some(_) => return Err(bad("start", "x, y and yaw must be finite numbers".into())),
+            None => None,
+        };
+        let mut timeline = Vec::with_capacity(file.timeline.len());
+        for (i, spec) in file.timeline.into_iter().enumerate() {
+            let event = event_from_spec(spec).map_err(|msg| bad(&format!("timeline[{i}]"), msg))?;
+            timeline.push(event);
+        }
+        timeline.sort_by(|a, b| a.at.total_cmp(&b.at));
+        let name = file.name.unwrap_or_else(|| {
+            path.file_stem()
+                .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned())
+        });
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            name,
+            world: base.join(file.world),
+            robot: base.join(file.robot),
+            seed: file.seed,
+            duration: file.duration,
+            start,
+            physics: file.physics,
+            sensors: file.sensors,
+            timeline,
+        })
+    }
+}
+
+fn finite(name: &str, v: Option<f64>) -> std::result::Result<f64, String> {
+    match v {
+        Some(v) if v.is_finite() => Ok(v),
+        Some(v) => Err(format!("{name} must be a finite number, got {v}")),
+        None => Ok(0.0),
+    }
+}
+
+fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
+    if !(s.at.is_finite() && s.at >= 0.0) {
+        return Err(format!("at must be a time ≥ 0 in seconds, got {}", s.at));
+    }
+    let is_command = s.linear.is_some() || s.angular.is_some();
+    let action = match (&s.obstacle, is_command) {
+        (Some(_), true) => {
+            return Err(
+                "an event is either a command (linear/angular) or an obstacle event, not both"
+                    .into(),
+            );
+        }
+        (None, false) => {
+            return Err(
+                "an event needs linear/angular (a command) or obstacle (an obstacle event)".into(),
+            );
+        }
+        (None, true) => Action::Command {
+            linear: finite("linear", s.linear)?,
+            angular: finite("angular", s.angular)?,
+        },
+        (Some(name), false) => {
+            let name = name.clone();
+            if s.remove == Some(true) {
+                Action::RemoveObstacle { name }
+            } else {
+                let pose = Pose2::new(
+                    finite("x", Some(s.x.ok_or("an obstacle event needs x")?))?,
+                    finite("y", Some(s.y.ok_or("an obstacle event needs y")?))?,
+                    finite("yaw", s.yaw)?,
+                );
+                match s.shape.as_deref() {
+                    None => Action::MoveObstacle { name, pose },
+                    Some(kind) => Action::PlaceObstacle {
+                        name,
+                        shape: obstacle_shape(kind, s.size, s.radius)?,
+                        pose,
+                    },
+                }
+            }
+        }
+    };
+    Ok(Event { at: s.at, action })
+}
+
+fn obstacle_shape(
+    kind: &str,
+    size: Option<[f64; 2]>,
+    radius: Option<f64>,
+) -> std::result::Result<Shape, String> {
+    match kind {
+        "box" => {
+            let [w, h] = size.ok_or("a box needs size = [width, height]")?;
+            if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+                return Err(format!("size must be two positive lengths, got [{w}, {h}]"));
+            }
+            Ok(Shape::Rect(Rect {
+                cx: 0.0,
+                cy: 0.0,
+                half_x: w / 2.0,
+                half_y: h / 2.0,
+                yaw: 0.0,
+            }))
+        }
+        "circle" => {
+            let r = radius.ok_or("a circle needs radius")?;
+            if !(r.is_finite() && r > 0.0) {
+                return Err(format!("radius must be a positive length, got {r}"));
+            }
+            Ok(Shape::Circle {
+                cx: 0.0,
+                cy: 0.0,
+                radius: r,
+            })
+        }
+        other => Err(format!(
+            "shape must be \"box\" or \"circle\", got \"{other}\""
+        )),
+    }
+}

@@ -1,0 +1,140 @@
+//! The JSON run report. Everything but `timing` is a pure function of the
+//! scenario, the seed and the build, so two runs compare byte for byte once
+//! `timing` is set aside.
+
+use serde::Serialize;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::pose::Pose2;
+
+/// A planar pose in a report.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseReport {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad.
+    pub yaw: f64,
+}
+
+impl From<Pose2> for PoseReport {
+    fn from(p: Pose2) -> Self {
+        PoseReport {
+            x: p.x,
+            y: p.y,
+            yaw: p.yaw,
+        }
+    }
+}
+
+/// How far an estimate is from the truth.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseError {
+    /// Position error, m.
+    pub position_m: f64,
+    /// Heading error, rad (absolute, wrapped).
+    pub heading_rad: f64,
+}
+
+impl PoseError {
+    /// The error of `estimate` against `truth`.
+    pub fn between(estimate: &Pose2, truth: &Pose2) -> PoseError {
+        PoseError {
+            position_m: estimate.distance(truth),
+            heading_rad: crate::pose::angle_diff(estimate.yaw, truth.yaw).abs(),
+        }
+    }
+}
+
+/// How many messages of each kind the robot published.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct MessageCounts {
+    /// `/scan`.
+    pub scan: u64,
+    /// `/odom`.
+    pub odom: u64,
+    /// `/imu`.
+    pub imu: u64,
+    /// `/magnetic_field`.
+    pub magnetic_field: u64,
+    /// `/joint_states`.
+    pub joint_states: u64,
+}
+
+/// Wall-clock figures: the only part of a report that differs between runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Timing {
+    /// Wall seconds the run took.
+    pub wall_s: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+}
+
+/// The report of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Scenario name.
+    pub scenario: String,
+    /// World name.
+    pub world: String,
+    /// Robot name.
+    pub robot: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// Simulated seconds.
+    pub simulated_s: f64,
+    /// Where the robot truly ended (map frame).
+    pub final_truth: PoseReport,
+    /// Where odometry says it ended, put in the map frame through the start pose.
+    pub final_odometry: PoseReport,
+    /// Odometry against the truth at the end.
+    pub odometry_error: PoseError,
+    /// Distance truly driven, m.
+    pub distance_m: f64,
+    /// Distance by odometry, m.
+    pub odometry_distance_m: f64,
+    /// Times the robot came into contact with a wall or an obstacle.
+    pub collisions: u32,
+    /// Deepest overlap with a wall or obstacle, m.
+    pub max_penetration_m: f64,
+    /// Messages published.
+    pub messages: MessageCounts,
+    /// Wall-clock figures.
+    pub timing: Timing,
+}
+
+impl Report {
+    /// Writes the report as pretty JSON, whole or not at all.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let json = serde_json::to_string_pretty(self)
+            .map_err(|e| Error::Request(format!("report: cannot encode: {e}")))?;
+        crate::error::write_atomic(path, format!("{json}\n").as_bytes())
+    }
+
+    /// A few lines for a person.
+    pub fn summary(&self) -> String {
+        format!(
+            "{}: {:.1} s simulated in {:.2} s ({:.0}x real time)\n  \
+             truth    x {:+.3} y {:+.3} yaw {:+.3}\n  \
+             odometry x {:+.3} y {:+.3} yaw {:+.3}  (error {:.3} m, {:.3} rad)\n  \
+             driven {:.3} m (odometry {:.3} m), collisions {}",
+            self.scenario,
+            self.simulated_s,
+            self.timing.wall_s,
+            self.timing.real_time_factor,
+            self.final_truth.x,
+            self.final_truth.y,
+            self.final_truth.yaw,
+            self.final_odometry.x,
+            self.final_odometry.y,
+            self.final_odometry.yaw,
+            self.odometry_error.position_m,
+            self.odometry_error.heading_rad,
+            self.distance_m,
+            self.odometry_distance_m,
+            self.collisions,
+        )
+    }
+}

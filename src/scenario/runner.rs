@@ -1,0 +1,155 @@
+//! Runs a scenario headless, as fast as it can: loads the world and the robot,
+//! plays the timeline into the simulator through [`RobotInterface`], and
+//! reports.
+
+use std::path::Path;
+use std::time::Instant;
+
+use super::log::Logger;
+use super::report::{MessageCounts, PoseError, Report, Timing};
+use super::{Action, Scenario};
+use crate::error::{Error, Result};
+use crate::interface::RobotInterface;
+use crate::msg::{Message, Twist};
+use crate::pose::Pose2;
+use crate::robot::RobotModel;
+use crate::sim::Simulator;
+use crate::world::World;
+
+/// How often a held command is re-sent, s (teleop's 10 Hz keeps it well
+/// inside the firmware's 0.5 s timeout).
+const RESEND_PERIOD: f64 = 0.1;
+
+/// Runs `scenario`; with `log_dir`, writes the message streams there as CSV.
+pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
+    let world = World::load(&scenario.world)?;
+    let robot = RobotModel::load(&scenario.robot)?;
+    let start = scenario.start.unwrap_or(world.start);
+    if !world.is_free(start.x, start.y) {
+        return Err(Error::invalid(
+            &scenario.path,
+            "start",
+            format!(
+                "({}, {}) is inside a solid of {}",
+                start.x,
+                start.y,
+                scenario.world.display()
+            ),
+        ));
+    }
+    let mut sim = Simulator::new(
+        &world,
+        &robot,
+        start,
+        &scenario.physics,
+        &scenario.sensors,
+        scenario.seed,
+    )
+    .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
+    let mut logger = log_dir.map(Logger::create).transpose()?;
+
+    let wall = Instant::now();
+    let mut counts = MessageCounts::default();
+    let mut last_odom = Pose2::default();
+    let mut odom_distance = 0.0;
+    let mut held: Option<Twist> = None;
+    let mut next_send = 0.0;
+    let mut next_event = 0;
+    let mut inbox = Vec::new();
+    while sim.seconds() < scenario.duration - 1e-9 {
+        let now = sim.seconds();
+        while let Some(event) = scenario
+            .timeline
+            .get(next_event)
+            .filter(|e| e.at <= now + 1e-9)
+        {
+            apply(&mut sim, &event.action, &mut held, scenario, next_event)?;
+            next_send = now;
+            next_event += 1;
+        }
+        if let Some(cmd) = held.filter(|_| now >= next_send - 1e-9) {
+            sim.send_command(cmd);
+            if let Some(l) = logger.as_mut() {
+                l.command(now, &cmd)?;
+            }
+            next_send = now + RESEND_PERIOD;
+        }
+        sim.step();
+        sim.take_messages(&mut inbox);
+        for m in inbox.drain(..) {
+            match &m {
+                Message::Scan(_) => counts.scan += 1,
+                Message::Odom(o) => {
+                    counts.odom += 1;
+                    let p = o.pose.pose.to_pose2();
+                    odom_distance += p.distance(&last_odom);
+                    last_odom = p;
+                }
+                Message::Imu(_) => counts.imu += 1,
+                Message::Mag(_) => counts.magnetic_field += 1,
+                Message::Joints(_) => counts.joint_states += 1,
+            }
+            if let Some(l) = logger.as_mut() {
+                l.message(&m)?;
+            }
+        }
+        if let Some(l) = logger.as_mut() {
+            l.truth(sim.seconds(), &sim.truth())?;
+        }
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    if let Some(l) = logger {
+        l.finish()?;
+    }
+
+    let truth = sim.truth().pose;
+    let odometry = start.compose(&last_odom);
+    let contacts = sim.contacts();
+    Ok(Report {
+        scenario: scenario.name.clone(),
+        world: world.name.clone(),
+        robot: robot.name.clone(),
+        seed: scenario.seed,
+        simulated_s: sim.seconds(),
+        final_truth: truth.into(),
+        final_odometry: odometry.into(),
+        odometry_error: PoseError::between(&odometry, &truth),
+        distance_m: sim.distance_travelled(),
+        odometry_distance_m: odom_distance,
+        collisions: contacts.collisions,
+        max_penetration_m: contacts.max_penetration,
+        messages: counts,
+        timing: Timing {
+            wall_s,
+            real_time_factor: sim.seconds() / wall_s.max(1e-9),
+        },
+    })
+}
+
+fn apply(
+    sim: &mut Simulator,
+    action: &Action,
+    held: &mut Option<Twist>,
+    scenario: &Scenario,
+    index: usize,
+) -> Result<()> {
+    let in_timeline =
+        |e: Error| Error::invalid(&scenario.path, format!("timeline[{index}]"), e.to_string());
+    match action {
+        Action::Command { linear, angular } => *held = Some(Twist::planar(*linear, *angular)),
+        Action::PlaceObstacle { name, shape, pose } => sim
+            .place_obstacle(name, shape, *pose)
+            .map_err(in_timeline)?,
+        Action::MoveObstacle { name, pose } => {
+            sim.move_obstacle(name, *pose).map_err(in_timeline)?
+        }
+        Action::RemoveObstacle { name } => {
+            if !sim.remove_obstacle(name) {
+                return Err(in_timeline(Error::Request(format!(
+                    "no obstacle named {name} to remove"
+                ))));
+            }
+        }
+    }
+    Ok(())
+}
