@@ -2,7 +2,6 @@
 //! `sensor_msgs`, `nav_msgs` and `geometry_msgs`, so a bridge to a real robot
 //! is a translation, not a redesign.
 
-
 /// `builtin_interfaces/Time`: seconds and nanoseconds of the simulated clock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
 pub struct Time {
@@ -81,7 +80,12 @@ impl Quaternion {
     /// A pure rotation about +z by `yaw` radians.
     pub fn from_yaw(yaw: f64) -> Quaternion {
         let (s, c) = (yaw / 2.0).sin_cos();
-        Quaternion { x: 0.0, y: 0.0, z: s, w: c }
+        Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: s,
+            w: c,
+        }
     }
 
     /// The rotation about +z (assumes roll and pitch are zero or small).
@@ -243,6 +247,9 @@ pub struct JointState {
 }
 
 /// Any message the robot publishes.
+// Odometry's two 6×6 covariances make it the largest variant; the messages
+// keep their ROS shapes unboxed rather than allocate per message.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Message {
     /// `/scan`.

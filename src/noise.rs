@@ -55,9 +55,24 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_independent() {
-        let a: Vec<f64> = (0..4).map({ let mut s = NoiseStream::new(7, "lidar"); move |_| s.gaussian(1.0) }).collect();
-        let b: Vec<f64> = (0..4).map({ let mut s = NoiseStream::new(7, "lidar"); move |_| s.gaussian(1.0) }).collect();
-        let c: Vec<f64> = (0..4).map({ let mut s = NoiseStream::new(7, "imu"); move |_| s.gaussian(1.0) }).collect();
+        let a: Vec<f64> = (0..4)
+            .map({
+                let mut s = NoiseStream::new(7, "lidar");
+                move |_| s.gaussian(1.0)
+            })
+            .collect();
+        let b: Vec<f64> = (0..4)
+            .map({
+                let mut s = NoiseStream::new(7, "lidar");
+                move |_| s.gaussian(1.0)
+            })
+            .collect();
+        let c: Vec<f64> = (0..4)
+            .map({
+                let mut s = NoiseStream::new(7, "imu");
+                move |_| s.gaussian(1.0)
+            })
+            .collect();
         assert_eq!(a, b);
         assert_ne!(a, c);
     }

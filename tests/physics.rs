@@ -25,7 +25,10 @@ fn straight_drive_covers_speed_times_time_less_the_motor_lag() {
     // First-order wheel response from rest: x(T) = v (T − τ (1 − e^(−T/τ))).
     let expected = 0.1 * (10.0 - tau * (1.0 - (-10.0f64 / tau).exp()));
     let travelled = sim.truth().pose.x + 2.0;
-    assert!((travelled - expected).abs() < 0.02 * expected, "travelled {travelled}, expected {expected}");
+    assert!(
+        (travelled - expected).abs() < 0.02 * expected,
+        "travelled {travelled}, expected {expected}"
+    );
     assert!(sim.truth().pose.y.abs() < 0.005);
 }
 
@@ -50,7 +53,10 @@ fn turning_in_place_at_half_a_radian_per_second_for_four_pi_seconds_is_one_turn(
     let ratio = robot.params.drive.firmware_wheel_separation / robot.wheel_separation;
     let expected = 0.5 * ratio * (end - tau * (1.0 - (-end / tau).exp()));
     let tau_turn = std::f64::consts::TAU;
-    assert!((turned - expected).abs() < 0.02 * tau_turn, "turned {turned}, expected {expected}");
+    assert!(
+        (turned - expected).abs() < 0.02 * tau_turn,
+        "turned {turned}, expected {expected}"
+    );
     assert!(sim.truth().pose.x.abs() < 0.01 && sim.truth().pose.y.abs() < 0.01);
 }
 
@@ -62,7 +68,10 @@ fn braking_takes_a_finite_distance() {
     let at_stop = sim.truth().pose.x;
     drive(&mut sim, 0.0, 0.0, 1.0);
     let braking = sim.truth().pose.x - at_stop;
-    assert!(braking > 0.005 && braking < 0.05, "braking distance {braking}");
+    assert!(
+        braking > 0.005 && braking < 0.05,
+        "braking distance {braking}"
+    );
     assert!(sim.truth().linear.abs() < 1e-3);
 }
 
@@ -98,9 +107,17 @@ fn driven_into_a_wall_it_stops_there_and_the_wheels_slip() {
     }
     let front = sim.robot().footprint.max_x;
     let x = sim.truth().pose.x;
-    assert!(x + front < 1.0 + 0.01, "front at {} passes the wall at 1.0", x + front);
+    assert!(
+        x + front < 1.0 + 0.01,
+        "front at {} passes the wall at 1.0",
+        x + front
+    );
     assert!(x + front > 0.98, "robot stopped short at {}", x + front);
     assert!(worst < 0.01, "overlap {worst}");
     assert!(sim.contacts().collisions >= 1);
-    assert!(odom_distance > 2.0 * sim.distance_travelled(), "odometry {odom_distance}, true {}", sim.distance_travelled());
+    assert!(
+        odom_distance > 2.0 * sim.distance_travelled(),
+        "odometry {odom_distance}, true {}",
+        sim.distance_travelled()
+    );
 }

@@ -75,26 +75,48 @@ impl RobotParams {
         let positive = [
             ("drive.max_linear", self.drive.max_linear),
             ("drive.max_angular", self.drive.max_angular),
-            ("drive.firmware_wheel_separation", self.drive.firmware_wheel_separation),
+            (
+                "drive.firmware_wheel_separation",
+                self.drive.firmware_wheel_separation,
+            ),
             ("drive.command_timeout", self.drive.command_timeout),
             ("drive.linear_step", self.drive.linear_step),
             ("drive.angular_step", self.drive.angular_step),
             ("drive.control_rate", self.drive.control_rate),
-            ("motor.velocity_time_constant", self.motor.velocity_time_constant),
-            ("motor.max_rim_acceleration", self.motor.max_rim_acceleration),
+            (
+                "motor.velocity_time_constant",
+                self.motor.velocity_time_constant,
+            ),
+            (
+                "motor.max_rim_acceleration",
+                self.motor.max_rim_acceleration,
+            ),
             ("motor.max_wheel_speed", self.motor.max_wheel_speed),
             ("contact.friction", self.contact.friction),
         ];
         for (field, value) in positive {
             if !(value.is_finite() && value > 0.0) {
-                return Err(Error::invalid(path, field, format!("must be a positive number, got {value}")));
+                return Err(Error::invalid(
+                    path,
+                    field,
+                    format!("must be a positive number, got {value}"),
+                ));
             }
         }
-        if !(self.contact.rolling_resistance.is_finite() && self.contact.rolling_resistance >= 0.0) {
-            return Err(Error::invalid(path, "contact.rolling_resistance", "must be zero or positive"));
+        if !(self.contact.rolling_resistance.is_finite() && self.contact.rolling_resistance >= 0.0)
+        {
+            return Err(Error::invalid(
+                path,
+                "contact.rolling_resistance",
+                "must be zero or positive",
+            ));
         }
         if self.motor.encoder_ticks == 0 {
-            return Err(Error::invalid(path, "motor.encoder_ticks", "must be at least 1"));
+            return Err(Error::invalid(
+                path,
+                "motor.encoder_ticks",
+                "must be at least 1",
+            ));
         }
         Ok(())
     }

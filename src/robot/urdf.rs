@@ -70,7 +70,13 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
             .joints
             .iter()
             .find(|j| j.name == joint_name)
-            .ok_or_else(|| Error::invalid(path, format!("joint {joint_name}"), "missing: a driven wheel joint is required"))?;
+            .ok_or_else(|| {
+                Error::invalid(
+                    path,
+                    format!("joint {joint_name}"),
+                    "missing: a driven wheel joint is required",
+                )
+            })?;
         let link = joint.child.link.as_str();
         let radius = links
             .get(link)
@@ -80,21 +86,36 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
                     _ => None,
                 })
             })
-            .ok_or_else(|| Error::invalid(path, format!("link {link}"), "the wheel needs a cylinder collision"))?;
+            .ok_or_else(|| {
+                Error::invalid(
+                    path,
+                    format!("link {link}"),
+                    "the wheel needs a cylinder collision",
+                )
+            })?;
         wheel_radii.push(radius);
         wheel_points.push(frame(&frames, link, path)?.translation);
     }
     let wheel_radius = (wheel_radii[0] + wheel_radii[1]) / 2.0;
     let wheel_separation = (wheel_points[0].y - wheel_points[1].y).abs();
     if !(wheel_radius > 0.0 && wheel_separation > 0.0) {
-        return Err(Error::invalid(path, "wheels", "wheel radius and separation must be positive"));
+        return Err(Error::invalid(
+            path,
+            "wheels",
+            "wheel radius and separation must be positive",
+        ));
     }
 
     let footprint = base_footprint_box(&links, &frames, path)?;
     let (mass, center_of_mass, yaw_inertia) = planar_mass(&robot, &frames, path)?;
     let mount = |name: &str| -> Result<Mount> {
         let t = frame(&frames, name, path)?;
-        Ok(Mount { x: t.translation.x, y: t.translation.y, z: t.translation.z, yaw: t.yaw() })
+        Ok(Mount {
+            x: t.translation.x,
+            y: t.translation.y,
+            z: t.translation.z,
+            yaw: t.yaw(),
+        })
     };
     Ok(RobotModel {
         name: robot.name.clone(),
@@ -115,7 +136,24 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
 /// The pose of every link in the root frame, walking the joints from the root.
 fn frame_tree(robot: &urdf_rs::Robot, path: &Path) -> Result<HashMap<String, Transform>> {
     if !robot.links.iter().any(|l| l.name == ROOT_FRAME) {
-        return Err(Error::invalid(path, format!("link {ROOT_FRAME}"), "missing: the root frame on the floor is required"));
+        return Err(Error::invalid(
+            path,
+            format!("link {ROOT_FRAME}"),
+            "missing: the root frame on the floor is required",
+        ));
+    }
+    // A joint to or from an undeclared link would otherwise make up a frame
+    // the robot does not have.
+    for joint in &robot.joints {
+        for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+            if !robot.links.iter().any(|l| &l.name == link) {
+                return Err(Error::invalid(
+                    path,
+                    format!("joint {}", joint.name),
+                    format!("its {role} link {link} is missing (not declared as a link)"),
+                ));
+            }
+        }
     }
     let mut frames = HashMap::from([(ROOT_FRAME.to_string(), Transform::IDENTITY)]);
     // Joints may come in any order: sweep until no joint adds a frame.
@@ -126,7 +164,10 @@ fn frame_tree(robot: &urdf_rs::Robot, path: &Path) -> Result<HashMap<String, Tra
                 continue;
             }
             if let Some(parent) = frames.get(&joint.parent.link).copied() {
-                frames.insert(joint.child.link.clone(), parent.then(&Transform::from_pose(&joint.origin)));
+                frames.insert(
+                    joint.child.link.clone(),
+                    parent.then(&Transform::from_pose(&joint.origin)),
+                );
                 added = true;
             }
         }
@@ -139,7 +180,11 @@ fn frame_tree(robot: &urdf_rs::Robot, path: &Path) -> Result<HashMap<String, Tra
 
 fn frame(frames: &HashMap<String, Transform>, name: &str, path: &Path) -> Result<Transform> {
     frames.get(name).copied().ok_or_else(|| {
-        Error::invalid(path, format!("link {name}"), format!("missing, or not connected to {ROOT_FRAME}"))
+        Error::invalid(
+            path,
+            format!("link {name}"),
+            format!("missing, or not connected to {ROOT_FRAME}"),
+        )
     })
 }
 
@@ -158,9 +203,20 @@ fn base_footprint_box(
             urdf_rs::Geometry::Box { size } => Some((c, size.0)),
             _ => None,
         })
-        .ok_or_else(|| Error::invalid(path, format!("link {BASE_LINK}"), "needs a box collision for the footprint"))?;
+        .ok_or_else(|| {
+            Error::invalid(
+                path,
+                format!("link {BASE_LINK}"),
+                "needs a box collision for the footprint",
+            )
+        })?;
     let to_root = frame(frames, BASE_LINK, path)?.then(&Transform::from_pose(&collision.origin));
-    let mut fp = Footprint { min_x: f64::MAX, max_x: f64::MIN, min_y: f64::MAX, max_y: f64::MIN };
+    let mut fp = Footprint {
+        min_x: f64::MAX,
+        max_x: f64::MIN,
+        min_y: f64::MAX,
+        max_y: f64::MIN,
+    };
     for sx in [-0.5, 0.5] {
         for sy in [-0.5, 0.5] {
             for sz in [-0.5, 0.5] {
@@ -191,14 +247,20 @@ fn planar_mass(
             continue;
         }
         if !(m.is_finite() && m > 0.0) {
-            return Err(Error::invalid(path, format!("link {} inertial.mass", link.name), "must be positive"));
+            return Err(Error::invalid(
+                path,
+                format!("link {} inertial.mass", link.name),
+                "must be positive",
+            ));
         }
         let Some(link_frame) = frames.get(&link.name) else {
             continue;
         };
         let t = link_frame.then(&Transform::from_pose(&link.inertial.origin));
         let i = &link.inertial.inertia;
-        let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+        let tensor = Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
         let in_root = t.rotation.matrix() * tensor * t.rotation.matrix().transpose();
         parts.push((m, t.translation, in_root[(2, 2)]));
     }
@@ -222,5 +284,9 @@ fn caster_x(frames: &HashMap<String, Transform>) -> f64 {
         .filter(|(name, _)| name.contains("caster"))
         .map(|(_, t)| t.translation.x)
         .collect();
-    if xs.is_empty() { 0.0 } else { xs.iter().sum::<f64>() / xs.len() as f64 }
+    if xs.is_empty() {
+        0.0
+    } else {
+        xs.iter().sum::<f64>() / xs.len() as f64
+    }
 }

@@ -168,7 +168,10 @@ impl SensorConfig {
         let noises = [
             ("sensors.lidar.range_min", self.lidar.range_min),
             ("sensors.lidar.sigma_near", self.lidar.sigma_near),
-            ("sensors.lidar.sigma_far_fraction", self.lidar.sigma_far_fraction),
+            (
+                "sensors.lidar.sigma_far_fraction",
+                self.lidar.sigma_far_fraction,
+            ),
             ("sensors.imu.gyro_noise", self.imu.gyro_noise),
             ("sensors.imu.gyro_bias_sigma", self.imu.gyro_bias_sigma),
             ("sensors.imu.gyro_bias_walk", self.imu.gyro_bias_walk),
@@ -176,7 +179,10 @@ impl SensorConfig {
             ("sensors.imu.gyro_resolution", self.imu.gyro_resolution),
             ("sensors.imu.accel_noise", self.imu.accel_noise),
             ("sensors.magnetometer.noise", self.magnetometer.noise),
-            ("sensors.magnetometer.resolution", self.magnetometer.resolution),
+            (
+                "sensors.magnetometer.resolution",
+                self.magnetometer.resolution,
+            ),
         ];
         for (field, v) in noises {
             if !(v.is_finite() && v >= 0.0) {
@@ -184,17 +190,30 @@ impl SensorConfig {
             }
         }
         if !(0.0..=1.0).contains(&self.lidar.dropout) {
-            return Err(("sensors.lidar.dropout".into(), "must be a probability in [0, 1]".into()));
+            return Err((
+                "sensors.lidar.dropout".into(),
+                "must be a probability in [0, 1]".into(),
+            ));
         }
         if self.lidar.beams == 0 {
             return Err(("sensors.lidar.beams".into(), "must be at least 1".into()));
         }
         if self.lidar.range_min >= self.lidar.range_max {
-            return Err(("sensors.lidar.range_min".into(), "must be below range_max".into()));
+            return Err((
+                "sensors.lidar.range_min".into(),
+                "must be below range_max".into(),
+            ));
         }
         let m = &self.magnetometer;
-        if m.hard_iron.iter().chain(m.gain.iter()).any(|v| !v.is_finite()) {
-            return Err(("sensors.magnetometer".into(), "hard_iron and gain must be finite".into()));
+        if m.hard_iron
+            .iter()
+            .chain(m.gain.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err((
+                "sensors.magnetometer".into(),
+                "hard_iron and gain must be finite".into(),
+            ));
         }
         Ok(())
     }

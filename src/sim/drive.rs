@@ -21,7 +21,7 @@ pub const GRAVITY: f64 = 9.80665;
 const TRACTION_SWEEPS: usize = 8;
 
 /// The firmware's view of `/cmd_vel`: quantised, clamped, timed out.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Firmware {
     command: Twist,
     command_time: Option<Time>,
@@ -47,12 +47,6 @@ pub struct DriveTrain {
     radius: f64,
     half_separation: f64,
     load_per_wheel: f64,
-}
-
-impl Default for Firmware {
-    fn default() -> Self {
-        Firmware { command: Twist::default(), command_time: None }
-    }
 }
 
 impl DriveTrain {
@@ -84,10 +78,19 @@ impl DriveTrain {
             .command_time
             .is_some_and(|t| now.seconds() - t.seconds() <= p.command_timeout);
         let (v, w) = if fresh {
-            let quantise = |x: f64, step: f64, max: f64| ((x / step).round() * step).clamp(-max, max);
+            let quantise =
+                |x: f64, step: f64, max: f64| ((x / step).round() * step).clamp(-max, max);
             let v = quantise(self.firmware.command.linear.x, p.linear_step, p.max_linear);
-            let w = quantise(self.firmware.command.angular.z, p.angular_step, p.max_angular);
-            if v.is_finite() && w.is_finite() { (v, w) } else { (0.0, 0.0) }
+            let w = quantise(
+                self.firmware.command.angular.z,
+                p.angular_step,
+                p.max_angular,
+            );
+            if v.is_finite() && w.is_finite() {
+                (v, w)
+            } else {
+                (0.0, 0.0)
+            }
         } else {
             (0.0, 0.0)
         };
@@ -134,11 +137,15 @@ impl DriveTrain {
         let mut contact = [[0.0; 2]; 2];
         let mut arm = [[0.0; 2]; 2];
         for i in 0..2 {
-            contact[i] = [origin[0] + lateral[0] * sides[i], origin[1] + lateral[1] * sides[i]];
+            contact[i] = [
+                origin[0] + lateral[0] * sides[i],
+                origin[1] + lateral[1] * sides[i],
+            ];
             arm[i] = [contact[i][0] - com_x, contact[i][1] - com_y];
         }
         let cross = |r: [f64; 2], d: [f64; 2]| r[0] * d[1] - r[1] * d[0];
-        let effective = |r: [f64; 2], d: [f64; 2]| 1.0 / (1.0 / mass + cross(r, d).powi(2) * inv_inertia);
+        let effective =
+            |r: [f64; 2], d: [f64; 2]| 1.0 / (1.0 / mass + cross(r, d).powi(2) * inv_inertia);
         let limit = friction * self.load_per_wheel * dt;
         // Accumulated impulse per wheel in (forward, lateral) components.
         let mut impulse = [[0.0f64; 2]; 2];

@@ -42,7 +42,13 @@ impl ImuSensor {
     /// An IMU at rest with yaw 0, its residual bias drawn from `noise`.
     pub fn new(config: &ImuConfig, mut noise: NoiseStream) -> ImuSensor {
         let bias = noise.gaussian(config.gyro_bias_sigma);
-        ImuSensor { config: config.clone(), bias, yaw: 0.0, last_ns: None, noise }
+        ImuSensor {
+            config: config.clone(),
+            bias,
+            yaw: 0.0,
+            last_ns: None,
+            noise,
+        }
     }
 
     /// The gyro's current bias, rad/s (for evaluation).
@@ -58,7 +64,11 @@ impl ImuSensor {
         self.bias += self.noise.gaussian(c.gyro_bias_walk * dt.sqrt());
         let gyro = |raw: f64| {
             let lsb = (raw / c.gyro_resolution).round();
-            if lsb.abs() * c.gyro_resolution <= c.gyro_dead_band { 0.0 } else { lsb * c.gyro_resolution }
+            if lsb.abs() * c.gyro_resolution <= c.gyro_dead_band {
+                0.0
+            } else {
+                lsb * c.gyro_resolution
+            }
         };
         let rate_z = gyro(motion.yaw_rate + self.bias + self.noise.gaussian(c.gyro_noise));
         let rate_x = gyro(self.noise.gaussian(c.gyro_noise));

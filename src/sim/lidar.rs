@@ -61,9 +61,17 @@ impl Lidar {
         if self.noise.uniform() < c.dropout {
             return 0.0;
         }
-        let sigma = if range < 0.5 { c.sigma_near } else { c.sigma_far_fraction * range };
+        let sigma = if range < 0.5 {
+            c.sigma_near
+        } else {
+            c.sigma_far_fraction * range
+        };
         let noisy = ((range + self.noise.gaussian(sigma)) / c.resolution).round() * c.resolution;
-        if noisy < c.range_min || noisy > c.range_max { 0.0 } else { noisy as f32 }
+        if noisy < c.range_min || noisy > c.range_max {
+            0.0
+        } else {
+            noisy as f32
+        }
     }
 
     fn angle_increment(&self) -> f64 {

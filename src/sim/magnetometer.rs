@@ -22,7 +22,11 @@ pub struct Magnetometer {
 impl Magnetometer {
     /// A magnetometer on `mount`.
     pub fn new(config: &MagnetometerConfig, mount: Mount, noise: NoiseStream) -> Magnetometer {
-        Magnetometer { config: config.clone(), mount, noise }
+        Magnetometer {
+            config: config.clone(),
+            mount,
+            noise,
+        }
     }
 
     /// Where the sensor is in the map when the robot is at `pose` (x, y, z).
@@ -46,7 +50,11 @@ impl Magnetometer {
         let mut out = [0.0; 3];
         for (axis, value) in out.iter_mut().enumerate() {
             let raw = ideal[axis] * c.gain[axis] + c.hard_iron[axis] + self.noise.gaussian(c.noise);
-            *value = if c.resolution > 0.0 { (raw / c.resolution).round() * c.resolution } else { raw };
+            *value = if c.resolution > 0.0 {
+                (raw / c.resolution).round() * c.resolution
+            } else {
+                raw
+            };
         }
         let var = c.noise * c.noise + c.resolution * c.resolution / 12.0;
         MagneticFieldMsg {

@@ -95,13 +95,19 @@ impl Simulator {
                 "physics.rate {rate} Hz: must be at least 50 Hz and divide a second into whole nanoseconds"
             )));
         }
-        sensors.check().map_err(|(field, msg)| Error::Request(format!("{field}: {msg}")))?;
+        sensors
+            .check()
+            .map_err(|(field, msg)| Error::Request(format!("{field}: {msg}")))?;
         let physics = Physics::new(&world.shapes, robot, start, rate)?;
         let mut sim = Simulator {
             robot: robot.clone(),
             field: world.field.clone(),
             drive: DriveTrain::new(robot, robot.caster_x),
-            lidar: Lidar::new(&sensors.lidar, robot.scan_mount, NoiseStream::new(seed, "lidar")),
+            lidar: Lidar::new(
+                &sensors.lidar,
+                robot.scan_mount,
+                NoiseStream::new(seed, "lidar"),
+            ),
             imu: ImuSensor::new(&sensors.imu, NoiseStream::new(seed, "imu")),
             magnetometer: Magnetometer::new(
                 &sensors.magnetometer,
@@ -117,7 +123,10 @@ impl Simulator {
             now_ns: 0,
             imu_yaw: 0.0,
             last_imu_point_velocity: None,
-            truth: GroundTruth { pose: start, ..GroundTruth::default() },
+            truth: GroundTruth {
+                pose: start,
+                ..GroundTruth::default()
+            },
             contacts: ContactStats::default(),
             distance: 0.0,
             outbox: Vec::new(),
@@ -136,7 +145,8 @@ impl Simulator {
         }
         self.drive.advance_motors(dt, &self.robot);
         let body = &mut self.physics.world.bodies[self.physics.robot];
-        self.drive.apply_traction(body, dt, self.robot.params.contact.friction);
+        self.drive
+            .apply_traction(body, dt, self.robot.params.contact.friction);
         self.physics.world.step();
         self.now_ns += self.step_ns;
         let before = self.truth.pose;
@@ -217,7 +227,10 @@ impl Simulator {
         let (s, c) = pose.yaw.sin_cos();
         Motion {
             yaw_rate: self.truth.angular,
-            acceleration: [c * accel_world[0] + s * accel_world[1], -s * accel_world[0] + c * accel_world[1]],
+            acceleration: [
+                c * accel_world[0] + s * accel_world[1],
+                -s * accel_world[0] + c * accel_world[1],
+            ],
         }
     }
 
@@ -254,7 +267,8 @@ impl Simulator {
     /// The field the magnetometer would read now without noise or offsets, tesla
     /// (evaluation only).
     pub fn ideal_magnetometer(&self) -> nalgebra::Vector3<f64> {
-        self.magnetometer.ideal_reading(&self.truth.pose, &self.field)
+        self.magnetometer
+            .ideal_reading(&self.truth.pose, &self.field)
     }
 
     /// The physics state, for queries in tests and tools.

@@ -24,7 +24,12 @@ pub struct FirmwareOdometry {
 impl FirmwareOdometry {
     /// Odometry at the origin of `odom`.
     pub fn new(wheel_radius: f64, ticks_per_rev: u32) -> FirmwareOdometry {
-        FirmwareOdometry { wheel_radius, ticks_per_rev, pose: Pose2::default(), last: None }
+        FirmwareOdometry {
+            wheel_radius,
+            ticks_per_rev,
+            pose: Pose2::default(),
+            last: None,
+        }
     }
 
     fn rad_per_tick(&self) -> f64 {
@@ -58,13 +63,25 @@ impl FirmwareOdometry {
         let odom = Odometry {
             header: Header::new(stamp, "odom"),
             child_frame_id: "base_footprint".to_string(),
-            pose: PoseWithCovariance { pose: Pose::planar(&self.pose), covariance: [0.0; 36] },
-            twist: TwistWithCovariance { twist: Twist::planar(v, w), covariance: [0.0; 36] },
+            pose: PoseWithCovariance {
+                pose: Pose::planar(&self.pose),
+                covariance: [0.0; 36],
+            },
+            twist: TwistWithCovariance {
+                twist: Twist::planar(v, w),
+                covariance: [0.0; 36],
+            },
         };
         let joints = JointState {
             header: Header::new(stamp, "base_link"),
-            name: vec!["wheel_left_joint".to_string(), "wheel_right_joint".to_string()],
-            position: vec![ticks[0] as f64 * self.rad_per_tick(), ticks[1] as f64 * self.rad_per_tick()],
+            name: vec![
+                "wheel_left_joint".to_string(),
+                "wheel_right_joint".to_string(),
+            ],
+            position: vec![
+                ticks[0] as f64 * self.rad_per_tick(),
+                ticks[1] as f64 * self.rad_per_tick(),
+            ],
             velocity: wheel_speed.to_vec(),
             effort: Vec::new(),
         };

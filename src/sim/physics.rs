@@ -34,42 +34,65 @@ pub fn collider_for(shape: &Shape) -> Option<ColliderBuilder> {
             ColliderBuilder::ball(*radius as f32).translation(Vector::new(*cx as f32, *cy as f32)),
         ),
         Shape::Polygon(points) => {
-            let pts: Vec<Vector> = points.iter().map(|&(x, y)| Vector::new(x as f32, y as f32)).collect();
+            let pts: Vec<Vector> = points
+                .iter()
+                .map(|&(x, y)| Vector::new(x as f32, y as f32))
+                .collect();
             ColliderBuilder::convex_hull(&pts)
         }
     }
 }
 
 fn rect_collider(r: &Rect) -> ColliderBuilder {
-    ColliderBuilder::cuboid(r.half_x as f32, r.half_y as f32)
-        .position(Pose::new(Vector::new(r.cx as f32, r.cy as f32), r.yaw as f32))
+    ColliderBuilder::cuboid(r.half_x as f32, r.half_y as f32).position(Pose::new(
+        Vector::new(r.cx as f32, r.cy as f32),
+        r.yaw as f32,
+    ))
 }
 
 impl Physics {
     /// Builds the world's solids and the robot at `start`.
-    pub fn new(shapes: &[Shape], robot: &RobotModel, start: Pose2, rate_hz: f64) -> Result<Physics> {
-        let mut world = PhysicsWorld::default();
-        world.gravity = Vector::ZERO;
+    pub fn new(
+        shapes: &[Shape],
+        robot: &RobotModel,
+        start: Pose2,
+        rate_hz: f64,
+    ) -> Result<Physics> {
+        let mut world = PhysicsWorld {
+            gravity: Vector::ZERO,
+            ..PhysicsWorld::default()
+        };
         world.integration_parameters.dt = (1.0 / rate_hz) as f32;
         // Our lengths are a robot's, not a game's: tolerances of 0.5 mm, not 5 mm.
         world.integration_parameters.length_unit = 0.1;
         let statics = world.bodies.insert(RigidBodyBuilder::fixed());
         for (i, shape) in shapes.iter().enumerate() {
-            let collider = collider_for(shape)
-                .ok_or_else(|| Error::Request(format!("shape {i} is degenerate and cannot collide")))?;
-            world.colliders.insert_with_parent(collider.friction(SHELL_FRICTION), statics, &mut world.bodies);
+            let collider = collider_for(shape).ok_or_else(|| {
+                Error::Request(format!("shape {i} is degenerate and cannot collide"))
+            })?;
+            world.colliders.insert_with_parent(
+                collider.friction(SHELL_FRICTION),
+                statics,
+                &mut world.bodies,
+            );
         }
         let fp = &robot.footprint;
         let (com_x, com_y) = robot.center_of_mass;
         let body = RigidBodyBuilder::dynamic()
-            .pose(Pose::new(Vector::new(start.x as f32, start.y as f32), start.yaw as f32))
+            .pose(Pose::new(
+                Vector::new(start.x as f32, start.y as f32),
+                start.yaw as f32,
+            ))
             .can_sleep(false)
             .ccd_enabled(true);
         let collider = ColliderBuilder::cuboid(
             ((fp.max_x - fp.min_x) / 2.0) as f32,
             ((fp.max_y - fp.min_y) / 2.0) as f32,
         )
-        .translation(Vector::new(((fp.max_x + fp.min_x) / 2.0) as f32, ((fp.max_y + fp.min_y) / 2.0) as f32))
+        .translation(Vector::new(
+            ((fp.max_x + fp.min_x) / 2.0) as f32,
+            ((fp.max_y + fp.min_y) / 2.0) as f32,
+        ))
         .friction(SHELL_FRICTION)
         .density(0.0)
         .mass_properties(MassProperties::new(
@@ -78,13 +101,22 @@ impl Physics {
             robot.yaw_inertia as f32,
         ));
         let (robot_handle, robot_collider) = world.insert(body, collider);
-        Ok(Physics { world, robot: robot_handle, robot_collider, obstacles: BTreeMap::new() })
+        Ok(Physics {
+            world,
+            robot: robot_handle,
+            robot_collider,
+            obstacles: BTreeMap::new(),
+        })
     }
 
     /// The robot's `base_footprint` pose in the map frame.
     pub fn robot_pose(&self) -> Pose2 {
         let p = self.world.bodies[self.robot].position();
-        Pose2::new(p.translation.x as f64, p.translation.y as f64, p.rotation.angle() as f64)
+        Pose2::new(
+            p.translation.x as f64,
+            p.translation.y as f64,
+            p.rotation.angle() as f64,
+        )
     }
 
     /// Places a kinematic obstacle (replacing one of the same name).
@@ -92,8 +124,10 @@ impl Physics {
         self.remove_obstacle(name);
         let collider = collider_for(shape)
             .ok_or_else(|| Error::Request(format!("obstacle {name}: degenerate shape")))?;
-        let body = RigidBodyBuilder::kinematic_position_based()
-            .pose(Pose::new(Vector::new(pose.x as f32, pose.y as f32), pose.yaw as f32));
+        let body = RigidBodyBuilder::kinematic_position_based().pose(Pose::new(
+            Vector::new(pose.x as f32, pose.y as f32),
+            pose.yaw as f32,
+        ));
         let (handle, _) = self.world.insert(body, collider.friction(SHELL_FRICTION));
         self.obstacles.insert(name.to_string(), handle);
         Ok(())
@@ -105,8 +139,10 @@ impl Physics {
             .obstacles
             .get(name)
             .ok_or_else(|| Error::Request(format!("no obstacle named {name} to move")))?;
-        self.world.bodies[handle]
-            .set_next_kinematic_position(Pose::new(Vector::new(pose.x as f32, pose.y as f32), pose.yaw as f32));
+        self.world.bodies[handle].set_next_kinematic_position(Pose::new(
+            Vector::new(pose.x as f32, pose.y as f32),
+            pose.yaw as f32,
+        ));
         Ok(())
     }
 
@@ -125,9 +161,17 @@ impl Physics {
     /// `max_range`; the robot's own body is never hit.
     pub fn cast_ray(&self, x: f64, y: f64, angle: f64, max_range: f64) -> Option<f64> {
         let (s, c) = angle.sin_cos();
-        let ray = Ray::new(Vector::new(x as f32, y as f32), Vector::new(c as f32, s as f32));
+        let ray = Ray::new(
+            Vector::new(x as f32, y as f32),
+            Vector::new(c as f32, s as f32),
+        );
         self.world
-            .cast_ray(&ray, max_range as f32, true, QueryFilter::default().exclude_rigid_body(self.robot))
+            .cast_ray(
+                &ray,
+                max_range as f32,
+                true,
+                QueryFilter::default().exclude_rigid_body(self.robot),
+            )
             .map(|(_, toi)| toi as f64)
     }
 
@@ -136,7 +180,11 @@ impl Physics {
     pub fn robot_contact(&self) -> (bool, f64) {
         let mut touching = false;
         let mut depth = 0.0f64;
-        for pair in self.world.narrow_phase.contact_pairs_with(self.robot_collider) {
+        for pair in self
+            .world
+            .narrow_phase
+            .contact_pairs_with(self.robot_collider)
+        {
             // Touching as the solver sees it: it keeps resting contacts a hair
             // apart, so a zero distance would miss them.
             if let PairContacts::Rigid(contacts) = &pair.contacts

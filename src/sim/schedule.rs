@@ -11,7 +11,10 @@ pub struct Schedule {
 impl Schedule {
     /// A source at `rate_hz`, first sample at time 0.
     pub fn new(rate_hz: f64) -> Schedule {
-        Schedule { period_ns: 1e9 / rate_hz, count: 0 }
+        Schedule {
+            period_ns: 1e9 / rate_hz,
+            count: 0,
+        }
     }
 
     /// The time of the next sample, ns.
@@ -43,7 +46,9 @@ mod tests {
     #[test]
     fn thirty_hertz_has_thirty_samples_a_second() {
         let mut s = Schedule::new(30.0);
-        let n = (0..=500).filter(|k| s.take_due(k * 2_000_000).is_some()).count();
+        let n = (0..=500)
+            .filter(|k| s.take_due(k * 2_000_000).is_some())
+            .count();
         // Samples at 0, 1/30, ..., 30/30 s: 31 in the closed second.
         assert_eq!(n, 31);
     }

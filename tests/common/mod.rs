@@ -12,18 +12,34 @@ use std::path::Path;
 
 /// The Waffle Pi from the shipped URDF.
 pub fn waffle() -> RobotModel {
-    RobotModel::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/turtlebot3_waffle_pi.urdf")))
-        .expect("the shipped robot loads")
+    RobotModel::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robots/turtlebot3_waffle_pi.urdf"
+    )))
+    .expect("the shipped robot loads")
 }
 
 /// A square room of inner side `side` centred on the origin, walls 0.1 m thick.
 pub fn square_room(side: f64) -> World {
     let h = side / 2.0;
     let t = 0.05;
-    let wall = |cx, cy, hx, hy| Shape::Rect(Rect { cx, cy, half_x: hx, half_y: hy, yaw: 0.0 });
+    let wall = |cx, cy, hx, hy| {
+        Shape::Rect(Rect {
+            cx,
+            cy,
+            half_x: hx,
+            half_y: hy,
+            yaw: 0.0,
+        })
+    };
     World {
         name: "square".into(),
-        bounds: Bounds { min_x: -h - 2.0 * t, min_y: -h - 2.0 * t, max_x: h + 2.0 * t, max_y: h + 2.0 * t },
+        bounds: Bounds {
+            min_x: -h - 2.0 * t,
+            min_y: -h - 2.0 * t,
+            max_x: h + 2.0 * t,
+            max_y: h + 2.0 * t,
+        },
         shapes: vec![
             wall(h + t, 0.0, t, h + 2.0 * t),
             wall(-h - t, 0.0, t, h + 2.0 * t),
@@ -38,6 +54,13 @@ pub fn square_room(side: f64) -> World {
 
 /// A simulator with default physics and sensors.
 pub fn simulator(world: &World, start: Pose2, seed: u64) -> Simulator {
-    Simulator::new(world, &waffle(), start, &PhysicsConfig::default(), &SensorConfig::default(), seed)
-        .expect("simulator builds")
+    Simulator::new(
+        world,
+        &waffle(),
+        start,
+        &PhysicsConfig::default(),
+        &SensorConfig::default(),
+        seed,
+    )
+    .expect("simulator builds")
 }
