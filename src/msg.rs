@@ -246,7 +246,8 @@ pub struct JointState {
     pub effort: Vec<f64>,
 }
 
-/// Any message the robot publishes.
+/// Any message the robot publishes (odometry boxed: its two 6×6
+/// covariances would make every message as large).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Message {
     /// `/scan`.

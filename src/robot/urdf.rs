@@ -142,6 +142,19 @@ fn frame_tree(robot: &urdf_rs::Robot, path: &Path) -> Result<HashMap<String, Tra
             "missing: the root frame on the floor is required",
         ));
     }
+    // A joint to or from an undeclared link would otherwise make up a frame
+    // the robot does not have.
+    for joint in &robot.joints {
+        for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+            if !robot.links.iter().any(|l| &l.name == link) {
+                return Err(Error::invalid(
+                    path,
+                    format!("joint {}", joint.name),
+                    format!("its {role} link {link} is missing (not declared as a link)"),
+                ));
+            }
+        }
+    }
     let mut frames = HashMap::from([(ROOT_FRAME.to_string(), Transform::IDENTITY)]);
     // Joints may come in any order: sweep until no joint adds a frame.
     loop {
