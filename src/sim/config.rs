@@ -70,9 +70,13 @@ impl Default for LidarConfig {
 pub struct ImuConfig {
     /// Sample and publish rate, Hz (ROS 1 firmware: 200 Hz).
     pub rate: f64,
-    /// Gyro white noise per sample, rad/s (Gazebo model: 2e-4, facts §4.2).
+    /// Gyro white noise per sample, rad/s: the MPU-9250's ≈ 0.01 °/s/√Hz over
+    /// its 41 Hz low-pass (facts §4.1, density unconfirmed) ≈ 1.1e-3, about one
+    /// LSB. Gazebo's 2e-4 (facts §4.2) is below one LSB, which would leave the
+    /// rounding undithered.
     pub gyro_noise: f64,
-    /// σ of the gyro bias left after the start-up calibration, rad/s.
+    /// σ of the gyro bias left after the start-up calibration, rad/s: 512
+    /// samples averaged (facts §4.1) leave about gyro_noise / √512.
     pub gyro_bias_sigma: f64,
     /// Gyro bias random walk, rad/s per √s.
     pub gyro_bias_walk: f64,
@@ -88,8 +92,8 @@ impl Default for ImuConfig {
     fn default() -> Self {
         ImuConfig {
             rate: 200.0,
-            gyro_noise: 2e-4,
-            gyro_bias_sigma: 5e-4,
+            gyro_noise: 1.1e-3,
+            gyro_bias_sigma: 5e-5,
             gyro_bias_walk: 5e-5,
             gyro_dead_band: 0.0032,
             gyro_resolution: 0.0010642,

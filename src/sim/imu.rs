@@ -29,6 +29,8 @@ pub struct Motion {
 pub struct ImuSensor {
     config: ImuConfig,
     bias: f64,
+    /// The last three raw readings of each gyro axis, LSB (x, y, z).
+    history: [[f64; 3]; 3],
     yaw: f64,
     last_ns: Option<u64>,
     noise: NoiseStream,
@@ -45,6 +47,7 @@ impl ImuSensor {
         ImuSensor {
             config: config.clone(),
             bias,
+            history: [[0.0; 3]; 3],
             yaw: 0.0,
             last_ns: None,
             noise,
@@ -62,17 +65,18 @@ impl ImuSensor {
         let dt = self.last_ns.map_or(0.0, |t| (now_ns - t) as f64 * 1e-9);
         self.last_ns = Some(now_ns);
         self.bias += self.noise.gaussian(c.gyro_bias_walk * dt.sqrt());
-        let gyro = |raw: f64| {
-            let lsb = (raw / c.gyro_resolution).round();
-            if lsb.abs() * c.gyro_resolution <= c.gyro_dead_band {
-                0.0
-            } else {
-                lsb * c.gyro_resolution
-            }
-        };
-        let rate_z = gyro(motion.yaw_rate + self.bias + self.noise.gaussian(c.gyro_noise));
-        let rate_x = gyro(self.noise.gaussian(c.gyro_noise));
-        let rate_y = gyro(self.noise.gaussian(c.gyro_noise));
+        let truth = [0.0, 0.0, motion.yaw_rate + self.bias];
+        let mut rate = [0.0; 3];
+        for axis in 0..3 {
+            // The firmware's path: 16-bit raw, a 3-sample moving average, then
+            // the dead-band (facts §4.1).
+            let raw = ((truth[axis] + self.noise.gaussian(c.gyro_noise)) / c.gyro_resolution).round();
+            let h = &mut self.history[axis];
+            *h = [h[1], h[2], raw];
+            let mean = (h[0] + h[1] + h[2]) / 3.0 * c.gyro_resolution;
+            rate[axis] = if mean.abs() <= c.gyro_dead_band { 0.0 } else { mean };
+        }
+        let [rate_x, rate_y, rate_z] = rate;
         self.yaw = crate::pose::wrap_angle(self.yaw + rate_z * dt);
         let accel = Vector3::new(
             motion.acceleration[0] + self.noise.gaussian(c.accel_noise),
