@@ -4,5 +4,6 @@
 //! The crate map, one line a module:
 
 pub mod error; // one error type naming the file and field
+pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs

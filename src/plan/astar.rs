@@ -1,0 +1,157 @@
+//! A*: best-first by cost so far plus an admissible, consistent estimate of
+//! the cost to go, so it expands no more cells than Dijkstra and returns the
+//! same optimal length.
+
+use crate::plan::best_first::{self, Estimate};
+use crate::plan::graph::{DIAGONAL, GridGraph, STRAIGHT};
+use crate::plan::grid::Cell;
+use crate::plan::metrics::Outcome;
+use crate::plan::workspace::PlannerWorkspace;
+
+/// `⌊√(dx² + dy²) · DIAGONAL / √2⌋`, computed exactly in integers.
+///
+/// Scaling by `DIAGONAL / √2` (just below `STRAIGHT`) keeps the estimate
+/// under the fixed-point diagonal cost too; taking the exact floor of an
+/// exactly consistent real estimate keeps it consistent with integer costs
+/// (a float rounding can break that by one unit).
+#[inline(always)]
+fn euclid_fixed(ax: u64, ay: u64) -> u64 {
+    let m = (ax as u128 * ax as u128 + ay as u128 * ay as u128)
+        * (DIAGONAL as u128 * DIAGONAL as u128)
+        / 2;
+    let mut s = (m as f64).sqrt() as u128;
+    while s * s > m {
+        s -= 1;
+    }
+    while (s + 1) * (s + 1) <= m {
+        s += 1;
+    }
+    s as u64
+}
+
+/// The estimate A* uses for the cost to go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Heuristic {
+    /// Straight-line distance √(dx² + dy²): admissible on both connectivities.
+    Euclidean,
+    /// `|dx| + |dy|`: exact on an empty 4-connected grid, so the tightest
+    /// admissible estimate there; *not* admissible on the 8-connected grid.
+    ///
+    /// The thesis's MATLAB listing computed `dx + dy` without the absolute
+    /// values, which is negative whenever the goal lies below or left of the
+    /// cell; here the absolute values are taken.
+    Manhattan,
+    /// `max(|dx|, |dy|) + (√2 − 1)·min(|dx|, |dy|)`: exact on an empty
+    /// 8-connected grid (the 8-connected counterpart of Manhattan).
+    Octile,
+}
+
+impl Heuristic {
+    /// The estimate from `from` to `to`, in cell lengths, exactly as the
+    /// search uses it (it works in fixed point; see `graph::STRAIGHT`).
+    pub fn estimate(self, from: Cell, to: Cell) -> f64 {
+        let dx = to.x as i64 - from.x as i64;
+        let dy = to.y as i64 - from.y as i64;
+        fixed(self, dx, dy) as f64 / STRAIGHT as f64
+    }
+
+    /// Whether the estimate never exceeds the true cost on this connectivity.
+    pub fn admissible(self, eight_connected: bool) -> bool {
+        !(eight_connected && self == Heuristic::Manhattan)
+    }
+}
+
+#[inline(always)]
+fn fixed(h: Heuristic, dx: i64, dy: i64) -> u64 {
+    let (ax, ay) = (dx.unsigned_abs(), dy.unsigned_abs());
+    match h {
+        Heuristic::Manhattan => (ax + ay) * STRAIGHT,
+        Heuristic::Euclidean => euclid_fixed(ax, ay),
+        Heuristic::Octile => {
+            let (lo, hi) = (ax.min(ay), ax.max(ay));
+            (hi - lo) * STRAIGHT + lo * DIAGONAL
+        }
+    }
+}
+
+macro_rules! estimate_type {
+    ($name:ident, $h:expr) => {
+        struct $name;
+        impl Estimate for $name {
+            #[inline(always)]
+            fn estimate(&self, dx: i64, dy: i64) -> u64 {
+                fixed($h, dx, dy)
+            }
+        }
+    };
+}
+
+estimate_type!(ManhattanEstimate, Heuristic::Manhattan);
+estimate_type!(EuclideanEstimate, Heuristic::Euclidean);
+estimate_type!(OctileEstimate, Heuristic::Octile);
+
+/// Searches from padded index `start` to `goal` with heuristic `h`.
+pub(crate) fn search<const EIGHT: bool>(
+    graph: &GridGraph,
+    ws: &mut PlannerWorkspace,
+    start: usize,
+    goal: usize,
+    h: Heuristic,
+) -> Outcome {
+    match h {
+        Heuristic::Manhattan => {
+            best_first::search::<_, EIGHT>(graph, ws, start, goal, &ManhattanEstimate)
+        }
+        Heuristic::Euclidean => {
+            best_first::search::<_, EIGHT>(graph, ws, start, goal, &EuclideanEstimate)
+        }
+        Heuristic::Octile => {
+            best_first::search::<_, EIGHT>(graph, ws, start, goal, &OctileEstimate)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn manhattan_takes_absolute_values() {
+        let c = Cell::new(5, 5);
+        assert_eq!(Heuristic::Manhattan.estimate(c, Cell::new(2, 9)), 7.0);
+        assert_eq!(Heuristic::Manhattan.estimate(c, Cell::new(1, 1)), 8.0);
+    }
+
+    #[test]
+    fn estimates_are_consistent_with_the_move_costs() {
+        // h(u) ≤ c(u, v) + h(v) for every move, at many offsets.
+        for h in [
+            Heuristic::Euclidean,
+            Heuristic::Manhattan,
+            Heuristic::Octile,
+        ] {
+            for dx in -40i64..=40 {
+                for dy in -40i64..=40 {
+                    let moves: &[(i64, i64)] = if h == Heuristic::Manhattan {
+                        &crate::plan::graph::MOVES[..4]
+                    } else {
+                        &crate::plan::graph::MOVES
+                    };
+                    for &(mx, my) in moves {
+                        let c = if mx != 0 && my != 0 {
+                            DIAGONAL
+                        } else {
+                            STRAIGHT
+                        };
+                        assert!(
+                            fixed(h, dx, dy) <= c + fixed(h, dx - mx, dy - my),
+                            "{h:?} ({dx}, {dy}) by ({mx}, {my}): {} > {c} + {}",
+                            fixed(h, dx, dy),
+                            fixed(h, dx - mx, dy - my)
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

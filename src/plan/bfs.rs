@@ -1,0 +1,50 @@
+//! Breadth-first search: the frontier is a FIFO queue, so cells are
+//! expanded in order of their number of moves from the start. Optimal on the
+//! 4-connected unit-cost grid (every move costs the same).
+
+use crate::plan::graph::GridGraph;
+use crate::plan::metrics::Outcome;
+use crate::plan::workspace::PlannerWorkspace;
+
+/// Searches from padded index `start` to `goal`. The goal test is made when a
+/// cell is expanded (dequeued), as for the other planners, so expanded-node
+/// counts compare like for like.
+pub(crate) fn search<const EIGHT: bool>(
+    graph: &GridGraph,
+    ws: &mut PlannerWorkspace,
+    start: usize,
+    goal: usize,
+) -> Outcome {
+    let reached = ws.begin(graph.padded_len(), false);
+    let expanded_mark = reached + 1;
+    let degree = if EIGHT { 8 } else { 4 };
+    let mut out = Outcome::default();
+    ws.mark[start] = reached;
+    ws.queue.push_back(start as u32);
+    out.frontier_peak = 1;
+    while let Some(u) = ws.queue.pop_front() {
+        let u = u as usize;
+        ws.mark[u] = expanded_mark;
+        out.expanded += 1;
+        if u == goal {
+            out.found = true;
+            break;
+        }
+        for k in 0..degree {
+            if !graph.can_move(u, k) {
+                continue;
+            }
+            let v = u.wrapping_add_signed(graph.offsets[k]);
+            if ws.mark[v] >= reached {
+                continue;
+            }
+            ws.mark[v] = reached;
+            ws.parent[v] = k as u8;
+            ws.queue.push_back(v as u32);
+        }
+        out.frontier_peak = out.frontier_peak.max(ws.queue.len());
+    }
+    out.frontier_entry_bytes = size_of::<u32>();
+    out.per_cell_bytes = size_of::<u32>() + size_of::<u8>();
+    out
+}

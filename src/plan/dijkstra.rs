@@ -1,0 +1,27 @@
+//! Dijkstra's algorithm: best-first by cost from the start alone (A* with a
+//! zero estimate). Optimal for any non-negative move costs, so on both the
+//! 4- and 8-connected grids.
+
+use crate::plan::best_first::{self, Estimate};
+use crate::plan::graph::GridGraph;
+use crate::plan::metrics::Outcome;
+use crate::plan::workspace::PlannerWorkspace;
+
+struct Zero;
+
+impl Estimate for Zero {
+    #[inline(always)]
+    fn estimate(&self, _dx: i64, _dy: i64) -> u64 {
+        0
+    }
+}
+
+/// Searches from padded index `start` to `goal`.
+pub(crate) fn search<const EIGHT: bool>(
+    graph: &GridGraph,
+    ws: &mut PlannerWorkspace,
+    start: usize,
+    goal: usize,
+) -> Outcome {
+    best_first::search::<Zero, EIGHT>(graph, ws, start, goal, &Zero)
+}
