@@ -16,17 +16,26 @@ use crate::plan::workspace::PlannerWorkspace;
 /// (a float rounding can break that by one unit).
 #[inline(always)]
 fn euclid_fixed(ax: u64, ay: u64) -> u64 {
-    let m = (ax as u128 * ax as u128 + ay as u128 * ay as u128)
-        * (DIAGONAL as u128 * DIAGONAL as u128)
-        / 2;
-    let mut s = (m as f64).sqrt() as u128;
-    while s * s > m {
-        s -= 1;
+    const D2: u64 = DIAGONAL * DIAGONAL;
+    let d2 = ax * ax + ay * ay;
+    if d2 >= 1 << 31 {
+        return euclid_fixed_wide(d2);
     }
-    while (s + 1) * (s + 1) <= m {
+    // m < 2^31 · 2^33 / 2 = 2^63 fits in u64; the float root is off by at most one.
+    let m = d2 * (D2 / 2) + d2 * (D2 % 2) / 2;
+    let mut s = (m as f64).sqrt() as u64;
+    if s * s > m {
+        s -= 1;
+    } else if (s + 1) * (s + 1) <= m {
         s += 1;
     }
-    s as u64
+    s
+}
+
+#[cold]
+fn euclid_fixed_wide(d2: u64) -> u64 {
+    let m = d2 as u128 * (DIAGONAL as u128 * DIAGONAL as u128) / 2;
+    m.isqrt() as u64
 }
 
 /// The estimate A* uses for the cost to go.
@@ -114,6 +123,25 @@ pub(crate) fn search<const EIGHT: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn euclid_is_the_exact_floor() {
+        for (ax, ay) in [
+            (0u64, 0u64),
+            (1, 0),
+            (1, 1),
+            (3, 4),
+            (40, 40),
+            (46_340, 46_340),
+            (70_000, 3),
+        ] {
+            let wide = euclid_fixed_wide(ax * ax + ay * ay);
+            assert_eq!(euclid_fixed(ax, ay), wide, "({ax}, {ay})");
+            let real =
+                ((ax * ax + ay * ay) as f64).sqrt() * DIAGONAL as f64 / std::f64::consts::SQRT_2;
+            assert!((wide as f64 - real).abs() <= 1.0);
+        }
+    }
 
     #[test]
     fn manhattan_takes_absolute_values() {
