@@ -141,7 +141,7 @@ fn pf_astar(pf: &PfGrid, s: u32, g: u32, h: Heuristic) -> Option<(Vec<u32>, u64)
     pathfinding::prelude::astar(
         &s,
         |&u| pf.successors(u),
-        |&u| (h.estimate(pf.cell(u), goal) * STRAIGHT as f64) as u64,
+        |&u| (h.estimate(Connectivity::Four, pf.cell(u), goal) * STRAIGHT as f64) as u64,
         |&u| u == g,
     )
 }

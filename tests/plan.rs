@@ -221,7 +221,7 @@ fn heuristics_never_exceed_the_true_remaining_cost() {
                     continue;
                 };
                 for &h in heuristics {
-                    let est = h.estimate(c, goal);
+                    let est = h.estimate(conn, c, goal);
                     assert!(
                         est <= truth.length_cells + 1e-9,
                         "{h:?} {conn}: {c}→{goal} estimate {est} > {}",
@@ -475,15 +475,19 @@ fn memory_is_counted_from_the_search_structures() {
     let padded = 62 * 52;
     let mut planner = Planner::new(&grid, Connectivity::Four);
     let bfs = planner.plan(Algorithm::Bfs, s, g).unwrap();
-    assert_eq!(bfs.memory.per_cell_bytes, padded * (4 + 1));
+    assert_eq!(bfs.memory.per_cell_bytes, padded * 4);
     assert_eq!(bfs.memory.frontier_peak_bytes % 4, 0);
     let dij = planner.plan(Algorithm::Dijkstra, s, g).unwrap();
-    assert_eq!(dij.memory.per_cell_bytes, padded * (4 + 1 + 8));
-    assert_eq!(dij.memory.frontier_peak_bytes % 16, 0);
+    assert_eq!(dij.memory.per_cell_bytes, padded * (4 + 8));
+    assert_eq!(dij.memory.frontier_peak_bytes % 4, 0);
     assert!(bfs.memory.frontier_peak_bytes > 0 && dij.memory.frontier_peak_bytes > 0);
     assert!(bfs.memory.total_bytes() < dij.memory.total_bytes());
     // The frontier can never hold more than the search touched.
-    assert!(dij.memory.frontier_peak_bytes <= 16 * 4 * dij.expanded);
+    assert!(dij.memory.frontier_peak_bytes <= 4 * 4 * dij.expanded);
+    let eight = Planner::new(&grid, Connectivity::Eight)
+        .plan(Algorithm::Dijkstra, s, g)
+        .unwrap();
+    assert_eq!(eight.memory.frontier_peak_bytes % 16, 0);
 }
 
 #[test]

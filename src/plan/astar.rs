@@ -3,7 +3,8 @@
 //! same optimal length.
 
 use crate::plan::best_first::{self, Estimate};
-use crate::plan::graph::{DIAGONAL, GridGraph, STRAIGHT};
+use crate::plan::buckets::UNIT;
+use crate::plan::graph::{Connectivity, DIAGONAL, GridGraph, STRAIGHT};
 use crate::plan::grid::Cell;
 use crate::plan::metrics::Outcome;
 use crate::plan::workspace::PlannerWorkspace;
@@ -57,11 +58,17 @@ pub enum Heuristic {
 
 impl Heuristic {
     /// The estimate from `from` to `to`, in cell lengths, exactly as the
-    /// search uses it (it works in fixed point; see `graph::STRAIGHT`).
-    pub fn estimate(self, from: Cell, to: Cell) -> f64 {
+    /// search on `connectivity` uses it: in fixed point (see
+    /// `graph::STRAIGHT`), and on the 4-connected grid rounded down to 1/64
+    /// of a cell (the bucket queue's key unit).
+    pub fn estimate(self, connectivity: Connectivity, from: Cell, to: Cell) -> f64 {
         let dx = to.x as i64 - from.x as i64;
         let dy = to.y as i64 - from.y as i64;
-        fixed(self, dx, dy) as f64 / STRAIGHT as f64
+        let mut e = fixed(self, dx, dy);
+        if connectivity == Connectivity::Four {
+            e = e / UNIT * UNIT;
+        }
+        e as f64 / STRAIGHT as f64
     }
 
     /// Whether the estimate never exceeds the true cost on this connectivity.
@@ -109,14 +116,12 @@ pub(crate) fn search<const EIGHT: bool>(
 ) -> Outcome {
     match h {
         Heuristic::Manhattan => {
-            best_first::search::<_, EIGHT>(graph, ws, start, goal, &ManhattanEstimate)
+            best_first::search::<_, EIGHT>(graph, ws, start, goal, ManhattanEstimate)
         }
         Heuristic::Euclidean => {
-            best_first::search::<_, EIGHT>(graph, ws, start, goal, &EuclideanEstimate)
+            best_first::search::<_, EIGHT>(graph, ws, start, goal, EuclideanEstimate)
         }
-        Heuristic::Octile => {
-            best_first::search::<_, EIGHT>(graph, ws, start, goal, &OctileEstimate)
-        }
+        Heuristic::Octile => best_first::search::<_, EIGHT>(graph, ws, start, goal, OctileEstimate),
     }
 }
 
@@ -146,8 +151,9 @@ mod tests {
     #[test]
     fn manhattan_takes_absolute_values() {
         let c = Cell::new(5, 5);
-        assert_eq!(Heuristic::Manhattan.estimate(c, Cell::new(2, 9)), 7.0);
-        assert_eq!(Heuristic::Manhattan.estimate(c, Cell::new(1, 1)), 8.0);
+        let four = Connectivity::Four;
+        assert_eq!(Heuristic::Manhattan.estimate(four, c, Cell::new(2, 9)), 7.0);
+        assert_eq!(Heuristic::Manhattan.estimate(four, c, Cell::new(1, 1)), 8.0);
     }
 
     #[test]

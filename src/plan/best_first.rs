@@ -1,110 +1,156 @@
 //! The best-first search shared by Dijkstra (zero heuristic) and A*.
 //!
-//! The frontier is a binary max-heap of packed `u128` keys
-//! `(!f, g, !index)`: the entry popped first has the smallest `f = g + h`,
-//! then the largest `g` (the one closest to the goal), then the smallest
-//! cell index. That is the deterministic tie-break; packing it into one
-//! integer keeps heap entries at 16 bytes and comparisons to one instruction.
-//! Stale entries (a cell reached again more cheaply) are skipped on pop.
+//! The frontier is keyed by `f = g + h`: a bucket queue on the 4-connected
+//! grid (see `buckets`), a radix heap on the 8-connected one (see `queue`),
+//! both monotone priority queues, popping equal keys last in, first out. Every
+//! estimate here is consistent, so the first time a cell is popped its cost
+//! is final: later entries for it are stale and skipped, and an expanded
+//! cell is never reopened. A cell is pushed again only when reached more
+//! cheaply.
 
-use crate::plan::graph::GridGraph;
+use crate::plan::buckets::{BucketQueue, UNIT};
+use crate::plan::graph::{GridGraph, MOVES};
 use crate::plan::metrics::Outcome;
+use crate::plan::queue::{Entry, RadixHeap};
 use crate::plan::workspace::PlannerWorkspace;
 
-const MASK48: u64 = (1 << 48) - 1;
+/// A monotone priority queue of padded cell indices.
+pub(crate) trait Frontier {
+    /// Bytes one entry takes.
+    const ENTRY_BYTES: usize;
+    /// Adds a cell.
+    fn push(&mut self, key: u64, index: u32);
+    /// Removes a cell with the smallest key.
+    fn pop(&mut self) -> Option<u32>;
+    /// Number of entries.
+    fn len(&self) -> usize;
+}
+
+impl Frontier for BucketQueue {
+    const ENTRY_BYTES: usize = size_of::<u32>();
+    #[inline(always)]
+    fn push(&mut self, key: u64, index: u32) {
+        BucketQueue::push(self, key, index)
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<u32> {
+        BucketQueue::pop(self)
+    }
+    fn len(&self) -> usize {
+        BucketQueue::len(self)
+    }
+}
+
+impl Frontier for RadixHeap {
+    const ENTRY_BYTES: usize = size_of::<Entry>();
+    #[inline(always)]
+    fn push(&mut self, key: u64, index: u32) {
+        RadixHeap::push(self, key, index)
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<u32> {
+        RadixHeap::pop(self).map(|e| e.index)
+    }
+    fn len(&self) -> usize {
+        RadixHeap::len(self)
+    }
+}
+
+/// An estimate rounded down to a multiple of the bucket queue's key unit:
+/// still admissible and consistent, since move costs are multiples of it.
+pub(crate) struct Quantized<H>(pub H);
+
+impl<H: Estimate> Estimate for Quantized<H> {
+    #[inline(always)]
+    fn estimate(&self, dx: i64, dy: i64) -> u64 {
+        self.0.estimate(dx, dy) / UNIT * UNIT
+    }
+}
 
 /// An estimate of the remaining cost from a cell to the goal, in the graph's
 /// fixed-point cost units, from the cell's offset `(dx, dy)` to the goal.
 pub(crate) trait Estimate {
-    /// The estimate; must never exceed the true remaining cost.
+    /// The estimate; must be consistent: never more than a move's cost plus
+    /// the estimate after the move, and zero at the goal.
     fn estimate(&self, dx: i64, dy: i64) -> u64;
 }
 
-#[inline(always)]
-fn pack(f: u64, g: u64, index: usize) -> u128 {
-    (((MASK48 - f.min(MASK48)) as u128) << 80)
-        | ((g as u128) << 32)
-        | (u32::MAX - index as u32) as u128
-}
-
-#[inline(always)]
-fn unpack(key: u128) -> (u64, usize) {
-    (
-        ((key >> 32) as u64) & MASK48,
-        (u32::MAX - key as u32) as usize,
-    )
-}
-
-/// Searches from padded index `start` to `goal` with the estimate `h`.
+/// Searches from padded index `start` to `goal` with the estimate `h`:
+/// on the 4-connected grid with the estimate quantised and a bucket queue,
+/// on the 8-connected grid with the exact estimate and a radix heap.
 pub(crate) fn search<H: Estimate, const EIGHT: bool>(
     graph: &GridGraph,
     ws: &mut PlannerWorkspace,
     start: usize,
     goal: usize,
+    h: H,
+) -> Outcome {
+    let gen_ = ws.begin(graph.padded_len(), true);
+    let PlannerWorkspace {
+        mark,
+        cost,
+        heap,
+        buckets,
+        ..
+    } = ws;
+    if EIGHT {
+        run::<_, _, 8>(graph, mark, cost, heap, gen_, start, goal, &h)
+    } else {
+        run::<_, _, 4>(graph, mark, cost, buckets, gen_, start, goal, &Quantized(h))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn run<H: Estimate, Q: Frontier, const DEGREE: usize>(
+    graph: &GridGraph,
+    mark: &mut [u32],
+    cost: &mut [u64],
+    queue: &mut Q,
+    gen_: u32,
+    start: usize,
+    goal: usize,
     h: &H,
 ) -> Outcome {
-    let reached = ws.begin(graph.padded_len(), true);
-    let expanded_mark = reached + 1;
-    let degree = if EIGHT { 8 } else { 4 };
     let stride = graph.stride() as i64;
     let (gx, gy) = ((goal as i64) % stride, (goal as i64) / stride);
     let mut out = Outcome::default();
-    ws.mark[start] = reached;
-    ws.cost[start] = 0;
+    mark[start] = PlannerWorkspace::reached(gen_, 0);
+    cost[start] = 0;
     let (sx, sy) = ((start as i64) % stride, (start as i64) / stride);
-    ws.heap.push(pack(h.estimate(gx - sx, gy - sy), 0, start));
+    queue.push(h.estimate(gx - sx, gy - sy), start as u32);
     out.frontier_peak = 1;
-    while let Some(key) = ws.heap.pop() {
-        let (g, u) = unpack(key);
-        if g > ws.cost[u] {
+    while let Some(index) = queue.pop() {
+        let u = index as usize;
+        if PlannerWorkspace::is_expanded(mark[u], gen_) {
             continue;
         }
-        ws.mark[u] = expanded_mark;
+        mark[u] |= PlannerWorkspace::EXPANDED;
         out.expanded += 1;
         if u == goal {
             out.found = true;
             break;
         }
+        let g = cost[u];
         let (ux, uy) = ((u as i64) % stride, (u as i64) / stride);
-        for k in 0..degree {
+        for k in 0..DEGREE {
             if !graph.can_move(u, k) {
                 continue;
             }
             let v = u.wrapping_add_signed(graph.offsets[k]);
             let ng = g + graph.costs[k];
-            if ws.mark[v] >= reached {
-                if ng >= ws.cost[v] {
-                    continue;
-                }
-                // Re-opens an expanded cell if a cheaper way appears (only
-                // possible with an inconsistent estimate; ours are consistent).
-                ws.mark[v] = reached;
-            } else {
-                ws.mark[v] = reached;
+            if PlannerWorkspace::is_reached(mark[v], gen_) && ng >= cost[v] {
+                continue;
             }
-            ws.cost[v] = ng;
-            ws.parent[v] = k as u8;
-            let (dx, dy) = crate::plan::graph::MOVES[k];
+            mark[v] = PlannerWorkspace::reached(gen_, k);
+            cost[v] = ng;
+            let (dx, dy) = MOVES[k];
             let hv = h.estimate(gx - (ux + dx), gy - (uy + dy));
-            ws.heap.push(pack(ng + hv, ng, v));
+            queue.push(ng + hv, v as u32);
         }
-        out.frontier_peak = out.frontier_peak.max(ws.heap.len());
+        out.frontier_peak = out.frontier_peak.max(queue.len());
     }
-    out.frontier_entry_bytes = size_of::<u128>();
-    out.per_cell_bytes = size_of::<u32>() + size_of::<u8>() + size_of::<u64>();
+    out.frontier_entry_bytes = Q::ENTRY_BYTES;
+    out.per_cell_bytes = size_of::<u32>() + size_of::<u64>();
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn packing_orders_by_f_then_deeper_g_then_index() {
-        let a = pack(10, 3, 7);
-        assert!(pack(9, 0, 100) > a);
-        assert!(pack(10, 4, 100) > a);
-        assert!(pack(10, 3, 6) > a);
-        assert_eq!(unpack(pack(12, 5, 42)), (5, 42));
-    }
 }

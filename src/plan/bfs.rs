@@ -15,16 +15,15 @@ pub(crate) fn search<const EIGHT: bool>(
     start: usize,
     goal: usize,
 ) -> Outcome {
-    let reached = ws.begin(graph.padded_len(), false);
-    let expanded_mark = reached + 1;
+    let gen_ = ws.begin(graph.padded_len(), false);
     let degree = if EIGHT { 8 } else { 4 };
     let mut out = Outcome::default();
-    ws.mark[start] = reached;
+    ws.mark[start] = PlannerWorkspace::reached(gen_, 0);
     ws.queue.push_back(start as u32);
     out.frontier_peak = 1;
     while let Some(u) = ws.queue.pop_front() {
         let u = u as usize;
-        ws.mark[u] = expanded_mark;
+        ws.mark[u] |= PlannerWorkspace::EXPANDED;
         out.expanded += 1;
         if u == goal {
             out.found = true;
@@ -35,16 +34,15 @@ pub(crate) fn search<const EIGHT: bool>(
                 continue;
             }
             let v = u.wrapping_add_signed(graph.offsets[k]);
-            if ws.mark[v] >= reached {
+            if PlannerWorkspace::is_reached(ws.mark[v], gen_) {
                 continue;
             }
-            ws.mark[v] = reached;
-            ws.parent[v] = k as u8;
+            ws.mark[v] = PlannerWorkspace::reached(gen_, k);
             ws.queue.push_back(v as u32);
         }
         out.frontier_peak = out.frontier_peak.max(ws.queue.len());
     }
     out.frontier_entry_bytes = size_of::<u32>();
-    out.per_cell_bytes = size_of::<u32>() + size_of::<u8>();
+    out.per_cell_bytes = size_of::<u32>();
     out
 }

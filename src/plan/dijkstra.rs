@@ -23,5 +23,5 @@ pub(crate) fn search<const EIGHT: bool>(
     start: usize,
     goal: usize,
 ) -> Outcome {
-    best_first::search::<Zero, EIGHT>(graph, ws, start, goal, &Zero)
+    best_first::search::<Zero, EIGHT>(graph, ws, start, goal, Zero)
 }

@@ -25,9 +25,9 @@ pub(crate) struct Outcome {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SearchMemory {
     /// Per-cell arrays (one entry per cell of the padded grid: the visit
-    /// mark, the parent move and, for best-first searches, the cost so far).
+    /// mark with the parent move and, for best-first searches, the cost so far).
     pub per_cell_bytes: usize,
-    /// The frontier (BFS queue or heap) at its largest.
+    /// The frontier (BFS queue or radix heap) at its most entries.
     pub frontier_peak_bytes: usize,
 }
 

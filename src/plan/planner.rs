@@ -230,7 +230,7 @@ impl GridGraph {
         let mut diagonals = 0;
         let mut v = goal;
         while v != start {
-            let k = ws.parent[v] as usize;
+            let k = PlannerWorkspace::parent_move(ws.mark[v]);
             if MOVES[k].0 != 0 && MOVES[k].1 != 0 {
                 diagonals += 1;
             }
