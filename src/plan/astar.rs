@@ -64,10 +64,10 @@ impl Heuristic {
     pub fn estimate(self, connectivity: Connectivity, from: Cell, to: Cell) -> f64 {
         let dx = to.x as i64 - from.x as i64;
         let dy = to.y as i64 - from.y as i64;
-        let mut e = fixed(self, dx, dy);
-        if connectivity == Connectivity::Four {
-            e = e / UNIT * UNIT;
-        }
+        let e = match connectivity {
+            Connectivity::Four => fixed4(self, dx, dy),
+            Connectivity::Eight => fixed(self, dx, dy),
+        };
         e as f64 / STRAIGHT as f64
     }
 
@@ -90,21 +90,47 @@ fn fixed(h: Heuristic, dx: i64, dy: i64) -> u64 {
     }
 }
 
+/// Euclidean scale in bucket units: `DIAGONAL / (√2 · UNIT)` ≈ 63.9994,
+/// safely below the 64 units of an edge move.
+const EUCLID_UNITS: f64 = DIAGONAL as f64 / (std::f64::consts::SQRT_2 * UNIT as f64);
+
+/// The 4-connected estimate: [`fixed`] rounded down to a multiple of the
+/// bucket queue's key unit (still admissible and consistent, as every move
+/// costs a whole number of units).
+///
+/// The Euclidean one is computed in floating point: `EUCLID_UNITS` is below
+/// 64 by 6·10⁻⁴, far more than the rounding error for distances under 2²⁰
+/// cells, so `h(u) ≤ 64 + h(v)` still holds for every move after the floor.
+#[inline(always)]
+fn fixed4(h: Heuristic, dx: i64, dy: i64) -> u64 {
+    let (ax, ay) = (dx.unsigned_abs(), dy.unsigned_abs());
+    match h {
+        Heuristic::Euclidean if ax.max(ay) < 1 << 20 => {
+            let d = ((ax * ax + ay * ay) as f64).sqrt();
+            (d * EUCLID_UNITS) as u64 * UNIT
+        }
+        _ => fixed(h, dx, dy) / UNIT * UNIT,
+    }
+}
+
 macro_rules! estimate_type {
-    ($name:ident, $h:expr) => {
+    ($name:ident, $f:ident, $h:expr) => {
         struct $name;
         impl Estimate for $name {
             #[inline(always)]
             fn estimate(&self, dx: i64, dy: i64) -> u64 {
-                fixed($h, dx, dy)
+                $f($h, dx, dy)
             }
         }
     };
 }
 
-estimate_type!(ManhattanEstimate, Heuristic::Manhattan);
-estimate_type!(EuclideanEstimate, Heuristic::Euclidean);
-estimate_type!(OctileEstimate, Heuristic::Octile);
+estimate_type!(Manhattan4, fixed4, Heuristic::Manhattan);
+estimate_type!(Euclidean4, fixed4, Heuristic::Euclidean);
+estimate_type!(Octile4, fixed4, Heuristic::Octile);
+estimate_type!(Euclidean8, fixed, Heuristic::Euclidean);
+estimate_type!(Octile8, fixed, Heuristic::Octile);
+estimate_type!(Manhattan8, fixed, Heuristic::Manhattan);
 
 /// Searches from padded index `start` to `goal` with heuristic `h`.
 pub(crate) fn search<const EIGHT: bool>(
@@ -114,14 +140,14 @@ pub(crate) fn search<const EIGHT: bool>(
     goal: usize,
     h: Heuristic,
 ) -> Outcome {
-    match h {
-        Heuristic::Manhattan => {
-            best_first::search::<_, EIGHT>(graph, ws, start, goal, ManhattanEstimate)
-        }
-        Heuristic::Euclidean => {
-            best_first::search::<_, EIGHT>(graph, ws, start, goal, EuclideanEstimate)
-        }
-        Heuristic::Octile => best_first::search::<_, EIGHT>(graph, ws, start, goal, OctileEstimate),
+    use best_first::search as bf;
+    match (h, EIGHT) {
+        (Heuristic::Manhattan, false) => bf::<_, false>(graph, ws, start, goal, Manhattan4),
+        (Heuristic::Euclidean, false) => bf::<_, false>(graph, ws, start, goal, Euclidean4),
+        (Heuristic::Octile, false) => bf::<_, false>(graph, ws, start, goal, Octile4),
+        (Heuristic::Manhattan, true) => bf::<_, true>(graph, ws, start, goal, Manhattan8),
+        (Heuristic::Euclidean, true) => bf::<_, true>(graph, ws, start, goal, Euclidean8),
+        (Heuristic::Octile, true) => bf::<_, true>(graph, ws, start, goal, Octile8),
     }
 }
 
@@ -177,6 +203,11 @@ mod tests {
                         } else {
                             STRAIGHT
                         };
+                        assert!(
+                            fixed4(h, dx, dy) <= STRAIGHT + fixed4(h, dx - mx, dy - my)
+                                || c != STRAIGHT,
+                            "{h:?} 4-connected ({dx}, {dy})"
+                        );
                         assert!(
                             fixed(h, dx, dy) <= c + fixed(h, dx - mx, dy - my),
                             "{h:?} ({dx}, {dy}) by ({mx}, {my}): {} > {c} + {}",

@@ -8,7 +8,7 @@
 //! cell is never reopened. A cell is pushed again only when reached more
 //! cheaply.
 
-use crate::plan::buckets::{BucketQueue, UNIT};
+use crate::plan::buckets::BucketQueue;
 use crate::plan::graph::{GridGraph, MOVES};
 use crate::plan::metrics::Outcome;
 use crate::plan::queue::{Entry, RadixHeap};
@@ -56,17 +56,6 @@ impl Frontier for RadixHeap {
     }
 }
 
-/// An estimate rounded down to a multiple of the bucket queue's key unit:
-/// still admissible and consistent, since move costs are multiples of it.
-pub(crate) struct Quantized<H>(pub H);
-
-impl<H: Estimate> Estimate for Quantized<H> {
-    #[inline(always)]
-    fn estimate(&self, dx: i64, dy: i64) -> u64 {
-        self.0.estimate(dx, dy) / UNIT * UNIT
-    }
-}
-
 /// An estimate of the remaining cost from a cell to the goal, in the graph's
 /// fixed-point cost units, from the cell's offset `(dx, dy)` to the goal.
 pub(crate) trait Estimate {
@@ -75,9 +64,9 @@ pub(crate) trait Estimate {
     fn estimate(&self, dx: i64, dy: i64) -> u64;
 }
 
-/// Searches from padded index `start` to `goal` with the estimate `h`:
-/// on the 4-connected grid with the estimate quantised and a bucket queue,
-/// on the 8-connected grid with the exact estimate and a radix heap.
+/// Searches from padded index `start` to `goal` with the estimate `h`: on
+/// the 4-connected grid with a bucket queue (so `h` must return multiples of
+/// `buckets::UNIT`), on the 8-connected grid with a radix heap.
 pub(crate) fn search<H: Estimate, const EIGHT: bool>(
     graph: &GridGraph,
     ws: &mut PlannerWorkspace,
@@ -96,7 +85,7 @@ pub(crate) fn search<H: Estimate, const EIGHT: bool>(
     if EIGHT {
         run::<_, _, 8>(graph, mark, cost, heap, gen_, start, goal, &h)
     } else {
-        run::<_, _, 4>(graph, mark, cost, buckets, gen_, start, goal, &Quantized(h))
+        run::<_, _, 4>(graph, mark, cost, buckets, gen_, start, goal, &h)
     }
 }
 
@@ -112,12 +101,14 @@ fn run<H: Estimate, Q: Frontier, const DEGREE: usize>(
     goal: usize,
     h: &H,
 ) -> Outcome {
-    let stride = graph.stride() as i64;
-    let (gx, gy) = ((goal as i64) % stride, (goal as i64) / stride);
+    let stride = graph.stride() as u32;
+    // 32-bit division: padded indices fit, and it is much cheaper than 64-bit.
+    let xy = |i: usize| (((i as u32) % stride) as i64, ((i as u32) / stride) as i64);
+    let (gx, gy) = xy(goal);
     let mut out = Outcome::default();
     mark[start] = PlannerWorkspace::reached(gen_, 0);
     cost[start] = 0;
-    let (sx, sy) = ((start as i64) % stride, (start as i64) / stride);
+    let (sx, sy) = xy(start);
     queue.push(h.estimate(gx - sx, gy - sy), start as u32);
     out.frontier_peak = 1;
     while let Some(index) = queue.pop() {
@@ -132,7 +123,7 @@ fn run<H: Estimate, Q: Frontier, const DEGREE: usize>(
             break;
         }
         let g = cost[u];
-        let (ux, uy) = ((u as i64) % stride, (u as i64) / stride);
+        let (ux, uy) = xy(u);
         for k in 0..DEGREE {
             if !graph.can_move(u, k) {
                 continue;
