@@ -124,7 +124,7 @@ fn run<H: Estimate, Q: Frontier, const DEGREE: usize>(
         }
         let g = cost[u];
         let (ux, uy) = xy(u);
-        for k in 0..DEGREE {
+        for (k, &(dx, dy)) in MOVES.iter().enumerate().take(DEGREE) {
             if !graph.can_move(u, k) {
                 continue;
             }
@@ -135,7 +135,6 @@ fn run<H: Estimate, Q: Frontier, const DEGREE: usize>(
             }
             mark[v] = PlannerWorkspace::reached(gen_, k);
             cost[v] = ng;
-            let (dx, dy) = MOVES[k];
             let hv = h.estimate(gx - (ux + dx), gy - (uy + dy));
             queue.push(ng + hv, v as u32);
         }

@@ -65,7 +65,7 @@ impl BucketQueue {
             self.current = key;
             self.started = true;
         }
-        debug_assert!(key % UNIT == 0 && key >= self.current);
+        debug_assert!(key.is_multiple_of(UNIT) && key >= self.current);
         debug_assert!(key - self.current < (RING as u64) * UNIT);
         self.buckets[(key / UNIT) as usize % RING].push(index);
         self.len += 1;
