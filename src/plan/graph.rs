@@ -15,7 +15,9 @@ use crate::plan::grid::{Cell, OccupancyGrid, is_traversable_value};
 
 /// Cost of a move to an edge neighbour (one cell length), in fixed point.
 pub const STRAIGHT: u64 = 1 << 16;
-/// Cost of a diagonal move: ⌊√2 · [`STRAIGHT`]⌋.
+/// Cost of a diagonal move: ⌊√2 · [`STRAIGHT`]⌋ (√2 short by 7·10⁻⁶ of a
+/// cell). 8-connected paths are optimal for these costs; their reported
+/// lengths use the exact √2.
 pub const DIAGONAL: u64 = 92_681;
 
 /// Which neighbours a cell has.
