@@ -8,9 +8,10 @@ pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)
 pub mod interface; // the robot's face to the services (sim or real)
 pub mod msg; // ROS-shaped message types
 pub mod noise; // seeded named random streams
+pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
-pub mod scenario;
+pub mod scenario; // scenario files, the headless runner, reports and CSV logs
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
 pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock
-pub mod world; // world files, map_server import, landmarks // scenario files, the headless runner, reports and CSV logs
+pub mod world; // world files, map_server import, landmarks

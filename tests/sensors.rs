@@ -336,7 +336,10 @@ fn imu_publishes_at_two_hundred_hertz() {
         );
     }
     // With a 1 kHz physics rate every instant is a step: exactly 5 ms apart.
-    let physics = PhysicsConfig { rate: 1000.0, ..PhysicsConfig::default() };
+    let physics = PhysicsConfig {
+        rate: 1000.0,
+        ..PhysicsConfig::default()
+    };
     let mut sim = Simulator::new(
         &world,
         &common::waffle(),

@@ -70,11 +70,16 @@ impl ImuSensor {
         for axis in 0..3 {
             // The firmware's path: 16-bit raw, a 3-sample moving average, then
             // the dead-band (facts §4.1).
-            let raw = ((truth[axis] + self.noise.gaussian(c.gyro_noise)) / c.gyro_resolution).round();
+            let raw =
+                ((truth[axis] + self.noise.gaussian(c.gyro_noise)) / c.gyro_resolution).round();
             let h = &mut self.history[axis];
             *h = [h[1], h[2], raw];
             let mean = (h[0] + h[1] + h[2]) / 3.0 * c.gyro_resolution;
-            rate[axis] = if mean.abs() <= c.gyro_dead_band { 0.0 } else { mean };
+            rate[axis] = if mean.abs() <= c.gyro_dead_band {
+                0.0
+            } else {
+                mean
+            };
         }
         let [rate_x, rate_y, rate_z] = rate;
         self.yaw = crate::pose::wrap_angle(self.yaw + rate_z * dt);
