@@ -4,7 +4,12 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use navtwin::error::Result;
+use navtwin::error::{Error, Result};
+use navtwin::plan::Connectivity;
+use navtwin::plan::compare::{self, PlanSummary};
+use navtwin::plan::request::{self, PlanRequest};
+use navtwin::plan::study;
+use navtwin::plan::world_grid::{self, Inflation};
 use navtwin::robot::RobotModel;
 use navtwin::scenario::{Scenario, runner};
 
@@ -33,11 +38,105 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
     },
+    /// Plan between two places with one or all planners and compare them.
+    Plan(PlanArgs),
+    /// Export a world's planning grid as a ROS map_server map (.yaml + .pgm).
+    Map {
+        /// The world file.
+        world: PathBuf,
+        /// Output folder; the map is written as <world name>.yaml and .pgm.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        grid: GridArgs,
+    },
     /// Print the model derived from a robot URDF.
     Robot {
         /// The URDF file (its parameters file sits beside it).
         urdf: PathBuf,
     },
+}
+
+/// How the planning grid is made.
+#[derive(clap::Args)]
+struct GridArgs {
+    /// Cell size, m (the thesis used 0.05).
+    #[arg(long, default_value_t = navtwin::plan::DEFAULT_RESOLUTION)]
+    resolution: f64,
+    /// Inflation radius in metres, or "robot" for the robot's radius plus --margin
+    /// (0 plans on the raw grid, as the thesis did).
+    #[arg(long, default_value = "robot", allow_hyphen_values = true)]
+    inflation: String,
+    /// Clearance added to the robot's radius, m.
+    #[arg(long, default_value_t = 0.0)]
+    margin: f64,
+    /// The robot URDF whose radius inflates the grid.
+    #[arg(long, default_value = "robots/turtlebot3_waffle_pi.urdf")]
+    robot: PathBuf,
+}
+
+impl GridArgs {
+    fn inflation(&self) -> Result<Inflation> {
+        if self.inflation == "robot" {
+            return Ok(Inflation::Robot {
+                margin: self.margin,
+            });
+        }
+        self.inflation
+            .parse::<f64>()
+            .ok()
+            .filter(|r| r.is_finite() && *r >= 0.0)
+            .map(Inflation::Radius)
+            .ok_or_else(|| {
+                Error::Request(format!(
+                    "--inflation {}: expected \"robot\" or a radius ≥ 0 in metres",
+                    self.inflation
+                ))
+            })
+    }
+}
+
+/// `navtwin plan`.
+#[derive(clap::Args)]
+struct PlanArgs {
+    /// The world file.
+    #[arg(long)]
+    world: PathBuf,
+    /// Start: a landmark name, x,y in metres, max_field or min_field.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "study")]
+    from: Option<String>,
+    /// Goal: a landmark name, x,y in metres, max_field or min_field.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "study")]
+    to: Option<String>,
+    /// Plan between random free pairs instead and write a CSV and figures to --out.
+    #[arg(long, requires = "out")]
+    study: bool,
+    /// Number of random pairs of the study.
+    #[arg(long, default_value_t = 200)]
+    pairs: usize,
+    /// Seed of the study's pairs.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Folder of the study's outputs.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// bfs, dijkstra, astar-euclid, astar-manhattan, astar-octile, or all.
+    #[arg(long, default_value = "all")]
+    algo: String,
+    /// 4 or 8.
+    #[arg(long, default_value = "4")]
+    connectivity: String,
+    /// Searches per algorithm; the time reported is their median.
+    #[arg(long, default_value_t = 15)]
+    repeats: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Draw the map, expanded cells, path and corners, a panel per algorithm.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    #[command(flatten)]
+    grid: GridArgs,
 }
 
 fn main() -> ExitCode {
@@ -72,12 +171,93 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Plan(args) => plan(args),
+        Command::Map { world, out, grid } => {
+            let (world, _, cells) =
+                request::load_grid(&world, &grid.robot, grid.resolution, grid.inflation()?)?;
+            std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
+            let yaml = out.join(format!("{}.yaml", world.name));
+            world_grid::export(&cells, &yaml)?;
+            say(&format!(
+                "wrote {} ({} × {} cells at {} m)",
+                yaml.display(),
+                cells.width(),
+                cells.height(),
+                cells.resolution()
+            ));
+            Ok(())
+        }
         Command::Robot { urdf } => {
             let m = RobotModel::load(&urdf)?;
             say(&m.describe());
             Ok(())
         }
     }
+}
+
+fn plan(args: PlanArgs) -> Result<()> {
+    let connectivity: Connectivity = args.connectivity.parse()?;
+    let algorithms = request::algorithms(&args.algo, connectivity)?;
+    if let (true, Some(out)) = (args.study, &args.out) {
+        let g = &args.grid;
+        let (_, _, grid) = request::load_grid(&args.world, &g.robot, g.resolution, g.inflation()?)?;
+        let rows = study::run(
+            &grid,
+            connectivity,
+            &algorithms,
+            args.pairs,
+            args.seed,
+            args.repeats,
+        )?;
+        study::write(out, &rows)?;
+        say(study::averages_table(&rows).trim_end());
+        say(&format!(
+            "wrote {}/study.csv, averages.csv, expanded.png, time.png, memory.png",
+            out.display()
+        ));
+        return Ok(());
+    }
+    let goal = |g: &Option<String>, flag: &str| -> Result<navtwin::plan::goal::Goal> {
+        g.as_deref()
+            .ok_or_else(|| Error::Request(format!("{flag} is required")))?
+            .parse()
+    };
+    if let Some(path) = &args.png {
+        navtwin::error::check_writable(path)?;
+    }
+    let request = PlanRequest {
+        world: args.world,
+        robot: args.grid.robot.clone(),
+        from: goal(&args.from, "--from")?,
+        to: goal(&args.to, "--to")?,
+        algorithms,
+        connectivity,
+        resolution: args.grid.resolution,
+        inflation: args.grid.inflation()?,
+        repeats: args.repeats,
+    };
+    let planned = request.run()?;
+    let rows: Vec<PlanSummary> = planned.plans.iter().map(|p| p.summary.clone()).collect();
+    if args.json {
+        let json =
+            serde_json::to_string_pretty(&rows).map_err(|e| Error::Request(e.to_string()))?;
+        say(&json);
+    } else {
+        let ((sx, sy), (gx, gy)) = planned.endpoints;
+        say(&format!(
+            "{}: ({sx:.2}, {sy:.2}) → ({gx:.2}, {gy:.2}), {} × {} cells at {} m, {}-connected",
+            planned.world.name,
+            planned.grid.width(),
+            planned.grid.height(),
+            planned.grid.resolution(),
+            rows.first().map_or(4, |r| r.connectivity)
+        ));
+        say(compare::table(&rows).trim_end());
+    }
+    if let Some(path) = args.png {
+        navtwin::viz::plan_figure::draw(&path, &planned.grid, &planned.plans)?;
+    }
+    Ok(())
 }
 
 /// Prints a line to stdout; a closed pipe (`| head`) is not an error.

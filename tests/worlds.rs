@@ -213,8 +213,11 @@ fn check_field(w: &World) {
 #[test]
 fn apartment_landmarks_are_clear_of_solids() {
     let w = load("apartment.toml");
-    assert_eq!(w.landmarks.len(), 9);
+    // The nine thesis destinations and the station.
+    assert_eq!(w.landmarks.len(), 10);
     assert_eq!((w.start.x, w.start.y), (0.0, 0.0));
+    let station = w.landmark("station").expect("a station");
+    assert_eq!((station.x, station.y), (0.0, 0.0));
     check_places(&w);
 }
 

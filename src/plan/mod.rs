@@ -14,16 +14,21 @@ pub mod astar; // A* and its heuristics
 mod best_first; // the heap search shared by Dijkstra and A*
 pub mod bfs; // breadth-first search
 mod buckets; // the bucket queue of the 4-connected best-first searches
+pub mod compare; // the planner comparison table
 pub mod corners; // path corners: ends and turns
 pub mod dijkstra; // Dijkstra's algorithm
 pub mod failure; // why a plan could not be made
+pub mod goal; // destinations: landmark, point, field extremes
 pub mod graph; // the searchable grid graph, connectivity, move costs
 pub mod grid; // the occupancy grid (nav_msgs/OccupancyGrid)
 pub mod metrics; // the plan result: path, length, expanded, time, memory
 pub mod planner; // planners by name, request checks, dispatch
 mod queue; // the radix heap (monotone priority queue) of the best-first searches
 pub mod raster; // shapes → grid, inflation
+pub mod request; // a planning request: load, resolve goals, compare
+pub mod study; // random-pair planner study: CSV and figures
 pub mod workspace; // reusable search buffers
+pub mod world_grid; // a world's inflated grid and its map_server export
 
 pub use astar::Heuristic;
 pub use corners::corners;

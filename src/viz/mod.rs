@@ -1,0 +1,5 @@
+//! Figures (PNG, plotters) and, later, Rerun logging: what a person looks at.
+
+pub mod chart;
+pub mod figure;
+pub mod plan_figure;
