@@ -26,8 +26,9 @@ struct Cli {
 enum Command {
     /// Run a scenario headless and print a summary.
     Run {
-        /// The scenario file (TOML).
-        scenario: PathBuf,
+        /// The scenario files (TOML), run one after another.
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
         /// Write the JSON report here.
         #[arg(long)]
         report: Option<PathBuf>,
@@ -139,9 +140,18 @@ struct PlanArgs {
     grid: GridArgs,
 }
 
+/// How a successful command ended.
+enum Outcome {
+    /// Everything held.
+    Passed,
+    /// A scenario's expectations failed.
+    Failed,
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Outcome::Passed) => ExitCode::SUCCESS,
+        Ok(Outcome::Failed) => ExitCode::from(1),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
@@ -149,29 +159,46 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn run(cli: Cli) -> Result<Outcome> {
     match cli.command {
         Command::Run {
-            scenario,
+            scenarios,
             report,
             log,
             seed,
         } => {
-            let mut scenario = Scenario::load(&scenario)?;
-            if let Some(seed) = seed {
-                scenario.seed = seed;
+            if scenarios.len() > 1 && (report.is_some() || log.is_some()) {
+                return Err(Error::Request(
+                    "--report and --log take one scenario at a time".into(),
+                ));
             }
+            let loaded = scenarios
+                .iter()
+                .map(|p| Scenario::load(p))
+                .collect::<Result<Vec<_>>>()?;
             if let Some(path) = &report {
                 navtwin::error::check_writable(path)?;
             }
-            let outcome = runner::run(&scenario, log.as_deref())?;
-            say(&outcome.summary());
-            if let Some(path) = report {
-                outcome.write(&path)?;
+            let mut all_passed = true;
+            for mut scenario in loaded {
+                if let Some(seed) = seed {
+                    scenario.seed = seed;
+                }
+                let outcome = runner::run(&scenario, log.as_deref())?;
+                say(&outcome.summary());
+                say(&outcome.verdict_line());
+                all_passed &= outcome.passed();
+                if let Some(path) = &report {
+                    outcome.write(path)?;
+                }
             }
-            Ok(())
+            Ok(if all_passed {
+                Outcome::Passed
+            } else {
+                Outcome::Failed
+            })
         }
-        Command::Plan(args) => plan(args),
+        Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Map { world, out, grid } => {
             let (world, _, cells) =
                 request::load_grid(&world, &grid.robot, grid.resolution, grid.inflation()?)?;
@@ -185,12 +212,12 @@ fn run(cli: Cli) -> Result<()> {
                 cells.height(),
                 cells.resolution()
             ));
-            Ok(())
+            Ok(Outcome::Passed)
         }
         Command::Robot { urdf } => {
             let m = RobotModel::load(&urdf)?;
             say(&m.describe());
-            Ok(())
+            Ok(Outcome::Passed)
         }
     }
 }

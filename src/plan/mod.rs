@@ -27,6 +27,7 @@ mod queue; // the radix heap (monotone priority queue) of the best-first searche
 pub mod raster; // shapes → grid, inflation
 pub mod request; // a planning request: load, resolve goals, compare
 pub mod study; // random-pair planner study: CSV and figures
+pub mod waypoints; // taut waypoints for followers (line of sight)
 pub mod workspace; // reusable search buffers
 pub mod world_grid; // a world's inflated grid and its map_server export
 

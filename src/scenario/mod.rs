@@ -38,17 +38,24 @@
 //! remove = true
 //! ```
 
+pub mod expect;
 pub mod log;
+pub mod mission;
+pub mod navigation;
 pub mod report;
 pub mod runner;
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
+use crate::control::navigator::Mode;
+use crate::control::teleop::Key;
 use crate::error::{Error, Result};
+use crate::plan::goal::Goal;
 use crate::pose::Pose2;
 use crate::shapes::{Rect, Shape};
 use crate::sim::config::{PhysicsConfig, SensorConfig};
+use navigation::NavigationSpec;
 
 /// The file as written.
 #[derive(Debug, Deserialize)]
@@ -67,6 +74,35 @@ struct ScenarioFile {
     sensors: SensorConfig,
     #[serde(default)]
     timeline: Vec<EventSpec>,
+    mode: Option<Mode>,
+    #[serde(default)]
+    localization: LocalizationSpec,
+    #[serde(default)]
+    planner: navigation::PlannerSpec,
+    #[serde(default)]
+    follower: navigation::FollowerSpec,
+    #[serde(default)]
+    obstacle_stop: crate::control::obstacle_stop::ObstacleStopConfig,
+    #[serde(default)]
+    goals: Vec<navigation::GoalSpec>,
+    #[serde(default)]
+    expect: navigation::Expectations,
+}
+
+/// `[localization]`: which localizer gives the services their pose.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LocalizationSpec {
+    /// `odom` (the firmware odometry, the thesis's choice).
+    pub kind: String,
+}
+
+impl Default for LocalizationSpec {
+    fn default() -> Self {
+        LocalizationSpec {
+            kind: "odom".into(),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -93,6 +129,10 @@ struct EventSpec {
     y: Option<f64>,
     yaw: Option<f64>,
     remove: Option<bool>,
+    mode: Option<Mode>,
+    key: Option<Key>,
+    go_to: Option<String>,
+    read_field: Option<bool>,
 }
 
 /// What happens at an instant of the timeline.
@@ -126,6 +166,14 @@ pub enum Action {
         /// Its name.
         name: String,
     },
+    /// Switch between manual and auto.
+    SetMode(Mode),
+    /// A teleop key (manual mode).
+    Key(Key),
+    /// Ask the navigator to go somewhere.
+    GoTo(Goal),
+    /// Report the magnetometer's reading now (the thesis's "read field" button).
+    ReadField,
 }
 
 /// A timeline event.
@@ -160,6 +208,10 @@ pub struct Scenario {
     pub sensors: SensorConfig,
     /// Events in time order.
     pub timeline: Vec<Event>,
+    /// Localizer.
+    pub localization: LocalizationSpec,
+    /// Navigation sections.
+    pub navigation: NavigationSpec,
 }
 
 impl Scenario {
@@ -200,6 +252,31 @@ impl Scenario {
             timeline.push(event);
         }
         timeline.sort_by(|a, b| a.at.total_cmp(&b.at));
+        if !["odom"].contains(&file.localization.kind.as_str()) {
+            return Err(bad(
+                "localization.kind",
+                format!("\"{}\": expected odom", file.localization.kind),
+            ));
+        }
+        let navigation = NavigationSpec {
+            mode: file.mode,
+            planner: file.planner,
+            follower: file.follower,
+            obstacle_stop: file.obstacle_stop,
+            goals: file.goals,
+            expect: file.expect,
+        };
+        navigation
+            .check()
+            .map_err(|(field, msg)| bad(&field, msg))?;
+        let drives = navigation.drives() || timeline.iter().any(|e| e.action.needs_navigator());
+        if drives
+            && timeline
+                .iter()
+                .any(|e| matches!(e.action, Action::Command { .. }))
+        {
+            return Err(bad("timeline", "raw velocity commands (linear/angular) cannot mix with goals, modes or go_to: use key events in manual mode".into()));
+        }
         let name = file.name.unwrap_or_else(|| {
             path.file_stem()
                 .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned())
@@ -215,6 +292,8 @@ impl Scenario {
             physics: file.physics,
             sensors: file.sensors,
             timeline,
+            localization: file.localization,
+            navigation,
         })
     }
 }
@@ -227,9 +306,52 @@ fn finite(name: &str, v: Option<f64>) -> std::result::Result<f64, String> {
     }
 }
 
+impl Action {
+    /// Whether this action needs the navigator (goals, modes, teleop keys).
+    pub fn needs_navigator(&self) -> bool {
+        matches!(self, Action::SetMode(_) | Action::Key(_) | Action::GoTo(_))
+    }
+}
+
 fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
     if !(s.at.is_finite() && s.at >= 0.0) {
         return Err(format!("at must be a time ≥ 0 in seconds, got {}", s.at));
+    }
+    let kinds = [
+        s.linear.is_some() || s.angular.is_some(),
+        s.obstacle.is_some(),
+        s.mode.is_some(),
+        s.key.is_some(),
+        s.go_to.is_some(),
+        s.read_field.is_some(),
+    ];
+    if kinds.iter().filter(|k| **k).count() > 1 {
+        return Err("an event is one of: a command (linear/angular), an obstacle event, mode, key, go_to or read_field".into());
+    }
+    if let Some(mode) = s.mode {
+        return Ok(Event {
+            at: s.at,
+            action: Action::SetMode(mode),
+        });
+    }
+    if let Some(key) = s.key {
+        return Ok(Event {
+            at: s.at,
+            action: Action::Key(key),
+        });
+    }
+    if let Some(to) = &s.go_to {
+        let goal = to.parse::<Goal>().map_err(|e| format!("go_to: {e}"))?;
+        return Ok(Event {
+            at: s.at,
+            action: Action::GoTo(goal),
+        });
+    }
+    if s.read_field == Some(true) {
+        return Ok(Event {
+            at: s.at,
+            action: Action::ReadField,
+        });
     }
     let is_command = s.linear.is_some() || s.angular.is_some();
     let action = match (&s.obstacle, is_command) {

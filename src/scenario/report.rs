@@ -73,7 +73,7 @@ pub struct Timing {
 }
 
 /// The report of one run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct Report {
     /// Scenario name.
     pub scenario: String,
@@ -101,6 +101,12 @@ pub struct Report {
     pub max_penetration_m: f64,
     /// Messages published.
     pub messages: MessageCounts,
+    /// Goals, localization, planner, events: when the navigator drove.
+    pub mission: Option<super::mission::MissionReport>,
+    /// Each expectation and whether it held.
+    pub expectations: Vec<super::expect::Checked>,
+    /// `pass` when every expectation held (or none were set), else `fail`.
+    pub verdict: String,
     /// Wall-clock figures.
     pub timing: Timing,
 }
@@ -113,9 +119,57 @@ impl Report {
         crate::error::write_atomic(path, format!("{json}\n").as_bytes())
     }
 
+    /// Whether every expectation held.
+    pub fn passed(&self) -> bool {
+        self.expectations.iter().all(|e| e.passed)
+    }
+
+    /// One line: the verdict, and what failed by how much.
+    pub fn verdict_line(&self) -> String {
+        let failed: Vec<String> = self
+            .expectations
+            .iter()
+            .filter(|e| !e.passed)
+            .map(|e| format!("{}: {}", e.name, e.detail))
+            .collect();
+        if failed.is_empty() {
+            format!(
+                "PASS {} ({} expectations)",
+                self.scenario,
+                self.expectations.len()
+            )
+        } else {
+            format!("FAIL {}: {}", self.scenario, failed.join("; "))
+        }
+    }
+
     /// A few lines for a person.
     pub fn summary(&self) -> String {
-        format!(
+        let mut goals = String::new();
+        if let Some(m) = &self.mission {
+            for g in &m.goals {
+                goals.push_str(&format!(
+                    "\n  goal {:<10} {} at {}, off by {:.3} m",
+                    g.to,
+                    if g.reached { "reached" } else { "NOT reached" },
+                    g.time_s.map_or("-".into(), |t| format!("{t:.1} s")),
+                    g.final_error_m
+                ));
+            }
+            goals.push_str(&format!(
+                "\n  localization {}: RMSE {:.3} m, max {:.3} m; obstacle stops {}",
+                m.localization.kind, m.localization.rmse_m, m.localization.max_m, m.stop_events
+            ));
+        }
+        for e in &self.expectations {
+            goals.push_str(&format!(
+                "\n  {} {}: {}",
+                if e.passed { "ok  " } else { "FAIL" },
+                e.name,
+                e.detail
+            ));
+        }
+        let head = format!(
             "{}: {:.1} s simulated in {:.2} s ({:.0}x real time)\n  \
              truth    x {:+.3} y {:+.3} yaw {:+.3}\n  \
              odometry x {:+.3} y {:+.3} yaw {:+.3}  (error {:.3} m, {:.3} rad)\n  \
@@ -135,6 +189,7 @@ impl Report {
             self.distance_m,
             self.odometry_distance_m,
             self.collisions,
-        )
+        );
+        head + &goals
     }
 }

@@ -6,6 +6,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::log::Logger;
+use super::mission::Mission;
 use super::report::{MessageCounts, PoseError, Report, Timing};
 use super::{Action, Scenario};
 use crate::error::{Error, Result};
@@ -47,6 +48,14 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
     )
     .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
     let mut logger = log_dir.map(Logger::create).transpose()?;
+    let drives = scenario.navigation.drives()
+        || scenario.timeline.iter().any(|e| e.action.needs_navigator());
+    let mut mission = if drives {
+        Some(Mission::new(scenario, &world, &robot, start)?)
+    } else {
+        None
+    };
+    let mut next_clearance = 0.0;
 
     let wall = Instant::now();
     let mut counts = MessageCounts::default();
@@ -63,6 +72,15 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
             .get(next_event)
             .filter(|e| e.at <= now + 1e-9)
         {
+            if let Some(m) = mission.as_mut() {
+                m.apply(&event.action, sim.now(), &world).map_err(|e| {
+                    Error::invalid(
+                        &scenario.path,
+                        format!("timeline[{next_event}]"),
+                        e.to_string(),
+                    )
+                })?;
+            }
             apply(&mut sim, &event.action, &mut held, scenario, next_event)?;
             next_send = now;
             next_event += 1;
@@ -76,6 +94,24 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
         }
         sim.step();
         sim.take_messages(&mut inbox);
+        let mut tick = false;
+        if let Some(mission) = mission.as_mut() {
+            for m in &inbox {
+                tick |= mission.on_message(m);
+            }
+            if tick {
+                let cmd =
+                    mission.tick(sim.now(), &world, &sim.truth(), sim.distance_travelled())?;
+                sim.send_command(cmd);
+                if let Some(l) = logger.as_mut() {
+                    l.command(sim.seconds(), &cmd)?;
+                }
+            }
+            if sim.seconds() >= next_clearance {
+                mission.clearance(sim.physics().clearance(1.0));
+                next_clearance += 0.1;
+            }
+        }
         for m in inbox.drain(..) {
             match &m {
                 Message::Scan(_) => counts.scan += 1,
@@ -105,6 +141,18 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
     let truth = sim.truth().pose;
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
+    let mission = mission.map(|m| m.finish(&sim.truth()));
+    let expectations = super::expect::evaluate(
+        &scenario.navigation.expect,
+        mission.as_ref(),
+        contacts.collisions,
+    );
+    let verdict = if expectations.iter().all(|e| e.passed) {
+        "pass"
+    } else {
+        "fail"
+    }
+    .to_string();
     Ok(Report {
         scenario: scenario.name.clone(),
         world: world.name.clone(),
@@ -119,6 +167,9 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
         collisions: contacts.collisions,
         max_penetration_m: contacts.max_penetration,
         messages: counts,
+        mission,
+        expectations,
+        verdict,
         timing: Timing {
             wall_s,
             real_time_factor: sim.seconds() / wall_s.max(1e-9),
@@ -150,6 +201,7 @@ fn apply(
                 ))));
             }
         }
+        Action::SetMode(_) | Action::Key(_) | Action::GoTo(_) | Action::ReadField => {}
     }
     Ok(())
 }

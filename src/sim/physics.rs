@@ -200,4 +200,32 @@ impl Physics {
         }
         (touching, depth)
     }
+
+    /// The distance from the robot's footprint to the nearest wall or
+    /// obstacle (0 when touching), looking no further than `max_range`.
+    pub fn clearance(&self, max_range: f64) -> f64 {
+        let robot = &self.world.colliders[self.robot_collider];
+        let mut nearest = max_range;
+        for (handle, other) in self.world.colliders.iter() {
+            if handle == self.robot_collider {
+                continue;
+            }
+            let gap =
+                (robot.compute_aabb().center() - other.compute_aabb().center()).length() as f64;
+            let reach = (robot.compute_aabb().half_extents().length()
+                + other.compute_aabb().half_extents().length()) as f64;
+            if gap - reach > nearest {
+                continue;
+            }
+            if let Ok(d) = rapier2d::parry::query::distance(
+                robot.position(),
+                robot.shape(),
+                other.position(),
+                other.shape(),
+            ) {
+                nearest = nearest.min(d.distance as f64);
+            }
+        }
+        nearest
+    }
 }

@@ -1,0 +1,401 @@
+//! The go-to-destination service (thesis use case "GoToDestination"): a small
+//! state machine over manual and automatic modes that plans from the current
+//! estimated pose, follows the path, and stops for obstacles. It sees only a
+//! pose estimate and scans; it never sees the simulator.
+
+use serde::{Deserialize, Serialize};
+
+use super::obstacle_stop::{ObstacleStop, ObstacleStopConfig};
+use super::pure_pursuit::{PurePursuit, PurePursuitConfig};
+use super::rotate_then_drive::{FollowState, RotateThenDrive, RotateThenDriveConfig};
+use super::teleop::{Key, Teleop};
+use crate::msg::{LaserScan, Time, Twist};
+use crate::plan::graph::Connectivity;
+use crate::plan::grid::{OCCUPIED, OccupancyGrid};
+use crate::plan::metrics::Plan;
+use crate::plan::planner::{Algorithm, Planner};
+use crate::plan::waypoints::taut_waypoints;
+use crate::pose::Pose2;
+
+/// Which follower drives the path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FollowerKind {
+    /// Rotate at each corner, then drive straight (the thesis).
+    RotateThenDrive,
+    /// Regulated pure pursuit along the whole path.
+    PurePursuit,
+}
+
+/// The mode the robot is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Teleop keys drive; go-to requests are refused.
+    Manual,
+    /// Go-to requests drive.
+    Auto,
+}
+
+/// The states of the machine, as reports list them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NavState {
+    /// Auto mode, nothing to do.
+    Idle,
+    /// Manual mode.
+    Manual,
+    /// Following a path.
+    Following,
+    /// Stopped for an obstacle, waiting.
+    Blocked,
+    /// At the last goal.
+    Arrived,
+}
+
+/// Something that happened, for the event log and expectations.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NavEvent {
+    /// When, s.
+    pub time: f64,
+    /// What, in words (e.g. "manual control active", "obstacle stop").
+    pub what: String,
+}
+
+/// Settings of the navigator.
+#[derive(Debug, Clone)]
+pub struct NavigatorConfig {
+    /// The planner.
+    pub algorithm: Algorithm,
+    /// The grid's connectivity.
+    pub connectivity: Connectivity,
+    /// The follower.
+    pub follower: FollowerKind,
+    /// Rotate-then-drive settings.
+    pub rotate_then_drive: RotateThenDriveConfig,
+    /// Pure-pursuit settings.
+    pub pure_pursuit: PurePursuitConfig,
+    /// Obstacle-stop settings.
+    pub obstacle_stop: ObstacleStopConfig,
+    /// Radius an obstacle's cells are marked with when replanning around it, m.
+    pub obstacle_mark_radius: f64,
+    /// Robot limits for teleop, m/s and rad/s.
+    pub limits: (f64, f64),
+    /// How far the robot's front is ahead of the LiDAR, m: an obstacle beyond
+    /// the target plus this is not in the way.
+    pub lidar_to_front: f64,
+}
+
+/// Clearance beyond the target within which a return still stops the robot, m.
+const STOP_MARGIN: f64 = 0.05;
+
+enum Follower {
+    Corners(RotateThenDrive),
+    Pursuit(PurePursuit),
+}
+
+/// The navigator.
+pub struct Navigator {
+    config: NavigatorConfig,
+    base_grid: OccupancyGrid,
+    planner: Planner,
+    follower: Follower,
+    stop: ObstacleStop,
+    teleop: Teleop,
+    mode: Mode,
+    goal: Option<(f64, f64)>,
+    last_plan: Option<Plan>,
+    was_blocked: bool,
+    states: Vec<NavState>,
+    events: Vec<NavEvent>,
+}
+
+impl Navigator {
+    /// A navigator planning on `grid`, starting in `mode`.
+    pub fn new(grid: OccupancyGrid, config: NavigatorConfig, mode: Mode) -> Navigator {
+        let follower = match config.follower {
+            FollowerKind::RotateThenDrive => {
+                Follower::Corners(RotateThenDrive::new(config.rotate_then_drive.clone()))
+            }
+            FollowerKind::PurePursuit => {
+                Follower::Pursuit(PurePursuit::new(config.pure_pursuit.clone()))
+            }
+        };
+        let mut nav = Navigator {
+            planner: Planner::new(&grid, config.connectivity),
+            base_grid: grid,
+            follower,
+            stop: ObstacleStop::new(config.obstacle_stop.clone()),
+            teleop: Teleop::new(config.limits.0, config.limits.1),
+            mode,
+            goal: None,
+            last_plan: None,
+            was_blocked: false,
+            states: Vec::new(),
+            events: Vec::new(),
+            config,
+        };
+        nav.note_state();
+        nav
+    }
+
+    fn event(&mut self, now: Time, what: impl Into<String>) {
+        self.events.push(NavEvent {
+            time: now.seconds(),
+            what: what.into(),
+        });
+    }
+
+    fn note_state(&mut self) {
+        let s = self.state();
+        if self.states.last() != Some(&s) {
+            self.states.push(s);
+        }
+    }
+
+    /// The state now.
+    pub fn state(&self) -> NavState {
+        if self.mode == Mode::Manual {
+            return NavState::Manual;
+        }
+        let following = match &self.follower {
+            Follower::Corners(f) => {
+                f.state() != FollowState::Idle && f.state() != FollowState::Arrived
+            }
+            Follower::Pursuit(p) => p.active(),
+        };
+        let arrived = match &self.follower {
+            Follower::Corners(f) => f.state() == FollowState::Arrived,
+            Follower::Pursuit(p) => p.arrived(),
+        };
+        match (following, self.stop.blocked(), arrived) {
+            (true, true, _) => NavState::Blocked,
+            (true, false, _) => NavState::Following,
+            (false, _, true) => NavState::Arrived,
+            _ => NavState::Idle,
+        }
+    }
+
+    /// The mode now.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// Every state the machine has been in, in order.
+    pub fn states(&self) -> &[NavState] {
+        &self.states
+    }
+
+    /// Every event so far.
+    pub fn events(&self) -> &[NavEvent] {
+        &self.events
+    }
+
+    /// The last plan made.
+    pub fn last_plan(&self) -> Option<&Plan> {
+        self.last_plan.as_ref()
+    }
+
+    /// Switches mode; switching to manual during a goal stops the goal.
+    pub fn set_mode(&mut self, mode: Mode, now: Time) {
+        if mode == self.mode {
+            return;
+        }
+        if mode == Mode::Manual && self.goal.is_some() {
+            self.cancel();
+            self.event(now, "goal cancelled: manual control");
+        }
+        self.mode = mode;
+        self.teleop.press(Key::Stop);
+        self.event(
+            now,
+            format!(
+                "mode {}",
+                if mode == Mode::Manual {
+                    "manual"
+                } else {
+                    "auto"
+                }
+            ),
+        );
+        self.note_state();
+    }
+
+    fn cancel(&mut self) {
+        self.goal = None;
+        match &mut self.follower {
+            Follower::Corners(f) => f.cancel(),
+            Follower::Pursuit(p) => p.set_path(Vec::new()),
+        }
+    }
+
+    /// A teleop key; ignored (with an event) in auto mode.
+    pub fn key(&mut self, key: Key, now: Time) {
+        if self.mode != Mode::Manual {
+            self.event(now, "teleop ignored: auto mode");
+            return;
+        }
+        self.teleop.press(key);
+    }
+
+    /// Asks to go to `goal` from the estimated pose `from`. Refused in manual
+    /// mode ("manual control active"); a planning failure is an event and
+    /// returns the reason.
+    pub fn go_to(&mut self, goal: (f64, f64), from: &Pose2, now: Time) -> Result<(), String> {
+        if self.mode == Mode::Manual {
+            self.event(now, "manual control active");
+            return Err("manual control active".into());
+        }
+        self.goal = Some(goal);
+        self.replan(from, now)
+    }
+
+    fn replan(&mut self, from: &Pose2, now: Time) -> Result<(), String> {
+        let Some(goal) = self.goal else { return Ok(()) };
+        match self
+            .planner
+            .plan_points(self.config.algorithm, (from.x, from.y), goal)
+        {
+            Ok(plan) => {
+                match &mut self.follower {
+                    Follower::Corners(f) => {
+                        let grid = self.planner.graph().grid();
+                        let waypoints = taut_waypoints(grid, &plan.cells);
+                        let mut points: Vec<(f64, f64)> =
+                            waypoints.iter().map(|&c| grid.cell_center(c)).collect();
+                        // Drive to the goal itself, not the centre of its cell.
+                        if let Some(last) = points.last_mut() {
+                            *last = goal;
+                        }
+                        f.set_path(points)
+                    }
+                    Follower::Pursuit(p) => p.set_path(plan.points.clone()),
+                }
+                self.event(
+                    now,
+                    format!(
+                        "planned {:.2} m to ({:.2}, {:.2})",
+                        plan.length_m, goal.0, goal.1
+                    ),
+                );
+                self.last_plan = Some(plan);
+                self.note_state();
+                Ok(())
+            }
+            Err(e) => {
+                let reason = crate::error::Error::from(e).to_string();
+                self.event(now, format!("plan failed: {reason}"));
+                self.cancel();
+                Err(reason)
+            }
+        }
+    }
+
+    /// Marks the obstacle seen in `scan` from `pose` in a copy of the grid and
+    /// replans around it.
+    fn replan_around(&mut self, scan: &LaserScan, pose: &Pose2, scan_mount: (f64, f64), now: Time) {
+        let mut grid = self.base_grid.clone();
+        let (ox, oy) = pose.transform_point(scan_mount.0, scan_mount.1);
+        let half = self.config.obstacle_stop.cone_deg.to_radians();
+        let reach = self.config.obstacle_mark_radius;
+        for (i, &r) in scan.ranges.iter().enumerate() {
+            let r = r as f64;
+            let a = crate::pose::wrap_angle(
+                scan.angle_min as f64 + i as f64 * scan.angle_increment as f64,
+            );
+            if r < scan.range_min as f64
+                || r > self.config.obstacle_stop.stop_distance * 2.0
+                || a.abs() > half
+            {
+                continue;
+            }
+            let (hx, hy) = (ox + r * (pose.yaw + a).cos(), oy + r * (pose.yaw + a).sin());
+            let res = grid.resolution();
+            let n = (reach / res).ceil() as i64;
+            for dy in -n..=n {
+                for dx in -n..=n {
+                    let (x, y) = (hx + dx as f64 * res, hy + dy as f64 * res);
+                    if (dx as f64 * res).hypot(dy as f64 * res) <= reach
+                        && let Some(c) = grid.world_to_cell(x, y)
+                    {
+                        grid.set(c, OCCUPIED);
+                    }
+                }
+            }
+        }
+        self.planner = Planner::new(&grid, self.config.connectivity);
+        self.event(now, "replanning around the obstacle");
+        let _ = self.replan(pose, now);
+        self.planner = Planner::new(&self.base_grid, self.config.connectivity);
+    }
+
+    /// One control tick: the pose estimate now and, when a scan arrived, the scan.
+    /// `scan_mount` is the LiDAR's (x, y) on the robot, for replanning.
+    pub fn update(
+        &mut self,
+        now: Time,
+        pose: &Pose2,
+        scan: Option<&LaserScan>,
+        scan_mount: (f64, f64),
+    ) -> Twist {
+        if let Some(scan) = scan {
+            let within = self.target().map_or(f64::INFINITY, |t| {
+                (t.0 - pose.x).hypot(t.1 - pose.y) + self.config.lidar_to_front + STOP_MARGIN
+            });
+            let blocked = self.stop.update(scan, within);
+            if self.mode == Mode::Auto && self.goal.is_some() {
+                if blocked && !self.was_blocked {
+                    self.event(
+                        now,
+                        format!(
+                            "obstacle stop at {:.2} m",
+                            self.stop.nearest().unwrap_or(0.0)
+                        ),
+                    );
+                } else if !blocked && self.was_blocked {
+                    self.event(now, "obstacle cleared");
+                }
+                if blocked && self.stop.should_replan(now) {
+                    self.replan_around(scan, pose, scan_mount, now);
+                    self.stop = ObstacleStop::new(self.config.obstacle_stop.clone());
+                }
+            }
+            self.was_blocked = blocked;
+        }
+        let cmd = match self.mode {
+            Mode::Manual => self.teleop.command(),
+            Mode::Auto => match &mut self.follower {
+                Follower::Corners(f) => f.update(pose),
+                Follower::Pursuit(p) => p.update(pose, self.stop.nearest()),
+            },
+        };
+        // The stop holds the robot back; turning in place stays allowed.
+        let cmd = if self.mode == Mode::Auto && self.stop.blocked() && cmd.linear.x > 0.0 {
+            Twist::default()
+        } else {
+            cmd
+        };
+        let before = self.states.last().copied();
+        self.note_state();
+        if self.states.last() == Some(&NavState::Arrived)
+            && before != Some(NavState::Arrived)
+            && let Some(g) = self.goal.take()
+        {
+            self.event(now, format!("goal reached ({:.2}, {:.2})", g.0, g.1));
+        }
+        cmd
+    }
+
+    /// The corner or look-ahead point being driven to, if any.
+    pub fn target(&self) -> Option<(f64, f64)> {
+        match &self.follower {
+            Follower::Corners(f) => f.target(),
+            Follower::Pursuit(_) => self.goal,
+        }
+    }
+
+    /// Whether a goal is being pursued.
+    pub fn busy(&self) -> bool {
+        self.goal.is_some()
+    }
+}

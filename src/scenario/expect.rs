@@ -1,0 +1,103 @@
+//! Expectations: what must hold for a scenario to pass, checked against the
+//! report, each with how far it was off.
+
+use serde::Serialize;
+
+use super::mission::MissionReport;
+use super::navigation::Expectations;
+
+/// One checked expectation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Checked {
+    /// Its name as in the file.
+    pub name: String,
+    /// Whether it held.
+    pub passed: bool,
+    /// What was measured against what was asked.
+    pub detail: String,
+}
+
+fn check(name: &str, passed: bool, detail: String) -> Checked {
+    Checked {
+        name: name.into(),
+        passed,
+        detail,
+    }
+}
+
+/// Checks every expectation set in `expect`.
+pub fn evaluate(
+    expect: &Expectations,
+    mission: Option<&MissionReport>,
+    collisions: u32,
+) -> Vec<Checked> {
+    let mut out = Vec::new();
+    let goals = mission.map_or(&[][..], |m| &m.goals[..]);
+    if expect.reach_all_goals == Some(true) {
+        let tolerance = expect.goal_tolerance_m;
+        let missed: Vec<String> = goals
+            .iter()
+            .filter(|g| {
+                !g.reached
+                    || tolerance.is_some_and(|t| g.final_error_m.is_nan() || g.final_error_m > t)
+            })
+            .map(|g| format!("{} (off by {:.3} m)", g.to, g.final_error_m))
+            .collect();
+        let passed = missed.is_empty() && !goals.is_empty();
+        let detail = if passed {
+            format!("{} goals reached", goals.len())
+        } else if goals.is_empty() {
+            "no goals".into()
+        } else {
+            format!("not reached: {}", missed.join(", "))
+        };
+        out.push(check("reach_all_goals", passed, detail));
+    }
+    if let Some(limit) = expect.max_time_s {
+        let last = goals
+            .iter()
+            .map(|g| g.time_s.unwrap_or(f64::INFINITY))
+            .fold(0.0, f64::max);
+        out.push(check(
+            "max_time_s",
+            last <= limit,
+            format!("last goal at {last:.2} s, limit {limit} s"),
+        ));
+    }
+    if expect.no_collision == Some(true) {
+        out.push(check(
+            "no_collision",
+            collisions == 0,
+            format!("{collisions} collisions"),
+        ));
+    }
+    if let (Some(limit), Some(m)) = (expect.max_localization_error_m, mission) {
+        let e = m.localization.max_m;
+        out.push(check(
+            "max_localization_error_m",
+            e <= limit,
+            format!("max error {e:.3} m, limit {limit} m"),
+        ));
+    }
+    if let (Some(limit), Some(m)) = (expect.min_obstacle_clearance_m, mission) {
+        let c = m.min_clearance_m;
+        out.push(check(
+            "min_obstacle_clearance_m",
+            c >= limit,
+            format!("min clearance {c:.3} m, limit {limit} m"),
+        ));
+    }
+    for wanted in &expect.expect_event {
+        let seen =
+            mission.is_some_and(|m| m.events.iter().any(|e| e.what.contains(wanted.as_str())));
+        out.push(check(
+            "expect_event",
+            seen,
+            format!(
+                "\"{wanted}\" {}",
+                if seen { "happened" } else { "never happened" }
+            ),
+        ));
+    }
+    out
+}

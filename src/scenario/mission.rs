@@ -1,0 +1,351 @@
+//! A navigation run: the localizer's estimate, the navigator, the goal list
+//! and the figures the report and the expectations need. The services inside
+//! see messages only; the truth passed in is for evaluation alone.
+
+use serde::Serialize;
+
+use super::Scenario;
+use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
+use crate::error::{Error, Result};
+use crate::msg::{LaserScan, Message, Time, Twist};
+use crate::plan::goal::Goal;
+use crate::plan::graph::Connectivity;
+use crate::plan::world_grid::world_grid;
+use crate::pose::Pose2;
+use crate::robot::RobotModel;
+use crate::sim::GroundTruth;
+use crate::world::World;
+
+/// One goal's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct GoalResult {
+    /// As written.
+    pub to: String,
+    /// Where that is, m.
+    pub point: (f64, f64),
+    /// Whether the navigator arrived there.
+    pub reached: bool,
+    /// When it arrived, s.
+    pub time_s: Option<f64>,
+    /// Planned path length, m.
+    pub planned_length_m: Option<f64>,
+    /// Distance truly driven for this goal, m.
+    pub driven_m: f64,
+    /// True distance from the goal at arrival (or at the end), m.
+    pub final_error_m: f64,
+}
+
+/// Localization error against the truth over the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct LocalizationStats {
+    /// Which localizer.
+    pub kind: String,
+    /// Root-mean-square position error, m.
+    pub rmse_m: f64,
+    /// Largest position error, m.
+    pub max_m: f64,
+    /// Samples (one per control tick).
+    pub samples: u64,
+}
+
+/// The first plan's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannerMetrics {
+    /// Algorithm.
+    pub algorithm: &'static str,
+    /// Path length, m.
+    pub length_m: f64,
+    /// Expanded nodes.
+    pub expanded: usize,
+    /// Search memory, KiB.
+    pub memory_kib: f64,
+}
+
+/// A magnetometer reading asked for by `read_field`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FieldReading {
+    /// When, s.
+    pub time: f64,
+    /// Where the robot believed it was.
+    pub estimate: (f64, f64),
+    /// The reading, µT, sensor frame.
+    pub field_ut: [f64; 3],
+}
+
+/// What a navigation run adds to the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionReport {
+    /// Per goal.
+    pub goals: Vec<GoalResult>,
+    /// Localization error.
+    pub localization: LocalizationStats,
+    /// The first plan.
+    pub planner: Option<PlannerMetrics>,
+    /// Obstacle stops.
+    pub stop_events: usize,
+    /// Smallest clearance to walls and obstacles seen, m.
+    pub min_clearance_m: f64,
+    /// The states the navigator went through.
+    pub states: Vec<NavState>,
+    /// Everything that happened.
+    pub events: Vec<NavEvent>,
+    /// `read_field` answers.
+    pub field_readings: Vec<FieldReading>,
+}
+
+/// A navigation run in progress.
+pub struct Mission {
+    navigator: Navigator,
+    grid: crate::plan::OccupancyGrid,
+    start: Pose2,
+    estimate: Pose2,
+    scan_mount: (f64, f64),
+    sensor_height: f64,
+    pending: Vec<(String, Goal)>,
+    current: Option<GoalResult>,
+    goal_started_at: f64,
+    results: Vec<GoalResult>,
+    scan: Option<LaserScan>,
+    last_mag: Option<[f64; 3]>,
+    error_sq: f64,
+    error_max: f64,
+    samples: u64,
+    min_clearance: f64,
+    field_readings: Vec<FieldReading>,
+    kind: String,
+}
+
+impl Mission {
+    /// Prepares the navigator for `scenario` on `world` from `start`.
+    pub fn new(
+        scenario: &Scenario,
+        world: &World,
+        robot: &RobotModel,
+        start: Pose2,
+    ) -> Result<Mission> {
+        let nav = &scenario.navigation;
+        let bad = |field: &str, e: String| Error::invalid(&scenario.path, field, e);
+        let radius = nav
+            .inflation()
+            .map_err(|e| bad("planner.inflation", e))?
+            .radius(robot.footprint.circumscribed_radius());
+        let grid = world_grid(world, nav.planner.resolution, radius)?;
+        let algorithm = nav
+            .planner
+            .algorithm
+            .parse()
+            .map_err(|e: Error| bad("planner.algorithm", e.to_string()))?;
+        let connectivity = if nav.planner.connectivity == 8 {
+            Connectivity::Eight
+        } else {
+            Connectivity::Four
+        };
+        let config = NavigatorConfig {
+            algorithm,
+            connectivity,
+            follower: nav.follower.kind,
+            rotate_then_drive: nav.follower.rotate_then_drive.clone(),
+            pure_pursuit: nav.follower.pure_pursuit.clone(),
+            obstacle_stop: nav.obstacle_stop.clone(),
+            obstacle_mark_radius: 0.1,
+            limits: (
+                robot.params.drive.max_linear,
+                robot.params.drive.max_angular,
+            ),
+            lidar_to_front: robot.footprint.max_x - robot.scan_mount.x,
+        };
+        let pending = nav
+            .goals
+            .iter()
+            .map(|g| g.to.parse().map(|goal| (g.to.clone(), goal)))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Mission {
+            navigator: Navigator::new(grid.clone(), config, nav.mode.unwrap_or(Mode::Auto)),
+            grid,
+            start,
+            estimate: start,
+            scan_mount: (robot.scan_mount.x, robot.scan_mount.y),
+            sensor_height: robot.mag_mount.z,
+            pending: pending.into_iter().rev().collect(),
+            current: None,
+            goal_started_at: 0.0,
+            results: Vec::new(),
+            scan: None,
+            last_mag: None,
+            error_sq: 0.0,
+            error_max: 0.0,
+            samples: 0,
+            min_clearance: f64::INFINITY,
+            field_readings: Vec::new(),
+            kind: scenario.localization.kind.clone(),
+        })
+    }
+
+    /// Takes a message; returns true when it is time for a control tick (a
+    /// new odometry estimate).
+    pub fn on_message(&mut self, m: &Message) -> bool {
+        match m {
+            Message::Odom(o) => {
+                self.estimate = self.start.compose(&o.pose.pose.to_pose2());
+                true
+            }
+            Message::Scan(s) => {
+                self.scan = Some(s.clone());
+                false
+            }
+            Message::Mag(b) => {
+                let f = &b.magnetic_field;
+                self.last_mag = Some([f.x * 1e6, f.y * 1e6, f.z * 1e6]);
+                false
+            }
+            _ => false,
+        }
+    }
+
+    /// Carries out a timeline action that concerns the navigator.
+    pub fn apply(&mut self, action: &super::Action, now: Time, world: &World) -> Result<()> {
+        match action {
+            super::Action::SetMode(mode) => self.navigator.set_mode(*mode, now),
+            super::Action::Key(key) => self.navigator.key(*key, now),
+            super::Action::GoTo(goal) => {
+                let point = goal.resolve(world, &self.grid, self.sensor_height)?;
+                if self.navigator.mode() == Mode::Manual {
+                    // Refused, and recorded as an event by the navigator.
+                    let _ = self.navigator.go_to(point, &self.estimate, now);
+                } else {
+                    self.start_goal(goal.to_string(), point, now);
+                }
+            }
+            super::Action::ReadField => {
+                if let Some(field_ut) = self.last_mag {
+                    self.field_readings.push(FieldReading {
+                        time: now.seconds(),
+                        estimate: (self.estimate.x, self.estimate.y),
+                        field_ut,
+                    });
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn start_goal(&mut self, to: String, point: (f64, f64), now: Time) {
+        self.finish_goal(false, 0.0, None);
+        let planned = self
+            .navigator
+            .go_to(point, &self.estimate, now)
+            .ok()
+            .and_then(|_| self.navigator.last_plan().map(|p| p.length_m));
+        self.goal_started_at = 0.0;
+        self.current = Some(GoalResult {
+            to,
+            point,
+            reached: false,
+            time_s: None,
+            planned_length_m: planned,
+            driven_m: 0.0,
+            final_error_m: f64::NAN,
+        });
+    }
+
+    fn finish_goal(&mut self, reached: bool, error: f64, time: Option<f64>) {
+        if let Some(mut g) = self.current.take() {
+            g.reached = reached;
+            g.time_s = time;
+            if g.final_error_m.is_nan() {
+                g.final_error_m = error;
+            }
+            self.results.push(g);
+        }
+    }
+
+    /// One control tick at `now`; `truth` and `distance` (truly driven so far)
+    /// are for evaluation only. Returns the command to send.
+    pub fn tick(
+        &mut self,
+        now: Time,
+        world: &World,
+        truth: &GroundTruth,
+        distance: f64,
+    ) -> Result<Twist> {
+        if self.current.is_none()
+            && self.navigator.mode() == Mode::Auto
+            && let Some((to, goal)) = self.pending.pop()
+        {
+            let point = goal.resolve(world, &self.grid, self.sensor_height)?;
+            self.start_goal(to, point, now);
+            self.goal_started_at = distance;
+        }
+        let error = self.estimate.distance(&truth.pose);
+        self.error_sq += error * error;
+        self.error_max = self.error_max.max(error);
+        self.samples += 1;
+        let scan = self.scan.take();
+        let cmd = self
+            .navigator
+            .update(now, &self.estimate, scan.as_ref(), self.scan_mount);
+        if let Some(g) = self.current.as_mut() {
+            g.driven_m = distance - self.goal_started_at;
+            if !self.navigator.busy() {
+                let arrived = self.navigator.state() == NavState::Arrived;
+                let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
+                self.finish_goal(arrived, off, arrived.then_some(now.seconds()));
+            }
+        }
+        Ok(cmd)
+    }
+
+    /// Records the clearance measured now, m.
+    pub fn clearance(&mut self, clearance: f64) {
+        self.min_clearance = self.min_clearance.min(clearance);
+    }
+
+    /// Closes the run: unfinished goals are recorded as not reached.
+    pub fn finish(mut self, truth: &GroundTruth) -> MissionReport {
+        if let Some(g) = self.current.as_ref() {
+            let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
+            self.finish_goal(false, off, None);
+        }
+        while let Some((to, _)) = self.pending.pop() {
+            self.results.push(GoalResult {
+                to,
+                point: (f64::NAN, f64::NAN),
+                reached: false,
+                time_s: None,
+                planned_length_m: None,
+                driven_m: 0.0,
+                final_error_m: f64::NAN,
+            });
+        }
+        let planner = self.navigator.last_plan().map(|p| PlannerMetrics {
+            algorithm: p.algorithm.name(),
+            length_m: p.length_m,
+            expanded: p.expanded,
+            memory_kib: p.memory.total_bytes() as f64 / 1024.0,
+        });
+        let events = self.navigator.events().to_vec();
+        MissionReport {
+            goals: self.results,
+            localization: LocalizationStats {
+                kind: self.kind,
+                rmse_m: if self.samples > 0 {
+                    (self.error_sq / self.samples as f64).sqrt()
+                } else {
+                    0.0
+                },
+                max_m: self.error_max,
+                samples: self.samples,
+            },
+            planner,
+            stop_events: events
+                .iter()
+                .filter(|e| e.what.starts_with("obstacle stop"))
+                .count(),
+            min_clearance_m: self.min_clearance,
+            states: self.navigator.states().to_vec(),
+            events,
+            field_readings: self.field_readings,
+        }
+    }
+}
