@@ -97,3 +97,16 @@ pub fn check_writable(path: &Path) -> Result<()> {
         ))
     }
 }
+
+/// Fails unless every number is finite, naming `field` of `path`.
+pub fn check_finite(path: &Path, field: impl Into<String>, values: &[f64]) -> Result<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path,
+            field,
+            format!("every number must be finite, got {values:?}"),
+        ))
+    }
+}

@@ -10,7 +10,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Deserializer};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_finite};
 
 /// μ0 / 4π in T·m/A (exact enough: the 2019 SI value differs by 1e-10).
 const MU0_OVER_4PI: f64 = 1e-7;
@@ -94,7 +94,7 @@ impl MagneticField {
     /// number; errors name the field, e.g. `field.dipoles[2].moment`.
     pub fn from_spec(spec: &FieldSpec, path: &Path) -> Result<Self> {
         let e = &spec.earth;
-        finite(path, "field.earth.total_ut", &[e.total_ut])?;
+        check_finite(path, "field.earth.total_ut", &[e.total_ut])?;
         if e.total_ut < 0.0 {
             return Err(Error::invalid(
                 path,
@@ -102,7 +102,7 @@ impl MagneticField {
                 format!("must be ≥ 0 µT, got {}", e.total_ut),
             ));
         }
-        finite(path, "field.earth.inclination_deg", &[e.inclination_deg])?;
+        check_finite(path, "field.earth.inclination_deg", &[e.inclination_deg])?;
         if e.inclination_deg.abs() > 90.0 {
             return Err(Error::invalid(
                 path,
@@ -110,14 +110,14 @@ impl MagneticField {
                 format!("must be within ±90°, got {}", e.inclination_deg),
             ));
         }
-        finite(path, "field.earth.declination_deg", &[e.declination_deg])?;
-        finite(path, "field.earth.map_north_deg", &[e.map_north_deg])?;
+        check_finite(path, "field.earth.declination_deg", &[e.declination_deg])?;
+        check_finite(path, "field.earth.map_north_deg", &[e.map_north_deg])?;
 
         let mut field = MagneticField::earth_only(e.vector());
         for (i, d) in spec.dipoles.iter().enumerate() {
             let at = |f: &str| format!("field.dipoles[{i}].{f}");
-            finite(path, at("position"), &d.position)?;
-            finite(path, at("moment"), &d.moment)?;
+            check_finite(path, at("position"), &d.position)?;
+            check_finite(path, at("moment"), &d.moment)?;
             field.dipoles.push(Dipole {
                 position: d.position.into(),
                 moment: d.moment.into(),
@@ -125,9 +125,9 @@ impl MagneticField {
         }
         for (i, c) in spec.currents.iter().enumerate() {
             let at = |f: &str| format!("field.currents[{i}].{f}");
-            finite(path, at("point"), &c.point)?;
-            finite(path, at("direction"), &c.direction)?;
-            finite(path, at("current_a"), &[c.current_a])?;
+            check_finite(path, at("point"), &c.point)?;
+            check_finite(path, at("direction"), &c.direction)?;
+            check_finite(path, at("current_a"), &[c.current_a])?;
             let direction = Vector3::from(c.direction);
             if direction.norm() == 0.0 {
                 return Err(Error::invalid(path, at("direction"), "must not be zero"));
@@ -140,9 +140,9 @@ impl MagneticField {
         }
         for (i, b) in spec.bars.iter().enumerate() {
             let at = |f: &str| format!("field.bars[{i}].{f}");
-            finite(path, at("from"), &b.from)?;
-            finite(path, at("to"), &b.to)?;
-            finite(path, at("moment_per_m"), &b.moment_per_m)?;
+            check_finite(path, at("from"), &b.from)?;
+            check_finite(path, at("to"), &b.to)?;
+            check_finite(path, at("moment_per_m"), &b.moment_per_m)?;
             if b.from == b.to {
                 return Err(Error::invalid(
                     path,
@@ -238,19 +238,6 @@ impl Bar {
         let hess = e * e.transpose() * (4.0 * len * s / (q * q))
             - ((id - ua * ua.transpose()) / da + (id - ub * ub.transpose()) / db) * (2.0 * len / q);
         hess * self.moment_per_m * MU0_OVER_4PI
-    }
-}
-
-/// Checks that every number is finite, naming `field` otherwise.
-fn finite(path: &Path, field: impl Into<String>, values: &[f64]) -> Result<()> {
-    if values.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            path,
-            field,
-            format!("every number must be finite, got {values:?}"),
-        ))
     }
 }
 

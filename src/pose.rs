@@ -51,6 +51,26 @@ impl Pose2 {
     }
 }
 
+/// A pose as files write it: `x`, `y` in metres and an optional `yaw` in radians.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad (default 0).
+    #[serde(default)]
+    pub yaw: f64,
+}
+
+impl PoseSpec {
+    /// The pose.
+    pub fn pose(&self) -> Pose2 {
+        Pose2::new(self.x, self.y, self.yaw)
+    }
+}
+
 /// Wraps an angle into (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     let mut r = a.rem_euclid(std::f64::consts::TAU);

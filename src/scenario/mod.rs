@@ -67,7 +67,7 @@ struct ScenarioFile {
     #[serde(default)]
     seed: u64,
     duration: f64,
-    start: Option<StartSpec>,
+    start: Option<crate::pose::PoseSpec>,
     #[serde(default)]
     physics: PhysicsConfig,
     #[serde(default)]
@@ -103,15 +103,6 @@ impl Default for LocalizationSpec {
             kind: "odom".into(),
         }
     }
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StartSpec {
-    x: f64,
-    y: f64,
-    #[serde(default)]
-    yaw: f64,
 }
 
 /// One timeline entry as written: which kind it is follows from its keys.
@@ -240,9 +231,7 @@ impl Scenario {
             .check()
             .map_err(|(field, msg)| bad(&field, msg))?;
         let start = match file.start {
-            Some(s) if [s.x, s.y, s.yaw].iter().all(|v| v.is_finite()) => {
-                Some(Pose2::new(s.x, s.y, s.yaw))
-            }
+            Some(s) if [s.x, s.y, s.yaw].iter().all(|v| v.is_finite()) => Some(s.pose()),
             Some(_) => return Err(bad("start", "x, y and yaw must be finite numbers".into())),
             None => None,
         };

@@ -39,7 +39,7 @@ use serde::Deserialize;
 
 use super::map_server::{self, MapServerMap};
 use super::{Landmark, World};
-use crate::error::{Error, Result, read_text};
+use crate::error::{Error, Result, check_finite, read_text};
 use crate::field::{FieldSpec, MagneticField, exact};
 use crate::pose::Pose2;
 use crate::shapes::{Bounds, Rect, Shape, convex_ccw};
@@ -145,7 +145,7 @@ struct WorldSpec {
     name: Option<String>,
     map: Option<String>,
     bounds: Option<BoundsSpec>,
-    start: Option<StartSpec>,
+    start: Option<crate::pose::PoseSpec>,
     #[serde(default)]
     walls: Vec<WallSpec>,
     #[serde(default)]
@@ -167,15 +167,6 @@ struct BoundsSpec {
     min: [f64; 2],
     #[serde(deserialize_with = "exact")]
     max: [f64; 2],
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StartSpec {
-    x: f64,
-    y: f64,
-    #[serde(default)]
-    yaw: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -226,19 +217,6 @@ struct LandmarkSpec {
     position: [f64; 2],
 }
 
-/// Fails unless every number is finite, naming `field`.
-fn finite(path: &Path, field: &str, values: &[f64]) -> Result<()> {
-    if values.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            path,
-            field,
-            format!("every number must be finite, got {values:?}"),
-        ))
-    }
-}
-
 /// Fails unless `v` is a finite number above zero, naming `field`.
 fn positive(path: &Path, field: &str, v: f64) -> Result<()> {
     if v.is_finite() && v > 0.0 {
@@ -259,8 +237,8 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     for (i, w) in spec.walls.iter().enumerate() {
         let at = format!("walls[{i}]");
-        finite(path, &format!("{at}.from"), &w.from)?;
-        finite(path, &format!("{at}.to"), &w.to)?;
+        check_finite(path, &format!("{at}.from"), &w.from)?;
+        check_finite(path, &format!("{at}.to"), &w.to)?;
         positive(path, &format!("{at}.thickness"), w.thickness)?;
         let rect = Rect::from_segment((w.from[0], w.from[1]), (w.to[0], w.to[1]), w.thickness)
             .ok_or_else(|| Error::invalid(path, &at, "zero length: `from` equals `to`"))?;
@@ -269,8 +247,8 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     }
     for (i, b) in spec.boxes.iter().enumerate() {
         let at = format!("boxes[{i}]");
-        finite(path, &format!("{at}.center"), &b.center)?;
-        finite(path, &format!("{at}.yaw"), &[b.yaw])?;
+        check_finite(path, &format!("{at}.center"), &b.center)?;
+        check_finite(path, &format!("{at}.yaw"), &[b.yaw])?;
         positive(path, &format!("{at}.size"), b.size[0])?;
         positive(path, &format!("{at}.size"), b.size[1])?;
         shapes.push(Shape::Rect(Rect {
@@ -287,7 +265,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         let mut pts: Vec<(f64, f64)> = Vec::new();
         for (j, q) in p.points.iter().enumerate() {
             let field = format!("{at}.points[{j}]");
-            finite(path, &field, q)?;
+            check_finite(path, &field, q)?;
             match q[..] {
                 [x, y] => pts.push((x, y)),
                 _ => {
@@ -305,7 +283,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     }
     for (i, c) in spec.circles.iter().enumerate() {
         let at = format!("circles[{i}]");
-        finite(path, &format!("{at}.center"), &c.center)?;
+        check_finite(path, &format!("{at}.center"), &c.center)?;
         positive(path, &format!("{at}.radius"), c.radius)?;
         shapes.push(Shape::Circle {
             cx: c.center[0],
@@ -333,8 +311,8 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     let bounds = match (&spec.bounds, &map) {
         (Some(b), _) => {
-            finite(path, "bounds.min", &b.min)?;
-            finite(path, "bounds.max", &b.max)?;
+            check_finite(path, "bounds.min", &b.min)?;
+            check_finite(path, "bounds.max", &b.max)?;
             if !(b.min[0] < b.max[0] && b.min[1] < b.max[1]) {
                 return Err(Error::invalid(
                     path,
@@ -364,7 +342,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     // A place must be on the map and in free space; say which solid is in the way.
     let place_check = |field: &str, x: f64, y: f64| -> Result<()> {
-        finite(path, field, &[x, y])?;
+        check_finite(path, field, &[x, y])?;
         if !bounds.contains(x, y) {
             return Err(Error::invalid(
                 path,
@@ -387,8 +365,8 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     let start = match &spec.start {
         Some(s) => {
-            finite(path, "start.yaw", &[s.yaw])?;
-            Pose2::new(s.x, s.y, s.yaw)
+            check_finite(path, "start.yaw", &[s.yaw])?;
+            s.pose()
         }
         None => Pose2::default(),
     };
