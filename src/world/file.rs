@@ -237,8 +237,8 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     for (i, w) in spec.walls.iter().enumerate() {
         let at = format!("walls[{i}]");
-        check_finite(path, &format!("{at}.from"), &w.from)?;
-        check_finite(path, &format!("{at}.to"), &w.to)?;
+        check_finite(path, format!("{at}.from"), &w.from)?;
+        check_finite(path, format!("{at}.to"), &w.to)?;
         positive(path, &format!("{at}.thickness"), w.thickness)?;
         let rect = Rect::from_segment((w.from[0], w.from[1]), (w.to[0], w.to[1]), w.thickness)
             .ok_or_else(|| Error::invalid(path, &at, "zero length: `from` equals `to`"))?;
@@ -247,8 +247,8 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     }
     for (i, b) in spec.boxes.iter().enumerate() {
         let at = format!("boxes[{i}]");
-        check_finite(path, &format!("{at}.center"), &b.center)?;
-        check_finite(path, &format!("{at}.yaw"), &[b.yaw])?;
+        check_finite(path, format!("{at}.center"), &b.center)?;
+        check_finite(path, format!("{at}.yaw"), &[b.yaw])?;
         positive(path, &format!("{at}.size"), b.size[0])?;
         positive(path, &format!("{at}.size"), b.size[1])?;
         shapes.push(Shape::Rect(Rect {
@@ -283,7 +283,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     }
     for (i, c) in spec.circles.iter().enumerate() {
         let at = format!("circles[{i}]");
-        check_finite(path, &format!("{at}.center"), &c.center)?;
+        check_finite(path, format!("{at}.center"), &c.center)?;
         positive(path, &format!("{at}.radius"), c.radius)?;
         shapes.push(Shape::Circle {
             cx: c.center[0],
