@@ -38,6 +38,9 @@ enum Command {
         /// Override the scenario's seed.
         #[arg(long)]
         seed: Option<u64>,
+        /// Run this many scenarios at once.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
     },
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
@@ -166,26 +169,40 @@ fn run(cli: Cli) -> Result<Outcome> {
             report,
             log,
             seed,
+            jobs,
         } => {
             if scenarios.len() > 1 && (report.is_some() || log.is_some()) {
                 return Err(Error::Request(
                     "--report and --log take one scenario at a time".into(),
                 ));
             }
-            let loaded = scenarios
+            let mut loaded = scenarios
                 .iter()
                 .map(|p| Scenario::load(p))
                 .collect::<Result<Vec<_>>>()?;
+            if let Some(seed) = seed {
+                loaded.iter_mut().for_each(|s| s.seed = seed);
+            }
             if let Some(path) = &report {
                 navtwin::error::check_writable(path)?;
             }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(jobs.max(1))
+                .build()
+                .map_err(|e| Error::Request(format!("--jobs {jobs}: {e}")))?;
+            let outcomes: Vec<Result<_>> = pool.install(|| {
+                use rayon::prelude::*;
+                loaded
+                    .par_iter()
+                    .map(|s| runner::run(s, log.as_deref()))
+                    .collect()
+            });
             let mut all_passed = true;
-            for mut scenario in loaded {
-                if let Some(seed) = seed {
-                    scenario.seed = seed;
+            for outcome in outcomes {
+                let outcome = outcome?;
+                if loaded.len() == 1 {
+                    say(&outcome.summary());
                 }
-                let outcome = runner::run(&scenario, log.as_deref())?;
-                say(&outcome.summary());
                 say(&outcome.verdict_line());
                 all_passed &= outcome.passed();
                 if let Some(path) = &report {

@@ -241,3 +241,34 @@ fn expectations_fail_when_they_should_and_say_why() {
         );
     }
 }
+
+#[test]
+fn several_scenarios_run_in_parallel_with_the_same_verdicts() {
+    let bin = env!("CARGO_BIN_EXE_navtwin");
+    let files = [
+        "scenarios/manual_mode_refuses_goals.toml",
+        "scenarios/station_to_door_bfs.toml",
+    ];
+    let run = |jobs: &str| {
+        let out = Command::new(bin)
+            .current_dir(root())
+            .arg("run")
+            .args(files)
+            .args(["--jobs", jobs])
+            .output()
+            .expect("runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let one = run("1");
+    assert_eq!(
+        one.lines().filter(|l| l.starts_with("PASS")).count(),
+        2,
+        "{one}"
+    );
+    assert_eq!(one, run("2"));
+}
