@@ -1,0 +1,346 @@
+//! The particle set and its three operations: move every particle by the
+//! motion model, weight it by the likelihood-field laser model, and resample
+//! (systematic, with the KLD-sampling particle count and the optional
+//! random-particle recovery). Also the pose estimate: the mean and covariance
+//! of the heaviest cluster, as amcl publishes.
+
+use super::bins::{BinTable, kld_limit};
+use super::likelihood::LikelihoodField;
+use super::motion::DiffStep;
+use crate::noise::NoiseStream;
+use crate::plan::grid::{OccupancyGrid, is_traversable_value};
+use crate::pose::{Pose2, angle_diff};
+
+/// Settings of the filter proper (a subset of [`super::AmclParams`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterConfig {
+    /// Fewest particles.
+    pub min_particles: usize,
+    /// Most particles.
+    pub max_particles: usize,
+    /// KLD error bound.
+    pub kld_err: f64,
+    /// KLD normal quantile.
+    pub kld_z: f64,
+    /// Hit weight of the laser model.
+    pub z_hit: f64,
+    /// Random weight of the laser model.
+    pub z_rand: f64,
+    /// Recovery slow rate (0: off).
+    pub alpha_slow: f64,
+    /// Recovery fast rate (0: off).
+    pub alpha_fast: f64,
+}
+
+/// A weighted particle set over a map.
+#[derive(Debug, Clone)]
+pub struct ParticleFilter {
+    config: FilterConfig,
+    field: LikelihoodField,
+    free: Vec<u32>,
+    grid_width: usize,
+    grid_origin: (f64, f64),
+    resolution: f64,
+    poses: Vec<Pose2>,
+    weights: Vec<f64>,
+    next: Vec<Pose2>,
+    slots: Vec<u32>,
+    cluster_weight: Vec<f64>,
+    bins: BinTable,
+    rng: NoiseStream,
+    w_slow: f64,
+    w_fast: f64,
+}
+
+/// A pose estimate: the mean and the row-major 3×3 covariance of (x, y, yaw).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Gaussian {
+    /// Mean pose.
+    pub mean: Pose2,
+    /// Covariance of (x, y, yaw).
+    pub cov: [[f64; 3]; 3],
+}
+
+impl ParticleFilter {
+    /// An empty filter over `grid` with its likelihood `field`, drawing from `rng`.
+    pub fn new(
+        config: FilterConfig,
+        grid: &OccupancyGrid,
+        field: LikelihoodField,
+        rng: NoiseStream,
+    ) -> ParticleFilter {
+        let free = grid
+            .cells()
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| is_traversable_value(**v))
+            .map(|(i, _)| i as u32)
+            .collect();
+        let n = config.max_particles;
+        ParticleFilter {
+            config,
+            field,
+            free,
+            grid_width: grid.width(),
+            grid_origin: grid.origin(),
+            resolution: grid.resolution(),
+            poses: Vec::with_capacity(n),
+            weights: Vec::with_capacity(n),
+            next: Vec::with_capacity(n),
+            slots: Vec::with_capacity(n),
+            cluster_weight: Vec::with_capacity(n),
+            bins: BinTable::new(n),
+            rng,
+            w_slow: 0.0,
+            w_fast: 0.0,
+        }
+    }
+
+    /// The likelihood field the laser model reads.
+    pub fn field(&self) -> &LikelihoodField {
+        &self.field
+    }
+
+    /// Number of particles now.
+    pub fn len(&self) -> usize {
+        self.poses.len()
+    }
+
+    /// Whether the set is empty (never after an initialisation).
+    pub fn is_empty(&self) -> bool {
+        self.poses.is_empty()
+    }
+
+    /// The particles' poses.
+    pub fn poses(&self) -> &[Pose2] {
+        &self.poses
+    }
+
+    /// `max_particles` drawn from a Gaussian around `mean` with variances
+    /// `var` (x, y, yaw), equally weighted.
+    pub fn init_gaussian(&mut self, mean: Pose2, var: [f64; 3]) {
+        let n = self.config.max_particles;
+        self.poses.clear();
+        for _ in 0..n {
+            let p = Pose2::new(
+                mean.x + self.rng.gaussian(var[0].sqrt()),
+                mean.y + self.rng.gaussian(var[1].sqrt()),
+                crate::pose::wrap_angle(mean.yaw + self.rng.gaussian(var[2].sqrt())),
+            );
+            self.poses.push(p);
+        }
+        self.reset_weights();
+    }
+
+    /// `max_particles` spread uniformly over the free cells, any heading.
+    /// Returns false (and leaves the set alone) when the map has no free cell.
+    pub fn init_uniform(&mut self) -> bool {
+        if self.free.is_empty() {
+            return false;
+        }
+        self.poses.clear();
+        for _ in 0..self.config.max_particles {
+            let p = self.random_free_pose();
+            self.poses.push(p);
+        }
+        self.reset_weights();
+        true
+    }
+
+    fn reset_weights(&mut self) {
+        let w = 1.0 / self.poses.len().max(1) as f64;
+        self.weights.clear();
+        self.weights.resize(self.poses.len(), w);
+        self.w_slow = 0.0;
+        self.w_fast = 0.0;
+    }
+
+    fn random_free_pose(&mut self) -> Pose2 {
+        let k = ((self.rng.uniform() * self.free.len() as f64) as usize).min(self.free.len() - 1);
+        let cell = self.free[k] as usize;
+        let (cx, cy) = (cell % self.grid_width, cell / self.grid_width);
+        let x = self.grid_origin.0 + (cx as f64 + self.rng.uniform()) * self.resolution;
+        let y = self.grid_origin.1 + (cy as f64 + self.rng.uniform()) * self.resolution;
+        let yaw = (self.rng.uniform() * 2.0 - 1.0) * std::f64::consts::PI;
+        Pose2::new(x, y, yaw)
+    }
+
+    /// Moves every particle by an independent noisy draw of `step`.
+    pub fn apply_motion(&mut self, step: &DiffStep) {
+        for p in &mut self.poses {
+            step.sample(p, &mut self.rng);
+        }
+    }
+
+    /// Weights every particle by the likelihood-field model of the beam
+    /// endpoints `(xs, ys)` (in `base_footprint`): amcl's `p = 1 + Σ pz³`
+    /// with `pz = z_hit·exp(−d²/2σ²) + z_rand / max_range`. Normalises the
+    /// weights and updates the recovery averages; returns the mean
+    /// unnormalised weight.
+    pub fn apply_scan(&mut self, xs: &[f32], ys: &[f32], max_range: f64) -> f64 {
+        let z_hit = self.config.z_hit as f32;
+        let z_rand = (self.config.z_rand / max_range) as f32;
+        let field = &self.field;
+        let mut total = 0.0;
+        for (p, w) in self.poses.iter().zip(self.weights.iter_mut()) {
+            let (s, c) = p.yaw.sin_cos();
+            let (s, c, px, py) = (s as f32, c as f32, p.x as f32, p.y as f32);
+            let mut sum = 1.0f32;
+            for (&ex, &ey) in xs.iter().zip(ys) {
+                let mx = px + c * ex - s * ey;
+                let my = py + s * ex + c * ey;
+                let pz = z_hit * field.hit(mx, my) + z_rand;
+                sum += pz * pz * pz;
+            }
+            *w *= sum as f64;
+            total += *w;
+        }
+        let n = self.poses.len().max(1) as f64;
+        if !(total > 0.0 && total.is_finite()) {
+            self.reset_weights();
+            return 0.0;
+        }
+        for w in &mut self.weights {
+            *w /= total;
+        }
+        let w_avg = total / n;
+        let blend = |avg: &mut f64, rate: f64| {
+            if *avg == 0.0 {
+                *avg = w_avg;
+            } else {
+                *avg += rate * (w_avg - *avg);
+            }
+        };
+        blend(&mut self.w_slow, self.config.alpha_slow);
+        blend(&mut self.w_fast, self.config.alpha_fast);
+        w_avg
+    }
+
+    /// Systematic (low-variance) resampling. The count is KLD sampling's
+    /// bound for the bins a full `max_particles` systematic draw occupies;
+    /// with recovery on, each new particle is a random free-space pose with
+    /// probability `max(0, 1 − w_fast / w_slow)`.
+    pub fn resample(&mut self) {
+        if self.poses.is_empty() {
+            return;
+        }
+        let c = self.config;
+        // Bins a full draw would occupy.
+        self.bins.clear();
+        let offset = self.rng.uniform();
+        self.systematic(c.max_particles, offset, |f, i| {
+            let p = f.poses[i];
+            f.bins.insert(&p);
+        });
+        let n = kld_limit(
+            self.bins.len(),
+            c.kld_err,
+            c.kld_z,
+            c.min_particles,
+            c.max_particles,
+        );
+        let recovery = c.alpha_slow > 0.0 && c.alpha_fast > 0.0 && self.w_slow > 0.0;
+        let p_random = if recovery {
+            (1.0 - self.w_fast / self.w_slow).max(0.0)
+        } else {
+            0.0
+        };
+        self.next.clear();
+        let offset = self.rng.uniform();
+        self.systematic(n, offset, |f, i| {
+            let p = f.poses[i];
+            f.next.push(p);
+        });
+        if p_random > 0.0 && !self.free.is_empty() {
+            for k in 0..self.next.len() {
+                if self.rng.uniform() < p_random {
+                    self.next[k] = self.random_free_pose();
+                }
+            }
+            // As amcl: once particles are injected the averages restart.
+            self.w_slow = 0.0;
+            self.w_fast = 0.0;
+        }
+        std::mem::swap(&mut self.poses, &mut self.next);
+        let w = 1.0 / self.poses.len() as f64;
+        self.weights.clear();
+        self.weights.resize(self.poses.len(), w);
+    }
+
+    /// Calls `take` with the index of each of `n` systematic draws at comb
+    /// offset `u ∈ [0, 1)`.
+    fn systematic(&mut self, n: usize, u: f64, mut take: impl FnMut(&mut Self, usize)) {
+        let step = 1.0 / n as f64;
+        let mut target = u * step;
+        let mut i = 0;
+        let last = self.weights.len() - 1;
+        let mut cumulative = self.weights[0];
+        for _ in 0..n {
+            while target > cumulative && i < last {
+                i += 1;
+                cumulative += self.weights[i];
+            }
+            take(self, i);
+            target += step;
+        }
+    }
+
+    /// The mean and covariance of the heaviest cluster of particles (bins
+    /// touching in x, y or yaw), and how many clusters there are.
+    pub fn estimate(&mut self) -> (Gaussian, usize) {
+        self.bins.clear();
+        self.slots.clear();
+        for p in &self.poses {
+            let slot = self.bins.insert(p);
+            self.slots.push(slot);
+        }
+        let clusters = self.bins.cluster();
+        self.cluster_weight.clear();
+        self.cluster_weight.resize(clusters, 0.0);
+        for (slot, w) in self.slots.iter().zip(&self.weights) {
+            self.cluster_weight[self.bins.label(*slot)] += w;
+        }
+        let best = self
+            .cluster_weight
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |b, (i, &w)| if w > b.1 { (i, w) } else { b },
+            )
+            .0;
+        let in_best = |k: usize| self.bins.label(self.slots[k]) == best;
+        let (mut sw, mut sx, mut sy, mut ss, mut sc) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for (k, (p, &w)) in self.poses.iter().zip(&self.weights).enumerate() {
+            if in_best(k) {
+                sw += w;
+                sx += w * p.x;
+                sy += w * p.y;
+                let (s, c) = p.yaw.sin_cos();
+                ss += w * s;
+                sc += w * c;
+            }
+        }
+        if sw <= 0.0 {
+            return (Gaussian::default(), clusters);
+        }
+        let mean = Pose2::new(sx / sw, sy / sw, ss.atan2(sc));
+        let mut cov = [[0.0; 3]; 3];
+        for (k, (p, &w)) in self.poses.iter().zip(&self.weights).enumerate() {
+            if in_best(k) {
+                let d = [p.x - mean.x, p.y - mean.y, angle_diff(p.yaw, mean.yaw)];
+                for (i, row) in cov.iter_mut().enumerate() {
+                    for (j, v) in row.iter_mut().enumerate() {
+                        *v += w * d[i] * d[j];
+                    }
+                }
+            }
+        }
+        for row in &mut cov {
+            for v in row {
+                *v /= sw;
+            }
+        }
+        (Gaussian { mean, cov }, clusters)
+    }
+}

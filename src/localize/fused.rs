@@ -1,0 +1,134 @@
+//! The two AMCL localizers. `amcl` publishes at each filter update, as the
+//! `amcl_pose` topic (the thesis read that topic, so its pose came at
+//! `update_min_d` intervals); between updates its estimate is the last one
+//! carried forward by odometry. `fused` publishes at every odometry message:
+//! the `map → odom` correction of the newest update applied to the newest
+//! odometry (what tf gives a ROS consumer), its covariance the filter's grown
+//! by the odometry model since that update. So it is high-rate and drift-free.
+
+use super::amcl::{Amcl, Step};
+use super::estimate::{PoseEstimate, diagonal, propagate};
+use super::{Localizer, LocalizerKind};
+use crate::msg::{Message, Time};
+use crate::pose::Pose2;
+
+/// `amcl` or `fused`: one AMCL filter, published at updates or at odometry rate.
+#[derive(Debug, Clone)]
+pub struct AmclLocalizer {
+    amcl: Amcl,
+    every_odometry: bool,
+    grown: [[f64; 3]; 3],
+    grown_from: Option<Pose2>,
+}
+
+impl AmclLocalizer {
+    /// Publishes at filter updates (`amcl`).
+    pub fn at_updates(amcl: Amcl) -> AmclLocalizer {
+        Self::with(amcl, false)
+    }
+
+    /// Publishes at every odometry message (`fused`).
+    pub fn at_odometry_rate(amcl: Amcl) -> AmclLocalizer {
+        Self::with(amcl, true)
+    }
+
+    fn with(amcl: Amcl, every_odometry: bool) -> AmclLocalizer {
+        AmclLocalizer {
+            grown: amcl.filter_estimate().cov,
+            grown_from: amcl.filter_odom(),
+            amcl,
+            every_odometry,
+        }
+    }
+
+    /// The filter inside.
+    pub fn amcl(&self) -> &Amcl {
+        &self.amcl
+    }
+
+    fn carried(&self) -> PoseEstimate {
+        let stamp = self.amcl.latest_odom().map(|(t, _)| t).unwrap_or_default();
+        PoseEstimate {
+            stamp,
+            pose: self.amcl.carried_pose(),
+            covariance: if self.every_odometry {
+                self.grown
+            } else {
+                self.amcl.filter_estimate().cov
+            },
+            last_update: self.amcl.last_update(),
+        }
+    }
+
+    /// Restarts the covariance growth at the filter's newest update.
+    fn regrow(&mut self) {
+        self.grown = self.amcl.filter_estimate().cov;
+        self.grown_from = self.amcl.filter_odom();
+        self.grow();
+    }
+
+    /// Grows the covariance by the odometry since it was last grown.
+    fn grow(&mut self) {
+        let (Some(from), Some((_, to)), Some(c)) = (
+            self.grown_from,
+            self.amcl.latest_odom(),
+            self.amcl.map_to_odom(),
+        ) else {
+            return;
+        };
+        let model = self.amcl.motion_model();
+        propagate(&mut self.grown, &model, &from, &to, c.compose(&from).yaw);
+        self.grown_from = Some(to);
+    }
+}
+
+impl Localizer for AmclLocalizer {
+    fn kind(&self) -> LocalizerKind {
+        if self.every_odometry {
+            LocalizerKind::Fused
+        } else {
+            LocalizerKind::Amcl
+        }
+    }
+
+    fn update(&mut self, msg: &Message) -> Option<PoseEstimate> {
+        match self.amcl.update(msg) {
+            Step::Idle => None,
+            Step::Updated if !self.every_odometry => {
+                let g = self.amcl.filter_estimate();
+                Some(PoseEstimate {
+                    stamp: self.amcl.last_update().unwrap_or(Time::default()),
+                    pose: g.mean,
+                    covariance: g.cov,
+                    last_update: self.amcl.last_update(),
+                })
+            }
+            Step::Updated => {
+                self.regrow();
+                Some(self.carried())
+            }
+            Step::Odometry if self.every_odometry => {
+                if self.grown_from.is_none() {
+                    self.grown_from = self.amcl.filter_odom();
+                }
+                self.grow();
+                Some(self.carried())
+            }
+            Step::Odometry => None,
+        }
+    }
+
+    fn estimate(&self) -> PoseEstimate {
+        self.carried()
+    }
+
+    fn set_initial_pose(&mut self, pose: Pose2, var: [f64; 3]) {
+        self.amcl.set_initial_pose(pose, var);
+        self.grown = diagonal(var);
+        self.grown_from = self.amcl.filter_odom();
+    }
+
+    fn filter_updates(&self) -> u64 {
+        self.amcl.updates()
+    }
+}

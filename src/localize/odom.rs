@@ -1,0 +1,77 @@
+//! `odom`: the firmware odometry as the pose (the thesis's choice), placed in
+//! `map` by the initial pose; its covariance grows with the motion by the
+//! odometry model's alphas and never shrinks.
+
+use super::Localizer;
+use super::estimate::{PoseEstimate, diagonal, propagate};
+use super::motion::DiffMotionModel;
+use crate::msg::{Message, Time};
+use crate::pose::Pose2;
+
+/// Dead reckoning from `/odom`.
+#[derive(Debug, Clone)]
+pub struct OdomLocalizer {
+    initial: Pose2,
+    model: DiffMotionModel,
+    map_to_odom: Option<Pose2>,
+    last: Option<(Time, Pose2)>,
+    covariance: [[f64; 3]; 3],
+}
+
+impl OdomLocalizer {
+    /// Odometry placed at `initial` (map frame, variances `var`) at its first message.
+    pub fn new(initial: Pose2, var: [f64; 3], model: DiffMotionModel) -> OdomLocalizer {
+        OdomLocalizer {
+            initial,
+            model,
+            map_to_odom: None,
+            last: None,
+            covariance: diagonal(var),
+        }
+    }
+
+    fn current(&self) -> PoseEstimate {
+        let (stamp, pose) = match (self.map_to_odom, self.last) {
+            (Some(c), Some((t, odom))) => (t, c.compose(&odom)),
+            _ => (Time::default(), self.initial),
+        };
+        PoseEstimate {
+            stamp,
+            pose,
+            covariance: self.covariance,
+            last_update: None,
+        }
+    }
+}
+
+impl Localizer for OdomLocalizer {
+    fn kind(&self) -> super::LocalizerKind {
+        super::LocalizerKind::Odom
+    }
+
+    fn update(&mut self, msg: &Message) -> Option<PoseEstimate> {
+        let Message::Odom(odom) = msg else {
+            return None;
+        };
+        let pose = odom.pose.pose.to_pose2();
+        let correction = *self
+            .map_to_odom
+            .get_or_insert_with(|| self.initial.compose(&pose.inverse()));
+        if let Some((_, prev)) = self.last {
+            let heading = correction.compose(&prev).yaw;
+            propagate(&mut self.covariance, &self.model, &prev, &pose, heading);
+        }
+        self.last = Some((odom.header.stamp, pose));
+        Some(self.current())
+    }
+
+    fn estimate(&self) -> PoseEstimate {
+        self.current()
+    }
+
+    fn set_initial_pose(&mut self, pose: Pose2, var: [f64; 3]) {
+        self.initial = pose;
+        self.covariance = diagonal(var);
+        self.map_to_odom = self.last.map(|(_, odom)| pose.compose(&odom.inverse()));
+    }
+}
