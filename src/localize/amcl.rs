@@ -74,6 +74,7 @@ impl Amcl {
             z_rand: params.z_rand,
             alpha_slow: params.recovery_alpha_slow,
             alpha_fast: params.recovery_alpha_fast,
+            laser_model: params.laser_model_type,
         };
         let filter = ParticleFilter::new(config, map, field, NoiseStream::new(seed, "amcl"));
         let [lx, ly, la] = params.laser_pose;

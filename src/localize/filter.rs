@@ -5,7 +5,7 @@
 //! of the heaviest cluster, as amcl publishes.
 
 use super::bins::{BinTable, kld_limit};
-use super::likelihood::LikelihoodField;
+use super::likelihood::{LaserModel, LikelihoodField};
 use super::motion::DiffStep;
 use crate::noise::NoiseStream;
 use crate::plan::grid::{OccupancyGrid, is_traversable_value};
@@ -30,6 +30,8 @@ pub struct FilterConfig {
     pub alpha_slow: f64,
     /// Recovery fast rate (0: off).
     pub alpha_fast: f64,
+    /// How beams combine.
+    pub laser_model: LaserModel,
 }
 
 /// A weighted particle set over a map.
@@ -43,6 +45,7 @@ pub struct ParticleFilter {
     resolution: f64,
     poses: Vec<Pose2>,
     weights: Vec<f64>,
+    scores: Vec<f64>,
     next: Vec<Pose2>,
     slots: Vec<u32>,
     cluster_weight: Vec<f64>,
@@ -86,6 +89,7 @@ impl ParticleFilter {
             resolution: grid.resolution(),
             poses: Vec::with_capacity(n),
             weights: Vec::with_capacity(n),
+            scores: Vec::with_capacity(n),
             next: Vec::with_capacity(n),
             slots: Vec::with_capacity(n),
             cluster_weight: Vec::with_capacity(n),
@@ -173,37 +177,54 @@ impl ParticleFilter {
     }
 
     /// Weights every particle by the likelihood-field model of the beam
-    /// endpoints `(xs, ys)` (in `base_footprint`): amcl's `p = 1 + Σ pz³`
-    /// with `pz = z_hit·exp(−d²/2σ²) + z_rand / max_range`. Normalises the
-    /// weights and updates the recovery averages; returns the mean
-    /// unnormalised weight.
-    pub fn apply_scan(&mut self, xs: &[f32], ys: &[f32], max_range: f64) -> f64 {
-        let z_hit = self.config.z_hit as f32;
-        let z_rand = (self.config.z_rand / max_range) as f32;
+    /// endpoints `(xs, ys)` (in `base_footprint`), each beam scoring
+    /// `pz = z_hit·exp(−d²/2σ²) + z_rand / max_range`: amcl's `p = 1 + Σ pz³`
+    /// or the product `Π pz` (see [`LaserModel`]). Normalises the weights and
+    /// updates the recovery averages; returns the mean unnormalised weight
+    /// (for the product model, relative to the best particle's `Π pz`,
+    /// which is returned as a logarithm in the second place).
+    pub fn apply_scan(&mut self, xs: &[f32], ys: &[f32], max_range: f64) -> (f64, f64) {
+        let model = self.config.laser_model;
+        self.field
+            .prepare(self.config.z_hit, self.config.z_rand / max_range, model);
         let field = &self.field;
-        let mut total = 0.0;
-        for (p, w) in self.poses.iter().zip(self.weights.iter_mut()) {
+        self.scores.clear();
+        for p in &self.poses {
             let (s, c) = p.yaw.sin_cos();
             let (s, c, px, py) = (s as f32, c as f32, p.x as f32, p.y as f32);
-            let mut sum = 1.0f32;
+            let mut sum = 0.0f32;
             for (&ex, &ey) in xs.iter().zip(ys) {
-                let mx = px + c * ex - s * ey;
-                let my = py + s * ex + c * ey;
-                let pz = z_hit * field.hit(mx, my) + z_rand;
-                sum += pz * pz * pz;
+                sum += field.score(px + c * ex - s * ey, py + s * ex + c * ey);
             }
-            *w *= sum as f64;
+            self.scores.push(sum as f64);
+        }
+        let shift = match model {
+            LaserModel::LikelihoodField => 0.0,
+            LaserModel::LikelihoodFieldProduct => {
+                self.scores.iter().copied().fold(f64::MIN, f64::max)
+            }
+        };
+        let mut total = 0.0;
+        for (w, &s) in self.weights.iter_mut().zip(&self.scores) {
+            *w *= match model {
+                LaserModel::LikelihoodField => 1.0 + s,
+                LaserModel::LikelihoodFieldProduct => (s - shift).exp(),
+            };
             total += *w;
         }
         let n = self.poses.len().max(1) as f64;
         if !(total > 0.0 && total.is_finite()) {
             self.reset_weights();
-            return 0.0;
+            return (0.0, shift);
         }
         for w in &mut self.weights {
             *w /= total;
         }
-        let w_avg = total / n;
+        // The recovery averages compare absolute likelihoods across updates.
+        let w_avg = match model {
+            LaserModel::LikelihoodField => total / n,
+            LaserModel::LikelihoodFieldProduct => ((total / n).ln() + shift).exp(),
+        };
         let blend = |avg: &mut f64, rate: f64| {
             if *avg == 0.0 {
                 *avg = w_avg;
@@ -213,7 +234,7 @@ impl ParticleFilter {
         };
         blend(&mut self.w_slow, self.config.alpha_slow);
         blend(&mut self.w_fast, self.config.alpha_fast);
-        w_avg
+        (w_avg, shift)
     }
 
     /// Systematic (low-variance) resampling. The count is KLD sampling's

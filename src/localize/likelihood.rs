@@ -15,6 +15,23 @@ pub struct LikelihoodField {
     hit: Vec<f32>,
     outside: f32,
     distance: Vec<f32>,
+    score: Vec<f32>,
+    score_outside: f32,
+    prepared: Option<(f32, f32, LaserModel)>,
+}
+
+/// How the beams of a scan combine into a particle's weight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaserModel {
+    /// amcl's `likelihood_field`: `p = 1 + Σ pz³`, a deliberately weak
+    /// combination that tolerates map errors but converges slowly.
+    LikelihoodField,
+    /// The textbook likelihood field (Probabilistic Robotics table 6.3):
+    /// `p = Π pz`, the beams taken as independent. Much sharper; right when
+    /// the map is accurate, as a map rasterised from the world is.
+    #[default]
+    LikelihoodFieldProduct,
 }
 
 impl LikelihoodField {
@@ -53,7 +70,46 @@ impl LikelihoodField {
             hit,
             outside: gauss(max_dist),
             distance,
+            score: Vec::new(),
+            score_outside: 0.0,
+            prepared: None,
         }
+    }
+
+    /// Precomputes each cell's beam score for the mixture
+    /// `pz = z_hit·hit + z_rand_density`: `pz³` for amcl's model, `ln pz`
+    /// for the product model. Does nothing when already prepared for these.
+    pub fn prepare(&mut self, z_hit: f64, z_rand_density: f64, model: LaserModel) {
+        let key = (z_hit as f32, z_rand_density as f32, model);
+        if self.prepared == Some(key) {
+            return;
+        }
+        let (zh, zr) = (key.0, key.1);
+        let f = |g: f32| {
+            let pz = zh * g + zr;
+            match model {
+                LaserModel::LikelihoodField => pz * pz * pz,
+                LaserModel::LikelihoodFieldProduct => pz.max(1e-9).ln(),
+            }
+        };
+        self.score.clear();
+        self.score.extend(self.hit.iter().map(|&g| f(g)));
+        self.score_outside = f(self.outside);
+        self.prepared = Some(key);
+    }
+
+    /// The prepared beam score at a map-frame point (see [`LikelihoodField::prepare`]).
+    #[inline]
+    pub fn score(&self, x: f32, y: f32) -> f32 {
+        let fx = (x - self.origin[0]) * self.inv_resolution;
+        let fy = (y - self.origin[1]) * self.inv_resolution;
+        if fx >= 0.0 && fy >= 0.0 {
+            let (i, j) = (fx as usize, fy as usize);
+            if i < self.width && j < self.height {
+                return self.score[j * self.width + i];
+            }
+        }
+        self.score_outside
     }
 
     /// The Gaussian hit term at a map-frame point (that of `max_dist` outside the map).

@@ -7,8 +7,19 @@
 //! differs in particle count (500/2000), `kld_err` (0.05), `update_min_d`
 //! (0.25 m), `laser_max_beams` (60) and the odometry alphas (0.2); set those
 //! fields to reproduce it.
+//!
+//! One deliberate departure: `laser_model_type` defaults to the product
+//! likelihood field, not amcl's `1 + Σ pz³`. With the cube sum and the TB3
+//! values (σ_hit 0.2 m, z_rand 0.5, odometry alphas 0.1) a scan barely
+//! separates poses 10 cm apart (weights differ by about 25 %) while each
+//! update's motion noise spreads the cloud by about 6 cm, so in the apartment
+//! the estimate settles at 5–6 cm RMSE after tens of seconds; the product
+//! gives under 1.5 cm within 5 s with every other value as TB3. Set
+//! `laser_model_type = "likelihood_field"` for amcl's behaviour.
 
 use serde::{Deserialize, Serialize};
+
+use super::likelihood::LaserModel;
 
 /// Parameters of the particle filter, the odometry model and the laser model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,6 +52,10 @@ pub struct AmclParams {
     pub laser_max_range: f64,
     /// Distance at which the likelihood field stops growing, m (TB3: 2.0).
     pub laser_likelihood_max_dist: f64,
+    /// How the beams combine into a weight: `likelihood_field_product`
+    /// (`Π pz`, the default here) or `likelihood_field` (amcl's `1 + Σ pz³`,
+    /// the TB3 setting; see the module notes).
+    pub laser_model_type: LaserModel,
     /// Weight of the hit (Gaussian) part of the laser model (TB3: 0.5).
     pub z_hit: f64,
     /// Weight of the uniform random part of the laser model (TB3: 0.5).
@@ -100,6 +115,7 @@ impl Default for AmclParams {
             laser_min_range: -1.0,
             laser_max_range: 3.5,
             laser_likelihood_max_dist: 2.0,
+            laser_model_type: LaserModel::LikelihoodFieldProduct,
             z_hit: 0.5,
             z_rand: 0.5,
             sigma_hit: 0.2,
