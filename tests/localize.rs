@@ -116,7 +116,7 @@ const STATION: Pose2 = Pose2::new(0.0, 0.0, 0.0);
 /// The station's pose off by 0.3 m and 0.3 rad, in a direction set by `k`.
 fn off_by_0_3(k: u64) -> Pose2 {
     let dir = k as f64 * 2.1;
-    let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
     Pose2::new(0.3 * dir.cos(), 0.3 * dir.sin(), sign * 0.3)
 }
 
@@ -266,37 +266,55 @@ fn fused_publishes_at_odometry_rate_and_stays_bounded_where_odometry_drifts() {
     assert!(rec.published.last().unwrap().last_update.unwrap().seconds() > 58.0);
 }
 
+/// Seconds until the error falls below 5 cm for good (never above 10 cm
+/// again), if it does.
+fn settled(rec: &Record) -> Option<f64> {
+    let mut at = None;
+    for &(t, d, _) in &rec.errors {
+        if d < 0.05 {
+            at.get_or_insert(t);
+        } else if d > 0.1 {
+            at = None;
+        }
+    }
+    at
+}
+
+/// Global initialisation (particles uniform over the free cells): the robot
+/// is at the station but the filter is told nothing. With 10 000 particles it
+/// settles within 15 s in every seed tried. With the TurtleBot3's 3000 it
+/// settles in about half the seeds; the others lock onto a look-alike pose
+/// about 2.9 m away, which the recovery (alpha_slow/fast) does not undo
+/// because the likelihood there does not drop.
 #[test]
 fn global_initialisation_finds_a_kidnapped_robot() {
     let (world, map) = apartment();
     let params = AmclParams {
         global_localization: true,
-        max_particles: 20_000,
-        recovery_alpha_slow: 0.001,
-        recovery_alpha_fast: 0.1,
+        max_particles: 10_000,
         ..AmclParams::default()
     };
-    let seed = 31;
-    let mut sim = common::simulator(&world, STATION, seed);
-    let mut loc = localizer(
-        LocalizerKind::Amcl,
-        &map,
-        params,
-        Pose2::new(3.0, -2.0, 2.0),
-        seed,
-    );
-    let mut rec = Record::default();
-    drive(&mut sim, loc.as_mut(), 40.0, circle, &mut rec);
-    let converged = rec.errors.iter().find(|e| e.1 < 0.1).map(|e| e.0);
-    eprintln!(
-        "global: within 10 cm at {converged:?} s, final {:.3} m",
-        rec.errors.last().unwrap().1
-    );
-    assert!(
-        rec.max_after(30.0) < 0.1,
-        "error after 30 s {:.3} m",
-        rec.max_after(30.0)
-    );
+    for seed in [31, 32, 33, 34] {
+        let mut sim = common::simulator(&world, STATION, seed);
+        let mut loc = localizer(
+            LocalizerKind::Amcl,
+            &map,
+            params.clone(),
+            Pose2::new(3.0, -2.0, 2.0),
+            seed,
+        );
+        let mut rec = Record::default();
+        drive(&mut sim, loc.as_mut(), 30.0, circle, &mut rec);
+        let at = settled(&rec);
+        eprintln!(
+            "global, seed {seed}: settled at {at:?} s, final {:.3} m",
+            rec.errors.last().unwrap().1
+        );
+        assert!(
+            at.is_some_and(|t| t <= 15.0),
+            "seed {seed}: settled at {at:?}"
+        );
+    }
 }
 
 #[test]

@@ -211,7 +211,10 @@ impl Amcl {
         self.estimate = estimate;
         self.clusters = clusters;
         self.resample_count += 1;
-        if self.resample_count % self.params.resample_interval == 0 {
+        if self
+            .resample_count
+            .is_multiple_of(self.params.resample_interval)
+        {
             self.filter.resample();
         }
         self.map_to_odom = Some(estimate.mean.compose(&odom.inverse()));

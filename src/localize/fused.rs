@@ -9,7 +9,7 @@
 use super::amcl::{Amcl, Step};
 use super::estimate::{PoseEstimate, diagonal, propagate};
 use super::{Localizer, LocalizerKind};
-use crate::msg::{Message, Time};
+use crate::msg::Message;
 use crate::pose::Pose2;
 
 /// `amcl` or `fused`: one AMCL filter, published at updates or at odometry rate.
@@ -97,7 +97,7 @@ impl Localizer for AmclLocalizer {
             Step::Updated if !self.every_odometry => {
                 let g = self.amcl.filter_estimate();
                 Some(PoseEstimate {
-                    stamp: self.amcl.last_update().unwrap_or(Time::default()),
+                    stamp: self.amcl.last_update().unwrap_or_default(),
                     pose: g.mean,
                     covariance: g.cov,
                     last_update: self.amcl.last_update(),
