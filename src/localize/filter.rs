@@ -192,11 +192,20 @@ impl ParticleFilter {
         for p in &self.poses {
             let (s, c) = p.yaw.sin_cos();
             let (s, c, px, py) = (s as f32, c as f32, p.x as f32, p.y as f32);
-            let mut sum = 0.0f32;
-            for (&ex, &ey) in xs.iter().zip(ys) {
-                sum += field.score(px + c * ex - s * ey, py + s * ex + c * ey);
+            // Four running sums, so the loads overlap instead of queueing on one add.
+            let mut sum = [0.0f32; 4];
+            let (xc, yc) = (xs.chunks_exact(4), ys.chunks_exact(4));
+            let (xr, yr) = (xc.remainder(), yc.remainder());
+            for (x4, y4) in xc.zip(yc) {
+                for k in 0..4 {
+                    sum[k] += field.score(px + c * x4[k] - s * y4[k], py + s * x4[k] + c * y4[k]);
+                }
             }
-            self.scores.push(sum as f64);
+            for (&ex, &ey) in xr.iter().zip(yr) {
+                sum[0] += field.score(px + c * ex - s * ey, py + s * ex + c * ey);
+            }
+            self.scores
+                .push(((sum[0] + sum[1]) + (sum[2] + sum[3])) as f64);
         }
         let shift = match model {
             LaserModel::LikelihoodField => 0.0,

@@ -99,31 +99,30 @@ impl LikelihoodField {
     }
 
     /// The prepared beam score at a map-frame point (see [`LikelihoodField::prepare`]).
-    #[inline]
+    #[inline(always)]
     pub fn score(&self, x: f32, y: f32) -> f32 {
-        let fx = (x - self.origin[0]) * self.inv_resolution;
-        let fy = (y - self.origin[1]) * self.inv_resolution;
-        if fx >= 0.0 && fy >= 0.0 {
-            let (i, j) = (fx as usize, fy as usize);
-            if i < self.width && j < self.height {
-                return self.score[j * self.width + i];
-            }
+        // Truncation towards zero puts (−1, 0) into the border cell; every
+        // other point left of or below the map wraps to a huge index and
+        // fails the one unsigned comparison.
+        let i = ((x - self.origin[0]) * self.inv_resolution) as i32 as u32 as usize;
+        let j = ((y - self.origin[1]) * self.inv_resolution) as i32 as u32 as usize;
+        if i < self.width && j < self.height {
+            self.score[j * self.width + i]
+        } else {
+            self.score_outside
         }
-        self.score_outside
     }
 
-    /// The Gaussian hit term at a map-frame point (that of `max_dist` outside the map).
-    #[inline]
+    /// The Gaussian hit term `exp(−d²/2σ²)` at a map-frame point (that of
+    /// `max_dist` outside the map).
     pub fn hit(&self, x: f32, y: f32) -> f32 {
-        let fx = (x - self.origin[0]) * self.inv_resolution;
-        let fy = (y - self.origin[1]) * self.inv_resolution;
-        if fx >= 0.0 && fy >= 0.0 {
-            let (i, j) = (fx as usize, fy as usize);
-            if i < self.width && j < self.height {
-                return self.hit[j * self.width + i];
-            }
+        let i = ((x - self.origin[0]) * self.inv_resolution) as i32 as u32 as usize;
+        let j = ((y - self.origin[1]) * self.inv_resolution) as i32 as u32 as usize;
+        if i < self.width && j < self.height {
+            self.hit[j * self.width + i]
+        } else {
+            self.outside
         }
-        self.outside
     }
 
     /// Distance to the nearest obstacle at a map-frame point, m (capped; `None` outside).

@@ -77,18 +77,35 @@ impl DiffStep {
     /// Moves `pose` by one noisy draw of this step.
     #[inline]
     pub fn sample(&self, pose: &mut Pose2, rng: &mut NoiseStream) {
-        let rot1 = angle_diff(self.rot1, rng.gaussian(self.sigma_rot1));
+        // Both parts are within (−π, π] and the noise is small: wrap once, at the end.
+        let rot1 = self.rot1 - rng.gaussian(self.sigma_rot1);
         let trans = self.trans - rng.gaussian(self.sigma_trans);
-        let rot2 = angle_diff(self.rot2, rng.gaussian(self.sigma_rot2));
+        let rot2 = self.rot2 - rng.gaussian(self.sigma_rot2);
         let heading = pose.yaw + rot1;
-        pose.x += trans * heading.cos();
-        pose.y += trans * heading.sin();
-        pose.yaw = wrap_angle(heading + rot2);
+        let (s, c) = heading.sin_cos();
+        pose.x += trans * c;
+        pose.y += trans * s;
+        pose.yaw = wrap_near(heading + rot2);
     }
 
     /// The translation of the step, m.
     pub fn translation(&self) -> f64 {
         self.trans
+    }
+}
+
+/// Wraps an angle into (−π, π], fast for angles within a turn or two of it.
+#[inline]
+fn wrap_near(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a > PI && a <= PI + TAU {
+        a - TAU
+    } else if a <= -PI && a > -PI - TAU {
+        a + TAU
+    } else if a > PI || a <= -PI {
+        wrap_angle(a)
+    } else {
+        a
     }
 }
 
@@ -114,6 +131,14 @@ mod tests {
         let expected = start.compose(&from.inverse().compose(&to));
         assert!((p.x - expected.x).abs() < 1e-12 && (p.y - expected.y).abs() < 1e-12);
         assert!(angle_diff(p.yaw, expected.yaw).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wrap_near_agrees_with_wrap_angle() {
+        for k in -200..=200 {
+            let a = k as f64 * 0.1;
+            assert!((wrap_near(a) - wrap_angle(a)).abs() < 1e-12, "{a}");
+        }
     }
 
     #[test]

@@ -75,3 +75,47 @@ impl Localizer for OdomLocalizer {
         self.map_to_odom = self.last.map(|(_, odom)| pose.compose(&odom.inverse()));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msg::{Header, Odometry, Pose, PoseWithCovariance, Twist, TwistWithCovariance};
+
+    fn odom(t: u64, p: Pose2) -> Message {
+        Message::Odom(Box::new(Odometry {
+            header: Header::new(Time::from_nanos(t), "odom"),
+            child_frame_id: "base_footprint".into(),
+            pose: PoseWithCovariance {
+                pose: Pose::planar(&p),
+                covariance: [0.0; 36],
+            },
+            twist: TwistWithCovariance {
+                twist: Twist::default(),
+                covariance: [0.0; 36],
+            },
+        }))
+    }
+
+    #[test]
+    fn odometry_is_placed_by_the_initial_pose_and_grows_uncertain() {
+        let model = DiffMotionModel {
+            alpha1: 0.1,
+            alpha2: 0.1,
+            alpha3: 0.1,
+            alpha4: 0.1,
+        };
+        let initial = Pose2::new(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+        let mut loc = OdomLocalizer::new(initial, [0.0; 3], model);
+        // The odometry frame starts elsewhere; only its motion counts.
+        let first = loc.update(&odom(0, Pose2::new(5.0, 5.0, 0.0))).unwrap();
+        assert!(first.pose.distance(&initial) < 1e-12);
+        let e = loc
+            .update(&odom(1_000_000_000, Pose2::new(5.5, 5.0, 0.0)))
+            .unwrap();
+        assert!((e.pose.x - 1.0).abs() < 1e-12 && (e.pose.y - 2.5).abs() < 1e-12);
+        // Heading +y in the map: the along-track variance lands on y.
+        assert!(e.covariance[1][1] > e.covariance[0][0] && e.covariance[0][0] > 0.0);
+        assert_eq!(e.stamp.seconds(), 1.0);
+        assert!(loc.update(&Message::Scan(Default::default())).is_none());
+    }
+}
