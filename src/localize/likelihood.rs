@@ -98,14 +98,20 @@ impl LikelihoodField {
         self.prepared = Some(key);
     }
 
+    /// The column and row of a map-frame point, without a call to `floor`:
+    /// shifted by one cell so truncation floors, then back, so any point left
+    /// of or below the map wraps to a huge index and fails one comparison.
+    #[inline(always)]
+    fn cell(&self, x: f32, y: f32) -> (usize, usize) {
+        let i = ((x - self.origin[0]) * self.inv_resolution + 1.0) as i32 - 1;
+        let j = ((y - self.origin[1]) * self.inv_resolution + 1.0) as i32 - 1;
+        (i as u32 as usize, j as u32 as usize)
+    }
+
     /// The prepared beam score at a map-frame point (see [`LikelihoodField::prepare`]).
     #[inline(always)]
     pub fn score(&self, x: f32, y: f32) -> f32 {
-        // Truncation towards zero puts (−1, 0) into the border cell; every
-        // other point left of or below the map wraps to a huge index and
-        // fails the one unsigned comparison.
-        let i = ((x - self.origin[0]) * self.inv_resolution) as i32 as u32 as usize;
-        let j = ((y - self.origin[1]) * self.inv_resolution) as i32 as u32 as usize;
+        let (i, j) = self.cell(x, y);
         if i < self.width && j < self.height {
             self.score[j * self.width + i]
         } else {
@@ -116,8 +122,7 @@ impl LikelihoodField {
     /// The Gaussian hit term `exp(−d²/2σ²)` at a map-frame point (that of
     /// `max_dist` outside the map).
     pub fn hit(&self, x: f32, y: f32) -> f32 {
-        let i = ((x - self.origin[0]) * self.inv_resolution) as i32 as u32 as usize;
-        let j = ((y - self.origin[1]) * self.inv_resolution) as i32 as u32 as usize;
+        let (i, j) = self.cell(x, y);
         if i < self.width && j < self.height {
             self.hit[j * self.width + i]
         } else {
@@ -247,6 +252,11 @@ mod tests {
         assert!((f.distance(1.025, 0.2).unwrap() - 1.0).abs() < 1e-6);
         assert!((f.distance(0.525, 0.2).unwrap() - 0.5).abs() < 1e-6);
         assert_eq!(f.hit(-5.0, 0.0), f.hit(1.9, 0.2));
+        assert_eq!(
+            f.hit(-0.01, 0.2),
+            f.hit(1.9, 0.2),
+            "just outside is outside"
+        );
         let edge = LikelihoodField::new(&g, 0.2, 1.0, true);
         assert!((edge.distance(0.525, 0.2).unwrap() - 0.475).abs() < 1e-6);
     }
