@@ -46,6 +46,8 @@ pub struct ParticleFilter {
     poses: Vec<Pose2>,
     weights: Vec<f64>,
     scores: Vec<f64>,
+    cell_x: Vec<f32>,
+    cell_y: Vec<f32>,
     next: Vec<Pose2>,
     slots: Vec<u32>,
     cluster_weight: Vec<f64>,
@@ -90,6 +92,8 @@ impl ParticleFilter {
             poses: Vec::with_capacity(n),
             weights: Vec::with_capacity(n),
             scores: Vec::with_capacity(n),
+            cell_x: Vec::new(),
+            cell_y: Vec::new(),
             next: Vec::with_capacity(n),
             slots: Vec::with_capacity(n),
             cluster_weight: Vec::with_capacity(n),
@@ -187,22 +191,31 @@ impl ParticleFilter {
         let model = self.config.laser_model;
         self.field
             .prepare(self.config.z_hit, self.config.z_rand / max_range, model);
+        // Endpoints and particles in cell units: a beam costs two multiply-adds
+        // per axis, a truncation and a load.
+        let k = self.field.cells_per_metre();
+        self.cell_x.clear();
+        self.cell_y.clear();
+        self.cell_x.extend(xs.iter().map(|x| x * k));
+        self.cell_y.extend(ys.iter().map(|y| y * k));
         let field = &self.field;
         self.scores.clear();
         for p in &self.poses {
             let (s, c) = p.yaw.sin_cos();
-            let (s, c, px, py) = (s as f32, c as f32, p.x as f32, p.y as f32);
+            let (s, c) = (s as f32, c as f32);
+            let (pi, pj) = field.to_cells(p.x as f32, p.y as f32);
             // Four running sums, so the loads overlap instead of queueing on one add.
             let mut sum = [0.0f32; 4];
-            let (xc, yc) = (xs.chunks_exact(4), ys.chunks_exact(4));
+            let (xc, yc) = (self.cell_x.chunks_exact(4), self.cell_y.chunks_exact(4));
             let (xr, yr) = (xc.remainder(), yc.remainder());
             for (x4, y4) in xc.zip(yc) {
                 for k in 0..4 {
-                    sum[k] += field.score(px + c * x4[k] - s * y4[k], py + s * x4[k] + c * y4[k]);
+                    sum[k] +=
+                        field.score_cells(pi + c * x4[k] - s * y4[k], pj + s * x4[k] + c * y4[k]);
                 }
             }
             for (&ex, &ey) in xr.iter().zip(yr) {
-                sum[0] += field.score(px + c * ex - s * ey, py + s * ex + c * ey);
+                sum[0] += field.score_cells(pi + c * ex - s * ey, pj + s * ex + c * ey);
             }
             self.scores
                 .push(((sum[0] + sum[1]) + (sum[2] + sum[3])) as f64);

@@ -108,6 +108,34 @@ impl LikelihoodField {
         (i as u32 as usize, j as u32 as usize)
     }
 
+    /// A map-frame point in shifted cell units, for [`LikelihoodField::score_cells`]:
+    /// column and row plus one.
+    #[inline(always)]
+    pub fn to_cells(&self, x: f32, y: f32) -> (f32, f32) {
+        (
+            (x - self.origin[0]) * self.inv_resolution + 1.0,
+            (y - self.origin[1]) * self.inv_resolution + 1.0,
+        )
+    }
+
+    /// Cells per metre.
+    pub fn cells_per_metre(&self) -> f32 {
+        self.inv_resolution
+    }
+
+    /// The prepared beam score at a point in shifted cell units (see
+    /// [`LikelihoodField::to_cells`]): the inner loop of the laser model.
+    #[inline(always)]
+    pub fn score_cells(&self, ci: f32, cj: f32) -> f32 {
+        let i = (ci as i32 - 1) as u32 as usize;
+        let j = (cj as i32 - 1) as u32 as usize;
+        if i < self.width && j < self.height {
+            self.score[j * self.width + i]
+        } else {
+            self.score_outside
+        }
+    }
+
     /// The prepared beam score at a map-frame point (see [`LikelihoodField::prepare`]).
     #[inline(always)]
     pub fn score(&self, x: f32, y: f32) -> f32 {
