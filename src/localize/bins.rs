@@ -149,10 +149,17 @@ impl BinTable {
 }
 
 fn bin_key(p: &Pose2) -> u64 {
-    let bx = (p.x / BIN_XY).floor() as i32;
-    let by = (p.y / BIN_XY).floor() as i32;
-    let ba = ((p.yaw / BIN_YAW).floor() as i32 + YAW_BINS / 2).rem_euclid(YAW_BINS) - YAW_BINS / 2;
+    let bx = floor_i32(p.x / BIN_XY);
+    let by = floor_i32(p.y / BIN_XY);
+    let ba = (floor_i32(p.yaw / BIN_YAW) + YAW_BINS / 2).rem_euclid(YAW_BINS) - YAW_BINS / 2;
     pack(bx, by, ba)
+}
+
+/// `v.floor() as i32` without the library call (saturating like `as`).
+#[inline]
+fn floor_i32(v: f64) -> i32 {
+    let t = v as i32;
+    t - ((t as f64) > v) as i32
 }
 
 const FIELD: u64 = (1 << 21) - 1;
@@ -185,6 +192,13 @@ mod tests {
         let b = kld_limit(100, 0.02, 0.99, 1, 100_000);
         assert!(a < b && a > 100, "{a} {b}");
         assert_eq!(kld_limit(2, 0.02, 0.99, 500, 3000), 500);
+    }
+
+    #[test]
+    fn floor_i32_is_floor() {
+        for v in [-2.5, -2.0, -0.1, -0.0, 0.0, 0.3, 1.0, 7.9] {
+            assert_eq!(floor_i32(v), v.floor() as i32, "{v}");
+        }
     }
 
     #[test]
