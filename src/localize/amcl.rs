@@ -292,9 +292,4 @@ impl Amcl {
     pub fn params(&self) -> &AmclParams {
         &self.params
     }
-
-    /// The filter itself, for benchmarks of its single steps.
-    pub fn filter_mut(&mut self) -> &mut ParticleFilter {
-        &mut self.filter
-    }
 }

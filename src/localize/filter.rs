@@ -184,9 +184,9 @@ impl ParticleFilter {
     /// endpoints `(xs, ys)` (in `base_footprint`), each beam scoring
     /// `pz = z_hit·exp(−d²/2σ²) + z_rand / max_range`: amcl's `p = 1 + Σ pz³`
     /// or the product `Π pz` (see [`LaserModel`]). Normalises the weights and
-    /// updates the recovery averages; returns the mean unnormalised weight
-    /// (for the product model, relative to the best particle's `Π pz`,
-    /// which is returned as a logarithm in the second place).
+    /// updates the recovery averages. Returns the scan's likelihood under the
+    /// set (`Σ wᵢ·pᵢ`, the quantity the recovery averages track) and, for the
+    /// product model, `ln Π pz` of the best particle (0 for amcl's model).
     pub fn apply_scan(&mut self, xs: &[f32], ys: &[f32], max_range: f64) -> (f64, f64) {
         let model = self.config.laser_model;
         self.field
@@ -234,7 +234,6 @@ impl ParticleFilter {
             };
             total += *w;
         }
-        let n = self.poses.len().max(1) as f64;
         if !(total > 0.0 && total.is_finite()) {
             self.reset_weights();
             return (0.0, shift);
@@ -242,10 +241,15 @@ impl ParticleFilter {
         for w in &mut self.weights {
             *w /= total;
         }
-        // The recovery averages compare absolute likelihoods across updates.
+        // The recovery averages compare the scan's likelihood under the whole
+        // set, Σ wᵢ·pᵢ with the prior weights summing to one (Probabilistic
+        // Robotics table 8.3). amcl divides this by the particle count once
+        // more, which ties it to the KLD count: a cloud that shrinks from
+        // 3000 to 500 particles looks six times likelier. The prior weights
+        // are normalised after every update, so the sum is `total`.
         let w_avg = match model {
-            LaserModel::LikelihoodField => total / n,
-            LaserModel::LikelihoodFieldProduct => ((total / n).ln() + shift).exp(),
+            LaserModel::LikelihoodField => total,
+            LaserModel::LikelihoodFieldProduct => (total.ln() + shift).exp(),
         };
         let blend = |avg: &mut f64, rate: f64| {
             if *avg == 0.0 {
@@ -385,5 +389,83 @@ impl ParticleFilter {
             }
         }
         (Gaussian { mean, cov }, clusters)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::grid::{Cell, FREE, OCCUPIED};
+
+    /// A 4 m square room of 0.1 m cells with a one-cell wall all round.
+    fn room() -> OccupancyGrid {
+        let mut g = OccupancyGrid::new(40, 40, 0.1, -2.0, -2.0, FREE).unwrap();
+        for k in 0..40 {
+            for c in [
+                Cell::new(k, 0),
+                Cell::new(k, 39),
+                Cell::new(0, k),
+                Cell::new(39, k),
+            ] {
+                g.set(c, OCCUPIED);
+            }
+        }
+        g
+    }
+
+    fn filter(alpha_slow: f64, alpha_fast: f64) -> ParticleFilter {
+        let grid = room();
+        let config = FilterConfig {
+            min_particles: 200,
+            max_particles: 2000,
+            kld_err: 0.02,
+            kld_z: 0.99,
+            z_hit: 0.5,
+            z_rand: 0.5,
+            alpha_slow,
+            alpha_fast,
+            laser_model: LaserModel::LikelihoodFieldProduct,
+        };
+        let field = LikelihoodField::new(&grid, 0.2, 2.0, true);
+        ParticleFilter::new(config, &grid, field, NoiseStream::new(1, "test"))
+    }
+
+    /// Endpoints of a robot at the origin facing +x: the four walls' inner faces.
+    const WALLS: ([f32; 4], [f32; 4]) = ([1.9, 0.0, -1.9, 0.0], [0.0, 1.9, 0.0, -1.9]);
+
+    #[test]
+    fn the_cloud_shrinks_around_the_pose_the_scan_fits() {
+        let mut f = filter(0.0, 0.0);
+        f.init_gaussian(Pose2::new(0.2, -0.1, 0.1), [0.09, 0.09, 0.01]);
+        for _ in 0..5 {
+            f.apply_scan(&WALLS.0, &WALLS.1, 3.5);
+            f.estimate();
+            f.resample();
+        }
+        f.apply_scan(&WALLS.0, &WALLS.1, 3.5);
+        let (g, _) = f.estimate();
+        assert!(g.mean.x.abs() < 0.05 && g.mean.y.abs() < 0.05, "{g:?}");
+        assert!(g.cov[0][0] < 0.09 && g.cov[1][1] < 0.09);
+        // A tight cloud needs fewer particles than the start.
+        f.resample();
+        assert!(f.len() < 2000, "{}", f.len());
+    }
+
+    #[test]
+    fn recovery_injects_random_particles_when_the_likelihood_drops() {
+        let far = |f: &ParticleFilter| f.poses().iter().filter(|p| p.x.hypot(p.y) > 0.8).count();
+        for (slow, fast, expect_injection) in [(0.001, 0.1, true), (0.0, 0.0, false)] {
+            let mut f = filter(slow, fast);
+            f.init_gaussian(Pose2::default(), [0.0004, 0.0004, 0.0001]);
+            for _ in 0..5 {
+                f.apply_scan(&WALLS.0, &WALLS.1, 3.5);
+                f.resample();
+            }
+            assert_eq!(far(&f), 0);
+            // Every beam now ends in the middle of the room: nothing fits.
+            f.apply_scan(&[0.3, 0.0, -0.3, 0.0], &[0.0, 0.3, 0.0, -0.3], 3.5);
+            f.resample();
+            assert_eq!(far(&f) > 0, expect_injection, "alpha_slow {slow}");
+        }
     }
 }
