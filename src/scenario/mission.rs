@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::Scenario;
 use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
 use crate::error::{Error, Result};
+use crate::localize::Localizer;
 use crate::msg::{LaserScan, Message, Time, Twist};
 use crate::plan::goal::Goal;
 use crate::plan::graph::Connectivity;
@@ -46,6 +47,8 @@ pub struct LocalizationStats {
     pub max_m: f64,
     /// Samples (one per control tick).
     pub samples: u64,
+    /// Filter updates (AMCL), 0 for odometry alone.
+    pub filter_updates: u64,
 }
 
 /// The first plan's figures.
@@ -97,8 +100,8 @@ pub struct MissionReport {
 pub struct Mission {
     navigator: Navigator,
     grid: crate::plan::OccupancyGrid,
-    start: Pose2,
     estimate: Pose2,
+    localizer: Box<dyn Localizer>,
     scan_mount: (f64, f64),
     sensor_height: f64,
     pending: Vec<(String, Goal)>,
@@ -154,6 +157,18 @@ impl Mission {
             ),
             lidar_to_front: robot.footprint.max_x - robot.scan_mount.x,
         };
+        let loc = &scenario.localization;
+        let mut params = loc.amcl.clone();
+        if !scenario.initial_pose_given {
+            (
+                params.initial_pose_x,
+                params.initial_pose_y,
+                params.initial_pose_a,
+            ) = (start.x, start.y, start.yaw);
+        }
+        let map = world_grid(world, nav.planner.resolution, 0.0)?;
+        let localizer = crate::localize::create(loc.method, &map, &params, scenario.seed)
+            .map_err(|e| bad("localization", e.to_string()))?;
         let pending = nav
             .goals
             .iter()
@@ -162,8 +177,8 @@ impl Mission {
         Ok(Mission {
             navigator: Navigator::new(grid.clone(), config, nav.mode.unwrap_or(Mode::Auto)),
             grid,
-            start,
-            estimate: start,
+            estimate: localizer.estimate().pose,
+            localizer,
             scan_mount: (robot.scan_mount.x, robot.scan_mount.y),
             sensor_height: robot.mag_mount.z,
             pending: pending.into_iter().rev().collect(),
@@ -177,16 +192,17 @@ impl Mission {
             samples: 0,
             min_clearance: f64::INFINITY,
             field_readings: Vec::new(),
-            kind: scenario.localization.kind.clone(),
+            kind: loc.method.name().to_string(),
         })
     }
 
     /// Takes a message; returns true when it is time for a control tick (a
     /// new odometry estimate).
     pub fn on_message(&mut self, m: &Message) -> bool {
+        self.localizer.update(m);
         match m {
-            Message::Odom(o) => {
-                self.estimate = self.start.compose(&o.pose.pose.to_pose2());
+            Message::Odom(_) => {
+                self.estimate = self.localizer.estimate().pose;
                 true
             }
             Message::Scan(s) => {
@@ -336,6 +352,7 @@ impl Mission {
                 },
                 max_m: self.error_max,
                 samples: self.samples,
+                filter_updates: self.localizer.filter_updates(),
             },
             planner,
             stop_events: events

@@ -51,6 +51,7 @@ use std::path::{Path, PathBuf};
 use crate::control::navigator::Mode;
 use crate::control::teleop::Key;
 use crate::error::{Error, Result};
+use crate::localize::LocalizationConfig;
 use crate::plan::goal::Goal;
 use crate::pose::Pose2;
 use crate::shapes::{Rect, Shape};
@@ -76,7 +77,7 @@ struct ScenarioFile {
     timeline: Vec<EventSpec>,
     mode: Option<Mode>,
     #[serde(default)]
-    localization: LocalizationSpec,
+    localization: LocalizationConfig,
     #[serde(default)]
     planner: navigation::PlannerSpec,
     #[serde(default)]
@@ -87,22 +88,6 @@ struct ScenarioFile {
     goals: Vec<navigation::GoalSpec>,
     #[serde(default)]
     expect: navigation::Expectations,
-}
-
-/// `[localization]`: which localizer gives the services their pose.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LocalizationSpec {
-    /// `odom` (the firmware odometry, the thesis's choice).
-    pub kind: String,
-}
-
-impl Default for LocalizationSpec {
-    fn default() -> Self {
-        LocalizationSpec {
-            kind: "odom".into(),
-        }
-    }
 }
 
 /// One timeline entry as written: which kind it is follows from its keys.
@@ -200,7 +185,9 @@ pub struct Scenario {
     /// Events in time order.
     pub timeline: Vec<Event>,
     /// Localizer.
-    pub localization: LocalizationSpec,
+    pub localization: LocalizationConfig,
+    /// Whether the file gave AMCL an initial pose; if not, the start is used.
+    pub initial_pose_given: bool,
     /// Navigation sections.
     pub navigation: NavigationSpec,
 }
@@ -241,12 +228,15 @@ impl Scenario {
             timeline.push(event);
         }
         timeline.sort_by(|a, b| a.at.total_cmp(&b.at));
-        if !["odom"].contains(&file.localization.kind.as_str()) {
-            return Err(bad(
-                "localization.kind",
-                format!("\"{}\": expected odom", file.localization.kind),
-            ));
-        }
+        file.localization
+            .amcl
+            .check()
+            .map_err(|(field, msg)| bad(&format!("localization.amcl.{field}"), msg))?;
+        let initial_pose_given = crate::error::parse_toml::<toml::Table>(path, &text)?
+            .get("localization")
+            .and_then(|l| l.get("amcl"))
+            .and_then(|a| a.as_table())
+            .is_some_and(|a| a.keys().any(|k| k.starts_with("initial_pose_")));
         let navigation = NavigationSpec {
             mode: file.mode,
             planner: file.planner,
@@ -282,6 +272,7 @@ impl Scenario {
             sensors: file.sensors,
             timeline,
             localization: file.localization,
+            initial_pose_given,
             navigation,
         })
     }
