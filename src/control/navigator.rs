@@ -84,10 +84,18 @@ pub struct NavigatorConfig {
     /// How far the robot's front is ahead of the LiDAR, m: an obstacle beyond
     /// the target plus this is not in the way.
     pub lidar_to_front: f64,
+    /// Half the robot's width, m (the obstacle stop's strip).
+    pub half_width: f64,
+    /// The radius the grid was inflated by, m: obstacles marked for a replan
+    /// are inflated by it too.
+    pub inflation_radius: f64,
 }
 
 /// Clearance beyond the target within which a return still stops the robot, m.
 const STOP_MARGIN: f64 = 0.05;
+
+/// A blocked robot turns to face its target when off by more than this, rad.
+const FACE_TARGET_TOLERANCE: f64 = 0.1;
 
 enum Follower {
     Corners(RotateThenDrive),
@@ -125,7 +133,7 @@ impl Navigator {
             planner: Planner::new(&grid, config.connectivity),
             base_grid: grid,
             follower,
-            stop: ObstacleStop::new(config.obstacle_stop.clone()),
+            stop: ObstacleStop::new(config.obstacle_stop.clone(), config.half_width),
             teleop: Teleop::new(config.limits.0, config.limits.1),
             mode,
             goal: None,
@@ -297,7 +305,7 @@ impl Navigator {
         let mut grid = self.base_grid.clone();
         let (ox, oy) = pose.transform_point(scan_mount.0, scan_mount.1);
         let half = self.config.obstacle_stop.cone_deg.to_radians();
-        let reach = self.config.obstacle_mark_radius;
+        let reach = self.config.obstacle_mark_radius + self.config.inflation_radius;
         for (i, &r) in scan.ranges.iter().enumerate() {
             let r = r as f64;
             let a = crate::pose::wrap_angle(
@@ -339,8 +347,10 @@ impl Navigator {
         scan_mount: (f64, f64),
     ) -> Twist {
         if let Some(scan) = scan {
+            // How far ahead, along the heading, the robot is headed before it turns.
             let within = self.target().map_or(f64::INFINITY, |t| {
-                (t.0 - pose.x).hypot(t.1 - pose.y) + self.config.lidar_to_front + STOP_MARGIN
+                let ahead = (t.0 - pose.x) * pose.yaw.cos() + (t.1 - pose.y) * pose.yaw.sin();
+                ahead.max(0.0) + self.config.lidar_to_front + STOP_MARGIN
             });
             let blocked = self.stop.update(scan, within);
             if self.mode == Mode::Auto && self.goal.is_some() {
@@ -357,7 +367,10 @@ impl Navigator {
                 }
                 if blocked && self.stop.should_replan(now) {
                     self.replan_around(scan, pose, scan_mount, now);
-                    self.stop = ObstacleStop::new(self.config.obstacle_stop.clone());
+                    self.stop = ObstacleStop::new(
+                        self.config.obstacle_stop.clone(),
+                        self.config.half_width,
+                    );
                 }
             }
             self.was_blocked = blocked;
@@ -369,9 +382,19 @@ impl Navigator {
                 Follower::Pursuit(p) => p.update(pose, self.stop.nearest()),
             },
         };
-        // The stop holds the robot back; turning in place stays allowed.
+        // The stop holds the robot back. Turning in place stays allowed: a
+        // follower that cut a corner turns to face where it is headed, which
+        // takes a wall beside the path out of the way; an obstacle dead
+        // ahead keeps it waiting.
         let cmd = if self.mode == Mode::Auto && self.stop.blocked() && cmd.linear.x > 0.0 {
-            Twist::default()
+            let bearing = self.target().map_or(0.0, |t| {
+                crate::pose::angle_diff((t.1 - pose.y).atan2(t.0 - pose.x), pose.yaw)
+            });
+            if bearing.abs() > FACE_TARGET_TOLERANCE {
+                Twist::planar(0.0, (2.0 * bearing).clamp(-0.5, 0.5))
+            } else {
+                Twist::default()
+            }
         } else {
             cmd
         };
@@ -390,7 +413,7 @@ impl Navigator {
     pub fn target(&self) -> Option<(f64, f64)> {
         match &self.follower {
             Follower::Corners(f) => f.target(),
-            Follower::Pursuit(_) => self.goal,
+            Follower::Pursuit(p) => p.last_lookahead().or(self.goal),
         }
     }
 

@@ -2,6 +2,11 @@
 //! cone is closer than the stop distance, command zero and wait; resume when
 //! the cone is clear. Defaults from the thesis: ±20°, 0.5 m (derived there
 //! from a 0.35 m corridor); its truck used 10° at 1.5 m.
+//!
+//! One refinement, on by default (`corridor = true`): a return counts only
+//! when it lies in the strip the robot will sweep (its half-width plus
+//! `corridor_margin` either side of its heading). The bare cone also stops
+//! for door frames and walls beside the path; `corridor = false` restores it.
 
 use serde::Deserialize;
 
@@ -19,6 +24,10 @@ pub struct ObstacleStopConfig {
     pub stop_distance: f64,
     /// Seconds to wait before replanning around the obstacle; none waits forever.
     pub replan_after: Option<f64>,
+    /// Count only returns in the strip the robot sweeps.
+    pub corridor: bool,
+    /// Clearance either side of the robot's half-width that the strip adds, m.
+    pub corridor_margin: f64,
 }
 
 impl Default for ObstacleStopConfig {
@@ -28,6 +37,8 @@ impl Default for ObstacleStopConfig {
             cone_deg: 20.0,
             stop_distance: 0.5,
             replan_after: None,
+            corridor: true,
+            corridor_margin: 0.05,
         }
     }
 }
@@ -36,15 +47,18 @@ impl Default for ObstacleStopConfig {
 #[derive(Debug, Clone)]
 pub struct ObstacleStop {
     config: ObstacleStopConfig,
+    half_width: f64,
     blocked_since: Option<Time>,
     nearest: Option<f64>,
 }
 
 impl ObstacleStop {
-    /// A stop with nothing seen yet.
-    pub fn new(config: ObstacleStopConfig) -> Self {
+    /// A stop with nothing seen yet, for a robot `half_width` metres wide either side.
+    pub fn new(config: ObstacleStopConfig, half_width: f64) -> Self {
+        let half_width = half_width + config.corridor_margin;
         ObstacleStop {
             config,
+            half_width,
             blocked_since: None,
             nearest: None,
         }
@@ -64,7 +78,8 @@ impl ObstacleStop {
             let angle = crate::pose::wrap_angle(
                 scan.angle_min as f64 + i as f64 * scan.angle_increment as f64,
             );
-            if angle.abs() <= half {
+            let in_strip = !self.config.corridor || (r * angle.sin()).abs() <= self.half_width;
+            if angle.abs() <= half && in_strip {
                 nearest = Some(nearest.map_or(r, |n: f64| n.min(r)));
             }
         }

@@ -55,6 +55,7 @@ pub struct PurePursuit {
     path: Vec<(f64, f64)>,
     progress: usize,
     arrived: bool,
+    last_lookahead: Option<(f64, f64)>,
 }
 
 impl PurePursuit {
@@ -65,6 +66,7 @@ impl PurePursuit {
             path: Vec::new(),
             progress: 0,
             arrived: false,
+            last_lookahead: None,
         }
     }
 
@@ -73,6 +75,12 @@ impl PurePursuit {
         self.path = path;
         self.progress = 0;
         self.arrived = false;
+        self.last_lookahead = None;
+    }
+
+    /// The look-ahead point of the last update, if any.
+    pub fn last_lookahead(&self) -> Option<(f64, f64)> {
+        self.last_lookahead
     }
 
     /// Whether the goal has been reached.
@@ -93,11 +101,12 @@ impl PurePursuit {
         let closest = (self.progress..window)
             .min_by(|&a, &b| d(&self.path[a]).total_cmp(&d(&self.path[b])))?;
         self.progress = closest;
-        self.path[closest..]
+        self.last_lookahead = self.path[closest..]
             .iter()
             .find(|p| d(p) >= self.config.lookahead)
             .or(self.path.last())
-            .copied()
+            .copied();
+        self.last_lookahead
     }
 
     /// The command for the robot at `pose`, given the nearest obstacle range

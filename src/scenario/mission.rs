@@ -156,6 +156,8 @@ impl Mission {
                 robot.params.drive.max_angular,
             ),
             lidar_to_front: robot.footprint.max_x - robot.scan_mount.x,
+            half_width: robot.footprint.max_y.max(-robot.footprint.min_y),
+            inflation_radius: radius,
         };
         let loc = &scenario.localization;
         let mut params = loc.amcl.clone();
