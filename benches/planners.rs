@@ -2,11 +2,12 @@
 //! `bfs`, `dijkstra` and `astar` on the same grids and endpoints, one
 //! criterion group per grid. Path costs are checked equal before timing.
 //!
-//! Grids: (a) an apartment-like 5.8 × 5.1 m flat at 0.05 m (116 × 102
-//! cells), charging station → front door; (b) 2000 × 2000 cells with seeded
-//! random rectangles, corner to corner.
+//! Grids: (a) the thesis apartment (`worlds/apartment.toml`) at 0.05 m,
+//! station → door; (b) 2000 × 2000 cells with seeded random rectangles,
+//! corner to corner.
 
 use std::hint::black_box;
+use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -15,52 +16,22 @@ use navtwin::plan::{
     Algorithm, Cell, Connectivity, FREE, GridGraph, Heuristic, OCCUPIED, OccupancyGrid,
     PlannerWorkspace, rasterize,
 };
-use navtwin::shapes::{Bounds, Rect, Shape};
+use navtwin::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn rect(cx: f64, cy: f64, half_x: f64, half_y: f64, yaw: f64) -> Shape {
-    Shape::Rect(Rect {
-        cx,
-        cy,
-        half_x,
-        half_y,
-        yaw,
-    })
-}
-
-/// The flat: outer walls, a hall wall and a room wall with doorways, and
-/// some furniture. Returns the grid, the station cell and the door cell.
+/// The thesis apartment (`worlds/apartment.toml`) rasterised at 0.05 m with
+/// no inflation, as the thesis planned; returns the grid, the station cell
+/// (the world's start) and the door landmark's cell.
 fn apartment() -> (OccupancyGrid, Cell, Cell) {
-    let bounds = Bounds {
-        min_x: 0.0,
-        min_y: 0.0,
-        max_x: 5.8,
-        max_y: 5.1,
-    };
-    let shapes = vec![
-        rect(2.9, 0.05, 2.9, 0.05, 0.0),
-        rect(2.9, 5.05, 2.9, 0.05, 0.0),
-        rect(0.05, 2.55, 0.05, 2.55, 0.0),
-        rect(5.75, 2.55, 0.05, 2.55, 0.0),
-        // Hall wall with a 0.8 m doorway between y = 3.2 and 4.0.
-        rect(2.4, 1.65, 0.05, 1.55, 0.0),
-        rect(2.4, 4.5, 0.05, 0.5, 0.0),
-        // Room wall with a 0.8 m doorway between x = 4.9 and 5.7.
-        rect(3.675, 2.6, 1.225, 0.05, 0.0),
-        // Sofa, table, kitchen counter, bed.
-        rect(1.0, 4.2, 0.45, 0.3, 0.3),
-        Shape::Circle {
-            cx: 4.0,
-            cy: 1.2,
-            radius: 0.35,
-        },
-        Shape::Polygon(vec![(0.6, 1.2), (1.5, 1.0), (1.2, 1.9)]),
-        rect(4.6, 4.2, 0.6, 0.45, 0.0),
-    ];
-    let grid = rasterize(&bounds, &shapes, 0.05).expect("apartment rasterises");
-    let station = grid.world_to_cell(0.4, 0.4).expect("station on the map");
-    let door = grid.world_to_cell(5.3, 0.5).expect("door on the map");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/apartment.toml");
+    let world = World::load(&path).expect("apartment world loads");
+    let grid = rasterize(&world.bounds, &world.shapes, 0.05).expect("apartment rasterises");
+    let station = grid
+        .world_to_cell(world.start.x, world.start.y)
+        .expect("station on the map");
+    let door = world.landmark("door").expect("door landmark");
+    let door = grid.world_to_cell(door.x, door.y).expect("door on the map");
     (grid, station, door)
 }
 

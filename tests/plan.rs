@@ -475,18 +475,22 @@ fn memory_is_counted_from_the_search_structures() {
     let padded = 62 * 52;
     let mut planner = Planner::new(&grid, Connectivity::Four);
     let bfs = planner.plan(Algorithm::Bfs, s, g).unwrap();
-    assert_eq!(bfs.memory.per_cell_bytes, padded * 4);
+    assert_eq!(bfs.memory.per_cell_bytes, padded);
     assert_eq!(bfs.memory.frontier_peak_bytes % 4, 0);
     let dij = planner.plan(Algorithm::Dijkstra, s, g).unwrap();
-    assert_eq!(dij.memory.per_cell_bytes, padded * (4 + 8));
+    assert_eq!(dij.memory.per_cell_bytes, padded);
     assert_eq!(dij.memory.frontier_peak_bytes % 4, 0);
     assert!(bfs.memory.frontier_peak_bytes > 0 && dij.memory.frontier_peak_bytes > 0);
-    assert!(bfs.memory.total_bytes() < dij.memory.total_bytes());
+    let astar = planner
+        .plan(Algorithm::AStar(Heuristic::Euclidean), s, g)
+        .unwrap();
+    assert_eq!(astar.memory.per_cell_bytes, padded * 2);
     // The frontier can never hold more than the search touched.
     assert!(dij.memory.frontier_peak_bytes <= 4 * 4 * dij.expanded);
     let eight = Planner::new(&grid, Connectivity::Eight)
         .plan(Algorithm::Dijkstra, s, g)
         .unwrap();
+    assert_eq!(eight.memory.per_cell_bytes, padded * (1 + 8));
     assert_eq!(eight.memory.frontier_peak_bytes % 16, 0);
 }
 
@@ -506,4 +510,35 @@ fn rasterised_world_plans_round_the_furniture() {
     let straight = (4.7f64).hypot(4.1);
     assert!(plan.length_m > straight && plan.length_m <= 4.7 + 4.1 + 1.0);
     assert!(plan.time.as_secs_f64() < 1.0);
+}
+
+#[test]
+fn one_workspace_serves_many_graphs_and_generations() {
+    // Two different maps of the same size, alternated for more searches than
+    // the workspace has generations: every plan matches a fresh workspace's.
+    let a = random_grid(11, 50, 40, 0.25);
+    let b = random_grid(12, 50, 40, 0.25);
+    let graphs = [
+        GridGraph::new(&a.0, Connectivity::Four),
+        GridGraph::new(&b.0, Connectivity::Four),
+    ];
+    let mut ws = PlannerWorkspace::new();
+    for round in 0..40 {
+        let (graph, (_, s, g)) = (&graphs[round % 2], if round % 2 == 0 { &a } else { &b });
+        let algo = Algorithm::THESIS[round % 4];
+        let reused = graph.plan(&mut ws, algo, *s, *g);
+        let fresh = graph.plan(&mut PlannerWorkspace::new(), algo, *s, *g);
+        match (reused, fresh) {
+            (Ok(r), Ok(f)) => {
+                assert_eq!(
+                    (&r.cells, r.expanded),
+                    (&f.cells, f.expanded),
+                    "round {round}"
+                );
+                assert_eq!(ws.expanded_cells(graph).len(), r.expanded);
+                assert!(ws.expanded_cells(&graphs[1 - round % 2]).is_empty());
+            }
+            (r, f) => assert_eq!(r.is_err(), f.is_err(), "round {round}"),
+        }
+    }
 }

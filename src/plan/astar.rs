@@ -3,7 +3,7 @@
 //! same optimal length.
 
 use crate::plan::best_first::{self, Estimate};
-use crate::plan::buckets::UNIT;
+use crate::plan::buckets::UNITS_PER_MOVE;
 use crate::plan::graph::{Connectivity, DIAGONAL, GridGraph, STRAIGHT};
 use crate::plan::grid::Cell;
 use crate::plan::metrics::Outcome;
@@ -64,11 +64,10 @@ impl Heuristic {
     pub fn estimate(self, connectivity: Connectivity, from: Cell, to: Cell) -> f64 {
         let dx = to.x as i64 - from.x as i64;
         let dy = to.y as i64 - from.y as i64;
-        let e = match connectivity {
-            Connectivity::Four => fixed4(self, dx, dy),
-            Connectivity::Eight => fixed(self, dx, dy),
-        };
-        e as f64 / STRAIGHT as f64
+        match connectivity {
+            Connectivity::Four => units4(self, dx, dy) as f64 / UNITS_PER_MOVE as f64,
+            Connectivity::Eight => fixed(self, dx, dy) as f64 / STRAIGHT as f64,
+        }
     }
 
     /// Whether the estimate never exceeds the true cost on this connectivity.
@@ -90,26 +89,30 @@ fn fixed(h: Heuristic, dx: i64, dy: i64) -> u64 {
     }
 }
 
-/// Euclidean scale in bucket units: `DIAGONAL / (√2 · UNIT)` ≈ 63.9994,
-/// safely below the 64 units of an edge move.
-const EUCLID_UNITS: f64 = DIAGONAL as f64 / (std::f64::consts::SQRT_2 * UNIT as f64);
+/// Fixed-point cost units per bucket-queue key unit.
+const FIXED_PER_UNIT: u64 = STRAIGHT / UNITS_PER_MOVE;
 
-/// The 4-connected estimate: [`fixed`] rounded down to a multiple of the
-/// bucket queue's key unit (still admissible and consistent, as every move
-/// costs a whole number of units).
+/// Euclidean scale in bucket units: `DIAGONAL / (√2 · FIXED_PER_UNIT)` ≈
+/// 63.9994, safely below the 64 units of an edge move.
+const EUCLID_UNITS: f64 = DIAGONAL as f64 / (std::f64::consts::SQRT_2 * FIXED_PER_UNIT as f64);
+
+/// The 4-connected estimate in the bucket queue's key units: [`fixed`]
+/// rounded down to a whole unit (still admissible and consistent, as every
+/// move costs a whole number of units).
 ///
 /// The Euclidean one is computed in floating point: `EUCLID_UNITS` is below
 /// 64 by 6·10⁻⁴, far more than the rounding error for distances under 2²⁰
 /// cells, so `h(u) ≤ 64 + h(v)` still holds for every move after the floor.
 #[inline(always)]
-fn fixed4(h: Heuristic, dx: i64, dy: i64) -> u64 {
+fn units4(h: Heuristic, dx: i64, dy: i64) -> u64 {
     let (ax, ay) = (dx.unsigned_abs(), dy.unsigned_abs());
     match h {
+        Heuristic::Manhattan => (ax + ay) * UNITS_PER_MOVE,
         Heuristic::Euclidean if ax.max(ay) < 1 << 20 => {
             let d = ((ax * ax + ay * ay) as f64).sqrt();
-            (d * EUCLID_UNITS) as u64 * UNIT
+            (d * EUCLID_UNITS) as u64
         }
-        _ => fixed(h, dx, dy) / UNIT * UNIT,
+        _ => fixed(h, dx, dy) / FIXED_PER_UNIT,
     }
 }
 
@@ -125,9 +128,9 @@ macro_rules! estimate_type {
     };
 }
 
-estimate_type!(Manhattan4, fixed4, Heuristic::Manhattan);
-estimate_type!(Euclidean4, fixed4, Heuristic::Euclidean);
-estimate_type!(Octile4, fixed4, Heuristic::Octile);
+estimate_type!(Manhattan4, units4, Heuristic::Manhattan);
+estimate_type!(Euclidean4, units4, Heuristic::Euclidean);
+estimate_type!(Octile4, units4, Heuristic::Octile);
 estimate_type!(Euclidean8, fixed, Heuristic::Euclidean);
 estimate_type!(Octile8, fixed, Heuristic::Octile);
 estimate_type!(Manhattan8, fixed, Heuristic::Manhattan);
@@ -204,7 +207,7 @@ mod tests {
                             STRAIGHT
                         };
                         assert!(
-                            fixed4(h, dx, dy) <= STRAIGHT + fixed4(h, dx - mx, dy - my)
+                            units4(h, dx, dy) <= UNITS_PER_MOVE + units4(h, dx - mx, dy - my)
                                 || c != STRAIGHT,
                             "{h:?} 4-connected ({dx}, {dy})"
                         );

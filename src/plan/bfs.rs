@@ -15,34 +15,34 @@ pub(crate) fn search<const EIGHT: bool>(
     start: usize,
     goal: usize,
 ) -> Outcome {
-    let gen_ = ws.begin(graph.padded_len(), false);
+    let generation = ws.begin(graph);
     let degree = if EIGHT { 8 } else { 4 };
+    let first = PlannerWorkspace::reached(generation, 0);
+    let PlannerWorkspace { mark, queue, .. } = ws;
     let mut out = Outcome::default();
-    ws.mark[start] = PlannerWorkspace::reached(gen_, 0);
-    ws.queue.push_back(start as u32);
+    mark[start] = first;
+    queue.push(start as u32);
     out.frontier_peak = 1;
-    while let Some(u) = ws.queue.pop_front() {
+    while let Some(u) = queue.pop() {
         let u = u as usize;
-        ws.mark[u] |= PlannerWorkspace::EXPANDED;
+        mark[u] |= PlannerWorkspace::EXPANDED;
         out.expanded += 1;
         if u == goal {
             out.found = true;
             break;
         }
         for k in 0..degree {
-            if !graph.can_move(u, k) {
-                continue;
-            }
             let v = u.wrapping_add_signed(graph.offsets[k]);
-            if PlannerWorkspace::is_reached(ws.mark[v], gen_) {
+            // Blocked cells compare as reached; diagonals also need their sides.
+            if mark[v] >= first || (k >= 4 && !graph.can_move(u, k)) {
                 continue;
             }
-            ws.mark[v] = PlannerWorkspace::reached(gen_, k);
-            ws.queue.push_back(v as u32);
+            mark[v] = PlannerWorkspace::reached(generation, k);
+            queue.push(v as u32);
         }
-        out.frontier_peak = out.frontier_peak.max(ws.queue.len());
+        out.frontier_peak = out.frontier_peak.max(queue.len());
     }
     out.frontier_entry_bytes = size_of::<u32>();
-    out.per_cell_bytes = size_of::<u32>();
+    out.per_cell_bytes = size_of::<u8>();
     out
 }

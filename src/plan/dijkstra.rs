@@ -10,6 +10,7 @@ use crate::plan::workspace::PlannerWorkspace;
 struct Zero;
 
 impl Estimate for Zero {
+    const ZERO: bool = true;
     #[inline(always)]
     fn estimate(&self, _dx: i64, _dy: i64) -> u64 {
         0

@@ -9,6 +9,7 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::error::Error;
 use crate::plan::grid::{Cell, OccupancyGrid, is_traversable_value};
@@ -78,6 +79,8 @@ pub(crate) const MOVES: [(i64, i64); 8] = [
     (1, -1),
 ];
 
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
 /// A grid prepared for searching: build it once per map, plan many times.
 #[derive(Debug, Clone)]
 pub struct GridGraph {
@@ -89,6 +92,12 @@ pub struct GridGraph {
     pub(crate) offsets: [isize; 8],
     /// Cost of each move.
     pub(crate) costs: [u64; 8],
+    /// `⌈2⁶⁴ / stride⌉`, to split a padded index into column and row with a
+    /// multiplication instead of a division (see [`GridGraph::xy`]).
+    stride_inverse: u64,
+    /// Unique per constructed graph (shared by clones, which are equal), so
+    /// a workspace knows whose blocked cells its marks hold.
+    id: u64,
 }
 
 impl GridGraph {
@@ -119,7 +128,14 @@ impl GridGraph {
             open,
             offsets,
             costs,
+            stride_inverse: u64::MAX / pw as u64 + 1,
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
         }
+    }
+
+    /// The graph's identity (see the `id` field).
+    pub(crate) fn id(&self) -> u64 {
+        self.id
     }
 
     /// The grid the graph was built from.
@@ -150,6 +166,18 @@ impl GridGraph {
     /// Padded index of an in-grid cell.
     pub(crate) fn padded(&self, cell: Cell) -> usize {
         (cell.y + 1) * self.stride() + cell.x + 1
+    }
+
+    /// Padded column and row of a padded index.
+    ///
+    /// `⌊i · ⌈2⁶⁴/s⌉ / 2⁶⁴⌋ = ⌊i / s⌋` exactly for 32-bit `i` and `s`
+    /// (Lemire, Kaser & Kurz 2019), and padded indices fit in 32 bits (see
+    /// `grid::checked_len`); a division would cost several times more.
+    #[inline(always)]
+    pub(crate) fn xy(&self, index: usize) -> (i64, i64) {
+        debug_assert!(index < self.open.len());
+        let row = ((self.stride_inverse as u128 * index as u128) >> 64) as usize;
+        ((index - row * self.stride()) as i64, row as i64)
     }
 
     /// The cell of a padded index (inside the border).
@@ -195,5 +223,24 @@ mod tests {
         }
         assert!(!graph.is_open(Cell::new(3, 0)));
         assert_eq!(graph.open.iter().filter(|&&o| o).count(), 6);
+    }
+
+    #[test]
+    fn xy_splits_padded_indices_exactly() {
+        for (w, h) in [(1, 1), (3, 2), (62, 7), (2000, 3)] {
+            let g = OccupancyGrid::new(w, h, 1.0, 0.0, 0.0, 0).unwrap();
+            let graph = GridGraph::new(&g, Connectivity::Four);
+            let s = graph.stride();
+            for i in 0..graph.padded_len() {
+                assert_eq!(graph.xy(i), ((i % s) as i64, (i / s) as i64));
+            }
+        }
+        // The identity holds for any 32-bit index, not only in-grid ones.
+        for s in [3u64, 7, 2002, 65_537, 1 << 20] {
+            let inv = u64::MAX / s + 1;
+            for i in [u32::MAX as u64, u32::MAX as u64 - 1, 1 << 31, 123_456_789] {
+                assert_eq!(((inv as u128 * i as u128) >> 64) as u64, i / s);
+            }
+        }
     }
 }

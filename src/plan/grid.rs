@@ -258,9 +258,21 @@ pub fn is_traversable_value(v: i8) -> bool {
     (0..OCCUPIED_THRESHOLD).contains(&v)
 }
 
+/// `width × height`, if non-zero and small enough for the planners: their
+/// cell indices are `u32`, over the grid padded with a one-cell border.
 fn checked_len(width: usize, height: usize) -> Result<usize> {
+    let padded = width
+        .checked_add(2)
+        .zip(height.checked_add(2))
+        .and_then(|(w, h)| w.checked_mul(h));
     match width.checked_mul(height) {
-        Some(n) if n > 0 && n < u32::MAX as usize / 2 => Ok(n),
+        Some(n)
+            if n > 0
+                && n < u32::MAX as usize / 2
+                && padded.is_some_and(|p| p <= u32::MAX as usize) =>
+        {
+            Ok(n)
+        }
         _ => Err(Error::Request(format!(
             "grid size {width} × {height} is empty or too large"
         ))),
@@ -292,6 +304,14 @@ mod tests {
         assert!(e.to_string().contains("(1, 1)"), "{e}");
         assert!(OccupancyGrid::from_cells(2, 2, 0.0, 0.0, 0.0, vec![0; 4]).is_err());
         assert!(OccupancyGrid::from_cells(2, 2, 0.1, 0.0, 0.0, vec![0, 100, -1, 50]).is_ok());
+    }
+
+    #[test]
+    fn padded_size_must_fit_32_bit_indices() {
+        // 1.6 G cells, but 4.8 G once padded: refused before allocating.
+        assert!(OccupancyGrid::new(1, 3 << 29, 0.1, 0.0, 0.0, FREE).is_err());
+        assert!(OccupancyGrid::new(0, 5, 0.1, 0.0, 0.0, FREE).is_err());
+        assert!(checked_len(2, 1 << 29).is_ok());
     }
 
     #[test]

@@ -24,8 +24,10 @@ pub(crate) struct Outcome {
 /// workspace, so the figure is the same for a fresh or a reused workspace.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SearchMemory {
-    /// Per-cell arrays (one entry per cell of the padded grid: the visit
-    /// mark with the parent move and, for best-first searches, the cost so far).
+    /// Per-cell arrays (one entry per cell of the padded grid): the one-byte
+    /// visit mark with the parent move and, for A* on the 4-connected grid,
+    /// the move count modulo 256, or for 8-connected best-first searches,
+    /// the cost so far.
     pub per_cell_bytes: usize,
     /// The frontier (BFS queue or radix heap) at its most entries.
     pub frontier_peak_bytes: usize,

@@ -17,6 +17,7 @@ mod buckets; // the bucket queue of the 4-connected best-first searches
 pub mod corners; // path corners: ends and turns
 pub mod dijkstra; // Dijkstra's algorithm
 pub mod failure; // why a plan could not be made
+mod fifo; // the ring-buffer queue of breadth-first search
 pub mod graph; // the searchable grid graph, connectivity, move costs
 pub mod grid; // the occupancy grid (nav_msgs/OccupancyGrid)
 pub mod metrics; // the plan result: path, length, expanded, time, memory

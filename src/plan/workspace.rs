@@ -1,98 +1,108 @@
 //! Search buffers reused across plans, so a query allocates nothing once
 //! the buffers have grown to the grid's size.
 
-use std::collections::VecDeque;
-
 use crate::plan::buckets::BucketQueue;
+use crate::plan::fifo::Fifo;
 use crate::plan::graph::GridGraph;
 use crate::plan::grid::Cell;
 use crate::plan::queue::RadixHeap;
 
 /// Per-cell and frontier buffers of the planners.
 ///
-/// Each cell's `mark` packs the search generation (upper 28 bits), an
-/// "expanded" flag and the move that reached it (3 bits). Starting a search
-/// bumps the generation instead of clearing the arrays, so a short search on
-/// a large grid costs only what it touches.
+/// Each cell's `mark` is one byte: the search generation (upper 4 bits),
+/// an "expanded" flag and the move that reached it (3 bits), or
+/// [`BLOCKED`](Self::BLOCKED) for a cell the robot may not enter, which
+/// compares as reached and expanded in every generation, so the inner loops
+/// test one byte per neighbour. Starting a search bumps the generation
+/// instead of clearing the array; only every 14th search (or on another
+/// graph) rewrites it from the graph. One byte per cell keeps the marks of
+/// a large grid in cache: a search there is bound by cache misses.
 #[derive(Debug, Default, Clone)]
 pub struct PlannerWorkspace {
-    /// `generation << 4 | expanded << 3 | move`, per padded cell.
-    pub(crate) mark: Vec<u32>,
-    /// Best known cost from the start (best-first searches only).
+    /// `generation << 4 | expanded << 3 | move`, or `BLOCKED`, per padded cell.
+    pub(crate) mark: Vec<u8>,
+    /// The number of moves from the start, modulo 256 (4-connected A*: see
+    /// `best_first`).
+    pub(crate) steps: Vec<u8>,
+    /// Best known fixed-point cost from the start (8-connected best-first
+    /// searches).
     pub(crate) cost: Vec<u64>,
     /// BFS frontier (padded indices).
-    pub(crate) queue: VecDeque<u32>,
+    pub(crate) queue: Fifo,
     /// Best-first frontier on the 8-connected grid.
     pub(crate) heap: RadixHeap,
     /// Best-first frontier on the 4-connected grid.
     pub(crate) buckets: BucketQueue,
-    generation: u32,
-    last_len: usize,
+    generation: u8,
+    /// The graph whose blocked cells `mark` holds (0: none yet).
+    graph_id: u64,
 }
 
 impl PlannerWorkspace {
     /// The "expanded" flag of a mark.
-    pub(crate) const EXPANDED: u32 = 1 << 3;
-    const LAST_GENERATION: u32 = (1 << 28) - 1;
+    pub(crate) const EXPANDED: u8 = 1 << 3;
+    /// The mark of a cell that is not traversable (or the border).
+    pub(crate) const BLOCKED: u8 = 0xFF;
+    /// Generations run 1..=14, so no mark of a search equals `BLOCKED`.
+    const LAST_GENERATION: u8 = 14;
 
     /// An empty workspace; buffers grow on first use.
     pub fn new() -> Self {
         Self::default()
     }
 
-    /// The mark of a cell reached in search `generation` by move `k`.
+    /// The mark of a cell reached in search `generation` by move `k`; the
+    /// smallest mark of the generation for `k = 0`.
     #[inline(always)]
-    pub(crate) fn reached(generation: u32, k: usize) -> u32 {
-        generation << 4 | k as u32
+    pub(crate) fn reached(generation: u8, k: usize) -> u8 {
+        generation << 4 | k as u8
     }
 
-    /// Whether a mark says "reached in search `generation`".
+    /// Whether a mark says "reached in search `generation`, or blocked".
+    /// Generations only grow between rewrites, so this is one comparison.
     #[inline(always)]
-    pub(crate) fn is_reached(mark: u32, generation: u32) -> bool {
-        mark >> 4 == generation
+    pub(crate) fn is_reached(mark: u8, generation: u8) -> bool {
+        mark >= Self::reached(generation, 0)
     }
 
-    /// Whether a mark says "expanded in search `generation`".
+    /// Whether a mark says "expanded in search `generation`" (never for a
+    /// blocked cell).
     #[inline(always)]
-    pub(crate) fn is_expanded(mark: u32, generation: u32) -> bool {
-        mark >> 3 == generation << 1 | 1
+    pub(crate) fn is_expanded(mark: u8, generation: u8) -> bool {
+        mark >> 3 == (generation << 1 | 1)
     }
 
     /// The move that reached a cell.
     #[inline(always)]
-    pub(crate) fn parent_move(mark: u32) -> usize {
+    pub(crate) fn parent_move(mark: u8) -> usize {
         (mark & 7) as usize
     }
 
-    /// Readies the buffers for a search over `len` padded cells and returns
-    /// its generation.
-    pub(crate) fn begin(&mut self, len: usize, with_cost: bool) -> u32 {
-        if self.mark.len() != len {
+    /// Readies the marks for a search on `graph` and returns its
+    /// generation. The searches size their cost arrays with [`sized`].
+    pub(crate) fn begin(&mut self, graph: &GridGraph) -> u8 {
+        if self.graph_id != graph.id() || self.generation == Self::LAST_GENERATION {
             self.mark.clear();
-            self.mark.resize(len, 0);
+            self.mark.extend(
+                graph
+                    .open
+                    .iter()
+                    .map(|&o| if o { 0 } else { Self::BLOCKED }),
+            );
+            self.graph_id = graph.id();
             self.generation = 0;
         }
-        if with_cost && self.cost.len() != len {
-            self.cost.clear();
-            self.cost.resize(len, 0);
-        }
         self.generation += 1;
-        if self.generation > Self::LAST_GENERATION {
-            self.mark.fill(0);
-            self.generation = 1;
-        }
         self.queue.clear();
         self.heap.clear();
-        self.buckets.clear();
-        self.last_len = len;
         self.generation
     }
 
     /// The cells expanded by the last search run with this workspace on
     /// `graph`, in row-major order (empty if the last search was on another
-    /// graph size). For figures that shade the explored area.
+    /// graph). For figures that shade the explored area.
     pub fn expanded_cells(&self, graph: &GridGraph) -> Vec<Cell> {
-        if self.generation == 0 || self.last_len != graph.padded_len() {
+        if self.generation == 0 || self.graph_id != graph.id() {
             return Vec::new();
         }
         self.mark
@@ -102,4 +112,14 @@ impl PlannerWorkspace {
             .map(|(i, _)| graph.unpadded(i))
             .collect()
     }
+}
+
+/// `buffer` resized to `len` entries; its values are only read for cells
+/// reached in the current search, so they are not cleared.
+pub(crate) fn sized<T: Copy + Default>(buffer: &mut Vec<T>, len: usize) -> &mut [T] {
+    if buffer.len() != len {
+        buffer.clear();
+        buffer.resize(len, T::default());
+    }
+    buffer
 }
