@@ -18,6 +18,7 @@ pub mod compare; // the planner comparison table
 pub mod corners; // path corners: ends and turns
 pub mod dijkstra; // Dijkstra's algorithm
 pub mod failure; // why a plan could not be made
+mod fifo; // the ring-buffer queue of breadth-first search
 pub mod goal; // destinations: landmark, point, field extremes
 pub mod graph; // the searchable grid graph, connectivity, move costs
 pub mod grid; // the occupancy grid (nav_msgs/OccupancyGrid)
