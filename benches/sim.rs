@@ -85,5 +85,20 @@ fn full_run(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, full_run);
+/// The station → door scenario with AMCL: 90 simulated seconds of planning,
+/// following and localizing, so its real-time factor is 90 s over the time.
+fn amcl_scenario(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario =
+        navtwin::scenario::Scenario::load(&root.join("scenarios/station_to_door_amcl.toml"))
+            .expect("scenario loads");
+    let mut group = c.benchmark_group("station_to_door_amcl_90s");
+    group.sample_size(10);
+    group.bench_function("run", |b| {
+        b.iter(|| navtwin::scenario::runner::run(&scenario, None).expect("runs"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, full_run, amcl_scenario);
 criterion_main!(benches);
