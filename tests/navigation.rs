@@ -272,3 +272,27 @@ fn several_scenarios_run_in_parallel_with_the_same_verdicts() {
     );
     assert_eq!(one, run("2"));
 }
+
+#[test]
+fn switching_to_manual_during_a_goal_stops_it() {
+    let dir = temp_dir("switch");
+    let path = scenario_file(
+        &dir,
+        "duration = 12.0\n[[goals]]\nto = \"2.5,0\"\n[[timeline]]\nat = 5.0\nmode = \"manual\"\n",
+    );
+    let report = runner::run(&Scenario::load(&path).expect("loads"), None).expect("runs");
+    let mission = report.mission.as_ref().expect("a mission");
+    assert!(
+        mission
+            .events
+            .iter()
+            .any(|e| e.what == "goal cancelled: manual control"),
+        "{:?}",
+        mission.events
+    );
+    assert!(!mission.goals[0].reached);
+    // Stopped well short of the goal: 5 s at most 0.1 m/s, less the turn-up.
+    assert!(report.final_truth.x < 0.55, "x {}", report.final_truth.x);
+    use navtwin::control::navigator::NavState;
+    assert_eq!(mission.states.last(), Some(&NavState::Manual));
+}
