@@ -54,6 +54,8 @@ enum Command {
         #[command(flatten)]
         grid: GridArgs,
     },
+    /// Run a sweep of scenario parameters (or merge shard outputs).
+    Sweep(SweepArgs),
     /// Print the model derived from a robot URDF.
     Robot {
         /// The URDF file (its parameters file sits beside it).
@@ -143,6 +145,71 @@ struct PlanArgs {
     grid: GridArgs,
 }
 
+/// `navtwin sweep`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// The sweep file (TOML).
+    file: Option<PathBuf>,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Output folder.
+    #[arg(long, default_value = "sweep-out")]
+    out: PathBuf,
+    /// Run only slice K of N (default: from SLURM_ARRAY_* or JOB_COMPLETION_INDEX).
+    #[arg(long)]
+    shard: Option<String>,
+    /// The number of shards of a Kubernetes Indexed Job (with JOB_COMPLETION_INDEX).
+    #[arg(long)]
+    shards: Option<usize>,
+    /// Keep the runs already in OUT/runs.csv and run only the rest.
+    #[arg(long)]
+    resume: bool,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join shard outputs into one set of files.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where the merged files go.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn sweep(args: SweepArgs) -> Result<Outcome> {
+    use navtwin::sweep::{Sweep, run, shard::Shard};
+    if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
+        let dirs: Vec<&std::path::Path> = dirs.iter().map(|d| d.as_path()).collect();
+        let n = run::merge(&dirs, &out)?;
+        say(&format!("merged {n} runs into {}", out.display()));
+        return Ok(Outcome::Passed);
+    }
+    let file = args.file.ok_or_else(|| {
+        Error::Request("navtwin sweep: give a sweep file, or merge DIR...".into())
+    })?;
+    let sweep = Sweep::load(&file)?;
+    let shard = match &args.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::from_env(|k| std::env::var(k).ok(), args.shards)?.unwrap_or(Shard::ALL),
+    };
+    let outcome = run::run(&sweep, &args.out, args.jobs, shard, args.resume)?;
+    say(&format!(
+        "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv",
+        outcome.ran + outcome.skipped,
+        outcome.skipped,
+        outcome.failed,
+        args.out.display()
+    ));
+    Ok(Outcome::Passed)
+}
+
 /// How a successful command ended.
 enum Outcome {
     /// Everything held.
@@ -216,6 +283,7 @@ fn run(cli: Cli) -> Result<Outcome> {
             })
         }
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
+        Command::Sweep(args) => sweep(args),
         Command::Map { world, out, grid } => {
             let (world, _, cells) =
                 request::load_grid(&world, &grid.robot, grid.resolution, grid.inflation()?)?;

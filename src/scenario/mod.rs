@@ -195,7 +195,13 @@ pub struct Scenario {
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> Result<Scenario> {
-        let text = crate::error::read_text(path)?;
+        Scenario::from_text(path, &crate::error::read_text(path)?)
+    }
+
+    /// Reads and checks a scenario from `text`, as if it were the file at `path`
+    /// (relative paths resolve from its folder; errors name it).
+    pub fn from_text(path: &Path, text: &str) -> Result<Scenario> {
+        let text = text.to_string();
         let file: ScenarioFile = crate::error::parse_toml(path, &text)?;
         let base = path.parent().unwrap_or(Path::new("."));
         let bad = |field: &str, msg: String| Error::invalid(path, field, msg);
