@@ -6,6 +6,7 @@
 pub mod error; // one error type naming the file and field
 pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)
 pub mod interface; // the robot's face to the services (sim or real)
+pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
 pub mod msg; // ROS-shaped message types
 pub mod noise; // seeded named random streams
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics

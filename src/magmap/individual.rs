@@ -1,0 +1,107 @@
+//! One exact GP per field axis (the thesis's model (a)): SE + constant
+//! kernel with Gaussian noise, each axis with its own hyperparameters found
+//! by maximising its log marginal likelihood.
+
+use std::time::Instant;
+
+use nalgebra::{DMatrix, Vector2, Vector3};
+
+use super::exact::{self, ExactOptions, ExactPosterior};
+use super::kernel::SeParams;
+use super::memory::MemMeter;
+use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, check_samples, sanitize};
+
+/// Three independent exact GPs, one per axis.
+#[derive(Debug)]
+pub struct IndividualGp {
+    offset: Vector3<f64>,
+    axes: Vec<ExactPosterior>,
+    report: FitReport,
+}
+
+/// Per-axis sample means and the centred targets of one axis (n × 1).
+pub(crate) fn centred(samples: &[Sample]) -> (Vector3<f64>, [DMatrix<f64>; 3]) {
+    let n = samples.len().max(1) as f64;
+    let offset = samples.iter().map(|s| s.field).sum::<Vector3<f64>>() / n;
+    let col = |c: usize| DMatrix::from_fn(samples.len(), 1, |i, _| samples[i].field[c] - offset[c]);
+    (offset, [col(0), col(1), col(2)])
+}
+
+impl IndividualGp {
+    /// Fits the three axes: hyperparameters by L-BFGS on the exact log
+    /// marginal likelihood (unless `opt.fixed`), then the posterior. The mean
+    /// of each axis is its sample mean plus the constant kernel's part.
+    pub fn fit(samples: &[Sample], opt: &ExactOptions) -> Result<IndividualGp, MagmapError> {
+        check_samples(samples, 4)?;
+        let t0 = Instant::now();
+        let meter = MemMeter::new();
+        let pos: Vec<Vector2<f64>> = samples.iter().map(|s| s.position).collect();
+        let (offset, ys) = centred(samples);
+        let mut report = FitReport::default();
+        let mut axes = Vec::with_capacity(3);
+        for (c, y) in ys.iter().enumerate() {
+            let (params, nll, evals) = match opt.fixed {
+                Some(p) => (p, f64::NAN, 0),
+                None => exact::optimise(&pos, y, opt, &meter),
+            };
+            let post = ExactPosterior::new(&pos, y, &params, &meter)?;
+            if post.jitter > 0.0 {
+                report.warnings.push(format!(
+                    "axis {}: Cholesky needed jitter {:e} µT²",
+                    ["x", "y", "z"][c],
+                    post.jitter
+                ));
+            }
+            report.evaluations += evals;
+            report.neg_log_likelihood += nll;
+            axes.push(post);
+        }
+        report.fit_seconds = t0.elapsed().as_secs_f64();
+        report.peak_bytes = meter.peak();
+        report.model_bytes = meter.current();
+        Ok(IndividualGp {
+            offset,
+            axes,
+            report,
+        })
+    }
+
+    /// The hyperparameters of each axis (x, y, z).
+    pub fn params(&self) -> [SeParams; 3] {
+        [self.axes[0].params, self.axes[1].params, self.axes[2].params]
+    }
+}
+
+impl FieldModel for IndividualGp {
+    fn name(&self) -> &'static str {
+        "individual"
+    }
+
+    fn predict(&self, points: &[Vector2<f64>]) -> Prediction {
+        let mut out = Prediction {
+            mean: vec![Vector3::zeros(); points.len()],
+            variance: vec![Vector3::zeros(); points.len()],
+        };
+        for (c, post) in self.axes.iter().enumerate() {
+            let (m, v) = post.predict(points);
+            for i in 0..points.len() {
+                let (mi, vi) = sanitize(m[(i, 0)] + self.offset[c], v[i], self.offset[c]);
+                out.mean[i][c] = mi;
+                out.variance[i][c] = vi;
+            }
+        }
+        out
+    }
+
+    fn hyperparameters(&self) -> Vec<(String, f64)> {
+        let mut v = Vec::new();
+        for (c, post) in self.axes.iter().enumerate() {
+            v.extend(post.params.named(&format!("{}.", ["x", "y", "z"][c])));
+        }
+        v
+    }
+
+    fn report(&self) -> &FitReport {
+        &self.report
+    }
+}
