@@ -6,14 +6,20 @@
 //! axis c is linear in the weights with the row [e_c, ∂φ₁/∂x_c, …,
 //! ∂φ_m/∂x_c] (the minus sign is absorbed into the weights).
 //!
-//! Geometry: the survey is planar, so the potential lives on a 3-D box whose
-//! z half-width is thin (`half_z`, default 0.5 m) and centred on the sensor
-//! plane, and it is evaluated at z = 0. A 2-D potential would have no
-//! ∂φ/∂z and so could not explain B_z; a 3-D box keeps the physics (B_z is
-//! the vertical derivative of the same potential) and the spectral density
-//! is the 3-D one, as it must be for a potential in space. A thin z extent
-//! keeps the number of vertical modes, and so m, small: the data say nothing
-//! about the field's change with height beyond what the potential implies.
+//! Geometry: the survey is planar (every reading at the sensor height), so
+//! the 3-D potential is needed only on that plane, and there it splits
+//! exactly. With k(r, Δz) = σ_f² exp(−(r² + Δz²)/2ℓ²), the horizontal field
+//! (B_x, B_y) is the 2-D gradient of the potential's restriction to the
+//! plane, a 2-D SE GP with the same σ_f and ℓ; B_z = −∂φ/∂z has covariance
+//! −∂²k/∂Δz² at Δz = 0, i.e. (σ_f²/ℓ²) exp(−r²/2ℓ²); and the cross
+//! covariance ∂²k/∂z∂x' vanishes at Δz = 0 because k is even in Δz. So the
+//! model is two blocks that share the four hyperparameters: the gradient
+//! rows of a 2-D eigenbasis for (B_x, B_y) and the value rows of the same
+//! basis (spectral density / ℓ²) for B_z, each with its constant. This is
+//! the limit of a 3-D Dirichlet box whose z extent grows without bound (in
+//! a finite symmetric box, odd j_z feed B_x, B_y and even j_z feed B_z, as
+//! here), without the aliasing a thin box brings and with a 2-D basis, so
+//! m stays small. The horizontal curl ∂B_y/∂x − ∂B_x/∂y is zero exactly.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -23,6 +29,7 @@ use nalgebra::{DMatrix, Vector2, Vector3};
 use super::basis::{LaplaceBasis, se_log_spectral};
 use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
+use super::reduced::SIGMA_CAP;
 use super::stats::{self, Gram, RrPosterior, RrWork, Target};
 use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize};
 
@@ -65,16 +72,14 @@ impl CurlParams {
 /// Options of the curl-free model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurlFreeOptions {
-    /// Number of eigenfunctions m of the 3-D box.
+    /// Number of eigenfunctions m of the 2-D box.
     pub basis: usize,
     /// Margin around the domain rectangle, metres.
     pub margin: f64,
-    /// Half-height of the box around the sensor plane, metres.
-    pub half_z: f64,
     /// Length-scale bounds, metres (the lower one is raised to what the
     /// basis resolves).
     pub length: (f64, f64),
-    /// Bounds of σ_lin, σ_f and σ_noise.
+    /// Bounds of σ_lin.
     pub sigma_lin: (f64, f64),
     /// Bounds of σ_f.
     pub sigma_f: (f64, f64),
@@ -93,15 +98,17 @@ pub struct CurlFreeOptions {
 impl Default for CurlFreeOptions {
     fn default() -> Self {
         CurlFreeOptions {
-            basis: 800,
-            margin: 0.5,
-            half_z: 0.5,
+            basis: 700,
+            margin: 0.3,
             length: (0.1, 5.0),
             sigma_lin: (1e-4, 1e3),
             sigma_f: (1e-4, 1e4),
             sigma_noise: (1e-3, 1e2),
             restarts: 2,
-            lbfgs: LbfgsOptions::default(),
+            lbfgs: LbfgsOptions {
+                max_evals: 40,
+                ..LbfgsOptions::default()
+            },
             fixed: None,
             block: 256,
         }
@@ -114,26 +121,39 @@ pub struct CurlFreeGp {
     basis: LaplaceBasis,
     opt: CurlFreeOptions,
     meter: Arc<MemMeter>,
-    gram: Gram,
+    horizontal: Gram,
+    vertical: Gram,
     params: CurlParams,
     offset: Vector3<f64>,
-    post: Option<RrPosterior>,
+    post: Option<[RrPosterior; 2]>,
     report: FitReport,
     accumulate_seconds: f64,
 }
 
-fn prior(basis: &LaplaceBasis, p: &CurlParams, rel: bool) -> (Vec<f64>, Option<DMatrix<f64>>) {
+/// Which block of the model: (B_x, B_y) from the potential's gradient, or
+/// B_z from its vertical derivative.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Block {
+    Horizontal,
+    Vertical,
+}
+
+/// ln Λ of a block's columns and ∂ln Λ/∂(ln σ_lin, ln σ_f, ln ℓ).
+fn prior(basis: &LaplaceBasis, p: &CurlParams, block: Block, rel: bool) -> (Vec<f64>, Option<DMatrix<f64>>) {
     let lam = basis.lambda();
-    let mut ll = vec![2.0 * p.sigma_lin.ln(); 3];
-    ll.extend(lam.iter().map(|&l| se_log_spectral(p.sigma_f, p.length, 3, l)));
+    let k = if block == Block::Horizontal { 2 } else { 1 };
+    let shift = if block == Block::Horizontal { 0.0 } else { -2.0 * p.length.ln() };
+    let mut ll = vec![2.0 * p.sigma_lin.ln(); k];
+    ll.extend(lam.iter().map(|&l| se_log_spectral(p.sigma_f, p.length, 2, l) + shift));
     let r = rel.then(|| {
-        let mut r = DMatrix::zeros(lam.len() + 3, 3);
-        for c in 0..3 {
+        let mut r = DMatrix::zeros(lam.len() + k, 3);
+        for c in 0..k {
             r[(c, 0)] = 2.0;
         }
+        let dl = if block == Block::Horizontal { 2.0 } else { 0.0 };
         for (j, &l) in lam.iter().enumerate() {
-            r[(j + 3, 1)] = 2.0;
-            r[(j + 3, 2)] = 3.0 - p.length * p.length * l;
+            r[(j + k, 1)] = 2.0;
+            r[(j + k, 2)] = dl - p.length * p.length * l;
         }
         r
     });
@@ -143,14 +163,16 @@ fn prior(basis: &LaplaceBasis, p: &CurlParams, rel: bool) -> (Vec<f64>, Option<D
 impl CurlFreeGp {
     /// An empty model on the rectangle `[min, max]` (plus the margin).
     pub fn new(min: Vector2<f64>, max: Vector2<f64>, opt: &CurlFreeOptions) -> Result<CurlFreeGp, MagmapError> {
-        let basis = LaplaceBasis::new(min, max, opt.margin, Some(opt.half_z), opt.basis)?;
+        let basis = LaplaceBasis::new(min, max, opt.margin, None, opt.basis)?;
         let meter = MemMeter::new();
-        let gram = Gram::new(&meter, basis.len() + 3, 1, 3);
+        let horizontal = Gram::new(&meter, basis.len() + 2, 1, 2);
+        let vertical = Gram::new(&meter, basis.len() + 1, 1, 1);
         Ok(CurlFreeGp {
             basis,
             opt: opt.clone(),
             meter,
-            gram,
+            horizontal,
+            vertical,
             params: opt.fixed.unwrap_or(CurlParams {
                 sigma_lin: 1.0,
                 sigma_f: 1.0,
@@ -188,46 +210,82 @@ impl CurlFreeGp {
         &self.basis
     }
 
-    fn target(&self) -> (Vec<f64>, f64) {
-        let g = &self.gram;
-        let mu = self.offset;
+    /// A block's statistics centred on the per-axis means: (b, yᵀy).
+    fn target(&self, block: Block) -> (Vec<f64>, f64) {
+        let (g, mu): (&Gram, Vec<f64>) = match block {
+            Block::Horizontal => (&self.horizontal, vec![self.offset.x, self.offset.y]),
+            Block::Vertical => (&self.vertical, vec![self.offset.z]),
+        };
         let b: Vec<f64> = (0..g.b.nrows())
-            .map(|j| g.b[(j, 0)] - (0..3).map(|k| mu[k] * g.s[(j, k)]).sum::<f64>())
+            .map(|j| g.b[(j, 0)] - mu.iter().enumerate().map(|(k, m)| m * g.s[(j, k)]).sum::<f64>())
             .collect();
         let yy = g.yy[0]
-            - (0..3)
-                .map(|k| 2.0 * mu[k] * g.sum_y[(k, 0)] - g.rows[k] as f64 * mu[k] * mu[k])
+            - mu.iter()
+                .enumerate()
+                .map(|(k, m)| 2.0 * m * g.sum_y[(k, 0)] - g.rows[k] as f64 * m * m)
                 .sum::<f64>();
         (b, yy)
+    }
+
+    /// −log p of both blocks at `p` with the gradient (log-parameters).
+    fn both(&self, p: &CurlParams, ws: &mut [RrWork; 2], targets: &[(Vec<f64>, f64); 2]) -> Option<(f64, Vec<f64>)> {
+        let mut f = 0.0;
+        let mut g = vec![0.0; 4];
+        for (i, (block, gram)) in [(Block::Horizontal, &self.horizontal), (Block::Vertical, &self.vertical)]
+            .into_iter()
+            .enumerate()
+        {
+            let t = Target { a: &gram.a, b: &targets[i].0, yy: targets[i].1, n: gram.n() };
+            let (ll, rel) = prior(&self.basis, p, block, true);
+            let (fi, gi) = stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws[i])?;
+            f += fi;
+            for k in 0..4 {
+                g[k] += gi[k];
+            }
+        }
+        Some((f, g))
+    }
+
+    fn work(&self) -> [RrWork; 2] {
+        [
+            RrWork::new(&self.meter, self.horizontal.a.nrows()),
+            RrWork::new(&self.meter, self.vertical.a.nrows()),
+        ]
     }
 
     /// −log p at `p` and its gradient in the log-parameters of
     /// [`CurlParams::to_log`], from the accumulated statistics.
     pub fn neg_log_lik(&self, p: &CurlParams) -> Option<(f64, [f64; 4])> {
-        let mut ws = RrWork::new(&self.meter, self.gram.a.nrows());
-        let (b, yy) = self.target();
-        let t = Target { a: &self.gram.a, b: &b, yy, n: self.gram.n() };
-        let (ll, rel) = prior(&self.basis, p, true);
-        let (f, g) = stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws)?;
+        let mut ws = self.work();
+        let targets = [self.target(Block::Horizontal), self.target(Block::Vertical)];
+        let (f, g) = self.both(p, &mut ws, &targets)?;
         Some((f, [g[0], g[1], g[2], g[3]]))
     }
 
-    /// Design rows (3k × (m + 3)) of `points`, x, y, z rows per point.
-    fn design(&self, points: &[Vector2<f64>]) -> Tracked {
+    /// Design rows of `points`: (B_x, B_y) rows (2k × (m + 2)) and B_z rows
+    /// (k × (m + 1)).
+    fn design(&self, points: &[Vector2<f64>]) -> (Tracked, Tracked) {
         let m = self.basis.len();
-        let mut h = Tracked::zeros(&self.meter, 3 * points.len(), m + 3);
+        let mut h = Tracked::zeros(&self.meter, 2 * points.len(), m + 2);
+        let mut v = Tracked::zeros(&self.meter, points.len(), m + 1);
         let (mut gx, mut gy, mut gz) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let mut val = vec![0.0; m];
         for (i, p) in points.iter().enumerate() {
             self.basis.gradients(*p, &mut gx, &mut gy, &mut gz);
-            for (c, g) in [&gx, &gy, &gz].into_iter().enumerate() {
-                let r = 3 * i + c;
+            self.basis.values(*p, &mut val);
+            for (c, g) in [&gx, &gy].into_iter().enumerate() {
+                let r = 2 * i + c;
                 h[(r, c)] = 1.0;
                 for j in 0..m {
-                    h[(r, j + 3)] = g[j];
+                    h[(r, j + 2)] = g[j];
                 }
             }
+            v[(i, 0)] = 1.0;
+            for j in 0..m {
+                v[(i, j + 1)] = val[j];
+            }
         }
-        h
+        (h, v)
     }
 }
 
@@ -237,63 +295,74 @@ impl StreamingModel for CurlFreeGp {
         let t0 = Instant::now();
         for chunk in batch.chunks(self.opt.block.max(1)) {
             let pts: Vec<Vector2<f64>> = chunk.iter().map(|s| s.position).collect();
-            let h = self.design(&pts);
-            let y = Tracked::copy_of(
+            let (h, v) = self.design(&pts);
+            let yh = Tracked::copy_of(
                 &self.meter,
-                &DMatrix::from_fn(3 * chunk.len(), 1, |r, _| chunk[r / 3].field[r % 3]),
+                &DMatrix::from_fn(2 * chunk.len(), 1, |r, _| chunk[r / 2].field[r % 2]),
             );
-            self.gram.add(&h, &y, |r| r % 3);
+            self.horizontal.add(&h, &yh, |r| r % 2);
+            drop((h, yh));
+            let yv = Tracked::copy_of(&self.meter, &DMatrix::from_fn(chunk.len(), 1, |r, _| chunk[r].field.z));
+            self.vertical.add(&v, &yv, |_| 0);
         }
         self.accumulate_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
 
     fn solve(&mut self) -> Result<(), MagmapError> {
-        let n = self.gram.n();
+        let n = self.vertical.n();
         if n == 0 {
             return Err(MagmapError::NoData);
         }
         let t0 = Instant::now();
         self.post = None;
-        self.offset = Vector3::from_fn(|c, _| self.gram.sum_y[(c, 0)] / self.gram.rows[c].max(1) as f64);
+        let h = &self.horizontal;
+        self.offset = Vector3::new(
+            h.sum_y[(0, 0)] / h.rows[0] as f64,
+            h.sum_y[(1, 0)] / h.rows[1] as f64,
+            self.vertical.sum_y[(0, 0)] / n as f64,
+        );
         let o = &self.opt;
         let lmin = o.length.0.max(self.basis.min_length());
+        let lmax = o.length.1.max(lmin);
         let lb = [o.sigma_lin.0, o.sigma_f.0, lmin, o.sigma_noise.0].map(f64::ln);
-        let ub = [o.sigma_lin.1, o.sigma_f.1, o.length.1.max(lmin), o.sigma_noise.1].map(f64::ln);
+        let ub = [o.sigma_lin.1, o.sigma_f.1, lmax, o.sigma_noise.1].map(f64::ln);
         let mut report = FitReport::default();
-        let (b, yy) = self.target();
-        let t = Target { a: &self.gram.a, b: &b, yy, n };
+        let targets = [self.target(Block::Horizontal), self.target(Block::Vertical)];
         if o.fixed.is_none() {
-            let std = (yy / n as f64).sqrt().max(1e-6);
-            let mut ws = RrWork::new(&self.meter, self.gram.a.nrows());
+            let std = ((targets[0].1 + targets[1].1) / (3 * n) as f64).sqrt().max(1e-6);
+            let mut ws = self.work();
             let mut best: Option<(Vec<f64>, f64)> = None;
             let k = o.restarts.max(1);
+            // The search runs in (ln σ_lin, ln σ_B, ln ℓ, ln σ_noise) with
+            // σ_B = σ_f / ℓ, the field's prior standard deviation, so that
+            // σ_B can be capped at SIGMA_CAP data standard deviations by a
+            // box bound (see `reduced::SIGMA_CAP`).
+            let (mut lbb, mut ubb) = (lb, ub);
+            lbb[1] = (o.sigma_f.0 / lmax).ln();
+            ubb[1] = (o.sigma_f.1 / lmin).ln().min((SIGMA_CAP * std).ln()).max(lbb[1]);
+            let to_params = |th: &[f64]| CurlParams {
+                sigma_lin: th[0].exp(),
+                sigma_f: (th[1] + th[2]).exp(),
+                length: th[2].exp(),
+                sigma_noise: th[3].exp(),
+            };
             for i in 0..k {
-                let (lo, hi) = (lmin, o.length.1.max(lmin));
-                let len = lo * (hi / lo).powf((i as f64 + 0.5) / k as f64);
-                let start = CurlParams {
-                    sigma_lin: 0.1 * std,
-                    sigma_f: std * len,
-                    length: len,
-                    sigma_noise: 0.1 * std,
-                };
+                let len = lmin * (lmax / lmin).powf((i as f64 + 0.5) / k as f64);
+                let start = [(0.1 * std).ln(), std.ln(), len.ln(), (0.1 * std).ln()];
                 let res = lbfgs::minimize(
-                    |th| {
-                        let p = CurlParams::from_log(th);
-                        let (ll, rel) = prior(&self.basis, &p, true);
-                        match stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws) {
-                            Some((f, g)) => (f, g),
-                            None => (f64::INFINITY, vec![0.0; 4]),
-                        }
+                    |th| match self.both(&to_params(th), &mut ws, &targets) {
+                        Some((f, g)) => (f, vec![g[0], g[1], g[2] + g[1], g[3]]),
+                        None => (f64::INFINITY, vec![0.0; 4]),
                     },
-                    &start.to_log(),
-                    &lb,
-                    &ub,
+                    &start,
+                    &lbb,
+                    &ubb,
                     &o.lbfgs,
                 );
                 report.evaluations += res.evals;
                 if res.f.is_finite() && best.as_ref().is_none_or(|(_, f)| res.f < *f) {
-                    best = Some((res.x, res.f));
+                    best = Some((to_params(&res.x).to_log().to_vec(), res.f));
                 }
             }
             match best {
@@ -304,12 +373,22 @@ impl StreamingModel for CurlFreeGp {
                 None => report.warnings.push("no finite likelihood; start values kept".into()),
             }
         }
-        let (ll, _) = prior(&self.basis, &self.params, false);
-        let post = RrPosterior::new(t, &ll, self.params.sigma_noise, &self.meter)?;
-        if post.jitter > 0.0 {
-            report.warnings.push(format!("Cholesky needed jitter {:e}", post.jitter));
+        let mut posts = Vec::with_capacity(2);
+        for (i, (block, gram)) in [(Block::Horizontal, &self.horizontal), (Block::Vertical, &self.vertical)]
+            .into_iter()
+            .enumerate()
+        {
+            let t = Target { a: &gram.a, b: &targets[i].0, yy: targets[i].1, n: gram.n() };
+            let (ll, _) = prior(&self.basis, &self.params, block, false);
+            let post = RrPosterior::new(t, &ll, self.params.sigma_noise, &self.meter)?;
+            if post.jitter > 0.0 {
+                report.warnings.push(format!("{block:?} block: Cholesky needed jitter {:e}", post.jitter));
+            }
+            posts.push(post);
         }
-        self.post = Some(post);
+        let v = posts.pop();
+        let hz = posts.pop();
+        self.post = hz.zip(v).map(|(a, b)| [a, b]);
         report.fit_seconds = self.accumulate_seconds + t0.elapsed().as_secs_f64();
         report.peak_bytes = self.meter.peak();
         report.model_bytes = self.meter.current();
@@ -318,7 +397,7 @@ impl StreamingModel for CurlFreeGp {
     }
 
     fn count(&self) -> usize {
-        self.gram.rows[0]
+        self.vertical.n()
     }
 }
 
@@ -332,18 +411,20 @@ impl FieldModel for CurlFreeGp {
             mean: vec![self.offset; points.len()],
             variance: vec![Vector3::zeros(); points.len()],
         };
-        let Some(post) = &self.post else {
+        let Some([ph, pv]) = &self.post else {
             return out;
         };
         for (ci, chunk) in points.chunks(128).enumerate() {
-            let h = self.design(chunk);
-            let (m, v) = post.predict_rows(&h);
+            let (h, v) = self.design(chunk);
+            let (mh, vh) = ph.predict_rows(&h);
+            let (mv, vv) = pv.predict_rows(&v);
             for i in 0..chunk.len() {
+                let k = ci * 128 + i;
                 for c in 0..3 {
-                    let r = 3 * i + c;
-                    let (mi, vi) = sanitize(m[r] + self.offset[c], v[r], self.offset[c]);
-                    out.mean[ci * 128 + i][c] = mi;
-                    out.variance[ci * 128 + i][c] = vi;
+                    let (m, var) = if c < 2 { (mh[2 * i + c], vh[2 * i + c]) } else { (mv[i], vv[i]) };
+                    let (mi, vi) = sanitize(m + self.offset[c], var, self.offset[c]);
+                    out.mean[k][c] = mi;
+                    out.variance[k][c] = vi;
                 }
             }
         }

@@ -36,6 +36,9 @@ pub struct ExactOptions {
     pub refine_evals: usize,
     /// Skip the search and use these hyperparameters.
     pub fixed: Option<SeParams>,
+    /// Fit the three axes of the individual model on three threads (three
+    /// workspaces alive at once, so about three times the peak bytes).
+    pub parallel: bool,
 }
 
 impl Default for ExactOptions {
@@ -43,10 +46,14 @@ impl Default for ExactOptions {
         ExactOptions {
             bounds: SeBounds::default(),
             restarts: 3,
-            subset: 600,
-            lbfgs: LbfgsOptions::default(),
-            refine_evals: 12,
+            subset: 500,
+            lbfgs: LbfgsOptions {
+                max_evals: 40,
+                ..LbfgsOptions::default()
+            },
+            refine_evals: 8,
             fixed: None,
+            parallel: true,
         }
     }
 }
@@ -119,7 +126,7 @@ pub fn neg_log_lik(
     let n = pos.len();
     let r = y.ncols() as f64;
     fill_kernel(&mut ws.k, pos, p);
-    linalg::cholesky_in_place(&mut ws.k).ok()?;
+    linalg::cholesky_in_place(&mut ws.k, &mut ws.tmp).ok()?;
     let logdet: f64 = (0..n).map(|i| ws.k[(i, i)].ln()).sum::<f64>() * 2.0;
     let (alpha, fit) = alpha_of(&ws.k, y);
     let nll = fit + 0.5 * r * logdet + 0.5 * r * n as f64 * LN_2PI;
@@ -252,11 +259,11 @@ impl ExactPosterior {
     ) -> Result<ExactPosterior, MagmapError> {
         let n = pos.len();
         let mut l = Tracked::zeros(meter, n, n);
-        let jitter = linalg::cholesky_jitter(&mut l, |k| fill_kernel(k, pos, p))?;
+        let mut tmp = Tracked::zeros(meter, n, linalg::BLOCK);
+        let jitter = linalg::cholesky_jitter(&mut l, &mut tmp, |k| fill_kernel(k, pos, p))?;
         let (a, _) = alpha_of(&l, y);
         let alpha = Tracked::copy_of(meter, &a);
         drop(a);
-        let mut tmp = Tracked::zeros(meter, n, linalg::BLOCK);
         linalg::invert_lower_in_place(&mut l, &mut tmp);
         Ok(ExactPosterior {
             positions: pos.to_vec(),

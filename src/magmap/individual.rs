@@ -37,14 +37,28 @@ impl IndividualGp {
         let meter = MemMeter::new();
         let pos: Vec<Vector2<f64>> = samples.iter().map(|s| s.position).collect();
         let (offset, ys) = centred(samples);
-        let mut report = FitReport::default();
-        let mut axes = Vec::with_capacity(3);
-        for (c, y) in ys.iter().enumerate() {
+        let fit_axis = |y: &DMatrix<f64>| -> Result<(ExactPosterior, f64, usize), MagmapError> {
             let (params, nll, evals) = match opt.fixed {
                 Some(p) => (p, f64::NAN, 0),
                 None => exact::optimise(&pos, y, opt, &meter),
             };
-            let post = ExactPosterior::new(&pos, y, &params, &meter)?;
+            Ok((ExactPosterior::new(&pos, y, &params, &meter)?, nll, evals))
+        };
+        let results: Vec<Result<(ExactPosterior, f64, usize), MagmapError>> = if opt.parallel {
+            std::thread::scope(|s| {
+                let handles: Vec<_> = ys.iter().map(|y| s.spawn(|| fit_axis(y))).collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or(Err(MagmapError::BadOption("axis fit panicked".into()))))
+                    .collect()
+            })
+        } else {
+            ys.iter().map(fit_axis).collect()
+        };
+        let mut report = FitReport::default();
+        let mut axes = Vec::with_capacity(3);
+        for (c, r) in results.into_iter().enumerate() {
+            let (post, nll, evals) = r?;
             if post.jitter > 0.0 {
                 report.warnings.push(format!(
                     "axis {}: Cholesky needed jitter {:e} µT²",

@@ -128,9 +128,12 @@ fn chol_diag(a: &mut DMatrix<f64>, c: usize, b: usize) -> Result<(), usize> {
 
 /// Blocked right-looking Cholesky: on success the lower triangle of `a`
 /// holds L with A = L Lᵀ and the strict upper triangle is zeroed. On failure
-/// `a` is destroyed and the failing pivot's index is returned.
-pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), usize> {
+/// `a` is destroyed and the failing pivot's index is returned. `tmp` is
+/// scratch of at least `n × BLOCK`.
+pub fn cholesky_in_place(a: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) -> Result<(), usize> {
     let n = a.nrows();
+    assert!(tmp.nrows() >= n && tmp.ncols() >= NB, "tmp must be at least n × BLOCK");
+    let mut dinv = DMatrix::zeros(NB, NB);
     for c in (0..n).step_by(NB) {
         let b = NB.min(n - c);
         chol_diag(a, c, b)?;
@@ -138,21 +141,17 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), usize> {
         if r0 == n {
             break;
         }
-        // Panel: X Lccᵀ = P, column by column.
-        for j in c..c + b {
-            let ljj = a[(j, j)];
-            for k in c..j {
-                let ljk = a[(j, k)];
-                if ljk != 0.0 {
-                    for i in r0..n {
-                        a[(i, j)] -= a[(i, k)] * ljk;
-                    }
-                }
-            }
-            for i in r0..n {
-                a[(i, j)] /= ljj;
+        let r = n - r0;
+        // Panel: X = P · L_cc⁻ᵀ through the small inverse and one gemm.
+        let mut d = dinv.view_mut((0, 0), (b, b));
+        inv_lower_small_into(a, c, b, &mut d);
+        for j in 0..b {
+            for i in 0..r {
+                tmp[(i, j)] = a[(r0 + i, c + j)];
             }
         }
+        let dv = View::of_ref(&dinv, 0, 0, b, b).t();
+        gemm(1.0, View::of_ref(tmp, 0, 0, r, b), dv, 0.0, View::of(a, r0, c, r, b));
         // Trailing lower update, block column by block column.
         for s in (r0..n).step_by(NB) {
             let bs = NB.min(n - s);
@@ -172,8 +171,14 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), usize> {
     Ok(())
 }
 
-/// Inverts the lower-triangular `b × b` block at (c, c) of `l` into `out`.
-fn inv_lower_small(l: &DMatrix<f64>, c: usize, b: usize, out: &mut DMatrix<f64>) {
+/// Inverts the lower-triangular `b × b` block at (c, c) of `l` into `out`
+/// (the upper part of `out` is zeroed).
+fn inv_lower_small_into(
+    l: &DMatrix<f64>,
+    c: usize,
+    b: usize,
+    out: &mut nalgebra::DMatrixViewMut<f64>,
+) {
     out.fill(0.0);
     for j in 0..b {
         out[(j, j)] = 1.0 / l[(c + j, c + j)];
@@ -200,14 +205,19 @@ pub fn invert_lower_in_place(l: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) {
     for &j in starts.iter().rev() {
         let jb = NB.min(n - j);
         let mut d = DMatrix::zeros(jb, jb);
-        inv_lower_small(l, j, jb, &mut d);
+        inv_lower_small_into(l, j, jb, &mut d.view_mut((0, 0), (jb, jb)));
         let r0 = j + jb;
         if r0 < n {
             let r = n - r0;
-            // Y = T X with T = l[r0.., r0..] (already inverted), X = l[r0.., j..j+jb].
-            let t = View::of(l, r0, r0, r, r);
-            let x = View::of(l, r0, j, r, jb);
-            gemm(1.0, t, x, 0.0, View::of(tmp, 0, 0, r, jb));
+            // Y = T X with T = l[r0.., r0..] (already inverted, lower), X =
+            // l[r0.., j..j+jb]; block row q of Y only needs T's columns up
+            // to the end of block q.
+            for q in (0..r).step_by(NB) {
+                let qb = NB.min(r - q);
+                let t = View::of(l, r0 + q, r0, qb, q + qb);
+                let x = View::of(l, r0, j, q + qb, jb);
+                gemm(1.0, t, x, 0.0, View::of(tmp, q, 0, qb, jb));
+            }
             // X = −Y · D⁻¹.
             let dv = View::of(&mut d, 0, 0, jb, jb);
             let y = View::of(tmp, 0, 0, r, jb);
@@ -227,9 +237,13 @@ pub fn inverse_from_inv_factor(x: &DMatrix<f64>, w: &mut DMatrix<f64>) {
     let n = x.nrows();
     for s in (0..n).step_by(NB) {
         let bs = NB.min(n - s);
-        let lhs = View::of_ref(x, s, s, n - s, n - s).t();
-        let rhs = View::of_ref(x, s, s, n - s, bs);
-        gemm(1.0, lhs, rhs, 0.0, View::of(w, s, s, n - s, bs));
+        // Block (i-block at q, j-block at s), q ≥ s: Σ_{k ≥ q} X_kiᵀ X_kj.
+        for q in (s..n).step_by(NB) {
+            let qb = NB.min(n - q);
+            let lhs = View::of_ref(x, q, q, n - q, qb).t();
+            let rhs = View::of_ref(x, q, s, n - q, bs);
+            gemm(1.0, lhs, rhs, 0.0, View::of(w, q, s, qb, bs));
+        }
     }
     for j in 1..n {
         for i in 0..j {
@@ -291,18 +305,19 @@ pub fn solve_lower_t(l: &DMatrix<f64>, b: &mut [f64]) {
 }
 
 /// Factorises a symmetric matrix that `fill` writes into `a` (lower triangle
-/// used), retrying with a diagonal jitter of 1e-10, 1e-9, … up to 1e-3 times
+/// used; `tmp` is scratch of at least n × BLOCK), retrying with a diagonal jitter of 1e-10, 1e-9, … up to 1e-3 times
 /// the mean diagonal when the factorisation fails. Returns the jitter that
 /// was added (0 when none was needed).
 pub fn cholesky_jitter(
     a: &mut DMatrix<f64>,
+    tmp: &mut DMatrix<f64>,
     mut fill: impl FnMut(&mut DMatrix<f64>),
 ) -> Result<f64, MagmapError> {
     fill(a);
     let n = a.nrows();
     let scale = (0..n).map(|i| a[(i, i)].abs()).sum::<f64>() / n.max(1) as f64;
     let scale = if scale > 0.0 && scale.is_finite() { scale } else { 1.0 };
-    if cholesky_in_place(a).is_ok() {
+    if cholesky_in_place(a, tmp).is_ok() {
         return Ok(0.0);
     }
     let mut jitter = 1e-10 * scale;
@@ -311,7 +326,7 @@ pub fn cholesky_jitter(
         for i in 0..n {
             a[(i, i)] += jitter;
         }
-        if cholesky_in_place(a).is_ok() {
+        if cholesky_in_place(a, tmp).is_ok() {
             return Ok(jitter);
         }
         jitter *= 10.0;

@@ -19,6 +19,10 @@ use super::memory::{MemMeter, Tracked};
 use super::stats::{self, Gram, RrPosterior, RrWork, Target};
 use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize};
 
+/// σ_SE (and σ_f / ℓ of the curl-free model) is capped at this many data
+/// standard deviations.
+pub const SIGMA_CAP: f64 = 3.0;
+
 /// Options of the reduced-rank models.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReducedOptions {
@@ -43,11 +47,14 @@ pub struct ReducedOptions {
 impl Default for ReducedOptions {
     fn default() -> Self {
         ReducedOptions {
-            basis: 400,
-            margin: 0.5,
+            basis: 700,
+            margin: 0.3,
             bounds: SeBounds::default(),
-            restarts: 3,
-            lbfgs: LbfgsOptions::default(),
+            restarts: 2,
+            lbfgs: LbfgsOptions {
+                max_evals: 40,
+                ..LbfgsOptions::default()
+            },
             fixed: None,
             block: 512,
         }
@@ -211,7 +218,12 @@ impl StreamingModel for ReducedRankGp {
             let (b, yy) = self.target(c);
             let t = Target { a: &self.gram.a, b: &b, yy, n };
             if self.opt.fixed.is_none() {
-                let std = (yy / n as f64).sqrt();
+                let std = (yy / n as f64).sqrt().max(1e-6);
+                // A data-relative cap on σ_SE: with ℓ on its lower bound the
+                // likelihood can buy high-frequency power only by inflating
+                // σ_SE without limit.
+                let mut hi = hi;
+                hi[0] = hi[0].min((SIGMA_CAP * std).ln()).max(lo[0]);
                 let mut ws = RrWork::new(&self.meter, m);
                 let mut best: Option<(Vec<f64>, f64)> = None;
                 for start in bounds.starts(std, self.opt.restarts) {

@@ -135,7 +135,7 @@ pub fn neg_log_lik(
     let s2 = sigma_noise * sigma_noise;
     let ll: Vec<f64> = log_lambda.iter().map(|v| v.max(LOG_LAMBDA_FLOOR)).collect();
     fill_z(&mut ws.z, t.a, &ll, s2);
-    linalg::cholesky_in_place(&mut ws.z).ok()?;
+    linalg::cholesky_in_place(&mut ws.z, &mut ws.tmp).ok()?;
     let mut v = t.b.to_vec();
     linalg::solve_lower(&ws.z, &mut v);
     let vv: f64 = v.iter().map(|x| x * x).sum();
@@ -194,11 +194,11 @@ impl RrPosterior {
         let m = t.a.nrows();
         let s2 = sigma_noise * sigma_noise;
         let mut l = Tracked::zeros(meter, m, m);
-        let jitter = linalg::cholesky_jitter(&mut l, |z| fill_z(z, t.a, log_lambda, s2))?;
+        let mut tmp = Tracked::zeros(meter, m, linalg::BLOCK);
+        let jitter = linalg::cholesky_jitter(&mut l, &mut tmp, |z| fill_z(z, t.a, log_lambda, s2))?;
         let mut w = t.b.to_vec();
         linalg::solve_lower(&l, &mut w);
         linalg::solve_lower_t(&l, &mut w);
-        let mut tmp = Tracked::zeros(meter, m, linalg::BLOCK);
         linalg::invert_lower_in_place(&mut l, &mut tmp);
         Ok(RrPosterior {
             w,

@@ -1,0 +1,38 @@
+use nalgebra::{DMatrix, Vector2};
+use navtwin::magmap::exact::{self, Workspace};
+use navtwin::magmap::kernel::SeParams;
+use navtwin::magmap::linalg;
+use navtwin::magmap::memory::MemMeter;
+use std::time::Instant;
+fn main() {
+    let n: usize = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(2000);
+    let pts: Vec<Vector2<f64>> = (0..n).map(|i| Vector2::new((i % 50) as f64 * 0.1, (i / 50) as f64 * 0.07)).collect();
+    let k = DMatrix::from_fn(n, n, |i, j| (-(pts[i] - pts[j]).norm_squared()).exp() + if i == j { 0.1 } else { 0.0 });
+    let mut c = DMatrix::zeros(n, n);
+    let t = Instant::now();
+    linalg::gemm_nn(1.0, &k, &k, 0.0, &mut c);
+    let s = t.elapsed().as_secs_f64();
+    println!("gemm {s:.3} = {:.1} GF/s", 2.0 * (n as f64).powi(3) / s / 1e9);
+    let mut l = k.clone();
+    let mut tmp = DMatrix::zeros(n, linalg::BLOCK);
+    let t = Instant::now();
+    linalg::cholesky_in_place(&mut l, &mut tmp).unwrap();
+    println!("chol {:.3}", t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    linalg::invert_lower_in_place(&mut l, &mut tmp);
+    println!("inv {:.3}", t.elapsed().as_secs_f64());
+    let mut w = DMatrix::zeros(n, n);
+    let t = Instant::now();
+    linalg::inverse_from_inv_factor(&l, &mut w);
+    println!("w {:.3}", t.elapsed().as_secs_f64());
+    let y = DMatrix::from_fn(n, 1, |i, _| (i as f64).sin());
+    let meter = MemMeter::new();
+    let mut ws = Workspace::new(&meter, n);
+    let p = SeParams { sigma_se: 3.0, length: 0.7, sigma_const: 1.5, sigma_noise: 0.4 };
+    let t = Instant::now();
+    exact::neg_log_lik(&pts, &y, &p, &mut ws, false).unwrap();
+    println!("nll {:.3}", t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    exact::neg_log_lik(&pts, &y, &p, &mut ws, true).unwrap();
+    println!("nll+grad {:.3}", t.elapsed().as_secs_f64());
+}
