@@ -132,14 +132,15 @@ fn reduced_rank_recovers_known_hyperparameters() {
     }
 }
 
-fn fd_check(f: impl Fn(&[f64; 4]) -> Option<(f64, [f64; 4])>, t: [f64; 4], tol: f64) {
+fn fd_check(mut f: impl FnMut(&[f64; 4]) -> Option<(f64, [f64; 4])>, t: [f64; 4], tol: f64) {
     let (_, g) = f(&t).unwrap();
     for k in 0..4 {
         let h = 1e-5;
         let (mut tp, mut tm) = (t, t);
         tp[k] += h;
         tm[k] -= h;
-        let fd = (f(&tp).unwrap().0 - f(&tm).unwrap().0) / (2.0 * h);
+        let fp = f(&tp).unwrap().0;
+        let fd = (fp - f(&tm).unwrap().0) / (2.0 * h);
         assert!(rel(g[k], fd) < tol, "param {k}: analytic {} vs fd {fd}", g[k]);
     }
 }
@@ -157,34 +158,74 @@ fn reduced_rank_gradients_match_finite_differences() {
     for c in 0..3 {
         fd_check(|t| gp.neg_log_lik(c, &SeParams::from_log(t)), p.to_log(), 1e-5);
     }
+    // Φᵀ Φ from the cosine moments equals the direct sum over design rows.
+    let direct = {
+        let b = gp.basis();
+        let m = b.len();
+        let mut a = DMatrix::<f64>::zeros(m, m);
+        let mut row = vec![0.0; m];
+        for s in &samples {
+            b.values(s.position, &mut row);
+            for j in 0..m {
+                for i in j..m {
+                    a[(i, j)] += row[i] * row[j];
+                }
+            }
+        }
+        a
+    };
+    let from_moments = gp.phi_t_phi().clone();
+    let m = direct.nrows();
+    let scale = direct.amax();
+    for j in 0..m {
+        for i in j..m {
+            let d = (direct[(i, j)] - from_moments[(i + 1, j + 1)]).abs();
+            assert!(d < 1e-9 * scale, "Φᵀ Φ[{i}, {j}]: {} vs {}", direct[(i, j)], from_moments[(i + 1, j + 1)]);
+        }
+    }
     let copt = CurlFreeOptions { basis: 300, ..CurlFreeOptions::default() };
     let mut cf = CurlFreeGp::new(lo, hi, &copt).unwrap();
     cf.accumulate(&samples).unwrap();
     let q = CurlParams { sigma_lin: 2.0, sigma_f: 3.0, length: 0.8, sigma_noise: 0.4 };
     fd_check(|t| cf.neg_log_lik(&CurlParams::from_log(t)), q.to_log(), 1e-5);
+    // The gradient block's Φᵀ Φ from the moments equals the direct sum.
+    let b = cf.basis().clone();
+    let m = b.len();
+    let mut direct = DMatrix::<f64>::zeros(m, m);
+    let (mut gx, mut gy, mut gz) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    for s in &samples {
+        b.gradients(s.position, &mut gx, &mut gy, &mut gz);
+        for j in 0..m {
+            for i in j..m {
+                direct[(i, j)] += gx[i] * gx[j] + gy[i] * gy[j];
+            }
+        }
+    }
+    let (h, _) = cf.phi_t_phi();
+    let scale = direct.amax();
+    for j in 0..m {
+        for i in j..m {
+            assert!((direct[(i, j)] - h[(i + 2, j + 2)]).abs() < 1e-9 * scale, "gradient Φᵀ Φ[{i}, {j}]");
+        }
+    }
 }
 
 #[test]
 fn reduced_rank_matches_the_exact_gp() {
-    let pts = uniform_points(600, 4.0, 12);
+    // 600 training and 200 test points from one draw of the known GP.
     let truth = truth_params();
-    let (samples, _) = gp_draw(&pts, &truth, 13);
-    let test: Vec<Vector2<f64>> = uniform_points(200, 4.0, 14);
-    // Truth at the test points: the exact posterior of the true model is
-    // not the target here; both models are compared on held-out draws.
-    let all: Vec<Vector2<f64>> = pts.iter().chain(&test).copied().collect();
+    let mut all = uniform_points(600, 4.0, 12);
+    all.extend(uniform_points(200, 4.0, 14));
     let (all_samples, clean) = gp_draw(&all, &truth, 13);
-    let (train, held) = all_samples.split_at(600);
-    let _ = (samples, held);
-    let truth_test = &clean[600..];
-    let exact = IndividualGp::fit(train, &ExactOptions { fixed: None, ..ExactOptions::default() }).unwrap();
+    let train = &all_samples[..600];
+    let (test, truth_test) = (&all[600..], &clean[600..]);
+    let exact = IndividualGp::fit(train, &ExactOptions::default()).unwrap();
     let params = exact.params();
-    let fixed = ExactOptions { fixed: Some(params[0]), ..ExactOptions::default() };
-    let _ = fixed;
+    // The same data and hyperparameters in reduced-rank form.
     let opt = ReducedOptions { basis: 1200, margin: 1.5, fixed: Some(params), ..ReducedOptions::default() };
     let rr = ReducedRankGp::fit(train, Vector2::new(0.0, 0.0), Vector2::new(4.0, 4.0), &opt).unwrap();
-    let pe = exact.predict(&test);
-    let pr = rr.predict(&test);
+    let pe = exact.predict(test);
+    let pr = rr.predict(test);
     let me = mse(&pe.mean, truth_test);
     let mr = mse(&pr.mean, truth_test);
     for c in 0..3 {
@@ -342,8 +383,8 @@ fn duplicates_and_single_points_give_finite_maps() {
     for m in [
         Box::new(IndividualGp::fit(&dup, &ExactOptions::default()).unwrap()) as Box<dyn FieldModel>,
         Box::new(JointGp::fit(&dup, &ExactOptions::default()).unwrap()),
-        Box::new(ReducedRankGp::fit(&dup, Vector2::zeros(), Vector2::new(4.0, 4.0), &ReducedOptions::default()).unwrap()),
-        Box::new(CurlFreeGp::fit(&dup, Vector2::zeros(), Vector2::new(4.0, 4.0), &CurlFreeOptions::default()).unwrap()),
+        Box::new(ReducedRankGp::fit(&dup, Vector2::zeros(), Vector2::new(4.0, 4.0), &ReducedOptions { basis: 100, ..ReducedOptions::default() }).unwrap()),
+        Box::new(CurlFreeGp::fit(&dup, Vector2::zeros(), Vector2::new(4.0, 4.0), &CurlFreeOptions { basis: 100, ..CurlFreeOptions::default() }).unwrap()),
     ] {
         assert!(finite(&m.predict(&probe)), "{} on duplicates", m.name());
     }

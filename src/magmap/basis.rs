@@ -190,6 +190,60 @@ impl LaplaceBasis {
     }
 }
 
+/// Which Gram matrix [`LaplaceBasis::gram_from_moments`] assembles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GramKind {
+    /// Σ φ_j φ_j' (value rows).
+    Values,
+    /// Σ (∂ₓφ_j ∂ₓφ_j' + ∂ᵧφ_j ∂ᵧφ_j') (the x and y gradient rows).
+    Gradients,
+}
+
+impl LaplaceBasis {
+    /// Largest index used per dimension.
+    pub fn jmax(&self) -> [usize; 3] {
+        self.jmax
+    }
+
+    /// The phase angles (w_x (x − c_x + L_x), w_y (y − c_y + L_y)) of `p`,
+    /// with w_k = π / 2L_k: φ_j = (L_x L_y)^{−½} sin(j_x u) sin(j_y v).
+    pub fn angles(&self, p: Vector2<f64>) -> (f64, f64) {
+        let u = self.coords(p);
+        let w = |k: usize| std::f64::consts::PI / (2.0 * self.half[k]);
+        (w(0) * (u[0] + self.half[0]), w(1) * (u[1] + self.half[1]))
+    }
+
+    /// Writes the lower triangle of a 2-D basis's Gram matrix into
+    /// `a[off.., off..]` from the cosine moments C(p, q) = Σᵢ cos(p uᵢ)
+    /// cos(q vᵢ), p ≤ 2 j_x,max, q ≤ 2 j_y,max. Products of sines and cosines
+    /// are sums of cosines of the sum and difference angles, so every entry
+    /// is four table look-ups: the pass over the data costs O(n · j_x j_y)
+    /// instead of O(n m²).
+    pub fn gram_from_moments(&self, c: &nalgebra::DMatrix<f64>, kind: GramKind, a: &mut nalgebra::DMatrix<f64>, off: usize) {
+        assert_eq!(self.dim(), 2, "moments assemble 2-D bases only");
+        let norm2 = 1.0 / (self.half[0] * self.half[1]);
+        let wx = std::f64::consts::PI / (2.0 * self.half[0]);
+        let wy = std::f64::consts::PI / (2.0 * self.half[1]);
+        for (j, jj) in self.index.iter().enumerate() {
+            for (i, ii) in self.index.iter().enumerate().skip(j) {
+                let (a1, b1, a2, b2) = (ii[0], ii[1], jj[0], jj[1]);
+                let (al, be) = (a1.abs_diff(a2), a1 + a2);
+                let (ga, de) = (b1.abs_diff(b2), b1 + b2);
+                let (cag, cad, cbg, cbd) = (c[(al, ga)], c[(al, de)], c[(be, ga)], c[(be, de)]);
+                let v = match kind {
+                    GramKind::Values => cag - cad - cbg + cbd,
+                    GramKind::Gradients => {
+                        let gx = (a1 * a2) as f64 * wx * wx * (cag - cad + cbg - cbd);
+                        let gy = (b1 * b2) as f64 * wy * wy * (cag + cad - cbg - cbd);
+                        gx + gy
+                    }
+                };
+                a[(off + i, off + j)] = 0.25 * norm2 * v;
+            }
+        }
+    }
+}
+
 /// ln S(√λ) of the SE kernel σ² exp(−r²/2ℓ²) in `d` dimensions:
 /// S(ω) = σ² (2πℓ²)^{d/2} exp(−ℓ²ω²/2).
 pub fn se_log_spectral(sigma: f64, length: f64, d: usize, lambda: f64) -> f64 {

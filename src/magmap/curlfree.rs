@@ -26,11 +26,11 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector2, Vector3};
 
-use super::basis::{LaplaceBasis, se_log_spectral};
+use super::basis::{GramKind, LaplaceBasis, se_log_spectral};
 use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
 use super::reduced::SIGMA_CAP;
-use super::stats::{self, Gram, RrPosterior, RrWork, Target};
+use super::stats::{self, Gram, Moments, RrPosterior, RrWork, Target};
 use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize};
 
 /// Hyperparameters of the scalar-potential kernel σ_lin² xᵀx' + SE(σ_f, ℓ).
@@ -123,6 +123,7 @@ pub struct CurlFreeGp {
     meter: Arc<MemMeter>,
     horizontal: Gram,
     vertical: Gram,
+    moments: Moments,
     params: CurlParams,
     offset: Vector3<f64>,
     post: Option<[RrPosterior; 2]>,
@@ -167,12 +168,15 @@ impl CurlFreeGp {
         let meter = MemMeter::new();
         let horizontal = Gram::new(&meter, basis.len() + 2, 1, 2);
         let vertical = Gram::new(&meter, basis.len() + 1, 1, 1);
+        let j = basis.jmax();
+        let moments = Moments::new(&meter, 2 * j[0] + 1, 2 * j[1] + 1);
         Ok(CurlFreeGp {
             basis,
             opt: opt.clone(),
             meter,
             horizontal,
             vertical,
+            moments,
             params: opt.fixed.unwrap_or(CurlParams {
                 sigma_lin: 1.0,
                 sigma_f: 1.0,
@@ -253,9 +257,39 @@ impl CurlFreeGp {
         ]
     }
 
+    /// Writes both blocks' Φᵀ Φ (lower triangles) from the moments and the
+    /// column sums (the constant columns).
+    fn assemble(&mut self) {
+        let c = &self.moments.c;
+        let h = &mut self.horizontal;
+        self.basis.gram_from_moments(c, GramKind::Gradients, &mut h.a, 2);
+        h.a[(0, 0)] = h.rows[0] as f64;
+        h.a[(1, 0)] = 0.0;
+        h.a[(1, 1)] = h.rows[1] as f64;
+        for j in 2..h.a.nrows() {
+            h.a[(j, 0)] = h.s[(j, 0)];
+            h.a[(j, 1)] = h.s[(j, 1)];
+        }
+        let v = &mut self.vertical;
+        self.basis.gram_from_moments(c, GramKind::Values, &mut v.a, 1);
+        v.a[(0, 0)] = v.rows[0] as f64;
+        for j in 1..v.a.nrows() {
+            v.a[(j, 0)] = v.s[(j, 0)];
+        }
+    }
+
+    /// Φᵀ Φ of the (B_x, B_y) block (columns e_x, e_y, ∂φ_j) and of the B_z
+    /// block (columns e_z, φ_j), lower triangles, assembled on each call.
+    pub fn phi_t_phi(&mut self) -> (&DMatrix<f64>, &DMatrix<f64>) {
+        self.assemble();
+        (&self.horizontal.a, &self.vertical.a)
+    }
+
     /// −log p at `p` and its gradient in the log-parameters of
-    /// [`CurlParams::to_log`], from the accumulated statistics.
-    pub fn neg_log_lik(&self, p: &CurlParams) -> Option<(f64, [f64; 4])> {
+    /// [`CurlParams::to_log`], from the accumulated statistics (call after
+    /// accumulating: it assembles Φᵀ Φ).
+    pub fn neg_log_lik(&mut self, p: &CurlParams) -> Option<(f64, [f64; 4])> {
+        self.assemble();
         let mut ws = self.work();
         let targets = [self.target(Block::Horizontal), self.target(Block::Vertical)];
         let (f, g) = self.both(p, &mut ws, &targets)?;
@@ -300,10 +334,12 @@ impl StreamingModel for CurlFreeGp {
                 &self.meter,
                 &DMatrix::from_fn(2 * chunk.len(), 1, |r, _| chunk[r / 2].field[r % 2]),
             );
-            self.horizontal.add(&h, &yh, |r| r % 2);
+            self.horizontal.add(&h, &yh, false, |r| r % 2);
             drop((h, yh));
             let yv = Tracked::copy_of(&self.meter, &DMatrix::from_fn(chunk.len(), 1, |r, _| chunk[r].field.z));
-            self.vertical.add(&v, &yv, |_| 0);
+            self.vertical.add(&v, &yv, false, |_| 0);
+            let angles: Vec<(f64, f64)> = pts.iter().map(|p| self.basis.angles(*p)).collect();
+            self.moments.add(&self.meter, &angles);
         }
         self.accumulate_seconds += t0.elapsed().as_secs_f64();
         Ok(())
@@ -315,6 +351,7 @@ impl StreamingModel for CurlFreeGp {
             return Err(MagmapError::NoData);
         }
         let t0 = Instant::now();
+        self.assemble();
         self.post = None;
         let h = &self.horizontal;
         self.offset = Vector3::new(

@@ -51,7 +51,7 @@ impl Default for ExactOptions {
                 max_evals: 40,
                 ..LbfgsOptions::default()
             },
-            refine_evals: 8,
+            refine_evals: 6,
             fixed: None,
             parallel: true,
         }

@@ -12,11 +12,11 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector2, Vector3};
 
-use super::basis::{LaplaceBasis, se_log_spectral};
+use super::basis::{GramKind, LaplaceBasis, se_log_spectral};
 use super::kernel::{SeBounds, SeParams};
 use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
-use super::stats::{self, Gram, RrPosterior, RrWork, Target};
+use super::stats::{self, Gram, Moments, RrPosterior, RrWork, Target};
 use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize};
 
 /// σ_SE (and σ_f / ℓ of the curl-free model) is capped at this many data
@@ -68,6 +68,7 @@ pub struct ReducedRankGp {
     opt: ReducedOptions,
     meter: Arc<MemMeter>,
     gram: Gram,
+    moments: Moments,
     params: [SeParams; 3],
     offset: Vector3<f64>,
     post: Vec<RrPosterior>,
@@ -101,6 +102,8 @@ impl ReducedRankGp {
         let meter = MemMeter::new();
         let m = basis.len() + 1;
         let gram = Gram::new(&meter, m, 3, 1);
+        let j = basis.jmax();
+        let moments = Moments::new(&meter, 2 * j[0] + 1, 2 * j[1] + 1);
         let p0 = SeParams {
             sigma_se: 1.0,
             length: 1.0,
@@ -112,6 +115,7 @@ impl ReducedRankGp {
             opt: opt.clone(),
             meter,
             gram,
+            moments,
             params: opt.fixed.unwrap_or([p0; 3]),
             offset: Vector3::zeros(),
             post: Vec::new(),
@@ -155,9 +159,28 @@ impl ReducedRankGp {
         (b, yy)
     }
 
+    /// Writes Φᵀ Φ (lower triangle) from the moments and the column sums.
+    fn assemble(&mut self) {
+        let g = &mut self.gram;
+        self.basis.gram_from_moments(&self.moments.c, GramKind::Values, &mut g.a, 1);
+        g.a[(0, 0)] = g.rows[0] as f64;
+        for j in 1..g.a.nrows() {
+            g.a[(j, 0)] = g.s[(j, 0)];
+        }
+    }
+
+    /// Φᵀ Φ of the accumulated samples, lower triangle, column 0 the
+    /// constant (assembled from the moments on each call).
+    pub fn phi_t_phi(&mut self) -> &DMatrix<f64> {
+        self.assemble();
+        &self.gram.a
+    }
+
     /// −log p of axis `c` at `p` and its gradient in the log-parameters of
     /// [`SeParams::to_log`], from the accumulated statistics (for checks).
-    pub fn neg_log_lik(&self, c: usize, p: &SeParams) -> Option<(f64, [f64; 4])> {
+    /// Call after accumulating (it assembles Φᵀ Φ).
+    pub fn neg_log_lik(&mut self, c: usize, p: &SeParams) -> Option<(f64, [f64; 4])> {
+        self.assemble();
         let mut ws = RrWork::new(&self.meter, self.gram.a.nrows());
         let (b, yy) = self.target(c);
         let t = Target { a: &self.gram.a, b: &b, yy, n: self.gram.n() };
@@ -194,7 +217,9 @@ impl StreamingModel for ReducedRankGp {
                 &self.meter,
                 &DMatrix::from_fn(chunk.len(), 3, |i, c| chunk[i].field[c]),
             );
-            self.gram.add(&h, &y, |_| 0);
+            self.gram.add(&h, &y, false, |_| 0);
+            let angles: Vec<(f64, f64)> = pts.iter().map(|p| self.basis.angles(*p)).collect();
+            self.moments.add(&self.meter, &angles);
         }
         self.accumulate_seconds += t0.elapsed().as_secs_f64();
         Ok(())
@@ -206,6 +231,7 @@ impl StreamingModel for ReducedRankGp {
             return Err(MagmapError::NoData);
         }
         let t0 = Instant::now();
+        self.assemble();
         self.post.clear();
         self.offset = Vector3::from_fn(|c, _| self.gram.sum_y[(0, c)] / n as f64);
         let mut bounds = self.opt.bounds;

@@ -56,11 +56,14 @@ impl Gram {
     }
 
     /// Adds the rows of `h` (design, k × M) with targets `y` (k × r);
-    /// `group(i)` names the row group of row i.
-    pub fn add(&mut self, h: &DMatrix<f64>, y: &DMatrix<f64>, group: impl Fn(usize) -> usize) {
+    /// `group(i)` names the row group of row i. With `gram = false` only
+    /// Φᵀ y and the sums are updated (A then comes from [`Moments`]).
+    pub fn add(&mut self, h: &DMatrix<f64>, y: &DMatrix<f64>, gram: bool, group: impl Fn(usize) -> usize) {
         let (k, m) = h.shape();
         let (hk, yk) = (h, y);
-        linalg::syrk_lower_tn(1.0, hk, 1.0, &mut self.a);
+        if gram {
+            linalg::syrk_lower_tn(1.0, hk, 1.0, &mut self.a);
+        }
         linalg::gemm_tn(1.0, hk, yk, 1.0, &mut self.b);
         for i in 0..k {
             let g = group(i);
@@ -78,6 +81,50 @@ impl Gram {
     /// Total rows.
     pub fn n(&self) -> usize {
         self.rows.iter().sum()
+    }
+}
+
+/// Cosine moments C(p, q) = Σᵢ cos(p uᵢ) cos(q vᵢ) of the phase angles of
+/// the samples, from which a 2-D Laplace basis assembles its Gram matrices
+/// ([`super::basis::LaplaceBasis::gram_from_moments`]); one batch of k
+/// samples is one dgemm of (k × P)ᵀ (k × Q).
+#[derive(Debug)]
+pub struct Moments {
+    /// The table, (P × Q).
+    pub c: Tracked,
+}
+
+impl Moments {
+    /// A zero table for p < `p`, q < `q`.
+    pub fn new(meter: &Arc<MemMeter>, p: usize, q: usize) -> Moments {
+        Moments {
+            c: Tracked::zeros(meter, p, q),
+        }
+    }
+
+    /// Adds the samples with phase angles `angles`.
+    pub fn add(&mut self, meter: &Arc<MemMeter>, angles: &[(f64, f64)]) {
+        let (p, q) = self.c.shape();
+        let k = angles.len();
+        let mut cu = Tracked::zeros(meter, k, p);
+        let mut cv = Tracked::zeros(meter, k, q);
+        for (i, &(u, v)) in angles.iter().enumerate() {
+            cos_series(u, p, |j, x| cu[(i, j)] = x);
+            cos_series(v, q, |j, x| cv[(i, j)] = x);
+        }
+        linalg::gemm_tn(1.0, &cu, &cv, 1.0, &mut self.c);
+    }
+}
+
+/// cos(j θ) for j = 0..n by the angle-addition recurrence.
+fn cos_series(theta: f64, n: usize, mut put: impl FnMut(usize, f64)) {
+    let (s1, c1) = theta.sin_cos();
+    let (mut s, mut c) = (0.0, 1.0);
+    for j in 0..n {
+        put(j, c);
+        let sn = s * c1 + c * s1;
+        c = c * c1 - s * s1;
+        s = sn;
     }
 }
 
