@@ -48,7 +48,11 @@ fn path(mask: &FreeMask, n: usize, spacing: f64) -> Vec<Vector2<f64>> {
 }
 
 /// Test points half-way between the passes (unseen paths) and the truth.
-fn unseen(mask: &FreeMask, field: &navtwin::field::MagneticField, spacing: f64) -> (Vec<Vector2<f64>>, Vec<Vector3<f64>>) {
+fn unseen(
+    mask: &FreeMask,
+    field: &navtwin::field::MagneticField,
+    spacing: f64,
+) -> (Vec<Vector2<f64>>, Vec<Vector3<f64>>) {
     let (p, _) = lawnmower(mask, spacing, 0.1);
     let p: Vec<Vector2<f64>> = p
         .into_iter()
@@ -62,21 +66,35 @@ fn unseen(mask: &FreeMask, field: &navtwin::field::MagneticField, spacing: f64) 
 /// `MAGMAP_BASIS` / `MAGMAP_MARGIN` override the reduced-rank models'
 /// basis size and margin (for sizing studies).
 fn tune_basis(default: usize) -> usize {
-    std::env::var("MAGMAP_BASIS").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+    std::env::var("MAGMAP_BASIS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }
 
 fn tune_margin(default: f64) -> f64 {
-    std::env::var("MAGMAP_MARGIN").ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+    std::env::var("MAGMAP_MARGIN")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }
 
 fn reduced_options(basis: usize) -> ReducedOptions {
     let d = ReducedOptions::default();
-    ReducedOptions { basis: tune_basis(basis), margin: tune_margin(d.margin), ..d }
+    ReducedOptions {
+        basis: tune_basis(basis),
+        margin: tune_margin(d.margin),
+        ..d
+    }
 }
 
 fn curl_options(basis: usize) -> CurlFreeOptions {
     let d = CurlFreeOptions::default();
-    CurlFreeOptions { basis: tune_basis(basis), margin: tune_margin(d.margin), ..d }
+    CurlFreeOptions {
+        basis: tune_basis(basis),
+        margin: tune_margin(d.margin),
+        ..d
+    }
 }
 
 fn run(name: &str) -> String {
@@ -89,7 +107,13 @@ fn run(name: &str) -> String {
     let cpu0 = cpu_seconds().unwrap_or(f64::NAN);
     let (n, model): (usize, Box<dyn FieldModel>) = match name {
         "individual-2k" | "joint-2k" => {
-            let s = survey(&world.field, &path(&mask, 2000, spacing), SENSOR_Z, NOISE_UT, 1);
+            let s = survey(
+                &world.field,
+                &path(&mask, 2000, spacing),
+                SENSOR_Z,
+                NOISE_UT,
+                1,
+            );
             let opt = ExactOptions::default();
             if name == "joint-2k" {
                 (2000, Box::new(JointGp::fit(&s, &opt).expect("fit")))
@@ -98,13 +122,25 @@ fn run(name: &str) -> String {
             }
         }
         "reduced-rank-22k" | "curl-free-22k" => {
-            let s = survey(&world.field, &path(&mask, 22_000, spacing), SENSOR_Z, NOISE_UT, 2);
+            let s = survey(
+                &world.field,
+                &path(&mask, 22_000, spacing),
+                SENSOR_Z,
+                NOISE_UT,
+                2,
+            );
             if name == "curl-free-22k" {
                 let opt = curl_options(CurlFreeOptions::default().basis);
-                (22_000, Box::new(CurlFreeGp::fit(&s, lo, hi, &opt).expect("fit")))
+                (
+                    22_000,
+                    Box::new(CurlFreeGp::fit(&s, lo, hi, &opt).expect("fit")),
+                )
             } else {
                 let opt = reduced_options(ReducedOptions::default().basis);
-                (22_000, Box::new(ReducedRankGp::fit(&s, lo, hi, &opt).expect("fit")))
+                (
+                    22_000,
+                    Box::new(ReducedRankGp::fit(&s, lo, hi, &opt).expect("fit")),
+                )
             }
         }
         "reduced-rank-1m" | "curl-free-1m" => {
@@ -112,7 +148,10 @@ fn run(name: &str) -> String {
             let mut model: Box<dyn StreamingModel> = if name == "curl-free-1m" {
                 Box::new(CurlFreeGp::new(lo, hi, &curl_options(500)).expect("model"))
             } else {
-                Box::new(ReducedRankGp::new(lo, hi, &reduced_options(ReducedOptions::default().basis)).expect("model"))
+                Box::new(
+                    ReducedRankGp::new(lo, hi, &reduced_options(ReducedOptions::default().basis))
+                        .expect("model"),
+                )
             };
             stream(&mask, &world.field, n, &mut *model);
             model.solve().expect("solve");
@@ -131,8 +170,12 @@ fn run(name: &str) -> String {
         r.peak_bytes as f64 / 1e6,
         vm_hwm_bytes().unwrap_or(0) as f64 / 1e6,
         r.evaluations,
-        e[0], e[1], e[2],
-        variance(&truth)[0], variance(&truth)[1], variance(&truth)[2],
+        e[0],
+        e[1],
+        e[2],
+        variance(&truth)[0],
+        variance(&truth)[1],
+        variance(&truth)[2],
         model
             .hyperparameters()
             .iter()
@@ -164,7 +207,12 @@ fn boxed(m: Box<dyn StreamingModel>) -> Box<dyn FieldModel> {
 /// Streams `n` readings along a dense lawnmower (passes 4 mm apart, a point
 /// every 5 mm, generated pass by pass) in batches of 10,000, never holding
 /// more than one batch.
-fn stream(mask: &FreeMask, field: &navtwin::field::MagneticField, n: usize, model: &mut dyn StreamingModel) {
+fn stream(
+    mask: &FreeMask,
+    field: &navtwin::field::MagneticField,
+    n: usize,
+    model: &mut dyn StreamingModel,
+) {
     let (min, max) = mask.bounds();
     let (spacing, step) = (0.004, 0.005);
     let ncols = ((max.x - min.x) / step) as usize;
@@ -194,7 +242,13 @@ fn stream(mask: &FreeMask, field: &navtwin::field::MagneticField, n: usize, mode
     }
 }
 
-fn flush(batch: &mut Vec<Vector2<f64>>, field: &navtwin::field::MagneticField, seed: &mut u64, total: &mut usize, model: &mut dyn StreamingModel) {
+fn flush(
+    batch: &mut Vec<Vector2<f64>>,
+    field: &navtwin::field::MagneticField,
+    seed: &mut u64,
+    total: &mut usize,
+    model: &mut dyn StreamingModel,
+) {
     if batch.is_empty() {
         return;
     }
@@ -214,7 +268,10 @@ fn main() {
     }
     let only = std::env::var("MAGMAP_BENCH").ok();
     let exe = std::env::current_exe().expect("own path");
-    for name in CONFIGS.iter().filter(|c| only.as_deref().is_none_or(|o| o == **c)) {
+    for name in CONFIGS
+        .iter()
+        .filter(|c| only.as_deref().is_none_or(|o| o == **c))
+    {
         let out = Command::new(&exe)
             .env("MAGMAP_BENCH", name)
             .env("MAGMAP_CHILD", "1")
@@ -223,7 +280,10 @@ fn main() {
         let text = String::from_utf8_lossy(&out.stdout);
         match text.lines().last() {
             Some(line) if out.status.success() => println!("{line}"),
-            _ => println!("{{\"config\":\"{name}\",\"error\":{:?}}}", String::from_utf8_lossy(&out.stderr)),
+            _ => println!(
+                "{{\"config\":\"{name}\",\"error\":{:?}}}",
+                String::from_utf8_lossy(&out.stderr)
+            ),
         }
     }
 }

@@ -19,12 +19,20 @@ use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
 use navtwin::magmap::{FieldModel, MagmapError, Sample, StreamingModel, linalg};
 
 fn truth_params() -> [SeParams; 3] {
-    let p = |s, l| SeParams { sigma_se: s, length: l, sigma_const: 2.0, sigma_noise: 0.3 };
+    let p = |s, l| SeParams {
+        sigma_se: s,
+        length: l,
+        sigma_const: 2.0,
+        sigma_noise: 0.3,
+    };
     [p(4.0, 0.6), p(6.0, 0.8), p(3.0, 0.5)]
 }
 
 fn finite(pred: &navtwin::magmap::Prediction) -> bool {
-    pred.mean.iter().chain(&pred.variance).all(|v| v.iter().all(|x| x.is_finite()))
+    pred.mean
+        .iter()
+        .chain(&pred.variance)
+        .all(|v| v.iter().all(|x| x.is_finite()))
         && pred.variance.iter().all(|v| v.iter().all(|&x| x >= 0.0))
 }
 
@@ -71,7 +79,12 @@ fn exact_gradient_matches_finite_differences() {
     let y = DMatrix::from_fn(150, 3, |i, c| samples[i].field[c]);
     let meter = MemMeter::new();
     let mut ws = Workspace::new(&meter, 150);
-    let p = SeParams { sigma_se: 3.0, length: 0.7, sigma_const: 1.5, sigma_noise: 0.4 };
+    let p = SeParams {
+        sigma_se: 3.0,
+        length: 0.7,
+        sigma_const: 1.5,
+        sigma_noise: 0.4,
+    };
     for cols in [1, 3] {
         let y = y.columns(0, cols).clone_owned();
         let (_, g) = exact::neg_log_lik(&pts, &y, &p, &mut ws, true).unwrap();
@@ -81,10 +94,18 @@ fn exact_gradient_matches_finite_differences() {
             let (mut tp, mut tm) = (t, t);
             tp[k] += h;
             tm[k] -= h;
-            let fp = exact::neg_log_lik(&pts, &y, &SeParams::from_log(&tp), &mut ws, false).unwrap().0;
-            let fm = exact::neg_log_lik(&pts, &y, &SeParams::from_log(&tm), &mut ws, false).unwrap().0;
+            let fp = exact::neg_log_lik(&pts, &y, &SeParams::from_log(&tp), &mut ws, false)
+                .unwrap()
+                .0;
+            let fm = exact::neg_log_lik(&pts, &y, &SeParams::from_log(&tm), &mut ws, false)
+                .unwrap()
+                .0;
             let fd = (fp - fm) / (2.0 * h);
-            assert!(rel(g[k], fd) < 1e-5, "cols {cols} param {k}: analytic {} vs fd {fd}", g[k]);
+            assert!(
+                rel(g[k], fd) < 1e-5,
+                "cols {cols} param {k}: analytic {} vs fd {fd}",
+                g[k]
+            );
         }
     }
 }
@@ -96,9 +117,15 @@ fn individual_recovers_known_hyperparameters() {
     let (samples, _) = gp_draw(&pts, &truth, 5);
     let gp = IndividualGp::fit(&samples, &ExactOptions::default()).unwrap();
     for (c, (got, want)) in gp.params().iter().zip(&truth).enumerate() {
-        assert!(rel(got.sigma_se, want.sigma_se) < 0.3, "axis {c} σ_SE {got:?}");
+        assert!(
+            rel(got.sigma_se, want.sigma_se) < 0.3,
+            "axis {c} σ_SE {got:?}"
+        );
         assert!(rel(got.length, want.length) < 0.15, "axis {c} ℓ {got:?}");
-        assert!(rel(got.sigma_noise, want.sigma_noise) < 0.15, "axis {c} σ_n {got:?}");
+        assert!(
+            rel(got.sigma_noise, want.sigma_noise) < 0.15,
+            "axis {c} σ_n {got:?}"
+        );
     }
     assert!(gp.report().evaluations > 10);
     assert!(gp.report().peak_bytes >= 2 * 8 * 500 * 500);
@@ -107,7 +134,12 @@ fn individual_recovers_known_hyperparameters() {
 #[test]
 fn joint_recovers_a_shared_kernel() {
     let pts = uniform_points(400, 5.0, 6);
-    let p = SeParams { sigma_se: 5.0, length: 0.7, sigma_const: 2.0, sigma_noise: 0.3 };
+    let p = SeParams {
+        sigma_se: 5.0,
+        length: 0.7,
+        sigma_const: 2.0,
+        sigma_noise: 0.3,
+    };
     let (samples, _) = gp_draw(&pts, &[p; 3], 7);
     let gp = JointGp::fit(&samples, &ExactOptions::default()).unwrap();
     let got = gp.params();
@@ -121,14 +153,24 @@ fn reduced_rank_recovers_known_hyperparameters() {
     let pts = uniform_points(800, 5.0, 8);
     let truth = truth_params();
     let (samples, _) = gp_draw(&pts, &truth, 9);
-    let opt = ReducedOptions { basis: 900, margin: 1.5, ..ReducedOptions::default() };
+    let opt = ReducedOptions {
+        basis: 900,
+        margin: 1.5,
+        ..ReducedOptions::default()
+    };
     let lo = Vector2::new(0.0, 0.0);
     let hi = Vector2::new(5.0, 5.0);
     let gp = ReducedRankGp::fit(&samples, lo, hi, &opt).unwrap();
     for (c, (got, want)) in gp.params().iter().zip(&truth).enumerate() {
-        assert!(rel(got.sigma_se, want.sigma_se) < 0.3, "axis {c} σ_SE {got:?}");
+        assert!(
+            rel(got.sigma_se, want.sigma_se) < 0.3,
+            "axis {c} σ_SE {got:?}"
+        );
         assert!(rel(got.length, want.length) < 0.15, "axis {c} ℓ {got:?}");
-        assert!(rel(got.sigma_noise, want.sigma_noise) < 0.15, "axis {c} σ_n {got:?}");
+        assert!(
+            rel(got.sigma_noise, want.sigma_noise) < 0.15,
+            "axis {c} σ_n {got:?}"
+        );
     }
 }
 
@@ -141,7 +183,11 @@ fn fd_check(mut f: impl FnMut(&[f64; 4]) -> Option<(f64, [f64; 4])>, t: [f64; 4]
         tm[k] -= h;
         let fp = f(&tp).unwrap().0;
         let fd = (fp - f(&tm).unwrap().0) / (2.0 * h);
-        assert!(rel(g[k], fd) < tol, "param {k}: analytic {} vs fd {fd}", g[k]);
+        assert!(
+            rel(g[k], fd) < tol,
+            "param {k}: analytic {} vs fd {fd}",
+            g[k]
+        );
     }
 }
 
@@ -151,12 +197,24 @@ fn reduced_rank_gradients_match_finite_differences() {
     let (samples, _) = gp_draw(&pts, &truth_params(), 11);
     let lo = Vector2::new(0.0, 0.0);
     let hi = Vector2::new(4.0, 4.0);
-    let opt = ReducedOptions { basis: 300, ..ReducedOptions::default() };
+    let opt = ReducedOptions {
+        basis: 300,
+        ..ReducedOptions::default()
+    };
     let mut gp = ReducedRankGp::new(lo, hi, &opt).unwrap();
     gp.accumulate(&samples).unwrap();
-    let p = SeParams { sigma_se: 3.0, length: 0.8, sigma_const: 1.5, sigma_noise: 0.4 };
+    let p = SeParams {
+        sigma_se: 3.0,
+        length: 0.8,
+        sigma_const: 1.5,
+        sigma_noise: 0.4,
+    };
     for c in 0..3 {
-        fd_check(|t| gp.neg_log_lik(c, &SeParams::from_log(t)), p.to_log(), 1e-5);
+        fd_check(
+            |t| gp.neg_log_lik(c, &SeParams::from_log(t)),
+            p.to_log(),
+            1e-5,
+        );
     }
     // Φᵀ Φ from the cosine moments equals the direct sum over design rows.
     let direct = {
@@ -180,14 +238,31 @@ fn reduced_rank_gradients_match_finite_differences() {
     for j in 0..m {
         for i in j..m {
             let d = (direct[(i, j)] - from_moments[(i + 1, j + 1)]).abs();
-            assert!(d < 1e-9 * scale, "Φᵀ Φ[{i}, {j}]: {} vs {}", direct[(i, j)], from_moments[(i + 1, j + 1)]);
+            assert!(
+                d < 1e-9 * scale,
+                "Φᵀ Φ[{i}, {j}]: {} vs {}",
+                direct[(i, j)],
+                from_moments[(i + 1, j + 1)]
+            );
         }
     }
-    let copt = CurlFreeOptions { basis: 300, ..CurlFreeOptions::default() };
+    let copt = CurlFreeOptions {
+        basis: 300,
+        ..CurlFreeOptions::default()
+    };
     let mut cf = CurlFreeGp::new(lo, hi, &copt).unwrap();
     cf.accumulate(&samples).unwrap();
-    let q = CurlParams { sigma_lin: 2.0, sigma_f: 3.0, length: 0.8, sigma_noise: 0.4 };
-    fd_check(|t| cf.neg_log_lik(&CurlParams::from_log(t)), q.to_log(), 1e-5);
+    let q = CurlParams {
+        sigma_lin: 2.0,
+        sigma_f: 3.0,
+        length: 0.8,
+        sigma_noise: 0.4,
+    };
+    fd_check(
+        |t| cf.neg_log_lik(&CurlParams::from_log(t)),
+        q.to_log(),
+        1e-5,
+    );
     // The gradient block's Φᵀ Φ from the moments equals the direct sum.
     let b = cf.basis().clone();
     let m = b.len();
@@ -205,7 +280,10 @@ fn reduced_rank_gradients_match_finite_differences() {
     let scale = direct.amax();
     for j in 0..m {
         for i in j..m {
-            assert!((direct[(i, j)] - h[(i + 2, j + 2)]).abs() < 1e-9 * scale, "gradient Φᵀ Φ[{i}, {j}]");
+            assert!(
+                (direct[(i, j)] - h[(i + 2, j + 2)]).abs() < 1e-9 * scale,
+                "gradient Φᵀ Φ[{i}, {j}]"
+            );
         }
     }
 }
@@ -222,14 +300,25 @@ fn reduced_rank_matches_the_exact_gp() {
     let exact = IndividualGp::fit(train, &ExactOptions::default()).unwrap();
     let params = exact.params();
     // The same data and hyperparameters in reduced-rank form.
-    let opt = ReducedOptions { basis: 1200, margin: 1.5, fixed: Some(params), ..ReducedOptions::default() };
-    let rr = ReducedRankGp::fit(train, Vector2::new(0.0, 0.0), Vector2::new(4.0, 4.0), &opt).unwrap();
+    let opt = ReducedOptions {
+        basis: 1200,
+        margin: 1.5,
+        fixed: Some(params),
+        ..ReducedOptions::default()
+    };
+    let rr =
+        ReducedRankGp::fit(train, Vector2::new(0.0, 0.0), Vector2::new(4.0, 4.0), &opt).unwrap();
     let pe = exact.predict(test);
     let pr = rr.predict(test);
     let me = mse(&pe.mean, truth_test);
     let mr = mse(&pr.mean, truth_test);
     for c in 0..3 {
-        assert!(rel(mr[c], me[c]) < 0.05, "axis {c}: reduced {} vs exact {}", mr[c], me[c]);
+        assert!(
+            rel(mr[c], me[c]) < 0.05,
+            "axis {c}: reduced {} vs exact {}",
+            mr[c],
+            me[c]
+        );
         let sd = pe.variance.iter().map(|v| v[c]).sum::<f64>() / 200.0;
         let sr = pr.variance.iter().map(|v| v[c]).sum::<f64>() / 200.0;
         assert!(rel(sr, sd) < 0.1, "axis {c}: variance {sr} vs {sd}");
@@ -251,7 +340,10 @@ fn dipole_field() -> MagneticField {
         (2.0, 2.0, -0.25, [0.0, 0.6, 0.8]),
     ];
     for (x, y, z, m) in spots {
-        f.dipoles.push(Dipole { position: Vector3::new(x, y, z - 0.2), moment: Vector3::from(m) * 20.0 });
+        f.dipoles.push(Dipole {
+            position: Vector3::new(x, y, z - 0.2),
+            moment: Vector3::from(m) * 20.0,
+        });
     }
     f
 }
@@ -261,13 +353,33 @@ fn curl_free_prediction_has_zero_curl() {
     let field = dipole_field();
     let pts: Vec<Vector2<f64>> = uniform_points(800, 4.0, 15);
     let samples = survey(&field, &pts, SENSOR_Z, NOISE_UT, 16);
-    let cf = CurlFreeGp::fit(&samples, Vector2::zeros(), Vector2::new(4.0, 4.0), &CurlFreeOptions::default()).unwrap();
-    let ind = ReducedRankGp::fit(&samples, Vector2::zeros(), Vector2::new(4.0, 4.0), &ReducedOptions::default()).unwrap();
+    let cf = CurlFreeGp::fit(
+        &samples,
+        Vector2::zeros(),
+        Vector2::new(4.0, 4.0),
+        &CurlFreeOptions::default(),
+    )
+    .unwrap();
+    let ind = ReducedRankGp::fit(
+        &samples,
+        Vector2::zeros(),
+        Vector2::new(4.0, 4.0),
+        &ReducedOptions::default(),
+    )
+    .unwrap();
     let h = 1e-3;
     let curl = |m: &dyn FieldModel| {
         let (mut c2, mut g2) = (0.0, 0.0);
-        for p in uniform_points(100, 4.0, 17).iter().map(|p| p * 0.8 + Vector2::new(0.4, 0.4)) {
-            let q = [p + Vector2::new(h, 0.0), p - Vector2::new(h, 0.0), p + Vector2::new(0.0, h), p - Vector2::new(0.0, h)];
+        for p in uniform_points(100, 4.0, 17)
+            .iter()
+            .map(|p| p * 0.8 + Vector2::new(0.4, 0.4))
+        {
+            let q = [
+                p + Vector2::new(h, 0.0),
+                p - Vector2::new(h, 0.0),
+                p + Vector2::new(0.0, h),
+                p - Vector2::new(0.0, h),
+            ];
             let b = m.predict(&q).mean;
             let dby_dx = (b[0].y - b[1].y) / (2.0 * h);
             let dbx_dy = (b[2].x - b[3].x) / (2.0 * h);
@@ -292,13 +404,26 @@ fn curl_free_at_least_as_accurate_as_individual_on_unseen_paths() {
         let y = 0.2 + 0.15 * r as f64;
         for k in 0..(if r % 2 == 0 { 72 } else { 36 }) {
             let x = 0.2 + 3.6 * (k as f64 + 0.5) / if r % 2 == 0 { 72.0 } else { 36.0 };
-            if r % 2 == 0 { train.push(Vector2::new(x, y)) } else { test.push(Vector2::new(x, y)) }
+            if r % 2 == 0 {
+                train.push(Vector2::new(x, y))
+            } else {
+                test.push(Vector2::new(x, y))
+            }
         }
     }
     let samples = survey(&field, &train, SENSOR_Z, NOISE_UT, 18);
-    let truth: Vec<Vector3<f64>> = test.iter().map(|&p| field_ut(&field, p, SENSOR_Z)).collect();
+    let truth: Vec<Vector3<f64>> = test
+        .iter()
+        .map(|&p| field_ut(&field, p, SENSOR_Z))
+        .collect();
     let ind = IndividualGp::fit(&samples, &ExactOptions::default()).unwrap();
-    let cf = CurlFreeGp::fit(&samples, Vector2::zeros(), Vector2::new(4.0, 4.0), &CurlFreeOptions::default()).unwrap();
+    let cf = CurlFreeGp::fit(
+        &samples,
+        Vector2::zeros(),
+        Vector2::new(4.0, 4.0),
+        &CurlFreeOptions::default(),
+    )
+    .unwrap();
     let mi = mse(&ind.predict(&test).mean, &truth);
     let mc = mse(&cf.predict(&test).mean, &truth);
     let var = variance(&truth);
@@ -307,9 +432,17 @@ fn curl_free_at_least_as_accurate_as_individual_on_unseen_paths() {
         ind.report().fit_seconds,
         cf.report().fit_seconds
     );
-    assert!(mc.sum() <= mi.sum(), "curl-free {mc:?} vs individual {mi:?}");
+    assert!(
+        mc.sum() <= mi.sum(),
+        "curl-free {mc:?} vs individual {mi:?}"
+    );
     for c in 0..3 {
-        assert!(mc[c] < 0.2 * var[c], "axis {c}: {} vs variance {}", mc[c], var[c]);
+        assert!(
+            mc[c] < 0.2 * var[c],
+            "axis {c}: {} vs variance {}",
+            mc[c],
+            var[c]
+        );
     }
 }
 
@@ -321,11 +454,19 @@ fn streaming_in_batches_equals_one_batch() {
     let (lo, hi) = (Vector2::zeros(), Vector2::new(4.0, 4.0));
     let probe = uniform_points(50, 4.0, 21);
     let close = |a: &navtwin::magmap::Prediction, b: &navtwin::magmap::Prediction| {
-        for (x, y) in a.mean.iter().zip(&b.mean).chain(a.variance.iter().zip(&b.variance)) {
+        for (x, y) in a
+            .mean
+            .iter()
+            .zip(&b.mean)
+            .chain(a.variance.iter().zip(&b.variance))
+        {
             assert!((x - y).amax() <= 1e-7 * (1.0 + y.amax()), "{x:?} vs {y:?}");
         }
     };
-    let opt = ReducedOptions { basis: 200, ..ReducedOptions::default() };
+    let opt = ReducedOptions {
+        basis: 200,
+        ..ReducedOptions::default()
+    };
     let one = ReducedRankGp::fit(&samples, lo, hi, &opt).unwrap();
     let mut many = ReducedRankGp::new(lo, hi, &opt).unwrap();
     for b in samples.chunks(37) {
@@ -334,7 +475,10 @@ fn streaming_in_batches_equals_one_batch() {
     many.solve().unwrap();
     assert_eq!(many.count(), 500);
     close(&many.predict(&probe), &one.predict(&probe));
-    let copt = CurlFreeOptions { basis: 200, ..CurlFreeOptions::default() };
+    let copt = CurlFreeOptions {
+        basis: 200,
+        ..CurlFreeOptions::default()
+    };
     let one = CurlFreeGp::fit(&samples, lo, hi, &copt).unwrap();
     let mut many = CurlFreeGp::new(lo, hi, &copt).unwrap();
     for b in samples.chunks(23) {
@@ -353,8 +497,15 @@ fn apartment_maps_beat_the_field_variance() {
     let (lo, hi) = mask.bounds();
     // Unseen points between the passes.
     let (test, _) = lawnmower(&mask, 0.25, 0.1);
-    let test: Vec<Vector2<f64>> = test.iter().map(|p| p + Vector2::new(0.0, 0.125)).filter(|p| mask.is_free(*p)).collect();
-    let truth: Vec<Vector3<f64>> = test.iter().map(|&p| field_ut(&world.field, p, SENSOR_Z)).collect();
+    let test: Vec<Vector2<f64>> = test
+        .iter()
+        .map(|p| p + Vector2::new(0.0, 0.125))
+        .filter(|p| mask.is_free(*p))
+        .collect();
+    let truth: Vec<Vector3<f64>> = test
+        .iter()
+        .map(|&p| field_ut(&world.field, p, SENSOR_Z))
+        .collect();
     let var = variance(&truth);
     let thin: Vec<Sample> = samples.iter().step_by(3).copied().collect();
     let models: Vec<Box<dyn FieldModel>> = vec![
@@ -367,9 +518,19 @@ fn apartment_maps_beat_the_field_variance() {
         let pred = m.predict(&test);
         assert!(finite(&pred), "{}", m.name());
         let e = mse(&pred.mean, &truth);
-        eprintln!("{}: mse {e:?} (variance {var:?}), {:?}", m.name(), m.hyperparameters());
+        eprintln!(
+            "{}: mse {e:?} (variance {var:?}), {:?}",
+            m.name(),
+            m.hyperparameters()
+        );
         for c in 0..3 {
-            assert!(e[c] < 0.1 * var[c], "{} axis {c}: mse {} vs variance {}", m.name(), e[c], var[c]);
+            assert!(
+                e[c] < 0.1 * var[c],
+                "{} axis {c}: mse {} vs variance {}",
+                m.name(),
+                e[c],
+                var[c]
+            );
         }
     }
 }
@@ -383,8 +544,30 @@ fn duplicates_and_single_points_give_finite_maps() {
     for m in [
         Box::new(IndividualGp::fit(&dup, &ExactOptions::default()).unwrap()) as Box<dyn FieldModel>,
         Box::new(JointGp::fit(&dup, &ExactOptions::default()).unwrap()),
-        Box::new(ReducedRankGp::fit(&dup, Vector2::zeros(), Vector2::new(4.0, 4.0), &ReducedOptions { basis: 100, ..ReducedOptions::default() }).unwrap()),
-        Box::new(CurlFreeGp::fit(&dup, Vector2::zeros(), Vector2::new(4.0, 4.0), &CurlFreeOptions { basis: 100, ..CurlFreeOptions::default() }).unwrap()),
+        Box::new(
+            ReducedRankGp::fit(
+                &dup,
+                Vector2::zeros(),
+                Vector2::new(4.0, 4.0),
+                &ReducedOptions {
+                    basis: 100,
+                    ..ReducedOptions::default()
+                },
+            )
+            .unwrap(),
+        ),
+        Box::new(
+            CurlFreeGp::fit(
+                &dup,
+                Vector2::zeros(),
+                Vector2::new(4.0, 4.0),
+                &CurlFreeOptions {
+                    basis: 100,
+                    ..CurlFreeOptions::default()
+                },
+            )
+            .unwrap(),
+        ),
     ] {
         assert!(finite(&m.predict(&probe)), "{} on duplicates", m.name());
     }
@@ -394,13 +577,39 @@ fn duplicates_and_single_points_give_finite_maps() {
         MagmapError::TooFewPoints { got: 1, needed: 4 }
     );
     // A streaming model with fixed hyperparameters takes a single reading.
-    let sp = SeParams { sigma_se: 5.0, length: 0.5, sigma_const: 50.0, sigma_noise: 0.1 };
-    let mut rr = ReducedRankGp::new(Vector2::zeros(), Vector2::new(4.0, 4.0), &ReducedOptions { fixed: Some([sp; 3]), ..ReducedOptions::default() }).unwrap();
+    let sp = SeParams {
+        sigma_se: 5.0,
+        length: 0.5,
+        sigma_const: 50.0,
+        sigma_noise: 0.1,
+    };
+    let mut rr = ReducedRankGp::new(
+        Vector2::zeros(),
+        Vector2::new(4.0, 4.0),
+        &ReducedOptions {
+            fixed: Some([sp; 3]),
+            ..ReducedOptions::default()
+        },
+    )
+    .unwrap();
     rr.accumulate(one).unwrap();
     rr.solve().unwrap();
     assert!(finite(&rr.predict(&probe)));
-    let cp = CurlParams { sigma_lin: 50.0, sigma_f: 2.0, length: 0.5, sigma_noise: 0.1 };
-    let mut cf = CurlFreeGp::new(Vector2::zeros(), Vector2::new(4.0, 4.0), &CurlFreeOptions { fixed: Some(cp), ..CurlFreeOptions::default() }).unwrap();
+    let cp = CurlParams {
+        sigma_lin: 50.0,
+        sigma_f: 2.0,
+        length: 0.5,
+        sigma_noise: 0.1,
+    };
+    let mut cf = CurlFreeGp::new(
+        Vector2::zeros(),
+        Vector2::new(4.0, 4.0),
+        &CurlFreeOptions {
+            fixed: Some(cp),
+            ..CurlFreeOptions::default()
+        },
+    )
+    .unwrap();
     cf.accumulate(one).unwrap();
     cf.solve().unwrap();
     let pred = cf.predict(&probe);
@@ -409,6 +618,9 @@ fn duplicates_and_single_points_give_finite_maps() {
     bad[3].field.x = f64::NAN;
     assert_eq!(
         JointGp::fit(&bad, &ExactOptions::default()).unwrap_err(),
-        MagmapError::NotFinite { index: 3, what: "field" }
+        MagmapError::NotFinite {
+            index: 3,
+            what: "field"
+        }
     );
 }

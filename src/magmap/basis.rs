@@ -219,7 +219,13 @@ impl LaplaceBasis {
     /// are sums of cosines of the sum and difference angles, so every entry
     /// is four table look-ups: the pass over the data costs O(n · j_x j_y)
     /// instead of O(n m²).
-    pub fn gram_from_moments(&self, c: &nalgebra::DMatrix<f64>, kind: GramKind, a: &mut nalgebra::DMatrix<f64>, off: usize) {
+    pub fn gram_from_moments(
+        &self,
+        c: &nalgebra::DMatrix<f64>,
+        kind: GramKind,
+        a: &mut nalgebra::DMatrix<f64>,
+        off: usize,
+    ) {
         assert_eq!(self.dim(), 2, "moments assemble 2-D bases only");
         let norm2 = 1.0 / (self.half[0] * self.half[1]);
         let wx = std::f64::consts::PI / (2.0 * self.half[0]);
@@ -247,7 +253,6 @@ impl LaplaceBasis {
 /// ln S(√λ) of the SE kernel σ² exp(−r²/2ℓ²) in `d` dimensions:
 /// S(ω) = σ² (2πℓ²)^{d/2} exp(−ℓ²ω²/2).
 pub fn se_log_spectral(sigma: f64, length: f64, d: usize, lambda: f64) -> f64 {
-    2.0 * sigma.ln()
-        + 0.5 * d as f64 * (2.0 * std::f64::consts::PI * length * length).ln()
+    2.0 * sigma.ln() + 0.5 * d as f64 * (2.0 * std::f64::consts::PI * length * length).ln()
         - 0.5 * length * length * lambda
 }

@@ -31,7 +31,9 @@ use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
 use super::reduced::SIGMA_CAP;
 use super::stats::{self, Gram, Moments, RrPosterior, RrWork, Target};
-use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize};
+use super::{
+    FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize,
+};
 
 /// Hyperparameters of the scalar-potential kernel σ_lin² xᵀx' + SE(σ_f, ℓ).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,6 +81,11 @@ pub struct CurlFreeOptions {
     /// Length-scale bounds, metres (the lower one is raised to what the
     /// basis resolves).
     pub length: (f64, f64),
+    /// The length-scale's lower bound is at least this times the basis's
+    /// resolution ([`LaplaceBasis::min_length`]): the field is the potential's
+    /// gradient, whose spectrum ω² S(ω) reaches further out than S(ω), so it
+    /// needs a wider guard than a plain SE model.
+    pub resolution_factor: f64,
     /// Bounds of σ_lin.
     pub sigma_lin: (f64, f64),
     /// Bounds of σ_f.
@@ -98,9 +105,10 @@ pub struct CurlFreeOptions {
 impl Default for CurlFreeOptions {
     fn default() -> Self {
         CurlFreeOptions {
-            basis: 700,
+            basis: 1000,
             margin: 0.3,
             length: (0.1, 5.0),
+            resolution_factor: 1.3,
             sigma_lin: (1e-4, 1e3),
             sigma_f: (1e-4, 1e4),
             sigma_noise: (1e-3, 1e2),
@@ -140,12 +148,24 @@ enum Block {
 }
 
 /// ln Λ of a block's columns and ∂ln Λ/∂(ln σ_lin, ln σ_f, ln ℓ).
-fn prior(basis: &LaplaceBasis, p: &CurlParams, block: Block, rel: bool) -> (Vec<f64>, Option<DMatrix<f64>>) {
+fn prior(
+    basis: &LaplaceBasis,
+    p: &CurlParams,
+    block: Block,
+    rel: bool,
+) -> (Vec<f64>, Option<DMatrix<f64>>) {
     let lam = basis.lambda();
     let k = if block == Block::Horizontal { 2 } else { 1 };
-    let shift = if block == Block::Horizontal { 0.0 } else { -2.0 * p.length.ln() };
+    let shift = if block == Block::Horizontal {
+        0.0
+    } else {
+        -2.0 * p.length.ln()
+    };
     let mut ll = vec![2.0 * p.sigma_lin.ln(); k];
-    ll.extend(lam.iter().map(|&l| se_log_spectral(p.sigma_f, p.length, 2, l) + shift));
+    ll.extend(
+        lam.iter()
+            .map(|&l| se_log_spectral(p.sigma_f, p.length, 2, l) + shift),
+    );
     let r = rel.then(|| {
         let mut r = DMatrix::zeros(lam.len() + k, 3);
         for c in 0..k {
@@ -163,7 +183,11 @@ fn prior(basis: &LaplaceBasis, p: &CurlParams, block: Block, rel: bool) -> (Vec<
 
 impl CurlFreeGp {
     /// An empty model on the rectangle `[min, max]` (plus the margin).
-    pub fn new(min: Vector2<f64>, max: Vector2<f64>, opt: &CurlFreeOptions) -> Result<CurlFreeGp, MagmapError> {
+    pub fn new(
+        min: Vector2<f64>,
+        max: Vector2<f64>,
+        opt: &CurlFreeOptions,
+    ) -> Result<CurlFreeGp, MagmapError> {
         let basis = LaplaceBasis::new(min, max, opt.margin, None, opt.basis)?;
         let meter = MemMeter::new();
         let horizontal = Gram::new(&meter, basis.len() + 2, 1, 2);
@@ -221,7 +245,13 @@ impl CurlFreeGp {
             Block::Vertical => (&self.vertical, vec![self.offset.z]),
         };
         let b: Vec<f64> = (0..g.b.nrows())
-            .map(|j| g.b[(j, 0)] - mu.iter().enumerate().map(|(k, m)| m * g.s[(j, k)]).sum::<f64>())
+            .map(|j| {
+                g.b[(j, 0)]
+                    - mu.iter()
+                        .enumerate()
+                        .map(|(k, m)| m * g.s[(j, k)])
+                        .sum::<f64>()
+            })
             .collect();
         let yy = g.yy[0]
             - mu.iter()
@@ -231,23 +261,32 @@ impl CurlFreeGp {
         (b, yy)
     }
 
-    /// −log p of both blocks at `p` with the gradient (log-parameters).
-    fn both(&self, p: &CurlParams, ws: &mut [RrWork; 2], targets: &[(Vec<f64>, f64); 2]) -> Option<(f64, Vec<f64>)> {
-        let mut f = 0.0;
-        let mut g = vec![0.0; 4];
-        for (i, (block, gram)) in [(Block::Horizontal, &self.horizontal), (Block::Vertical, &self.vertical)]
-            .into_iter()
-            .enumerate()
-        {
-            let t = Target { a: &gram.a, b: &targets[i].0, yy: targets[i].1, n: gram.n() };
+    /// −log p of both blocks at `p` with the gradient (log-parameters); the
+    /// vertical block runs on a second thread.
+    fn both(
+        &self,
+        p: &CurlParams,
+        ws: &mut [RrWork; 2],
+        targets: &[(Vec<f64>, f64); 2],
+    ) -> Option<(f64, Vec<f64>)> {
+        let one = |block: Block, gram: &Gram, t: &(Vec<f64>, f64), w: &mut RrWork| {
+            let t = Target {
+                a: &gram.a,
+                b: &t.0,
+                yy: t.1,
+                n: gram.n(),
+            };
             let (ll, rel) = prior(&self.basis, p, block, true);
-            let (fi, gi) = stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws[i])?;
-            f += fi;
-            for k in 0..4 {
-                g[k] += gi[k];
-            }
-        }
-        Some((f, g))
+            stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), w)
+        };
+        let (wh, wv) = ws.split_at_mut(1);
+        let (h, v) = std::thread::scope(|s| {
+            let v = s.spawn(|| one(Block::Vertical, &self.vertical, &targets[1], &mut wv[0]));
+            let h = one(Block::Horizontal, &self.horizontal, &targets[0], &mut wh[0]);
+            (h, v.join().ok().flatten())
+        });
+        let ((fh, gh), (fv, gv)) = (h?, v?);
+        Some((fh + fv, gh.iter().zip(&gv).map(|(a, b)| a + b).collect()))
     }
 
     fn work(&self) -> [RrWork; 2] {
@@ -262,7 +301,8 @@ impl CurlFreeGp {
     fn assemble(&mut self) {
         let c = &self.moments.c;
         let h = &mut self.horizontal;
-        self.basis.gram_from_moments(c, GramKind::Gradients, &mut h.a, 2);
+        self.basis
+            .gram_from_moments(c, GramKind::Gradients, &mut h.a, 2);
         h.a[(0, 0)] = h.rows[0] as f64;
         h.a[(1, 0)] = 0.0;
         h.a[(1, 1)] = h.rows[1] as f64;
@@ -271,7 +311,8 @@ impl CurlFreeGp {
             h.a[(j, 1)] = h.s[(j, 1)];
         }
         let v = &mut self.vertical;
-        self.basis.gram_from_moments(c, GramKind::Values, &mut v.a, 1);
+        self.basis
+            .gram_from_moments(c, GramKind::Values, &mut v.a, 1);
         v.a[(0, 0)] = v.rows[0] as f64;
         for j in 1..v.a.nrows() {
             v.a[(j, 0)] = v.s[(j, 0)];
@@ -336,7 +377,10 @@ impl StreamingModel for CurlFreeGp {
             );
             self.horizontal.add(&h, &yh, false, |r| r % 2);
             drop((h, yh));
-            let yv = Tracked::copy_of(&self.meter, &DMatrix::from_fn(chunk.len(), 1, |r, _| chunk[r].field.z));
+            let yv = Tracked::copy_of(
+                &self.meter,
+                &DMatrix::from_fn(chunk.len(), 1, |r, _| chunk[r].field.z),
+            );
             self.vertical.add(&v, &yv, false, |_| 0);
             let angles: Vec<(f64, f64)> = pts.iter().map(|p| self.basis.angles(*p)).collect();
             self.moments.add(&self.meter, &angles);
@@ -360,14 +404,19 @@ impl StreamingModel for CurlFreeGp {
             self.vertical.sum_y[(0, 0)] / n as f64,
         );
         let o = &self.opt;
-        let lmin = o.length.0.max(self.basis.min_length());
+        let lmin = o
+            .length
+            .0
+            .max(o.resolution_factor * self.basis.min_length());
         let lmax = o.length.1.max(lmin);
         let lb = [o.sigma_lin.0, o.sigma_f.0, lmin, o.sigma_noise.0].map(f64::ln);
         let ub = [o.sigma_lin.1, o.sigma_f.1, lmax, o.sigma_noise.1].map(f64::ln);
         let mut report = FitReport::default();
         let targets = [self.target(Block::Horizontal), self.target(Block::Vertical)];
         if o.fixed.is_none() {
-            let std = ((targets[0].1 + targets[1].1) / (3 * n) as f64).sqrt().max(1e-6);
+            let std = ((targets[0].1 + targets[1].1) / (3 * n) as f64)
+                .sqrt()
+                .max(1e-6);
             let mut ws = self.work();
             let mut best: Option<(Vec<f64>, f64)> = None;
             let k = o.restarts.max(1);
@@ -377,7 +426,10 @@ impl StreamingModel for CurlFreeGp {
             // box bound (see `reduced::SIGMA_CAP`).
             let (mut lbb, mut ubb) = (lb, ub);
             lbb[1] = (o.sigma_f.0 / lmax).ln();
-            ubb[1] = (o.sigma_f.1 / lmin).ln().min((SIGMA_CAP * std).ln()).max(lbb[1]);
+            ubb[1] = (o.sigma_f.1 / lmin)
+                .ln()
+                .min((SIGMA_CAP * std).ln())
+                .max(lbb[1]);
             let to_params = |th: &[f64]| CurlParams {
                 sigma_lin: th[0].exp(),
                 sigma_f: (th[1] + th[2]).exp(),
@@ -407,19 +459,32 @@ impl StreamingModel for CurlFreeGp {
                     self.params = CurlParams::from_log(&x);
                     report.neg_log_likelihood = f;
                 }
-                None => report.warnings.push("no finite likelihood; start values kept".into()),
+                None => report
+                    .warnings
+                    .push("no finite likelihood; start values kept".into()),
             }
         }
         let mut posts = Vec::with_capacity(2);
-        for (i, (block, gram)) in [(Block::Horizontal, &self.horizontal), (Block::Vertical, &self.vertical)]
-            .into_iter()
-            .enumerate()
+        for (i, (block, gram)) in [
+            (Block::Horizontal, &self.horizontal),
+            (Block::Vertical, &self.vertical),
+        ]
+        .into_iter()
+        .enumerate()
         {
-            let t = Target { a: &gram.a, b: &targets[i].0, yy: targets[i].1, n: gram.n() };
+            let t = Target {
+                a: &gram.a,
+                b: &targets[i].0,
+                yy: targets[i].1,
+                n: gram.n(),
+            };
             let (ll, _) = prior(&self.basis, &self.params, block, false);
             let post = RrPosterior::new(t, &ll, self.params.sigma_noise, &self.meter)?;
             if post.jitter > 0.0 {
-                report.warnings.push(format!("{block:?} block: Cholesky needed jitter {:e}", post.jitter));
+                report.warnings.push(format!(
+                    "{block:?} block: Cholesky needed jitter {:e}",
+                    post.jitter
+                ));
             }
             posts.push(post);
         }
@@ -458,7 +523,11 @@ impl FieldModel for CurlFreeGp {
             for i in 0..chunk.len() {
                 let k = ci * 128 + i;
                 for c in 0..3 {
-                    let (m, var) = if c < 2 { (mh[2 * i + c], vh[2 * i + c]) } else { (mv[i], vv[i]) };
+                    let (m, var) = if c < 2 {
+                        (mh[2 * i + c], vh[2 * i + c])
+                    } else {
+                        (mv[i], vv[i])
+                    };
                     let (mi, vi) = sanitize(m + self.offset[c], var, self.offset[c]);
                     out.mean[k][c] = mi;
                     out.variance[k][c] = vi;

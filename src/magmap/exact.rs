@@ -206,9 +206,9 @@ pub fn optimise(
             }
         }
     }
-    let start = best.map(|(x, _)| x).unwrap_or_else(|| {
-        opt.bounds.starts(std, 1)[0].to_log().to_vec()
-    });
+    let start = best
+        .map(|(x, _)| x)
+        .unwrap_or_else(|| opt.bounds.starts(std, 1)[0].to_log().to_vec());
     let mut ws = Workspace::new(meter, n);
     let (x, f) = if use_subset && opt.refine_evals > 0 {
         let refine = LbfgsOptions {
@@ -226,7 +226,12 @@ pub fn optimise(
     (SeParams::from_log(&x), f, evals)
 }
 
-fn objective(pos: &[Vector2<f64>], y: &DMatrix<f64>, t: &[f64], ws: &mut Workspace) -> (f64, Vec<f64>) {
+fn objective(
+    pos: &[Vector2<f64>],
+    y: &DMatrix<f64>,
+    t: &[f64],
+    ws: &mut Workspace,
+) -> (f64, Vec<f64>) {
     match neg_log_lik(pos, y, &SeParams::from_log(t), ws, true) {
         Some((f, g)) => (f, g.to_vec()),
         None => (f64::INFINITY, vec![0.0; 4]),

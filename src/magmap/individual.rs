@@ -49,7 +49,10 @@ impl IndividualGp {
                 let handles: Vec<_> = ys.iter().map(|y| s.spawn(|| fit_axis(y))).collect();
                 handles
                     .into_iter()
-                    .map(|h| h.join().unwrap_or(Err(MagmapError::BadOption("axis fit panicked".into()))))
+                    .map(|h| {
+                        h.join()
+                            .unwrap_or(Err(MagmapError::BadOption("axis fit panicked".into())))
+                    })
                     .collect()
             })
         } else {
@@ -82,7 +85,11 @@ impl IndividualGp {
 
     /// The hyperparameters of each axis (x, y, z).
     pub fn params(&self) -> [SeParams; 3] {
-        [self.axes[0].params, self.axes[1].params, self.axes[2].params]
+        [
+            self.axes[0].params,
+            self.axes[1].params,
+            self.axes[2].params,
+        ]
     }
 }
 

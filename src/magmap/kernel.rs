@@ -75,7 +75,12 @@ impl Default for SeBounds {
 impl SeBounds {
     /// Lower and upper log bounds in the order of [`SeParams::to_log`].
     pub fn log_box(&self) -> ([f64; 4], [f64; 4]) {
-        let b = [self.sigma_se, self.length, self.sigma_const, self.sigma_noise];
+        let b = [
+            self.sigma_se,
+            self.length,
+            self.sigma_const,
+            self.sigma_noise,
+        ];
         (b.map(|(lo, _)| lo.ln()), b.map(|(_, hi)| hi.ln()))
     }
 
@@ -83,7 +88,11 @@ impl SeBounds {
     /// `std`: length-scales spread geometrically over the bounds, σ_SE = std,
     /// σ_const = std / 10, σ_noise = std / 10, each clamped into the box.
     pub fn starts(&self, std: f64, restarts: usize) -> Vec<SeParams> {
-        let std = if std.is_finite() && std > 0.0 { std } else { 1.0 };
+        let std = if std.is_finite() && std > 0.0 {
+            std
+        } else {
+            1.0
+        };
         let k = restarts.max(1);
         let (lo, hi) = self.length;
         (0..k)

@@ -26,7 +26,7 @@ impl Default for LbfgsOptions {
         LbfgsOptions {
             max_evals: 60,
             gtol: 1e-5,
-            ftol: 1e-9,
+            ftol: 1e-7,
             memory: 6,
         }
     }
@@ -110,7 +110,9 @@ pub fn minimize(
         let mut d: Vec<f64> = (0..n).map(|i| if act[i] { 0.0 } else { -q[i] }).collect();
         if dot(&d, &g) >= 0.0 {
             mem.clear();
-            d = (0..n).map(|i| if act[i] { 0.0 } else { -g[i] / pg.max(1.0) }).collect();
+            d = (0..n)
+                .map(|i| if act[i] { 0.0 } else { -g[i] / pg.max(1.0) })
+                .collect();
         }
         // Armijo backtracking along the projected path.
         let mut t = 1.0;

@@ -83,8 +83,8 @@ fn gemm(alpha: f64, a: View, b: View, beta: f64, c: View) {
     // above, and c does not alias a or b (see the doc comment).
     unsafe {
         matrixmultiply::dgemm(
-            a.rows, a.cols, b.cols, alpha, a.ptr, a.rs, a.cs, b.ptr, b.rs, b.cs, beta, c.ptr,
-            c.rs, c.cs,
+            a.rows, a.cols, b.cols, alpha, a.ptr, a.rs, a.cs, b.ptr, b.rs, b.cs, beta, c.ptr, c.rs,
+            c.cs,
         );
     }
 }
@@ -132,7 +132,10 @@ fn chol_diag(a: &mut DMatrix<f64>, c: usize, b: usize) -> Result<(), usize> {
 /// scratch of at least `n × BLOCK`.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) -> Result<(), usize> {
     let n = a.nrows();
-    assert!(tmp.nrows() >= n && tmp.ncols() >= NB, "tmp must be at least n × BLOCK");
+    assert!(
+        tmp.nrows() >= n && tmp.ncols() >= NB,
+        "tmp must be at least n × BLOCK"
+    );
     let mut dinv = DMatrix::zeros(NB, NB);
     for c in (0..n).step_by(NB) {
         let b = NB.min(n - c);
@@ -151,7 +154,13 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) -> Result
             }
         }
         let dv = View::of_ref(&dinv, 0, 0, b, b).t();
-        gemm(1.0, View::of_ref(tmp, 0, 0, r, b), dv, 0.0, View::of(a, r0, c, r, b));
+        gemm(
+            1.0,
+            View::of_ref(tmp, 0, 0, r, b),
+            dv,
+            0.0,
+            View::of(a, r0, c, r, b),
+        );
         // Trailing lower update, block column by block column.
         for s in (r0..n).step_by(NB) {
             let bs = NB.min(n - s);
@@ -200,7 +209,10 @@ pub fn invert_lower_in_place(l: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) {
     if n == 0 {
         return;
     }
-    assert!(tmp.nrows() >= n && tmp.ncols() >= NB, "tmp must be at least n × BLOCK");
+    assert!(
+        tmp.nrows() >= n && tmp.ncols() >= NB,
+        "tmp must be at least n × BLOCK"
+    );
     let starts: Vec<usize> = (0..n).step_by(NB).collect();
     for &j in starts.iter().rev() {
         let jb = NB.min(n - j);
@@ -316,7 +328,11 @@ pub fn cholesky_jitter(
     fill(a);
     let n = a.nrows();
     let scale = (0..n).map(|i| a[(i, i)].abs()).sum::<f64>() / n.max(1) as f64;
-    let scale = if scale > 0.0 && scale.is_finite() { scale } else { 1.0 };
+    let scale = if scale > 0.0 && scale.is_finite() {
+        scale
+    } else {
+        1.0
+    };
     if cholesky_in_place(a, tmp).is_ok() {
         return Ok(0.0);
     }
@@ -331,5 +347,7 @@ pub fn cholesky_jitter(
         }
         jitter *= 10.0;
     }
-    Err(MagmapError::NotPositiveDefinite { jitter: jitter / 10.0 })
+    Err(MagmapError::NotPositiveDefinite {
+        jitter: jitter / 10.0,
+    })
 }

@@ -17,7 +17,13 @@ use super::kernel::{SeBounds, SeParams};
 use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
 use super::stats::{self, Gram, Moments, RrPosterior, RrWork, Target};
-use super::{FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize};
+use super::{
+    FieldModel, FitReport, MagmapError, Prediction, Sample, StreamingModel, check_samples, sanitize,
+};
+
+/// What one axis's search returns: evaluations, the best log-parameters
+/// with −log p (if any was finite), and the axis's data standard deviation.
+type Search = (usize, Option<(Vec<f64>, f64)>, f64);
 
 /// σ_SE (and σ_f / ℓ of the curl-free model) is capped at this many data
 /// standard deviations.
@@ -47,7 +53,7 @@ pub struct ReducedOptions {
 impl Default for ReducedOptions {
     fn default() -> Self {
         ReducedOptions {
-            basis: 700,
+            basis: 1000,
             margin: 0.3,
             bounds: SeBounds::default(),
             restarts: 2,
@@ -82,7 +88,10 @@ fn prior(basis: &LaplaceBasis, p: &SeParams, rel: bool) -> (Vec<f64>, Option<DMa
     let lam = basis.lambda();
     let mut ll = Vec::with_capacity(lam.len() + 1);
     ll.push(2.0 * p.sigma_const.ln());
-    ll.extend(lam.iter().map(|&l| se_log_spectral(p.sigma_se, p.length, 2, l)));
+    ll.extend(
+        lam.iter()
+            .map(|&l| se_log_spectral(p.sigma_se, p.length, 2, l)),
+    );
     let r = rel.then(|| {
         let mut r = DMatrix::zeros(lam.len() + 1, 3);
         r[(0, 2)] = 2.0;
@@ -97,7 +106,11 @@ fn prior(basis: &LaplaceBasis, p: &SeParams, rel: bool) -> (Vec<f64>, Option<DMa
 
 impl ReducedRankGp {
     /// An empty model on the rectangle `[min, max]` (plus the margin).
-    pub fn new(min: Vector2<f64>, max: Vector2<f64>, opt: &ReducedOptions) -> Result<ReducedRankGp, MagmapError> {
+    pub fn new(
+        min: Vector2<f64>,
+        max: Vector2<f64>,
+        opt: &ReducedOptions,
+    ) -> Result<ReducedRankGp, MagmapError> {
         let basis = LaplaceBasis::new(min, max, opt.margin, None, opt.basis)?;
         let meter = MemMeter::new();
         let m = basis.len() + 1;
@@ -154,7 +167,9 @@ impl ReducedRankGp {
         let g = &self.gram;
         let n = g.n() as f64;
         let mu = self.offset[c];
-        let b: Vec<f64> = (0..g.b.nrows()).map(|j| g.b[(j, c)] - mu * g.s[(j, 0)]).collect();
+        let b: Vec<f64> = (0..g.b.nrows())
+            .map(|j| g.b[(j, c)] - mu * g.s[(j, 0)])
+            .collect();
         let yy = g.yy[c] - 2.0 * mu * g.sum_y[(0, c)] + n * mu * mu;
         (b, yy)
     }
@@ -162,11 +177,60 @@ impl ReducedRankGp {
     /// Writes Φᵀ Φ (lower triangle) from the moments and the column sums.
     fn assemble(&mut self) {
         let g = &mut self.gram;
-        self.basis.gram_from_moments(&self.moments.c, GramKind::Values, &mut g.a, 1);
+        self.basis
+            .gram_from_moments(&self.moments.c, GramKind::Values, &mut g.a, 1);
         g.a[(0, 0)] = g.rows[0] as f64;
         for j in 1..g.a.nrows() {
             g.a[(j, 0)] = g.s[(j, 0)];
         }
+    }
+
+    /// The hyperparameter search of axis `c` (restarts, L-BFGS): evaluations
+    /// used, the best log-parameters with −log p, and the axis's data
+    /// standard deviation.
+    fn search(
+        &self,
+        c: usize,
+        bounds: &SeBounds,
+        lo: [f64; 4],
+        hi: [f64; 4],
+    ) -> (usize, Option<(Vec<f64>, f64)>, f64) {
+        let n = self.gram.n();
+        let (b, yy) = self.target(c);
+        let t = Target {
+            a: &self.gram.a,
+            b: &b,
+            yy,
+            n,
+        };
+        let std = (yy / n as f64).sqrt().max(1e-6);
+        // A data-relative cap on σ_SE: with ℓ on its lower bound the
+        // likelihood can buy high-frequency power only by inflating σ_SE
+        // without limit.
+        let mut hi = hi;
+        hi[0] = hi[0].min((SIGMA_CAP * std).ln()).max(lo[0]);
+        let mut ws = RrWork::new(&self.meter, self.gram.a.nrows());
+        let mut best: Option<(Vec<f64>, f64)> = None;
+        let mut evals = 0;
+        for start in bounds.starts(std, self.opt.restarts) {
+            let res = lbfgs::minimize(
+                |th| {
+                    let p = SeParams::from_log(th);
+                    let (ll, rel) = prior(&self.basis, &p, true);
+                    stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws)
+                        .unwrap_or((f64::INFINITY, vec![0.0; 4]))
+                },
+                &start.to_log(),
+                &lo,
+                &hi,
+                &self.opt.lbfgs,
+            );
+            evals += res.evals;
+            if res.f.is_finite() && best.as_ref().is_none_or(|(_, f)| res.f < *f) {
+                best = Some((res.x, res.f));
+            }
+        }
+        (evals, best, std)
     }
 
     /// Φᵀ Φ of the accumulated samples, lower triangle, column 0 the
@@ -183,7 +247,12 @@ impl ReducedRankGp {
         self.assemble();
         let mut ws = RrWork::new(&self.meter, self.gram.a.nrows());
         let (b, yy) = self.target(c);
-        let t = Target { a: &self.gram.a, b: &b, yy, n: self.gram.n() };
+        let t = Target {
+            a: &self.gram.a,
+            b: &b,
+            yy,
+            n: self.gram.n(),
+        };
         let (ll, rel) = prior(&self.basis, p, true);
         let (f, g) = stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws)?;
         // Reorder (σ_SE, ℓ, σ_const, σ_noise) — already in that order.
@@ -239,47 +308,38 @@ impl StreamingModel for ReducedRankGp {
         bounds.length.1 = bounds.length.1.max(bounds.length.0);
         let (lo, hi) = bounds.log_box();
         let mut report = FitReport::default();
-        let m = self.gram.a.nrows();
-        for c in 0..3 {
-            let (b, yy) = self.target(c);
-            let t = Target { a: &self.gram.a, b: &b, yy, n };
-            if self.opt.fixed.is_none() {
-                let std = (yy / n as f64).sqrt().max(1e-6);
-                // A data-relative cap on σ_SE: with ℓ on its lower bound the
-                // likelihood can buy high-frequency power only by inflating
-                // σ_SE without limit.
-                let mut hi = hi;
-                hi[0] = hi[0].min((SIGMA_CAP * std).ln()).max(lo[0]);
-                let mut ws = RrWork::new(&self.meter, m);
-                let mut best: Option<(Vec<f64>, f64)> = None;
-                for start in bounds.starts(std, self.opt.restarts) {
-                    let res = lbfgs::minimize(
-                        |th| {
-                            let p = SeParams::from_log(th);
-                            let (ll, rel) = prior(&self.basis, &p, true);
-                            match stats::neg_log_lik(t, &ll, p.sigma_noise, rel.as_ref(), &mut ws) {
-                                Some((f, g)) => (f, g),
-                                None => (f64::INFINITY, vec![0.0; 4]),
-                            }
-                        },
-                        &start.to_log(),
-                        &lo,
-                        &hi,
-                        &self.opt.lbfgs,
-                    );
-                    report.evaluations += res.evals;
-                    if res.f.is_finite() && best.as_ref().is_none_or(|(_, f)| res.f < *f) {
-                        best = Some((res.x, res.f));
-                    }
-                }
+        if self.opt.fixed.is_none() {
+            // The three searches are independent: one thread per axis.
+            let this = &*self;
+            let found: Vec<Search> = std::thread::scope(|s| {
+                let hs: Vec<_> = (0..3)
+                    .map(|c| s.spawn(move || this.search(c, &bounds, lo, hi)))
+                    .collect();
+                hs.into_iter()
+                    .map(|h| h.join().unwrap_or((0, None, 1.0)))
+                    .collect()
+            });
+            for (c, (evals, best, std)) in found.into_iter().enumerate() {
+                report.evaluations += evals;
                 if let Some((x, f)) = best {
                     self.params[c] = SeParams::from_log(&x);
                     report.neg_log_likelihood += f;
                 } else {
-                    report.warnings.push(format!("axis {c}: no finite likelihood; start values kept"));
+                    report
+                        .warnings
+                        .push(format!("axis {c}: no finite likelihood; start values kept"));
                     self.params[c] = bounds.starts(std, 1)[0];
                 }
             }
+        }
+        for c in 0..3 {
+            let (b, yy) = self.target(c);
+            let t = Target {
+                a: &self.gram.a,
+                b: &b,
+                yy,
+                n,
+            };
             let p = self.params[c];
             let (ll, _) = prior(&self.basis, &p, false);
             let post = RrPosterior::new(t, &ll, p.sigma_noise, &self.meter)?;

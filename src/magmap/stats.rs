@@ -8,7 +8,7 @@
 //!
 //! With prior w ~ N(0, Λ) and noise σ², Z = A + σ² Λ⁻¹ = L Lᵀ, v = L⁻¹ b:
 //! −log p = ½ (yᵀy − vᵀv)/σ² + ½ [(N − M) ln σ² + Σ ln Λ_j + 2 Σ ln L_jj]
-//! + (N/2) ln 2π (Woodbury and the determinant lemma), and the gradient
+//! plus (N/2) ln 2π (Woodbury and the determinant lemma), and the gradient
 //! uses ŵ = Z⁻¹ b and diag Z⁻¹ (from L⁻¹), O(M³) per evaluation.
 
 use std::sync::Arc;
@@ -58,7 +58,13 @@ impl Gram {
     /// Adds the rows of `h` (design, k × M) with targets `y` (k × r);
     /// `group(i)` names the row group of row i. With `gram = false` only
     /// Φᵀ y and the sums are updated (A then comes from [`Moments`]).
-    pub fn add(&mut self, h: &DMatrix<f64>, y: &DMatrix<f64>, gram: bool, group: impl Fn(usize) -> usize) {
+    pub fn add(
+        &mut self,
+        h: &DMatrix<f64>,
+        y: &DMatrix<f64>,
+        gram: bool,
+        group: impl Fn(usize) -> usize,
+    ) {
         let (k, m) = h.shape();
         let (hk, yk) = (h, y);
         if gram {

@@ -51,7 +51,13 @@ impl FreeMask {
                 free[r * cols + c] = world.is_free(x, y) && world.clearance(x, y) >= clearance;
             }
         }
-        FreeMask { min, cell, cols, rows, free }
+        FreeMask {
+            min,
+            cell,
+            cols,
+            rows,
+            free,
+        }
     }
 
     /// Whether `p` lies in a free cell.
@@ -99,7 +105,13 @@ pub fn field_ut(field: &MagneticField, p: Vector2<f64>, z: f64) -> Vector3<f64> 
 }
 
 /// Readings of `field` at `points` (height `z`) with white noise `noise` µT.
-pub fn survey(field: &MagneticField, points: &[Vector2<f64>], z: f64, noise: f64, seed: u64) -> Vec<Sample> {
+pub fn survey(
+    field: &MagneticField,
+    points: &[Vector2<f64>],
+    z: f64,
+    noise: f64,
+    seed: u64,
+) -> Vec<Sample> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     points
         .iter()
@@ -108,7 +120,10 @@ pub fn survey(field: &MagneticField, points: &[Vector2<f64>], z: f64, noise: f64
                 let g: f64 = StandardNormal.sample(&mut rng);
                 g * noise
             });
-            Sample { position: p, field: field_ut(field, p, z) + e }
+            Sample {
+                position: p,
+                field: field_ut(field, p, z) + e,
+            }
         })
         .collect()
 }
@@ -123,7 +138,11 @@ pub fn uniform_points(n: usize, side: f64, seed: u64) -> Vec<Vector2<f64>> {
 
 /// Three independent noisy draws (one per axis) from the GP with SE +
 /// constant kernel `p` at `points`; also returns the noise-free values.
-pub fn gp_draw(points: &[Vector2<f64>], p: &[SeParams; 3], seed: u64) -> (Vec<Sample>, Vec<Vector3<f64>>) {
+pub fn gp_draw(
+    points: &[Vector2<f64>],
+    p: &[SeParams; 3],
+    seed: u64,
+) -> (Vec<Sample>, Vec<Vector3<f64>>) {
     let n = points.len();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut clean = vec![Vector3::zeros(); n];
@@ -136,7 +155,10 @@ pub fn gp_draw(points: &[Vector2<f64>], p: &[SeParams; 3], seed: u64) -> (Vec<Sa
                 + q.sigma_const.powi(2)
                 + if i == j { 1e-8 } else { 0.0 }
         });
-        let l = k.cholesky().expect("prior covariance is positive definite").l();
+        let l = k
+            .cholesky()
+            .expect("prior covariance is positive definite")
+            .l();
         let z = nalgebra::DVector::from_fn(n, |_, _| StandardNormal.sample(&mut rng));
         let f = l * z;
         for i in 0..n {
@@ -167,7 +189,10 @@ pub fn mse(pred: &[Vector3<f64>], truth: &[Vector3<f64>]) -> Vector3<f64> {
 pub fn variance(v: &[Vector3<f64>]) -> Vector3<f64> {
     let n = v.len().max(1) as f64;
     let mean = v.iter().sum::<Vector3<f64>>() / n;
-    v.iter().map(|x| (x - mean).component_mul(&(x - mean))).sum::<Vector3<f64>>() / n
+    v.iter()
+        .map(|x| (x - mean).component_mul(&(x - mean)))
+        .sum::<Vector3<f64>>()
+        / n
 }
 
 /// The peak resident set of this process (VmHWM), bytes, if known.
