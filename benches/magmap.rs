@@ -146,7 +146,10 @@ fn run(name: &str) -> String {
         "reduced-rank-1m" | "curl-free-1m" => {
             let n = 1_000_000;
             let mut model: Box<dyn StreamingModel> = if name == "curl-free-1m" {
-                Box::new(CurlFreeGp::new(lo, hi, &curl_options(500)).expect("model"))
+                Box::new(
+                    CurlFreeGp::new(lo, hi, &curl_options(CurlFreeOptions::default().basis))
+                        .expect("model"),
+                )
             } else {
                 Box::new(
                     ReducedRankGp::new(lo, hi, &reduced_options(ReducedOptions::default().basis))

@@ -337,28 +337,24 @@ impl CurlFreeGp {
         Some((f, [g[0], g[1], g[2], g[3]]))
     }
 
-    /// Design rows of `points`: (B_x, B_y) rows (2k × (m + 2)) and B_z rows
-    /// (k × (m + 1)).
+    /// Transposed design blocks of `points` (a column per design row):
+    /// (B_x, B_y) rows ((m + 2) × 2k) and B_z rows ((m + 1) × k).
     fn design(&self, points: &[Vector2<f64>]) -> (Tracked, Tracked) {
         let m = self.basis.len();
-        let mut h = Tracked::zeros(&self.meter, 2 * points.len(), m + 2);
-        let mut v = Tracked::zeros(&self.meter, points.len(), m + 1);
-        let (mut gx, mut gy, mut gz) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        let mut val = vec![0.0; m];
+        let (mh, mv) = (m + 2, m + 1);
+        let mut h = Tracked::zeros(&self.meter, mh, 2 * points.len());
+        let mut v = Tracked::zeros(&self.meter, mv, points.len());
+        let mut gz = vec![0.0; m];
+        let (hd, vd) = (h.as_mut_slice(), v.as_mut_slice());
         for (i, p) in points.iter().enumerate() {
-            self.basis.gradients(*p, &mut gx, &mut gy, &mut gz);
-            self.basis.values(*p, &mut val);
-            for (c, g) in [&gx, &gy].into_iter().enumerate() {
-                let r = 2 * i + c;
-                h[(r, c)] = 1.0;
-                for j in 0..m {
-                    h[(r, j + 2)] = g[j];
-                }
-            }
-            v[(i, 0)] = 1.0;
-            for j in 0..m {
-                v[(i, j + 1)] = val[j];
-            }
+            let (cx, rest) = hd[2 * i * mh..(2 * i + 2) * mh].split_at_mut(mh);
+            cx[0] = 1.0;
+            rest[1] = 1.0;
+            self.basis
+                .gradients(*p, &mut cx[2..], &mut rest[2..], &mut gz);
+            let cz = &mut vd[i * mv..(i + 1) * mv];
+            cz[0] = 1.0;
+            self.basis.values(*p, &mut cz[1..]);
         }
         (h, v)
     }
@@ -375,13 +371,13 @@ impl StreamingModel for CurlFreeGp {
                 &self.meter,
                 &DMatrix::from_fn(2 * chunk.len(), 1, |r, _| chunk[r / 2].field[r % 2]),
             );
-            self.horizontal.add(&h, &yh, false, |r| r % 2);
+            self.horizontal.add(&self.meter, &h, &yh, |r| r % 2);
             drop((h, yh));
             let yv = Tracked::copy_of(
                 &self.meter,
                 &DMatrix::from_fn(chunk.len(), 1, |r, _| chunk[r].field.z),
             );
-            self.vertical.add(&v, &yv, false, |_| 0);
+            self.vertical.add(&self.meter, &v, &yv, |_| 0);
             let angles: Vec<(f64, f64)> = pts.iter().map(|p| self.basis.angles(*p)).collect();
             self.moments.add(&self.meter, &angles);
         }

@@ -259,19 +259,18 @@ impl ReducedRankGp {
         Some((f, [g[0], g[1], g[2], g[3]]))
     }
 
-    /// The design block (k × (m + 1)) of `points`, counted by the meter.
+    /// The transposed design block ((m + 1) × k, a column per point) of
+    /// `points`, counted by the meter.
     fn design(&self, points: &[Vector2<f64>]) -> Tracked {
-        let m = self.basis.len();
-        let mut h = Tracked::zeros(&self.meter, points.len(), m + 1);
-        let mut row = vec![0.0; m];
+        let m = self.basis.len() + 1;
+        let mut ht = Tracked::zeros(&self.meter, m, points.len());
+        let data = ht.as_mut_slice();
         for (i, p) in points.iter().enumerate() {
-            self.basis.values(*p, &mut row);
-            h[(i, 0)] = 1.0;
-            for j in 0..m {
-                h[(i, j + 1)] = row[j];
-            }
+            let col = &mut data[i * m..(i + 1) * m];
+            col[0] = 1.0;
+            self.basis.values(*p, &mut col[1..]);
         }
-        h
+        ht
     }
 }
 
@@ -286,7 +285,7 @@ impl StreamingModel for ReducedRankGp {
                 &self.meter,
                 &DMatrix::from_fn(chunk.len(), 3, |i, c| chunk[i].field[c]),
             );
-            self.gram.add(&h, &y, false, |_| 0);
+            self.gram.add(&self.meter, &h, &y, |_| 0);
             let angles: Vec<(f64, f64)> = pts.iter().map(|p| self.basis.angles(*p)).collect();
             self.moments.add(&self.meter, &angles);
         }

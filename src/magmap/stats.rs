@@ -55,33 +55,30 @@ impl Gram {
         }
     }
 
-    /// Adds the rows of `h` (design, k × M) with targets `y` (k × r);
-    /// `group(i)` names the row group of row i. With `gram = false` only
-    /// Φᵀ y and the sums are updated (A then comes from [`Moments`]).
+    /// Adds a batch given as the transposed design `ht` (M × k, one column
+    /// per design row, so each row is contiguous) with targets `y` (k × r);
+    /// `group(i)` names the row group of row i. Φᵀ Φ itself comes from
+    /// [`Moments`].
     pub fn add(
         &mut self,
-        h: &DMatrix<f64>,
+        meter: &Arc<MemMeter>,
+        ht: &DMatrix<f64>,
         y: &DMatrix<f64>,
-        gram: bool,
         group: impl Fn(usize) -> usize,
     ) {
-        let (k, m) = h.shape();
-        let (hk, yk) = (h, y);
-        if gram {
-            linalg::syrk_lower_tn(1.0, hk, 1.0, &mut self.a);
-        }
-        linalg::gemm_tn(1.0, hk, yk, 1.0, &mut self.b);
+        let k = ht.ncols();
+        linalg::gemm_nn(1.0, ht, y, 1.0, &mut self.b);
+        let mut ind = Tracked::zeros(meter, k, self.rows.len());
         for i in 0..k {
             let g = group(i);
+            ind[(i, g)] = 1.0;
             self.rows[g] += 1;
-            for j in 0..m {
-                self.s[(j, g)] += hk[(i, j)];
-            }
-            for c in 0..yk.ncols() {
-                self.sum_y[(g, c)] += yk[(i, c)];
-                self.yy[c] += yk[(i, c)] * yk[(i, c)];
+            for c in 0..y.ncols() {
+                self.sum_y[(g, c)] += y[(i, c)];
+                self.yy[c] += y[(i, c)] * y[(i, c)];
             }
         }
+        linalg::gemm_nn(1.0, ht, &ind, 1.0, &mut self.s);
     }
 
     /// Total rows.
@@ -261,14 +258,15 @@ impl RrPosterior {
         })
     }
 
-    /// Means hᵢᵀ ŵ and variances σ² |L⁻¹ hᵢ|² for the rows of `h` (k × M).
-    pub fn predict_rows(&self, h: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
-        let k = h.nrows();
+    /// Means hᵢᵀ ŵ and variances σ² |L⁻¹ hᵢ|² for the design rows hᵢ given
+    /// as the columns of `ht` (M × k).
+    pub fn predict_rows(&self, ht: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
+        let k = ht.ncols();
         let mean: Vec<f64> = (0..k)
-            .map(|i| h.row(i).iter().zip(&self.w).map(|(a, b)| a * b).sum())
+            .map(|i| ht.column(i).iter().zip(&self.w).map(|(a, b)| a * b).sum())
             .collect();
         let mut v = DMatrix::zeros(self.linv.nrows(), k);
-        linalg::gemm_nt(1.0, &self.linv, h, 0.0, &mut v);
+        linalg::gemm_nn(1.0, &self.linv, ht, 0.0, &mut v);
         let var = (0..k)
             .map(|i| self.sigma2 * v.column(i).iter().map(|x| x * x).sum::<f64>())
             .collect();
