@@ -122,8 +122,8 @@ impl DriveTrain {
     /// stiff slip-velocity spring.
     pub fn apply_traction(&self, body: &mut RigidBody, dt: f64, friction: f64) {
         let pose = body.position();
-        let yaw = pose.rotation.angle() as f64;
-        let (s, c) = yaw.sin_cos();
+        // The rotation is stored as (cos, sin): no angle round trip needed.
+        let (c, s) = (pose.rotation.re as f64, pose.rotation.im as f64);
         let forward = [c, s];
         let lateral = [-s, c];
         let com = body.center_of_mass();
