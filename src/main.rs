@@ -12,6 +12,7 @@ use navtwin::plan::study;
 use navtwin::plan::world_grid::{self, Inflation};
 use navtwin::robot::RobotModel;
 use navtwin::scenario::{Scenario, runner};
+use navtwin::world::World;
 
 /// A physics-simulated digital twin of a TurtleBot3 for indoor navigation and
 /// geomagnetic mapping.
@@ -41,6 +42,9 @@ enum Command {
         /// Run this many scenarios at once.
         #[arg(long, default_value_t = 1)]
         jobs: usize,
+        /// Draw the run summary (map, plan, trajectories, stops, error) as PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
     },
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
@@ -237,11 +241,15 @@ fn run(cli: Cli) -> Result<Outcome> {
             log,
             seed,
             jobs,
+            png,
         } => {
-            if scenarios.len() > 1 && (report.is_some() || log.is_some()) {
+            if scenarios.len() > 1 && (report.is_some() || log.is_some() || png.is_some()) {
                 return Err(Error::Request(
-                    "--report and --log take one scenario at a time".into(),
+                    "--report, --log and --png take one scenario at a time".into(),
                 ));
+            }
+            if let Some(path) = &png {
+                navtwin::error::check_writable(path)?;
             }
             let mut loaded = scenarios
                 .iter()
@@ -261,12 +269,21 @@ fn run(cli: Cli) -> Result<Outcome> {
                 use rayon::prelude::*;
                 loaded
                     .par_iter()
-                    .map(|s| runner::run(s, log.as_deref()))
+                    .map(|s| runner::run_recorded(s, log.as_deref()))
                     .collect()
             });
             let mut all_passed = true;
-            for outcome in outcomes {
-                let outcome = outcome?;
+            for (outcome, scenario) in outcomes.into_iter().zip(&loaded) {
+                let (outcome, recording) = outcome?;
+                if let Some(path) = &png {
+                    let world = World::load(&scenario.world)?;
+                    let grid = navtwin::plan::rasterize(
+                        &world.bounds,
+                        &world.shapes,
+                        navtwin::plan::DEFAULT_RESOLUTION,
+                    )?;
+                    navtwin::viz::run_figure::draw(path, &grid, &outcome, &recording)?;
+                }
                 if loaded.len() == 1 {
                     say(&outcome.summary());
                 }

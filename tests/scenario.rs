@@ -229,3 +229,34 @@ fn the_command_line_fails_cleanly_on_bad_input() {
         "{err}"
     );
 }
+
+#[test]
+fn the_run_summary_figure_is_drawn() {
+    let dir = temp_dir("figure");
+    let png = dir.join("run.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .arg("run")
+        .arg(root().join("scenarios/box_slides_in.toml"))
+        .arg("--png")
+        .arg(&png)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let image = image::open(&png).expect("a PNG");
+    assert!(image.width() >= 1000, "map and error panels side by side");
+    let out = Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .arg("run")
+        .arg(root().join("scenarios/box_slides_in.toml"))
+        .arg("--png")
+        .arg(dir.join("missing/run.png"))
+        .output()
+        .expect("runs");
+    assert!(
+        !out.status.success() && out.stdout.is_empty(),
+        "fails before the run"
+    );
+}

@@ -96,6 +96,15 @@ pub struct MissionReport {
     pub field_readings: Vec<FieldReading>,
 }
 
+/// A plan as figures draw it: the path's cell centres and its corners, m.
+#[derive(Debug, Clone, Default)]
+pub struct PlannedPath {
+    /// Every cell centre, start to goal.
+    pub points: Vec<(f64, f64)>,
+    /// The corners.
+    pub corners: Vec<(f64, f64)>,
+}
+
 /// A navigation run in progress.
 pub struct Mission {
     navigator: Navigator,
@@ -116,6 +125,7 @@ pub struct Mission {
     min_clearance: f64,
     field_readings: Vec<FieldReading>,
     kind: String,
+    first_plan: Option<PlannedPath>,
 }
 
 impl Mission {
@@ -195,6 +205,7 @@ impl Mission {
             min_clearance: f64::INFINITY,
             field_readings: Vec::new(),
             kind: loc.method.name().to_string(),
+            first_plan: None,
         })
     }
 
@@ -255,6 +266,12 @@ impl Mission {
             .go_to(point, &self.estimate, now)
             .ok()
             .and_then(|_| self.navigator.last_plan().map(|p| p.length_m));
+        if self.first_plan.is_none() {
+            self.first_plan = self.navigator.last_plan().map(|p| PlannedPath {
+                points: p.points.clone(),
+                corners: p.corner_points(),
+            });
+        }
         self.goal_started_at = 0.0;
         self.current = Some(GoalResult {
             to,
@@ -312,6 +329,16 @@ impl Mission {
             }
         }
         Ok(cmd)
+    }
+
+    /// The localizer's pose estimate now.
+    pub fn estimate(&self) -> Pose2 {
+        self.estimate
+    }
+
+    /// The first plan: its path (cell centres) and its corners, map frame, m.
+    pub fn first_plan(&self) -> Option<PlannedPath> {
+        self.first_plan.clone()
     }
 
     /// Records the clearance measured now, m.

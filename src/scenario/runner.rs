@@ -21,8 +21,38 @@ use crate::world::World;
 /// inside the firmware's 0.5 s timeout).
 const RESEND_PERIOD: f64 = 0.1;
 
+/// One sample of the run's track (every 0.1 s), for figures.
+#[derive(Debug, Clone, Copy)]
+pub struct TrackSample {
+    /// Simulated time, s.
+    pub time: f64,
+    /// The true pose.
+    pub truth: Pose2,
+    /// The odometry pose, put in the map through the start.
+    pub odometry: Pose2,
+    /// The localizer's estimate, when a navigator drove.
+    pub estimate: Option<Pose2>,
+}
+
+/// What a recorded run gives besides its report.
+#[derive(Debug, Clone, Default)]
+pub struct Recording {
+    /// The track, every 0.1 s.
+    pub track: Vec<TrackSample>,
+    /// The first plan's path and corners, if one was made.
+    pub plan: Option<super::mission::PlannedPath>,
+}
+
+/// How often the track is sampled, s.
+const TRACK_PERIOD: f64 = 0.1;
+
 /// Runs `scenario`; with `log_dir`, writes the message streams there as CSV.
 pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
+    run_recorded(scenario, log_dir).map(|(report, _)| report)
+}
+
+/// Runs `scenario` and keeps its track for figures.
+pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Report, Recording)> {
     let world = World::load(&scenario.world)?;
     let robot = RobotModel::load(&scenario.robot)?;
     let start = scenario.start.unwrap_or(world.start);
@@ -58,6 +88,8 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
     let mut next_clearance = 0.0;
 
     let wall = Instant::now();
+    let mut recording = Recording::default();
+    let mut next_track = 0.0;
     let mut counts = MessageCounts::default();
     let mut last_odom = Pose2::default();
     let mut odom_distance = 0.0;
@@ -132,6 +164,15 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
         if let Some(l) = logger.as_mut() {
             l.truth(sim.seconds(), &sim.truth())?;
         }
+        if sim.seconds() >= next_track {
+            recording.track.push(TrackSample {
+                time: sim.seconds(),
+                truth: sim.truth().pose,
+                odometry: start.compose(&last_odom),
+                estimate: mission.as_ref().map(|m| m.estimate()),
+            });
+            next_track += TRACK_PERIOD;
+        }
     }
     let wall_s = wall.elapsed().as_secs_f64();
     if let Some(l) = logger {
@@ -141,6 +182,7 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
     let truth = sim.truth().pose;
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
+    recording.plan = mission.as_ref().and_then(|m| m.first_plan());
     let mission = mission.map(|m| m.finish(&sim.truth()));
     let expectations = super::expect::evaluate(
         &scenario.navigation.expect,
@@ -153,7 +195,7 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
         "fail"
     }
     .to_string();
-    Ok(Report {
+    let report = Report {
         scenario: scenario.name.clone(),
         world: world.name.clone(),
         robot: robot.name.clone(),
@@ -174,7 +216,8 @@ pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
             wall_s,
             real_time_factor: sim.seconds() / wall_s.max(1e-9),
         },
-    })
+    };
+    Ok((report, recording))
 }
 
 fn apply(

@@ -3,3 +3,4 @@
 pub mod chart;
 pub mod figure;
 pub mod plan_figure;
+pub mod run_figure;

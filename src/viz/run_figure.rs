@@ -1,0 +1,137 @@
+//! The run summary figure (`navtwin run ... --png`): the map with the planned
+//! path and its corners, the true, odometry and estimated trajectories and
+//! the obstacle stops; beside it the position error against time.
+
+use plotters::prelude::*;
+use std::path::Path;
+
+use super::chart::palette;
+use super::figure::{draw_error, draw_grid, grid_extent, map_chart, render_png};
+use crate::error::Result;
+use crate::plan::grid::OccupancyGrid;
+use crate::scenario::report::Report;
+use crate::scenario::runner::{Recording, TrackSample};
+
+/// Picks one trajectory's point out of a track sample.
+type Pick = fn(&TrackSample) -> Option<(f64, f64)>;
+
+/// Draws the summary of one run into `path`.
+pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording) -> Result<()> {
+    let (xs, ys) = grid_extent(grid);
+    let map_w = 640u32;
+    let map_h = ((ys.end - ys.start) / (xs.end - xs.start) * map_w as f64) as u32 + 60;
+    render_png(path, (map_w * 2, map_h.max(420)), |root| {
+        let (left, right) = root.split_horizontally(map_w);
+        let mut chart = map_chart(&left, grid, &format!("{}: trajectories", report.scenario))?;
+        draw_grid(&mut chart, grid)?;
+        let err = |e: DrawingAreaErrorKind<_>| draw_error(e.to_string());
+        if let Some(crate::scenario::mission::PlannedPath { points, corners }) = &run.plan {
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    RGBColor(160, 160, 160).stroke_width(3),
+                ))
+                .map_err(err)?
+                .label("plan")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 14, y)], RGBColor(160, 160, 160)));
+            chart
+                .draw_series(corners.iter().map(|&p| Circle::new(p, 3, BLACK.filled())))
+                .map_err(err)?;
+        }
+        let tracks: [(&str, Pick); 3] = [
+            ("truth", |s| Some((s.truth.x, s.truth.y))),
+            ("odometry", |s| Some((s.odometry.x, s.odometry.y))),
+            ("estimate", |s| s.estimate.map(|e| (e.x, e.y))),
+        ];
+        for (i, (name, pick)) in tracks.iter().enumerate() {
+            let points: Vec<(f64, f64)> = run.track.iter().filter_map(pick).collect();
+            if points.is_empty() {
+                continue;
+            }
+            let colour = palette(i + 2);
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(err)?
+                .label(*name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], colour));
+        }
+        let stops: Vec<f64> = report
+            .mission
+            .iter()
+            .flat_map(|m| {
+                m.events
+                    .iter()
+                    .filter(|e| e.what.starts_with("obstacle stop"))
+                    .map(|e| e.time)
+            })
+            .collect();
+        let stop_points = stops.iter().filter_map(|&t| {
+            run.track
+                .iter()
+                .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+                .map(|s| (s.truth.x, s.truth.y))
+        });
+        chart
+            .draw_series(stop_points.map(|p| Cross::new(p, 6, RED.stroke_width(2))))
+            .map_err(err)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(draw_error)?;
+
+        let error = |f: &dyn Fn(&TrackSample) -> Option<f64>| -> Vec<(f64, f64)> {
+            run.track
+                .iter()
+                .filter_map(|s| f(s).map(|e| (s.time, e)))
+                .collect()
+        };
+        let odometry = error(&|s| Some(s.odometry.distance(&s.truth)));
+        let estimate = error(&|s| s.estimate.map(|e| e.distance(&s.truth)));
+        let t_max = run.track.last().map_or(1.0, |s| s.time.max(1e-3));
+        let e_max = odometry
+            .iter()
+            .chain(&estimate)
+            .map(|p| p.1)
+            .fold(0.01, f64::max)
+            * 1.1;
+        let mut chart = ChartBuilder::on(&right)
+            .caption("position error against the truth", ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(32)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..t_max, 0.0..e_max)
+            .map_err(draw_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("error (m)")
+            .label_style(("sans-serif", 11))
+            .draw()
+            .map_err(draw_error)?;
+        for (i, (name, points)) in [("odometry", odometry), ("estimate", estimate)]
+            .into_iter()
+            .enumerate()
+        {
+            if points.is_empty() {
+                continue;
+            }
+            let colour = palette(i + 3);
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(err)?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], colour));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(draw_error)?;
+        Ok(())
+    })
+}
