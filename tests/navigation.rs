@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::{root, temp_dir};
+
 use navtwin::control::rotate_then_drive::{FollowState, RotateThenDrive, RotateThenDriveConfig};
 use navtwin::interface::RobotInterface;
 use navtwin::msg::Message;
@@ -10,10 +12,6 @@ use navtwin::pose::{Pose2, angle_diff};
 use navtwin::scenario::{Scenario, runner};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 #[test]
 fn every_shipped_scenario_meets_its_expectations() {
@@ -123,13 +121,6 @@ fn scenario_file(dir: &Path, body: &str) -> PathBuf {
     );
     std::fs::write(&path, head + body).expect("write");
     path
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("navtwin-nav-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
 }
 
 #[test]

@@ -1,23 +1,15 @@
 //! `navtwin plan` and `navtwin map`: goals, the comparison, figures, the
 //! study, the map_server export, and errors.
 
+mod common;
+
+use common::{root, temp_dir};
+
 use navtwin::plan::goal::Goal;
 use navtwin::plan::world_grid::{export, world_grid};
 use navtwin::plan::{Cell, rasterize};
 use navtwin::world::World;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("navtwin-plan-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
 
 fn navtwin(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_navtwin"))

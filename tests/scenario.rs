@@ -1,19 +1,12 @@
 //! Scenario files, the runner, reports and logs: determinism and bad input.
 
+mod common;
+
+use common::{root, temp_dir};
+
 use navtwin::scenario::{Scenario, runner};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("navtwin-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
 
 fn write_scenario(dir: &Path, body: &str) -> PathBuf {
     let path = dir.join("s.toml");

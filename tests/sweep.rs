@@ -1,19 +1,12 @@
 //! Sweeps: the product, identical files whatever the workers, shards that
 //! merge into the unsharded result, and resuming a cut-off sweep.
 
+mod common;
+
+use common::{root, temp_dir};
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("navtwin-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
 
 /// A 2 × 2 × 2-seed sweep of the bare teleop scenario, cut to 6 s a run.
 fn sweep_file(dir: &Path) -> PathBuf {

@@ -3,7 +3,7 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-use super::figure::{draw_error, render_png};
+use super::figure::{draw_error, draw_legend, render_png};
 use crate::error::Result;
 
 /// One named series of points.
@@ -82,13 +82,7 @@ pub fn xy_chart(
                     Rectangle::new([(x, y - 4), (x + 12, y + 4)], colour.filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(draw_error)?;
+        draw_legend(&mut chart)?;
         Ok(())
     })
 }

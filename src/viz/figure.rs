@@ -137,3 +137,36 @@ pub fn draw_grid<'a, DB: DrawingBackend + 'a>(
     });
     fill_cells(chart, grid, cells)
 }
+
+/// A chart over two f64 axes, as every figure here draws.
+pub type XyChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws `points` as a line of `colour`, named `name` in the legend.
+pub fn labelled_line(
+    chart: &mut XyChart,
+    points: Vec<(f64, f64)>,
+    colour: RGBColor,
+    name: &str,
+) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+        .map_err(|e| draw_error(e.to_string()))?
+        .label(name)
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], colour));
+    Ok(())
+}
+
+/// Draws the chart's legend.
+pub fn draw_legend<'a, 'b: 'a>(chart: &mut XyChart<'a, 'b>) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 12))
+        .draw()
+        .map_err(draw_error)
+}

@@ -6,7 +6,9 @@ use plotters::prelude::*;
 use std::path::Path;
 
 use super::chart::palette;
-use super::figure::{draw_error, draw_grid, grid_extent, map_chart, render_png};
+use super::figure::{
+    draw_error, draw_grid, draw_legend, grid_extent, labelled_line, map_chart, render_png,
+};
 use crate::error::Result;
 use crate::plan::grid::OccupancyGrid;
 use crate::scenario::report::Report;
@@ -48,12 +50,7 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
             if points.is_empty() {
                 continue;
             }
-            let colour = palette(i + 2);
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                .map_err(err)?
-                .label(*name)
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], colour));
+            labelled_line(&mut chart, points, palette(i + 2), name)?;
         }
         let stops: Vec<f64> = report
             .mission
@@ -74,13 +71,7 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
         chart
             .draw_series(stop_points.map(|p| Cross::new(p, 6, RED.stroke_width(2))))
             .map_err(err)?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(draw_error)?;
+        draw_legend(&mut chart)?;
 
         let error = |f: &dyn Fn(&TrackSample) -> Option<f64>| -> Vec<(f64, f64)> {
             run.track
@@ -118,20 +109,9 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
             if points.is_empty() {
                 continue;
             }
-            let colour = palette(i + 3);
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                .map_err(err)?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], colour));
+            labelled_line(&mut chart, points, palette(i + 3), name)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(draw_error)?;
+        draw_legend(&mut chart)?;
         Ok(())
     })
 }
