@@ -18,5 +18,6 @@ pub mod scenario; // scenario files, the headless runner, reports and CSV logs
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
 pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock
 pub mod sweep; // parameter sweeps: product, workers, shards, CSV
-pub mod viz;
-pub mod world; // world files, map_server import, landmarks // figures (PNG) and run visualisation
+pub mod viewer; // Rerun recordings: .rrd, spawned or running viewer
+pub mod viz; // figures (PNG)
+pub mod world; // world files, map_server import, landmarks

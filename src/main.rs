@@ -12,6 +12,7 @@ use navtwin::plan::study;
 use navtwin::plan::world_grid::{self, Inflation};
 use navtwin::robot::RobotModel;
 use navtwin::scenario::{Scenario, runner};
+use navtwin::viewer::Destinations;
 use navtwin::world::World;
 
 /// A physics-simulated digital twin of a TurtleBot3 for indoor navigation and
@@ -45,6 +46,15 @@ enum Command {
         /// Draw the run summary (map, plan, trajectories, stops, error) as PNG.
         #[arg(long)]
         png: Option<PathBuf>,
+        /// Save a Rerun recording of the run to this .rrd file.
+        #[arg(long)]
+        rrd: Option<PathBuf>,
+        /// Start a Rerun viewer (`rerun` on PATH) and stream the run to it.
+        #[arg(long)]
+        spawn: bool,
+        /// Stream the run to a running Rerun viewer (default address if no URL).
+        #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
+        connect: Option<String>,
     },
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
@@ -242,12 +252,24 @@ fn run(cli: Cli) -> Result<Outcome> {
             seed,
             jobs,
             png,
+            rrd,
+            spawn,
+            connect,
         } => {
-            if scenarios.len() > 1 && (report.is_some() || log.is_some() || png.is_some()) {
+            let viewer = Destinations {
+                rrd,
+                spawn,
+                connect,
+            };
+            if scenarios.len() > 1
+                && (report.is_some() || log.is_some() || png.is_some() || viewer.any())
+            {
                 return Err(Error::Request(
-                    "--report, --log and --png take one scenario at a time".into(),
+                    "--report, --log, --png, --rrd, --spawn and --connect take one scenario at a time"
+                        .into(),
                 ));
             }
+            viewer.check()?;
             if let Some(path) = &png {
                 navtwin::error::check_writable(path)?;
             }
@@ -269,7 +291,15 @@ fn run(cli: Cli) -> Result<Outcome> {
                 use rayon::prelude::*;
                 loaded
                     .par_iter()
-                    .map(|s| runner::run_recorded(s, log.as_deref()))
+                    .map(|s| {
+                        if viewer.any() {
+                            navtwin::viewer::with_recorder(&s.name, &viewer, |recorder| {
+                                runner::run_recorded(s, log.as_deref(), &mut [recorder])
+                            })
+                        } else {
+                            runner::run_recorded(s, log.as_deref(), &mut [])
+                        }
+                    })
                     .collect()
             });
             let mut all_passed = true;

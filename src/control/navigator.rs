@@ -417,6 +417,16 @@ impl Navigator {
         }
     }
 
+    /// The grid being planned on (obstacles seen so far marked), for display.
+    pub fn grid(&self) -> &OccupancyGrid {
+        self.planner.graph().grid()
+    }
+
+    /// The cells the last search expanded, for display (a pass over the grid).
+    pub fn expanded_cells(&self) -> Vec<crate::plan::Cell> {
+        self.planner.expanded_cells()
+    }
+
     /// Whether a goal is being pursued.
     pub fn busy(&self) -> bool {
         self.goal.is_some()

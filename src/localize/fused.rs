@@ -131,4 +131,8 @@ impl Localizer for AmclLocalizer {
     fn filter_updates(&self) -> u64 {
         self.amcl.updates()
     }
+
+    fn particles(&self) -> &[Pose2] {
+        self.amcl.particles()
+    }
 }

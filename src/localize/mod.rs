@@ -60,6 +60,11 @@ pub trait Localizer {
     fn filter_updates(&self) -> u64 {
         0
     }
+
+    /// The particle set in `map`, for display (empty without a filter).
+    fn particles(&self) -> &[Pose2] {
+        &[]
+    }
 }
 
 /// The localizers by name.

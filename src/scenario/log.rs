@@ -6,6 +6,8 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use super::observe::{RunObserver, RunView};
+use super::report::Report;
 use crate::error::{Error, Result};
 use crate::msg::{Message, Twist};
 use crate::sim::GroundTruth;
@@ -147,7 +149,7 @@ impl Logger {
     }
 
     /// Flushes every file and gives it its final name.
-    pub fn finish(mut self) -> Result<()> {
+    pub fn finish(&mut self) -> Result<()> {
         for (i, (name, _)) in STREAMS.iter().enumerate() {
             let from = partial(&self.dir, name);
             self.files[i].flush().map_err(|e| Error::io(&from, e))?;
@@ -156,6 +158,23 @@ impl Logger {
         }
         self.finished = true;
         Ok(())
+    }
+}
+
+impl RunObserver for Logger {
+    fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        Logger::command(self, time, cmd)
+    }
+
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
+        for m in messages {
+            self.message(m)?;
+        }
+        self.truth(run.sim.seconds(), &run.sim.truth())
+    }
+
+    fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {
+        Logger::finish(self)
     }
 }
 

@@ -336,9 +336,19 @@ impl Mission {
         self.estimate
     }
 
+    /// The navigator (its plans, target and events), for display.
+    pub fn navigator(&self) -> &Navigator {
+        &self.navigator
+    }
+
+    /// The localization service, for display.
+    pub fn localizer(&self) -> &dyn Localizer {
+        self.localizer.as_ref()
+    }
+
     /// The first plan: its path (cell centres) and its corners, map frame, m.
-    pub fn first_plan(&self) -> Option<PlannedPath> {
-        self.first_plan.clone()
+    pub fn first_plan(&self) -> Option<&PlannedPath> {
+        self.first_plan.as_ref()
     }
 
     /// Records the clearance measured now, m.

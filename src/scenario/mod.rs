@@ -42,8 +42,10 @@ pub mod expect;
 pub mod log;
 pub mod mission;
 pub mod navigation;
+pub mod observe;
 pub mod report;
 pub mod runner;
+pub mod track;
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use super::log::Logger;
 use super::mission::Mission;
+use super::observe::{RunObserver, RunView};
 use super::report::{MessageCounts, PoseError, Report, Timing};
+use super::track::{Recording, TrackRecorder};
 use super::{Action, Scenario};
 use crate::error::{Error, Result};
 use crate::interface::RobotInterface;
@@ -21,38 +23,38 @@ use crate::world::World;
 /// inside the firmware's 0.5 s timeout).
 const RESEND_PERIOD: f64 = 0.1;
 
-/// One sample of the run's track (every 0.1 s), for figures.
-#[derive(Debug, Clone, Copy)]
-pub struct TrackSample {
-    /// Simulated time, s.
-    pub time: f64,
-    /// The true pose.
-    pub truth: Pose2,
-    /// The odometry pose, put in the map through the start.
-    pub odometry: Pose2,
-    /// The localizer's estimate, when a navigator drove.
-    pub estimate: Option<Pose2>,
-}
-
-/// What a recorded run gives besides its report.
-#[derive(Debug, Clone, Default)]
-pub struct Recording {
-    /// The track, every 0.1 s.
-    pub track: Vec<TrackSample>,
-    /// The first plan's path and corners, if one was made.
-    pub plan: Option<super::mission::PlannedPath>,
-}
-
-/// How often the track is sampled, s.
-const TRACK_PERIOD: f64 = 0.1;
-
 /// Runs `scenario`; with `log_dir`, writes the message streams there as CSV.
 pub fn run(scenario: &Scenario, log_dir: Option<&Path>) -> Result<Report> {
-    run_recorded(scenario, log_dir).map(|(report, _)| report)
+    let mut logger = log_dir.map(Logger::create).transpose()?;
+    let mut observers: Vec<&mut dyn RunObserver> = Vec::new();
+    if let Some(l) = logger.as_mut() {
+        observers.push(l);
+    }
+    run_observed(scenario, &mut observers)
 }
 
-/// Runs `scenario` and keeps its track for figures.
-pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Report, Recording)> {
+/// Runs `scenario` and keeps its track for figures; `others` watch too.
+pub fn run_recorded(
+    scenario: &Scenario,
+    log_dir: Option<&Path>,
+    others: &mut [&mut dyn RunObserver],
+) -> Result<(Report, Recording)> {
+    let mut logger = log_dir.map(Logger::create).transpose()?;
+    let mut track = TrackRecorder::default();
+    let mut observers: Vec<&mut dyn RunObserver> = vec![&mut track];
+    if let Some(l) = logger.as_mut() {
+        observers.push(l);
+    }
+    for o in others.iter_mut() {
+        observers.push(&mut **o);
+    }
+    let report = run_observed(scenario, &mut observers)?;
+    drop(observers);
+    Ok((report, track.recording))
+}
+
+/// Runs `scenario`, showing every step to each observer.
+pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
     let world = World::load(&scenario.world)?;
     let robot = RobotModel::load(&scenario.robot)?;
     let start = scenario.start.unwrap_or(world.start);
@@ -77,7 +79,6 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
         scenario.seed,
     )
     .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
-    let mut logger = log_dir.map(Logger::create).transpose()?;
     let drives = scenario.navigation.drives()
         || scenario.timeline.iter().any(|e| e.action.needs_navigator());
     let mut mission = if drives {
@@ -88,8 +89,6 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
     let mut next_clearance = 0.0;
 
     let wall = Instant::now();
-    let mut recording = Recording::default();
-    let mut next_track = 0.0;
     let mut counts = MessageCounts::default();
     let mut last_odom = Pose2::default();
     let mut odom_distance = 0.0;
@@ -97,6 +96,21 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
     let mut next_send = 0.0;
     let mut next_event = 0;
     let mut inbox = Vec::new();
+    // What the observers see now (a macro: the view borrows what the loop mutates).
+    macro_rules! view {
+        ($mission:expr) => {
+            RunView {
+                scenario,
+                world: &world,
+                sim: &sim,
+                mission: $mission,
+                odometry: start.compose(&last_odom),
+            }
+        };
+    }
+    for o in observers.iter_mut() {
+        o.begin(&view!(mission.as_ref()))?;
+    }
     while sim.seconds() < scenario.duration - 1e-9 {
         let now = sim.seconds();
         while let Some(event) = scenario
@@ -114,13 +128,16 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
                 })?;
             }
             apply(&mut sim, &event.action, &mut held, scenario, next_event)?;
+            for o in observers.iter_mut() {
+                o.action(&view!(mission.as_ref()), &event.action)?;
+            }
             next_send = now;
             next_event += 1;
         }
         if let Some(cmd) = held.filter(|_| now >= next_send - 1e-9) {
             sim.send_command(cmd);
-            if let Some(l) = logger.as_mut() {
-                l.command(now, &cmd)?;
+            for o in observers.iter_mut() {
+                o.command(now, &cmd)?;
             }
             next_send = now + RESEND_PERIOD;
         }
@@ -135,8 +152,8 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
                 let cmd =
                     mission.tick(sim.now(), &world, &sim.truth(), sim.distance_travelled())?;
                 sim.send_command(cmd);
-                if let Some(l) = logger.as_mut() {
-                    l.command(sim.seconds(), &cmd)?;
+                for o in observers.iter_mut() {
+                    o.command(sim.seconds(), &cmd)?;
                 }
             }
             if sim.seconds() >= next_clearance {
@@ -144,8 +161,8 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
                 next_clearance += 0.1;
             }
         }
-        for m in inbox.drain(..) {
-            match &m {
+        for m in &inbox {
+            match m {
                 Message::Scan(_) => counts.scan += 1,
                 Message::Odom(o) => {
                     counts.odom += 1;
@@ -157,32 +174,17 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
                 Message::Mag(_) => counts.magnetic_field += 1,
                 Message::Joints(_) => counts.joint_states += 1,
             }
-            if let Some(l) = logger.as_mut() {
-                l.message(&m)?;
-            }
         }
-        if let Some(l) = logger.as_mut() {
-            l.truth(sim.seconds(), &sim.truth())?;
+        for o in observers.iter_mut() {
+            o.step(&view!(mission.as_ref()), &inbox)?;
         }
-        if sim.seconds() >= next_track {
-            recording.track.push(TrackSample {
-                time: sim.seconds(),
-                truth: sim.truth().pose,
-                odometry: start.compose(&last_odom),
-                estimate: mission.as_ref().map(|m| m.estimate()),
-            });
-            next_track += TRACK_PERIOD;
-        }
+        inbox.clear();
     }
     let wall_s = wall.elapsed().as_secs_f64();
-    if let Some(l) = logger {
-        l.finish()?;
-    }
 
     let truth = sim.truth().pose;
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
-    recording.plan = mission.as_ref().and_then(|m| m.first_plan());
     let mission = mission.map(|m| m.finish(&sim.truth()));
     let expectations = super::expect::evaluate(
         &scenario.navigation.expect,
@@ -217,7 +219,10 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
             real_time_factor: sim.seconds() / wall_s.max(1e-9),
         },
     };
-    Ok((report, recording))
+    for o in observers.iter_mut() {
+        o.finish(&view!(None), &report)?;
+    }
+    Ok(report)
 }
 
 fn apply(

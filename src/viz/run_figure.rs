@@ -12,7 +12,7 @@ use super::figure::{
 use crate::error::Result;
 use crate::plan::grid::OccupancyGrid;
 use crate::scenario::report::Report;
-use crate::scenario::runner::{Recording, TrackSample};
+use crate::scenario::track::{Recording, TrackSample};
 
 /// Picks one trajectory's point out of a track sample.
 type Pick = fn(&TrackSample) -> Option<(f64, f64)>;

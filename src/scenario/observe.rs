@@ -1,0 +1,51 @@
+//! Watching a run without steering it: the runner shows each observer the
+//! simulator, the services and the messages after every physics step. The
+//! CSV logger, the figure track and the Rerun recorder are observers; a run
+//! with none pays nothing for them.
+
+use super::mission::Mission;
+use super::report::Report;
+use super::{Action, Scenario};
+use crate::error::Result;
+use crate::msg::{Message, Twist};
+use crate::pose::Pose2;
+use crate::sim::Simulator;
+use crate::world::World;
+
+/// What an observer may look at, read-only.
+pub struct RunView<'a> {
+    /// The scenario being run.
+    pub scenario: &'a Scenario,
+    /// Its world.
+    pub world: &'a World,
+    /// The simulator (ground truth lives here: for evaluation and display only).
+    pub sim: &'a Simulator,
+    /// The navigation services, when the scenario drives by them.
+    pub mission: Option<&'a Mission>,
+    /// The firmware odometry pose, put in the map through the start pose.
+    pub odometry: Pose2,
+}
+
+/// Something that watches a run. Every hook but `step` does nothing unless
+/// the observer says otherwise.
+pub trait RunObserver {
+    /// Before the first step.
+    fn begin(&mut self, _run: &RunView) -> Result<()> {
+        Ok(())
+    }
+    /// After a timeline action was carried out.
+    fn action(&mut self, _run: &RunView, _action: &Action) -> Result<()> {
+        Ok(())
+    }
+    /// A velocity command sent to the robot at `time`, s.
+    fn command(&mut self, _time: f64, _cmd: &Twist) -> Result<()> {
+        Ok(())
+    }
+    /// After each physics step, with the messages the step published.
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()>;
+    /// After the last step, with the run's report (the mission is closed:
+    /// `run.mission` is `None`).
+    fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {
+        Ok(())
+    }
+}

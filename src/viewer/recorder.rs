@@ -1,0 +1,478 @@
+//! The run observer that logs to Rerun, on the `sim_time` timeline: poses and
+//! trails at 10 Hz, each scan as it comes (5 Hz), each magnetometer reading,
+//! plans when they change, particles at filter updates, events as they
+//! happen.
+
+use rerun::RecordingStream;
+
+use super::entities as path;
+use super::geometry::{
+    colour_scale, covariance_ellipse, footprint_outline, heading_tip, scan_points,
+};
+use super::layers::{log_world, outline};
+use crate::error::Result;
+use crate::msg::{LaserScan, Message, Twist};
+use crate::plan::world_grid::world_grid;
+use crate::pose::Pose2;
+use crate::robot::{Footprint, Mount};
+use crate::scenario::observe::{RunObserver, RunView};
+use crate::scenario::report::Report;
+use crate::scenario::{Action, Scenario};
+use crate::world::World;
+
+/// How often poses, errors and the target are logged, s.
+const POSE_PERIOD: f64 = 0.1;
+/// Each trail is cut into pieces this long (s), so a long run never re-logs
+/// its whole history.
+const TRAIL_PIECE: f64 = 10.0;
+/// At most this many particles are drawn.
+const MAX_PARTICLES: usize = 500;
+/// The |B| range the readings are coloured over, µT (indoor fields; see
+/// `worlds/apartment.toml`).
+const READING_SCALE: (f64, f64) = (30.0, 70.0);
+/// Pose colours: truth, odometry, estimate.
+const COLOURS: [[u8; 3]; 3] = [[40, 160, 60], [230, 130, 20], [40, 90, 220]];
+
+/// One of the three poses drawn, with its trail.
+struct Track {
+    entity: &'static str,
+    colour: [u8; 3],
+    piece: Vec<[f32; 2]>,
+    pieces: usize,
+}
+
+impl Track {
+    fn new(entity: &'static str, colour: [u8; 3]) -> Track {
+        Track {
+            entity,
+            colour,
+            piece: Vec::new(),
+            pieces: 0,
+        }
+    }
+
+    fn log(
+        &mut self,
+        stream: &RecordingStream,
+        footprint: &Footprint,
+        pose: &Pose2,
+        time: f64,
+    ) -> Result<()> {
+        let body = footprint_outline(footprint, pose);
+        let nose = [[pose.x as f32, pose.y as f32], heading_tip(pose, 0.15)];
+        log(
+            stream,
+            self.entity,
+            &rerun::LineStrips2D::new([body, nose.to_vec()])
+                .with_colors([self.colour])
+                .with_radii([0.008])
+                .with_draw_order(30.0),
+        )?;
+        let piece = (time / TRAIL_PIECE).floor() as usize;
+        if piece != self.pieces {
+            // Start the next piece where the last one ended, so the trail is unbroken.
+            self.piece = self.piece.last().copied().into_iter().collect();
+            self.pieces = piece;
+        }
+        self.piece.push([pose.x as f32, pose.y as f32]);
+        log(
+            stream,
+            &format!("{}/trail/{:04}", self.entity, self.pieces),
+            &rerun::LineStrips2D::new([self.piece.clone()])
+                .with_colors([self.colour])
+                .with_radii([0.004])
+                .with_draw_order(25.0),
+        )
+    }
+}
+
+/// Logs a run to a recording stream.
+pub struct RerunRecorder {
+    stream: RecordingStream,
+    footprint: Footprint,
+    scan_mount: Pose2,
+    mag_mount: Pose2,
+    tracks: [Track; 3],
+    next_pose: f64,
+    plan_signature: Option<(usize, usize, f64)>,
+    filter_updates: Option<u64>,
+    events_seen: usize,
+    readings: usize,
+    obstacles: std::collections::BTreeMap<String, crate::shapes::Shape>,
+}
+
+fn mount_pose(m: &Mount) -> Pose2 {
+    Pose2::new(m.x, m.y, m.yaw)
+}
+
+impl RerunRecorder {
+    /// A recorder logging to `stream`.
+    pub fn new(stream: RecordingStream) -> RerunRecorder {
+        RerunRecorder {
+            stream,
+            footprint: Footprint {
+                min_x: 0.0,
+                max_x: 0.0,
+                min_y: 0.0,
+                max_y: 0.0,
+            },
+            scan_mount: Pose2::default(),
+            mag_mount: Pose2::default(),
+            tracks: [
+                Track::new(path::TRUTH, COLOURS[0]),
+                Track::new(path::ODOM, COLOURS[1]),
+                Track::new(path::ESTIMATE, COLOURS[2]),
+            ],
+            next_pose: 0.0,
+            plan_signature: None,
+            filter_updates: None,
+            events_seen: 0,
+            readings: 0,
+            obstacles: Default::default(),
+        }
+    }
+
+    /// Gives the stream back (to flush it and close the file).
+    pub fn into_stream(self) -> RecordingStream {
+        self.stream
+    }
+
+    /// What the robot believes its pose is: the localizer's estimate, or
+    /// odometry when no localizer runs.
+    fn belief(run: &RunView) -> Pose2 {
+        run.mission.map_or(run.odometry, |m| m.estimate())
+    }
+
+    fn scan(&self, run: &RunView, scan: &LaserScan) -> Result<()> {
+        let truth = run.sim.truth().pose;
+        for (entity, base, colour) in [
+            (path::SCAN_TRUTH, truth, [220, 40, 40]),
+            (path::SCAN_ESTIMATE, Self::belief(run), [40, 90, 220]),
+        ] {
+            log(
+                &self.stream,
+                entity,
+                &rerun::Points2D::new(scan_points(scan, &base, &self.scan_mount))
+                    .with_colors([colour])
+                    .with_radii([0.015])
+                    .with_draw_order(35.0),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn magnetometer(&mut self, run: &RunView, b: &crate::msg::MagneticField) -> Result<()> {
+        let f = &b.magnetic_field;
+        let ut = [f.x * 1e6, f.y * 1e6, f.z * 1e6];
+        for (axis, value) in ["bx", "by", "bz"].iter().zip(ut) {
+            log(
+                &self.stream,
+                &format!("{}/{axis}", path::SERIES_FIELD),
+                &rerun::Scalars::single(value),
+            )?;
+        }
+        let at = Self::belief(run).compose(&self.mag_mount);
+        self.readings += 1;
+        let magnitude = (ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]).sqrt();
+        let (lo, hi) = READING_SCALE;
+        // One entity per reading, so every reading stays on the map after it is taken.
+        log(
+            &self.stream,
+            &format!("{}/{:06}", path::FIELD_READINGS, self.readings),
+            &rerun::Points2D::new([[at.x as f32, at.y as f32]])
+                .with_colors([colour_scale((magnitude - lo) / (hi - lo))])
+                .with_radii([0.02])
+                .with_draw_order(15.0),
+        )
+    }
+
+    fn poses(&mut self, run: &RunView) -> Result<()> {
+        let time = run.sim.seconds();
+        let truth = run.sim.truth().pose;
+        let belief = Self::belief(run);
+        let poses = [truth, run.odometry, belief];
+        for (track, pose) in self.tracks.iter_mut().zip(poses) {
+            if track.entity == path::ESTIMATE && run.mission.is_none() {
+                continue;
+            }
+            track.log(&self.stream, &self.footprint, &pose, time)?;
+        }
+        let Some(mission) = run.mission else {
+            return Ok(());
+        };
+        let position_error = belief.distance(&truth);
+        let heading_error = crate::pose::angle_diff(belief.yaw, truth.yaw).abs();
+        log(
+            &self.stream,
+            &format!("{}/position_m", path::SERIES_ERROR),
+            &rerun::Scalars::single(position_error),
+        )?;
+        log(
+            &self.stream,
+            &format!("{}/heading_rad", path::SERIES_ERROR),
+            &rerun::Scalars::single(heading_error),
+        )?;
+        let c = mission.localizer().estimate().covariance;
+        log(
+            &self.stream,
+            path::COVARIANCE,
+            &rerun::LineStrips2D::new([covariance_ellipse(
+                (belief.x, belief.y),
+                [[c[0][0], c[0][1]], [c[1][0], c[1][1]]],
+                2.0,
+                48,
+            )])
+            .with_colors([COLOURS[2]])
+            .with_radii([0.005]),
+        )?;
+        let target: Vec<[f32; 2]> = mission
+            .navigator()
+            .target()
+            .map(|(x, y)| [x as f32, y as f32])
+            .into_iter()
+            .collect();
+        log(
+            &self.stream,
+            path::PLAN_TARGET,
+            &rerun::Points2D::new(target)
+                .with_colors([[240, 200, 0]])
+                .with_radii([0.05])
+                .with_draw_order(45.0),
+        )
+    }
+
+    fn plan(&mut self, run: &RunView) -> Result<()> {
+        let Some(nav) = run.mission.map(|m| m.navigator()) else {
+            return Ok(());
+        };
+        let Some(plan) = nav.last_plan() else {
+            return Ok(());
+        };
+        let signature = (plan.cells.len(), plan.expanded, plan.length_m);
+        if self.plan_signature == Some(signature) {
+            return Ok(());
+        }
+        self.plan_signature = Some(signature);
+        let grid = nav.grid();
+        let points = |v: &[(f64, f64)]| -> Vec<[f32; 2]> {
+            v.iter().map(|&(x, y)| [x as f32, y as f32]).collect()
+        };
+        log(
+            &self.stream,
+            path::PLAN_PATH,
+            &rerun::LineStrips2D::new([points(&plan.points)])
+                .with_colors([[250, 120, 0]])
+                .with_radii([0.01])
+                .with_draw_order(28.0),
+        )?;
+        log(
+            &self.stream,
+            path::PLAN_CORNERS,
+            &rerun::Points2D::new(points(&plan.corner_points()))
+                .with_colors([[250, 120, 0]])
+                .with_radii([0.03])
+                .with_draw_order(29.0),
+        )?;
+        let expanded: Vec<(f64, f64)> = nav
+            .expanded_cells()
+            .into_iter()
+            .map(|c| grid.cell_center(c))
+            .collect();
+        log(
+            &self.stream,
+            path::PLAN_EXPANDED,
+            &rerun::Points2D::new(points(&expanded))
+                .with_colors([[150, 200, 255]])
+                .with_radii([(grid.resolution() * 0.5) as f32])
+                .with_draw_order(-5.0),
+        )
+    }
+
+    fn particles(&mut self, run: &RunView) -> Result<()> {
+        let Some(localizer) = run.mission.map(|m| m.localizer()) else {
+            return Ok(());
+        };
+        let updates = localizer.filter_updates();
+        if self.filter_updates == Some(updates) {
+            return Ok(());
+        }
+        self.filter_updates = Some(updates);
+        let all = localizer.particles();
+        let stride = all.len().div_ceil(MAX_PARTICLES).max(1);
+        let shown: Vec<[f32; 2]> = all
+            .iter()
+            .step_by(stride)
+            .map(|p| [p.x as f32, p.y as f32])
+            .collect();
+        log(
+            &self.stream,
+            path::PARTICLES,
+            &rerun::Points2D::new(shown)
+                .with_colors([[120, 60, 200]])
+                .with_radii([0.01])
+                .with_draw_order(32.0),
+        )
+    }
+
+    fn obstacle(&self, name: &str, pose: &Pose2) -> Result<()> {
+        let Some(shape) = self.obstacles.get(name) else {
+            return Ok(());
+        };
+        let placed: Vec<[f32; 2]> = outline(shape)
+            .iter()
+            .map(|p| {
+                let (x, y) = pose.transform_point(f64::from(p[0]), f64::from(p[1]));
+                [x as f32, y as f32]
+            })
+            .collect();
+        log(
+            &self.stream,
+            &format!("{}/{name}", path::OBSTACLES),
+            &rerun::LineStrips2D::new([placed])
+                .with_colors([[180, 30, 30]])
+                .with_radii([0.01])
+                .with_draw_order(21.0),
+        )
+    }
+
+    fn events(&mut self, run: &RunView) -> Result<()> {
+        let Some(nav) = run.mission.map(|m| m.navigator()) else {
+            return Ok(());
+        };
+        for event in &nav.events()[self.events_seen..] {
+            self.stream.set_duration_secs("sim_time", event.time);
+            let level = if event.what.starts_with("obstacle stop")
+                || event.what.starts_with("plan failed")
+            {
+                rerun::TextLogLevel::WARN
+            } else {
+                rerun::TextLogLevel::INFO
+            };
+            log(
+                &self.stream,
+                path::EVENTS,
+                &rerun::TextLog::new(event.what.clone()).with_level(level),
+            )?;
+        }
+        self.events_seen = nav.events().len();
+        Ok(())
+    }
+}
+
+impl RunObserver for RerunRecorder {
+    fn begin(&mut self, run: &RunView) -> Result<()> {
+        let robot = run.sim.robot();
+        self.footprint = robot.footprint;
+        self.scan_mount = mount_pose(&robot.scan_mount);
+        self.mag_mount = mount_pose(&robot.mag_mount);
+        self.stream
+            .send_blueprint_opts(&super::blueprint::layout())
+            .map_err(super::rerun_error)?;
+        let grid = world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
+        log_world(&self.stream, run.world, &grid, robot.mag_mount.z)?;
+        self.stream.set_duration_secs("sim_time", 0.0);
+        log(
+            &self.stream,
+            path::EVENTS,
+            &rerun::TextLog::new(describe(run.scenario, run.world)),
+        )
+    }
+
+    fn action(&mut self, run: &RunView, action: &Action) -> Result<()> {
+        self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        match action {
+            Action::PlaceObstacle { name, shape, pose } => {
+                self.obstacles.insert(name.clone(), shape.clone());
+                self.obstacle(name, pose)
+            }
+            Action::MoveObstacle { name, pose } => self.obstacle(name, pose),
+            Action::RemoveObstacle { name } => {
+                self.obstacles.remove(name);
+                self.stream
+                    .log(
+                        format!("{}/{name}", path::OBSTACLES),
+                        &rerun::Clear::recursive(),
+                    )
+                    .map_err(super::rerun_error)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        self.stream.set_duration_secs("sim_time", time);
+        log(
+            &self.stream,
+            &format!("{}/linear", path::SERIES_COMMAND),
+            &rerun::Scalars::single(cmd.linear.x),
+        )?;
+        log(
+            &self.stream,
+            &format!("{}/angular", path::SERIES_COMMAND),
+            &rerun::Scalars::single(cmd.angular.z),
+        )
+    }
+
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
+        let time = run.sim.seconds();
+        self.stream.set_duration_secs("sim_time", time);
+        for m in messages {
+            match m {
+                Message::Scan(s) => self.scan(run, s)?,
+                Message::Mag(b) => self.magnetometer(run, b)?,
+                Message::Joints(j) => {
+                    for (name, v) in ["left", "right"].iter().zip(&j.velocity) {
+                        log(
+                            &self.stream,
+                            &format!("{}/{name}", path::SERIES_WHEELS),
+                            &rerun::Scalars::single(*v),
+                        )?;
+                    }
+                }
+                _ => {}
+            }
+        }
+        if time + 1e-9 >= self.next_pose {
+            self.poses(run)?;
+            self.plan(run)?;
+            self.particles(run)?;
+            self.next_pose += POSE_PERIOD;
+        }
+        self.events(run)
+    }
+
+    fn finish(&mut self, run: &RunView, report: &Report) -> Result<()> {
+        self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        for e in &report.expectations {
+            let (level, word) = if e.passed {
+                (rerun::TextLogLevel::INFO, "passed")
+            } else {
+                (rerun::TextLogLevel::ERROR, "FAILED")
+            };
+            log(
+                &self.stream,
+                path::EVENTS,
+                &rerun::TextLog::new(format!("expectation {word}: {} ({})", e.name, e.detail))
+                    .with_level(level),
+            )?;
+        }
+        log(
+            &self.stream,
+            path::EVENTS,
+            &rerun::TextLog::new(report.verdict_line()),
+        )
+    }
+}
+
+/// The first event: what is being run.
+fn describe(scenario: &Scenario, world: &World) -> String {
+    format!(
+        "scenario {} in {} (seed {})",
+        scenario.name, world.name, scenario.seed
+    )
+}
+
+/// Logs an archetype at the current time, mapping Rerun's error to ours.
+fn log(stream: &RecordingStream, entity: &str, archetype: &impl rerun::AsComponents) -> Result<()> {
+    stream.log(entity, archetype).map_err(super::rerun_error)
+}
