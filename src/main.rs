@@ -317,6 +317,15 @@ fn run(cli: Cli) -> Result<Outcome> {
                 if loaded.len() == 1 {
                     say(&outcome.summary());
                 }
+                if let Some(path) = &viewer.rrd {
+                    let found = navtwin::viewer::contents::read(path)?;
+                    say(&format!(
+                        "  recording {}: {} entities, {} rows on sim_time",
+                        path.display(),
+                        found.rows.len() + found.statics.len(),
+                        found.rows.values().sum::<usize>()
+                    ));
+                }
                 say(&outcome.verdict_line());
                 all_passed &= outcome.passed();
                 if let Some(path) = &report {

@@ -5,42 +5,10 @@ mod common;
 
 use common::{root, temp_dir};
 
-use std::collections::BTreeMap;
-use std::io::BufReader;
 use std::process::Command;
 
 use navtwin::scenario::{Scenario, runner};
-use navtwin::viewer::{Destinations, entities};
-use re_log_encoding::DecoderApp;
-use rerun::log::{Chunk, LogMsg};
-
-/// Rows logged on the timeline (not static) per entity path, and the static
-/// entity paths, decoded from an `.rrd`.
-fn decode(path: &std::path::Path) -> (BTreeMap<String, usize>, Vec<String>) {
-    let file = std::fs::File::open(path).expect("the recording exists");
-    let mut rows = BTreeMap::new();
-    let mut statics = Vec::new();
-    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
-        let LogMsg::ArrowMsg(store, arrow) = msg.expect("decodes") else {
-            continue;
-        };
-        if store.is_blueprint() {
-            continue;
-        }
-        let chunk = Chunk::from_arrow_msg(&arrow).expect("a chunk");
-        let entity = chunk
-            .entity_path()
-            .to_string()
-            .trim_start_matches('/')
-            .to_string();
-        if chunk.is_static() {
-            statics.push(entity);
-        } else {
-            *rows.entry(entity).or_default() += chunk.num_rows();
-        }
-    }
-    (rows, statics)
-}
+use navtwin::viewer::{Destinations, contents, entities};
 
 #[test]
 fn a_recording_holds_the_world_the_poses_and_every_scan() {
@@ -61,7 +29,8 @@ fn a_recording_holds_the_world_the_poses_and_every_scan() {
         !dir.join("run.rrd.partial").exists(),
         "the partial file is renamed"
     );
-    let (rows, statics) = decode(&rrd);
+    let found = contents::read(&rrd).expect("Rerun decodes it");
+    let (rows, statics) = (&found.rows, &found.statics);
 
     for entity in [
         entities::WALLS,
@@ -93,14 +62,9 @@ fn a_recording_holds_the_world_the_poses_and_every_scan() {
             "{entity}"
         );
     }
-    let readings = rows
-        .keys()
-        .filter(|k| k.starts_with(entities::FIELD_READINGS))
-        .count();
-    assert_eq!(
-        readings as u64, report.messages.magnetic_field,
-        "one point per reading"
-    );
+    // The readings in pieces of 10 s: 0–10 s and 10–12 s.
+    assert_eq!(found.count_under(entities::FIELD_READINGS), 2, "{rows:?}");
+    assert!(report.messages.magnetic_field >= 115, "10 Hz for 12 s");
     for entity in [
         entities::PLAN_PATH,
         entities::PLAN_CORNERS,
@@ -114,16 +78,18 @@ fn a_recording_holds_the_world_the_poses_and_every_scan() {
             "{entity} in {rows:?}"
         );
     }
-    for series in [
-        "error/position_m",
-        "error/heading_rad",
-        "wheels/left",
-        "cmd_vel/linear",
-        "field/bz",
+    assert_eq!(
+        found.rows_of(entities::SERIES_ERROR),
+        poses,
+        "error at 10 Hz"
+    );
+    for entity in [
+        entities::SERIES_WHEELS,
+        entities::SERIES_COMMAND,
+        entities::SERIES_FIELD,
     ] {
-        let entity = format!("series/{series}");
         assert!(
-            rows.get(&entity).is_some_and(|&n| n > 10),
+            rows.get(entity).is_some_and(|&n| n > 10),
             "{entity} in {rows:?}"
         );
     }

@@ -35,15 +35,16 @@ pub const COVARIANCE: &str = "localization/covariance";
 /// The true field magnitude at the magnetometer height, as an image.
 pub const FIELD_MAGNITUDE: &str = "field/magnitude";
 /// Each magnetometer reading as a point at the estimated sensor position,
-/// coloured by |B|.
+/// coloured by |B|, in pieces of 10 s (`field/readings/<n>`).
 pub const FIELD_READINGS: &str = "field/readings";
-/// Wheel speeds as reported in `/joint_states`, rad/s.
+/// Wheel speeds as reported in `/joint_states` (left, right), rad/s, 10 Hz.
 pub const SERIES_WHEELS: &str = "series/wheels";
-/// Velocity commands sent on `/cmd_vel`.
+/// Velocity commands sent on `/cmd_vel` (linear m/s, angular rad/s), at
+/// each change and at 10 Hz while one holds.
 pub const SERIES_COMMAND: &str = "series/cmd_vel";
-/// Position (m) and heading (rad) error of the estimate against the truth.
+/// Position (m) and heading (rad) error of the estimate against the truth, 10 Hz.
 pub const SERIES_ERROR: &str = "series/error";
-/// Magnetometer components in the sensor frame, µT.
+/// Magnetometer components (bx, by, bz) in the sensor frame, µT, 10 Hz.
 pub const SERIES_FIELD: &str = "series/field";
 /// Navigation events, expectations and the verdict.
 pub const EVENTS: &str = "events";

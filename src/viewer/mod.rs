@@ -7,6 +7,7 @@
 //! is asked for ([`sink::Destinations::any`]).
 
 pub mod blueprint; // the layout a recording opens with
+pub mod contents; // a recording read back: rows per entity
 pub mod entities; // the entity paths
 pub mod geometry; // footprints, scan endpoints, ellipses, colour scale
 pub mod layers; // the static world, grid and field layers

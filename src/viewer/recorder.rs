@@ -1,5 +1,6 @@
 //! The run observer that logs to Rerun, on the `sim_time` timeline: poses and
-//! trails at 10 Hz, each scan as it comes (5 Hz), each magnetometer reading,
+//! at 10 Hz and their trails at 2 Hz, each scan as it comes (5 Hz), the
+//! magnetometer readings,
 //! plans when they change, particles at filter updates, events as they
 //! happen.
 
@@ -9,7 +10,7 @@ use super::entities as path;
 use super::geometry::{
     colour_scale, covariance_ellipse, footprint_outline, heading_tip, scan_points,
 };
-use super::layers::{log_world, outline};
+use super::layers::{log_static, log_world, outline};
 use crate::error::Result;
 use crate::msg::{LaserScan, Message, Twist};
 use crate::plan::world_grid::world_grid;
@@ -22,23 +23,96 @@ use crate::world::World;
 
 /// How often poses, errors and the target are logged, s.
 const POSE_PERIOD: f64 = 0.1;
-/// Each trail is cut into pieces this long (s), so a long run never re-logs
-/// its whole history.
-const TRAIL_PIECE: f64 = 10.0;
+/// Trails and readings are redrawn every this many pose ticks (2 Hz).
+const REDRAW_EVERY: u64 = 5;
 /// At most this many particles are drawn.
 const MAX_PARTICLES: usize = 500;
 /// The |B| range the readings are coloured over, µT (indoor fields; see
 /// `worlds/apartment.toml`).
 const READING_SCALE: (f64, f64) = (30.0, 70.0);
+/// The names of each time series' lines.
+const SERIES_NAMES: [(&str, &[&str]); 4] = [
+    (path::SERIES_WHEELS, &["left (rad/s)", "right (rad/s)"]),
+    (path::SERIES_COMMAND, &["linear (m/s)", "angular (rad/s)"]),
+    (path::SERIES_ERROR, &["position (m)", "heading (rad)"]),
+    (path::SERIES_FIELD, &["bx", "by", "bz"]),
+];
 /// Pose colours: truth, odometry, estimate.
 const COLOURS: [[u8; 3]; 3] = [[40, 160, 60], [230, 130, 20], [40, 90, 220]];
+
+/// A history drawn as it grows (a trail, the readings), cut into pieces of
+/// `PIECE` seconds, each its own entity `<root>/<n>`, so a long run never
+/// re-logs its whole history.
+struct Pieces {
+    root: String,
+    points: Vec<[f32; 2]>,
+    colours: Vec<[u8; 3]>,
+    index: usize,
+}
+
+/// The length of one piece of history, s.
+const PIECE: f64 = 10.0;
+
+impl Pieces {
+    fn new(root: String) -> Pieces {
+        Pieces {
+            root,
+            points: Vec::new(),
+            colours: Vec::new(),
+            index: 0,
+        }
+    }
+
+    /// Adds a point at `time`; a new piece of a `continuous` history starts
+    /// where the last one ended, so a trail is unbroken.
+    fn push(&mut self, time: f64, point: [f32; 2], colour: [u8; 3], continuous: bool) {
+        let index = (time / PIECE).floor() as usize;
+        if index != self.index {
+            let keep = if continuous {
+                self.points.len().saturating_sub(1)
+            } else {
+                self.points.len()
+            };
+            self.points.drain(..keep);
+            self.colours.drain(..keep);
+            self.index = index;
+        }
+        self.points.push(point);
+        self.colours.push(colour);
+    }
+
+    fn entity(&self) -> String {
+        format!("{}/{:04}", self.root, self.index)
+    }
+
+    fn log_line(&self, stream: &RecordingStream, colour: [u8; 3]) -> Result<()> {
+        log(
+            stream,
+            &self.entity(),
+            &rerun::LineStrips2D::new([self.points.clone()])
+                .with_colors([colour])
+                .with_radii([0.004])
+                .with_draw_order(25.0),
+        )
+    }
+
+    fn log_points(&self, stream: &RecordingStream) -> Result<()> {
+        log(
+            stream,
+            &self.entity(),
+            &rerun::Points2D::new(self.points.clone())
+                .with_colors(self.colours.clone())
+                .with_radii([0.02])
+                .with_draw_order(15.0),
+        )
+    }
+}
 
 /// One of the three poses drawn, with its trail.
 struct Track {
     entity: &'static str,
     colour: [u8; 3],
-    piece: Vec<[f32; 2]>,
-    pieces: usize,
+    trail: Pieces,
 }
 
 impl Track {
@@ -46,17 +120,19 @@ impl Track {
         Track {
             entity,
             colour,
-            piece: Vec::new(),
-            pieces: 0,
+            trail: Pieces::new(format!("{entity}/trail")),
         }
     }
 
+    /// Logs the footprint at `pose` and adds it to the trail, logging the
+    /// trail when `redraw`.
     fn log(
         &mut self,
         stream: &RecordingStream,
         footprint: &Footprint,
         pose: &Pose2,
         time: f64,
+        redraw: bool,
     ) -> Result<()> {
         let body = footprint_outline(footprint, pose);
         let nose = [[pose.x as f32, pose.y as f32], heading_tip(pose, 0.15)];
@@ -68,21 +144,12 @@ impl Track {
                 .with_radii([0.008])
                 .with_draw_order(30.0),
         )?;
-        let piece = (time / TRAIL_PIECE).floor() as usize;
-        if piece != self.pieces {
-            // Start the next piece where the last one ended, so the trail is unbroken.
-            self.piece = self.piece.last().copied().into_iter().collect();
-            self.pieces = piece;
+        self.trail
+            .push(time, [pose.x as f32, pose.y as f32], self.colour, true);
+        if redraw {
+            self.trail.log_line(stream, self.colour)?;
         }
-        self.piece.push([pose.x as f32, pose.y as f32]);
-        log(
-            stream,
-            &format!("{}/trail/{:04}", self.entity, self.pieces),
-            &rerun::LineStrips2D::new([self.piece.clone()])
-                .with_colors([self.colour])
-                .with_radii([0.004])
-                .with_draw_order(25.0),
-        )
+        Ok(())
     }
 }
 
@@ -97,7 +164,10 @@ pub struct RerunRecorder {
     plan_signature: Option<(usize, usize, f64)>,
     filter_updates: Option<u64>,
     events_seen: usize,
-    readings: usize,
+    readings: Pieces,
+    ticks: u64,
+    next_wheels: f64,
+    last_command: Option<(f64, [f64; 2])>,
     obstacles: std::collections::BTreeMap<String, crate::shapes::Shape>,
 }
 
@@ -127,7 +197,10 @@ impl RerunRecorder {
             plan_signature: None,
             filter_updates: None,
             events_seen: 0,
-            readings: 0,
+            readings: Pieces::new(path::FIELD_READINGS.to_string()),
+            ticks: 0,
+            next_wheels: 0.0,
+            last_command: None,
             obstacles: Default::default(),
         }
     }
@@ -164,26 +237,17 @@ impl RerunRecorder {
     fn magnetometer(&mut self, run: &RunView, b: &crate::msg::MagneticField) -> Result<()> {
         let f = &b.magnetic_field;
         let ut = [f.x * 1e6, f.y * 1e6, f.z * 1e6];
-        for (axis, value) in ["bx", "by", "bz"].iter().zip(ut) {
-            log(
-                &self.stream,
-                &format!("{}/{axis}", path::SERIES_FIELD),
-                &rerun::Scalars::single(value),
-            )?;
-        }
+        log(&self.stream, path::SERIES_FIELD, &rerun::Scalars::new(ut))?;
         let at = Self::belief(run).compose(&self.mag_mount);
-        self.readings += 1;
         let magnitude = (ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]).sqrt();
         let (lo, hi) = READING_SCALE;
-        // One entity per reading, so every reading stays on the map after it is taken.
-        log(
-            &self.stream,
-            &format!("{}/{:06}", path::FIELD_READINGS, self.readings),
-            &rerun::Points2D::new([[at.x as f32, at.y as f32]])
-                .with_colors([colour_scale((magnitude - lo) / (hi - lo))])
-                .with_radii([0.02])
-                .with_draw_order(15.0),
-        )
+        self.readings.push(
+            run.sim.seconds(),
+            [at.x as f32, at.y as f32],
+            colour_scale((magnitude - lo) / (hi - lo)),
+            false,
+        );
+        Ok(())
     }
 
     fn poses(&mut self, run: &RunView) -> Result<()> {
@@ -191,11 +255,16 @@ impl RerunRecorder {
         let truth = run.sim.truth().pose;
         let belief = Self::belief(run);
         let poses = [truth, run.odometry, belief];
+        let redraw = self.ticks.is_multiple_of(REDRAW_EVERY);
+        self.ticks += 1;
         for (track, pose) in self.tracks.iter_mut().zip(poses) {
             if track.entity == path::ESTIMATE && run.mission.is_none() {
                 continue;
             }
-            track.log(&self.stream, &self.footprint, &pose, time)?;
+            track.log(&self.stream, &self.footprint, &pose, time, redraw)?;
+        }
+        if redraw && !self.readings.points.is_empty() {
+            self.readings.log_points(&self.stream)?;
         }
         let Some(mission) = run.mission else {
             return Ok(());
@@ -204,13 +273,8 @@ impl RerunRecorder {
         let heading_error = crate::pose::angle_diff(belief.yaw, truth.yaw).abs();
         log(
             &self.stream,
-            &format!("{}/position_m", path::SERIES_ERROR),
-            &rerun::Scalars::single(position_error),
-        )?;
-        log(
-            &self.stream,
-            &format!("{}/heading_rad", path::SERIES_ERROR),
-            &rerun::Scalars::single(heading_error),
+            path::SERIES_ERROR,
+            &rerun::Scalars::new([position_error, heading_error]),
         )?;
         let c = mission.localizer().estimate().covariance;
         log(
@@ -370,6 +434,13 @@ impl RunObserver for RerunRecorder {
             .map_err(super::rerun_error)?;
         let grid = world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
         log_world(&self.stream, run.world, &grid, robot.mag_mount.z)?;
+        for (entity, names) in SERIES_NAMES {
+            log_static(
+                &self.stream,
+                entity,
+                &rerun::SeriesLines::new().with_names(names.iter().copied()),
+            )?;
+        }
         self.stream.set_duration_secs("sim_time", 0.0);
         log(
             &self.stream,
@@ -399,17 +470,21 @@ impl RunObserver for RerunRecorder {
         }
     }
 
+    /// Logs a command when it changes, and at most at 10 Hz while it holds.
     fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        let value = [cmd.linear.x, cmd.angular.z];
+        if self
+            .last_command
+            .is_some_and(|(at, last)| last == value && time < at + POSE_PERIOD)
+        {
+            return Ok(());
+        }
+        self.last_command = Some((time, value));
         self.stream.set_duration_secs("sim_time", time);
         log(
             &self.stream,
-            &format!("{}/linear", path::SERIES_COMMAND),
-            &rerun::Scalars::single(cmd.linear.x),
-        )?;
-        log(
-            &self.stream,
-            &format!("{}/angular", path::SERIES_COMMAND),
-            &rerun::Scalars::single(cmd.angular.z),
+            path::SERIES_COMMAND,
+            &rerun::Scalars::new(value),
         )
     }
 
@@ -420,14 +495,13 @@ impl RunObserver for RerunRecorder {
             match m {
                 Message::Scan(s) => self.scan(run, s)?,
                 Message::Mag(b) => self.magnetometer(run, b)?,
-                Message::Joints(j) => {
-                    for (name, v) in ["left", "right"].iter().zip(&j.velocity) {
-                        log(
-                            &self.stream,
-                            &format!("{}/{name}", path::SERIES_WHEELS),
-                            &rerun::Scalars::single(*v),
-                        )?;
-                    }
+                Message::Joints(j) if time + 1e-9 >= self.next_wheels => {
+                    self.next_wheels += POSE_PERIOD;
+                    log(
+                        &self.stream,
+                        path::SERIES_WHEELS,
+                        &rerun::Scalars::new(j.velocity.iter().copied()),
+                    )?;
                 }
                 _ => {}
             }
@@ -443,6 +517,14 @@ impl RunObserver for RerunRecorder {
 
     fn finish(&mut self, run: &RunView, report: &Report) -> Result<()> {
         self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        for track in &self.tracks {
+            if !track.trail.points.is_empty() {
+                track.trail.log_line(&self.stream, track.colour)?;
+            }
+        }
+        if !self.readings.points.is_empty() {
+            self.readings.log_points(&self.stream)?;
+        }
         for e in &report.expectations {
             let (level, word) = if e.passed {
                 (rerun::TextLogLevel::INFO, "passed")
