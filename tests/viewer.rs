@@ -157,3 +157,30 @@ fn connect_rejects_an_address_that_is_not_a_viewer() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("--connect ftp://example"), "{stderr}");
 }
+
+#[test]
+fn connect_to_an_address_where_no_viewer_listens_is_a_clear_error_before_the_run() {
+    // Bind a port, then free it: nothing listens there now.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let out = Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .current_dir(root())
+        .args([
+            "run",
+            "scenarios/station_to_door_amcl.toml",
+            "--connect",
+            &url,
+        ])
+        .output()
+        .expect("navtwin runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!("no viewer listening at 127.0.0.1:{port}")),
+        "{stderr}"
+    );
+    assert!(out.stdout.is_empty(), "nothing ran");
+}

@@ -2,9 +2,12 @@
 //! already running — any of them at once. Everything that can fail on the
 //! user's input is checked before the run starts.
 
+use std::net::{TcpStream, ToSocketAddrs};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use rerun::RecordingStream;
+use rerun::external::re_uri::ProxyUri;
 use rerun::sink::{FileSink, GrpcSink, LogSink};
 
 use crate::error::{Error, Result, check_writable};
@@ -51,7 +54,7 @@ impl Destinations {
             )));
         }
         if let Some(url) = &self.connect {
-            proxy_uri(url)?;
+            check_listening(url, &proxy_uri(url)?)?;
         }
         Ok(())
     }
@@ -89,9 +92,12 @@ impl Destinations {
 
     /// Flushes the stream and gives the `.rrd` its final name.
     pub fn finish(&self, stream: RecordingStream) -> Result<()> {
-        stream
-            .flush_blocking()
-            .map_err(|e| Error::Request(format!("cannot flush the recording: {e}")))?;
+        stream.flush_with_timeout(FLUSH_TIMEOUT).map_err(|e| {
+            Error::Request(format!(
+                "the recording was not taken within {} s: {e}",
+                FLUSH_TIMEOUT.as_secs()
+            ))
+        })?;
         drop(stream);
         if let Some(path) = &self.rrd {
             let partial = partial_path(path);
@@ -109,6 +115,37 @@ impl Destinations {
     }
 }
 
+/// How long the end of a run waits for the viewers to take the recording.
+const FLUSH_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// How long `--connect` waits for the viewer to answer before the run.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Fails unless something listens at the viewer's address (a stream to no
+/// one would wait for it forever).
+fn check_listening(url: &str, uri: &ProxyUri) -> Result<()> {
+    let host = uri.origin.host.to_string();
+    let port = uri.origin.port;
+    let unreachable = |why: String| {
+        Error::Request(format!(
+            "--connect {url}: no viewer listening at {host}:{port} ({why}); start one with \
+             `rerun`, or use --spawn or --rrd FILE"
+        ))
+    };
+    let host_for_lookup = host.trim_start_matches('[').trim_end_matches(']');
+    let addresses = (host_for_lookup, port)
+        .to_socket_addrs()
+        .map_err(|e| unreachable(e.to_string()))?;
+    let mut last = String::from("no address");
+    for address in addresses {
+        match TcpStream::connect_timeout(&address, CONNECT_TIMEOUT) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = e.to_string(),
+        }
+    }
+    Err(unreachable(last))
+}
+
 /// The name an `.rrd` is written under while the run goes.
 fn partial_path(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
@@ -117,7 +154,7 @@ fn partial_path(path: &Path) -> PathBuf {
 }
 
 /// Parses a viewer address such as [`DEFAULT_URL`].
-fn proxy_uri(url: &str) -> Result<rerun::external::re_uri::ProxyUri> {
+fn proxy_uri(url: &str) -> Result<ProxyUri> {
     match url.parse::<rerun::external::re_uri::RedapUri>() {
         Ok(rerun::external::re_uri::RedapUri::Proxy(uri)) => Ok(uri),
         Ok(_) => Err(Error::Request(format!(
