@@ -27,6 +27,7 @@ pub mod kernel; // SE + constant hyperparameters, bounds, start points
 pub mod lbfgs; // box-bounded L-BFGS
 pub mod linalg; // blocked Cholesky and inverses on dgemm
 pub mod memory; // exact byte accounting of model matrices
+pub mod readings; // the survey readings file (CSV)
 pub mod reduced; // reduced-rank per-axis model (Solin & Särkkä)
 pub mod stats; // streamed sufficient statistics Φᵀ Φ, Φᵀ y, yᵀ y
 
