@@ -9,6 +9,16 @@
 //! `MAGMAP_BENCH=<name>`), which prints one JSON line; the parent prints a
 //! table. Run: `cargo bench --bench magmap` (all) or
 //! `MAGMAP_BENCH=curl-free-22k cargo bench --bench magmap`.
+//!
+//! Peak memory is measured twice: the model's own counted matrices
+//! (`FitReport::peak_bytes`, exact) and the child process's peak resident
+//! set (`VmHWM` of /proc/self/status, read after the fit and prediction),
+//! which includes the survey, the test points and the allocator's slack.
+//!
+//! `MAGMAP_EXPORT=DIR` makes `individual-2k` also write its training data
+//! (`DIR/train_2k.csv`) and its unseen test points with the true field
+//! (`DIR/test_unseen.csv`), columns x, y, bx, by, bz (m, µT), for
+//! `benches/sklearn_reference.py`.
 
 #[path = "../tests/magmap_data/mod.rs"]
 mod magmap_data;
@@ -114,6 +124,9 @@ fn run(name: &str) -> String {
                 NOISE_UT,
                 1,
             );
+            if let Ok(dir) = std::env::var("MAGMAP_EXPORT") {
+                export(std::path::Path::new(&dir), &s, &test, &truth);
+            }
             let opt = ExactOptions::default();
             if name == "joint-2k" {
                 (2000, Box::new(JointGp::fit(&s, &opt).expect("fit")))
@@ -186,6 +199,24 @@ fn run(name: &str) -> String {
             .collect::<Vec<_>>()
             .join(" "),
     )
+}
+
+/// Writes the training samples and the test points with their truth as
+/// CSV (x, y, bx, by, bz) into `dir`.
+fn export(dir: &std::path::Path, train: &[Sample], test: &[Vector2<f64>], truth: &[Vector3<f64>]) {
+    use std::fmt::Write as _;
+    let table = |rows: &mut dyn Iterator<Item = (Vector2<f64>, Vector3<f64>)>| {
+        let mut s = String::from("x,y,bx,by,bz\n");
+        for (p, b) in rows {
+            let _ = writeln!(s, "{},{},{},{},{}", p.x, p.y, b.x, b.y, b.z);
+        }
+        s
+    };
+    std::fs::create_dir_all(dir).expect("export folder");
+    let train = table(&mut train.iter().map(|s| (s.position, s.field)));
+    let test = table(&mut test.iter().copied().zip(truth.iter().copied()));
+    std::fs::write(dir.join("train_2k.csv"), train).expect("train_2k.csv");
+    std::fs::write(dir.join("test_unseen.csv"), test).expect("test_unseen.csv");
 }
 
 fn boxed(m: Box<dyn StreamingModel>) -> Box<dyn FieldModel> {

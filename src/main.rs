@@ -60,6 +60,8 @@ enum Command {
     },
     /// Run a sweep of scenario parameters (or merge shard outputs).
     Sweep(SweepArgs),
+    /// Fit a magnetic field map on a survey, predict it and score it (or --study).
+    Magmap(MagmapArgs),
     /// Print the model derived from a robot URDF.
     Robot {
         /// The URDF file (its parameters file sits beside it).
@@ -147,6 +149,124 @@ struct PlanArgs {
     png: Option<PathBuf>,
     #[command(flatten)]
     grid: GridArgs,
+}
+
+/// `navtwin magmap`.
+#[derive(clap::Args)]
+struct MagmapArgs {
+    /// The survey readings file (CSV; columns in the README).
+    survey: PathBuf,
+    /// The world: its box bounds the readings, its free cells are the map and
+    /// its field is the truth.
+    #[arg(long, required_unless_present = "at")]
+    world: Option<PathBuf>,
+    /// individual, joint, reduced-rank or curl-free (--study: all four unless given).
+    #[arg(long, required_unless_present = "study")]
+    model: Option<String>,
+    /// Basis functions m of the reduced-rank models.
+    #[arg(long)]
+    basis: Option<usize>,
+    /// Write the map (CSV) here; with --study, the folder of the study's outputs.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Draw data, extrapolated field and predictive std per axis and |B| (PNG).
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Predict at the points of this CSV (columns x, y) instead of the world's grid.
+    #[arg(long)]
+    at: Option<PathBuf>,
+    /// Seed of the random hold-out (and of the study's subsamples).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The magnetometer's x in base_link, m, for readings without sensor_x/sensor_y
+    /// (the Waffle Pi's mag_link is 0.18 m behind base_link).
+    #[arg(long, default_value_t = -0.18, allow_hyphen_values = true)]
+    mount_x: f64,
+    /// The robot URDF whose magnetometer height the true field is taken at.
+    #[arg(long, default_value = "robots/turtlebot3_waffle_pi.urdf")]
+    robot: PathBuf,
+    /// Fit each model on growing subsamples and write study.csv and figures to --out.
+    #[arg(long, requires_all = ["out", "world"])]
+    study: bool,
+    /// Training sizes of the study, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = navtwin::magmap::study::DEFAULT_SIZES)]
+    sizes: Vec<usize>,
+}
+
+fn magmap(args: MagmapArgs) -> Result<()> {
+    use navtwin::magmap::evaluate::{self, MapRequest, Target};
+    use navtwin::magmap::select::ModelKind;
+    use navtwin::magmap::{map_file, readings, study};
+    let model: Option<ModelKind> = args.model.as_deref().map(str::parse).transpose()?;
+    for path in [&args.png, &args.out].into_iter().flatten() {
+        if !args.study {
+            navtwin::error::check_writable(path)?;
+        }
+    }
+    let mount = nalgebra::Vector2::new(args.mount_x, 0.0);
+    let survey = readings::read_readings(&args.survey, mount)?;
+    let world = args.world.as_deref().map(World::load).transpose()?;
+    let height = match &world {
+        Some(_) => RobotModel::load(&args.robot)?.mag_mount.z,
+        None => 0.0,
+    };
+    if args.study {
+        let (Some(world), Some(out)) = (&world, &args.out) else {
+            return Err(Error::Request("--study needs --world and --out".into()));
+        };
+        let req = study::StudyRequest {
+            world,
+            sensor_height: height,
+            models: model.map_or(ModelKind::ALL.to_vec(), |m| vec![m]),
+            sizes: args.sizes.clone(),
+            seed: args.seed,
+            basis: args.basis,
+        };
+        let result = study::run(&args.survey, &survey, &req)?;
+        study::write(out, &result)?;
+        if args.json {
+            say(&serde_json::to_string_pretty(&result)
+                .map_err(|e| Error::Request(e.to_string()))?);
+        } else {
+            say(study::table(&result).trim_end());
+            say(&format!(
+                "{} readings outside the world's box dropped; wrote {}/study.csv, mse_x.png, mse_y.png, mse_z.png, memory.png, time.png",
+                result.dropped_outside,
+                out.display()
+            ));
+        }
+        return Ok(());
+    }
+    let kind = model.ok_or_else(|| Error::Request("--model is required".into()))?;
+    let at = args.at.as_deref().map(map_file::read_points).transpose()?;
+    let target = match (&at, &world) {
+        (Some(points), w) => Target::Points(points, w.as_ref()),
+        (None, Some(w)) => Target::Grid(w),
+        (None, None) => return Err(Error::Request("give --world or --at".into())),
+    };
+    let req = MapRequest {
+        kind,
+        basis: args.basis,
+        seed: args.seed,
+        sensor_height: height,
+        target,
+    };
+    let (report, map) = evaluate::evaluate(&args.survey, &survey, &req)?;
+    if let Some(path) = &args.out {
+        map_file::write_map(path, &map.points, &map.prediction)?;
+    }
+    if let Some(path) = &args.png {
+        navtwin::viz::field_figure::draw(path, kind.name(), &survey, &map)?;
+    }
+    if args.json {
+        say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
+    } else {
+        say(report.table().trim_end());
+    }
+    Ok(())
 }
 
 /// `navtwin sweep`.
@@ -301,6 +421,7 @@ fn run(cli: Cli) -> Result<Outcome> {
         }
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
+        Command::Magmap(args) => magmap(args).map(|()| Outcome::Passed),
         Command::Map { world, out, grid } => {
             let (world, _, cells) =
                 request::load_grid(&world, &grid.robot, grid.resolution, grid.inflation()?)?;

@@ -19,6 +19,47 @@ pub struct IndividualGp {
     report: FitReport,
 }
 
+/// The readings of one axis: positions (metres) and values (µT).
+#[derive(Debug, Clone, Copy)]
+pub struct AxisData<'a> {
+    /// Sensor positions in the map frame, metres.
+    pub positions: &'a [Vector2<f64>],
+    /// The axis's readings at those positions, µT (same length).
+    pub values: &'a [f64],
+}
+
+/// Checks one axis's readings: equal lengths, finite, at least `needed`.
+fn check_axis(a: &AxisData, needed: usize) -> Result<(), MagmapError> {
+    if a.positions.len() != a.values.len() {
+        return Err(MagmapError::BadOption(format!(
+            "{} positions for {} values",
+            a.positions.len(),
+            a.values.len()
+        )));
+    }
+    for (index, (p, v)) in a.positions.iter().zip(a.values).enumerate() {
+        if !p.iter().all(|x| x.is_finite()) {
+            return Err(MagmapError::NotFinite {
+                index,
+                what: "position",
+            });
+        }
+        if !v.is_finite() {
+            return Err(MagmapError::NotFinite {
+                index,
+                what: "field",
+            });
+        }
+    }
+    if a.values.len() < needed {
+        return Err(MagmapError::TooFewPoints {
+            got: a.values.len(),
+            needed,
+        });
+    }
+    Ok(())
+}
+
 /// Per-axis sample means and the centred targets of one axis (n × 1).
 pub(crate) fn centred(samples: &[Sample]) -> (Vector3<f64>, [DMatrix<f64>; 3]) {
     let n = samples.len().max(1) as f64;
@@ -33,20 +74,45 @@ impl IndividualGp {
     /// of each axis is its sample mean plus the constant kernel's part.
     pub fn fit(samples: &[Sample], opt: &ExactOptions) -> Result<IndividualGp, MagmapError> {
         check_samples(samples, 4)?;
+        let pos: Vec<Vector2<f64>> = samples.iter().map(|s| s.position).collect();
+        let values: [Vec<f64>; 3] =
+            std::array::from_fn(|c| samples.iter().map(|s| s.field[c]).collect());
+        let axis = |c: usize| AxisData {
+            positions: &pos,
+            values: &values[c],
+        };
+        IndividualGp::fit_axes([axis(0), axis(1), axis(2)], opt)
+    }
+
+    /// Fits each axis on its own readings (e.g. z at every heading, x and y
+    /// only where they were kept), as [`IndividualGp::fit`] does.
+    pub fn fit_axes(axes: [AxisData; 3], opt: &ExactOptions) -> Result<IndividualGp, MagmapError> {
+        for a in &axes {
+            check_axis(a, 4)?;
+        }
         let t0 = Instant::now();
         let meter = MemMeter::new();
-        let pos: Vec<Vector2<f64>> = samples.iter().map(|s| s.position).collect();
-        let (offset, ys) = centred(samples);
-        let fit_axis = |y: &DMatrix<f64>| -> Result<(ExactPosterior, f64, usize), MagmapError> {
+        let offset = Vector3::from_fn(|c, _| {
+            let v = axes[c].values;
+            v.iter().sum::<f64>() / v.len() as f64
+        });
+        let fit_axis = |c: usize| -> Result<(ExactPosterior, f64, usize), MagmapError> {
+            let a = &axes[c];
+            let y = DMatrix::from_fn(a.values.len(), 1, |i, _| a.values[i] - offset[c]);
             let (params, nll, evals) = match opt.fixed {
                 Some(p) => (p, f64::NAN, 0),
-                None => exact::optimise(&pos, y, opt, &meter),
+                None => exact::optimise(a.positions, &y, opt, &meter),
             };
-            Ok((ExactPosterior::new(&pos, y, &params, &meter)?, nll, evals))
+            Ok((
+                ExactPosterior::new(a.positions, &y, &params, &meter)?,
+                nll,
+                evals,
+            ))
         };
         let results: Vec<Result<(ExactPosterior, f64, usize), MagmapError>> = if opt.parallel {
+            let fit_axis = &fit_axis;
             std::thread::scope(|s| {
-                let handles: Vec<_> = ys.iter().map(|y| s.spawn(|| fit_axis(y))).collect();
+                let handles: Vec<_> = (0..3).map(|c| s.spawn(move || fit_axis(c))).collect();
                 handles
                     .into_iter()
                     .map(|h| {
@@ -56,10 +122,10 @@ impl IndividualGp {
                     .collect()
             })
         } else {
-            ys.iter().map(fit_axis).collect()
+            (0..3).map(fit_axis).collect()
         };
         let mut report = FitReport::default();
-        let mut axes = Vec::with_capacity(3);
+        let mut posteriors = Vec::with_capacity(3);
         for (c, r) in results.into_iter().enumerate() {
             let (post, nll, evals) = r?;
             if post.jitter > 0.0 {
@@ -71,14 +137,14 @@ impl IndividualGp {
             }
             report.evaluations += evals;
             report.neg_log_likelihood += nll;
-            axes.push(post);
+            posteriors.push(post);
         }
         report.fit_seconds = t0.elapsed().as_secs_f64();
         report.peak_bytes = meter.peak();
         report.model_bytes = meter.current();
         Ok(IndividualGp {
             offset,
-            axes,
+            axes: posteriors,
             report,
         })
     }

@@ -20,16 +20,21 @@
 pub mod basis; // Laplace eigenfunctions on a box and the SE spectral density
 pub mod curlfree; // scalar-potential (curl-free) reduced-rank model
 pub mod error; // what a fit can report as an error
+pub mod evaluate; // fit a survey, predict a map, score it on the truth and held-out splits
 pub mod exact; // exact SE + constant GP: likelihood, gradient, posterior
 pub mod individual; // one exact GP per axis
 pub mod joint; // one exact GP shared by the three axes
 pub mod kernel; // SE + constant hyperparameters, bounds, start points
 pub mod lbfgs; // box-bounded L-BFGS
 pub mod linalg; // blocked Cholesky and inverses on dgemm
+pub mod map_file; // --at points in, predicted map out (CSV)
 pub mod memory; // exact byte accounting of model matrices
 pub mod readings; // the survey readings file (CSV)
 pub mod reduced; // reduced-rank per-axis model (Solin & Särkkä)
+pub mod select; // a model by name, fitted on survey readings
+pub mod split; // random and path-segment hold-out splits
 pub mod stats; // streamed sufficient statistics Φᵀ Φ, Φᵀ y, yᵀ y
+pub mod study; // models against training size (the thesis's Figures 48–50)
 
 use nalgebra::{Vector2, Vector3};
 

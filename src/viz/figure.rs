@@ -74,14 +74,18 @@ pub fn map_chart<'a, 'b>(
     area: &'a Canvas<'b>,
     grid: &OccupancyGrid,
     caption: &str,
-) -> Result<
-    ChartContext<
-        'a,
-        BitMapBackend<'b>,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-> {
+) -> Result<XyChart<'a, 'b>> {
     let (xs, ys) = grid_extent(grid);
+    extent_chart(area, xs, ys, caption)
+}
+
+/// A map-frame chart over `xs × ys` metres, with axes in metres and a caption.
+pub fn extent_chart<'a, 'b>(
+    area: &'a Canvas<'b>,
+    xs: std::ops::Range<f64>,
+    ys: std::ops::Range<f64>,
+    caption: &str,
+) -> Result<XyChart<'a, 'b>> {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 16))
         .margin(8)

@@ -211,3 +211,51 @@ pub fn cpu_seconds() -> Option<f64> {
     let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
     Some(ticks / 100.0)
 }
+
+/// A survey of `world` as the robot would record it: base_link driven along
+/// a lawnmower (passes `spacing` apart, a reading every `step` metres,
+/// heading along the pass), the sensor at pose ⊕ (−0.18, 0) m at height
+/// `z`, the true field there with white noise `noise` µT, 10 readings a
+/// second. The estimated pose is the true one.
+pub fn survey_readings(
+    world: &World,
+    spacing: f64,
+    step: f64,
+    z: f64,
+    noise: f64,
+    seed: u64,
+) -> Vec<navtwin::magmap::readings::SurveyReading> {
+    use navtwin::magmap::readings::{SurveyReading, TruePose, sensor_position};
+    use navtwin::pose::Pose2;
+    let mask = FreeMask::new(world, 0.05, 0.3);
+    let (path, rows) = lawnmower(&mask, spacing, step);
+    let mount = Vector2::new(-0.18, 0.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    path.iter()
+        .zip(&rows)
+        .enumerate()
+        .map(|(i, (p, row))| {
+            let heading = if row % 2 == 0 {
+                0.0
+            } else {
+                std::f64::consts::PI
+            };
+            let pose = Pose2::new(p.x, p.y, heading);
+            let sensor = sensor_position(&pose, mount);
+            let b = field_ut(&world.field, sensor, z)
+                + Vector3::from_fn(|_, _| {
+                    let g: f64 = StandardNormal.sample(&mut rng);
+                    g * noise
+                });
+            SurveyReading {
+                time: 0.1 * i as f64,
+                pose,
+                sensor,
+                bx: Some(b.x),
+                by: Some(b.y),
+                bz: b.z,
+                truth: Some(TruePose { pose, sensor }),
+            }
+        })
+        .collect()
+}

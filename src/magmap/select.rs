@@ -1,0 +1,245 @@
+//! Builds a model by name and fits it on survey readings, choosing which
+//! readings each axis learns from.
+//!
+//! A survey in `thesis_mode` keeps x and y only at heading 0, z at every
+//! heading. The per-axis models (individual, reduced-rank) then learn z from
+//! every reading and x, y from the readings that have them; the joint and
+//! curl-free models couple the axes, so they use the complete readings only.
+
+use std::str::FromStr;
+
+use nalgebra::{Vector2, Vector3};
+
+use super::curlfree::{CurlFreeGp, CurlFreeOptions};
+use super::exact::ExactOptions;
+use super::individual::{AxisData, IndividualGp};
+use super::joint::JointGp;
+use super::readings::SurveyReading;
+use super::reduced::{ReducedOptions, ReducedRankGp};
+use super::{FieldModel, FitReport, MagmapError, Prediction, Sample};
+use crate::error::Error;
+
+/// The four models by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelKind {
+    /// One exact GP per axis.
+    Individual,
+    /// One exact GP shared by the three axes.
+    Joint,
+    /// The per-axis model in reduced-rank form.
+    ReducedRank,
+    /// The curl-free scalar-potential model, reduced-rank.
+    CurlFree,
+}
+
+impl ModelKind {
+    /// All four, in the order of the CLI's help.
+    pub const ALL: [ModelKind; 4] = [
+        ModelKind::Individual,
+        ModelKind::Joint,
+        ModelKind::ReducedRank,
+        ModelKind::CurlFree,
+    ];
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Individual => "individual",
+            ModelKind::Joint => "joint",
+            ModelKind::ReducedRank => "reduced-rank",
+            ModelKind::CurlFree => "curl-free",
+        }
+    }
+
+    /// Whether the model is an exact GP (O(n²) memory, O(n³) time).
+    pub fn is_exact(self) -> bool {
+        matches!(self, ModelKind::Individual | ModelKind::Joint)
+    }
+
+    /// Whether each axis is its own GP, so an axis can learn from readings
+    /// the others lack.
+    pub fn per_axis(self) -> bool {
+        matches!(self, ModelKind::Individual | ModelKind::ReducedRank)
+    }
+
+    /// The basis size used when none is given (reduced-rank models only).
+    pub fn default_basis(self) -> Option<usize> {
+        match self {
+            ModelKind::ReducedRank => Some(ReducedOptions::default().basis),
+            ModelKind::CurlFree => Some(CurlFreeOptions::default().basis),
+            _ => None,
+        }
+    }
+}
+
+impl FromStr for ModelKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        ModelKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                Error::Request(format!(
+                    "--model {s}: expected one of individual, joint, reduced-rank, curl-free"
+                ))
+            })
+    }
+}
+
+/// What to fit: the model, its basis size and the domain of the
+/// reduced-rank basis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSpec {
+    /// Which model.
+    pub kind: ModelKind,
+    /// Basis size m of the reduced-rank models (`None`: the default).
+    pub basis: Option<usize>,
+    /// The rectangle (min, max) the reduced-rank basis covers, metres
+    /// (the models add their own margin).
+    pub domain: (Vector2<f64>, Vector2<f64>),
+}
+
+/// How many readings each axis learns from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct AxisCounts {
+    /// Readings that x and y learn from.
+    pub xy: usize,
+    /// Readings that z learns from.
+    pub z: usize,
+}
+
+impl ModelSpec {
+    /// How many readings of `readings` the axes of this model learn from.
+    pub fn counts(&self, readings: &[SurveyReading]) -> AxisCounts {
+        let complete = readings.iter().filter(|r| r.field().is_some()).count();
+        AxisCounts {
+            xy: complete,
+            z: if self.kind.per_axis() {
+                readings.len()
+            } else {
+                complete
+            },
+        }
+    }
+
+    /// Fits the model on `readings` at their estimated sensor positions.
+    pub fn fit(&self, readings: &[SurveyReading]) -> Result<Box<dyn FieldModel>, MagmapError> {
+        let complete: Vec<Sample> = readings.iter().filter_map(|r| r.sample()).collect();
+        let partial = complete.len() < readings.len();
+        let (lo, hi) = self.domain;
+        let reduced = ReducedOptions {
+            basis: self.basis.unwrap_or(ReducedOptions::default().basis),
+            ..ReducedOptions::default()
+        };
+        Ok(match self.kind {
+            ModelKind::Individual if partial => {
+                let xy: Vec<Vector2<f64>> = complete.iter().map(|s| s.position).collect();
+                let z: Vec<Vector2<f64>> = readings.iter().map(|r| r.sensor).collect();
+                let v: [Vec<f64>; 2] =
+                    std::array::from_fn(|c| complete.iter().map(|s| s.field[c]).collect());
+                let vz: Vec<f64> = readings.iter().map(|r| r.bz).collect();
+                Box::new(IndividualGp::fit_axes(
+                    [
+                        AxisData {
+                            positions: &xy,
+                            values: &v[0],
+                        },
+                        AxisData {
+                            positions: &xy,
+                            values: &v[1],
+                        },
+                        AxisData {
+                            positions: &z,
+                            values: &vz,
+                        },
+                    ],
+                    &ExactOptions::default(),
+                )?)
+            }
+            ModelKind::Individual => {
+                Box::new(IndividualGp::fit(&complete, &ExactOptions::default())?)
+            }
+            ModelKind::Joint => Box::new(JointGp::fit(&complete, &ExactOptions::default())?),
+            ModelKind::ReducedRank if partial => {
+                let xy = ReducedRankGp::fit(&complete, lo, hi, &reduced)?;
+                // z from every reading; the copies of z in x and y are not used.
+                let zs: Vec<Sample> = readings
+                    .iter()
+                    .map(|r| Sample {
+                        position: r.sensor,
+                        field: Vector3::repeat(r.bz),
+                    })
+                    .collect();
+                let z = ReducedRankGp::fit(&zs, lo, hi, &reduced)?;
+                Box::new(SplitAxes::new(Box::new(xy), Box::new(z)))
+            }
+            ModelKind::ReducedRank => Box::new(ReducedRankGp::fit(&complete, lo, hi, &reduced)?),
+            ModelKind::CurlFree => {
+                let opt = CurlFreeOptions {
+                    basis: self.basis.unwrap_or(CurlFreeOptions::default().basis),
+                    ..CurlFreeOptions::default()
+                };
+                Box::new(CurlFreeGp::fit(&complete, lo, hi, &opt)?)
+            }
+        })
+    }
+}
+
+/// A per-axis model made of two fits: x and y from one, z from the other.
+struct SplitAxes {
+    xy: Box<dyn FieldModel>,
+    z: Box<dyn FieldModel>,
+    report: FitReport,
+}
+
+impl SplitAxes {
+    fn new(xy: Box<dyn FieldModel>, z: Box<dyn FieldModel>) -> SplitAxes {
+        let (a, b) = (xy.report(), z.report());
+        let mut warnings: Vec<String> =
+            a.warnings.iter().map(|w| format!("x/y fit: {w}")).collect();
+        warnings.extend(b.warnings.iter().map(|w| format!("z fit: {w}")));
+        let report = FitReport {
+            fit_seconds: a.fit_seconds + b.fit_seconds,
+            // The x/y model is kept while the z model is fitted.
+            peak_bytes: a.peak_bytes.max(a.model_bytes + b.peak_bytes),
+            model_bytes: a.model_bytes + b.model_bytes,
+            // Each fit's likelihood sums its three axes; there is no per-axis split.
+            neg_log_likelihood: f64::NAN,
+            evaluations: a.evaluations + b.evaluations,
+            warnings,
+        };
+        SplitAxes { xy, z, report }
+    }
+}
+
+impl FieldModel for SplitAxes {
+    fn name(&self) -> &'static str {
+        self.xy.name()
+    }
+
+    fn predict(&self, points: &[Vector2<f64>]) -> Prediction {
+        let mut out = self.xy.predict(points);
+        let z = self.z.predict(points);
+        for (i, (m, v)) in z.mean.iter().zip(&z.variance).enumerate() {
+            out.mean[i].z = m.z;
+            out.variance[i].z = v.z;
+        }
+        out
+    }
+
+    fn hyperparameters(&self) -> Vec<(String, f64)> {
+        let keep = |m: &dyn FieldModel, axes: &[&str]| -> Vec<(String, f64)> {
+            m.hyperparameters()
+                .into_iter()
+                .filter(|(k, _)| axes.iter().any(|a| k.starts_with(a)))
+                .collect()
+        };
+        let mut v = keep(&*self.xy, &["x.", "y."]);
+        v.extend(keep(&*self.z, &["z."]));
+        v
+    }
+
+    fn report(&self) -> &FitReport {
+        &self.report
+    }
+}
