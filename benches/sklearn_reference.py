@@ -6,7 +6,8 @@ RBF * constant + constant + white noise (the thesis's scikit-learn model, the
 same SE + constant + Gaussian-noise model as navtwin's `individual`), with
 L-BFGS-B hyperparameter optimisation, on the n = 2,000 survey that
 `benches/magmap.rs` exports, and prints the fit time, the MSE on the unseen
-test points and the process's peak resident memory as one JSON line.
+test points (fit and prediction, wall and CPU seconds) and the process's peak
+resident memory as one JSON line.
 
     MAGMAP_EXPORT=target/magmap-bench MAGMAP_BENCH=individual-2k \\
         cargo bench --bench magmap
@@ -47,7 +48,7 @@ def main():
     x, y = train[:, :2], train[:, 2:]
     xt, yt = test[:, :2], test[:, 2:]
     base = peak_mb()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     preds, kernels = [], []
     for c in range(3):
         kernel = (
@@ -62,7 +63,7 @@ def main():
         gp.fit(x, y[:, c] - mean)
         preds.append(gp.predict(xt) + mean)
         kernels.append(str(gp.kernel_))
-    fit_s = time.perf_counter() - t0
+    fit_s, cpu_s = time.perf_counter() - t0, time.process_time() - c0
     mse = [float(np.mean((preds[c] - yt[:, c]) ** 2)) for c in range(3)]
     print(
         json.dumps(
@@ -71,6 +72,7 @@ def main():
                 "n": int(len(x)),
                 "restarts": args.restarts,
                 "fit_s": round(fit_s, 2),
+                "cpu_s": round(cpu_s, 2),
                 "process_peak_mb": round(peak_mb(), 1),
                 "peak_above_data_mb": round(peak_mb() - base, 1),
                 "mse_unseen": [round(m, 3) for m in mse],

@@ -624,3 +624,60 @@ fn duplicates_and_single_points_give_finite_maps() {
         }
     );
 }
+
+#[test]
+fn per_axis_models_learn_z_from_every_reading_and_xy_where_kept() {
+    use navtwin::magmap::readings::SurveyReading;
+    use navtwin::magmap::select::{ModelKind, ModelSpec};
+    use navtwin::pose::Pose2;
+    let field = dipole_field();
+    let pts = uniform_points(240, 4.0, 30);
+    let samples = survey(&field, &pts, SENSOR_Z, NOISE_UT, 31);
+    // Every other reading keeps z only (the survey's thesis_mode).
+    let readings: Vec<SurveyReading> = samples
+        .iter()
+        .enumerate()
+        .map(|(i, s)| SurveyReading {
+            time: i as f64,
+            pose: Pose2::new(s.position.x, s.position.y, 0.0),
+            sensor: s.position,
+            bx: (i % 2 == 0).then_some(s.field.x),
+            by: (i % 2 == 0).then_some(s.field.y),
+            bz: s.field.z,
+            truth: None,
+        })
+        .collect();
+    let complete: Vec<Sample> = samples.iter().step_by(2).copied().collect();
+    let probe = uniform_points(40, 4.0, 32);
+    let (lo, hi) = (Vector2::zeros(), Vector2::new(4.0, 4.0));
+    for kind in [ModelKind::Individual, ModelKind::ReducedRank] {
+        let spec = ModelSpec {
+            kind,
+            basis: Some(300),
+            domain: (lo, hi),
+        };
+        let counts = spec.counts(&readings);
+        assert_eq!((counts.xy, counts.z), (120, 240));
+        let mixed = spec.fit(&readings).unwrap().predict(&probe);
+        // The same model fitted on the complete readings alone (x, y) and on
+        // every reading (z) gives the same maps, axis by axis.
+        let all: Vec<Sample> = samples.clone();
+        let full = spec.fit_samples(&complete).unwrap().predict(&probe);
+        let every = spec.fit_samples(&all).unwrap().predict(&probe);
+        for i in 0..probe.len() {
+            for c in 0..2 {
+                assert!(
+                    (mixed.mean[i][c] - full.mean[i][c]).abs() < 1e-9,
+                    "{kind:?} axis {c}"
+                );
+                assert!((mixed.variance[i][c] - full.variance[i][c]).abs() < 1e-9);
+            }
+            assert!(
+                (mixed.mean[i].z - every.mean[i].z).abs() < 1e-9,
+                "{kind:?} z: {} vs {}",
+                mixed.mean[i].z,
+                every.mean[i].z
+            );
+        }
+    }
+}

@@ -122,46 +122,32 @@ impl ModelSpec {
         }
     }
 
-    /// Fits the model on `readings` at their estimated sensor positions.
+    /// Fits the model on `readings` at their estimated sensor positions:
+    /// the per-axis models take x, y from the complete readings and z from
+    /// all; the others take the complete readings only.
     pub fn fit(&self, readings: &[SurveyReading]) -> Result<Box<dyn FieldModel>, MagmapError> {
         let complete: Vec<Sample> = readings.iter().filter_map(|r| r.sample()).collect();
-        let partial = complete.len() < readings.len();
+        if complete.len() == readings.len() || !self.kind.per_axis() {
+            return self.fit_samples(&complete);
+        }
         let (lo, hi) = self.domain;
-        let reduced = ReducedOptions {
-            basis: self.basis.unwrap_or(ReducedOptions::default().basis),
-            ..ReducedOptions::default()
-        };
         Ok(match self.kind {
-            ModelKind::Individual if partial => {
+            ModelKind::Individual => {
                 let xy: Vec<Vector2<f64>> = complete.iter().map(|s| s.position).collect();
                 let z: Vec<Vector2<f64>> = readings.iter().map(|r| r.sensor).collect();
                 let v: [Vec<f64>; 2] =
                     std::array::from_fn(|c| complete.iter().map(|s| s.field[c]).collect());
                 let vz: Vec<f64> = readings.iter().map(|r| r.bz).collect();
+                let axis = |positions, values| AxisData { positions, values };
                 Box::new(IndividualGp::fit_axes(
-                    [
-                        AxisData {
-                            positions: &xy,
-                            values: &v[0],
-                        },
-                        AxisData {
-                            positions: &xy,
-                            values: &v[1],
-                        },
-                        AxisData {
-                            positions: &z,
-                            values: &vz,
-                        },
-                    ],
+                    [axis(&xy, &v[0]), axis(&xy, &v[1]), axis(&z, &vz)],
                     &ExactOptions::default(),
                 )?)
             }
-            ModelKind::Individual => {
-                Box::new(IndividualGp::fit(&complete, &ExactOptions::default())?)
-            }
-            ModelKind::Joint => Box::new(JointGp::fit(&complete, &ExactOptions::default())?),
-            ModelKind::ReducedRank if partial => {
-                let xy = ReducedRankGp::fit(&complete, lo, hi, &reduced)?;
+            // The other per-axis model: reduced-rank.
+            _ => {
+                let opt = self.reduced();
+                let xy = ReducedRankGp::fit(&complete, lo, hi, &opt)?;
                 // z from every reading; the copies of z in x and y are not used.
                 let zs: Vec<Sample> = readings
                     .iter()
@@ -170,16 +156,35 @@ impl ModelSpec {
                         field: Vector3::repeat(r.bz),
                     })
                     .collect();
-                let z = ReducedRankGp::fit(&zs, lo, hi, &reduced)?;
+                let z = ReducedRankGp::fit(&zs, lo, hi, &opt)?;
                 Box::new(SplitAxes::new(Box::new(xy), Box::new(z)))
             }
-            ModelKind::ReducedRank => Box::new(ReducedRankGp::fit(&complete, lo, hi, &reduced)?),
+        })
+    }
+
+    fn reduced(&self) -> ReducedOptions {
+        ReducedOptions {
+            basis: self.basis.unwrap_or(ReducedOptions::default().basis),
+            ..ReducedOptions::default()
+        }
+    }
+
+    /// Fits the model on complete samples (every axis at every point).
+    pub fn fit_samples(&self, samples: &[Sample]) -> Result<Box<dyn FieldModel>, MagmapError> {
+        let (lo, hi) = self.domain;
+        let exact = ExactOptions::default();
+        Ok(match self.kind {
+            ModelKind::Individual => Box::new(IndividualGp::fit(samples, &exact)?),
+            ModelKind::Joint => Box::new(JointGp::fit(samples, &exact)?),
+            ModelKind::ReducedRank => {
+                Box::new(ReducedRankGp::fit(samples, lo, hi, &self.reduced())?)
+            }
             ModelKind::CurlFree => {
                 let opt = CurlFreeOptions {
                     basis: self.basis.unwrap_or(CurlFreeOptions::default().basis),
                     ..CurlFreeOptions::default()
                 };
-                Box::new(CurlFreeGp::fit(&complete, lo, hi, &opt)?)
+                Box::new(CurlFreeGp::fit(samples, lo, hi, &opt)?)
             }
         })
     }
