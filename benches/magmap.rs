@@ -74,7 +74,8 @@ fn unseen(
 }
 
 /// `MAGMAP_BASIS` / `MAGMAP_MARGIN` override the reduced-rank models'
-/// basis size and margin (for sizing studies).
+/// basis size and margin, `MAGMAP_RESOLUTION` the curl-free model's
+/// length-scale guard (for sizing studies).
 fn tune_basis(default: usize) -> usize {
     std::env::var("MAGMAP_BASIS")
         .ok()
@@ -82,8 +83,8 @@ fn tune_basis(default: usize) -> usize {
         .unwrap_or(default)
 }
 
-fn tune_margin(default: f64) -> f64 {
-    std::env::var("MAGMAP_MARGIN")
+fn tune(name: &str, default: f64) -> f64 {
+    std::env::var(name)
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
@@ -93,7 +94,7 @@ fn reduced_options(basis: usize) -> ReducedOptions {
     let d = ReducedOptions::default();
     ReducedOptions {
         basis: tune_basis(basis),
-        margin: tune_margin(d.margin),
+        margin: tune("MAGMAP_MARGIN", d.margin),
         ..d
     }
 }
@@ -102,7 +103,8 @@ fn curl_options(basis: usize) -> CurlFreeOptions {
     let d = CurlFreeOptions::default();
     CurlFreeOptions {
         basis: tune_basis(basis),
-        margin: tune_margin(d.margin),
+        margin: tune("MAGMAP_MARGIN", d.margin),
+        resolution_factor: tune("MAGMAP_RESOLUTION", d.resolution_factor),
         ..d
     }
 }
