@@ -74,8 +74,8 @@ fn unseen(
 }
 
 /// `MAGMAP_BASIS` / `MAGMAP_MARGIN` override the reduced-rank models'
-/// basis size and margin, `MAGMAP_RESOLUTION` the curl-free model's
-/// length-scale guard (for sizing studies).
+/// basis size, margin and length-scale guard (`MAGMAP_RESOLUTION`), for
+/// sizing studies.
 fn tune_basis(default: usize) -> usize {
     std::env::var("MAGMAP_BASIS")
         .ok()
@@ -95,6 +95,7 @@ fn reduced_options(basis: usize) -> ReducedOptions {
     ReducedOptions {
         basis: tune_basis(basis),
         margin: tune("MAGMAP_MARGIN", d.margin),
+        resolution_factor: tune("MAGMAP_RESOLUTION", d.resolution_factor),
         ..d
     }
 }

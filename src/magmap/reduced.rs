@@ -38,7 +38,8 @@ pub struct ReducedOptions {
     /// Dirichlet boundary forces the prior to zero on the box's edge).
     pub margin: f64,
     /// Bounds of the hyperparameter search; the length-scale's lower bound
-    /// is raised to what the basis resolves ([`LaplaceBasis::min_length`]).
+    /// is raised to `resolution_factor` times what the basis resolves
+    /// ([`LaplaceBasis::min_length`]).
     pub bounds: SeBounds,
     /// Deterministic restarts of the search.
     pub restarts: usize,
@@ -48,6 +49,10 @@ pub struct ReducedOptions {
     pub fixed: Option<[SeParams; 3]>,
     /// Samples per internal block of design rows.
     pub block: usize,
+    /// The length-scale's lower bound is at least this times the basis's
+    /// resolution. At 1.0 the basis leaves out 2.3 % of the SE prior's
+    /// variance (e^{−(ℓ ω_max)²/2}); at 1.5, 0.02 %.
+    pub resolution_factor: f64,
 }
 
 impl Default for ReducedOptions {
@@ -63,6 +68,7 @@ impl Default for ReducedOptions {
             },
             fixed: None,
             block: 512,
+            resolution_factor: 1.5,
         }
     }
 }
@@ -303,7 +309,10 @@ impl StreamingModel for ReducedRankGp {
         self.post.clear();
         self.offset = Vector3::from_fn(|c, _| self.gram.sum_y[(0, c)] / n as f64);
         let mut bounds = self.opt.bounds;
-        bounds.length.0 = bounds.length.0.max(self.basis.min_length());
+        bounds.length.0 = bounds
+            .length
+            .0
+            .max(self.opt.resolution_factor * self.basis.min_length());
         bounds.length.1 = bounds.length.1.max(bounds.length.0);
         let (lo, hi) = bounds.log_box();
         let mut report = FitReport::default();
