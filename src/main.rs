@@ -259,7 +259,11 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         map_file::write_map(path, &map.points, &map.prediction)?;
     }
     if let Some(path) = &args.png {
-        navtwin::viz::field_figure::draw(path, kind.name(), &survey, &map)?;
+        let shown = match &world {
+            Some(w) => evaluate::inside_world(w, &survey).0,
+            None => survey,
+        };
+        navtwin::viz::field_figure::draw(path, kind.name(), &shown, &map)?;
     }
     if args.json {
         say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);

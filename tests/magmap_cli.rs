@@ -169,9 +169,23 @@ fn at_points_need_no_world() {
     assert_eq!(rows.len(), 3);
     assert_eq!((rows[1][0], rows[1][1]), (2.0, -1.5));
     assert!(report["truth"].is_null());
-    // Without a world the domain is the data's bounding box plus 0.25 m.
+    // Without a world the domain is the bounding box of the sensor
+    // positions and the --at points, plus 0.25 m on every side.
+    let readings = small_survey();
+    let xs = readings.iter().map(|r| r.sensor.x).chain([0.5, 2.0, 3.5]);
+    let ys = readings.iter().map(|r| r.sensor.y).chain([0.0, -1.5, 1.0]);
+    let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let (y0, y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     let d = &report["domain"];
-    assert!(d[0][0].as_f64().unwrap() < -1.0 + 0.18 - 0.25 + 0.1);
+    let got = [&d[0][0], &d[0][1], &d[1][0], &d[1][1]].map(|v| v.as_f64().unwrap());
+    let want = [x0 - 0.25, y0 - 0.25, x1 + 0.25, y1 + 0.25];
+    for (g, w) in got.iter().zip(want) {
+        assert!((g - w).abs() < 1e-9, "domain {got:?}, want {want:?}");
+    }
     // The prediction at (2.0, −1.5), inside the surveyed bedroom, is within
     // 2 µT of the true field there (the map's own std there is far smaller).
     let world = apartment();
