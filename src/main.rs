@@ -191,8 +191,12 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
     use navtwin::sweep::{Sweep, run, shard::Shard};
     if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
         let dirs: Vec<&std::path::Path> = dirs.iter().map(|d| d.as_path()).collect();
-        let n = run::merge(&dirs, &out)?;
-        say(&format!("merged {n} runs into {}", out.display()));
+        let (n, figures) = run::merge(&dirs, &out)?;
+        say(&format!(
+            "merged {n} runs into {}: runs.csv, summary.csv{}",
+            out.display(),
+            figure_list(&figures)
+        ));
         return Ok(Outcome::Passed);
     }
     let file = args.file.ok_or_else(|| {
@@ -205,13 +209,19 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
     };
     let outcome = run::run(&sweep, &args.out, args.jobs, shard, args.resume)?;
     say(&format!(
-        "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv",
+        "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv{}",
         outcome.ran + outcome.skipped,
         outcome.skipped,
         outcome.failed,
-        args.out.display()
+        args.out.display(),
+        figure_list(&outcome.figures)
     ));
     Ok(Outcome::Passed)
+}
+
+/// `, a.png, b.png` for the figures a sweep wrote.
+fn figure_list(figures: &[String]) -> String {
+    figures.iter().map(|f| format!(", {f}")).collect()
 }
 
 /// How a successful command ended.

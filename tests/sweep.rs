@@ -1,5 +1,6 @@
-//! Sweeps: the product, identical files whatever the workers, shards that
-//! merge into the unsharded result, and resuming a cut-off sweep.
+//! Sweeps: the product, identical files (CSVs and figures) whatever the
+//! workers, wall-clock metrics kept apart, shards that merge into the
+//! unsharded result, resuming a cut-off sweep, and the shipped study files.
 
 mod common;
 
@@ -15,7 +16,7 @@ fn sweep_file(dir: &Path) -> PathBuf {
         &path,
         format!(
             "scenario = \"{}\"\n\
-             metrics = [\"odometry_error.position_m\", \"distance_m\", \"messages.scan\"]\n\
+             metrics = [\"odometry_error.position_m\", \"distance_m\", \"messages.scan\", \"timing.wall_s\"]\n\
              [[axes]]\npath = \"duration\"\nvalues = [6.0]\n\
              [[axes]]\npath = \"sensors.imu.gyro_bias_sigma\"\nvalues = [0.0, 0.002]\n\
              [[axes]]\npath = \"sensors.lidar.dropout\"\nvalues = [0.0, 0.0]\n\
@@ -44,6 +45,29 @@ fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The figures every tiny sweep draws: one a deterministic metric.
+const FIGURES: [&str; 3] = [
+    "odometry_error.position_m.png",
+    "distance_m.png",
+    "messages.scan.png",
+];
+
+/// Asserts `path` decodes as a PNG of the chart size.
+fn assert_png(path: &Path) {
+    let image = image::load_from_memory_with_format(&bytes(path), image::ImageFormat::Png)
+        .unwrap_or_else(|e| panic!("{}: not a PNG: {e}", path.display()));
+    assert_eq!(
+        (image.width(), image.height()),
+        navtwin::viz::chart::XY_CHART_SIZE,
+        "{}",
+        path.display()
+    );
+}
+
 #[test]
 fn a_tiny_sweep_writes_every_run_the_same_way_whatever_the_workers() {
     let dir = temp_dir("tiny");
@@ -69,6 +93,31 @@ fn a_tiny_sweep_writes_every_run_the_same_way_whatever_the_workers() {
         read(&one.join("summary.csv")),
         read(&two.join("summary.csv"))
     );
+    for figure in FIGURES {
+        assert_png(&one.join(figure));
+        assert_eq!(
+            bytes(&one.join(figure)),
+            bytes(&two.join(figure)),
+            "{figure} differs between --jobs 1 and --jobs 2"
+        );
+    }
+    // The wall-clock metric is kept apart, in timing.csv and its summary
+    // and figure, one row a run.
+    let timing = read(&one.join("timing.csv"));
+    let timing: Vec<&str> = timing.lines().collect();
+    assert_eq!(timing.len(), 1 + 8);
+    assert_eq!(
+        timing[0],
+        "run,duration,sensors.imu.gyro_bias_sigma,sensors.lidar.dropout,seed,timing.wall_s"
+    );
+    assert!(
+        timing[1..]
+            .iter()
+            .all(|l| l.rsplit(',').next().and_then(|w| w.parse::<f64>().ok()).is_some_and(|w| w > 0.0)),
+        "{timing:?}"
+    );
+    assert_eq!(read(&one.join("timing_summary.csv")).lines().count(), 1 + 2);
+    assert_png(&one.join("timing.wall_s.png"));
     let lines: Vec<&str> = runs.lines().collect();
     assert_eq!(lines.len(), 1 + 8);
     assert_eq!(
@@ -127,6 +176,14 @@ fn shards_merge_into_the_whole_sweep_and_resume_completes_a_cut_off_one() {
         read(&merged.join("summary.csv")),
         read(&whole.join("summary.csv"))
     );
+    for figure in FIGURES {
+        assert_eq!(
+            bytes(&merged.join(figure)),
+            bytes(&whole.join(figure)),
+            "merged {figure}"
+        );
+    }
+    assert_eq!(read(&merged.join("timing.csv")).lines().count(), 1 + 8);
 
     // Cut the sweep off after three runs, the last one half-written.
     let cut = dir.join("cut");
@@ -156,6 +213,21 @@ fn bad_sweeps_are_named_errors() {
             "metrics = [\"distance_m\"]\n[[axes]]\npath = \"duration\"\nvalues = [-1.0]\n",
             "duration",
         ),
+        (
+            "metrics = [\"distance_m\"]\n[[axes]]\npath = \"seed\"\nvalues = [1]\n\
+             [[figures]]\nx = \"speed\"\ny = \"distance_m\"\n",
+            "figures[0].x",
+        ),
+        (
+            "metrics = [\"distance_m\"]\n[[axes]]\npath = \"seed\"\nvalues = [1]\n\
+             [[figures]]\nx = \"seed\"\ny = \"collisions\"\n",
+            "figures[0].y",
+        ),
+        (
+            "metrics = [\"distance_m\"]\n[[axes]]\npath = \"seed\"\nvalues = [1]\n\
+             [[figures]]\nx = \"seed\"\ny = \"distance_m\"\nonly = { seed = 2 }\n",
+            "figures[0].only",
+        ),
     ];
     for (body, needle) in cases {
         let path = dir.join("bad.toml");
@@ -180,4 +252,33 @@ fn bad_sweeps_are_named_errors() {
             "{body}: {err}"
         );
     }
+}
+
+#[test]
+fn every_shipped_study_loads_and_a_named_axis_sets_all_its_fields() {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("scenarios/sweeps"))
+        .expect("scenarios/sweeps/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 4, "{files:?}");
+    for file in &files {
+        let sweep = navtwin::sweep::Sweep::load(file)
+            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        assert!(!sweep.figures.is_empty(), "{}: names no figure", file.display());
+    }
+    let tuning = navtwin::sweep::Sweep::load(&root().join("scenarios/sweeps/amcl_tuning.toml"))
+        .expect("loads");
+    let point = tuning
+        .points()
+        .into_iter()
+        .find(|p| p.values[0].as_integer() == Some(1000) && p.values[1].as_float() == Some(0.3))
+        .expect("the point");
+    let amcl = tuning.scenario_for(&point).expect("scenario").localization.amcl;
+    assert_eq!((amcl.min_particles, amcl.max_particles), (1000, 1000));
+    assert_eq!(
+        [amcl.odom_alpha1, amcl.odom_alpha2, amcl.odom_alpha3, amcl.odom_alpha4],
+        [0.3; 4]
+    );
 }

@@ -16,6 +16,7 @@ use crate::msg::{Message, Time};
 use crate::noise::NoiseStream;
 use crate::plan::grid::OccupancyGrid;
 use crate::pose::{Pose2, angle_diff};
+use std::time::{Duration, Instant};
 
 /// Odometry poses kept: 4 s at the firmware's 30 Hz.
 const HISTORY: usize = 120;
@@ -48,6 +49,7 @@ pub struct Amcl {
     clusters: usize,
     last_update: Option<Time>,
     updates: u64,
+    update_time: Duration,
     resample_count: u32,
 }
 
@@ -97,6 +99,7 @@ impl Amcl {
             clusters: 0,
             last_update: None,
             updates: 0,
+            update_time: Duration::ZERO,
             resample_count: 0,
             params: params.clone(),
         };
@@ -199,6 +202,7 @@ impl Amcl {
         if !(moved || self.force_update) || self.scan.is_empty() {
             return false;
         }
+        let began = Instant::now();
         let step = self.model.step(&last, &odom);
         self.filter.apply_motion(&step);
         self.filter_odom = Some(odom);
@@ -221,6 +225,7 @@ impl Amcl {
         self.force_update = false;
         self.last_update = Some(Time::from_nanos(stamp));
         self.updates += 1;
+        self.update_time += began.elapsed();
         true
     }
 
@@ -266,6 +271,12 @@ impl Amcl {
     /// Filter updates so far.
     pub fn updates(&self) -> u64 {
         self.updates
+    }
+
+    /// Wall-clock time spent in filter updates so far (motion, scan,
+    /// estimate, resampling). Not deterministic: for timing figures only.
+    pub fn update_time(&self) -> Duration {
+        self.update_time
     }
 
     /// Particles now.

@@ -131,4 +131,8 @@ impl Localizer for AmclLocalizer {
     fn filter_updates(&self) -> u64 {
         self.amcl.updates()
     }
+
+    fn filter_update_time(&self) -> std::time::Duration {
+        self.amcl.update_time()
+    }
 }

@@ -60,6 +60,12 @@ pub trait Localizer {
     fn filter_updates(&self) -> u64 {
         0
     }
+
+    /// Wall-clock time spent in filter updates so far (zero for odometry
+    /// alone). Not deterministic: for timing figures only.
+    fn filter_update_time(&self) -> std::time::Duration {
+        std::time::Duration::ZERO
+    }
 }
 
 /// The localizers by name.

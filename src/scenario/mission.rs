@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::Scenario;
+use super::drive_metrics::{Braking, DriveMetrics, OdometryDrift, UpdateRate};
 use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
 use crate::error::{Error, Result};
 use crate::localize::Localizer;
@@ -49,6 +50,8 @@ pub struct LocalizationStats {
     pub samples: u64,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
+    /// Filter updates per second of motion, and the published estimate's error.
+    pub update_rate: UpdateRate,
 }
 
 /// The first plan's figures.
@@ -94,6 +97,10 @@ pub struct MissionReport {
     pub events: Vec<NavEvent>,
     /// `read_field` answers.
     pub field_readings: Vec<FieldReading>,
+    /// Odometry against the truth over time.
+    pub odometry: OdometryDrift,
+    /// Each obstacle stop and the braking after it.
+    pub braking: Vec<Braking>,
 }
 
 /// A plan as figures draw it: the path's cell centres and its corners, m.
@@ -126,6 +133,7 @@ pub struct Mission {
     field_readings: Vec<FieldReading>,
     kind: String,
     first_plan: Option<PlannedPath>,
+    drive: DriveMetrics,
 }
 
 impl Mission {
@@ -186,7 +194,9 @@ impl Mission {
             .iter()
             .map(|g| g.to.parse().map(|goal| (g.to.clone(), goal)))
             .collect::<Result<Vec<_>>>()?;
+        let initial = localizer.estimate().pose;
         Ok(Mission {
+            drive: DriveMetrics::new(start, initial),
             navigator: Navigator::new(grid.clone(), config, nav.mode.unwrap_or(Mode::Auto)),
             grid,
             estimate: localizer.estimate().pose,
@@ -212,7 +222,8 @@ impl Mission {
     /// Takes a message; returns true when it is time for a control tick (a
     /// new odometry estimate).
     pub fn on_message(&mut self, m: &Message) -> bool {
-        self.localizer.update(m);
+        let published = self.localizer.update(m);
+        self.drive.on_message(m, published.map(|e| e.pose));
         match m {
             Message::Odom(_) => {
                 self.estimate = self.localizer.estimate().pose;
@@ -320,6 +331,13 @@ impl Mission {
         let cmd = self
             .navigator
             .update(now, &self.estimate, scan.as_ref(), self.scan_mount);
+        self.drive.on_tick(
+            now.seconds(),
+            truth,
+            distance,
+            self.localizer.filter_updates(),
+            self.navigator.events(),
+        );
         if let Some(g) = self.current.as_mut() {
             g.driven_m = distance - self.goal_started_at;
             if !self.navigator.busy() {
@@ -339,6 +357,14 @@ impl Mission {
     /// The first plan: its path (cell centres) and its corners, map frame, m.
     pub fn first_plan(&self) -> Option<PlannedPath> {
         self.first_plan.clone()
+    }
+
+    /// Mean wall-clock time of one filter update so far, ms; none before
+    /// the first update (or for odometry alone). Not deterministic: it
+    /// belongs in the report's `timing`.
+    pub fn filter_update_ms(&self) -> Option<f64> {
+        let n = self.localizer.filter_updates();
+        (n > 0).then(|| self.localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64)
     }
 
     /// Records the clearance measured now, m.
@@ -382,6 +408,7 @@ impl Mission {
                 max_m: self.error_max,
                 samples: self.samples,
                 filter_updates: self.localizer.filter_updates(),
+                update_rate: self.drive.update_rate(),
             },
             planner,
             stop_events: events
@@ -392,6 +419,8 @@ impl Mission {
             states: self.navigator.states().to_vec(),
             events,
             field_readings: self.field_readings,
+            odometry: self.drive.drift(),
+            braking: self.drive.braking().to_vec(),
         }
     }
 }

@@ -38,6 +38,7 @@
 //! remove = true
 //! ```
 
+pub mod drive_metrics;
 pub mod expect;
 pub mod log;
 pub mod mission;

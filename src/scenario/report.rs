@@ -70,6 +70,9 @@ pub struct Timing {
     pub wall_s: f64,
     /// Simulated seconds per wall second.
     pub real_time_factor: f64,
+    /// Mean wall-clock time of one localization filter update, ms
+    /// (`std::time::Instant` around the update); none without updates.
+    pub filter_update_ms: Option<f64>,
 }
 
 /// The report of one run.

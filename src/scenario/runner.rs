@@ -183,6 +183,7 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
     recording.plan = mission.as_ref().and_then(|m| m.first_plan());
+    let filter_update_ms = mission.as_ref().and_then(Mission::filter_update_ms);
     let mission = mission.map(|m| m.finish(&sim.truth()));
     let expectations = super::expect::evaluate(
         &scenario.navigation.expect,
@@ -215,6 +216,7 @@ pub fn run_recorded(scenario: &Scenario, log_dir: Option<&Path>) -> Result<(Repo
         timing: Timing {
             wall_s,
             real_time_factor: sim.seconds() / wall_s.max(1e-9),
+            filter_update_ms,
         },
     };
     Ok((report, recording))

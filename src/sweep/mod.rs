@@ -12,13 +12,26 @@
 //! [[axes]]
 //! path = "seed"
 //! range = { from = 1, to = 10, step = 1 }     # inclusive
+//! [[axes]]                                     # several fields set to one value
+//! name = "odom_alpha"                          # the column; default the paths joined by +
+//! path = ["localization.amcl.odom_alpha1", "localization.amcl.odom_alpha2"]
+//! values = [0.05, 0.2]
+//! [[figures]]                                  # optional; default one a metric
+//! x = "follower.rotate_then_drive.speed"       # a numeric axis
+//! y = ["odometry_error.position_m"]            # metrics (a string for one)
+//! file = "odometry.png"                        # default: the first metric's name
+//! title = "Odometry error against speed"
+//! only = { "localization.method" = "amcl" }    # optional: a slice of the other axes
 //! ```
+//!
+//! Metrics under `timing.` are wall-clock figures: they go to `timing.csv`
+//! and `timing_summary.csv`, apart from the files that compare byte for byte.
 
 pub mod csv;
 pub mod run;
 pub mod shard;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
@@ -27,10 +40,59 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AxisSpec {
-    path: String,
+    path: OneOrMany,
+    name: Option<String>,
     values: Option<Vec<toml::Value>>,
     range: Option<RangeSpec>,
 }
+
+/// A string, or a list of them.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl OneOrMany {
+    fn into_vec(self) -> Vec<String> {
+        match self {
+            OneOrMany::One(s) => vec![s],
+            OneOrMany::Many(v) => v,
+        }
+    }
+}
+
+/// One `[[figures]]` entry as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FigureFile {
+    x: String,
+    y: OneOrMany,
+    file: Option<String>,
+    title: Option<String>,
+    only: Option<toml::Table>,
+}
+
+/// A figure of a sweep: metrics (mean ± std over the seeds) against a numeric
+/// axis, a line per metric and per combination of the other varying axes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FigureSpec {
+    /// The axis along x (its name).
+    pub x: String,
+    /// The metrics along y.
+    pub y: Vec<String>,
+    /// File name in the output folder (`.png`).
+    pub file: String,
+    /// Caption.
+    pub title: String,
+    /// Only the runs with these (axis, value) pairs, values as in `runs.csv`.
+    #[serde(default)]
+    pub only: Vec<(String, String)>,
+}
+
+/// Where wall-clock metrics live in a report.
+pub const TIMING_PREFIX: &str = "timing.";
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -46,13 +108,18 @@ struct SweepFile {
     scenario: PathBuf,
     metrics: Vec<String>,
     axes: Vec<AxisSpec>,
+    #[serde(default)]
+    figures: Vec<FigureFile>,
 }
 
 /// A parameter to vary and its values.
 #[derive(Debug, Clone)]
 pub struct Axis {
-    /// Dotted path in the scenario file (`seed`, `sensors.imu.gyro_bias_sigma`, ...).
-    pub path: String,
+    /// The column name: the path, or the `name` given.
+    pub name: String,
+    /// Dotted paths in the scenario file (`seed`, `sensors.imu.gyro_bias_sigma`,
+    /// ...), each set to the axis's value.
+    pub paths: Vec<String>,
     /// The values, in order.
     pub values: Vec<toml::Value>,
 }
@@ -70,6 +137,8 @@ pub struct Sweep {
     pub metrics: Vec<String>,
     /// The axes, the first varying slowest.
     pub axes: Vec<Axis>,
+    /// The figures the file names (none: one a metric).
+    pub figures: Vec<FigureSpec>,
 }
 
 /// One point of the product: its index and a value per axis.
@@ -112,23 +181,58 @@ impl Sweep {
                     ));
                 }
             };
+            let paths = a.path.into_vec();
+            if paths.is_empty() || paths.iter().any(|p| p.is_empty()) {
+                return Err(Error::invalid(path, format!("{at}.path"), "name a field"));
+            }
+            let name = a.name.unwrap_or_else(|| paths.join("+"));
+            if name.contains(',') || axes.iter().any(|b: &Axis| b.name == name) {
+                return Err(Error::invalid(
+                    path,
+                    format!("{at}.name"),
+                    format!("\"{name}\" must be unique and without commas"),
+                ));
+            }
             axes.push(Axis {
-                path: a.path,
+                name,
+                paths,
                 values,
             });
         }
+        let figures = file
+            .figures
+            .into_iter()
+            .enumerate()
+            .map(|(i, f)| figure(path, i, f, &axes, &file.metrics))
+            .collect::<Result<Vec<_>>>()?;
         let sweep = Sweep {
             path: path.to_path_buf(),
             scenario,
             base,
             metrics: file.metrics,
             axes,
+            figures,
         };
         // Every axis must make a valid scenario with its first value.
         if let Some(first) = sweep.points().first() {
             sweep.scenario_for(first)?;
         }
         Ok(sweep)
+    }
+
+    /// The columns of this sweep's files: metrics under `timing.` apart.
+    pub fn manifest(&self) -> csv::Manifest {
+        let (timing, metrics): (Vec<String>, Vec<String>) = self
+            .metrics
+            .iter()
+            .cloned()
+            .partition(|m| m.starts_with(TIMING_PREFIX));
+        csv::Manifest {
+            axes: self.axes.iter().map(|a| a.name.clone()).collect(),
+            metrics,
+            timing,
+            figures: self.figures.clone(),
+        }
     }
 
     /// Every point of the cartesian product, first axis slowest.
@@ -157,8 +261,10 @@ impl Sweep {
     pub fn scenario_for(&self, point: &RunPoint) -> Result<crate::scenario::Scenario> {
         let mut table = self.base.clone();
         for (axis, value) in self.axes.iter().zip(&point.values) {
-            set_path(&mut table, &axis.path, value.clone())
-                .map_err(|m| Error::invalid(&self.path, format!("axes path {}", axis.path), m))?;
+            for path in &axis.paths {
+                set_path(&mut table, path, value.clone())
+                    .map_err(|m| Error::invalid(&self.path, format!("axes path {path}"), m))?;
+            }
         }
         let text = toml::to_string(&table)
             .map_err(|e| Error::Request(format!("sweep run {}: {e}", point.index)))?;
@@ -176,9 +282,82 @@ impl Sweep {
 pub fn describe(axes: &[Axis], point: &RunPoint) -> String {
     axes.iter()
         .zip(&point.values)
-        .map(|(a, v)| format!("{}={v}", a.path))
+        .map(|(a, v)| format!("{}={v}", a.name))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// Checks a `[[figures]]` entry against the axes and metrics.
+fn figure(
+    path: &Path,
+    index: usize,
+    f: FigureFile,
+    axes: &[Axis],
+    metrics: &[String],
+) -> Result<FigureSpec> {
+    let at = |field: &str| format!("figures[{index}].{field}");
+    let numeric = |v: &toml::Value| v.is_integer() || v.is_float();
+    match axes.iter().find(|a| a.name == f.x) {
+        Some(a) if a.values.iter().all(numeric) => {}
+        Some(_) => {
+            return Err(Error::invalid(
+                path,
+                at("x"),
+                format!("axis {} has values that are not numbers", f.x),
+            ));
+        }
+        None => {
+            return Err(Error::invalid(
+                path,
+                at("x"),
+                format!("{} is not an axis of this sweep", f.x),
+            ));
+        }
+    }
+    let mut only = Vec::new();
+    for (name, value) in f.only.unwrap_or_default() {
+        let value = run::value_text(&value);
+        match axes.iter().find(|a| a.name == name) {
+            Some(a) if a.values.iter().any(|v| run::value_text(v) == value) => {
+                only.push((name, value))
+            }
+            _ => {
+                return Err(Error::invalid(
+                    path,
+                    at("only"),
+                    format!("{name} = {value} is not a value of an axis of this sweep"),
+                ));
+            }
+        }
+    }
+    let y = f.y.into_vec();
+    if y.is_empty() {
+        return Err(Error::invalid(path, at("y"), "name at least one metric"));
+    }
+    if let Some(m) = y.iter().find(|m| !metrics.contains(m)) {
+        return Err(Error::invalid(
+            path,
+            at("y"),
+            format!("{m} is not among the sweep's metrics"),
+        ));
+    }
+    let file = f.file.unwrap_or_else(|| format!("{}.png", y[0]));
+    if file.contains(['/', '\\']) || !file.ends_with(".png") {
+        return Err(Error::invalid(
+            path,
+            at("file"),
+            "a file name ending in .png, without folders",
+        ));
+    }
+    Ok(FigureSpec {
+        title: f
+            .title
+            .unwrap_or_else(|| format!("{} against {}", y.join(", "), f.x)),
+        x: f.x,
+        y,
+        file,
+        only,
+    })
 }
 
 fn range_values(r: &RangeSpec) -> std::result::Result<Vec<toml::Value>, String> {

@@ -12,12 +12,13 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use super::csv::{Manifest, Row, read_runs, write_runs, write_summary};
+use crate::viz::sweep_figure;
 use super::shard::Shard;
 use super::{RunPoint, Sweep};
 use crate::error::{Error, Result};
 
 /// How a sweep ran.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SweepOutcome {
     /// Runs carried out now.
     pub ran: usize,
@@ -25,6 +26,8 @@ pub struct SweepOutcome {
     pub skipped: usize,
     /// Runs that failed their expectations or could not run.
     pub failed: usize,
+    /// The figures written (file names in the output folder).
+    pub figures: Vec<String>,
 }
 
 /// The value at a dotted path of a JSON report (array items by number:
@@ -39,7 +42,8 @@ fn metric(report: &serde_json::Value, path: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-fn value_text(v: &toml::Value) -> String {
+/// An axis value as `runs.csv` writes it.
+pub fn value_text(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => s.clone(),
         other => other.to_string(),
@@ -56,25 +60,23 @@ pub fn run(
     resume: bool,
 ) -> Result<SweepOutcome> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let manifest = Manifest {
-        axes: sweep.axes.iter().map(|a| a.path.clone()).collect(),
-        metrics: sweep.metrics.clone(),
-    };
+    let manifest = sweep.manifest();
     let runs_path = out.join("runs.csv");
+    let timing_path = out.join("timing.csv");
     let done = if resume {
-        if out.join("sweep.json").exists() && Manifest::read(out)? != manifest {
+        if out.join("sweep.json").exists() && !Manifest::read(out)?.same_columns(&manifest) {
             return Err(Error::invalid(
                 &out.join("sweep.json"),
                 "axes/metrics",
                 "another sweep wrote this folder",
             ));
         }
-        read_runs(&runs_path, &manifest)?
+        read_runs(out, &manifest)?
     } else {
         Vec::new()
     };
     manifest.write(out)?;
-    write_runs(&runs_path, &manifest, &done)?;
+    write_runs(out, &manifest, &done)?;
     let todo: Vec<RunPoint> = sweep
         .points()
         .into_iter()
@@ -85,11 +87,18 @@ pub fn run(
         .iter()
         .map(|p| sweep.scenario_for(p))
         .collect::<Result<Vec<_>>>()?;
-    let file = OpenOptions::new()
-        .append(true)
-        .open(&runs_path)
-        .map_err(|e| Error::io(&runs_path, e))?;
-    let file = Mutex::new(file);
+    let append = |path: &Path| {
+        OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| Error::io(path, e))
+    };
+    let timing_file = if manifest.timing.is_empty() {
+        None
+    } else {
+        Some(append(&timing_path)?)
+    };
+    let files = Mutex::new((append(&runs_path)?, timing_file));
     let bar = ProgressBar::new(todo.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg} failed, ETA {eta}")
@@ -106,20 +115,20 @@ pub fn run(
             .zip(scenarios.par_iter())
             .map(|(point, scenario)| {
                 let outcome = crate::scenario::runner::run(scenario, None);
-                let (metrics, verdict) = match &outcome {
-                    Ok(report) => {
-                        let json = serde_json::to_value(report).unwrap_or(serde_json::Value::Null);
-                        (
-                            sweep.metrics.iter().map(|m| metric(&json, m)).collect(),
-                            report.verdict.clone(),
-                        )
-                    }
-                    Err(e) => (vec![f64::NAN; sweep.metrics.len()], format!("error: {e}")),
+                let (json, verdict) = match &outcome {
+                    Ok(report) => (
+                        serde_json::to_value(report).unwrap_or(serde_json::Value::Null),
+                        report.verdict.clone(),
+                    ),
+                    Err(e) => (serde_json::Value::Null, format!("error: {e}")),
                 };
+                let collect =
+                    |names: &[String]| -> Vec<f64> { names.iter().map(|m| metric(&json, m)).collect() };
                 let row = Row {
                     run: point.index,
                     values: point.values.iter().map(value_text).collect(),
-                    metrics,
+                    metrics: collect(&manifest.metrics),
+                    timing: collect(&manifest.timing),
                     verdict,
                 };
                 if row.verdict != "pass"
@@ -128,10 +137,13 @@ pub fn run(
                     *f += 1;
                     bar.set_message(f.to_string());
                 }
-                let mut f = file
+                let mut f = files
                     .lock()
                     .map_err(|_| Error::Request("runs.csv writer poisoned".into()))?;
-                writeln!(f, "{}", row.line()).map_err(|e| Error::io(&runs_path, e))?;
+                writeln!(f.0, "{}", row.line()).map_err(|e| Error::io(&runs_path, e))?;
+                if let Some(t) = f.1.as_mut() {
+                    writeln!(t, "{}", row.timing_line()).map_err(|e| Error::io(&timing_path, e))?;
+                }
                 bar.inc(1);
                 Ok(row)
             })
@@ -143,33 +155,42 @@ pub fn run(
     for row in rows {
         all.push(row?);
     }
-    write_runs(&runs_path, &manifest, &all)?;
-    write_summary(&out.join("summary.csv"), &manifest, &all)?;
+    let figures = write_outputs(out, &manifest, &all)?;
     let failed = failed.into_inner().unwrap_or(0);
     Ok(SweepOutcome {
         ran: all.len() - skipped,
         skipped,
         failed,
+        figures,
     })
 }
 
+/// Writes the runs, the summaries and the figures of `rows` into `out`;
+/// returns the figures' file names.
+fn write_outputs(out: &Path, manifest: &Manifest, rows: &[Row]) -> Result<Vec<String>> {
+    write_runs(out, manifest, rows)?;
+    write_summary(out, manifest, rows)?;
+    sweep_figure::write_all(out, manifest, rows)
+}
+
 /// Joins the outputs of shards into `out`: the union of their runs (a run
-/// in two shards must agree), and the summary over all.
-pub fn merge(dirs: &[&Path], out: &Path) -> Result<usize> {
+/// in two shards must agree), the summary over all, and the figures.
+/// Returns the number of runs and the figures' file names.
+pub fn merge(dirs: &[&Path], out: &Path) -> Result<(usize, Vec<String>)> {
     let first = dirs
         .first()
         .ok_or_else(|| Error::Request("sweep merge needs at least one folder".into()))?;
     let manifest = Manifest::read(first)?;
     let mut all: Vec<Row> = Vec::new();
     for dir in dirs {
-        if Manifest::read(dir)? != manifest {
+        if !Manifest::read(dir)?.same_columns(&manifest) {
             return Err(Error::invalid(
                 &dir.join("sweep.json"),
                 "axes/metrics",
                 "a different sweep than the first folder",
             ));
         }
-        for row in read_runs(&dir.join("runs.csv"), &manifest)? {
+        for row in read_runs(dir, &manifest)? {
             match all.iter().find(|r| r.run == row.run) {
                 Some(r) if r.line() != row.line() => {
                     return Err(Error::invalid(
@@ -185,7 +206,6 @@ pub fn merge(dirs: &[&Path], out: &Path) -> Result<usize> {
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     manifest.write(out)?;
-    write_runs(&out.join("runs.csv"), &manifest, &all)?;
-    write_summary(&out.join("summary.csv"), &manifest, &all)?;
-    Ok(all.len())
+    let figures = write_outputs(out, &manifest, &all)?;
+    Ok((all.len(), figures))
 }

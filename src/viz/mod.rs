@@ -4,3 +4,4 @@ pub mod chart;
 pub mod figure;
 pub mod plan_figure;
 pub mod run_figure;
+pub mod sweep_figure;
