@@ -33,7 +33,8 @@ fn small_sweep(dir: &Path) -> Sweep {
 }
 
 fn throughput(c: &mut Criterion) {
-    let dir: PathBuf = std::env::temp_dir().join(format!("navtwin-bench-sweep-{}", std::process::id()));
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("navtwin-bench-sweep-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let sweep = small_sweep(&dir);
     let mut group = c.benchmark_group("sweep");

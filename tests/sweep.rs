@@ -111,9 +111,11 @@ fn a_tiny_sweep_writes_every_run_the_same_way_whatever_the_workers() {
         "run,duration,sensors.imu.gyro_bias_sigma,sensors.lidar.dropout,seed,timing.wall_s"
     );
     assert!(
-        timing[1..]
-            .iter()
-            .all(|l| l.rsplit(',').next().and_then(|w| w.parse::<f64>().ok()).is_some_and(|w| w > 0.0)),
+        timing[1..].iter().all(|l| l
+            .rsplit(',')
+            .next()
+            .and_then(|w| w.parse::<f64>().ok())
+            .is_some_and(|w| w > 0.0)),
         "{timing:?}"
     );
     assert_eq!(read(&one.join("timing_summary.csv")).lines().count(), 1 + 2);
@@ -264,9 +266,13 @@ fn every_shipped_study_loads_and_a_named_axis_sets_all_its_fields() {
     files.sort();
     assert!(files.len() >= 4, "{files:?}");
     for file in &files {
-        let sweep = navtwin::sweep::Sweep::load(file)
-            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-        assert!(!sweep.figures.is_empty(), "{}: names no figure", file.display());
+        let sweep =
+            navtwin::sweep::Sweep::load(file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        assert!(
+            !sweep.figures.is_empty(),
+            "{}: names no figure",
+            file.display()
+        );
     }
     let tuning = navtwin::sweep::Sweep::load(&root().join("scenarios/sweeps/amcl_tuning.toml"))
         .expect("loads");
@@ -275,10 +281,19 @@ fn every_shipped_study_loads_and_a_named_axis_sets_all_its_fields() {
         .into_iter()
         .find(|p| p.values[0].as_integer() == Some(1000) && p.values[1].as_float() == Some(0.3))
         .expect("the point");
-    let amcl = tuning.scenario_for(&point).expect("scenario").localization.amcl;
+    let amcl = tuning
+        .scenario_for(&point)
+        .expect("scenario")
+        .localization
+        .amcl;
     assert_eq!((amcl.min_particles, amcl.max_particles), (1000, 1000));
     assert_eq!(
-        [amcl.odom_alpha1, amcl.odom_alpha2, amcl.odom_alpha3, amcl.odom_alpha4],
+        [
+            amcl.odom_alpha1,
+            amcl.odom_alpha2,
+            amcl.odom_alpha3,
+            amcl.odom_alpha4
+        ],
         [0.3; 4]
     );
 }

@@ -227,7 +227,13 @@ mod tests {
         d.on_tick(1.0, &truth(0.0, 0.2), 0.52, 0, std::slice::from_ref(&stop));
         d.on_tick(1.1, &truth(0.0, 0.1), 0.53, 0, std::slice::from_ref(&stop));
         assert_eq!(d.braking()[0].braking_m, None, "still rolling");
-        d.on_tick(1.2, &truth(0.0, 0.001), 0.535, 0, std::slice::from_ref(&stop));
+        d.on_tick(
+            1.2,
+            &truth(0.0, 0.001),
+            0.535,
+            0,
+            std::slice::from_ref(&stop),
+        );
         let b = &d.braking()[0];
         assert!((b.braking_m.unwrap() - 0.015).abs() < 1e-12, "{b:?}");
         assert!((b.duration_s.unwrap() - 0.2).abs() < 1e-12);

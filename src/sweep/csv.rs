@@ -341,7 +341,9 @@ pub fn write_summary(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<()
             line.push(g.rows.len().to_string());
             for k in 0..names.len() {
                 match Stats::of(g.rows.iter().map(|r| column(k).of(r))) {
-                    Some(st) => line.extend([st.mean, st.std, st.min, st.max].map(|x| x.to_string())),
+                    Some(st) => {
+                        line.extend([st.mean, st.std, st.min, st.max].map(|x| x.to_string()))
+                    }
                     None => line.extend(["", "", "", ""].map(String::from)),
                 }
             }

@@ -12,10 +12,10 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use super::csv::{Manifest, Row, read_runs, write_runs, write_summary};
-use crate::viz::sweep_figure;
 use super::shard::Shard;
 use super::{RunPoint, Sweep};
 use crate::error::{Error, Result};
+use crate::viz::sweep_figure;
 
 /// How a sweep ran.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -122,8 +122,9 @@ pub fn run(
                     ),
                     Err(e) => (serde_json::Value::Null, format!("error: {e}")),
                 };
-                let collect =
-                    |names: &[String]| -> Vec<f64> { names.iter().map(|m| metric(&json, m)).collect() };
+                let collect = |names: &[String]| -> Vec<f64> {
+                    names.iter().map(|m| metric(&json, m)).collect()
+                };
                 let row = Row {
                     run: point.index,
                     values: point.values.iter().map(value_text).collect(),

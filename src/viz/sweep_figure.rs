@@ -185,7 +185,10 @@ mod tests {
         ];
         let figures = figures(&manifest, &rows);
         assert_eq!(figures.len(), 1);
-        assert_eq!((figures[0].x.as_str(), figures[0].file.as_str()), ("speed", "error_m.png"));
+        assert_eq!(
+            (figures[0].x.as_str(), figures[0].file.as_str()),
+            ("speed", "error_m.png")
+        );
         let lines = lines(&manifest, &rows, &figures[0]);
         assert_eq!(
             lines,
