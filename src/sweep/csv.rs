@@ -298,6 +298,14 @@ pub fn read_runs(dir: &Path, manifest: &Manifest) -> Result<Vec<Row>> {
     Ok(rows)
 }
 
+/// Removes a file an earlier sweep with wall-clock metrics left in the folder.
+fn remove_stale(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io(path, e)),
+        _ => Ok(()),
+    }
+}
+
 /// Writes `runs.csv` (and `timing.csv`) into `dir`, sorted by run id, whole.
 pub fn write_runs(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<()> {
     let mut sorted: Vec<&Row> = rows.iter().collect();
@@ -309,7 +317,7 @@ pub fn write_runs(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<()> {
     }
     crate::error::write_atomic(&dir.join("runs.csv"), s.as_bytes())?;
     if manifest.timing.is_empty() {
-        return Ok(());
+        return remove_stale(&dir.join("timing.csv"));
     }
     let mut s = manifest.timing_header() + "\n";
     for r in &sorted {
@@ -355,7 +363,7 @@ pub fn write_summary(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<()
     let summary = table(&manifest.metrics, Column::Metric);
     crate::error::write_atomic(&dir.join("summary.csv"), summary.as_bytes())?;
     if manifest.timing.is_empty() {
-        return Ok(());
+        return remove_stale(&dir.join("timing_summary.csv"));
     }
     let timing = table(&manifest.timing, Column::Timing);
     crate::error::write_atomic(&dir.join("timing_summary.csv"), timing.as_bytes())
