@@ -193,7 +193,9 @@ fn shards_merge_into_the_whole_sweep_and_resume_completes_a_cut_off_one() {
     std::fs::copy(whole.join("sweep.json"), cut.join("sweep.json")).expect("manifest");
     let full = read(&whole.join("runs.csv"));
     let mut partial: String = full.lines().take(4).map(|l| format!("{l}\n")).collect();
-    partial.push_str("3,6.0,0.002");
+    // Cut inside the verdict: the right number of fields, but no newline.
+    let fourth = full.lines().nth(4).expect("run 3");
+    partial.push_str(&fourth[..fourth.len() - 2]);
     std::fs::write(cut.join("runs.csv"), partial).expect("partial");
     sweep(&[f, "--resume", "--out", cut.to_str().unwrap()]);
     assert_eq!(read(&cut.join("runs.csv")), full);

@@ -220,11 +220,16 @@ impl Row {
     }
 }
 
-/// The lines of a CSV file after its header, split into fields; lines with
-/// another number of fields (cut short by a crash) are left out.
+/// The lines of a CSV file after its header, split into fields. A last line
+/// without its newline, and lines with another number of fields, were cut
+/// short by a crash and are left out.
 fn records(path: &Path, header: &str, fields: usize) -> Result<Vec<(String, Vec<String>)>> {
     let text = crate::error::read_text(path)?;
-    let mut lines = text.lines();
+    let finished = match text.rfind('\n') {
+        Some(end) => &text[..end],
+        None => text.as_str(),
+    };
+    let mut lines = finished.lines();
     if lines.next() != Some(header) {
         return Err(Error::invalid(
             path,
