@@ -185,6 +185,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
     let truth = sim.truth().pose;
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
+    let filter_update_ms = mission.as_ref().and_then(Mission::filter_update_ms);
     let mission = mission.map(|m| m.finish(&sim.truth()));
     let expectations = super::expect::evaluate(
         &scenario.navigation.expect,
@@ -217,6 +218,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         timing: Timing {
             wall_s,
             real_time_factor: sim.seconds() / wall_s.max(1e-9),
+            filter_update_ms,
         },
     };
     for o in observers.iter_mut() {

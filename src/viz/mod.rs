@@ -5,3 +5,4 @@ pub mod field_figure;
 pub mod figure;
 pub mod plan_figure;
 pub mod run_figure;
+pub mod sweep_figure;
