@@ -1,5 +1,6 @@
-//! Sweep throughput: one small sweep (8 runs of the bare teleop scenario,
-//! 20 simulated seconds each) with one worker and with two. Criterion reports
+//! Sweep throughput: one small sweep (16 runs of the bare teleop scenario,
+//! 60 simulated seconds each, so the sweep's one-off CSV summary and
+//! figures weigh as little as in a real study) with one worker and with two. Criterion reports
 //! the runs per second of each (`Throughput::Elements`); the issue asks for
 //! `--jobs 2` to give at least 1.7 times the runs per minute of `--jobs 1` on
 //! a 2-core machine. Each iteration writes into a fresh output folder, so no
@@ -12,7 +13,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use navtwin::sweep::{Sweep, run, shard::Shard};
 
 /// Runs in the benchmark's sweep.
-const RUNS: u64 = 8;
+const RUNS: u64 = 16;
 
 /// Writes the sweep file into `dir` and loads it.
 fn small_sweep(dir: &Path) -> Sweep {
@@ -23,7 +24,7 @@ fn small_sweep(dir: &Path) -> Sweep {
         format!(
             "scenario = \"{}\"\n\
              metrics = [\"odometry_error.position_m\", \"distance_m\"]\n\
-             [[axes]]\npath = \"duration\"\nvalues = [20.0]\n\
+             [[axes]]\npath = \"duration\"\nvalues = [60.0]\n\
              [[axes]]\npath = \"seed\"\nrange = {{ from = 1, to = {RUNS}, step = 1 }}\n",
             base.display()
         ),
