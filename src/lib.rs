@@ -17,6 +17,7 @@ pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
 pub mod scenario; // scenario files, the headless runner, reports and CSV logs
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
 pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock
+pub mod survey; // survey drives, readings in the map frame, calibration, online maps
 pub mod sweep; // parameter sweeps: product, workers, shards, CSV
 pub mod viewer; // Rerun recordings: .rrd, spawned or running viewer
 pub mod viz; // figures (PNG)

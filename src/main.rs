@@ -72,6 +72,9 @@ enum Command {
     Sweep(SweepArgs),
     /// Fit a magnetic field map on a survey, predict it and score it (or --study).
     Magmap(MagmapArgs),
+    /// Drive a scenario's survey and write every magnetometer reading (or fit
+    /// the magnetometer calibration: survey calibrate).
+    Survey(SurveyArgs),
     /// Print the model derived from a robot URDF.
     Robot {
         /// The URDF file (its parameters file sits beside it).
@@ -317,6 +320,127 @@ enum SweepCommand {
     },
 }
 
+/// `navtwin survey`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct SurveyArgs {
+    #[command(subcommand)]
+    calibrate: Option<SurveyCommand>,
+    /// The scenario file (TOML), with a [survey] section or goals.
+    scenario: Option<PathBuf>,
+    /// The survey readings file to write (CSV).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Apply this calibration file (from survey calibrate) instead of [survey.calibration].
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Save a Rerun recording of the run to this .rrd file.
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum SurveyCommand {
+    /// Run a scenario and fit the magnetometer's offset and gain.
+    Calibrate {
+        /// The scenario file: a rotation in place (ellipse) or a drive over varied field (reference).
+        scenario: PathBuf,
+        /// ellipse (bx, by of a rotation) or reference (against the true field, all axes).
+        #[arg(long, value_enum, default_value = "ellipse")]
+        method: navtwin::survey::run::Method,
+        /// The calibration file to write (TOML: offset_ut, gain).
+        #[arg(long)]
+        out: PathBuf,
+        /// Override the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+}
+
+fn survey(args: SurveyArgs) -> Result<Outcome> {
+    use navtwin::survey::run;
+    if let Some(SurveyCommand::Calibrate {
+        scenario,
+        method,
+        out,
+        seed,
+    }) = args.calibrate
+    {
+        navtwin::error::check_writable(&out)?;
+        let mut s = Scenario::load(&scenario)?;
+        if let Some(seed) = seed {
+            s.seed = seed;
+        }
+        let fit = run::calibrate(&s, method)?;
+        let comment = format!(
+            "Magnetometer calibration: value = raw * gain + offset_ut (µT, sensor frame).\n{:?} fit on {} readings of {} (seed {}).",
+            fit.method,
+            fit.readings,
+            scenario.display(),
+            s.seed
+        );
+        fit.calibration.write(&out, &comment)?;
+        say(&fit.summary());
+        say(&format!("wrote {}", out.display()));
+        return Ok(Outcome::Passed);
+    }
+    let (Some(path), Some(out)) = (args.scenario, args.out) else {
+        return Err(Error::Request(
+            "navtwin survey SCENARIO --out FILE.csv (or: navtwin survey calibrate ...)".into(),
+        ));
+    };
+    navtwin::error::check_writable(&out)?;
+    if let Some(report) = &args.report {
+        navtwin::error::check_writable(report)?;
+    }
+    let mut scenario = Scenario::load(&path)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    if let Some(file) = &args.calibration {
+        let cal = navtwin::survey::calibration::Calibration::load(file)?;
+        let Some(spec) = scenario.survey.as_mut() else {
+            return Err(Error::invalid(
+                &path,
+                "survey",
+                "--calibration needs a [survey] section to apply it to",
+            ));
+        };
+        spec.calibration = cal;
+    }
+    let viewer = Destinations {
+        rrd: args.rrd,
+        spawn: false,
+        connect: None,
+    };
+    viewer.check()?;
+    let done = if viewer.any() {
+        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| {
+            run::survey(&scenario, &mut [recorder])
+        })?
+    } else {
+        run::survey(&scenario, &mut [])?
+    };
+    navtwin::magmap::readings::write_readings(&out, &done.readings)?;
+    if let Some(report) = &args.report {
+        done.report.write(report)?;
+    }
+    say(&done.summary());
+    say(&format!("wrote {}", out.display()));
+    say(&done.report.verdict_line());
+    Ok(if done.report.passed() {
+        Outcome::Passed
+    } else {
+        Outcome::Failed
+    })
+}
+
 fn sweep(args: SweepArgs) -> Result<Outcome> {
     use navtwin::sweep::{Sweep, run, shard::Shard};
     if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
@@ -451,6 +575,7 @@ fn run(cli: Cli) -> Result<Outcome> {
         }
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
+        Command::Survey(args) => survey(args),
         Command::Magmap(args) => magmap(args).map(|()| Outcome::Passed),
         Command::Map { world, out, grid } => {
             let (world, _, cells) =

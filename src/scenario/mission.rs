@@ -14,7 +14,12 @@ use crate::plan::graph::Connectivity;
 use crate::plan::world_grid::world_grid;
 use crate::pose::Pose2;
 use crate::robot::RobotModel;
+use crate::magmap::FieldModel;
+use crate::magmap::readings::SurveyReading;
 use crate::sim::GroundTruth;
+use crate::survey::Survey;
+use crate::survey::online::{MappingReport, OnlineMap};
+use crate::survey::reading::ReadingFrame;
 use crate::world::World;
 
 /// One goal's outcome.
@@ -34,6 +39,22 @@ pub struct GoalResult {
     pub driven_m: f64,
     /// True distance from the goal at arrival (or at the end), m.
     pub final_error_m: f64,
+    /// For a field goal: how good the chosen point truly is (evaluation only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<FieldGoalCheck>,
+}
+
+/// A field goal's point against the true field's extreme over the same cells.
+#[derive(Debug, Clone, Serialize)]
+pub struct FieldGoalCheck {
+    /// The true |B| at the goal's point, µT.
+    pub true_b_ut: f64,
+    /// The true extreme |B| over the grid's traversable cells, µT.
+    pub true_extreme_ut: f64,
+    /// Where that extreme is, m.
+    pub true_extreme_at: (f64, f64),
+    /// Distance from the goal's point to it, m.
+    pub distance_m: f64,
 }
 
 /// Localization error against the truth over the run.
@@ -94,6 +115,14 @@ pub struct MissionReport {
     pub events: Vec<NavEvent>,
     /// `read_field` answers.
     pub field_readings: Vec<FieldReading>,
+    /// Magnetometer readings taken (the survey file's rows).
+    pub readings: u64,
+    /// The survey drive, if the scenario has `[survey]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub survey: Option<crate::survey::SurveyReport>,
+    /// The online map, if the scenario has `[mapping]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mapping: Option<MappingReport>,
 }
 
 /// A plan as figures draw it: the path's cell centres and its corners, m.
@@ -126,6 +155,12 @@ pub struct Mission {
     field_readings: Vec<FieldReading>,
     kind: String,
     first_plan: Option<PlannedPath>,
+    base: std::path::PathBuf,
+    frame: ReadingFrame,
+    last_reading: Option<SurveyReading>,
+    readings: u64,
+    survey: Option<Survey>,
+    map: Option<OnlineMap>,
 }
 
 impl Mission {
@@ -181,12 +216,36 @@ impl Mission {
         let map = world_grid(world, nav.planner.resolution, 0.0)?;
         let localizer = crate::localize::create(loc.method, &map, &params, scenario.seed)
             .map_err(|e| bad("localization", e.to_string()))?;
+        let base = scenario
+            .path
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .to_path_buf();
         let pending = nav
             .goals
             .iter()
-            .map(|g| g.to.parse().map(|goal| (g.to.clone(), goal)))
+            .map(|g| {
+                g.to.parse::<Goal>()
+                    .map(|goal| (g.to.clone(), goal.relative_to(&base)))
+            })
             .collect::<Result<Vec<_>>>()?;
+        let survey = scenario
+            .survey
+            .as_ref()
+            .map(|spec| crate::survey::build(spec, start, scenario.seed, world, robot, &grid, &config));
+        let map = scenario
+            .mapping
+            .as_ref()
+            .map(|spec| OnlineMap::new(spec, world))
+            .transpose()
+            .map_err(|e| bad("mapping", e.to_string()))?;
         Ok(Mission {
+            frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
+            last_reading: None,
+            readings: 0,
+            survey,
+            map,
+            base,
             navigator: Navigator::new(grid.clone(), config, nav.mode.unwrap_or(Mode::Auto)),
             grid,
             estimate: localizer.estimate().pose,
@@ -210,10 +269,19 @@ impl Mission {
     }
 
     /// Takes a message; returns true when it is time for a control tick (a
-    /// new odometry estimate).
-    pub fn on_message(&mut self, m: &Message) -> bool {
+    /// new odometry estimate). A magnetometer reading becomes a survey
+    /// reading at the current estimate and feeds the online map.
+    pub fn on_message(&mut self, m: &Message) -> Result<bool> {
         self.localizer.update(m);
-        match m {
+        if let Message::Mag(b) = m {
+            let r = self.frame.reading(&self.estimate, b);
+            if let Some(map) = self.map.as_mut() {
+                map.add(&r)?;
+            }
+            self.last_reading = Some(r);
+            self.readings += 1;
+        }
+        Ok(match m {
             Message::Odom(_) => {
                 self.estimate = self.localizer.estimate().pose;
                 true
@@ -228,7 +296,43 @@ impl Mission {
                 false
             }
             _ => false,
+        })
+    }
+
+    /// Where `goal` is: field goals @online use the current map, solved
+    /// first if readings came since its last solve; field goals are checked
+    /// against the true field (evaluation only).
+    fn resolve(
+        &mut self,
+        goal: &Goal,
+        world: &World,
+    ) -> Result<((f64, f64), Option<FieldGoalCheck>)> {
+        if goal.needs_online_map()
+            && let Some(map) = self.map.as_mut()
+        {
+            map.solve()?;
         }
+        let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
+        let h = self.sensor_height;
+        let point = goal.resolve_with(world, &self.grid, h, online)?;
+        let max = match goal {
+            Goal::MaxField => true,
+            Goal::MinField => false,
+            Goal::MapField { max, .. } => *max,
+            _ => return Ok((point, None)),
+        };
+        let truth = if max { Goal::MaxField } else { Goal::MinField };
+        let at = truth.resolve(world, &self.grid, h)?;
+        let b = |(x, y): (f64, f64)| world.field.at(nalgebra::Vector3::new(x, y, h)).norm() * 1e6;
+        Ok((
+            point,
+            Some(FieldGoalCheck {
+                true_b_ut: b(point),
+                true_extreme_ut: b(at),
+                true_extreme_at: at,
+                distance_m: (point.0 - at.0).hypot(point.1 - at.1),
+            }),
+        ))
     }
 
     /// Carries out a timeline action that concerns the navigator.
@@ -237,12 +341,13 @@ impl Mission {
             super::Action::SetMode(mode) => self.navigator.set_mode(*mode, now),
             super::Action::Key(key) => self.navigator.key(*key, now),
             super::Action::GoTo(goal) => {
-                let point = goal.resolve(world, &self.grid, self.sensor_height)?;
+                let goal = goal.clone().relative_to(&self.base);
+                let (point, check) = self.resolve(&goal, world)?;
                 if self.navigator.mode() == Mode::Manual {
                     // Refused, and recorded as an event by the navigator.
                     let _ = self.navigator.go_to(point, &self.estimate, now);
                 } else {
-                    self.start_goal(goal.to_string(), point, now);
+                    self.start_goal(goal.to_string(), point, check, now);
                 }
             }
             super::Action::ReadField => {
@@ -259,7 +364,13 @@ impl Mission {
         Ok(())
     }
 
-    fn start_goal(&mut self, to: String, point: (f64, f64), now: Time) {
+    fn start_goal(
+        &mut self,
+        to: String,
+        point: (f64, f64),
+        field: Option<FieldGoalCheck>,
+        now: Time,
+    ) {
         self.finish_goal(false, 0.0, None);
         let planned = self
             .navigator
@@ -281,6 +392,7 @@ impl Mission {
             planned_length_m: planned,
             driven_m: 0.0,
             final_error_m: f64::NAN,
+            field,
         });
     }
 
@@ -304,19 +416,27 @@ impl Mission {
         truth: &GroundTruth,
         distance: f64,
     ) -> Result<Twist> {
-        if self.current.is_none()
-            && self.navigator.mode() == Mode::Auto
-            && let Some((to, goal)) = self.pending.pop()
-        {
-            let point = goal.resolve(world, &self.grid, self.sensor_height)?;
-            self.start_goal(to, point, now);
-            self.goal_started_at = distance;
-        }
         let error = self.estimate.distance(&truth.pose);
         self.error_sq += error * error;
         self.error_max = self.error_max.max(error);
         self.samples += 1;
+        if let Some(map) = self.map.as_mut() {
+            map.tick(now.seconds())?;
+        }
         let scan = self.scan.take();
+        if let Some(survey) = self.survey.as_mut()
+            && let Some(cmd) = survey.update(now, &self.estimate, scan.as_ref(), self.scan_mount)
+        {
+            return Ok(cmd);
+        }
+        if self.current.is_none()
+            && self.navigator.mode() == Mode::Auto
+            && let Some((to, goal)) = self.pending.pop()
+        {
+            let (point, check) = self.resolve(&goal, world)?;
+            self.start_goal(to, point, check, now);
+            self.goal_started_at = distance;
+        }
         let cmd = self
             .navigator
             .update(now, &self.estimate, scan.as_ref(), self.scan_mount);
@@ -341,6 +461,41 @@ impl Mission {
         &self.navigator
     }
 
+    /// The navigator driving now: the lawnmower survey's while it runs,
+    /// else the goals' (for display).
+    pub fn driving_navigator(&self) -> &Navigator {
+        self.survey_navigator().unwrap_or(&self.navigator)
+    }
+
+    /// The lawnmower survey's navigator while the survey runs.
+    pub fn survey_navigator(&self) -> Option<&Navigator> {
+        self.survey
+            .as_ref()
+            .filter(|s| !s.finished())
+            .and_then(|s| s.navigator())
+    }
+
+    /// The last magnetometer reading as a survey row (estimated pose, map
+    /// frame; no truth).
+    pub fn last_reading(&self) -> Option<SurveyReading> {
+        self.last_reading
+    }
+
+    /// Magnetometer readings taken so far.
+    pub fn readings(&self) -> u64 {
+        self.readings
+    }
+
+    /// The online map and its version (one per solve), once solved.
+    pub fn field_map(&self) -> Option<(&dyn FieldModel, u64)> {
+        self.map.as_ref().and_then(|m| m.current())
+    }
+
+    /// Wall seconds of each online-map solve (timing only).
+    pub fn map_solve_seconds(&self) -> &[f64] {
+        self.map.as_ref().map_or(&[], |m| m.solve_seconds())
+    }
+
     /// The localization service, for display.
     pub fn localizer(&self) -> &dyn Localizer {
         self.localizer.as_ref()
@@ -356,8 +511,9 @@ impl Mission {
         self.min_clearance = self.min_clearance.min(clearance);
     }
 
-    /// Closes the run: unfinished goals are recorded as not reached.
-    pub fn finish(mut self, truth: &GroundTruth) -> MissionReport {
+    /// Closes the run: unfinished goals are recorded as not reached, the
+    /// online map is solved a last time and scored on `world`'s true field.
+    pub fn finish(mut self, truth: &GroundTruth, world: &World) -> Result<MissionReport> {
         if let Some(g) = self.current.as_ref() {
             let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
             self.finish_goal(false, off, None);
@@ -371,6 +527,7 @@ impl Mission {
                 planned_length_m: None,
                 driven_m: 0.0,
                 final_error_m: f64::NAN,
+                field: None,
             });
         }
         let planner = self.navigator.last_plan().map(|p| PlannerMetrics {
@@ -379,8 +536,19 @@ impl Mission {
             expanded: p.expanded,
             memory_kib: p.memory.total_bytes() as f64 / 1024.0,
         });
-        let events = self.navigator.events().to_vec();
-        MissionReport {
+        let mut events = self.navigator.events().to_vec();
+        if let Some(nav) = self.survey.as_ref().and_then(|s| s.navigator()) {
+            events.extend_from_slice(nav.events());
+            events.sort_by(|a, b| a.time.total_cmp(&b.time));
+        }
+        let mapping = match self.map.as_mut() {
+            Some(map) => {
+                map.solve()?;
+                Some(map.report(world, self.sensor_height)?)
+            }
+            None => None,
+        };
+        Ok(MissionReport {
             goals: self.results,
             localization: LocalizationStats {
                 kind: self.kind,
@@ -402,6 +570,9 @@ impl Mission {
             states: self.navigator.states().to_vec(),
             events,
             field_readings: self.field_readings,
-        }
+            readings: self.readings,
+            survey: self.survey.as_ref().map(|s| s.report()),
+            mapping,
+        })
     }
 }

@@ -90,6 +90,8 @@ struct ScenarioFile {
     goals: Vec<navigation::GoalSpec>,
     #[serde(default)]
     expect: navigation::Expectations,
+    survey: Option<crate::survey::spec::SurveySpec>,
+    mapping: Option<crate::survey::spec::MappingSpec>,
 }
 
 /// One timeline entry as written: which kind it is follows from its keys.
@@ -192,6 +194,10 @@ pub struct Scenario {
     pub initial_pose_given: bool,
     /// Navigation sections.
     pub navigation: NavigationSpec,
+    /// `[survey]`: a survey drive before the goals.
+    pub survey: Option<crate::survey::spec::SurveySpec>,
+    /// `[mapping]`: online GP mapping of the readings.
+    pub mapping: Option<crate::survey::spec::MappingSpec>,
 }
 
 impl Scenario {
@@ -256,13 +262,39 @@ impl Scenario {
         navigation
             .check()
             .map_err(|(field, msg)| bad(&field, msg))?;
-        let drives = navigation.drives() || timeline.iter().any(|e| e.action.needs_navigator());
+        if let Some(s) = &file.survey {
+            s.check().map_err(|(field, msg)| bad(&field, msg))?;
+        }
+        if let Some(m) = &file.mapping {
+            m.check().map_err(|(field, msg)| bad(&field, msg))?;
+        }
+        if file.mapping.is_none() {
+            let goal_needs = navigation.goals.iter().enumerate().find_map(|(i, g)| {
+                g.to.parse::<Goal>()
+                    .is_ok_and(|g| g.needs_online_map())
+                    .then(|| format!("goals[{i}].to"))
+            });
+            let event_needs = timeline.iter().enumerate().find_map(|(i, e)| {
+                matches!(&e.action, Action::GoTo(g) if g.needs_online_map())
+                    .then(|| format!("timeline[{i}]"))
+            });
+            if let Some(field) = goal_needs.or(event_needs) {
+                return Err(bad(
+                    &field,
+                    "a goal @online needs the online map: add a [mapping] section".into(),
+                ));
+            }
+        }
+        let drives = navigation.drives()
+            || file.survey.is_some()
+            || file.mapping.is_some()
+            || timeline.iter().any(|e| e.action.needs_navigator());
         if drives
             && timeline
                 .iter()
                 .any(|e| matches!(e.action, Action::Command { .. }))
         {
-            return Err(bad("timeline", "raw velocity commands (linear/angular) cannot mix with goals, modes or go_to: use key events in manual mode".into()));
+            return Err(bad("timeline", "raw velocity commands (linear/angular) cannot mix with goals, modes, go_to, [survey] or [mapping]: use key events in manual mode".into()));
         }
         let name = file.name.unwrap_or_else(|| {
             path.file_stem()
@@ -282,7 +314,18 @@ impl Scenario {
             localization: file.localization,
             initial_pose_given,
             navigation,
+            survey: file.survey,
+            mapping: file.mapping,
         })
+    }
+
+    /// Whether the run drives by the services (navigator, survey, mapping)
+    /// rather than raw timeline commands.
+    pub fn drives(&self) -> bool {
+        self.navigation.drives()
+            || self.survey.is_some()
+            || self.mapping.is_some()
+            || self.timeline.iter().any(|e| e.action.needs_navigator())
     }
 }
 

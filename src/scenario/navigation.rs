@@ -27,6 +27,10 @@
 //! max_localization_error_m = 0.1
 //! min_obstacle_clearance_m = 0.2
 //! expect_event = ["obstacle stop"]
+//! field_goal_margin_ut = 2.0         # a field goal's true |B| within this of the true extreme
+//! field_goal_within_m = 0.5          # a field goal's point within this of the true extreme
+//! max_map_mse_ut2 = 4.0              # the online map's final MSE, every axis ([mapping])
+//! min_readings = 1000                # magnetometer readings taken
 //! ```
 
 use serde::Deserialize;
@@ -113,6 +117,15 @@ pub struct Expectations {
     /// Events that must happen (substrings of event texts).
     #[serde(default)]
     pub expect_event: Vec<String>,
+    /// Each field goal's point has a true |B| within this of the true
+    /// extreme over the same cells, µT.
+    pub field_goal_margin_ut: Option<f64>,
+    /// Each field goal's point is within this of the true extreme, m.
+    pub field_goal_within_m: Option<f64>,
+    /// The online map's final MSE against the true field, every axis, µT².
+    pub max_map_mse_ut2: Option<f64>,
+    /// At least this many magnetometer readings taken.
+    pub min_readings: Option<u64>,
 }
 
 /// Everything a navigation scenario adds.

@@ -70,6 +70,12 @@ pub struct Timing {
     pub wall_s: f64,
     /// Simulated seconds per wall second.
     pub real_time_factor: f64,
+    /// Mean wall seconds of an online-map solve (`[mapping]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_solve_mean_s: Option<f64>,
+    /// Longest online-map solve, wall seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_solve_max_s: Option<f64>,
 }
 
 /// The report of one run.

@@ -79,9 +79,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         scenario.seed,
     )
     .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
-    let drives = scenario.navigation.drives()
-        || scenario.timeline.iter().any(|e| e.action.needs_navigator());
-    let mut mission = if drives {
+    let mut mission = if scenario.drives() {
         Some(Mission::new(scenario, &world, &robot, start)?)
     } else {
         None
@@ -146,7 +144,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         let mut tick = false;
         if let Some(mission) = mission.as_mut() {
             for m in &inbox {
-                tick |= mission.on_message(m);
+                tick |= mission.on_message(m)?;
             }
             if tick {
                 let cmd =
@@ -185,12 +183,22 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
     let truth = sim.truth().pose;
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
-    let mission = mission.map(|m| m.finish(&sim.truth()));
-    let expectations = super::expect::evaluate(
+    let map_solves = mission
+        .as_ref()
+        .map_or(&[][..], |m| m.map_solve_seconds())
+        .to_vec();
+    let mission = mission
+        .map(|m| m.finish(&sim.truth(), &world))
+        .transpose()?;
+    let mut expectations = super::expect::evaluate(
         &scenario.navigation.expect,
         mission.as_ref(),
         contacts.collisions,
     );
+    expectations.extend(crate::survey::expect::evaluate(
+        &scenario.navigation.expect,
+        mission.as_ref(),
+    ));
     let verdict = if expectations.iter().all(|e| e.passed) {
         "pass"
     } else {
@@ -217,6 +225,9 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         timing: Timing {
             wall_s,
             real_time_factor: sim.seconds() / wall_s.max(1e-9),
+            map_solve_mean_s: (!map_solves.is_empty())
+                .then(|| map_solves.iter().sum::<f64>() / map_solves.len() as f64),
+            map_solve_max_s: map_solves.iter().copied().reduce(f64::max),
         },
     };
     for o in observers.iter_mut() {

@@ -37,6 +37,11 @@ pub const FIELD_MAGNITUDE: &str = "field/magnitude";
 /// Each magnetometer reading as a point at the estimated sensor position,
 /// coloured by |B|.
 pub const FIELD_READINGS: &str = "field/readings";
+/// The online GP map's mean |B|, µT, as an image on the grid's free cells
+/// (logged at each solve, at most every 30 s of simulated time).
+pub const FIELD_GP_MEAN: &str = "field/gp_mean";
+/// The online GP map's standard deviation (RMS over the axes), µT, as an image.
+pub const FIELD_GP_STD: &str = "field/gp_std";
 /// Wheel speeds as reported in `/joint_states`, rad/s.
 pub const SERIES_WHEELS: &str = "series/wheels";
 /// Velocity commands sent on `/cmd_vel`.

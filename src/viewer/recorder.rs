@@ -30,6 +30,11 @@ const MAX_PARTICLES: usize = 500;
 /// The |B| range the readings are coloured over, µT (indoor fields; see
 /// `worlds/apartment.toml`).
 const READING_SCALE: (f64, f64) = (30.0, 70.0);
+/// The GP map images are logged at most this often, s of simulated time
+/// (a prediction on every free cell costs O(cells · m²)).
+const GP_IMAGE_PERIOD: f64 = 30.0;
+/// The GP standard deviation range the std image is coloured over, µT.
+const GP_STD_SCALE: (f64, f64) = (0.0, 5.0);
 /// Pose colours: truth, odometry, estimate.
 const COLOURS: [[u8; 3]; 3] = [[40, 160, 60], [230, 130, 20], [40, 90, 220]];
 
@@ -99,6 +104,77 @@ pub struct RerunRecorder {
     events_seen: usize,
     readings: usize,
     obstacles: std::collections::BTreeMap<String, crate::shapes::Shape>,
+    survey_events_seen: usize,
+    gp: GpImages,
+}
+
+/// The online map's images: the grid they sit on, the map version last
+/// shown and when.
+#[derive(Default)]
+struct GpImages {
+    grid: Option<crate::plan::OccupancyGrid>,
+    version: u64,
+    next: f64,
+}
+
+impl GpImages {
+    /// Logs mean |B| and the standard deviation of the mission's map on the
+    /// grid's free cells when there is a new version and the period is up.
+    fn log(&mut self, stream: &RecordingStream, run: &RunView) -> Result<()> {
+        let (Some(grid), Some((model, version))) =
+            (self.grid.as_ref(), run.mission.and_then(|m| m.field_map()))
+        else {
+            return Ok(());
+        };
+        let time = run.sim.seconds();
+        if version == self.version || time + 1e-9 < self.next {
+            return Ok(());
+        }
+        if self.version == 0 {
+            let (ox, oy) = grid.origin();
+            let res = grid.resolution() as f32;
+            let place = rerun::Transform3D::from_translation_scale(
+                [ox as f32, oy as f32, 0.0],
+                [res, res, 1.0],
+            );
+            for entity in [path::FIELD_GP_MEAN, path::FIELD_GP_STD] {
+                super::layers::log_static(stream, entity, &place)?;
+            }
+        }
+        self.version = version;
+        self.next = time + GP_IMAGE_PERIOD;
+        let cells: Vec<usize> = (0..grid.len())
+            .filter(|&i| grid.cell_at(i).is_some_and(|c| grid.is_traversable(c)))
+            .collect();
+        let points: Vec<nalgebra::Vector2<f64>> = cells
+            .iter()
+            .filter_map(|&i| grid.cell_at(i))
+            .map(|c| {
+                let (x, y) = grid.cell_center(c);
+                nalgebra::Vector2::new(x, y)
+            })
+            .collect();
+        let pred = model.predict(&points);
+        let mut mean = vec![0u8; grid.len() * 4];
+        let mut std = vec![0u8; grid.len() * 4];
+        let scale = |v: f64, (lo, hi): (f64, f64)| colour_scale((v - lo) / (hi - lo));
+        for (k, &i) in cells.iter().enumerate() {
+            let sd = (pred.variance[k].sum() / 3.0).sqrt();
+            let [r, g, b] = scale(pred.mean[k].norm(), READING_SCALE);
+            mean[i * 4..i * 4 + 4].copy_from_slice(&[r, g, b, 255]);
+            let [r, g, b] = scale(sd, GP_STD_SCALE);
+            std[i * 4..i * 4 + 4].copy_from_slice(&[r, g, b, 255]);
+        }
+        let size = [grid.width() as u32, grid.height() as u32];
+        for (entity, rgba, order) in [(path::FIELD_GP_MEAN, mean, -19.0), (path::FIELD_GP_STD, std, -18.0)] {
+            log(
+                stream,
+                entity,
+                &rerun::Image::from_rgba32(rgba, size).with_draw_order(order),
+            )?;
+        }
+        Ok(())
+    }
 }
 
 fn mount_pose(m: &Mount) -> Pose2 {
@@ -129,6 +205,8 @@ impl RerunRecorder {
             events_seen: 0,
             readings: 0,
             obstacles: Default::default(),
+            survey_events_seen: 0,
+            gp: GpImages::default(),
         }
     }
 
@@ -226,7 +304,7 @@ impl RerunRecorder {
             .with_radii([0.005]),
         )?;
         let target: Vec<[f32; 2]> = mission
-            .navigator()
+            .driving_navigator()
             .target()
             .map(|(x, y)| [x as f32, y as f32])
             .into_iter()
@@ -242,7 +320,7 @@ impl RerunRecorder {
     }
 
     fn plan(&mut self, run: &RunView) -> Result<()> {
-        let Some(nav) = run.mission.map(|m| m.navigator()) else {
+        let Some(nav) = run.mission.map(|m| m.driving_navigator()) else {
             return Ok(());
         };
         let Some(plan) = nav.last_plan() else {
@@ -336,10 +414,21 @@ impl RerunRecorder {
     }
 
     fn events(&mut self, run: &RunView) -> Result<()> {
-        let Some(nav) = run.mission.map(|m| m.navigator()) else {
+        let Some(mission) = run.mission else {
             return Ok(());
         };
-        for event in &nav.events()[self.events_seen..] {
+        if let Some(nav) = mission.survey_navigator() {
+            self.log_events(&nav.events()[self.survey_events_seen..])?;
+            self.survey_events_seen = nav.events().len();
+        }
+        let nav = mission.navigator();
+        self.log_events(&nav.events()[self.events_seen..])?;
+        self.events_seen = nav.events().len();
+        Ok(())
+    }
+
+    fn log_events(&self, events: &[crate::control::navigator::NavEvent]) -> Result<()> {
+        for event in events {
             self.stream.set_duration_secs("sim_time", event.time);
             let level = if event.what.starts_with("obstacle stop")
                 || event.what.starts_with("plan failed")
@@ -354,7 +443,6 @@ impl RerunRecorder {
                 &rerun::TextLog::new(event.what.clone()).with_level(level),
             )?;
         }
-        self.events_seen = nav.events().len();
         Ok(())
     }
 }
@@ -370,6 +458,7 @@ impl RunObserver for RerunRecorder {
             .map_err(super::rerun_error)?;
         let grid = world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
         log_world(&self.stream, run.world, &grid, robot.mag_mount.z)?;
+        self.gp.grid = Some(grid);
         self.stream.set_duration_secs("sim_time", 0.0);
         log(
             &self.stream,
@@ -436,6 +525,7 @@ impl RunObserver for RerunRecorder {
             self.poses(run)?;
             self.plan(run)?;
             self.particles(run)?;
+            self.gp.log(&self.stream, run)?;
             self.next_pose += POSE_PERIOD;
         }
         self.events(run)

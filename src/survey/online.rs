@@ -1,0 +1,239 @@
+//! Online mapping: the mission feeds every complete reading (estimated
+//! sensor position, map-frame field, µT) into a streaming reduced-rank model
+//! as it arrives (O(m) to O(m²) per reading, nothing else kept), and solves
+//! every `solve_every` simulated seconds (O(m³); with fixed hyperparameters
+//! no search), so a current map exists at any time. Readings without x/y
+//! (thesis mode away from heading 0) are not fed: both models couple the
+//! axes' data through one accumulation.
+
+use std::time::Instant;
+
+use nalgebra::Vector2;
+use serde::Serialize;
+
+use super::spec::{MappingSpec, OnlineModel};
+use crate::error::{Error, Result};
+use crate::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
+use crate::magmap::evaluate::{complete, free_cells, score, true_field};
+use crate::magmap::kernel::SeParams;
+use crate::magmap::readings::SurveyReading;
+use crate::magmap::reduced::{ReducedOptions, ReducedRankGp};
+use crate::magmap::{FieldModel, StreamingModel};
+use crate::world::World;
+
+/// Default length-scale, m (both models). Maximum likelihood on a
+/// lawnmower survey of the apartment drives ℓ onto the basis's resolution
+/// (0.23 m at m = 400, 0.15 m at m = 1000: the along-track collapse of the
+/// reference notes §2.8), and the map then rings between lanes; 0.3 m is
+/// the Aalto robot data's fitted scale (notes §4.3) and scored best on the
+/// apartment's true field.
+pub const DEFAULT_LENGTH: f64 = 0.3;
+/// Default noise σ, µT (both models): the RM3100's 15 nT plus the pose
+/// error's share of the along-track field change (maximum likelihood: 0.2–0.3).
+pub const DEFAULT_SIGMA_NOISE: f64 = 0.3;
+/// Default SE σ per axis, µT (reduced-rank; maximum likelihood: 8–12).
+pub const DEFAULT_SIGMA_SE: f64 = 8.0;
+/// Default σ of each axis's constant, µT (reduced-rank): the model centres
+/// each axis on its mean first, so this is the residual constant.
+pub const DEFAULT_SIGMA_CONST: f64 = 1.0;
+/// Default σ of the constant field, µT (curl-free; centred as above).
+pub const DEFAULT_SIGMA_LIN: f64 = 1.0;
+/// Default σ of the potential, µT·m (curl-free): σ_SE · ℓ, so each axis
+/// has about the reduced-rank model's spread.
+pub const DEFAULT_SIGMA_F: f64 = 2.4;
+
+/// One of the two streaming models.
+#[derive(Debug)]
+enum Model {
+    Reduced(ReducedRankGp),
+    Curl(CurlFreeGp),
+}
+
+impl Model {
+    fn streaming(&mut self) -> &mut dyn StreamingModel {
+        match self {
+            Model::Reduced(m) => m,
+            Model::Curl(m) => m,
+        }
+    }
+
+    fn field(&self) -> &dyn FieldModel {
+        match self {
+            Model::Reduced(m) => m,
+            Model::Curl(m) => m,
+        }
+    }
+}
+
+/// The streaming model, the time of its next solve and its bookkeeping.
+#[derive(Debug)]
+pub struct OnlineMap {
+    model: Model,
+    spec: MappingSpec,
+    next_solve: f64,
+    unsolved: usize,
+    version: u64,
+    solve_seconds: Vec<f64>,
+}
+
+/// What the report says of the online map.
+#[derive(Debug, Clone, Serialize)]
+pub struct MappingReport {
+    /// The model.
+    pub model: &'static str,
+    /// Eigenfunctions m.
+    pub basis: usize,
+    /// Readings fed to the model.
+    pub readings: usize,
+    /// Solves made (the map's version).
+    pub solves: u64,
+    /// Whether the hyperparameters were re-optimised at each solve.
+    pub optimised: bool,
+    /// The hyperparameters of the final map.
+    pub hyperparameters: Vec<(String, f64)>,
+    /// Free 0.05 m cells of the world the map was scored on.
+    pub cells: usize,
+    /// MSE of the final map's mean against the true field there, per axis, µT².
+    pub mse_ut2: [f64; 3],
+    /// Variance of the true field over those cells per axis, µT² (the MSE
+    /// of a map that knows only the mean).
+    pub field_variance_ut2: [f64; 3],
+    /// Numerical warnings of the last solve.
+    pub warnings: Vec<String>,
+}
+
+impl OnlineMap {
+    /// An empty map over `world`'s box.
+    pub fn new(spec: &MappingSpec, world: &World) -> Result<OnlineMap> {
+        let b = &world.bounds;
+        let (lo, hi) = (
+            Vector2::new(b.min_x, b.min_y),
+            Vector2::new(b.max_x, b.max_y),
+        );
+        let length = spec.length.unwrap_or(DEFAULT_LENGTH);
+        let sigma_noise = spec.sigma_noise.unwrap_or(DEFAULT_SIGMA_NOISE);
+        let bad = |e: crate::magmap::MagmapError| Error::Request(format!("[mapping]: {e}"));
+        let model = match spec.model {
+            OnlineModel::ReducedRank => {
+                let p = SeParams {
+                    sigma_se: spec.sigma_se.unwrap_or(DEFAULT_SIGMA_SE),
+                    length,
+                    sigma_const: spec.sigma_const.unwrap_or(DEFAULT_SIGMA_CONST),
+                    sigma_noise,
+                };
+                let opt = ReducedOptions {
+                    basis: spec.basis,
+                    fixed: (!spec.optimise).then_some([p; 3]),
+                    ..ReducedOptions::default()
+                };
+                Model::Reduced(ReducedRankGp::new(lo, hi, &opt).map_err(bad)?)
+            }
+            OnlineModel::CurlFree => {
+                let opt = CurlFreeOptions {
+                    basis: spec.basis,
+                    fixed: (!spec.optimise).then_some(CurlParams {
+                        sigma_lin: spec.sigma_lin.unwrap_or(DEFAULT_SIGMA_LIN),
+                        sigma_f: spec.sigma_f.unwrap_or(DEFAULT_SIGMA_F),
+                        length,
+                        sigma_noise,
+                    }),
+                    ..CurlFreeOptions::default()
+                };
+                Model::Curl(CurlFreeGp::new(lo, hi, &opt).map_err(bad)?)
+            }
+        };
+        Ok(OnlineMap {
+            model,
+            spec: spec.clone(),
+            next_solve: spec.solve_every,
+            unsolved: 0,
+            version: 0,
+            solve_seconds: Vec::new(),
+        })
+    }
+
+    /// Feeds one reading (ignored unless all three components were kept).
+    pub fn add(&mut self, reading: &SurveyReading) -> Result<()> {
+        let Some(sample) = reading.sample() else {
+            return Ok(());
+        };
+        self.model
+            .streaming()
+            .accumulate(&[sample])
+            .map_err(|e| Error::Request(format!("online map: {e}")))?;
+        self.unsolved += 1;
+        Ok(())
+    }
+
+    /// Solves when `now` (s) has reached the next solve time; returns whether it did.
+    pub fn tick(&mut self, now: f64) -> Result<bool> {
+        if now + 1e-9 < self.next_solve {
+            return Ok(false);
+        }
+        while self.next_solve <= now + 1e-9 {
+            self.next_solve += self.spec.solve_every;
+        }
+        self.solve()
+    }
+
+    /// Solves now if readings came since the last solve; returns whether it did.
+    pub fn solve(&mut self) -> Result<bool> {
+        if self.unsolved == 0 {
+            return Ok(false);
+        }
+        let t0 = Instant::now();
+        self.model
+            .streaming()
+            .solve()
+            .map_err(|e| Error::Request(format!("online map: {e}")))?;
+        self.solve_seconds.push(t0.elapsed().as_secs_f64());
+        self.unsolved = 0;
+        self.version += 1;
+        Ok(true)
+    }
+
+    /// The current map and its version (solves so far), once there is one.
+    pub fn current(&self) -> Option<(&dyn FieldModel, u64)> {
+        (self.version > 0).then(|| (self.model.field(), self.version))
+    }
+
+    /// Readings fed so far.
+    pub fn count(&self) -> usize {
+        match &self.model {
+            Model::Reduced(m) => m.count(),
+            Model::Curl(m) => m.count(),
+        }
+    }
+
+    /// Wall seconds of each solve so far (not deterministic: for timing only).
+    pub fn solve_seconds(&self) -> &[f64] {
+        &self.solve_seconds
+    }
+
+    /// Scores the current map on `world`'s free cells at `height` against
+    /// the true field (evaluation only).
+    pub fn report(&self, world: &World, height: f64) -> Result<MappingReport> {
+        let (cells, _) = free_cells(world)?;
+        let truth = true_field(world, &cells, height);
+        let field = self.model.field();
+        let (mse, var) = if self.version > 0 {
+            let s = score("truth", &field.predict(&cells).mean, &complete(&truth));
+            (s.mse.map(|v| v.unwrap_or(f64::NAN)), s.variance)
+        } else {
+            let s = score("truth", &truth, &complete(&truth));
+            ([f64::NAN; 3], s.variance)
+        };
+        Ok(MappingReport {
+            model: self.spec.model.name(),
+            basis: self.spec.basis,
+            readings: self.count(),
+            solves: self.version,
+            optimised: self.spec.optimise,
+            hyperparameters: field.hyperparameters(),
+            cells: cells.len(),
+            mse_ut2: mse,
+            field_variance_ut2: var.map(|v| v.unwrap_or(f64::NAN)),
+            warnings: field.report().warnings.clone(),
+        })
+    }
+}

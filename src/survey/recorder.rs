@@ -1,0 +1,42 @@
+//! The observer that writes the survey file: each reading the mission took
+//! (estimated pose and sensor position, map-frame field), completed with the
+//! true pose and true sensor position at that instant (evaluation only).
+
+use super::reading::ReadingFrame;
+use crate::error::Result;
+use crate::magmap::readings::{SurveyReading, TruePose};
+use crate::msg::Message;
+use crate::scenario::observe::{RunObserver, RunView};
+
+/// Collects the survey's readings as the run goes.
+#[derive(Debug, Default)]
+pub struct SurveyRecorder {
+    /// The readings so far, in time order.
+    pub readings: Vec<SurveyReading>,
+    frame: Option<ReadingFrame>,
+}
+
+impl RunObserver for SurveyRecorder {
+    fn begin(&mut self, run: &RunView) -> Result<()> {
+        self.frame = Some(ReadingFrame::new(run.sim.robot().mag_mount, None));
+        Ok(())
+    }
+
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
+        let (Some(mission), Some(frame)) = (run.mission, self.frame.as_ref()) else {
+            return Ok(());
+        };
+        if !messages.iter().any(|m| matches!(m, Message::Mag(_))) {
+            return Ok(());
+        }
+        if let Some(mut r) = mission.last_reading() {
+            let pose = run.sim.truth().pose;
+            r.truth = Some(TruePose {
+                pose,
+                sensor: frame.sensor(&pose),
+            });
+            self.readings.push(r);
+        }
+        Ok(())
+    }
+}
