@@ -151,7 +151,12 @@ impl CalibrationRun {
     /// The fitted sensor model (hard iron, gain) beside the configured one.
     pub fn summary(&self) -> String {
         let (h, g) = self.calibration.sensor_model();
-        let (h0, g0) = self.configured.sensor_model();
+        let (h0, mut g0) = self.configured.sensor_model();
+        if self.method == Method::Ellipse {
+            // The ellipse sees only the x/y gain ratio: compare like with like.
+            let r = (g0[0] * g0[1]).sqrt();
+            g0 = [g0[0] / r, g0[1] / r, 1.0];
+        }
         let axes = ["x", "y", "z"];
         let mut s = format!(
             "{:?} fit on {} readings (RMS residual {:.4} / {:.4} / {:.4} µT)\n  axis  hard iron fitted / configured (µT)   gain fitted / configured",
@@ -165,7 +170,7 @@ impl CalibrationRun {
             );
         }
         if self.method == Method::Ellipse {
-            s.push_str("\n  (ellipse: z is not observable by turning in the plane; the gains are relative, scaled to √(gx·gy) = 1)");
+            s.push_str("\n  (ellipse: z is not observable by turning in the plane; the x/y gains are relative, both scaled to √(gx·gy) = 1)");
         }
         s
     }
