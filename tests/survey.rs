@@ -187,7 +187,10 @@ fn lanes_cover_a_square_room_boustrophedon() {
         assert!((run.from.1 - y).abs() < 1e-9 && (run.to.1 - y).abs() < 1e-9);
         // Each spans the free width less the margin: |x| ≤ 1.26 - 0.1, within a cell.
         let (lo, hi) = (run.from.0.min(run.to.0), run.from.0.max(run.to.0));
-        assert!((lo + 1.16).abs() < 0.06 && (hi - 1.16).abs() < 0.06, "{run:?}");
+        assert!(
+            (lo + 1.16).abs() < 0.06 && (hi - 1.16).abs() < 0.06,
+            "{run:?}"
+        );
         // Alternating direction by lane; lane 0 (y = -1.35) has no run, so
         // the first kept lane, lane 1, runs leftwards.
         assert_eq!(run.to.0 > run.from.0, k % 2 == 1, "lane {k}: {run:?}");
@@ -206,7 +209,11 @@ fn the_lawnmower_drives_every_lane() {
     let done = run::survey(&s, &mut []).expect("runs");
     let r = &done.report;
     assert!(r.passed(), "{}", r.verdict_line());
-    let sv = r.mission.as_ref().and_then(|m| m.survey.clone()).expect("survey");
+    let sv = r
+        .mission
+        .as_ref()
+        .and_then(|m| m.survey.clone())
+        .expect("survey");
     assert_eq!(sv.runs_skipped, Some(0));
     assert_eq!(sv.runs_done, sv.runs);
     assert!(sv.runs.unwrap_or(0) >= 15, "{sv:?}");
@@ -305,7 +312,11 @@ fn the_reference_fit_recovers_offset_and_gain_on_every_axis() {
     // and σ_offset ≈ σ_gain · |mean| ≈ 1e-4 · 50 = 5e-3 µT: allow 10×.
     for c in 0..3 {
         assert!((g[c] - want_g[c]).abs() < 1e-3, "axis {c}: gain {}", g[c]);
-        assert!((h[c] - want_h[c]).abs() < 0.05, "axis {c}: hard iron {}", h[c]);
+        assert!(
+            (h[c] - want_h[c]).abs() < 0.05,
+            "axis {c}: hard iron {}",
+            h[c]
+        );
     }
     assert!(fit.rms_ut.iter().all(|r| *r < 0.03), "{:?}", fit.rms_ut);
     // The fitted correction undoes the sensor: inverse_of is its exact form.
@@ -313,8 +324,11 @@ fn the_reference_fit_recovers_offset_and_gain_on_every_axis() {
     let raw = Vector3::new(21.0, -3.0, -44.0);
     assert!((fit.calibration.apply(raw) - exact.apply(raw)).norm() < 0.05);
     assert!(
-        (exact.apply(Vector3::new(1.04 * 10.0 + 2.0, 0.97 * 20.0 - 1.2, 1.02 * 30.0 + 0.9))
-            - Vector3::new(10.0, 20.0, 30.0))
+        (exact.apply(Vector3::new(
+            1.04 * 10.0 + 2.0,
+            0.97 * 20.0 - 1.2,
+            1.02 * 30.0 + 0.9
+        )) - Vector3::new(10.0, 20.0, 30.0))
         .norm()
             < 1e-12
     );
@@ -369,6 +383,21 @@ fn offline_mse(s: &Scenario, readings: &[SurveyReading]) -> [f64; 3] {
         .map(|v| v.expect("scored"))
 }
 
+/// Streaming = batch: the same readings fitted in one call with the same
+/// hyperparameters give the same map, to rounding (the sums run in another
+/// order, one reading at a time against blocks, and the solve amplifies that
+/// by Z's condition number, ~1e8: so 1e-6 relative; one reading fewer moves
+/// the MSE by ~1e-4).
+fn assert_streaming_equals_batch(s: &Scenario, readings: &[SurveyReading], online: &[f64; 3]) {
+    let batch = offline_mse(s, readings);
+    for (c, (b, o)) in batch.iter().zip(online).enumerate() {
+        assert!(
+            (b - o).abs() <= 1e-6 * b,
+            "axis {c}: online {o} offline {b}"
+        );
+    }
+}
+
 #[test]
 fn survey_then_visit_finds_the_strongest_field_and_streaming_equals_batch() {
     let s = scenario("survey_then_visit_strongest_field.toml");
@@ -389,20 +418,7 @@ fn survey_then_visit_finds_the_strongest_field_and_streaming_equals_batch() {
             map.field_variance_ut2[c]
         );
     }
-    // Streaming = batch: the same readings fitted in one call with the same
-    // hyperparameters give the same map, to rounding (the sums run in another
-    // order: one reading at a time against blocks; the solve amplifies that
-    // by the condition number, ~1e8, so 1e-6 relative; one reading fewer
-    // moves the MSE by ~1e-4).
-    let batch = offline_mse(&s, &done.readings);
-    for c in 0..3 {
-        assert!(
-            (batch[c] - map.mse_ut2[c]).abs() <= 1e-6 * batch[c],
-            "axis {c}: online {} offline {}",
-            map.mse_ut2[c],
-            batch[c]
-        );
-    }
+    assert_streaming_equals_batch(&s, &done.readings, &map.mse_ut2);
     let goal = &m.goals[0];
     assert!(goal.reached);
     let check = goal.field.as_ref().expect("a field goal is checked");
@@ -426,15 +442,7 @@ fn the_reduced_rank_online_map_equals_its_offline_fit() {
         .expect("online map");
     // Every 25 s up to the last tick before 200 s, then once at the end.
     assert_eq!(map.solves, 8, "7 periodic solves and the last");
-    let batch = offline_mse(&s, &done.readings);
-    for c in 0..3 {
-        assert!(
-            (batch[c] - map.mse_ut2[c]).abs() <= 1e-6 * batch[c],
-            "axis {c}: online {} offline {}",
-            map.mse_ut2[c],
-            batch[c]
-        );
-    }
+    assert_streaming_equals_batch(&s, &done.readings, &map.mse_ut2);
 }
 
 #[test]
@@ -468,19 +476,25 @@ fn field_goals_parse_and_resolve_on_a_map_file() {
          -0.5,0.5,0,0,0,0,0,0,20.0\n",
     )
     .expect("writes");
-    let max: Goal = "max_field@map.csv".parse::<Goal>().expect("parses").relative_to(&dir);
-    assert_eq!(max.resolve(&world, &grid, 0.2).expect("resolves"), (0.525, -0.325));
+    let max: Goal = "max_field@map.csv"
+        .parse::<Goal>()
+        .expect("parses")
+        .relative_to(&dir);
+    assert_eq!(
+        max.resolve(&world, &grid, 0.2).expect("resolves"),
+        (0.525, -0.325)
+    );
     let min = Goal::MapField {
         max: false,
         source: FieldSource::File(file.clone()),
     };
-    assert_eq!(min.resolve(&world, &grid, 0.2).expect("resolves"), (-0.5, 0.5));
+    assert_eq!(
+        min.resolve(&world, &grid, 0.2).expect("resolves"),
+        (-0.5, 0.5)
+    );
     std::fs::write(&file, "x,y,b_norm\n0.0,0.0,abc\n").expect("writes");
     let e = max.resolve(&world, &grid, 0.2).expect_err("bad number");
-    assert!(
-        e.to_string().contains("line 2, column b_norm"),
-        "{e}"
-    );
+    assert!(e.to_string().contains("line 2, column b_norm"), "{e}");
 }
 
 fn bad(text: &str) -> String {
@@ -494,9 +508,15 @@ fn bad(text: &str) -> String {
 #[test]
 fn malformed_survey_and_mapping_sections_are_named_errors() {
     let cases = [
-        ("[survey]\nmode = \"random_walk\"\nspeed = -0.1\n", "survey.speed"),
+        (
+            "[survey]\nmode = \"random_walk\"\nspeed = -0.1\n",
+            "survey.speed",
+        ),
         ("[survey]\nmode = \"spiral\"\n", "spiral"),
-        ("[survey]\nmode = \"lawnmower\"\nlane_spacing = 0.0\n", "survey.lane_spacing"),
+        (
+            "[survey]\nmode = \"lawnmower\"\nlane_spacing = 0.0\n",
+            "survey.lane_spacing",
+        ),
         (
             "[survey]\nmode = \"lawnmower\"\narea = [[1.0, 0.0], [0.0, 1.0]]\n",
             "survey.area",
@@ -506,9 +526,18 @@ fn malformed_survey_and_mapping_sections_are_named_errors() {
             "survey.calibration.gain",
         ),
         ("[survey]\nmode = \"random_walk\"\ncolour = 3\n", "colour"),
-        ("[mapping]\nmodel = \"reduced-rank\"\nbasis = 3\n", "mapping.basis"),
-        ("[mapping]\nmodel = \"reduced-rank\"\nsigma_lin = 1.0\n", "mapping.sigma_lin"),
-        ("[mapping]\nmodel = \"curl-free\"\nlength = -0.3\n", "mapping.length"),
+        (
+            "[mapping]\nmodel = \"reduced-rank\"\nbasis = 3\n",
+            "mapping.basis",
+        ),
+        (
+            "[mapping]\nmodel = \"reduced-rank\"\nsigma_lin = 1.0\n",
+            "mapping.sigma_lin",
+        ),
+        (
+            "[mapping]\nmodel = \"curl-free\"\nlength = -0.3\n",
+            "mapping.length",
+        ),
         ("[mapping]\nmodel = \"exact\"\n", "exact"),
         ("[[goals]]\nto = \"max_field@online\"\n", "goals[0].to"),
     ];
@@ -537,7 +566,11 @@ fn the_command_line_surveys_and_calibrates() {
         .arg(&cal)
         .output()
         .expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let fitted = Calibration::load(&cal).expect("the written file reads back");
     assert!((fitted.offset_ut[0] + 1.5 / 1.04).abs() < 0.1, "{fitted:?}");
     let csv = dir.join("survey.csv");
@@ -551,7 +584,11 @@ fn the_command_line_surveys_and_calibrates() {
         .output()
         .expect("runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(stdout.contains("301 readings"), "{stdout}");
     let readings = read_readings(&csv, Vector2::new(-0.18, 0.0)).expect("reads back");
     assert_eq!(readings.len(), 301);
@@ -566,6 +603,9 @@ fn the_command_line_surveys_and_calibrates() {
         .expect("runs");
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("station_to_kitchen.toml: survey"), "{stderr}");
+    assert!(
+        stderr.contains("station_to_kitchen.toml: survey"),
+        "{stderr}"
+    );
     assert!(!Path::new(&dir.join("x.csv")).exists());
 }

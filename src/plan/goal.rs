@@ -199,8 +199,7 @@ impl Goal {
                 let points: Vec<Vector2<f64>> =
                     cells.iter().map(|&(x, y)| Vector2::new(x, y)).collect();
                 let mean = model.predict(&points).mean;
-                extreme(cells.into_iter().zip(mean.iter().map(|b| b.norm())), *max)
-                    .ok_or_else(none)
+                extreme(cells.into_iter().zip(mean.iter().map(|b| b.norm())), *max).ok_or_else(none)
             }
             Goal::MapField {
                 max,
@@ -272,13 +271,17 @@ fn read_map_norms(path: &Path) -> Result<Vec<((f64, f64), f64)>> {
         let mut v = [0.0; 3];
         for (k, (&i, name)) in cols.iter().zip(["x", "y", "b_norm"]).enumerate() {
             let cell = record.get(i).unwrap_or("");
-            v[k] = cell.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                Error::invalid(
-                    path,
-                    format!("line {line}, column {name}"),
-                    format!("{cell:?} is not a finite number"),
-                )
-            })?;
+            v[k] = cell
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    Error::invalid(
+                        path,
+                        format!("line {line}, column {name}"),
+                        format!("{cell:?} is not a finite number"),
+                    )
+                })?;
         }
         rows.push(((v[0], v[1]), v[2]));
     }

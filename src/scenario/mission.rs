@@ -8,14 +8,14 @@ use super::Scenario;
 use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
 use crate::error::{Error, Result};
 use crate::localize::Localizer;
+use crate::magmap::FieldModel;
+use crate::magmap::readings::SurveyReading;
 use crate::msg::{LaserScan, Message, Time, Twist};
 use crate::plan::goal::Goal;
 use crate::plan::graph::Connectivity;
 use crate::plan::world_grid::world_grid;
 use crate::pose::Pose2;
 use crate::robot::RobotModel;
-use crate::magmap::FieldModel;
-use crate::magmap::readings::SurveyReading;
 use crate::sim::GroundTruth;
 use crate::survey::Survey;
 use crate::survey::online::{MappingReport, OnlineMap};
@@ -229,10 +229,9 @@ impl Mission {
                     .map(|goal| (g.to.clone(), goal.relative_to(&base)))
             })
             .collect::<Result<Vec<_>>>()?;
-        let survey = scenario
-            .survey
-            .as_ref()
-            .map(|spec| crate::survey::build(spec, start, scenario.seed, world, robot, &grid, &config));
+        let survey = scenario.survey.as_ref().map(|spec| {
+            crate::survey::build(spec, start, scenario.seed, world, robot, &grid, &config)
+        });
         let map = scenario
             .mapping
             .as_ref()

@@ -68,7 +68,10 @@ impl Calibration {
             return Err(("offset_ut".into(), "every offset must be finite".into()));
         }
         if !self.gain.iter().all(|g| g.is_finite() && *g != 0.0) {
-            return Err(("gain".into(), "every gain must be finite and non-zero".into()));
+            return Err((
+                "gain".into(),
+                "every gain must be finite and non-zero".into(),
+            ));
         }
         Ok(())
     }
@@ -141,10 +144,9 @@ pub fn fit_ellipse(raw: &[Vector3<f64>]) -> Result<Ellipse> {
         ata += row * row.transpose();
         atb += row;
     }
-    let p = ata
-        .cholesky()
-        .map(|c| c.solve(&atb))
-        .ok_or_else(|| Error::Request("ellipse fit: the readings do not span an ellipse (no full turn?)".into()))?;
+    let p = ata.cholesky().map(|c| c.solve(&atb)).ok_or_else(|| {
+        Error::Request("ellipse fit: the readings do not span an ellipse (no full turn?)".into())
+    })?;
     let (a, b, c, d) = (p[0], p[1], p[2], p[3]);
     let (cx, cy) = (-c / (2.0 * a), -d / (2.0 * b));
     let k = 1.0 + a * cx * cx + b * cy * cy;

@@ -92,7 +92,10 @@ pub fn lanes(grid: &OccupancyGrid, area: &Bounds, spacing: f64, margin: f64) -> 
 fn steps_from(grid: &OccupancyGrid, from: (f64, f64)) -> Vec<usize> {
     let mut dist = vec![usize::MAX; grid.len()];
     let mut queue = std::collections::VecDeque::new();
-    if let Some(i) = grid.world_to_cell(from.0, from.1).and_then(|c| grid.index(c)) {
+    if let Some(i) = grid
+        .world_to_cell(from.0, from.1)
+        .and_then(|c| grid.index(c))
+    {
         dist[i] = 0;
         queue.push_back(i);
     }

@@ -87,8 +87,8 @@ pub fn build(
 
 /// Which survey drives.
 enum Driver {
-    RandomWalk(RandomWalk),
-    Lawnmower(Lawnmower),
+    RandomWalk(Box<RandomWalk>),
+    Lawnmower(Box<Lawnmower>),
 }
 
 /// The survey service: drives until its lanes are done or its time is up.
@@ -120,7 +120,7 @@ impl Survey {
     /// A random-walk survey, ending at `until` seconds if given.
     pub fn random_walk(walk: RandomWalk, until: Option<f64>) -> Survey {
         Survey {
-            driver: Driver::RandomWalk(walk),
+            driver: Driver::RandomWalk(Box::new(walk)),
             mode: SurveyMode::RandomWalk,
             until,
             finished_at: None,
@@ -130,7 +130,7 @@ impl Survey {
     /// A lawnmower survey, ending when its runs are done or at `until`.
     pub fn lawnmower(mower: Lawnmower, until: Option<f64>) -> Survey {
         Survey {
-            driver: Driver::Lawnmower(mower),
+            driver: Driver::Lawnmower(Box::new(mower)),
             mode: SurveyMode::Lawnmower,
             until,
             finished_at: None,

@@ -42,33 +42,9 @@ pub const DEFAULT_SIGMA_LIN: f64 = 1.0;
 /// has about the reduced-rank model's spread.
 pub const DEFAULT_SIGMA_F: f64 = 2.4;
 
-/// One of the two streaming models.
-#[derive(Debug)]
-enum Model {
-    Reduced(ReducedRankGp),
-    Curl(CurlFreeGp),
-}
-
-impl Model {
-    fn streaming(&mut self) -> &mut dyn StreamingModel {
-        match self {
-            Model::Reduced(m) => m,
-            Model::Curl(m) => m,
-        }
-    }
-
-    fn field(&self) -> &dyn FieldModel {
-        match self {
-            Model::Reduced(m) => m,
-            Model::Curl(m) => m,
-        }
-    }
-}
-
 /// The streaming model, the time of its next solve and its bookkeeping.
-#[derive(Debug)]
 pub struct OnlineMap {
-    model: Model,
+    model: Box<dyn StreamingModel>,
     spec: MappingSpec,
     next_solve: f64,
     unsolved: usize,
@@ -113,7 +89,7 @@ impl OnlineMap {
         let length = spec.length.unwrap_or(DEFAULT_LENGTH);
         let sigma_noise = spec.sigma_noise.unwrap_or(DEFAULT_SIGMA_NOISE);
         let bad = |e: crate::magmap::MagmapError| Error::Request(format!("[mapping]: {e}"));
-        let model = match spec.model {
+        let model: Box<dyn StreamingModel> = match spec.model {
             OnlineModel::ReducedRank => {
                 let p = SeParams {
                     sigma_se: spec.sigma_se.unwrap_or(DEFAULT_SIGMA_SE),
@@ -126,7 +102,7 @@ impl OnlineMap {
                     fixed: (!spec.optimise).then_some([p; 3]),
                     ..ReducedOptions::default()
                 };
-                Model::Reduced(ReducedRankGp::new(lo, hi, &opt).map_err(bad)?)
+                Box::new(ReducedRankGp::new(lo, hi, &opt).map_err(bad)?)
             }
             OnlineModel::CurlFree => {
                 let opt = CurlFreeOptions {
@@ -139,7 +115,7 @@ impl OnlineMap {
                     }),
                     ..CurlFreeOptions::default()
                 };
-                Model::Curl(CurlFreeGp::new(lo, hi, &opt).map_err(bad)?)
+                Box::new(CurlFreeGp::new(lo, hi, &opt).map_err(bad)?)
             }
         };
         Ok(OnlineMap {
@@ -158,7 +134,6 @@ impl OnlineMap {
             return Ok(());
         };
         self.model
-            .streaming()
             .accumulate(&[sample])
             .map_err(|e| Error::Request(format!("online map: {e}")))?;
         self.unsolved += 1;
@@ -183,7 +158,6 @@ impl OnlineMap {
         }
         let t0 = Instant::now();
         self.model
-            .streaming()
             .solve()
             .map_err(|e| Error::Request(format!("online map: {e}")))?;
         self.solve_seconds.push(t0.elapsed().as_secs_f64());
@@ -194,15 +168,12 @@ impl OnlineMap {
 
     /// The current map and its version (solves so far), once there is one.
     pub fn current(&self) -> Option<(&dyn FieldModel, u64)> {
-        (self.version > 0).then(|| (self.model.field(), self.version))
+        (self.version > 0).then(|| (self.model.as_ref() as &dyn FieldModel, self.version))
     }
 
     /// Readings fed so far.
     pub fn count(&self) -> usize {
-        match &self.model {
-            Model::Reduced(m) => m.count(),
-            Model::Curl(m) => m.count(),
-        }
+        self.model.count()
     }
 
     /// Wall seconds of each solve so far (not deterministic: for timing only).
@@ -215,7 +186,7 @@ impl OnlineMap {
     pub fn report(&self, world: &World, height: f64) -> Result<MappingReport> {
         let (cells, _) = free_cells(world)?;
         let truth = true_field(world, &cells, height);
-        let field = self.model.field();
+        let field: &dyn FieldModel = self.model.as_ref();
         let (mse, var) = if self.version > 0 {
             let s = score("truth", &field.predict(&cells).mean, &complete(&truth));
             (s.mse.map(|v| v.unwrap_or(f64::NAN)), s.variance)

@@ -96,7 +96,11 @@ impl RandomWalk {
     fn choose_turn(&mut self, scan: &LaserScan) -> f64 {
         let span = std::f64::consts::PI - self.min_turn;
         for _ in 0..TRIES {
-            let side = if self.noise.uniform() < 0.5 { -1.0 } else { 1.0 };
+            let side = if self.noise.uniform() < 0.5 {
+                -1.0
+            } else {
+                1.0
+            };
             let turn = side * (self.min_turn + span * self.noise.uniform());
             if self.clear(scan, turn) {
                 return turn;
@@ -112,8 +116,7 @@ impl RandomWalk {
                     let r = r as f64;
                     let a = scan.angle_min as f64 + i as f64 * scan.angle_increment as f64;
                     let (px, py) = (sx + r * a.cos(), sy + r * a.sin());
-                    (r >= scan.range_min as f64
-                        && wrap_angle(py.atan2(px) - turn).abs() < 0.5)
+                    (r >= scan.range_min as f64 && wrap_angle(py.atan2(px) - turn).abs() < 0.5)
                         .then_some(px.hypot(py))
                 })
                 .fold(f64::INFINITY, f64::min)

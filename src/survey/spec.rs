@@ -107,12 +107,7 @@ fn default_tolerance() -> f64 {
 }
 
 /// Checks a number: `Err((field, message))` unless `ok(v)`.
-fn need(
-    field: &str,
-    v: f64,
-    ok: bool,
-    what: &str,
-) -> std::result::Result<(), (String, String)> {
+fn need(field: &str, v: f64, ok: bool, what: &str) -> std::result::Result<(), (String, String)> {
     if v.is_finite() && ok {
         Ok(())
     } else {
@@ -123,9 +118,19 @@ fn need(
 impl SurveySpec {
     /// Checks values serde cannot: returns the dotted field and the problem.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
-        need("survey.speed", self.speed, self.speed > 0.0, "a positive speed in m/s")?;
+        need(
+            "survey.speed",
+            self.speed,
+            self.speed > 0.0,
+            "a positive speed in m/s",
+        )?;
         if let Some(d) = self.duration {
-            need("survey.duration", d, d > 0.0, "a positive number of seconds")?;
+            need(
+                "survey.duration",
+                d,
+                d > 0.0,
+                "a positive number of seconds",
+            )?;
         }
         need(
             "survey.lane_spacing",
@@ -156,7 +161,9 @@ impl SurveySpec {
         {
             return Err((
                 "survey.area".into(),
-                format!("must be [[min x, min y], [max x, max y]] with min < max, got {lo:?}, {hi:?}"),
+                format!(
+                    "must be [[min x, min y], [max x, max y]] with min < max, got {lo:?}, {hi:?}"
+                ),
             ));
         }
         self.calibration
@@ -185,6 +192,9 @@ impl OnlineModel {
         }
     }
 }
+
+/// Hyperparameter keys with their values.
+type Keys<'a> = &'a [(&'a str, Option<f64>)];
 
 /// `[mapping]`.
 #[derive(Debug, Clone, Deserialize)]
@@ -229,7 +239,10 @@ impl MappingSpec {
         if !(16..=4000).contains(&self.basis) {
             return Err((
                 "mapping.basis".into(),
-                format!("must be between 16 and 4000 eigenfunctions, got {}", self.basis),
+                format!(
+                    "must be between 16 and 4000 eigenfunctions, got {}",
+                    self.basis
+                ),
             ));
         }
         need(
@@ -238,14 +251,20 @@ impl MappingSpec {
             self.solve_every > 0.0,
             "a positive number of seconds",
         )?;
-        let (own, other): (&[(&str, Option<f64>)], &[(&str, Option<f64>)]) = match self.model {
+        let (own, other): (Keys, Keys) = match self.model {
             OnlineModel::ReducedRank => (
-                &[("sigma_se", self.sigma_se), ("sigma_const", self.sigma_const)],
+                &[
+                    ("sigma_se", self.sigma_se),
+                    ("sigma_const", self.sigma_const),
+                ],
                 &[("sigma_lin", self.sigma_lin), ("sigma_f", self.sigma_f)],
             ),
             OnlineModel::CurlFree => (
                 &[("sigma_lin", self.sigma_lin), ("sigma_f", self.sigma_f)],
-                &[("sigma_se", self.sigma_se), ("sigma_const", self.sigma_const)],
+                &[
+                    ("sigma_se", self.sigma_se),
+                    ("sigma_const", self.sigma_const),
+                ],
             ),
         };
         if let Some((name, _)) = other.iter().find(|(_, v)| v.is_some()) {
@@ -257,7 +276,12 @@ impl MappingSpec {
         let shared = [("length", self.length), ("sigma_noise", self.sigma_noise)];
         for (name, v) in shared.iter().chain(own) {
             if let Some(v) = v {
-                need(&format!("mapping.{name}"), *v, *v > 0.0, "a positive number")?;
+                need(
+                    &format!("mapping.{name}"),
+                    *v,
+                    *v > 0.0,
+                    "a positive number",
+                )?;
             }
         }
         Ok(())

@@ -166,7 +166,10 @@ impl GpImages {
             std[i * 4..i * 4 + 4].copy_from_slice(&[r, g, b, 255]);
         }
         let size = [grid.width() as u32, grid.height() as u32];
-        for (entity, rgba, order) in [(path::FIELD_GP_MEAN, mean, -19.0), (path::FIELD_GP_STD, std, -18.0)] {
+        for (entity, rgba, order) in [
+            (path::FIELD_GP_MEAN, mean, -19.0),
+            (path::FIELD_GP_STD, std, -18.0),
+        ] {
             log(
                 stream,
                 entity,
