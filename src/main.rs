@@ -272,7 +272,11 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         map_file::write_map(path, &map.points, &map.prediction)?;
     }
     if let Some(path) = &args.png {
-        navtwin::viz::field_figure::draw(path, kind.name(), &survey, &map)?;
+        let shown = match &world {
+            Some(w) => evaluate::inside_world(w, &survey).0,
+            None => survey,
+        };
+        navtwin::viz::field_figure::draw(path, kind.name(), &shown, &map)?;
     }
     if args.json {
         say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
@@ -445,8 +449,12 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
     use navtwin::sweep::{Sweep, run, shard::Shard};
     if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
         let dirs: Vec<&std::path::Path> = dirs.iter().map(|d| d.as_path()).collect();
-        let n = run::merge(&dirs, &out)?;
-        say(&format!("merged {n} runs into {}", out.display()));
+        let (n, figures) = run::merge(&dirs, &out)?;
+        say(&format!(
+            "merged {n} runs into {}: runs.csv, summary.csv{}",
+            out.display(),
+            figure_list(&figures)
+        ));
         return Ok(Outcome::Passed);
     }
     let file = args.file.ok_or_else(|| {
@@ -459,13 +467,19 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
     };
     let outcome = run::run(&sweep, &args.out, args.jobs, shard, args.resume)?;
     say(&format!(
-        "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv",
+        "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv{}",
         outcome.ran + outcome.skipped,
         outcome.skipped,
         outcome.failed,
-        args.out.display()
+        args.out.display(),
+        figure_list(&outcome.figures)
     ));
     Ok(Outcome::Passed)
+}
+
+/// `, a.png, b.png` for the figures a sweep wrote.
+fn figure_list(figures: &[String]) -> String {
+    figures.iter().map(|f| format!(", {f}")).collect()
 }
 
 /// How a successful command ended.
@@ -560,6 +574,15 @@ fn run(cli: Cli) -> Result<Outcome> {
                 }
                 if loaded.len() == 1 {
                     say(&outcome.summary());
+                }
+                if let Some(path) = &viewer.rrd {
+                    let found = navtwin::viewer::contents::read(path)?;
+                    say(&format!(
+                        "  recording {}: {} entities, {} rows on sim_time",
+                        path.display(),
+                        found.rows.len() + found.statics.len(),
+                        found.rows.values().sum::<usize>()
+                    ));
                 }
                 say(&outcome.verdict_line());
                 all_passed &= outcome.passed();

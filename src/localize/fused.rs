@@ -135,4 +135,8 @@ impl Localizer for AmclLocalizer {
     fn particles(&self) -> &[Pose2] {
         self.amcl.particles()
     }
+
+    fn filter_update_time(&self) -> std::time::Duration {
+        self.amcl.update_time()
+    }
 }

@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::Scenario;
+use super::drive_metrics::{Braking, DriveMetrics, OdometryDrift, UpdateRate};
 use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
 use crate::error::{Error, Result};
 use crate::localize::Localizer;
@@ -70,6 +71,8 @@ pub struct LocalizationStats {
     pub samples: u64,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
+    /// Filter updates per second of motion, and the published estimate's error.
+    pub update_rate: UpdateRate,
 }
 
 /// The first plan's figures.
@@ -123,6 +126,10 @@ pub struct MissionReport {
     /// The online map, if the scenario has `[mapping]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mapping: Option<MappingReport>,
+    /// Odometry against the truth over time.
+    pub odometry: OdometryDrift,
+    /// Each obstacle stop and the braking after it.
+    pub braking: Vec<Braking>,
 }
 
 /// A plan as figures draw it: the path's cell centres and its corners, m.
@@ -161,6 +168,7 @@ pub struct Mission {
     readings: u64,
     survey: Option<Survey>,
     map: Option<OnlineMap>,
+    drive: DriveMetrics,
 }
 
 impl Mission {
@@ -238,7 +246,9 @@ impl Mission {
             .map(|spec| OnlineMap::new(spec, world))
             .transpose()
             .map_err(|e| bad("mapping", e.to_string()))?;
+        let initial = localizer.estimate().pose;
         Ok(Mission {
+            drive: DriveMetrics::new(start, initial),
             frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
             last_reading: None,
             readings: 0,
@@ -271,7 +281,8 @@ impl Mission {
     /// new odometry estimate). A magnetometer reading becomes a survey
     /// reading at the current estimate and feeds the online map.
     pub fn on_message(&mut self, m: &Message) -> Result<bool> {
-        self.localizer.update(m);
+        let published = self.localizer.update(m);
+        self.drive.on_message(m, published.map(|e| e.pose));
         if let Message::Mag(b) = m {
             let r = self.frame.reading(&self.estimate, b);
             if let Some(map) = self.map.as_mut() {
@@ -439,6 +450,13 @@ impl Mission {
         let cmd = self
             .navigator
             .update(now, &self.estimate, scan.as_ref(), self.scan_mount);
+        self.drive.on_tick(
+            now.seconds(),
+            truth,
+            distance,
+            self.localizer.filter_updates(),
+            self.navigator.events(),
+        );
         if let Some(g) = self.current.as_mut() {
             g.driven_m = distance - self.goal_started_at;
             if !self.navigator.busy() {
@@ -505,6 +523,14 @@ impl Mission {
         self.first_plan.as_ref()
     }
 
+    /// Mean wall-clock time of one filter update so far, ms; none before
+    /// the first update (or for odometry alone). Not deterministic: it
+    /// belongs in the report's `timing`.
+    pub fn filter_update_ms(&self) -> Option<f64> {
+        let n = self.localizer.filter_updates();
+        (n > 0).then(|| self.localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64)
+    }
+
     /// Records the clearance measured now, m.
     pub fn clearance(&mut self, clearance: f64) {
         self.min_clearance = self.min_clearance.min(clearance);
@@ -559,6 +585,7 @@ impl Mission {
                 max_m: self.error_max,
                 samples: self.samples,
                 filter_updates: self.localizer.filter_updates(),
+                update_rate: self.drive.update_rate(),
             },
             planner,
             stop_events: events
@@ -572,6 +599,8 @@ impl Mission {
             readings: self.readings,
             survey: self.survey.as_ref().map(|s| s.report()),
             mapping,
+            odometry: self.drive.drift(),
+            braking: self.drive.braking().to_vec(),
         })
     }
 }

@@ -76,6 +76,9 @@ pub struct Timing {
     /// Longest online-map solve, wall seconds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub map_solve_max_s: Option<f64>,
+    /// Mean wall-clock time of one localization filter update, ms
+    /// (`std::time::Instant` around the update); none without updates.
+    pub filter_update_ms: Option<f64>,
 }
 
 /// The report of one run.

@@ -183,6 +183,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
     let truth = sim.truth().pose;
     let odometry = start.compose(&last_odom);
     let contacts = sim.contacts();
+    let filter_update_ms = mission.as_ref().and_then(Mission::filter_update_ms);
     let map_solves = mission
         .as_ref()
         .map_or(&[][..], |m| m.map_solve_seconds())
@@ -228,6 +229,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
             map_solve_mean_s: (!map_solves.is_empty())
                 .then(|| map_solves.iter().sum::<f64>() / map_solves.len() as f64),
             map_solve_max_s: map_solves.iter().copied().reduce(f64::max),
+            filter_update_ms,
         },
     };
     for o in observers.iter_mut() {
