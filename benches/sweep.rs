@@ -7,6 +7,7 @@
 //! run is resumed.
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -44,7 +45,24 @@ fn throughput(c: &mut Criterion) {
     group.throughput(Throughput::Elements(RUNS));
     for jobs in [1usize, 2] {
         let out = dir.join(format!("jobs{jobs}"));
-        group.bench_function(format!("{RUNS}_runs_jobs_{jobs}"), |b| {
+        // As a user runs it: `navtwin sweep FILE --jobs N --out DIR`.
+        group.bench_function(format!("{RUNS}_runs_jobs_{jobs}_cli"), |b| {
+            b.iter(|| {
+                let _ = std::fs::remove_dir_all(&out);
+                let status = Command::new(env!("CARGO_BIN_EXE_navtwin"))
+                    .args(["sweep", &sweep.path.to_string_lossy(), "--jobs"])
+                    .arg(jobs.to_string())
+                    .arg("--out")
+                    .arg(&out)
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::null())
+                    .status()
+                    .expect("navtwin runs");
+                assert!(status.success());
+            })
+        });
+        // The same through the library, in this process.
+        group.bench_function(format!("{RUNS}_runs_jobs_{jobs}_library"), |b| {
             b.iter(|| {
                 let _ = std::fs::remove_dir_all(&out);
                 let outcome = run::run(&sweep, &out, jobs, Shard::ALL, false).expect("sweep runs");
