@@ -20,6 +20,21 @@ pub const MAP_COLUMNS: &str = "x,y,bx,by,bz,bx_std,by_std,bz_std,b_norm";
 /// Reads the points of a CSV with (at least) the columns `x` and `y`, in
 /// any order; errors name the file, the line and the column.
 pub fn read_points(path: &Path) -> Result<Vec<Vector2<f64>>> {
+    let rows = read_columns(path, &["x", "y"])?;
+    Ok(rows.iter().map(|r| Vector2::new(r[0], r[1])).collect())
+}
+
+/// Reads the points and `b_norm` of a map file (what a field goal on a GP
+/// map needs).
+pub fn read_norms(path: &Path) -> Result<Vec<((f64, f64), f64)>> {
+    let rows = read_columns(path, &["x", "y", "b_norm"])?;
+    Ok(rows.iter().map(|r| ((r[0], r[1]), r[2])).collect())
+}
+
+/// Reads the named columns of a CSV, in any order among others, one row a
+/// line, every cell a finite number; errors name the file, the line and
+/// the column.
+pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
     let text = crate::error::read_text(path)?;
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
@@ -30,17 +45,19 @@ pub fn read_points(path: &Path) -> Result<Vec<Vector2<f64>>> {
         Error::invalid(path, format!("line {line}"), e.to_string())
     };
     let header = reader.headers().map_err(csv_error)?.clone();
-    let column = |name: &str| {
-        header.iter().position(|h| h == name).ok_or_else(|| {
-            Error::invalid(
-                path,
-                format!("line 1, column {name}"),
-                "required column missing (need x, y)",
-            )
+    let columns = names
+        .iter()
+        .map(|&name| {
+            header.iter().position(|h| h == name).ok_or_else(|| {
+                Error::invalid(
+                    path,
+                    format!("line 1, column {name}"),
+                    format!("required column missing (need {})", names.join(", ")),
+                )
+            })
         })
-    };
-    let (ix, iy) = (column("x")?, column("y")?);
-    let mut points = Vec::new();
+        .collect::<Result<Vec<usize>>>()?;
+    let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.map_err(csv_error)?;
         let line = record.position().map_or(0, |p| p.line());
@@ -55,20 +72,26 @@ pub fn read_points(path: &Path) -> Result<Vec<Vector2<f64>>> {
                 ),
             ));
         }
-        let value = |i: usize, name: &str| -> Result<f64> {
-            let text = record.get(i).unwrap_or("");
-            match text.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(Error::invalid(
-                    path,
-                    format!("line {line}, column {name}"),
-                    format!("{text:?} is not a finite number"),
-                )),
-            }
-        };
-        points.push(Vector2::new(value(ix, "x")?, value(iy, "y")?));
+        let row = columns
+            .iter()
+            .zip(names)
+            .map(|(&i, name)| {
+                let text = record.get(i).unwrap_or("");
+                text.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        Error::invalid(
+                            path,
+                            format!("line {line}, column {name}"),
+                            format!("{text:?} is not a finite number"),
+                        )
+                    })
+            })
+            .collect::<Result<Vec<f64>>>()?;
+        rows.push(row);
     }
-    Ok(points)
+    Ok(rows)
 }
 
 /// Writes the predicted map at `points` to `path` (whole or not at all).

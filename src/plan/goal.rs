@@ -205,7 +205,7 @@ impl Goal {
                 max,
                 source: FieldSource::File(path),
             } => {
-                let rows = read_map_norms(path)?;
+                let rows = crate::magmap::map_file::read_norms(path)?;
                 let free = rows.into_iter().filter(|((x, y), _)| {
                     grid.world_to_cell(*x, *y)
                         .is_some_and(|c| grid.is_traversable(c))
@@ -240,50 +240,4 @@ fn extreme(values: impl Iterator<Item = ((f64, f64), f64)>, max: bool) -> Option
         }
     }
     best.map(|(p, _)| p)
-}
-
-/// The `x`, `y` and `b_norm` columns of a map CSV; errors name the file,
-/// the line and the column.
-fn read_map_norms(path: &Path) -> Result<Vec<((f64, f64), f64)>> {
-    let text = crate::error::read_text(path)?;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let csv_error = |e: csv::Error| {
-        let line = e.position().map_or(1, |p| p.line());
-        Error::invalid(path, format!("line {line}"), e.to_string())
-    };
-    let header = reader.headers().map_err(csv_error)?.clone();
-    let column = |name: &str| {
-        header.iter().position(|h| h == name).ok_or_else(|| {
-            Error::invalid(
-                path,
-                format!("line 1, column {name}"),
-                "required column missing (a field goal's map needs x, y, b_norm)",
-            )
-        })
-    };
-    let cols = [column("x")?, column("y")?, column("b_norm")?];
-    let mut rows = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(csv_error)?;
-        let line = record.position().map_or(0, |p| p.line());
-        let mut v = [0.0; 3];
-        for (k, (&i, name)) in cols.iter().zip(["x", "y", "b_norm"]).enumerate() {
-            let cell = record.get(i).unwrap_or("");
-            v[k] = cell
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    Error::invalid(
-                        path,
-                        format!("line {line}, column {name}"),
-                        format!("{cell:?} is not a finite number"),
-                    )
-                })?;
-        }
-        rows.push(((v[0], v[1]), v[2]));
-    }
-    Ok(rows)
 }
