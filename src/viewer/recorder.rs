@@ -582,7 +582,18 @@ impl RunObserver for RerunRecorder {
 
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
         let time = run.sim.seconds();
-        self.stream.set_duration_secs("sim_time", time);
+        let pose_due = time + 1e-9 >= self.next_pose;
+        let wheels_due = time + 1e-9 >= self.next_wheels;
+        // Most physics steps log nothing: set the clock only for those that do.
+        if pose_due
+            || messages.iter().any(|m| match m {
+                Message::Scan(_) | Message::Mag(_) => true,
+                Message::Joints(_) => wheels_due,
+                _ => false,
+            })
+        {
+            self.stream.set_duration_secs("sim_time", time);
+        }
         for m in messages {
             match m {
                 Message::Scan(s) => self.scan(run, s)?,
@@ -598,7 +609,7 @@ impl RunObserver for RerunRecorder {
                 _ => {}
             }
         }
-        if time + 1e-9 >= self.next_pose {
+        if pose_due {
             self.poses(run)?;
             self.plan(run)?;
             self.particles(run)?;
