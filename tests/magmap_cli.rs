@@ -5,23 +5,15 @@
 mod common;
 mod magmap_data;
 
-use common::{root, temp_dir};
+use common::{navtwin, temp_dir};
 use magmap_data::{NOISE_UT, apartment, survey_readings};
 use navtwin::magmap::readings::{SurveyReading, write_readings};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// The Waffle Pi's magnetometer height (mag_link z in the URDF), metres.
 const SENSOR_Z: f64 = 0.2;
-
-fn navtwin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_navtwin"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .expect("navtwin runs")
-}
 
 fn ok(out: &Output) -> String {
     assert!(

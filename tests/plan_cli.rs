@@ -3,21 +3,12 @@
 
 mod common;
 
-use common::{root, temp_dir};
+use common::{navtwin, root, temp_dir};
 
 use navtwin::plan::goal::Goal;
 use navtwin::plan::world_grid::{export, world_grid};
 use navtwin::plan::{Cell, rasterize};
 use navtwin::world::World;
-use std::process::{Command, Output};
-
-fn navtwin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_navtwin"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .expect("navtwin runs")
-}
 
 fn apartment() -> World {
     World::load(&root().join("worlds/apartment.toml")).expect("apartment loads")

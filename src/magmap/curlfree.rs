@@ -491,9 +491,10 @@ impl StreamingModel for CurlFreeGp {
         let v = posts.pop();
         let hz = posts.pop();
         self.post = hz.zip(v).map(|(a, b)| [a, b]);
-        report.fit_seconds = self.accumulate_seconds + t0.elapsed().as_secs_f64();
-        report.peak_bytes = self.meter.peak();
-        report.model_bytes = self.meter.current();
+        report.close(
+            self.accumulate_seconds + t0.elapsed().as_secs_f64(),
+            &self.meter,
+        );
         self.report = report;
         Ok(())
     }

@@ -139,9 +139,7 @@ impl IndividualGp {
             report.neg_log_likelihood += nll;
             posteriors.push(post);
         }
-        report.fit_seconds = t0.elapsed().as_secs_f64();
-        report.peak_bytes = meter.peak();
-        report.model_bytes = meter.current();
+        report.close(t0.elapsed().as_secs_f64(), &meter);
         Ok(IndividualGp {
             offset,
             axes: posteriors,

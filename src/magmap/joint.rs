@@ -48,9 +48,7 @@ impl JointGp {
                 .warnings
                 .push(format!("Cholesky needed jitter {:e} µT²", post.jitter));
         }
-        report.fit_seconds = t0.elapsed().as_secs_f64();
-        report.peak_bytes = meter.peak();
-        report.model_bytes = meter.current();
+        report.close(t0.elapsed().as_secs_f64(), &meter);
         Ok(JointGp {
             offset,
             post,

@@ -78,6 +78,16 @@ pub struct FitReport {
     pub warnings: Vec<String>,
 }
 
+impl FitReport {
+    /// Closes the report of a fit that took `seconds`: the meter's peak and
+    /// current bytes become the fit's peak and the model's size.
+    pub fn close(&mut self, seconds: f64, meter: &memory::MemMeter) {
+        self.fit_seconds = seconds;
+        self.peak_bytes = meter.peak();
+        self.model_bytes = meter.current();
+    }
+}
+
 /// A fitted map of the field.
 pub trait FieldModel {
     /// A short name: "individual", "joint", "reduced-rank" or "curl-free".

@@ -362,9 +362,10 @@ impl StreamingModel for ReducedRankGp {
             }
             self.post.push(post);
         }
-        report.fit_seconds = self.accumulate_seconds + t0.elapsed().as_secs_f64();
-        report.peak_bytes = self.meter.peak();
-        report.model_bytes = self.meter.current();
+        report.close(
+            self.accumulate_seconds + t0.elapsed().as_secs_f64(),
+            &self.meter,
+        );
         self.report = report;
         Ok(())
     }

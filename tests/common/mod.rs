@@ -77,3 +77,12 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
 }
+
+/// Runs the `navtwin` binary from the repository root with `args`.
+pub fn navtwin(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("navtwin runs")
+}
