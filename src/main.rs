@@ -204,6 +204,10 @@ struct MagmapArgs {
     /// Fit each model on growing subsamples and write study.csv and figures to --out.
     #[arg(long, requires_all = ["out", "world"])]
     study: bool,
+    /// Keep one reading per this many metres of sensor path, 0 for all (readings a few
+    /// millimetres apart share one pose error; see the README).
+    #[arg(long, default_value_t = navtwin::magmap::thin::DEFAULT_SPACING, allow_hyphen_values = true)]
+    spacing: f64,
     /// Training sizes of the study, comma-separated.
     #[arg(long, value_delimiter = ',', default_values_t = navtwin::magmap::study::DEFAULT_SIZES)]
     sizes: Vec<usize>,
@@ -219,6 +223,13 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             navtwin::error::check_writable(path)?;
         }
     }
+    if !(args.spacing.is_finite() && args.spacing >= 0.0) {
+        return Err(Error::Request(format!(
+            "--spacing {}: must be a distance of 0 m or more",
+            args.spacing
+        )));
+    }
+    let spacing = args.spacing;
     let mount = nalgebra::Vector2::new(args.mount_x, 0.0);
     let survey = readings::read_readings(&args.survey, mount)?;
     let world = args.world.as_deref().map(World::load).transpose()?;
@@ -237,6 +248,7 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             sizes: args.sizes.clone(),
             seed: args.seed,
             basis: args.basis,
+            spacing,
         };
         let result = study::run(&args.survey, &survey, &req)?;
         study::write(out, &result)?;
@@ -246,8 +258,10 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         } else {
             say(study::table(&result).trim_end());
             say(&format!(
-                "{} readings outside the world's box dropped; wrote {}/study.csv, mse_x.png, mse_y.png, mse_z.png, memory.png, time.png",
+                "{} readings outside the world's box dropped, {} within {spacing} m of path of the last kept one ({} left to draw from); wrote {}/study.csv, mse_x.png, mse_y.png, mse_z.png, memory.png, time.png",
                 result.dropped_outside,
+                result.thinned_out,
+                result.pool,
                 out.display()
             ));
         }
@@ -265,6 +279,7 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         basis: args.basis,
         seed: args.seed,
         sensor_height: height,
+        spacing,
         target,
     };
     let (report, map) = evaluate::evaluate(&args.survey, &survey, &req)?;

@@ -335,6 +335,45 @@ fn bad_surveys_fail_naming_the_file_and_line() {
     ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--model magic"));
+    // A spacing that is no distance.
+    for bad in ["-0.05", "nan"] {
+        let out = navtwin(&[
+            "magmap",
+            few.to_str().unwrap(),
+            "--model",
+            "joint",
+            "--at",
+            at.to_str().unwrap(),
+            "--spacing",
+            bad,
+        ]);
+        assert_eq!(out.status.code(), Some(2), "--spacing {bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--spacing"), "{bad}: {err}");
+    }
+    // Readings on one spot thin to one: the error says so.
+    let still = dir.join("still.csv");
+    std::fs::write(
+        &still,
+        "x,y,heading,bx,by,bz\n".to_string() + &"0,0,0,1,2,3\n".repeat(10),
+    )
+    .unwrap();
+    let out = navtwin(&[
+        "magmap",
+        still.to_str().unwrap(),
+        "--model",
+        "joint",
+        "--at",
+        at.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("still.csv")
+            && err.contains("1 of 10 readings")
+            && err.contains("--spacing 0"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -412,6 +451,8 @@ fn study_skips_the_exact_models_above_their_limit() {
         "worlds/apartment.toml",
         "--model",
         "joint",
+        "--spacing",
+        "0",
         "--sizes",
         &format!("50,{}", limit + 1),
         "--out",

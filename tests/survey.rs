@@ -13,6 +13,8 @@ use navtwin::magmap::evaluate::{complete, free_cells, score, true_field};
 use navtwin::magmap::kernel::SeParams;
 use navtwin::magmap::readings::{SurveyReading, read_readings};
 use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
+use navtwin::magmap::select::{ModelKind, ModelSpec};
+use navtwin::magmap::thin::{DEFAULT_SPACING, thin};
 use navtwin::msg::{Header, MagneticField, Time, Vector3 as MsgVector3};
 use navtwin::plan::goal::{FieldSource, Goal};
 use navtwin::plan::world_grid::world_grid;
@@ -339,7 +341,10 @@ fn the_reference_fit_recovers_offset_and_gain_on_every_axis() {
 fn offline_mse(s: &Scenario, readings: &[SurveyReading]) -> [f64; 3] {
     let world = World::load(&s.world).expect("world");
     let spec = s.mapping.as_ref().expect("[mapping]");
-    let samples: Vec<_> = readings.iter().filter_map(|r| r.sample()).collect();
+    let samples: Vec<_> = thin(readings, spec.spacing)
+        .iter()
+        .filter_map(|r| r.sample())
+        .collect();
     let b = &world.bounds;
     let (lo, hi) = (
         Vector2::new(b.min_x, b.min_y),
@@ -406,7 +411,8 @@ fn survey_then_visit_finds_the_strongest_field_and_streaming_equals_batch() {
     assert!(r.passed(), "{}", r.verdict_line());
     let m = r.mission.as_ref().expect("mission");
     let map = m.mapping.as_ref().expect("online map");
-    assert_eq!(map.readings, done.readings.len());
+    assert_eq!(map.readings + map.thinned_out, done.readings.len());
+    assert!(map.thinned_out > 0, "readings 5 mm apart are thinned");
     assert!(map.solves >= 30, "{} solves", map.solves);
     // Better than half the field's own variance on every axis: a map that
     // knew only the mean would score the variance itself.
@@ -423,6 +429,70 @@ fn survey_then_visit_finds_the_strongest_field_and_streaming_equals_batch() {
     assert!(goal.reached);
     let check = goal.field.as_ref().expect("a field goal is checked");
     assert!(check.distance_m <= 0.3, "{check:?}");
+}
+
+/// Grid MSE per axis and the field's variance of a reduced-rank map of `readings`.
+fn reduced_rank_grid_mse(world: &World, readings: &[SurveyReading]) -> ([f64; 3], [f64; 3]) {
+    let b = &world.bounds;
+    let spec = ModelSpec {
+        kind: ModelKind::ReducedRank,
+        basis: None,
+        domain: (
+            Vector2::new(b.min_x, b.min_y),
+            Vector2::new(b.max_x, b.max_y),
+        ),
+    };
+    let model = spec.fit(readings).expect("fits");
+    let (cells, _) = free_cells(world).expect("cells");
+    let truth = true_field(world, &cells, common::waffle().mag_mount.z);
+    let s = score("truth", &model.predict(&cells).mean, &complete(&truth));
+    (
+        s.mse.map(|v| v.expect("scored")),
+        s.variance.map(|v| v.expect("scored")),
+    )
+}
+
+#[test]
+fn thinning_the_path_keeps_the_map_from_fitting_the_pose_error() {
+    // Readings 5 mm apart share one AMCL pose error; given all of them,
+    // maximum likelihood takes the error for field detail. The same
+    // readings at their true positions need no thinning.
+    let s = scenario("survey_lawnmower.toml");
+    let done = run::survey(&s, &mut []).expect("runs");
+    let world = World::load(&s.world).expect("world");
+    let thinned = thin(&done.readings, DEFAULT_SPACING);
+    assert!(thinned.len() * 8 < done.readings.len(), "{}", thinned.len());
+    let at_truth: Vec<SurveyReading> = done
+        .readings
+        .iter()
+        .map(|r| {
+            let t = r.truth.expect("the twin knows the truth");
+            let turn = t.pose.yaw - r.pose.yaw;
+            let (bx, by) = (r.bx.expect("x"), r.by.expect("y"));
+            SurveyReading {
+                sensor: t.sensor,
+                bx: Some(bx * turn.cos() - by * turn.sin()),
+                by: Some(bx * turn.sin() + by * turn.cos()),
+                ..*r
+            }
+        })
+        .collect();
+    let (good, var) = reduced_rank_grid_mse(&world, &thinned);
+    let (all, _) = reduced_rank_grid_mse(&world, &done.readings);
+    let (truth, _) = reduced_rank_grid_mse(&world, &at_truth);
+    for c in 0..3 {
+        assert!(
+            good[c] < 0.25 * var[c],
+            "thinned, axis {c}: {good:?} vs {var:?}"
+        );
+        assert!(truth[c] < 0.25 * var[c], "true poses, axis {c}: {truth:?}");
+    }
+    assert!(
+        all[0] > 2.0 * good[0],
+        "every reading at the estimated pose: x {} against thinned {}",
+        all[0],
+        good[0]
+    );
 }
 
 #[test]
@@ -537,6 +607,10 @@ fn malformed_survey_and_mapping_sections_are_named_errors() {
         (
             "[mapping]\nmodel = \"curl-free\"\nlength = -0.3\n",
             "mapping.length",
+        ),
+        (
+            "[mapping]\nmodel = \"curl-free\"\nspacing = -0.05\n",
+            "mapping.spacing",
         ),
         ("[mapping]\nmodel = \"exact\"\n", "exact"),
         ("[[goals]]\nto = \"max_field@online\"\n", "goals[0].to"),

@@ -11,6 +11,7 @@ use serde::Serialize;
 use super::readings::SurveyReading;
 use super::select::{AxisCounts, ModelKind, ModelSpec};
 use super::split::{self, Split};
+use super::thin::thin;
 use super::{FieldModel, Prediction};
 use crate::error::{Error, Result};
 use crate::plan::DEFAULT_RESOLUTION;
@@ -48,6 +49,8 @@ pub struct MapRequest<'a> {
     pub seed: u64,
     /// Height of the magnetometer above the floor, metres.
     pub sensor_height: f64,
+    /// Keep one reading per this many metres of path ([`thin`]; 0 keeps all).
+    pub spacing: f64,
     /// Where to predict.
     pub target: Target<'a>,
 }
@@ -109,6 +112,11 @@ pub struct MapReport {
     pub readings: usize,
     /// Readings dropped because their sensor position is outside the world's box.
     pub dropped_outside: usize,
+    /// The path thinning's spacing, metres.
+    pub spacing: f64,
+    /// Readings left out by the thinning (closer than `spacing` along the
+    /// path to the last kept one).
+    pub thinned_out: usize,
     /// Readings each axis learned from.
     pub used: AxisCounts,
     /// Which readings the model used, in words.
@@ -294,6 +302,8 @@ pub fn evaluate(
         Some(w) => inside_world(w, readings),
         None => (readings.to_vec(), 0),
     };
+    let inside = readings.len();
+    let readings = thin(&readings, req.spacing);
     let (points, grid, dropped_points, predicted_at) = match req.target {
         Target::Grid(w) => {
             let (p, g) = free_cells(w)?;
@@ -337,9 +347,19 @@ pub fn evaluate(
             req.kind.name()
         )
     };
-    let model = spec
-        .fit(&readings)
-        .map_err(|e| fit_error(survey, "fit", e))?;
+    let thinned_out = inside - readings.len();
+    let model = spec.fit(&readings).map_err(|e| {
+        let what = if thinned_out > 0 {
+            format!(
+                "fit on {} of {inside} readings, one per {} m of path (--spacing 0 keeps all)",
+                readings.len(),
+                req.spacing
+            )
+        } else {
+            "fit".to_string()
+        };
+        fit_error(survey, &what, e)
+    })?;
     let prediction = model.predict(&points);
     let truth = world.map(|w| {
         let t = true_field(w, &points, req.sensor_height);
@@ -365,8 +385,10 @@ pub fn evaluate(
     let report = MapReport {
         model: req.kind.name().into(),
         basis: spec.basis,
-        readings: readings.len() + dropped_outside,
+        readings: inside + dropped_outside,
         dropped_outside,
+        spacing: req.spacing,
+        thinned_out,
         used,
         data,
         domain: [[lo.x, lo.y], [hi.x, hi.y]],
@@ -404,9 +426,11 @@ impl MapReport {
         let _ = writeln!(s, "model {}{basis}: {}", self.model, self.data);
         let _ = writeln!(
             s,
-            "readings {} ({} outside the world's box dropped); map at {} {} ({} dropped outside the box)",
+            "readings {} ({} outside the world's box dropped, {} within {} m of path of the last kept one); map at {} {} ({} dropped outside the box)",
             self.readings,
             self.dropped_outside,
+            self.thinned_out,
+            self.spacing,
             self.map_points,
             self.predicted_at,
             self.dropped_points

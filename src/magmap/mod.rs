@@ -35,6 +35,7 @@ pub mod select; // a model by name, fitted on survey readings
 pub mod split; // random and path-segment hold-out splits
 pub mod stats; // streamed sufficient statistics Φᵀ Φ, Φᵀ y, yᵀ y
 pub mod study; // models against training size (the thesis's Figures 48–50)
+pub mod thin; // one reading per few centimetres of path (pose errors are correlated along it)
 
 use nalgebra::{Vector2, Vector3};
 

@@ -13,6 +13,7 @@ use serde::Serialize;
 use super::evaluate::{self, complete, free_cells, score, true_field};
 use super::readings::SurveyReading;
 use super::select::{ModelKind, ModelSpec};
+use super::thin::thin;
 use crate::error::{Error, Result};
 use crate::viz::chart::{Series, xy_chart};
 use crate::world::World;
@@ -49,6 +50,10 @@ pub struct Study {
     pub skipped: Vec<String>,
     /// Readings dropped as outside the world's box.
     pub dropped_outside: usize,
+    /// Readings left out by the path thinning.
+    pub thinned_out: usize,
+    /// Readings the subsamples are drawn from.
+    pub pool: usize,
 }
 
 /// What the study fits.
@@ -67,11 +72,15 @@ pub struct StudyRequest<'a> {
     pub seed: u64,
     /// Basis size of the reduced-rank models.
     pub basis: Option<usize>,
+    /// Keep one reading per this many metres of path before subsampling
+    /// ([`thin`]; 0 keeps all).
+    pub spacing: f64,
 }
 
 /// Runs the study on `readings` (from `survey`, named in errors).
 pub fn run(survey: &Path, readings: &[SurveyReading], req: &StudyRequest) -> Result<Study> {
-    let (readings, dropped_outside) = evaluate::inside_world(req.world, readings);
+    let (inside, dropped_outside) = evaluate::inside_world(req.world, readings);
+    let readings = thin(&inside, req.spacing);
     let (points, _) = free_cells(req.world)?;
     let truth = complete(&true_field(req.world, &points, req.sensor_height));
     let mut order: Vec<usize> = (0..readings.len()).collect();
@@ -83,6 +92,8 @@ pub fn run(survey: &Path, readings: &[SurveyReading], req: &StudyRequest) -> Res
         rows: Vec::new(),
         skipped: Vec::new(),
         dropped_outside,
+        thinned_out: inside.len() - readings.len(),
+        pool: readings.len(),
     };
     for &kind in &req.models {
         let spec = ModelSpec {

@@ -1,6 +1,6 @@
-//! Online mapping: the mission feeds every complete reading (estimated
+//! Online mapping: the mission feeds each complete reading (estimated
 //! sensor position, map-frame field, µT) into a streaming reduced-rank model
-//! as it arrives (O(m) to O(m²) per reading, nothing else kept), and solves
+//! as it arrives, one per `spacing` metres of path ([`PathThinner`]) (O(m) to O(m²) per reading, nothing else kept), and solves
 //! every `solve_every` simulated seconds (O(m³); with fixed hyperparameters
 //! no search), so a current map exists at any time. Readings without x/y
 //! (thesis mode away from heading 0) are not fed: both models couple the
@@ -18,6 +18,7 @@ use crate::magmap::evaluate::{complete, free_cells, score, true_field};
 use crate::magmap::kernel::SeParams;
 use crate::magmap::readings::SurveyReading;
 use crate::magmap::reduced::{ReducedOptions, ReducedRankGp};
+use crate::magmap::thin::PathThinner;
 use crate::magmap::{FieldModel, StreamingModel};
 use crate::world::World;
 
@@ -46,6 +47,8 @@ pub const DEFAULT_SIGMA_F: f64 = 2.4;
 pub struct OnlineMap {
     model: Box<dyn StreamingModel>,
     spec: MappingSpec,
+    thinner: PathThinner,
+    thinned_out: usize,
     next_solve: f64,
     unsolved: usize,
     version: u64,
@@ -61,6 +64,9 @@ pub struct MappingReport {
     pub basis: usize,
     /// Readings fed to the model.
     pub readings: usize,
+    /// Complete readings not fed: closer than `spacing` along the path to
+    /// the last one fed.
+    pub thinned_out: usize,
     /// Solves made (the map's version).
     pub solves: u64,
     /// Whether the hyperparameters were re-optimised at each solve.
@@ -121,6 +127,8 @@ impl OnlineMap {
         Ok(OnlineMap {
             model,
             spec: spec.clone(),
+            thinner: PathThinner::new(spec.spacing),
+            thinned_out: 0,
             next_solve: spec.solve_every,
             unsolved: 0,
             version: 0,
@@ -128,11 +136,16 @@ impl OnlineMap {
         })
     }
 
-    /// Feeds one reading (ignored unless all three components were kept).
+    /// Feeds one reading (ignored unless all three components were kept,
+    /// and unless it is `spacing` along the path from the last one fed).
     pub fn add(&mut self, reading: &SurveyReading) -> Result<()> {
         let Some(sample) = reading.sample() else {
             return Ok(());
         };
+        if !self.thinner.accept(sample.position) {
+            self.thinned_out += 1;
+            return Ok(());
+        }
         self.model
             .accumulate(&[sample])
             .map_err(|e| Error::Request(format!("online map: {e}")))?;
@@ -198,6 +211,7 @@ impl OnlineMap {
             model: self.spec.model.name(),
             basis: self.spec.basis,
             readings: self.count(),
+            thinned_out: self.thinned_out,
             solves: self.version,
             optimised: self.spec.optimise,
             hyperparameters: field.hyperparameters(),

@@ -21,6 +21,7 @@
 //! basis = 800                   # eigenfunctions m
 //! solve_every = 20.0            # s of simulated time between solves
 //! optimise = false              # true: re-optimise the hyperparameters at every solve
+//! spacing = 0.05                # m of sensor path between readings fed (0: every reading)
 //! length = 0.3                  # fixed hyperparameters (the defaults, see survey::online)
 //! sigma_noise = 0.3
 //! sigma_se = 8.0                # reduced-rank only
@@ -212,6 +213,10 @@ pub struct MappingSpec {
     /// the fixed ones.
     #[serde(default)]
     pub optimise: bool,
+    /// Feed one reading per this many metres of sensor path (0: every one);
+    /// see [`crate::magmap::thin`].
+    #[serde(default = "default_map_spacing")]
+    pub spacing: f64,
     /// Length-scale, m (both models).
     pub length: Option<f64>,
     /// Noise standard deviation, µT (both models).
@@ -232,6 +237,9 @@ fn default_basis() -> usize {
 fn default_solve_every() -> f64 {
     20.0
 }
+fn default_map_spacing() -> f64 {
+    crate::magmap::thin::DEFAULT_SPACING
+}
 
 impl MappingSpec {
     /// Checks values serde cannot: returns the dotted field and the problem.
@@ -250,6 +258,12 @@ impl MappingSpec {
             self.solve_every,
             self.solve_every > 0.0,
             "a positive number of seconds",
+        )?;
+        need(
+            "mapping.spacing",
+            self.spacing,
+            self.spacing >= 0.0,
+            "a distance of 0 m or more",
         )?;
         let (own, other): (Keys, Keys) = match self.model {
             OnlineModel::ReducedRank => (
