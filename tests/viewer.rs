@@ -184,3 +184,37 @@ fn connect_to_an_address_where_no_viewer_listens_is_a_clear_error_before_the_run
     );
     assert!(out.stdout.is_empty(), "nothing ran");
 }
+
+#[test]
+fn the_online_map_is_shown_at_its_solves_and_after_the_last() {
+    let mut scenario =
+        Scenario::load(&root().join("scenarios/survey_lawnmower.toml")).expect("loads");
+    scenario.duration = 45.0;
+    scenario.mapping = Some(
+        toml::from_str("model = \"reduced-rank\"\nbasis = 200\nsolve_every = 20.0")
+            .expect("[mapping]"),
+    );
+    let dir = temp_dir("viewer_gp");
+    let rrd = dir.join("run.rrd");
+    let destinations = Destinations {
+        rrd: Some(rrd.clone()),
+        ..Default::default()
+    };
+    let done = navtwin::viewer::with_recorder(&scenario.name, &destinations, |r| {
+        navtwin::survey::run::survey(&scenario, &mut [r])
+    })
+    .expect("runs");
+    let map = done
+        .report
+        .mission
+        .as_ref()
+        .and_then(|m| m.mapping.clone())
+        .expect("online map");
+    assert_eq!(map.solves, 3, "at 20 s, 40 s and the end");
+    let found = contents::read(&rrd).expect("Rerun decodes it");
+    // Images at most every 30 s: the solve at 20 s, not the one at 40 s,
+    // and the final map at 45 s.
+    for entity in [entities::FIELD_GP_MEAN, entities::FIELD_GP_STD] {
+        assert_eq!(found.rows_of(entity), 2, "{entity}");
+    }
+}

@@ -317,10 +317,8 @@ impl Mission {
         goal: &Goal,
         world: &World,
     ) -> Result<((f64, f64), Option<FieldGoalCheck>)> {
-        if goal.needs_online_map()
-            && let Some(map) = self.map.as_mut()
-        {
-            map.solve()?;
+        if goal.needs_online_map() {
+            self.solve_map()?;
         }
         let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
         let h = self.sensor_height;
@@ -508,6 +506,15 @@ impl Mission {
         self.map.as_ref().and_then(|m| m.current())
     }
 
+    /// Solves the online map (if any) when readings came since its last
+    /// solve.
+    pub fn solve_map(&mut self) -> Result<()> {
+        if let Some(map) = self.map.as_mut() {
+            map.solve()?;
+        }
+        Ok(())
+    }
+
     /// Wall seconds of each online-map solve (timing only).
     pub fn map_solve_seconds(&self) -> &[f64] {
         self.map.as_ref().map_or(&[], |m| m.solve_seconds())
@@ -566,11 +573,9 @@ impl Mission {
             events.extend_from_slice(nav.events());
             events.sort_by(|a, b| a.time.total_cmp(&b.time));
         }
-        let mapping = match self.map.as_mut() {
-            Some(map) => {
-                map.solve()?;
-                Some(map.report(world, self.sensor_height)?)
-            }
+        self.solve_map()?;
+        let mapping = match self.map.as_ref() {
+            Some(map) => Some(map.report(world, self.sensor_height)?),
             None => None,
         };
         Ok(MissionReport {

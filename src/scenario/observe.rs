@@ -43,6 +43,11 @@ pub trait RunObserver {
     }
     /// After each physics step, with the messages the step published.
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()>;
+    /// After the last step, before the mission closes: the online map has
+    /// had its final solve.
+    fn last_step(&mut self, _run: &RunView) -> Result<()> {
+        Ok(())
+    }
     /// After the last step, with the run's report (the mission is closed:
     /// `run.mission` is `None`).
     fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {

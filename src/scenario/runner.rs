@@ -178,6 +178,12 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         }
         inbox.clear();
     }
+    if let Some(m) = mission.as_mut() {
+        m.solve_map()?;
+    }
+    for o in observers.iter_mut() {
+        o.last_step(&view!(mission.as_ref()))?;
+    }
     let wall_s = wall.elapsed().as_secs_f64();
 
     let truth = sim.truth().pose;

@@ -189,15 +189,16 @@ struct GpImages {
 
 impl GpImages {
     /// Logs mean |B| and the standard deviation of the mission's map on the
-    /// grid's free cells when there is a new version and the period is up.
-    fn log(&mut self, stream: &RecordingStream, run: &RunView) -> Result<()> {
+    /// grid's free cells when there is a new version and the period is up
+    /// (or, with `last`, whenever there is a new version).
+    fn log(&mut self, stream: &RecordingStream, run: &RunView, last: bool) -> Result<()> {
         let (Some(grid), Some((model, version))) =
             (self.grid.as_ref(), run.mission.and_then(|m| m.field_map()))
         else {
             return Ok(());
         };
         let time = run.sim.seconds();
-        if version == self.version || time + 1e-9 < self.next {
+        if version == self.version || (!last && time + 1e-9 < self.next) {
             return Ok(());
         }
         if self.version == 0 {
@@ -613,10 +614,15 @@ impl RunObserver for RerunRecorder {
             self.poses(run)?;
             self.plan(run)?;
             self.particles(run)?;
-            self.gp.log(&self.stream, run)?;
+            self.gp.log(&self.stream, run, false)?;
             self.next_pose += POSE_PERIOD;
         }
         self.events(run)
+    }
+
+    fn last_step(&mut self, run: &RunView) -> Result<()> {
+        self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        self.gp.log(&self.stream, run, true)
     }
 
     fn finish(&mut self, run: &RunView, report: &Report) -> Result<()> {
