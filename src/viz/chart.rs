@@ -59,6 +59,15 @@ pub fn xy_chart(
     xy_chart_with_errors(path, title, x_label, y_label, series, &[])
 }
 
+/// A tick label without trailing zeros: 2000, 0.05, 1.5.
+fn tick(v: f64) -> String {
+    let s = format!("{v:.3}");
+    match s.trim_end_matches('0').trim_end_matches('.') {
+        "-0" => "0".to_string(),
+        t => t.to_string(),
+    }
+}
+
 /// Draws the series as an x–y chart into `path` (PNG), with an error bar of
 /// ± `errors[i][k]` about point `k` of series `i` (e.g. mean ± std) where
 /// given; series beyond `errors` have none.
@@ -91,6 +100,7 @@ pub fn xy_chart_with_errors(
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
+            .x_label_formatter(&|v| tick(*v))
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(draw_error)?;
@@ -134,4 +144,18 @@ pub fn xy_chart_with_errors(
         draw_legend(&mut chart)?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_drop_trailing_zeros() {
+        assert_eq!(tick(2000.0), "2000");
+        assert_eq!(tick(0.05), "0.05");
+        assert_eq!(tick(1.5), "1.5");
+        assert_eq!(tick(-0.0001), "0");
+        assert_eq!(tick(-2.25), "-2.25");
+    }
 }
