@@ -681,3 +681,54 @@ fn per_axis_models_learn_z_from_every_reading_and_xy_where_kept() {
         }
     }
 }
+
+#[test]
+fn a_field_finer_than_the_basis_resolves_is_warned_of() {
+    // Bumps of width `width` in a 2 m × 2 m square sampled every 0.05 m;
+    // m = 64 resolves about 0.4 m.
+    let samples = |width: f64| -> Vec<Sample> {
+        let bumps = [(0.6, 0.6), (1.4, 1.2), (0.8, 1.5)];
+        (0..=40)
+            .flat_map(|i| (0..=40).map(move |j| Vector2::new(i as f64 * 0.05, j as f64 * 0.05)))
+            .map(|p| Sample {
+                position: p,
+                field: Vector3::repeat(
+                    bumps
+                        .iter()
+                        .map(|&(x, y)| {
+                            let d2 = (p - Vector2::new(x, y)).norm_squared();
+                            3.0 * (-d2 / (2.0 * width * width)).exp()
+                        })
+                        .sum(),
+                ),
+            })
+            .collect()
+    };
+    let opt = ReducedOptions {
+        basis: 64,
+        ..ReducedOptions::default()
+    };
+    let fit = |width: f64| {
+        ReducedRankGp::fit(
+            &samples(width),
+            Vector2::new(0.0, 0.0),
+            Vector2::new(2.0, 2.0),
+            &opt,
+        )
+        .expect("fits")
+    };
+    let fine = fit(0.15);
+    let w = &fine.report().warnings;
+    assert_eq!(w.len(), 3, "one per axis: {w:?}");
+    assert!(
+        w[0].contains("lower bound") && w[0].contains("--basis"),
+        "{w:?}"
+    );
+    let coarse = fit(0.5);
+    assert!(
+        coarse.report().warnings.is_empty(),
+        "{:?}",
+        coarse.report().warnings
+    );
+    assert!(coarse.params()[0].length > 1.01 * fine.params()[0].length);
+}

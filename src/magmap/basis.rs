@@ -256,3 +256,16 @@ pub fn se_log_spectral(sigma: f64, length: f64, d: usize, lambda: f64) -> f64 {
     2.0 * sigma.ln() + 0.5 * d as f64 * (2.0 * std::f64::consts::PI * length * length).ln()
         - 0.5 * length * length * lambda
 }
+
+/// The warning for a length-scale the search left on its lower bound, the
+/// shortest that `basis` eigenfunctions resolve: maximum likelihood wanted a
+/// finer field than the basis can show, and the map may overshoot where
+/// there are no readings (σ then climbs to its cap instead).
+pub fn length_on_bound(what: &str, length: f64, bound: f64, basis: usize) -> Option<String> {
+    (length <= bound * (1.0 + 1e-6)).then(|| {
+        format!(
+            "{what}: length-scale {length:.3} m is on its lower bound, the finest m = {basis} \
+             resolves; more basis functions (--basis) let it go lower"
+        )
+    })
+}

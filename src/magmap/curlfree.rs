@@ -26,7 +26,7 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector2, Vector3};
 
-use super::basis::{GramKind, LaplaceBasis, se_log_spectral};
+use super::basis::{GramKind, LaplaceBasis, length_on_bound, se_log_spectral};
 use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
 use super::reduced::SIGMA_CAP;
@@ -458,6 +458,12 @@ impl StreamingModel for CurlFreeGp {
                 Some((x, f)) => {
                     self.params = CurlParams::from_log(&x);
                     report.neg_log_likelihood = f;
+                    report.warnings.extend(length_on_bound(
+                        "potential",
+                        self.params.length,
+                        lmin,
+                        self.basis.len(),
+                    ));
                 }
                 None => report
                     .warnings

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, Vector2, Vector3};
 
-use super::basis::{GramKind, LaplaceBasis, se_log_spectral};
+use super::basis::{GramKind, LaplaceBasis, length_on_bound, se_log_spectral};
 use super::kernel::{SeBounds, SeParams};
 use super::lbfgs::{self, LbfgsOptions};
 use super::memory::{MemMeter, Tracked};
@@ -334,6 +334,12 @@ impl StreamingModel for ReducedRankGp {
                 if let Some((x, f)) = best {
                     self.params[c] = SeParams::from_log(&x);
                     report.neg_log_likelihood += f;
+                    report.warnings.extend(length_on_bound(
+                        &format!("axis {}", ["x", "y", "z"][c]),
+                        self.params[c].length,
+                        bounds.length.0,
+                        self.basis.len(),
+                    ));
                 } else {
                     report
                         .warnings
