@@ -504,12 +504,7 @@ fn the_reduced_rank_online_map_equals_its_offline_fit() {
             .expect("[mapping]"),
     );
     let done = run::survey(&s, &mut []).expect("runs");
-    let map = done
-        .report
-        .mission
-        .as_ref()
-        .and_then(|m| m.mapping.clone())
-        .expect("online map");
+    let map = done.online_map().expect("online map");
     // Every 25 s up to the last tick before 200 s, then once at the end.
     assert_eq!(map.solves, 8, "7 periodic solves and the last");
     assert_streaming_equals_batch(&s, &done.readings, &map.mse_ut2);

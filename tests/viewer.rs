@@ -204,12 +204,7 @@ fn the_online_map_is_shown_at_its_solves_and_after_the_last() {
         navtwin::survey::run::survey(&scenario, &mut [r])
     })
     .expect("runs");
-    let map = done
-        .report
-        .mission
-        .as_ref()
-        .and_then(|m| m.mapping.clone())
-        .expect("online map");
+    let map = done.online_map().expect("online map");
     assert_eq!(map.solves, 3, "at 20 s, 40 s and the end");
     let found = contents::read(&rrd).expect("Rerun decodes it");
     // Images at most every 30 s: the solve at 20 s, not the one at 40 s,

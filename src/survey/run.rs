@@ -45,6 +45,11 @@ pub fn survey(scenario: &Scenario, others: &mut [&mut dyn RunObserver]) -> Resul
 }
 
 impl SurveyRun {
+    /// The online map's report, when the scenario has `[mapping]`.
+    pub fn online_map(&self) -> Option<&super::online::MappingReport> {
+        self.report.mission.as_ref()?.mapping.as_ref()
+    }
+
     /// A few lines: readings, distance, duration, the map's score.
     pub fn summary(&self) -> String {
         let r = &self.report;
