@@ -511,6 +511,39 @@ fn the_reduced_rank_online_map_equals_its_offline_fit() {
 }
 
 #[test]
+fn in_thesis_mode_the_reduced_rank_online_map_learns_z_from_every_heading() {
+    let mut s = scenario("survey_lawnmower.toml");
+    s.duration = 300.0;
+    s.survey.as_mut().expect("[survey]").thesis_mode = true;
+    s.mapping = Some(
+        toml::from_str("model = \"reduced-rank\"\nbasis = 400\nsolve_every = 50.0")
+            .expect("[mapping]"),
+    );
+    let done = run::survey(&s, &mut []).expect("runs");
+    let map = done.online_map().expect("online map");
+    let z = map.z_readings.expect("a z model in thesis mode");
+    assert!(
+        z > 3 * map.readings,
+        "z from {z}, x/y from {}",
+        map.readings
+    );
+    // Better z than the same map fitted on the complete readings alone.
+    let complete_only = offline_mse(&s, &done.readings);
+    assert!(
+        map.mse_ut2[2] < complete_only[2],
+        "z MSE {} against {} from the complete readings",
+        map.mse_ut2[2],
+        complete_only[2]
+    );
+    for (online, offline) in map.mse_ut2.iter().zip(&complete_only).take(2) {
+        assert!(
+            (online - offline).abs() <= 1e-6 * offline,
+            "x, y: {online} vs {offline}"
+        );
+    }
+}
+
+#[test]
 fn field_goals_parse_and_resolve_on_a_map_file() {
     let g: Goal = "max_field@online".parse().expect("parses");
     assert_eq!(

@@ -243,7 +243,10 @@ impl Mission {
         let map = scenario
             .mapping
             .as_ref()
-            .map(|spec| OnlineMap::new(spec, world))
+            .map(|spec| {
+                let thesis_mode = scenario.survey.as_ref().is_some_and(|s| s.thesis_mode);
+                OnlineMap::new(spec, world, thesis_mode)
+            })
             .transpose()
             .map_err(|e| bad("mapping", e.to_string()))?;
         let initial = localizer.estimate().pose;

@@ -2,13 +2,14 @@
 //! sensor position, map-frame field, µT) into a streaming reduced-rank model
 //! as it arrives, one per `spacing` metres of path ([`PathThinner`]) (O(m) to O(m²) per reading, nothing else kept), and solves
 //! every `solve_every` simulated seconds (O(m³); with fixed hyperparameters
-//! no search), so a current map exists at any time. Readings without x/y
-//! (thesis mode away from heading 0) are not fed: both models couple the
-//! axes' data through one accumulation.
+//! no search), so a current map exists at any time. In thesis mode (x/y
+//! kept only at heading 0) the reduced-rank map learns z from every reading
+//! in a second model, as `magmap`'s per-axis models do; the curl-free model
+//! couples the axes, so it learns from the complete readings only.
 
 use std::time::Instant;
 
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
 use super::spec::{MappingSpec, OnlineModel};
@@ -19,7 +20,7 @@ use crate::magmap::kernel::SeParams;
 use crate::magmap::readings::SurveyReading;
 use crate::magmap::reduced::{ReducedOptions, ReducedRankGp};
 use crate::magmap::thin::PathThinner;
-use crate::magmap::{FieldModel, StreamingModel};
+use crate::magmap::{FieldModel, FitReport, Prediction, Sample, StreamingModel};
 use crate::world::World;
 
 /// Default length-scale, m (both models). Maximum likelihood on a
@@ -43,11 +44,51 @@ pub const DEFAULT_SIGMA_LIN: f64 = 1.0;
 /// has about the reduced-rank model's spread.
 pub const DEFAULT_SIGMA_F: f64 = 2.4;
 
+/// The online models: one for every axis and, in thesis mode (reduced-rank
+/// only), a second whose z learns from every reading.
+struct OnlineModels {
+    all: Box<dyn StreamingModel>,
+    z: Option<ReducedRankGp>,
+}
+
+impl FieldModel for OnlineModels {
+    fn name(&self) -> &'static str {
+        self.all.name()
+    }
+
+    fn predict(&self, points: &[Vector2<f64>]) -> Prediction {
+        let mut p = self.all.predict(points);
+        if let Some(z) = self.z.as_ref().filter(|z| z.count() > 0) {
+            let q = z.predict(points);
+            for (i, (m, v)) in q.mean.iter().zip(&q.variance).enumerate() {
+                p.mean[i].z = m.z;
+                p.variance[i].z = v.z;
+            }
+        }
+        p
+    }
+
+    fn hyperparameters(&self) -> Vec<(String, f64)> {
+        let mut v = self.all.hyperparameters();
+        if let Some(z) = &self.z {
+            let is_z = |k: &String| k.starts_with("z.");
+            v.retain(|(k, _)| !is_z(k));
+            v.extend(z.hyperparameters().into_iter().filter(|(k, _)| is_z(k)));
+        }
+        v
+    }
+
+    fn report(&self) -> &FitReport {
+        self.all.report()
+    }
+}
+
 /// The streaming model, the time of its next solve and its bookkeeping.
 pub struct OnlineMap {
-    model: Box<dyn StreamingModel>,
+    models: OnlineModels,
     spec: MappingSpec,
     thinner: PathThinner,
+    z_thinner: PathThinner,
     thinned_out: usize,
     next_solve: f64,
     unsolved: usize,
@@ -64,6 +105,8 @@ pub struct MappingReport {
     pub basis: usize,
     /// Readings fed to the model.
     pub readings: usize,
+    /// Readings the separate z model learned from (thesis mode, reduced-rank).
+    pub z_readings: Option<usize>,
     /// Complete readings not fed: closer than `spacing` along the path to
     /// the last one fed.
     pub thinned_out: usize,
@@ -85,8 +128,9 @@ pub struct MappingReport {
 }
 
 impl OnlineMap {
-    /// An empty map over `world`'s box.
-    pub fn new(spec: &MappingSpec, world: &World) -> Result<OnlineMap> {
+    /// An empty map over `world`'s box; `thesis_mode`: the readings keep
+    /// x/y only at heading 0 (the reduced-rank map then learns z from all).
+    pub fn new(spec: &MappingSpec, world: &World, thesis_mode: bool) -> Result<OnlineMap> {
         let b = &world.bounds;
         let (lo, hi) = (
             Vector2::new(b.min_x, b.min_y),
@@ -95,6 +139,7 @@ impl OnlineMap {
         let length = spec.length.unwrap_or(DEFAULT_LENGTH);
         let sigma_noise = spec.sigma_noise.unwrap_or(DEFAULT_SIGMA_NOISE);
         let bad = |e: crate::magmap::MagmapError| Error::Request(format!("[mapping]: {e}"));
+        let mut z = None;
         let model: Box<dyn StreamingModel> = match spec.model {
             OnlineModel::ReducedRank => {
                 let p = SeParams {
@@ -108,6 +153,9 @@ impl OnlineMap {
                     fixed: (!spec.optimise).then_some([p; 3]),
                     ..ReducedOptions::default()
                 };
+                if thesis_mode {
+                    z = Some(ReducedRankGp::new(lo, hi, &opt).map_err(bad)?);
+                }
                 Box::new(ReducedRankGp::new(lo, hi, &opt).map_err(bad)?)
             }
             OnlineModel::CurlFree => {
@@ -125,9 +173,10 @@ impl OnlineMap {
             }
         };
         Ok(OnlineMap {
-            model,
+            models: OnlineModels { all: model, z },
             spec: spec.clone(),
             thinner: PathThinner::new(spec.spacing),
+            z_thinner: PathThinner::new(spec.spacing),
             thinned_out: 0,
             next_solve: spec.solve_every,
             unsolved: 0,
@@ -136,9 +185,21 @@ impl OnlineMap {
         })
     }
 
-    /// Feeds one reading (ignored unless all three components were kept,
-    /// and unless it is `spacing` along the path from the last one fed).
+    /// Feeds one reading, if it is `spacing` along the path from the last
+    /// one fed: to the map if all three components were kept, and its z to
+    /// the z model if there is one.
     pub fn add(&mut self, reading: &SurveyReading) -> Result<()> {
+        let fail = |e: crate::magmap::MagmapError| Error::Request(format!("online map: {e}"));
+        if let Some(z) = self.models.z.as_mut()
+            && self.z_thinner.accept(reading.sensor)
+        {
+            let sample = Sample {
+                position: reading.sensor,
+                field: Vector3::repeat(reading.bz),
+            };
+            z.accumulate(&[sample]).map_err(fail)?;
+            self.unsolved += 1;
+        }
         let Some(sample) = reading.sample() else {
             return Ok(());
         };
@@ -146,9 +207,7 @@ impl OnlineMap {
             self.thinned_out += 1;
             return Ok(());
         }
-        self.model
-            .accumulate(&[sample])
-            .map_err(|e| Error::Request(format!("online map: {e}")))?;
+        self.models.all.accumulate(&[sample]).map_err(fail)?;
         self.unsolved += 1;
         Ok(())
     }
@@ -170,9 +229,13 @@ impl OnlineMap {
             return Ok(false);
         }
         let t0 = Instant::now();
-        self.model
-            .solve()
-            .map_err(|e| Error::Request(format!("online map: {e}")))?;
+        let fail = |e: crate::magmap::MagmapError| Error::Request(format!("online map: {e}"));
+        if self.models.all.count() > 0 {
+            self.models.all.solve().map_err(fail)?;
+        }
+        if let Some(z) = self.models.z.as_mut().filter(|z| z.count() > 0) {
+            z.solve().map_err(fail)?;
+        }
         self.solve_seconds.push(t0.elapsed().as_secs_f64());
         self.unsolved = 0;
         self.version += 1;
@@ -181,12 +244,12 @@ impl OnlineMap {
 
     /// The current map and its version (solves so far), once there is one.
     pub fn current(&self) -> Option<(&dyn FieldModel, u64)> {
-        (self.version > 0).then(|| (self.model.as_ref() as &dyn FieldModel, self.version))
+        (self.version > 0).then_some((&self.models as &dyn FieldModel, self.version))
     }
 
-    /// Readings fed so far.
+    /// Readings fed so far (complete ones: the z model's are in the report).
     pub fn count(&self) -> usize {
-        self.model.count()
+        self.models.all.count()
     }
 
     /// Wall seconds of each solve so far (not deterministic: for timing only).
@@ -194,12 +257,28 @@ impl OnlineMap {
         &self.solve_seconds
     }
 
+    /// Numerical warnings of the last solve; of the z model (whose x, y
+    /// are copies of z) only those of its z axis.
+    fn warnings(&self) -> Vec<String> {
+        let mut w = self.models.all.report().warnings.clone();
+        if let Some(z) = &self.models.z {
+            w.extend(
+                z.report()
+                    .warnings
+                    .iter()
+                    .filter(|m| m.starts_with("axis z"))
+                    .map(|m| format!("z model: {m}")),
+            );
+        }
+        w
+    }
+
     /// Scores the current map on `world`'s free cells at `height` against
     /// the true field (evaluation only).
     pub fn report(&self, world: &World, height: f64) -> Result<MappingReport> {
         let (cells, _) = free_cells(world)?;
         let truth = true_field(world, &cells, height);
-        let field: &dyn FieldModel = self.model.as_ref();
+        let field: &dyn FieldModel = &self.models;
         let (mse, var) = if self.version > 0 {
             let s = score("truth", &field.predict(&cells).mean, &complete(&truth));
             (s.mse.map(|v| v.unwrap_or(f64::NAN)), s.variance)
@@ -211,6 +290,7 @@ impl OnlineMap {
             model: self.spec.model.name(),
             basis: self.spec.basis,
             readings: self.count(),
+            z_readings: self.models.z.as_ref().map(|z| z.count()),
             thinned_out: self.thinned_out,
             solves: self.version,
             optimised: self.spec.optimise,
@@ -218,7 +298,7 @@ impl OnlineMap {
             cells: cells.len(),
             mse_ut2: mse,
             field_variance_ut2: var.map(|v| v.unwrap_or(f64::NAN)),
-            warnings: field.report().warnings.clone(),
+            warnings: self.warnings(),
         })
     }
 }

@@ -84,10 +84,12 @@ impl SurveyRun {
             let e = map.mse_ut2;
             let _ = write!(
                 s,
-                "\n  online map {} (m = {}): {} readings, {} solves (mean {:.1} ms, max {:.1} ms); MSE x {:.3} y {:.3} z {:.3} µT² on {} free cells (field variance {:.1} / {:.1} / {:.1})",
+                "\n  online map {} (m = {}): {} readings{}, {} solves (mean {:.1} ms, max {:.1} ms); MSE x {:.3} y {:.3} z {:.3} µT² on {} free cells (field variance {:.1} / {:.1} / {:.1})",
                 map.model,
                 map.basis,
                 map.readings,
+                map.z_readings
+                    .map_or(String::new(), |z| format!(" ({z} for z)")),
                 map.solves,
                 r.timing.map_solve_mean_s.unwrap_or(0.0) * 1e3,
                 r.timing.map_solve_max_s.unwrap_or(0.0) * 1e3,
