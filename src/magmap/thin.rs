@@ -27,14 +27,14 @@ pub const DEFAULT_SPACING: f64 = 0.05;
 /// A streaming filter that accepts a position once it is at least
 /// `spacing` from the last accepted one (O(1) memory).
 #[derive(Debug, Clone, PartialEq)]
-pub struct PathThinner {
+struct PathThinner {
     spacing: f64,
     last: Option<Vector2<f64>>,
 }
 
 impl PathThinner {
     /// A filter keeping one position per `spacing` metres (0 keeps all).
-    pub fn new(spacing: f64) -> PathThinner {
+    fn new(spacing: f64) -> PathThinner {
         PathThinner {
             spacing,
             last: None,
@@ -43,7 +43,7 @@ impl PathThinner {
 
     /// Whether `p` is far enough from the last accepted position; if so it
     /// becomes the last accepted one.
-    pub fn accept(&mut self, p: Vector2<f64>) -> bool {
+    fn accept(&mut self, p: Vector2<f64>) -> bool {
         let far = self
             .last
             .is_none_or(|q| (p - q).norm_squared() >= self.spacing * self.spacing);
@@ -54,29 +54,50 @@ impl PathThinner {
     }
 }
 
-/// The readings (in time order) thinned to one per `spacing` metres of
-/// sensor path. Complete readings (all three axes) are spaced among
-/// themselves; a reading without x/y (the survey's `thesis_mode`), or a
-/// complete one too close to the last kept complete reading, is kept for z
-/// alone (its x/y dropped) when it is `spacing` from the last kept reading of
-/// any kind. Without thesis-mode readings this is plain thinning.
-pub fn thin(readings: &[SurveyReading], spacing: f64) -> Vec<SurveyReading> {
-    let mut xy = PathThinner::new(spacing);
-    let mut z = PathThinner::new(spacing);
-    let mut kept = Vec::new();
-    for r in readings {
-        if r.field().is_some() && xy.accept(r.sensor) {
-            z.last = Some(r.sensor);
-            kept.push(*r);
-        } else if z.accept(r.sensor) {
-            kept.push(SurveyReading {
+/// The thinning rule for survey readings, one reading at a time: complete
+/// readings (all three axes) are spaced among themselves; a reading without
+/// x/y (the survey's `thesis_mode`), or a complete one too close to the last
+/// kept complete reading, is kept for z alone (its x/y dropped) when it is
+/// `spacing` from the last kept reading of any kind. Without thesis-mode
+/// readings this is plain thinning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadingThinner {
+    xy: PathThinner,
+    z: PathThinner,
+}
+
+impl ReadingThinner {
+    /// A rule keeping one reading per `spacing` metres (0 keeps all).
+    pub fn new(spacing: f64) -> ReadingThinner {
+        ReadingThinner {
+            xy: PathThinner::new(spacing),
+            z: PathThinner::new(spacing),
+        }
+    }
+
+    /// The next reading in time order as kept (complete, or z alone), or
+    /// `None` when it is too close to the readings kept before it.
+    pub fn keep(&mut self, r: &SurveyReading) -> Option<SurveyReading> {
+        if r.field().is_some() && self.xy.accept(r.sensor) {
+            self.z.last = Some(r.sensor);
+            Some(*r)
+        } else if self.z.accept(r.sensor) {
+            Some(SurveyReading {
                 bx: None,
                 by: None,
                 ..*r
-            });
+            })
+        } else {
+            None
         }
     }
-    kept
+}
+
+/// The readings (in time order) thinned to one per `spacing` metres of
+/// sensor path by the [`ReadingThinner`] rule.
+pub fn thin(readings: &[SurveyReading], spacing: f64) -> Vec<SurveyReading> {
+    let mut rule = ReadingThinner::new(spacing);
+    readings.iter().filter_map(|r| rule.keep(r)).collect()
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Online mapping: the mission feeds each complete reading (estimated
 //! sensor position, map-frame field, µT) into a streaming reduced-rank model
-//! as it arrives, one per `spacing` metres of path ([`PathThinner`]) (O(m) to O(m²) per reading, nothing else kept), and solves
-//! every `solve_every` simulated seconds (O(m³); with fixed hyperparameters
+//! as it arrives, one per `spacing` metres of path ([`ReadingThinner`];
+//! O(m) to O(m²) per reading, nothing else kept), and solves every `solve_every` simulated seconds (O(m³); with fixed hyperparameters
 //! no search), so a current map exists at any time. In thesis mode (x/y
 //! kept only at heading 0) the reduced-rank map learns z from every reading
 //! in a second model, as `magmap`'s per-axis models do; the curl-free model
@@ -19,7 +19,7 @@ use crate::magmap::evaluate::{complete, free_cells, score, true_field};
 use crate::magmap::kernel::SeParams;
 use crate::magmap::readings::SurveyReading;
 use crate::magmap::reduced::{ReducedOptions, ReducedRankGp};
-use crate::magmap::thin::PathThinner;
+use crate::magmap::thin::ReadingThinner;
 use crate::magmap::{FieldModel, FitReport, Prediction, Sample, StreamingModel};
 use crate::world::World;
 
@@ -43,6 +43,10 @@ pub const DEFAULT_SIGMA_LIN: f64 = 1.0;
 /// Default σ of the potential, µT·m (curl-free): σ_SE · ℓ, so each axis
 /// has about the reduced-rank model's spread.
 pub const DEFAULT_SIGMA_F: f64 = 2.4;
+
+fn online_error(e: crate::magmap::MagmapError) -> Error {
+    Error::Request(format!("online map: {e}"))
+}
 
 /// The online models: one for every axis and, in thesis mode (reduced-rank
 /// only), a second whose z learns from every reading.
@@ -87,8 +91,7 @@ impl FieldModel for OnlineModels {
 pub struct OnlineMap {
     models: OnlineModels,
     spec: MappingSpec,
-    thinner: PathThinner,
-    z_thinner: PathThinner,
+    thinner: ReadingThinner,
     thinned_out: usize,
     next_solve: f64,
     unsolved: usize,
@@ -175,8 +178,7 @@ impl OnlineMap {
         Ok(OnlineMap {
             models: OnlineModels { all: model, z },
             spec: spec.clone(),
-            thinner: PathThinner::new(spec.spacing),
-            z_thinner: PathThinner::new(spec.spacing),
+            thinner: ReadingThinner::new(spec.spacing),
             thinned_out: 0,
             next_solve: spec.solve_every,
             unsolved: 0,
@@ -185,30 +187,30 @@ impl OnlineMap {
         })
     }
 
-    /// Feeds one reading, if it is `spacing` along the path from the last
-    /// one fed: to the map if all three components were kept, and its z to
-    /// the z model if there is one.
+    /// Feeds one reading as the thinning rule keeps it (the same rule as
+    /// `magmap`'s): to the map if all three components are kept, and its z
+    /// to the z model if there is one.
     pub fn add(&mut self, reading: &SurveyReading) -> Result<()> {
-        let fail = |e: crate::magmap::MagmapError| Error::Request(format!("online map: {e}"));
-        if let Some(z) = self.models.z.as_mut()
-            && self.z_thinner.accept(reading.sensor)
-        {
-            let sample = Sample {
-                position: reading.sensor,
-                field: Vector3::repeat(reading.bz),
+        let kept = self.thinner.keep(reading);
+        let sample = kept.as_ref().and_then(SurveyReading::sample);
+        if reading.field().is_some() && sample.is_none() {
+            self.thinned_out += 1;
+        }
+        if let (Some(z), Some(k)) = (self.models.z.as_mut(), &kept) {
+            let z_only = Sample {
+                position: k.sensor,
+                field: Vector3::repeat(k.bz),
             };
-            z.accumulate(&[sample]).map_err(fail)?;
+            z.accumulate(&[z_only]).map_err(online_error)?;
             self.unsolved += 1;
         }
-        let Some(sample) = reading.sample() else {
-            return Ok(());
-        };
-        if !self.thinner.accept(sample.position) {
-            self.thinned_out += 1;
-            return Ok(());
+        if let Some(sample) = sample {
+            self.models
+                .all
+                .accumulate(&[sample])
+                .map_err(online_error)?;
+            self.unsolved += 1;
         }
-        self.models.all.accumulate(&[sample]).map_err(fail)?;
-        self.unsolved += 1;
         Ok(())
     }
 
@@ -229,12 +231,11 @@ impl OnlineMap {
             return Ok(false);
         }
         let t0 = Instant::now();
-        let fail = |e: crate::magmap::MagmapError| Error::Request(format!("online map: {e}"));
         if self.models.all.count() > 0 {
-            self.models.all.solve().map_err(fail)?;
+            self.models.all.solve().map_err(online_error)?;
         }
         if let Some(z) = self.models.z.as_mut().filter(|z| z.count() > 0) {
-            z.solve().map_err(fail)?;
+            z.solve().map_err(online_error)?;
         }
         self.solve_seconds.push(t0.elapsed().as_secs_f64());
         self.unsolved = 0;
