@@ -7,6 +7,7 @@ pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
 pub mod error; // one error type naming the file and field
 pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)
 pub mod interface; // the robot's face to the services (sim or real)
+pub mod interrupt; // SIGINT/SIGTERM as a flag long commands poll
 pub mod localize; // odometry, AMCL and fused pose estimates from messages
 pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
 pub mod msg; // ROS-shaped message types
