@@ -3,7 +3,9 @@
 //! form, so the field is exactly curl-free wherever there is no source.
 //!
 //! Frame: the map frame, x and y of the map, z up; positions in metres, the
-//! field in tesla.
+//! field in tesla. [`preset`] generates whole floor fields.
+
+pub mod preset;
 
 use std::path::Path;
 
@@ -11,6 +13,8 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Deserializer};
 
 use crate::error::{Error, Result, check_finite};
+use crate::shapes::Bounds;
+use preset::FieldPreset;
 
 /// μ0 / 4π in T·m/A (exact enough: the 2019 SI value differs by 1e-10).
 const MU0_OVER_4PI: f64 = 1e-7;
@@ -90,9 +94,10 @@ impl MagneticField {
         }
     }
 
-    /// Builds the field from the `[field]` section of `path`, checking every
+    /// Builds the field from the `[field]` section of `path` for a world
+    /// within `bounds` (where a preset spreads its sources), checking every
     /// number; errors name the field, e.g. `field.dipoles[2].moment`.
-    pub fn from_spec(spec: &FieldSpec, path: &Path) -> Result<Self> {
+    pub fn from_spec(spec: &FieldSpec, path: &Path, bounds: &Bounds) -> Result<Self> {
         let e = &spec.earth;
         check_finite(path, "field.earth.total_ut", &[e.total_ut])?;
         if e.total_ut < 0.0 {
@@ -114,6 +119,9 @@ impl MagneticField {
         check_finite(path, "field.earth.map_north_deg", &[e.map_north_deg])?;
 
         let mut field = MagneticField::earth_only(e.vector());
+        if let Some(p) = spec.preset {
+            field.dipoles = p.dipoles(bounds, spec.preset_seed);
+        }
         for (i, d) in spec.dipoles.iter().enumerate() {
             let at = |f: &str| format!("field.dipoles[{i}].{f}");
             check_finite(path, at("position"), &d.position)?;
@@ -259,6 +267,12 @@ pub struct FieldSpec {
     /// Earth's main field; Eindhoven 2026 when left out.
     #[serde(default)]
     pub earth: EarthSpec,
+    /// A generated floor field (see [`preset`]), added to the sources listed.
+    #[serde(default)]
+    pub preset: Option<FieldPreset>,
+    /// The seed of the preset's random moments.
+    #[serde(default)]
+    pub preset_seed: u64,
     /// `[[field.dipoles]]`.
     #[serde(default)]
     pub dipoles: Vec<DipoleSpec>,

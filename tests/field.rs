@@ -7,6 +7,15 @@ use nalgebra::{Matrix3, Vector3};
 use navtwin::field::{
     Bar, BarSpec, CurrentSpec, Dipole, DipoleSpec, EarthSpec, FieldSpec, LineCurrent, MagneticField,
 };
+use navtwin::shapes::Bounds;
+
+/// The world's box the field is built for (only presets use it).
+const BOX: Bounds = Bounds {
+    min_x: -2.0,
+    min_y: -2.0,
+    max_x: 2.0,
+    max_y: 2.0,
+};
 
 fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
     Vector3::new(x, y, z)
@@ -178,8 +187,9 @@ fn busy_field() -> MagneticField {
             to: [1.5, 0.2, -0.25],
             moment_per_m: [4.0, 1.0, -6.0],
         }],
+        ..FieldSpec::default()
     };
-    MagneticField::from_spec(&spec, Path::new("test.toml")).unwrap()
+    MagneticField::from_spec(&spec, Path::new("test.toml"), &BOX).unwrap()
 }
 
 #[test]
@@ -238,7 +248,7 @@ fn bad_sources_are_named() {
         ..FieldSpec::default()
     };
     spec.dipoles[2].moment[1] = f64::NAN;
-    let err = MagneticField::from_spec(&spec, Path::new("w.toml"))
+    let err = MagneticField::from_spec(&spec, Path::new("w.toml"), &BOX)
         .unwrap_err()
         .to_string();
     assert!(err.starts_with("w.toml: field.dipoles[2].moment:"), "{err}");
@@ -251,7 +261,7 @@ fn bad_sources_are_named() {
         }],
         ..FieldSpec::default()
     };
-    let err = MagneticField::from_spec(&spec, Path::new("w.toml"))
+    let err = MagneticField::from_spec(&spec, Path::new("w.toml"), &BOX)
         .unwrap_err()
         .to_string();
     assert!(
@@ -267,7 +277,7 @@ fn bad_sources_are_named() {
         }],
         ..FieldSpec::default()
     };
-    let err = MagneticField::from_spec(&spec, Path::new("w.toml"))
+    let err = MagneticField::from_spec(&spec, Path::new("w.toml"), &BOX)
         .unwrap_err()
         .to_string();
     assert!(err.contains("field.bars[0].to"), "{err}");
@@ -279,7 +289,7 @@ fn bad_sources_are_named() {
         },
         ..FieldSpec::default()
     };
-    let err = MagneticField::from_spec(&spec, Path::new("w.toml"))
+    let err = MagneticField::from_spec(&spec, Path::new("w.toml"), &BOX)
         .unwrap_err()
         .to_string();
     assert!(err.contains("field.earth.total_ut"), "{err}");
@@ -305,7 +315,7 @@ fn field_section_parses_from_toml_and_rejects_unknown_keys() {
     assert_eq!(spec.earth.inclination_deg, 66.79);
     assert_eq!(spec.dipoles.len(), 1);
     assert_eq!(spec.bars.len(), 1);
-    let f = MagneticField::from_spec(&spec, Path::new("w.toml")).unwrap();
+    let f = MagneticField::from_spec(&spec, Path::new("w.toml"), &BOX).unwrap();
     assert!((f.earth.norm() - 50e-6).abs() < 1e-15);
 
     let bad = toml::from_str::<FieldSpec>(

@@ -295,3 +295,29 @@ fn clearance_and_free_space_queries() {
     assert!(!w.is_free(2.0, 1.0));
     assert!(!w.is_free(6.0, 1.0));
 }
+
+#[test]
+fn an_extending_world_replaces_whole_sections_and_refuses_cycles() {
+    let dir = std::env::temp_dir().join(format!("navtwin-extends-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("base.toml"), GOOD).unwrap();
+    let child = dir.join("child.toml");
+    let text = "extends = \"base.toml\"\n[start]\nx = 3.0\ny = 3.0\n";
+    let w = file::from_toml_str(text, &child).expect("extends loads");
+    assert_eq!(w.name, "child", "the name is not inherited");
+    assert_eq!(w.landmarks.len(), 2);
+    assert_eq!(w.field.dipoles.len(), 1);
+    assert_eq!((w.start.x, w.start.y), (3.0, 3.0));
+    // A section given replaces the base's whole: no walls left.
+    let w = file::from_toml_str("extends = \"base.toml\"\nwalls = []\n", &child).unwrap();
+    assert_eq!(w.shapes.len(), 3, "a box, a polygon, a circle");
+    std::fs::write(dir.join("loop.toml"), "extends = \"loop.toml\"\n").unwrap();
+    let err = file::from_toml_str("extends = \"loop.toml\"\n", &child).unwrap_err();
+    assert!(
+        err.to_string().contains("extends") && err.to_string().contains("deep"),
+        "{err}"
+    );
+    let err = file::from_toml_str("extends = \"missing.toml\"\n", &child).unwrap_err();
+    assert!(err.to_string().contains("missing.toml"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

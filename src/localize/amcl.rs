@@ -38,6 +38,7 @@ pub struct Amcl {
     params: AmclParams,
     model: DiffMotionModel,
     filter: ParticleFilter,
+    field: LikelihoodField,
     history: OdomHistory,
     scan: ScanBeams,
     laser: Pose2,
@@ -78,7 +79,7 @@ impl Amcl {
             alpha_fast: params.recovery_alpha_fast,
             laser_model: params.laser_model_type,
         };
-        let filter = ParticleFilter::new(config, map, field, NoiseStream::new(seed, "amcl"));
+        let filter = ParticleFilter::new(config, map, NoiseStream::new(seed, "amcl"));
         let [lx, ly, la] = params.laser_pose;
         let mut amcl = Amcl {
             model: DiffMotionModel {
@@ -88,6 +89,7 @@ impl Amcl {
                 alpha4: params.odom_alpha4,
             },
             filter,
+            field,
             history: OdomHistory::new(HISTORY),
             scan: ScanBeams::default(),
             laser: Pose2::new(lx, ly, la),
@@ -210,7 +212,7 @@ impl Amcl {
         self.scan.compute_endpoints(&self.laser, history);
         let max_range = self.scan.max_range();
         self.filter
-            .apply_scan(self.scan.x(), self.scan.y(), max_range);
+            .apply_scan(&mut self.field, self.scan.x(), self.scan.y(), max_range);
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;

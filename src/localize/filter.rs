@@ -1,8 +1,9 @@
 //! The particle set and its three operations: move every particle by the
-//! motion model, weight it by the likelihood-field laser model, and resample
-//! (systematic, with the KLD-sampling particle count and the optional
-//! random-particle recovery). Also the pose estimate: the mean and covariance
-//! of the heaviest cluster, as amcl publishes.
+//! motion model, weight it (by the likelihood-field laser model, by any
+//! per-particle log-likelihood such as the magnetic field's, or both), and
+//! resample (systematic, with the KLD-sampling particle count and the
+//! optional random-particle recovery). Also the pose estimate: the mean and
+//! covariance of the heaviest cluster, as amcl publishes.
 
 use super::bins::{BinTable, kld_limit};
 use super::likelihood::{LaserModel, LikelihoodField};
@@ -38,7 +39,6 @@ pub struct FilterConfig {
 #[derive(Debug, Clone)]
 pub struct ParticleFilter {
     config: FilterConfig,
-    field: LikelihoodField,
     free: Vec<u32>,
     grid_width: usize,
     grid_origin: (f64, f64),
@@ -67,13 +67,9 @@ pub struct Gaussian {
 }
 
 impl ParticleFilter {
-    /// An empty filter over `grid` with its likelihood `field`, drawing from `rng`.
-    pub fn new(
-        config: FilterConfig,
-        grid: &OccupancyGrid,
-        field: LikelihoodField,
-        rng: NoiseStream,
-    ) -> ParticleFilter {
+    /// An empty filter over `grid` (whose free cells the uniform
+    /// initialisation and the recovery draw from), drawing from `rng`.
+    pub fn new(config: FilterConfig, grid: &OccupancyGrid, rng: NoiseStream) -> ParticleFilter {
         let free = grid
             .cells()
             .iter()
@@ -84,7 +80,6 @@ impl ParticleFilter {
         let n = config.max_particles;
         ParticleFilter {
             config,
-            field,
             free,
             grid_width: grid.width(),
             grid_origin: grid.origin(),
@@ -102,11 +97,6 @@ impl ParticleFilter {
             w_slow: 0.0,
             w_fast: 0.0,
         }
-    }
-
-    /// The likelihood field the laser model reads.
-    pub fn field(&self) -> &LikelihoodField {
-        &self.field
     }
 
     /// Number of particles now.
@@ -181,24 +171,57 @@ impl ParticleFilter {
     }
 
     /// Weights every particle by the likelihood-field model of the beam
-    /// endpoints `(xs, ys)` (in `base_footprint`), each beam scoring
-    /// `pz = z_hit·exp(−d²/2σ²) + z_rand / max_range`: amcl's `p = 1 + Σ pz³`
-    /// or the product `Π pz` (see [`LaserModel`]). Normalises the weights and
-    /// updates the recovery averages. Returns the scan's likelihood under the
-    /// set (`Σ wᵢ·pᵢ`, the quantity the recovery averages track) and, for the
-    /// product model, `ln Π pz` of the best particle (0 for amcl's model).
-    pub fn apply_scan(&mut self, xs: &[f32], ys: &[f32], max_range: f64) -> (f64, f64) {
+    /// endpoints `(xs, ys)` (in `base_footprint`) on `field`, each beam
+    /// scoring `pz = z_hit·exp(−d²/2σ²) + z_rand / max_range`: amcl's
+    /// `p = 1 + Σ pz³` or the product `Π pz` (see [`LaserModel`]). Normalises
+    /// the weights and updates the recovery averages. Returns the scan's
+    /// likelihood under the set (`Σ wᵢ·pᵢ`, the quantity the recovery
+    /// averages track) and, for the product model, `ln Π pz` of the best
+    /// particle (0 for amcl's model).
+    pub fn apply_scan(
+        &mut self,
+        field: &mut LikelihoodField,
+        xs: &[f32],
+        ys: &[f32],
+        max_range: f64,
+    ) -> (f64, f64) {
+        self.apply_scan_and(field, xs, ys, max_range, &[])
+    }
+
+    /// As [`ParticleFilter::apply_scan`], each particle's likelihood also
+    /// multiplied by `exp(extra[i])` (another sensor's log-likelihood, e.g.
+    /// the magnetic field's; empty for none).
+    pub fn apply_scan_and(
+        &mut self,
+        field: &mut LikelihoodField,
+        xs: &[f32],
+        ys: &[f32],
+        max_range: f64,
+        extra: &[f64],
+    ) -> (f64, f64) {
+        self.score_scan(field, xs, ys, max_range);
+        self.weigh(Some(self.config.laser_model), extra)
+    }
+
+    /// Weights every particle by `exp(log_likelihood[i])` alone (a filter
+    /// without a laser), normalises and updates the recovery averages;
+    /// returns the reading's likelihood under the set, `Σ wᵢ·pᵢ`.
+    pub fn apply_log_likelihood(&mut self, log_likelihood: &[f64]) -> f64 {
+        self.weigh(None, log_likelihood).0
+    }
+
+    /// Each particle's laser score into `self.scores`: `Σ pz³` or `Σ ln pz`.
+    fn score_scan(&mut self, field: &mut LikelihoodField, xs: &[f32], ys: &[f32], max_range: f64) {
         let model = self.config.laser_model;
-        self.field
-            .prepare(self.config.z_hit, self.config.z_rand / max_range, model);
+        field.prepare(self.config.z_hit, self.config.z_rand / max_range, model);
         // Endpoints and particles in cell units: a beam costs two multiply-adds
         // per axis, a truncation and a load.
-        let k = self.field.cells_per_metre();
+        let k = field.cells_per_metre();
         self.cell_x.clear();
         self.cell_y.clear();
         self.cell_x.extend(xs.iter().map(|x| x * k));
         self.cell_y.extend(ys.iter().map(|y| y * k));
-        let field = &self.field;
+        let field = &*field;
         self.scores.clear();
         for p in &self.poses {
             let (s, c) = p.yaw.sin_cos();
@@ -220,19 +243,33 @@ impl ParticleFilter {
             self.scores
                 .push(((sum[0] + sum[1]) + (sum[2] + sum[3])) as f64);
         }
-        let shift = match model {
-            LaserModel::LikelihoodField => 0.0,
-            LaserModel::LikelihoodFieldProduct => {
-                self.scores.iter().copied().fold(f64::MIN, f64::max)
-            }
+    }
+
+    /// Multiplies each weight by its likelihood: the laser's (`1 + sᵢ` for
+    /// amcl's model, `exp sᵢ` for the product, from `self.scores`; none
+    /// without a laser) times `exp(extra[i])`. Normalises, updates the
+    /// recovery averages and returns (`Σ wᵢ·pᵢ`, the log shift applied).
+    fn weigh(&mut self, laser: Option<LaserModel>, extra: &[f64]) -> (f64, f64) {
+        let n = self.weights.len();
+        let extra_at = |i: usize| extra.get(i).copied().unwrap_or(0.0);
+        // Everything that multiplies as exp(·) is shifted by its largest
+        // value, so the exponentials cannot underflow all at once.
+        let log_part = |i: usize, scores: &[f64]| match laser {
+            Some(LaserModel::LikelihoodFieldProduct) => scores[i] + extra_at(i),
+            _ => extra_at(i),
         };
+        let shift = (0..n)
+            .map(|i| log_part(i, &self.scores))
+            .fold(f64::MIN, f64::max);
+        let shift = if shift.is_finite() { shift } else { 0.0 };
         let mut total = 0.0;
-        for (w, &s) in self.weights.iter_mut().zip(&self.scores) {
-            *w *= match model {
-                LaserModel::LikelihoodField => 1.0 + s,
-                LaserModel::LikelihoodFieldProduct => (s - shift).exp(),
+        for i in 0..n {
+            let linear = match laser {
+                Some(LaserModel::LikelihoodField) => 1.0 + self.scores[i],
+                _ => 1.0,
             };
-            total += *w;
+            self.weights[i] *= linear * (log_part(i, &self.scores) - shift).exp();
+            total += self.weights[i];
         }
         if !(total > 0.0 && total.is_finite()) {
             self.reset_weights();
@@ -241,15 +278,17 @@ impl ParticleFilter {
         for w in &mut self.weights {
             *w /= total;
         }
-        // The recovery averages compare the scan's likelihood under the whole
-        // set, Σ wᵢ·pᵢ with the prior weights summing to one (Probabilistic
-        // Robotics table 8.3). amcl divides this by the particle count once
-        // more, which ties it to the KLD count: a cloud that shrinks from
-        // 3000 to 500 particles looks six times likelier. The prior weights
-        // are normalised after every update, so the sum is `total`.
-        let w_avg = match model {
-            LaserModel::LikelihoodField => total,
-            LaserModel::LikelihoodFieldProduct => (total.ln() + shift).exp(),
+        // The recovery averages compare the reading's likelihood under the
+        // whole set, Σ wᵢ·pᵢ with the prior weights summing to one
+        // (Probabilistic Robotics table 8.3). amcl divides this by the
+        // particle count once more, which ties it to the KLD count: a cloud
+        // that shrinks from 3000 to 500 particles looks six times likelier.
+        // The prior weights are normalised after every update, so the sum is
+        // `total`, times the shift taken out.
+        let w_avg = if shift == 0.0 {
+            total
+        } else {
+            (total.ln() + shift).exp()
         };
         let blend = |avg: &mut f64, rate: f64| {
             if *avg == 0.0 {
@@ -413,7 +452,7 @@ mod tests {
         g
     }
 
-    fn filter(alpha_slow: f64, alpha_fast: f64) -> ParticleFilter {
+    fn filter(alpha_slow: f64, alpha_fast: f64) -> (ParticleFilter, LikelihoodField) {
         let grid = room();
         let config = FilterConfig {
             min_particles: 200,
@@ -427,7 +466,10 @@ mod tests {
             laser_model: LaserModel::LikelihoodFieldProduct,
         };
         let field = LikelihoodField::new(&grid, 0.2, 2.0, true);
-        ParticleFilter::new(config, &grid, field, NoiseStream::new(1, "test"))
+        (
+            ParticleFilter::new(config, &grid, NoiseStream::new(1, "test")),
+            field,
+        )
     }
 
     /// Endpoints of a robot at the origin facing +x: the four walls' inner faces.
@@ -435,14 +477,14 @@ mod tests {
 
     #[test]
     fn the_cloud_shrinks_around_the_pose_the_scan_fits() {
-        let mut f = filter(0.0, 0.0);
+        let (mut f, mut field) = filter(0.0, 0.0);
         f.init_gaussian(Pose2::new(0.2, -0.1, 0.1), [0.09, 0.09, 0.01]);
         for _ in 0..5 {
-            f.apply_scan(&WALLS.0, &WALLS.1, 3.5);
+            f.apply_scan(&mut field, &WALLS.0, &WALLS.1, 3.5);
             f.estimate();
             f.resample();
         }
-        f.apply_scan(&WALLS.0, &WALLS.1, 3.5);
+        f.apply_scan(&mut field, &WALLS.0, &WALLS.1, 3.5);
         let (g, _) = f.estimate();
         assert!(g.mean.x.abs() < 0.05 && g.mean.y.abs() < 0.05, "{g:?}");
         assert!(g.cov[0][0] < 0.09 && g.cov[1][1] < 0.09);
@@ -455,15 +497,20 @@ mod tests {
     fn recovery_injects_random_particles_when_the_likelihood_drops() {
         let far = |f: &ParticleFilter| f.poses().iter().filter(|p| p.x.hypot(p.y) > 0.8).count();
         for (slow, fast, expect_injection) in [(0.001, 0.1, true), (0.0, 0.0, false)] {
-            let mut f = filter(slow, fast);
+            let (mut f, mut field) = filter(slow, fast);
             f.init_gaussian(Pose2::default(), [0.0004, 0.0004, 0.0001]);
             for _ in 0..5 {
-                f.apply_scan(&WALLS.0, &WALLS.1, 3.5);
+                f.apply_scan(&mut field, &WALLS.0, &WALLS.1, 3.5);
                 f.resample();
             }
             assert_eq!(far(&f), 0);
             // Every beam now ends in the middle of the room: nothing fits.
-            f.apply_scan(&[0.3, 0.0, -0.3, 0.0], &[0.0, 0.3, 0.0, -0.3], 3.5);
+            f.apply_scan(
+                &mut field,
+                &[0.3, 0.0, -0.3, 0.0],
+                &[0.0, 0.3, 0.0, -0.3],
+                3.5,
+            );
             f.resample();
             assert_eq!(far(&f) > 0, expect_injection, "alpha_slow {slow}");
         }

@@ -21,6 +21,7 @@ pub mod filter;
 pub mod fused;
 pub mod history;
 pub mod likelihood;
+pub mod magnetic;
 pub mod motion;
 pub mod odom;
 pub mod params;

@@ -86,6 +86,11 @@ pub struct ImuConfig {
     pub gyro_resolution: f64,
     /// Accelerometer white noise per sample, m/s² (Gazebo model: 1.7e-2).
     pub accel_noise: f64,
+    /// Relative gyro scale-factor error: the gyro reads (1 + e) times the
+    /// true rate. The MPU-9250's tolerance is ±3 % at 25 °C, ±4 % over
+    /// temperature (PS-MPU-9250A-01, table 1). Unset: 0, or the value of
+    /// `sensors.odometry.wear`.
+    pub gyro_scale_error: Option<f64>,
 }
 
 impl Default for ImuConfig {
@@ -98,21 +103,103 @@ impl Default for ImuConfig {
             gyro_dead_band: 0.0032,
             gyro_resolution: 0.0010642,
             accel_noise: 1.7e-2,
+            gyro_scale_error: None,
         }
     }
 }
 
-/// Firmware odometry settings (facts §2.5).
+/// Firmware odometry settings (facts §2.5), with the systematic errors of a
+/// worn robot (UMBmark's type A, the wheel separation, and type B, unequal
+/// wheels; Borenstein & Feng 1996).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OdometryConfig {
     /// Publish rate, Hz (ROS 1 firmware: 30 Hz, facts §2.4).
     pub rate: f64,
+    /// Where the heading change comes from.
+    pub heading: HeadingSource,
+    /// A preset of the systematic errors; the three error fields, where
+    /// given, override it.
+    pub wear: Wear,
+    /// The wheel radius the firmware assumes over the true one, left and
+    /// right (a worn tyre is smaller than nominal: above 1). Unset: the
+    /// preset's.
+    pub wheel_radius_scale: Option<[f64; 2]>,
+    /// The wheel separation the firmware assumes over the true effective
+    /// one (used with `heading = "wheels"`). Unset: the preset's.
+    pub wheel_separation_scale: Option<f64>,
 }
 
 impl Default for OdometryConfig {
     fn default() -> Self {
-        OdometryConfig { rate: 30.0 }
+        OdometryConfig {
+            rate: 30.0,
+            heading: HeadingSource::default(),
+            wear: Wear::default(),
+            wheel_radius_scale: None,
+            wheel_separation_scale: None,
+        }
+    }
+}
+
+/// Where the firmware odometry takes its heading change from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingSource {
+    /// The IMU's integrated yaw, as the TurtleBot3 firmware (facts §2.5).
+    #[default]
+    Imu,
+    /// The wheels' travel difference over the wheel separation
+    /// (encoder-only odometry, as ROS `diff_drive_controller`).
+    Wheels,
+}
+
+/// Presets of the systematic odometry errors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Wear {
+    /// No systematic error: the twin's wheels are what the firmware assumes.
+    #[default]
+    New,
+    /// A worn robot, within the anchors of the magnetic-localization
+    /// literature (odometry with 2–5 % scale bias and 1–4 °/m heading bias,
+    /// gp-magnetic.md, "Magnetic-field localization and SLAM: anchors"):
+    /// tyres worn 2.5 % (left) and 1.5 % (right) below nominal, so the
+    /// distance reads 2 % long and, with the heading from the wheels, the
+    /// 1 % difference over 0.287 m bends it by 2.0 °/m; the effective
+    /// wheel separation 3 % off (UMBmark type A); the gyro's scale 2 % off,
+    /// inside the MPU-9250's ±3 %. On twenty tours of the apartment
+    /// (238 m, IMU heading) odometry drifts up to 5.2–5.8 m, against
+    /// 0.9–1.4 m new (`tests/odometry_wear.rs`).
+    Worn,
+}
+
+/// The systematic odometry errors in effect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdometryErrors {
+    /// Assumed over true wheel radius, left and right.
+    pub wheel_radius_scale: [f64; 2],
+    /// Assumed over true wheel separation.
+    pub wheel_separation_scale: f64,
+    /// Relative gyro scale-factor error.
+    pub gyro_scale_error: f64,
+}
+
+impl Wear {
+    /// The preset's errors.
+    pub fn errors(self) -> OdometryErrors {
+        match self {
+            Wear::New => OdometryErrors {
+                wheel_radius_scale: [1.0, 1.0],
+                wheel_separation_scale: 1.0,
+                gyro_scale_error: 0.0,
+            },
+            Wear::Worn => OdometryErrors {
+                wheel_radius_scale: [1.025, 1.015],
+                wheel_separation_scale: 1.03,
+                gyro_scale_error: 0.02,
+            },
+        }
     }
 }
 
@@ -159,6 +246,23 @@ pub struct SensorConfig {
 }
 
 impl SensorConfig {
+    /// The systematic odometry errors: the wear preset, overridden by the
+    /// fields given.
+    pub fn odometry_errors(&self) -> OdometryErrors {
+        let preset = self.odometry.wear.errors();
+        OdometryErrors {
+            wheel_radius_scale: self
+                .odometry
+                .wheel_radius_scale
+                .unwrap_or(preset.wheel_radius_scale),
+            wheel_separation_scale: self
+                .odometry
+                .wheel_separation_scale
+                .unwrap_or(preset.wheel_separation_scale),
+            gyro_scale_error: self.imu.gyro_scale_error.unwrap_or(preset.gyro_scale_error),
+        }
+    }
+
     /// Every rate must be positive and every noise finite and non-negative;
     /// returns the offending field's dotted name and the problem.
     pub fn check(&self) -> Result<(), (String, String)> {
@@ -212,6 +316,32 @@ impl SensorConfig {
             return Err((
                 "sensors.lidar.range_min".into(),
                 "must be below range_max".into(),
+            ));
+        }
+        let e = self.odometry_errors();
+        let scales = [
+            (
+                "sensors.odometry.wheel_radius_scale",
+                e.wheel_radius_scale[0],
+            ),
+            (
+                "sensors.odometry.wheel_radius_scale",
+                e.wheel_radius_scale[1],
+            ),
+            (
+                "sensors.odometry.wheel_separation_scale",
+                e.wheel_separation_scale,
+            ),
+        ];
+        for (field, v) in scales {
+            if !(v.is_finite() && (0.5..=2.0).contains(&v)) {
+                return Err((field.into(), format!("must be in [0.5, 2], got {v}")));
+            }
+        }
+        if !(e.gyro_scale_error.is_finite() && e.gyro_scale_error.abs() <= 0.5) {
+            return Err((
+                "sensors.imu.gyro_scale_error".into(),
+                format!("must be within ±0.5, got {}", e.gyro_scale_error),
             ));
         }
         let m = &self.magnetometer;

@@ -28,6 +28,7 @@ pub struct Motion {
 /// The IMU's state.
 pub struct ImuSensor {
     config: ImuConfig,
+    scale: f64,
     bias: f64,
     /// The last three raw readings of each gyro axis, LSB (x, y, z).
     history: [[f64; 3]; 3],
@@ -41,11 +42,13 @@ fn diagonal(v: f64) -> [f64; 9] {
 }
 
 impl ImuSensor {
-    /// An IMU at rest with yaw 0, its residual bias drawn from `noise`.
-    pub fn new(config: &ImuConfig, mut noise: NoiseStream) -> ImuSensor {
+    /// An IMU at rest with yaw 0, its residual bias drawn from `noise`, its
+    /// gyro reading `1 + scale_error` times the true rate.
+    pub fn new(config: &ImuConfig, scale_error: f64, mut noise: NoiseStream) -> ImuSensor {
         let bias = noise.gaussian(config.gyro_bias_sigma);
         ImuSensor {
             config: config.clone(),
+            scale: 1.0 + scale_error,
             bias,
             history: [[0.0; 3]; 3],
             yaw: 0.0,
@@ -65,7 +68,7 @@ impl ImuSensor {
         let dt = self.last_ns.map_or(0.0, |t| (now_ns - t) as f64 * 1e-9);
         self.last_ns = Some(now_ns);
         self.bias += self.noise.gaussian(c.gyro_bias_walk * dt.sqrt());
-        let truth = [0.0, 0.0, motion.yaw_rate + self.bias];
+        let truth = [0.0, 0.0, motion.yaw_rate * self.scale + self.bias];
         let mut rate = [0.0; 3];
         for axis in 0..3 {
             // The firmware's path: 16-bit raw, a 3-sample moving average, then

@@ -5,6 +5,8 @@
 //! ```toml
 //! name = "apartment"          # optional, default: the file stem
 //! map = "maps/lab.yaml"       # optional: a map_server map, relative to this file
+//! extends = "apartment.toml"  # optional: that world, with the top-level keys
+//!                             # (sections) given here replacing its own
 //! [bounds]                    # optional with a map (its extent), else required
 //! min = [-1.15, -3.5]
 //! max = [4.85, 1.8]
@@ -65,14 +67,68 @@ pub fn load(path: &Path) -> Result<World> {
     }
 }
 
-/// Parses a TOML world; `path` names it in errors and anchors a relative `map`.
+/// Parses a TOML world; `path` names it in errors and anchors a relative
+/// `map` (and `extends`).
 pub fn from_toml_str(text: &str, path: &Path) -> Result<World> {
-    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, "(toml)", &e, text))?;
-    let spec: WorldSpec = serde_path_to_error::deserialize(de).map_err(|e| {
-        let field = e.path().to_string();
-        toml_error(path, &field, e.inner(), text)
-    })?;
+    let table: toml::Table =
+        toml::from_str(text).map_err(|e| toml_error(path, "(toml)", &e, text))?;
+    if !table.contains_key("extends") {
+        let de =
+            toml::Deserializer::parse(text).map_err(|e| toml_error(path, "(toml)", &e, text))?;
+        let spec: WorldSpec = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            toml_error(path, &field, e.inner(), text)
+        })?;
+        return build(spec, path);
+    }
+    let merged = extended(table, path, 0)?;
+    let spec: WorldSpec =
+        serde_path_to_error::deserialize(toml::Value::Table(merged)).map_err(|e| {
+            let field = e.path().to_string();
+            toml_error(path, &field, e.inner(), text)
+        })?;
     build(spec, path)
+}
+
+/// Longest chain of `extends` followed.
+const MAX_EXTENDS: usize = 8;
+
+/// The table of a world that `extends = "base.toml"` another: the base's
+/// top-level keys (its `map` made relative to this file), each replaced
+/// whole by this file's, except `name`, which is never inherited.
+fn extended(mut table: toml::Table, path: &Path, depth: usize) -> Result<toml::Table> {
+    let Some(base) = table.remove("extends") else {
+        return Ok(table);
+    };
+    let Some(rel) = base.as_str() else {
+        return Err(Error::invalid(
+            path,
+            "extends",
+            "must be the path of a world file",
+        ));
+    };
+    if depth >= MAX_EXTENDS {
+        return Err(Error::invalid(
+            path,
+            "extends",
+            format!("more than {MAX_EXTENDS} worlds deep (a cycle?)"),
+        ));
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let base_path = dir.join(rel);
+    let text = read_text(&base_path)?;
+    let base: toml::Table =
+        toml::from_str(&text).map_err(|e| toml_error(&base_path, "(toml)", &e, &text))?;
+    let mut merged = extended(base, &base_path, depth + 1)?;
+    merged.remove("name");
+    if let Some(toml::Value::String(map)) = merged.get_mut("map") {
+        let base_dir = base_path.parent().unwrap_or(Path::new("."));
+        let joined = base_dir.join(&*map);
+        let absolute = std::path::absolute(&joined).unwrap_or(joined);
+        *map = absolute.to_string_lossy().into_owned();
+    }
+    merged.extend(table);
+    Ok(merged)
 }
 
 /// A world made of a map_server map alone.
@@ -397,7 +453,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         });
     }
 
-    let field = MagneticField::from_spec(&spec.field, path)?;
+    let field = MagneticField::from_spec(&spec.field, path, &bounds)?;
     let name = match spec.name {
         Some(n) if n.trim().is_empty() => {
             return Err(Error::invalid(path, "name", "must not be empty"));

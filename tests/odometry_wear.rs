@@ -1,0 +1,47 @@
+//! The worn-odometry preset drifts as the issue asks (≥ 1 m over 200 m),
+//! where the twin's new robot hardly does.
+
+mod common;
+
+use navtwin::scenario::{Scenario, runner};
+
+/// Twenty tours of the apartment's landmarks (about 200 m) at 0.2 m/s,
+/// driven on AMCL so the route is the same whatever the odometry does.
+fn drive(wear: &str, seed: u64) -> navtwin::scenario::report::Report {
+    let text = format!(
+        r#"
+world = "../worlds/apartment.toml"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = {seed}
+duration = 2000.0
+[localization]
+method = "fused"
+[sensors.odometry]
+wear = "{wear}"
+[follower.rotate_then_drive]
+speed = 0.2
+{}"#,
+        common::tour_goals(20)
+    );
+    let path = common::root().join("scenarios/worn_tour.toml");
+    let scenario = Scenario::from_text(&path, &text).expect("scenario parses");
+    runner::run(&scenario, None).expect("runs")
+}
+
+#[test]
+fn worn_odometry_drifts_a_metre_over_200_m() {
+    for seed in [1, 2] {
+        let worn = drive("worn", seed);
+        let new = drive("new", seed);
+        let max = |r: &navtwin::scenario::report::Report| {
+            r.mission.as_ref().expect("a mission").odometry.max_m
+        };
+        let (w, n) = (max(&worn), max(&new));
+        eprintln!(
+            "seed {seed}: {:.1} m driven; largest drift worn {w:.2} m, new {n:.2} m (final {:.2} / {:.2})",
+            worn.distance_m, worn.odometry_error.position_m, new.odometry_error.position_m
+        );
+        assert!(worn.distance_m >= 200.0, "{}", worn.distance_m);
+        assert!(w >= 1.0 && w > 2.0 * n, "worn {w} m, new {n} m");
+    }
+}
