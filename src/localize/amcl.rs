@@ -1,13 +1,21 @@
 //! The AMCL node logic around the particle filter, as ROS amcl runs it:
-//! odometry kept in a short history (the tf buffer), each scan held until
-//! odometry at its stamp is known (the tf message filter), a filter update only
-//! after `update_min_d` / `update_min_a` of odometry motion (or right after an
-//! initial pose), a resampling every `resample_interval` updates, and the
-//! `map → odom` correction that carries the estimate forward between updates.
+//! odometry kept in a short history (the tf buffer), each measurement held
+//! until odometry at its stamp is known (the tf message filter), a filter
+//! update only after `update_min_d` / `update_min_a` of odometry motion (or
+//! right after an initial pose), a resampling every `resample_interval`
+//! updates, and the `map → odom` correction that carries the estimate
+//! forward between updates.
+//!
+//! The measurement is the laser scan (AMCL), the scan and the latest
+//! magnetometer reading together (LiDAR + field fusion: each particle's
+//! weight is the product of both likelihoods), or the magnetometer reading
+//! alone (the magnetic localizer).
 
 use super::filter::{FilterConfig, Gaussian, ParticleFilter};
 use super::history::OdomHistory;
 use super::likelihood::LikelihoodField;
+use super::magnetic::field_grid::FieldGrid;
+use super::magnetic::sensor::{FieldSensor, MAX_READING_AGE};
 use super::motion::DiffMotionModel;
 use super::params::AmclParams;
 use super::scan::{ScanBeams, stamp_ns};
@@ -28,20 +36,29 @@ pub enum Step {
     Idle,
     /// A new odometry pose arrived (the carried-forward pose changed).
     Odometry,
-    /// The filter took a scan and has a new estimate.
+    /// The filter took a measurement and has a new estimate.
     Updated,
 }
 
-/// The AMCL state: filter, odometry history, correction and latest estimate.
+/// The laser and its likelihood field.
+#[derive(Debug, Clone)]
+struct Laser {
+    field: LikelihoodField,
+    scan: ScanBeams,
+    pose: Pose2,
+}
+
+/// The filter state: filter, sensors, odometry history, correction and
+/// latest estimate.
 #[derive(Debug, Clone)]
 pub struct Amcl {
     params: AmclParams,
     model: DiffMotionModel,
     filter: ParticleFilter,
-    field: LikelihoodField,
+    laser: Option<Laser>,
+    magnetic: Option<FieldSensor>,
+    update_min: (f64, f64),
     history: OdomHistory,
-    scan: ScanBeams,
-    laser: Pose2,
     filter_odom: Option<Pose2>,
     force_update: bool,
     pending_initial: Option<Pose2>,
@@ -52,6 +69,7 @@ pub struct Amcl {
     updates: u64,
     update_time: Duration,
     resample_count: u32,
+    field_log_likelihood: Vec<f64>,
 }
 
 impl Amcl {
@@ -59,15 +77,56 @@ impl Amcl {
     /// The particles start around the initial pose of `params`, or over all
     /// free space with `global_localization`.
     pub fn new(map: &OccupancyGrid, params: &AmclParams, seed: u64) -> Result<Amcl> {
+        let laser = Laser {
+            field: LikelihoodField::new(
+                map,
+                params.sigma_hit,
+                params.laser_likelihood_max_dist,
+                params.map_surface_at_cell_edge,
+            ),
+            scan: ScanBeams::default(),
+            pose: Pose2::new(
+                params.laser_pose[0],
+                params.laser_pose[1],
+                params.laser_pose[2],
+            ),
+        };
+        let update_min = (params.update_min_d, params.update_min_a);
+        Self::build(map, params, seed, Some(laser), None, update_min)
+    }
+
+    /// AMCL that also weights every particle by the latest magnetometer
+    /// reading of `sensor` (LiDAR + field fusion).
+    pub fn with_field(mut self, sensor: FieldSensor) -> Amcl {
+        self.magnetic = Some(sensor);
+        self
+    }
+
+    /// A filter on the magnetometer alone: `sensor` weights the particles at
+    /// each reading after `update_min` (m, rad) of odometry motion; `free`
+    /// holds the cells a global initialisation (and the recovery) draws
+    /// from. The filter settings are those of `params`.
+    pub fn magnetic(
+        sensor: FieldSensor,
+        free: &OccupancyGrid,
+        params: &AmclParams,
+        update_min: (f64, f64),
+        seed: u64,
+    ) -> Result<Amcl> {
+        Self::build(free, params, seed, None, Some(sensor), update_min)
+    }
+
+    fn build(
+        map: &OccupancyGrid,
+        params: &AmclParams,
+        seed: u64,
+        laser: Option<Laser>,
+        magnetic: Option<FieldSensor>,
+        update_min: (f64, f64),
+    ) -> Result<Amcl> {
         params
             .check()
             .map_err(|(f, m)| Error::Request(format!("localization.amcl.{f}: {m}")))?;
-        let field = LikelihoodField::new(
-            map,
-            params.sigma_hit,
-            params.laser_likelihood_max_dist,
-            params.map_surface_at_cell_edge,
-        );
         let config = FilterConfig {
             min_particles: params.min_particles,
             max_particles: params.max_particles,
@@ -80,7 +139,6 @@ impl Amcl {
             laser_model: params.laser_model_type,
         };
         let filter = ParticleFilter::new(config, map, NoiseStream::new(seed, "amcl"));
-        let [lx, ly, la] = params.laser_pose;
         let mut amcl = Amcl {
             model: DiffMotionModel {
                 alpha1: params.odom_alpha1,
@@ -89,10 +147,10 @@ impl Amcl {
                 alpha4: params.odom_alpha4,
             },
             filter,
-            field,
+            laser,
+            magnetic,
+            update_min,
             history: OdomHistory::new(HISTORY),
-            scan: ScanBeams::default(),
-            laser: Pose2::new(lx, ly, la),
             filter_odom: None,
             force_update: true,
             pending_initial: None,
@@ -103,6 +161,7 @@ impl Amcl {
             updates: 0,
             update_time: Duration::ZERO,
             resample_count: 0,
+            field_log_likelihood: Vec::new(),
             params: params.clone(),
         };
         let initial = Pose2::new(
@@ -165,63 +224,118 @@ impl Amcl {
                 if let Some(initial) = self.pending_initial.take() {
                     self.map_to_odom = Some(initial.compose(&pose.inverse()));
                 }
-                if self.scan.pending() && t >= self.scan.stamp_ns() && self.process_scan() {
+                if self.pending_stamp().is_some_and(|s| t >= s) && self.process() {
                     return Step::Updated;
                 }
                 Step::Odometry
             }
             Message::Scan(scan) => {
-                self.scan.load(
+                let Some(laser) = self.laser.as_mut() else {
+                    return Step::Idle;
+                };
+                laser.scan.load(
                     scan,
                     self.params.laser_max_beams,
                     self.params.laser_min_range,
                     self.params.laser_max_range,
                 );
-                let ready = self
-                    .history
-                    .latest()
-                    .is_some_and(|(t, _)| t >= self.scan.stamp_ns());
-                if ready && self.process_scan() {
-                    Step::Updated
-                } else {
-                    Step::Idle
+                self.process_if_ready()
+            }
+            Message::Mag(m) => {
+                let Some(sensor) = self.magnetic.as_mut() else {
+                    return Step::Idle;
+                };
+                sensor.take(m);
+                if self.laser.is_some() {
+                    // Fused: the reading waits for the next scan.
+                    sensor.consume();
+                    return Step::Idle;
                 }
+                self.process_if_ready()
             }
             _ => Step::Idle,
         }
     }
 
-    /// Runs the filter on the pending scan if the robot moved enough.
-    fn process_scan(&mut self) -> bool {
-        self.scan.consume();
-        let stamp = self.scan.stamp_ns();
+    /// The stamp of the measurement waiting for odometry, if any.
+    fn pending_stamp(&self) -> Option<u64> {
+        match (&self.laser, &self.magnetic) {
+            (Some(l), _) => l.scan.pending().then(|| l.scan.stamp_ns()),
+            (None, Some(m)) => m.pending(),
+            (None, None) => None,
+        }
+    }
+
+    fn process_if_ready(&mut self) -> Step {
+        let ready = match (self.history.latest(), self.pending_stamp()) {
+            (Some((t, _)), Some(s)) => t >= s,
+            _ => false,
+        };
+        if ready && self.process() {
+            Step::Updated
+        } else {
+            Step::Idle
+        }
+    }
+
+    /// Runs the filter on the pending measurement if the robot moved enough.
+    fn process(&mut self) -> bool {
+        let Some(stamp) = self.pending_stamp() else {
+            return false;
+        };
+        match (self.laser.as_mut(), self.magnetic.as_mut()) {
+            (Some(l), _) => l.scan.consume(),
+            (None, Some(m)) => m.consume(),
+            (None, None) => {}
+        }
         let (Some(odom), Some(last)) = (self.history.at(stamp), self.filter_odom) else {
             return false;
         };
         let delta = last.inverse().compose(&odom);
-        let moved = delta.x.hypot(delta.y) >= self.params.update_min_d
-            || angle_diff(odom.yaw, last.yaw).abs() >= self.params.update_min_a;
-        if !(moved || self.force_update) || self.scan.is_empty() {
+        let moved = delta.x.hypot(delta.y) >= self.update_min.0
+            || angle_diff(odom.yaw, last.yaw).abs() >= self.update_min.1;
+        let no_beams = self.laser.as_ref().is_some_and(|l| l.scan.is_empty());
+        if !(moved || self.force_update) || no_beams {
             return false;
         }
         let began = Instant::now();
         let step = self.model.step(&last, &odom);
         self.filter.apply_motion(&step);
         self.filter_odom = Some(odom);
-        let history = self.params.deskew.then_some(&self.history);
-        self.scan.compute_endpoints(&self.laser, history);
-        let max_range = self.scan.max_range();
-        self.filter
-            .apply_scan(&mut self.field, self.scan.x(), self.scan.y(), max_range);
+        let fielded = self.field_likelihood(stamp, &odom);
+        let extra: &[f64] = if fielded {
+            &self.field_log_likelihood
+        } else {
+            &[]
+        };
+        let weighed = match self.laser.as_mut() {
+            Some(laser) => {
+                let history = self.params.deskew.then_some(&self.history);
+                laser.scan.compute_endpoints(&laser.pose, history);
+                let max_range = laser.scan.max_range();
+                let (x, y) = (laser.scan.x(), laser.scan.y());
+                self.filter
+                    .apply_scan_and(&mut laser.field, x, y, max_range, extra);
+                true
+            }
+            None if fielded => {
+                self.filter.apply_log_likelihood(extra);
+                true
+            }
+            // The online map before its first solve: odometry alone.
+            None => false,
+        };
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;
-        self.resample_count += 1;
-        if self
-            .resample_count
-            .is_multiple_of(self.params.resample_interval)
-        {
-            self.filter.resample();
+        if weighed {
+            self.resample_count += 1;
+            if self
+                .resample_count
+                .is_multiple_of(self.params.resample_interval)
+            {
+                self.filter.resample();
+            }
         }
         self.map_to_odom = Some(estimate.mean.compose(&odom.inverse()));
         self.force_update = false;
@@ -229,6 +343,35 @@ impl Amcl {
         self.updates += 1;
         self.update_time += began.elapsed();
         true
+    }
+
+    /// The field's log-likelihood at every particle into
+    /// `field_log_likelihood`, for the measurement at `stamp` with odometry
+    /// `odom` then: the latest reading, the particles moved by the odometry
+    /// between the two instants. False without a sensor, map or fresh reading.
+    fn field_likelihood(&mut self, stamp: u64, odom: &Pose2) -> bool {
+        let Some(sensor) = self.magnetic.as_mut() else {
+            return false;
+        };
+        let Some(t) = sensor.latest_stamp() else {
+            return false;
+        };
+        if (t as f64 - stamp as f64).abs() * 1e-9 > MAX_READING_AGE {
+            return false;
+        }
+        let shift = match self.history.at(t) {
+            Some(then) if t != stamp => odom.inverse().compose(&then),
+            _ => Pose2::default(),
+        };
+        sensor.log_likelihood(self.filter.poses(), &shift, &mut self.field_log_likelihood)
+    }
+
+    /// Replaces the field map (a new solve of the online map); no effect
+    /// without a field sensor.
+    pub fn set_field_map(&mut self, map: FieldGrid) {
+        if let Some(sensor) = self.magnetic.as_mut() {
+            sensor.set_map(map);
+        }
     }
 
     /// Makes the next scan update the filter even without motion (amcl's

@@ -1,10 +1,11 @@
-//! The two AMCL localizers. `amcl` publishes at each filter update, as the
-//! `amcl_pose` topic (the thesis read that topic, so its pose came at
+//! The particle-filter localizers. `amcl` publishes at each filter update,
+//! as the `amcl_pose` topic (the thesis read that topic, so its pose came at
 //! `update_min_d` intervals); between updates its estimate is the last one
-//! carried forward by odometry. `fused` publishes at every odometry message:
-//! the `map → odom` correction of the newest update applied to the newest
-//! odometry (what tf gives a ROS consumer), its covariance the filter's grown
-//! by the odometry model since that update. So it is high-rate and drift-free.
+//! carried forward by odometry. `fused` and `magnetic` publish at every
+//! odometry message: the `map → odom` correction of the newest update
+//! applied to the newest odometry (what tf gives a ROS consumer), its
+//! covariance the filter's grown by the odometry model since that update.
+//! So it is high-rate and drift-free.
 
 use super::amcl::{Amcl, Step};
 use super::estimate::{PoseEstimate, diagonal, propagate};
@@ -12,32 +13,29 @@ use super::{Localizer, LocalizerKind};
 use crate::msg::Message;
 use crate::pose::Pose2;
 
-/// `amcl` or `fused`: one AMCL filter, published at updates or at odometry rate.
+/// `amcl`, `fused` or `magnetic`: one filter, published at updates
+/// (`amcl`) or at odometry rate.
 #[derive(Debug, Clone)]
 pub struct AmclLocalizer {
     amcl: Amcl,
+    kind: LocalizerKind,
     every_odometry: bool,
+    online_map: bool,
     grown: [[f64; 3]; 3],
     grown_from: Option<Pose2>,
 }
 
 impl AmclLocalizer {
-    /// Publishes at filter updates (`amcl`).
-    pub fn at_updates(amcl: Amcl) -> AmclLocalizer {
-        Self::with(amcl, false)
-    }
-
-    /// Publishes at every odometry message (`fused`).
-    pub fn at_odometry_rate(amcl: Amcl) -> AmclLocalizer {
-        Self::with(amcl, true)
-    }
-
-    fn with(amcl: Amcl, every_odometry: bool) -> AmclLocalizer {
+    /// The localizer `kind` around `amcl`; `online_map` when its field map
+    /// is the run's online map.
+    pub fn new(amcl: Amcl, kind: LocalizerKind, online_map: bool) -> AmclLocalizer {
         AmclLocalizer {
             grown: amcl.filter_estimate().cov,
             grown_from: amcl.filter_odom(),
             amcl,
-            every_odometry,
+            kind,
+            every_odometry: kind != LocalizerKind::Amcl,
+            online_map,
         }
     }
 
@@ -84,11 +82,7 @@ impl AmclLocalizer {
 
 impl Localizer for AmclLocalizer {
     fn kind(&self) -> LocalizerKind {
-        if self.every_odometry {
-            LocalizerKind::Fused
-        } else {
-            LocalizerKind::Amcl
-        }
+        self.kind
     }
 
     fn update(&mut self, msg: &Message) -> Option<PoseEstimate> {
@@ -138,5 +132,13 @@ impl Localizer for AmclLocalizer {
 
     fn filter_update_time(&self) -> std::time::Duration {
         self.amcl.update_time()
+    }
+
+    fn wants_online_map(&self) -> bool {
+        self.online_map
+    }
+
+    fn set_field_map(&mut self, map: super::magnetic::field_grid::FieldGrid) {
+        self.amcl.set_field_map(map);
     }
 }

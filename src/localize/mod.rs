@@ -1,7 +1,10 @@
 //! Localization behind one interface, chosen by name: `odom` (firmware
 //! odometry alone), `amcl` (a particle filter in the style of ROS amcl /
-//! nav2_amcl, published at its updates) and `fused` (odometry at full rate
-//! corrected by every AMCL update).
+//! nav2_amcl, published at its updates), `fused` (odometry at full rate
+//! corrected by every AMCL update) and `magnetic` (the same filter weighted
+//! by the magnetometer against a GP field map, published at odometry rate).
+//! AMCL with `[localization.magnetic]` multiplies the beam and field
+//! likelihoods.
 //!
 //! Localizers are services (DESIGN §2): they see only messages (`/odom`,
 //! `/scan`), never the simulator, and take their time from the stamps.
@@ -11,8 +14,9 @@
 //! [`likelihood`] (the likelihood field), [`motion`] (the odometry model),
 //! [`bins`] (KLD histogram and clusters), [`filter`] (the particle set),
 //! [`scan`] (beams and endpoints), [`history`] (odometry lookup),
-//! [`amcl`] (the node logic), [`estimate`] (the published pose), and the
-//! localizers [`odom`] and [`fused`].
+//! [`amcl`] (the node logic), [`estimate`] (the published pose), the
+//! localizers [`odom`] and [`fused`], and [`magnetic`] (the field map and
+//! the field's sensor model).
 
 pub mod amcl;
 pub mod bins;
@@ -35,10 +39,16 @@ pub use params::AmclParams;
 
 use serde::{Deserialize, Serialize};
 
+use std::path::Path;
+
 use crate::error::{Error, Result};
 use crate::msg::Message;
 use crate::plan::grid::OccupancyGrid;
 use crate::pose::Pose2;
+use crate::robot::Mount;
+use crate::survey::calibration::Calibration;
+use magnetic::MagneticParams;
+use magnetic::field_grid::FieldGrid;
 
 /// A localization service: messages in, pose estimates out.
 pub trait Localizer {
@@ -72,6 +82,15 @@ pub trait Localizer {
     fn filter_update_time(&self) -> std::time::Duration {
         std::time::Duration::ZERO
     }
+
+    /// Whether this localizer reads the run's online field map.
+    fn wants_online_map(&self) -> bool {
+        false
+    }
+
+    /// Takes a new solve of the online field map (ignored by localizers
+    /// that do not read the field).
+    fn set_field_map(&mut self, _map: FieldGrid) {}
 }
 
 /// The localizers by name.
@@ -85,14 +104,18 @@ pub enum LocalizerKind {
     Amcl,
     /// Odometry corrected by every AMCL update, published at odometry rate.
     Fused,
+    /// The particle filter on the magnetometer and a field map, published
+    /// at odometry rate.
+    Magnetic,
 }
 
 impl LocalizerKind {
     /// Every localizer, in a stable order.
-    pub const ALL: [LocalizerKind; 3] = [
+    pub const ALL: [LocalizerKind; 4] = [
         LocalizerKind::Odom,
         LocalizerKind::Amcl,
         LocalizerKind::Fused,
+        LocalizerKind::Magnetic,
     ];
 
     /// The name used in files and on the command line.
@@ -101,6 +124,7 @@ impl LocalizerKind {
             LocalizerKind::Odom => "odom",
             LocalizerKind::Amcl => "amcl",
             LocalizerKind::Fused => "fused",
+            LocalizerKind::Magnetic => "magnetic",
         }
     }
 
@@ -111,20 +135,102 @@ impl LocalizerKind {
             .find(|k| k.name() == name)
             .ok_or_else(|| {
                 Error::Request(format!(
-                    "unknown localization `{name}`, expected one of odom, amcl, fused"
+                    "unknown localization `{name}`, expected one of odom, amcl, fused, magnetic"
                 ))
             })
     }
 }
 
-/// The `[localization]` settings: which localizer and the AMCL parameters.
+/// The `[localization]` settings: which localizer, the AMCL parameters and
+/// the field's.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LocalizationConfig {
-    /// `odom`, `amcl` or `fused`.
+    /// `odom`, `amcl`, `fused` or `magnetic`.
     pub method: LocalizerKind,
-    /// AMCL parameters (also the odometry alphas and initial pose of `odom`).
+    /// AMCL parameters (also the odometry alphas and initial pose of `odom`,
+    /// and the particle filter of `magnetic`).
     pub amcl: AmclParams,
+    /// The field's sensor model: needed by `magnetic`; with `amcl` or
+    /// `fused`, the field is fused with the LiDAR.
+    pub magnetic: Option<MagneticParams>,
+}
+
+impl LocalizationConfig {
+    /// Checks every value; returns the offending dotted field (under
+    /// `localization.`) and the problem.
+    pub fn check(&self) -> std::result::Result<(), (String, String)> {
+        self.amcl.check().map_err(|(f, m)| (format!("amcl.{f}"), m))?;
+        match (&self.magnetic, self.method) {
+            (Some(m), _) => m.check().map_err(|(f, msg)| (format!("magnetic.{f}"), msg)),
+            (None, LocalizerKind::Magnetic) => Err((
+                "magnetic".into(),
+                "method = \"magnetic\" needs a [localization.magnetic] section with its map".into(),
+            )),
+            (None, _) => Ok(()),
+        }
+    }
+}
+
+/// What a localizer needs beyond its settings: the map, the sensor mounts,
+/// where relative files are, the calibration to fall back on.
+#[derive(Debug, Clone, Copy)]
+pub struct Setup<'a> {
+    /// The raw occupancy grid (not inflated).
+    pub grid: &'a OccupancyGrid,
+    /// The magnetometer's mount on the robot.
+    pub mag_mount: Mount,
+    /// The folder a relative field-map path starts from.
+    pub base: &'a Path,
+    /// The calibration applied to the magnetometer when
+    /// `[localization.magnetic]` gives none (the survey's).
+    pub calibration: Calibration,
+}
+
+/// Builds the localizer `config` asks for (see [`create`]); a field map is
+/// loaded relative to `setup.base`.
+pub fn create_configured(
+    config: &LocalizationConfig,
+    params: &AmclParams,
+    seed: u64,
+    setup: &Setup,
+) -> Result<Box<dyn Localizer>> {
+    config
+        .check()
+        .map_err(|(f, m)| Error::Request(format!("localization.{f}: {m}")))?;
+    let Some(mp) = &config.magnetic else {
+        return create(config.method, setup.grid, params, seed);
+    };
+    let map = if mp.online() {
+        None
+    } else {
+        Some(FieldGrid::load(&setup.base.join(&mp.map))?)
+    };
+    let likelihood =
+        magnetic::likelihood::FieldLikelihood::new(setup.mag_mount, mp.sigma_ut, mp.magnitude_only);
+    let calibration = mp.calibration.unwrap_or(setup.calibration);
+    let sensor = magnetic::sensor::FieldSensor::new(map.clone(), likelihood, calibration);
+    let online = mp.online();
+    Ok(match config.method {
+        LocalizerKind::Odom => create(config.method, setup.grid, params, seed)?,
+        LocalizerKind::Amcl | LocalizerKind::Fused => {
+            let amcl = Amcl::new(setup.grid, params, seed)?.with_field(sensor);
+            let kind = config.method;
+            Box::new(AmclLocalizer::new(amcl, kind, online))
+        }
+        LocalizerKind::Magnetic => {
+            let free = match &map {
+                Some(m) => {
+                    let max = m.known_cells().map(|(_, s)| s).fold(0.0, f64::max);
+                    m.surveyed(mp.surveyed_std_ut.unwrap_or(0.5 * max))?
+                }
+                None => setup.grid.clone(),
+            };
+            let update_min = (mp.update_min_d, mp.update_min_a);
+            let amcl = Amcl::magnetic(sensor, &free, params, update_min, seed)?;
+            Box::new(AmclLocalizer::new(amcl, LocalizerKind::Magnetic, online))
+        }
+    })
 }
 
 /// Builds the localizer `kind` on `map` (the raw occupancy grid, not an
@@ -159,9 +265,15 @@ pub fn create(
             };
             Box::new(OdomLocalizer::new(initial, var, model))
         }
-        LocalizerKind::Amcl => Box::new(AmclLocalizer::at_updates(Amcl::new(map, params, seed)?)),
-        LocalizerKind::Fused => Box::new(AmclLocalizer::at_odometry_rate(Amcl::new(
-            map, params, seed,
-        )?)),
+        LocalizerKind::Amcl | LocalizerKind::Fused => Box::new(AmclLocalizer::new(
+            Amcl::new(map, params, seed)?,
+            kind,
+            false,
+        )),
+        LocalizerKind::Magnetic => {
+            return Err(Error::Request(
+                "localization.magnetic: method = \"magnetic\" needs a field map".into(),
+            ));
+        }
     })
 }

@@ -222,13 +222,23 @@ impl Mission {
             ) = (start.x, start.y, start.yaw);
         }
         let map = world_grid(world, nav.planner.resolution, 0.0)?;
-        let localizer = crate::localize::create(loc.method, &map, &params, scenario.seed)
-            .map_err(|e| bad("localization", e.to_string()))?;
         let base = scenario
             .path
             .parent()
             .unwrap_or(std::path::Path::new("."))
             .to_path_buf();
+        let setup = crate::localize::Setup {
+            grid: &map,
+            mag_mount: robot.mag_mount,
+            base: &base,
+            calibration: scenario
+                .survey
+                .as_ref()
+                .map(|s| s.calibration)
+                .unwrap_or_default(),
+        };
+        let localizer = crate::localize::create_configured(loc, &params, scenario.seed, &setup)
+            .map_err(|e| bad("localization", e.to_string()))?;
         let pending = nav
             .goals
             .iter()

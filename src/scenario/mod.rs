@@ -244,9 +244,8 @@ impl Scenario {
         }
         timeline.sort_by(|a, b| a.at.total_cmp(&b.at));
         file.localization
-            .amcl
             .check()
-            .map_err(|(field, msg)| bad(&format!("localization.amcl.{field}"), msg))?;
+            .map_err(|(field, msg)| bad(&format!("localization.{field}"), msg))?;
         let initial_pose_given = crate::error::parse_toml::<toml::Table>(path, &text)?
             .get("localization")
             .and_then(|l| l.get("amcl"))

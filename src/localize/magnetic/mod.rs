@@ -1,4 +1,11 @@
 //! Localization by the magnetic field: the field map a filter reads
-//! ([`field_grid`]) and the likelihood of a magnetometer reading under it.
+//! ([`field_grid`]), the likelihood of a magnetometer reading under it
+//! ([`likelihood`]), the magnetometer as a filter's sensor ([`sensor`]) and
+//! the `[localization.magnetic]` settings ([`params`]).
 
 pub mod field_grid;
+pub mod likelihood;
+pub mod params;
+pub mod sensor;
+
+pub use params::MagneticParams;

@@ -1,0 +1,93 @@
+//! The `[localization.magnetic]` settings: the field map, the reading's
+//! noise, how often the field updates the filter, and the calibration.
+
+use serde::{Deserialize, Serialize};
+
+use crate::survey::calibration::Calibration;
+
+/// Settings of the field's sensor model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MagneticParams {
+    /// The field map: a `navtwin magmap --out` file (relative to the
+    /// scenario file), or `online` for the run's `[mapping]` map (no field
+    /// updates until its first solve).
+    pub map: String,
+    /// Standard deviation of what the map's variance leaves out, per axis,
+    /// µT: the GP's noise, calibration residue, the robot's own field. The
+    /// map's variance is added to it at each particle.
+    pub sigma_ut: f64,
+    /// Match only |B| (for an uncalibrated sensor, whose hard iron turns
+    /// with the robot); the heading then comes from odometry alone.
+    pub magnitude_only: bool,
+    /// Odometry translation between field updates, m (readings come at
+    /// 10 Hz; ones a few millimetres apart repeat the same map error).
+    pub update_min_d: f64,
+    /// Odometry rotation between field updates, rad.
+    pub update_min_a: f64,
+    /// The correction applied to every raw reading (sensor frame); unset:
+    /// the survey's `[survey.calibration]`, or none.
+    pub calibration: Option<Calibration>,
+    /// Cells of the map whose RMS standard deviation is at most this are
+    /// "surveyed": a global initialisation draws from them; unset: half
+    /// the largest on the map.
+    pub surveyed_std_ut: Option<f64>,
+}
+
+impl Default for MagneticParams {
+    fn default() -> Self {
+        MagneticParams {
+            map: String::new(),
+            sigma_ut: 1.0,
+            magnitude_only: false,
+            update_min_d: 0.05,
+            update_min_a: 0.1,
+            calibration: None,
+            surveyed_std_ut: None,
+        }
+    }
+}
+
+impl MagneticParams {
+    /// Checks every value; returns the offending field and the problem.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let err = |f: &str, m: String| Err((f.to_string(), m));
+        if self.map.trim().is_empty() {
+            return err(
+                "map",
+                "give a map: a `navtwin magmap --out` file or \"online\"".into(),
+            );
+        }
+        if !(self.sigma_ut.is_finite() && self.sigma_ut > 0.0) {
+            return err(
+                "sigma_ut",
+                format!("must be a positive number of µT, got {}", self.sigma_ut),
+            );
+        }
+        for (f, v) in [
+            ("update_min_d", self.update_min_d),
+            ("update_min_a", self.update_min_a),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return err(f, format!("must be zero or positive, got {v}"));
+            }
+        }
+        if let Some(s) = self.surveyed_std_ut
+            && !(s.is_finite() && s > 0.0)
+        {
+            return err(
+                "surveyed_std_ut",
+                format!("must be a positive number of µT, got {s}"),
+            );
+        }
+        if let Some(c) = &self.calibration {
+            c.check().map_err(|(f, m)| (format!("calibration.{f}"), m))?;
+        }
+        Ok(())
+    }
+
+    /// Whether the map is the run's online map.
+    pub fn online(&self) -> bool {
+        self.map == "online"
+    }
+}
