@@ -160,7 +160,9 @@ impl LocalizationConfig {
     /// Checks every value; returns the offending dotted field (under
     /// `localization.`) and the problem.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
-        self.amcl.check().map_err(|(f, m)| (format!("amcl.{f}"), m))?;
+        self.amcl
+            .check()
+            .map_err(|(f, m)| (format!("amcl.{f}"), m))?;
         match (&self.magnetic, self.method) {
             (Some(m), _) => m.check().map_err(|(f, msg)| (format!("magnetic.{f}"), msg)),
             (None, LocalizerKind::Magnetic) => Err((

@@ -73,6 +73,8 @@ pub struct LocalizationStats {
     pub filter_updates: u64,
     /// Filter updates per second of motion, and the published estimate's error.
     pub update_rate: UpdateRate,
+    /// When the estimate came within 0.3 m for good, and false locks.
+    pub lock: super::lock::LockStats,
 }
 
 /// The first plan's figures.
@@ -169,6 +171,7 @@ pub struct Mission {
     survey: Option<Survey>,
     map: Option<OnlineMap>,
     drive: DriveMetrics,
+    lock: super::lock::LockTracker,
 }
 
 impl Mission {
@@ -262,6 +265,7 @@ impl Mission {
         let initial = localizer.estimate().pose;
         Ok(Mission {
             drive: DriveMetrics::new(start, initial),
+            lock: super::lock::LockTracker::new(super::lock::LOCK_RADIUS),
             frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
             last_reading: None,
             readings: 0,
@@ -438,6 +442,8 @@ impl Mission {
         distance: f64,
     ) -> Result<Twist> {
         let error = self.estimate.distance(&truth.pose);
+        let sigma = self.localizer.estimate().position_sigma();
+        self.lock.push(now.seconds(), distance, error, sigma);
         self.error_sq += error * error;
         self.error_max = self.error_max.max(error);
         self.samples += 1;
@@ -604,6 +610,7 @@ impl Mission {
                 samples: self.samples,
                 filter_updates: self.localizer.filter_updates(),
                 update_rate: self.drive.update_rate(),
+                lock: self.lock.stats(),
             },
             planner,
             stop_events: events

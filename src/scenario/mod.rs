@@ -40,6 +40,7 @@
 
 pub mod drive_metrics;
 pub mod expect;
+pub mod lock;
 pub mod log;
 pub mod mission;
 pub mod navigation;

@@ -155,7 +155,13 @@ mod tests {
         let mut out = Vec::new();
         let mut m = model(false);
         let shift = Pose2::new(0.1, 0.0, 0.0);
-        m.log_likelihood(&Ramp, &[Pose2::new(1.08, 0.0, 0.0)], &shift, reading, &mut out);
+        m.log_likelihood(
+            &Ramp,
+            &[Pose2::new(1.08, 0.0, 0.0)],
+            &shift,
+            reading,
+            &mut out,
+        );
         let shifted = out[0];
         m.log_likelihood(
             &Ramp,

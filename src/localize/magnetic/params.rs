@@ -14,8 +14,13 @@ pub struct MagneticParams {
     /// updates until its first solve).
     pub map: String,
     /// Standard deviation of what the map's variance leaves out, per axis,
-    /// µT: the GP's noise, calibration residue, the robot's own field. The
-    /// map's variance is added to it at each particle.
+    /// µT: the GP's noise, calibration residue, the robot's own field, and
+    /// the map's own overconfidence. The map's variance is added to it at
+    /// each particle. Default 3: a curl-free map of the strong-floor survey
+    /// is off by 0.7 µT at the median cell but by 6.9 µT at the 90th
+    /// percentile, 4.7 times its own σ there; at 1 µT a kidnapped filter
+    /// held a wrong place in 2 of 5 seeds, at 3 µT in none of 10, while the
+    /// tracking RMSE rose only from 0.026 to 0.031 m.
     pub sigma_ut: f64,
     /// Match only |B| (for an uncalibrated sensor, whose hard iron turns
     /// with the robot); the heading then comes from odometry alone.
@@ -38,7 +43,7 @@ impl Default for MagneticParams {
     fn default() -> Self {
         MagneticParams {
             map: String::new(),
-            sigma_ut: 1.0,
+            sigma_ut: 3.0,
             magnitude_only: false,
             update_min_d: 0.05,
             update_min_a: 0.1,
@@ -81,7 +86,8 @@ impl MagneticParams {
             );
         }
         if let Some(c) = &self.calibration {
-            c.check().map_err(|(f, m)| (format!("calibration.{f}"), m))?;
+            c.check()
+                .map_err(|(f, m)| (format!("calibration.{f}"), m))?;
         }
         Ok(())
     }

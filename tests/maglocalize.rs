@@ -1,0 +1,276 @@
+//! The magnetic localizer end to end: a lawnmower survey of the field, a
+//! curl-free map from it (as `navtwin magmap --out` writes it), then the
+//! particle filter on the magnetometer against that map while the robot
+//! drives on worn odometry: tracking from a known start, and a kidnapped
+//! robot with unknown heading.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use navtwin::magmap::evaluate::{self, MapRequest, Target};
+use navtwin::magmap::select::ModelKind;
+use navtwin::magmap::{map_file, readings};
+use navtwin::noise::NoiseStream;
+use navtwin::plan::world_grid::world_grid;
+use navtwin::scenario::report::Report;
+use navtwin::scenario::{Scenario, runner};
+use navtwin::world::World;
+
+/// The calibration the survey and the localizer apply (the rotate-in-place
+/// ellipse fit of scenarios/survey_lawnmower.toml).
+const CALIBRATION: &str = "offset_ut = [-1.4775, 0.8166, 0.0]\ngain = [1.0021, 0.9979, 1.0]\n";
+
+/// A survey of `world` and the curl-free map fitted on it.
+struct Fixture {
+    dir: PathBuf,
+    map: PathBuf,
+}
+
+fn scenario(name: &str, text: &str) -> Scenario {
+    let path = common::root().join("scenarios").join(name);
+    Scenario::from_text(&path, text).expect("scenario parses")
+}
+
+fn world_path(world: &str) -> PathBuf {
+    common::root().join("worlds").join(world)
+}
+
+/// Surveys `world` with 0.25 m lanes (as
+/// scenarios/survey_lawnmower_strong_floor.toml) and fits its map.
+fn build_fixture(world: &str) -> Fixture {
+    let dir = common::temp_dir(&format!("maglocalize-{world}"));
+    let survey_text = format!(
+        r#"
+world = "{}"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = 3
+duration = 680.0
+[localization]
+method = "amcl"
+[survey]
+mode = "lawnmower"
+speed = 0.1
+lane_spacing = 0.25
+[survey.calibration]
+{CALIBRATION}"#,
+        world_path(world).display()
+    );
+    let run = navtwin::survey::run::survey(&scenario("survey.toml", &survey_text), &mut [])
+        .expect("survey runs");
+    let survey = dir.join("survey.csv");
+    readings::write_readings(&survey, &run.readings).expect("readings written");
+    let w = World::load(&world_path(world)).expect("world");
+    let req = MapRequest {
+        kind: ModelKind::CurlFree,
+        basis: None,
+        seed: 0,
+        sensor_height: common::waffle().mag_mount.z,
+        spacing: navtwin::magmap::thin::DEFAULT_SPACING,
+        target: Target::Grid(&w),
+    };
+    let (_, map) = evaluate::evaluate(&survey, &run.readings, &req).expect("map fits");
+    let path = dir.join("map.csv");
+    map_file::write_map(&path, &map.points, &map.prediction).expect("map written");
+    Fixture { dir, map: path }
+}
+
+fn fixture(world: &'static str) -> &'static Fixture {
+    static STRONG: OnceLock<Fixture> = OnceLock::new();
+    static OWN: OnceLock<Fixture> = OnceLock::new();
+    static WEAK: OnceLock<Fixture> = OnceLock::new();
+    let cell = match world {
+        "apartment_strong_floor.toml" => &STRONG,
+        "apartment.toml" => &OWN,
+        _ => &WEAK,
+    };
+    cell.get_or_init(|| build_fixture(world))
+}
+
+/// The `[localization]` sections of a magnetic run on `map`.
+fn magnetic(map: &Path, amcl: &str, extra: &str) -> String {
+    format!(
+        "[localization]\nmethod = \"magnetic\"\n[localization.amcl]\n{amcl}\n\
+         [localization.magnetic]\nmap = \"{}\"\n{extra}\n[localization.magnetic.calibration]\n{CALIBRATION}",
+        map.display()
+    )
+}
+
+/// `loops` tours of the landmarks at 0.2 m/s on worn odometry, localized by
+/// the field against `fixture`'s map.
+fn tour(world: &'static str, loops: usize, seed: u64, extra: &str) -> Report {
+    let f = fixture(world);
+    let text = format!(
+        r#"
+world = "{}"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = {seed}
+duration = {}
+{}
+[sensors.odometry]
+wear = "worn"
+[follower.rotate_then_drive]
+speed = 0.2
+{}"#,
+        world_path(world).display(),
+        100.0 * loops as f64,
+        magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", extra),
+        common::tour_goals(loops)
+    );
+    runner::run(&scenario("tour.toml", &text), None).expect("tour runs")
+}
+
+fn localization(r: &Report) -> &navtwin::scenario::mission::LocalizationStats {
+    &r.mission.as_ref().expect("a mission").localization
+}
+
+#[test]
+fn tracking_on_the_strong_floor_holds_a_tenth_of_a_metre_where_worn_odometry_drifts() {
+    let r = tour("apartment_strong_floor.toml", 20, 1, "");
+    let l = localization(&r);
+    let drift = r.mission.as_ref().unwrap().odometry.max_m;
+    eprintln!(
+        "{:.1} m: magnetic RMSE {:.3} m (max {:.3}), odometry drift up to {drift:.2} m, {} updates at {:.3} ms",
+        r.distance_m,
+        l.rmse_m,
+        l.max_m,
+        l.filter_updates,
+        r.timing.filter_update_ms.unwrap_or(0.0)
+    );
+    assert!(r.distance_m >= 200.0, "{}", r.distance_m);
+    assert!(drift >= 1.0, "worn odometry drifts {drift} m");
+    assert!(l.rmse_m <= 0.10, "RMSE {}", l.rmse_m);
+    assert!(r.collisions == 0);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_track() {
+    let a = tour("apartment_strong_floor.toml", 1, 4, "");
+    let b = tour("apartment_strong_floor.toml", 1, 4, "");
+    assert_eq!(localization(&a).rmse_m, localization(&b).rmse_m);
+    assert_eq!(a.final_truth.x, b.final_truth.x);
+    let c = tour("apartment_strong_floor.toml", 1, 5, "");
+    assert_ne!(localization(&a).rmse_m, localization(&c).rmse_m);
+}
+
+#[test]
+fn magnitude_only_still_beats_worn_odometry() {
+    let r = tour("apartment_strong_floor.toml", 4, 2, "magnitude_only = true");
+    let l = localization(&r);
+    let drift = r.mission.as_ref().unwrap().odometry.max_m;
+    eprintln!(
+        "magnitude only: RMSE {:.3} m, odometry drift {drift:.2} m",
+        l.rmse_m
+    );
+    assert!(l.rmse_m < 0.25 * drift, "{} vs {drift}", l.rmse_m);
+}
+
+/// A start drawn from `seed`: a free cell the robot fits in, any heading.
+fn random_start(world: &World, seed: u64) -> (f64, f64, f64) {
+    let radius = common::waffle().footprint.circumscribed_radius() + 0.1;
+    let grid = world_grid(world, 0.05, radius).expect("grid");
+    let free: Vec<(f64, f64)> = (0..grid.len())
+        .filter_map(|i| grid.cell_at(i))
+        .filter(|c| grid.is_traversable(*c))
+        .map(|c| grid.cell_center(c))
+        .collect();
+    let mut rng = NoiseStream::new(seed, "kidnapped-start");
+    let k = (rng.uniform() * free.len() as f64) as usize;
+    let (x, y) = free[k.min(free.len() - 1)];
+    (x, y, (rng.uniform() * 2.0 - 1.0) * std::f64::consts::PI)
+}
+
+/// A kidnapped robot: 20,000 particles over the map's surveyed cells, any
+/// heading; it random-walks on worn odometry for `seconds`.
+fn kidnapped(world: &'static str, seed: u64, seconds: f64) -> Report {
+    let f = fixture(world);
+    let w = World::load(&world_path(world)).expect("world");
+    let (x, y, yaw) = random_start(&w, seed);
+    let text = format!(
+        r#"
+world = "{}"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = {seed}
+duration = {seconds}
+[start]
+x = {x}
+y = {y}
+yaw = {yaw}
+{}
+[sensors.odometry]
+wear = "worn"
+[survey]
+mode = "random_walk"
+speed = 0.2
+"#,
+        world_path(world).display(),
+        magnetic(
+            &f.map,
+            "global_localization = true\nmin_particles = 500\nmax_particles = 20000",
+            ""
+        ),
+    );
+    runner::run(&scenario("kidnapped.toml", &text), None).expect("kidnapped runs")
+}
+
+#[test]
+fn a_kidnapped_robot_with_unknown_heading_locks_within_five_metres() {
+    let mut locked = 0;
+    for seed in 1..=10 {
+        let r = kidnapped("apartment_strong_floor.toml", seed, 60.0);
+        let lock = localization(&r).lock;
+        eprintln!(
+            "seed {seed}: {:.1} m driven, locked after {:?} m, RMSE after {:?} m, longest false lock {:.1} s",
+            r.distance_m, lock.lock_distance_m, lock.rmse_after_lock_m, lock.longest_false_lock_s
+        );
+        assert!(
+            lock.longest_false_lock_s < 10.0,
+            "seed {seed}: a false lock held {} s",
+            lock.longest_false_lock_s
+        );
+        if lock.lock_distance_m.is_some_and(|d| d <= 5.0) {
+            locked += 1;
+        }
+    }
+    assert!(locked >= 9, "{locked} of 10 seeds locked within 5 m");
+}
+
+#[test]
+fn a_bad_map_file_is_named_with_its_line_and_column() {
+    let dir = &fixture("apartment_strong_floor.toml").dir;
+    let bad = dir.join("bad_map.csv");
+    std::fs::write(
+        &bad,
+        "x,y,bx,by,bz,bx_std,by_std,bz_std,b_norm\n0,0,1,2,3,0.1,0.1,0.1,4\n0.05,0,1,2,nan,0.1,0.1,0.1,4\n",
+    )
+    .unwrap();
+    let err = navtwin::localize::magnetic::field_grid::FieldGrid::load(&bad)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bad_map.csv") && err.contains("line 3") && err.contains("bz"),
+        "{err}"
+    );
+    let text = format!(
+        "world = \"{}\"\nrobot = \"../robots/turtlebot3_waffle_pi.urdf\"\nduration = 1.0\n{}\n[[goals]]\nto = \"desk\"\n",
+        world_path("apartment.toml").display(),
+        magnetic(&bad, "", "")
+    );
+    let err = runner::run(&scenario("bad.toml", &text), None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bad_map.csv") && err.contains("line 3"),
+        "{err}"
+    );
+    let missing = "[localization]\nmethod = \"magnetic\"\n";
+    let text = format!(
+        "world = \"{}\"\nrobot = \"../robots/turtlebot3_waffle_pi.urdf\"\nduration = 1.0\n{missing}",
+        world_path("apartment.toml").display()
+    );
+    let err = Scenario::from_text(&common::root().join("scenarios/x.toml"), &text)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("localization.magnetic"), "{err}");
+}
