@@ -8,12 +8,13 @@ pub mod error; // one error type naming the file and field
 pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)
 pub mod interface; // the robot's face to the services (sim or real)
 pub mod interrupt; // SIGINT/SIGTERM as a flag long commands poll
-pub mod localize; // odometry, AMCL and fused pose estimates from messages
+pub mod localize; // odometry, AMCL, fused and magnetic pose estimates from messages
 pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
 pub mod msg; // ROS-shaped message types
 pub mod noise; // seeded named random streams
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
+pub mod replay; // navtwin localize: a readings file replayed through a localizer, scored
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
 pub mod scenario; // scenario files, the headless runner, reports and CSV logs
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs

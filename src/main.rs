@@ -75,6 +75,8 @@ enum Command {
     /// Drive a scenario's survey and write every magnetometer reading (or fit
     /// the magnetometer calibration: survey calibrate).
     Survey(SurveyArgs),
+    /// Localize a recorded readings file by the magnetic field, scored against its truth.
+    Localize(LocalizeArgs),
     /// Print the model derived from a robot URDF.
     Robot {
         /// The URDF file (its parameters file sits beside it).
@@ -297,6 +299,148 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
     } else {
         say(report.table().trim_end());
+    }
+    Ok(())
+}
+
+/// `navtwin localize`.
+#[derive(clap::Args)]
+struct LocalizeArgs {
+    /// The readings file (CSV, the survey format; odom_x, odom_y, odom_heading for the
+    /// dead reckoning).
+    readings: PathBuf,
+    /// The field map (CSV from navtwin magmap --out).
+    #[arg(long)]
+    map: PathBuf,
+    /// magnetic (the particle filter on the map).
+    #[arg(long, default_value = "magnetic")]
+    method: String,
+    /// Start with particles over the map's surveyed cells, any heading (a kidnapped robot).
+    #[arg(long)]
+    global: bool,
+    /// Where the dead reckoning is: estimate (x, y, heading are an estimate; odom_* the
+    /// odometry) or odometry (x, y, heading are the odometry).
+    #[arg(long, value_enum, default_value = "estimate")]
+    pose: navtwin::replay::PoseSource,
+    /// The start in the map, x,y,yaw (m, m, rad); default: the first row's x, y, heading.
+    #[arg(long, allow_hyphen_values = true)]
+    initial: Option<String>,
+    /// Most particles (the global start draws this many).
+    #[arg(long, default_value_t = 5000)]
+    particles: usize,
+    /// Fewest particles KLD sampling keeps.
+    #[arg(long, default_value_t = 500)]
+    min_particles: usize,
+    /// The field's extra per-axis σ, µT (see [localization.magnetic] sigma_ut).
+    #[arg(long)]
+    sigma: Option<f64>,
+    /// Match |B| alone.
+    #[arg(long)]
+    magnitude_only: bool,
+    /// The filter's seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The magnetometer's x in base_link, m (the Waffle Pi's mag_link: −0.18).
+    #[arg(long, default_value_t = -0.18, allow_hyphen_values = true)]
+    mount_x: f64,
+    /// Write the track here (CSV).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Draw truth, dead reckoning and estimate over the map (PNG).
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+fn localize(args: LocalizeArgs) -> Result<()> {
+    use navtwin::localize::magnetic::MagneticParams;
+    use navtwin::localize::{LocalizationConfig, LocalizerKind};
+    use navtwin::replay::{self, ReplayRequest};
+    for path in [&args.out, &args.png].into_iter().flatten() {
+        navtwin::error::check_writable(path)?;
+    }
+    let method = LocalizerKind::from_name(&args.method)?;
+    if method != LocalizerKind::Magnetic {
+        return Err(Error::Request(format!(
+            "--method {}: navtwin localize replays magnetic",
+            args.method
+        )));
+    }
+    let initial = args
+        .initial
+        .as_deref()
+        .map(|s| {
+            let v: Vec<f64> = s
+                .split(',')
+                .map(|t| t.trim().parse::<f64>())
+                .collect::<std::result::Result<_, _>>()
+                .map_err(|_| Error::Request(format!("--initial {s}: expected x,y,yaw")))?;
+            match v[..] {
+                [x, y, yaw] if v.iter().all(|c| c.is_finite()) => {
+                    Ok(navtwin::pose::Pose2::new(x, y, yaw))
+                }
+                _ => Err(Error::Request(format!("--initial {s}: expected x,y,yaw"))),
+            }
+        })
+        .transpose()?;
+    let mut config = LocalizationConfig {
+        method,
+        ..LocalizationConfig::default()
+    };
+    config.amcl.max_particles = args.particles;
+    config.amcl.min_particles = args.min_particles.min(args.particles);
+    config.amcl.global_localization = args.global;
+    let mut magnetic = MagneticParams {
+        map: args.map.to_string_lossy().into_owned(),
+        magnitude_only: args.magnitude_only,
+        ..MagneticParams::default()
+    };
+    if let Some(s) = args.sigma {
+        magnetic.sigma_ut = s;
+    }
+    config.magnetic = Some(magnetic);
+    let mount = navtwin::robot::Mount {
+        x: args.mount_x,
+        y: 0.0,
+        z: 0.0,
+        yaw: 0.0,
+    };
+    let readings = navtwin::magmap::readings::read_readings(
+        &args.readings,
+        nalgebra::Vector2::new(mount.x, 0.0),
+    )?;
+    let req = ReplayRequest {
+        config,
+        base: std::path::Path::new("."),
+        pose: args.pose,
+        initial,
+        mount,
+        seed: args.seed,
+    };
+    let (report, rows) = replay::replay(&args.readings, &readings, &req)?;
+    if let Some(path) = &args.out {
+        replay::write_track(path, &rows)?;
+    }
+    if let Some(path) = &args.png {
+        let map = navtwin::magmap::map_file::read_norms(&args.map)?;
+        let step = navtwin::localize::magnetic::field_grid::FieldGrid::load(&args.map)?.step();
+        let title = args
+            .readings
+            .file_stem()
+            .map_or("track".into(), |s| s.to_string_lossy().into_owned());
+        navtwin::viz::track_figure::draw(path, &title, &map, step, &rows)?;
+    }
+    if args.json {
+        say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
+    } else {
+        say(&report.summary());
+        for (what, path) in [("track", &args.out), ("figure", &args.png)] {
+            if let Some(p) = path {
+                say(&format!("wrote {what} {}", p.display()));
+            }
+        }
     }
     Ok(())
 }
@@ -614,6 +758,7 @@ fn run(cli: Cli) -> Result<Outcome> {
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
         Command::Survey(args) => survey(args),
+        Command::Localize(args) => localize(args).map(|()| Outcome::Passed),
         Command::Magmap(args) => magmap(args).map(|()| Outcome::Passed),
         Command::Map { world, out, grid } => {
             let (world, _, cells) =

@@ -274,3 +274,123 @@ fn a_bad_map_file_is_named_with_its_line_and_column() {
         .to_string();
     assert!(err.contains("localization.magnetic"), "{err}");
 }
+
+#[test]
+fn navtwin_localize_on_a_recorded_survey_reproduces_the_in_run_track() {
+    let f = fixture("apartment_strong_floor.toml");
+    let text = format!(
+        r#"
+world = "{}"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = 7
+duration = 200.0
+[start]
+x = 0.0
+y = 0.0
+yaw = 0.0
+{}
+[sensors.odometry]
+wear = "worn"
+[survey]
+mode = "random_walk"
+speed = 0.2
+[survey.calibration]
+{CALIBRATION}"#,
+        world_path("apartment_strong_floor.toml").display(),
+        magnetic(&f.map, "min_particles = 500\nmax_particles = 5000", "").replace(
+            &format!("[localization.magnetic.calibration]\n{CALIBRATION}"),
+            ""
+        ),
+    );
+    let run =
+        navtwin::survey::run::survey(&scenario("record.toml", &text), &mut []).expect("recorded");
+    let in_run = localization(&run.report).rmse_m;
+    assert!(run.readings.iter().all(|r| r.odom.is_some()));
+    let file = f.dir.join("recorded.csv");
+    readings::write_readings(&file, &run.readings).expect("written");
+    let (track, png) = (f.dir.join("track.csv"), f.dir.join("track.png"));
+    let out = common::navtwin(&[
+        "localize",
+        file.to_str().unwrap(),
+        "--map",
+        f.map.to_str().unwrap(),
+        "--seed",
+        "7",
+        "--initial",
+        "0,0,0",
+        "--particles",
+        "5000",
+        "--json",
+        "--out",
+        track.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let score = &v["score"];
+    let offline = score["rmse_m"].as_f64().unwrap();
+    let dead = score["dead_reckoning_rmse_m"].as_f64().unwrap();
+    eprintln!("in-run RMSE {in_run:.4} m, replayed {offline:.4} m, dead reckoning {dead:.4} m");
+    assert!(
+        (offline - in_run).abs() <= 0.1 * in_run,
+        "{offline} vs {in_run}"
+    );
+    assert!(offline < 0.5 * dead);
+    // Row by row, the replay's estimate is the run's (the file's x, y).
+    let rows: Vec<Vec<String>> = std::fs::read_to_string(&track)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), run.readings.len());
+    let mut off: Vec<f64> = rows
+        .iter()
+        .zip(&run.readings)
+        .map(|(row, r)| {
+            let (x, y): (f64, f64) = (row[1].parse().unwrap(), row[2].parse().unwrap());
+            (x - r.pose.x).hypot(y - r.pose.y)
+        })
+        .collect();
+    off.sort_by(f64::total_cmp);
+    assert!(off[off.len() / 2] < 0.005, "median {}", off[off.len() / 2]);
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // A file without odometry columns is refused unless told its pose is odometry.
+    let bare = f.dir.join("bare.csv");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let cut: String = text
+        .lines()
+        .map(|l| l.rsplitn(4, ',').last().unwrap().to_string() + "\n")
+        .collect();
+    std::fs::write(&bare, cut).unwrap();
+    let out = common::navtwin(&[
+        "localize",
+        bare.to_str().unwrap(),
+        "--map",
+        f.map.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        err.contains("bare.csv") && err.contains("odom_x") && err.contains("--pose odometry"),
+        "{err}"
+    );
+    let out = common::navtwin(&[
+        "localize",
+        bare.to_str().unwrap(),
+        "--map",
+        f.map.to_str().unwrap(),
+        "--pose",
+        "odometry",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

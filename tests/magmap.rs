@@ -645,6 +645,7 @@ fn per_axis_models_learn_z_from_every_reading_and_xy_where_kept() {
             by: (i % 2 == 0).then_some(s.field.y),
             bz: s.field.z,
             truth: None,
+            odom: None,
         })
         .collect();
     let complete: Vec<Sample> = samples.iter().step_by(2).copied().collect();

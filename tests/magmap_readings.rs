@@ -30,6 +30,7 @@ fn reading(i: usize) -> SurveyReading {
             pose: truth,
             sensor: sensor_position(&truth, MOUNT),
         }),
+        odom: (i != 2).then_some(Pose2::new(0.3 * i as f64, 1.0 / 7.0, h - 0.01)),
     }
 }
 

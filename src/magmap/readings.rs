@@ -11,13 +11,14 @@
 //! | `bx`, `by`, `bz` | µT | the field in the map frame (`bx`, `by` may be empty) |
 //! | `true_x`, `true_y`, `true_heading` | m, m, rad | true pose (evaluation only) |
 //! | `true_sensor_x`, `true_sensor_y` | m | true sensor position (evaluation only) |
+//! | `odom_x`, `odom_y`, `odom_heading` | m, m, rad | the firmware odometry at the reading, `odom` frame (the dead reckoning a localizer replays, `navtwin localize`) |
 //!
 //! Reading needs only `x, y, heading, bx, by, bz`, in any column order, so a
 //! real robot's log can be mapped; other columns are ignored. A missing
 //! `time` column numbers the rows 0, 1, 2, … (file order is time order);
 //! missing or empty `sensor_x`/`sensor_y` are computed as pose ⊕ the mount
 //! offset given to [`read_readings`]; the `true_*` cells of a row are all
-//! given or all empty. Empty `bx`/`by` cells are readings whose horizontal
+//! given or all empty, and so are the `odom_*` cells. Empty `bx`/`by` cells are readings whose horizontal
 //! components were not kept (the survey's `thesis_mode`).
 
 use std::fmt::Write as _;
@@ -30,7 +31,7 @@ use crate::error::{Error, Result};
 use crate::pose::Pose2;
 
 /// The columns in the order [`write_readings`] writes them.
-pub const COLUMNS: [&str; 14] = [
+pub const COLUMNS: [&str; 17] = [
     "time",
     "x",
     "y",
@@ -45,6 +46,9 @@ pub const COLUMNS: [&str; 14] = [
     "true_heading",
     "true_sensor_x",
     "true_sensor_y",
+    "odom_x",
+    "odom_y",
+    "odom_heading",
 ];
 
 /// The columns a file must have.
@@ -76,6 +80,8 @@ pub struct SurveyReading {
     pub bz: f64,
     /// Ground truth, when the survey knows it.
     pub truth: Option<TruePose>,
+    /// The firmware odometry pose at the reading (`odom` frame), when known.
+    pub odom: Option<Pose2>,
 }
 
 /// The sensor position of a robot at `pose` whose sensor sits at `mount`
@@ -128,6 +134,9 @@ pub fn write_readings(path: &Path, readings: &[SurveyReading]) -> Result<()> {
             t.map(|t| t.pose.yaw),
             t.map(|t| t.sensor.x),
             t.map(|t| t.sensor.y),
+            r.odom.map(|o| o.x),
+            r.odom.map(|o| o.y),
+            r.odom.map(|o| o.yaw),
         ];
         for (i, c) in cells.iter().enumerate() {
             if !c.is_none_or(f64::is_finite) {
@@ -280,6 +289,20 @@ impl Row<'_> {
                 ));
             }
         };
+        let odom = match (
+            self.get("odom_x")?,
+            self.get("odom_y")?,
+            self.get("odom_heading")?,
+        ) {
+            (Some(x), Some(y), Some(h)) => Some(Pose2::new(x, y, h)),
+            (None, None, None) => None,
+            _ => {
+                return Err(self.error(
+                    "odom_x",
+                    "odom_x, odom_y and odom_heading must be all given or all empty",
+                ));
+            }
+        };
         Ok(SurveyReading {
             time,
             pose,
@@ -288,6 +311,7 @@ impl Row<'_> {
             by,
             bz,
             truth,
+            odom,
         })
     }
 }

@@ -114,6 +114,7 @@ mod tests {
             by: complete.then_some(2.0),
             bz: 3.0,
             truth: None,
+            odom: None,
         }
     }
 

@@ -167,6 +167,7 @@ pub struct Mission {
     base: std::path::PathBuf,
     frame: ReadingFrame,
     last_reading: Option<SurveyReading>,
+    last_odom: Option<Pose2>,
     readings: u64,
     survey: Option<Survey>,
     map: Option<OnlineMap>,
@@ -268,6 +269,7 @@ impl Mission {
             lock: super::lock::LockTracker::new(super::lock::LOCK_RADIUS),
             frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
             last_reading: None,
+            last_odom: None,
             readings: 0,
             survey,
             map,
@@ -300,8 +302,12 @@ impl Mission {
     pub fn on_message(&mut self, m: &Message) -> Result<bool> {
         let published = self.localizer.update(m);
         self.drive.on_message(m, published.map(|e| e.pose));
+        if let Message::Odom(o) = m {
+            self.last_odom = Some(o.pose.pose.to_pose2());
+        }
         if let Message::Mag(b) = m {
-            let r = self.frame.reading(&self.estimate, b);
+            let mut r = self.frame.reading(&self.estimate, b);
+            r.odom = self.last_odom;
             if let Some(map) = self.map.as_mut() {
                 map.add(&r)?;
             }

@@ -64,6 +64,7 @@ impl ReadingFrame {
             by: keep_xy.then_some(b.y),
             bz: b.z,
             truth: None,
+            odom: None,
         }
     }
 }

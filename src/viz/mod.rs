@@ -6,3 +6,4 @@ pub mod figure;
 pub mod plan_figure;
 pub mod run_figure;
 pub mod sweep_figure;
+pub mod track_figure;

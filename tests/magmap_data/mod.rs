@@ -255,6 +255,7 @@ pub fn survey_readings(
                 by: Some(b.y),
                 bz: b.z,
                 truth: Some(TruePose { pose, sensor }),
+                odom: None,
             }
         })
         .collect()
