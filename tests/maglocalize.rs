@@ -394,3 +394,53 @@ speed = 0.2
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The shipped kidnapped scenario (global start, a turn in place, then to
+/// the desk) with 3,000 particles, the laser model `laser_model`, and the
+/// field fused when `fused`.
+fn kidnapped_amcl(seed: u64, laser_model: &str, fused: bool) -> Report {
+    let path = common::root().join("scenarios/kidnapped_global_amcl.toml");
+    let mut text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("seed = 31", &format!("seed = {seed}"))
+        .replace(
+            "max_particles = 10000",
+            &format!("max_particles = 3000\nlaser_model_type = \"{laser_model}\""),
+        );
+    if fused {
+        let map = &fixture("apartment.toml").map;
+        text.push_str(&format!(
+            "\n[localization.magnetic]\nmap = \"{}\"\n[localization.magnetic.calibration]\n{CALIBRATION}",
+            map.display()
+        ));
+    }
+    runner::run(&Scenario::from_text(&path, &text).unwrap(), None).expect("runs")
+}
+
+#[test]
+fn the_field_breaks_the_lidar_look_alikes_of_the_kidnapped_scenario() {
+    for model in ["likelihood_field_product", "likelihood_field"] {
+        let mut locked = [0, 0];
+        for seed in 1..=8 {
+            for (k, fused) in [false, true].into_iter().enumerate() {
+                let r = kidnapped_amcl(seed, model, fused);
+                let lock = localization(&r).lock;
+                eprintln!(
+                    "{model} seed {seed} fused {fused}: RMSE {:.3} m, locked at {:?} s, {}",
+                    localization(&r).rmse_m,
+                    lock.lock_time_s,
+                    r.verdict
+                );
+                if lock.lock_time_s.is_some() && r.passed() {
+                    locked[k] += 1;
+                }
+            }
+        }
+        eprintln!(
+            "{model}: LiDAR alone {} of 8, with the field {} of 8",
+            locked[0], locked[1]
+        );
+        assert_eq!(locked[1], 8, "{model}: fused");
+        assert!(locked[0] < 8, "{model}: LiDAR alone {}", locked[0]);
+    }
+}
