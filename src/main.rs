@@ -309,12 +309,25 @@ struct LocalizeArgs {
     /// The readings file (CSV, the survey format; odom_x, odom_y, odom_heading for the
     /// dead reckoning).
     readings: PathBuf,
-    /// The field map (CSV from navtwin magmap --out).
+    /// The field map (CSV from navtwin magmap --out): what magnetic localizes on; for
+    /// magnetic-slam, the box its map covers and the points it is written at.
     #[arg(long)]
-    map: PathBuf,
-    /// magnetic (the particle filter on the map).
+    map: Option<PathBuf>,
+    /// magnetic (the particle filter on the map) or magnetic-slam (EKF SLAM, no prior map).
     #[arg(long, default_value = "magnetic")]
     method: String,
+    /// magnetic-slam: write the learned map here (CSV, as magmap --out).
+    #[arg(long)]
+    map_out: Option<PathBuf>,
+    /// magnetic-slam: basis functions of its map.
+    #[arg(long)]
+    basis: Option<usize>,
+    /// magnetic-slam: length-scale of its map, m.
+    #[arg(long)]
+    length: Option<f64>,
+    /// magnetic-slam: σ_f of its map's potential, µT·m.
+    #[arg(long)]
+    sigma_f: Option<f64>,
     /// Start with particles over the map's surveyed cells, any heading (a kidnapped robot).
     #[arg(long)]
     global: bool,
@@ -358,16 +371,25 @@ fn localize(args: LocalizeArgs) -> Result<()> {
     use navtwin::localize::magnetic::MagneticParams;
     use navtwin::localize::{LocalizationConfig, LocalizerKind};
     use navtwin::replay::{self, ReplayRequest};
-    for path in [&args.out, &args.png].into_iter().flatten() {
+    for path in [&args.out, &args.png, &args.map_out].into_iter().flatten() {
         navtwin::error::check_writable(path)?;
     }
     let method = LocalizerKind::from_name(&args.method)?;
-    if method != LocalizerKind::Magnetic {
-        return Err(Error::Request(format!(
-            "--method {}: navtwin localize replays magnetic",
-            args.method
-        )));
-    }
+    let slam = match method {
+        LocalizerKind::Magnetic if args.map.is_none() => {
+            return Err(Error::Request(
+                "--method magnetic localizes on a map: give --map MAP.csv".into(),
+            ));
+        }
+        LocalizerKind::Magnetic => false,
+        LocalizerKind::MagneticSlam => true,
+        _ => {
+            return Err(Error::Request(format!(
+                "--method {}: navtwin localize replays magnetic or magnetic-slam",
+                args.method
+            )));
+        }
+    };
     let initial = args
         .initial
         .as_deref()
@@ -392,15 +414,37 @@ fn localize(args: LocalizeArgs) -> Result<()> {
     config.amcl.max_particles = args.particles;
     config.amcl.min_particles = args.min_particles.min(args.particles);
     config.amcl.global_localization = args.global;
-    let mut magnetic = MagneticParams {
-        map: args.map.to_string_lossy().into_owned(),
-        magnitude_only: args.magnitude_only,
-        ..MagneticParams::default()
-    };
-    if let Some(s) = args.sigma {
-        magnetic.sigma_ut = s;
+    let map = args
+        .map
+        .as_deref()
+        .map(navtwin::localize::magnetic::field_grid::FieldGrid::load)
+        .transpose()?;
+    if slam {
+        let mut s = navtwin::localize::slam::SlamParams::default();
+        if let Some(m) = args.basis {
+            s.basis = m;
+        }
+        if let Some(l) = args.length {
+            s.length = l;
+        }
+        if let Some(f) = args.sigma_f {
+            s.sigma_f = f;
+        }
+        if let Some(n) = args.sigma {
+            s.sigma_noise = n;
+        }
+        config.slam = Some(s);
+    } else {
+        let mut magnetic = MagneticParams {
+            map: args.map.as_deref().unwrap_or(std::path::Path::new("")).to_string_lossy().into_owned(),
+            magnitude_only: args.magnitude_only,
+            ..MagneticParams::default()
+        };
+        if let Some(s) = args.sigma {
+            magnetic.sigma_ut = s;
+        }
+        config.magnetic = Some(magnetic);
     }
-    config.magnetic = Some(magnetic);
     let mount = navtwin::robot::Mount {
         x: args.mount_x,
         y: 0.0,
@@ -418,25 +462,41 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         initial,
         mount,
         seed: args.seed,
+        domain: map.as_ref().map(|m| m.extent()),
     };
-    let (report, rows) = replay::replay(&args.readings, &readings, &req)?;
+    let (report, rows, localizer) = replay::replay(&args.readings, &readings, &req)?;
     if let Some(path) = &args.out {
         replay::write_track(path, &rows)?;
     }
+    if let (Some(path), true) = (&args.map_out, slam) {
+        let points = match &map {
+            Some(m) => m.known_cells().map(|(p, _)| p).collect(),
+            None => replay::grid_points(&report.domain, navtwin::plan::DEFAULT_RESOLUTION),
+        };
+        if let Some(pred) = localizer.learned_map(&points) {
+            navtwin::magmap::map_file::write_map(path, &points, &pred)?;
+        }
+    }
     if let Some(path) = &args.png {
-        let map = navtwin::magmap::map_file::read_norms(&args.map)?;
-        let step = navtwin::localize::magnetic::field_grid::FieldGrid::load(&args.map)?.step();
+        let (cells, step) = match (&args.map, &map) {
+            (Some(p), Some(m)) => (navtwin::magmap::map_file::read_norms(p)?, m.step()),
+            _ => (Vec::new(), navtwin::plan::DEFAULT_RESOLUTION),
+        };
         let title = args
             .readings
             .file_stem()
             .map_or("track".into(), |s| s.to_string_lossy().into_owned());
-        navtwin::viz::track_figure::draw(path, &title, &map, step, &rows)?;
+        navtwin::viz::track_figure::draw(path, &title, &cells, step, &rows)?;
     }
     if args.json {
         say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
     } else {
         say(&report.summary());
-        for (what, path) in [("track", &args.out), ("figure", &args.png)] {
+        for (what, path) in [
+            ("track", &args.out),
+            ("figure", &args.png),
+            ("map", &args.map_out),
+        ] {
             if let Some(p) = path {
                 say(&format!("wrote {what} {}", p.display()));
             }

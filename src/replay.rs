@@ -29,6 +29,7 @@ use crate::plan::grid::{FREE, OccupancyGrid};
 use crate::pose::Pose2;
 use crate::robot::Mount;
 use crate::scenario::lock::{LOCK_RADIUS, LockStats, LockTracker};
+use crate::shapes::Bounds;
 use crate::survey::calibration::Calibration;
 
 /// Which columns hold the dead-reckoned pose.
@@ -56,7 +57,13 @@ pub struct ReplayRequest<'a> {
     pub mount: Mount,
     /// The run's seed.
     pub seed: u64,
+    /// The box a SLAM map covers; `None`: the dead reckoning's, grown by
+    /// [`DOMAIN_MARGIN`].
+    pub domain: Option<Bounds>,
 }
+
+/// Metres added around the dead reckoning's box for a SLAM map.
+pub const DOMAIN_MARGIN: f64 = 1.0;
 
 /// One replayed row.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,6 +112,26 @@ pub struct ReplayReport {
     pub update_ms: Option<f64>,
     /// The score, when the file has the truth.
     pub score: Option<ReplayScore>,
+    /// The box a SLAM map covers.
+    #[serde(skip)]
+    pub domain: Bounds,
+}
+
+/// Cell centres of a `step` grid over `domain` (where a SLAM map is written
+/// without a reference map's points).
+pub fn grid_points(domain: &Bounds, step: f64) -> Vec<nalgebra::Vector2<f64>> {
+    let nx = ((domain.max_x - domain.min_x) / step).floor() as usize;
+    let ny = ((domain.max_y - domain.min_y) / step).floor() as usize;
+    (0..ny)
+        .flat_map(|j| {
+            (0..nx).map(move |i| {
+                nalgebra::Vector2::new(
+                    domain.min_x + (i as f64 + 0.5) * step,
+                    domain.min_y + (j as f64 + 0.5) * step,
+                )
+            })
+        })
+        .collect()
 }
 
 /// The odometry message of `pose` at `t` ns.
@@ -132,12 +159,13 @@ fn magnetometer(t: u64, b: Vector3<f64>) -> Message {
     })
 }
 
-/// Replays `readings` (read from `path`, named in errors).
+/// Replays `readings` (read from `path`, named in errors); returns the
+/// report, the track and the localizer (its learned map, for SLAM).
 pub fn replay(
     path: &Path,
     readings: &[SurveyReading],
     req: &ReplayRequest,
-) -> Result<(ReplayReport, Vec<TrackRow>)> {
+) -> Result<(ReplayReport, Vec<TrackRow>, Box<dyn Localizer>)> {
     let first = readings
         .first()
         .ok_or_else(|| Error::invalid(path, "(rows)", "no readings to replay"))?;
@@ -164,6 +192,35 @@ pub fn replay(
     if let Some(m) = config.magnetic.as_mut() {
         m.calibration = Some(Calibration::default());
     }
+    if let Some(s) = config.slam.as_mut() {
+        s.calibration = Some(Calibration::default());
+    }
+    let odom0 = odom_of(0, first)?;
+    let to_map = initial.compose(&odom0.inverse());
+    let domain = match req.domain {
+        Some(d) => d,
+        None => {
+            let mut b = Bounds {
+                min_x: initial.x,
+                min_y: initial.y,
+                max_x: initial.x,
+                max_y: initial.y,
+            };
+            for (i, r) in readings.iter().enumerate() {
+                let p = to_map.compose(&odom_of(i, r)?);
+                b.min_x = b.min_x.min(p.x);
+                b.min_y = b.min_y.min(p.y);
+                b.max_x = b.max_x.max(p.x);
+                b.max_y = b.max_y.max(p.y);
+            }
+            Bounds {
+                min_x: b.min_x - DOMAIN_MARGIN,
+                min_y: b.min_y - DOMAIN_MARGIN,
+                max_x: b.max_x + DOMAIN_MARGIN,
+                max_y: b.max_y + DOMAIN_MARGIN,
+            }
+        }
+    };
     // The magnetic filter draws its particles from the map, not a grid.
     let grid = OccupancyGrid::new(1, 1, 0.05, initial.x, initial.y, FREE)?;
     let setup = Setup {
@@ -171,11 +228,10 @@ pub fn replay(
         mag_mount: req.mount,
         base: req.base,
         calibration: Calibration::default(),
+        domain,
     };
     let mut localizer: Box<dyn Localizer> =
         crate::localize::create_configured(&config, &params, req.seed, &setup)?;
-    let odom0 = odom_of(0, first)?;
-    let to_map = initial.compose(&odom0.inverse());
     let mut rows = Vec::with_capacity(readings.len());
     let mut without_xy = 0;
     for (i, r) in readings.iter().enumerate() {
@@ -215,8 +271,9 @@ pub fn replay(
         updates: n,
         update_ms: (n > 0).then(|| localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64),
         score: score(&rows),
+        domain,
     };
-    Ok((report, rows))
+    Ok((report, rows, localizer))
 }
 
 /// The score of the rows that have the truth (`None` if none has).

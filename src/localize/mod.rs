@@ -30,6 +30,7 @@ pub mod motion;
 pub mod odom;
 pub mod params;
 pub mod scan;
+pub mod slam;
 
 pub use amcl::Amcl;
 pub use estimate::PoseEstimate;
@@ -91,6 +92,11 @@ pub trait Localizer {
     /// Takes a new solve of the online field map (ignored by localizers
     /// that do not read the field).
     fn set_field_map(&mut self, _map: FieldGrid) {}
+
+    /// The field map this localizer has learned, at `points` (SLAM only).
+    fn learned_map(&self, _points: &[nalgebra::Vector2<f64>]) -> Option<crate::magmap::Prediction> {
+        None
+    }
 }
 
 /// The localizers by name.
@@ -107,15 +113,20 @@ pub enum LocalizerKind {
     /// The particle filter on the magnetometer and a field map, published
     /// at odometry rate.
     Magnetic,
+    /// EKF SLAM of the pose and the field without a prior map, published at
+    /// odometry rate.
+    #[serde(rename = "magnetic-slam")]
+    MagneticSlam,
 }
 
 impl LocalizerKind {
     /// Every localizer, in a stable order.
-    pub const ALL: [LocalizerKind; 4] = [
+    pub const ALL: [LocalizerKind; 5] = [
         LocalizerKind::Odom,
         LocalizerKind::Amcl,
         LocalizerKind::Fused,
         LocalizerKind::Magnetic,
+        LocalizerKind::MagneticSlam,
     ];
 
     /// The name used in files and on the command line.
@@ -125,6 +136,7 @@ impl LocalizerKind {
             LocalizerKind::Amcl => "amcl",
             LocalizerKind::Fused => "fused",
             LocalizerKind::Magnetic => "magnetic",
+            LocalizerKind::MagneticSlam => "magnetic-slam",
         }
     }
 
@@ -135,7 +147,7 @@ impl LocalizerKind {
             .find(|k| k.name() == name)
             .ok_or_else(|| {
                 Error::Request(format!(
-                    "unknown localization `{name}`, expected one of odom, amcl, fused, magnetic"
+                    "unknown localization `{name}`, expected one of odom, amcl, fused, magnetic, magnetic-slam"
                 ))
             })
     }
@@ -154,6 +166,8 @@ pub struct LocalizationConfig {
     /// The field's sensor model: needed by `magnetic`; with `amcl` or
     /// `fused`, the field is fused with the LiDAR.
     pub magnetic: Option<MagneticParams>,
+    /// The SLAM filter's settings (`magnetic-slam`; defaults when left out).
+    pub slam: Option<slam::SlamParams>,
 }
 
 impl LocalizationConfig {
@@ -187,6 +201,8 @@ pub struct Setup<'a> {
     /// The calibration applied to the magnetometer when
     /// `[localization.magnetic]` gives none (the survey's).
     pub calibration: Calibration,
+    /// The box a SLAM map covers (the world's).
+    pub domain: crate::shapes::Bounds,
 }
 
 /// Builds the localizer `config` asks for (see [`create`]); a field map is
@@ -200,6 +216,27 @@ pub fn create_configured(
     config
         .check()
         .map_err(|(f, m)| Error::Request(format!("localization.{f}: {m}")))?;
+    if config.method == LocalizerKind::MagneticSlam {
+        params
+            .check()
+            .map_err(|(f, m)| Error::Request(format!("localization.amcl.{f}: {m}")))?;
+        let initial = Pose2::new(
+            params.initial_pose_x,
+            params.initial_pose_y,
+            params.initial_pose_a,
+        );
+        // Without a prior map the start defines the map frame: exact.
+        let var = [0.0; 3];
+        let slam = slam::SlamLocalizer::new(
+            &config.slam.clone().unwrap_or_default(),
+            &setup.domain,
+            setup.mag_mount,
+            initial,
+            var,
+            setup.calibration,
+        )?;
+        return Ok(Box::new(slam));
+    }
     let Some(mp) = &config.magnetic else {
         return create(config.method, setup.grid, params, seed);
     };
@@ -214,7 +251,9 @@ pub fn create_configured(
     let sensor = magnetic::sensor::FieldSensor::new(map.clone(), likelihood, calibration);
     let online = mp.online();
     Ok(match config.method {
-        LocalizerKind::Odom => create(config.method, setup.grid, params, seed)?,
+        LocalizerKind::Odom | LocalizerKind::MagneticSlam => {
+            create(config.method, setup.grid, params, seed)?
+        }
         LocalizerKind::Amcl | LocalizerKind::Fused => {
             let amcl = Amcl::new(setup.grid, params, seed)?.with_field(sensor);
             let kind = config.method;
@@ -259,23 +298,28 @@ pub fn create(
                 params.initial_cov_yy,
                 params.initial_cov_aa,
             ];
-            let model = motion::DiffMotionModel {
-                alpha1: params.odom_alpha1,
-                alpha2: params.odom_alpha2,
-                alpha3: params.odom_alpha3,
-                alpha4: params.odom_alpha4,
-            };
-            Box::new(OdomLocalizer::new(initial, var, model))
+            Box::new(OdomLocalizer::new(initial, var, motion_model(params)))
         }
         LocalizerKind::Amcl | LocalizerKind::Fused => Box::new(AmclLocalizer::new(
             Amcl::new(map, params, seed)?,
             kind,
             false,
         )),
-        LocalizerKind::Magnetic => {
-            return Err(Error::Request(
-                "localization.magnetic: method = \"magnetic\" needs a field map".into(),
-            ));
+        LocalizerKind::Magnetic | LocalizerKind::MagneticSlam => {
+            return Err(Error::Request(format!(
+                "localization: method = \"{}\" needs the magnetometer's setup",
+                kind.name()
+            )));
         }
     })
+}
+
+/// The odometry motion model of `params`'s alphas.
+fn motion_model(params: &AmclParams) -> motion::DiffMotionModel {
+    motion::DiffMotionModel {
+        alpha1: params.odom_alpha1,
+        alpha2: params.odom_alpha2,
+        alpha3: params.odom_alpha3,
+        alpha4: params.odom_alpha4,
+    }
 }

@@ -190,6 +190,63 @@ impl LaplaceBasis {
     }
 }
 
+/// Values, gradients and Hessians of every function of a 2-D basis at a
+/// point (what a pose Jacobian of the curl-free model needs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Jet {
+    /// φ_j.
+    pub value: Vec<f64>,
+    /// ∂φ_j/∂x.
+    pub dx: Vec<f64>,
+    /// ∂φ_j/∂y.
+    pub dy: Vec<f64>,
+    /// ∂²φ_j/∂x².
+    pub dxx: Vec<f64>,
+    /// ∂²φ_j/∂x∂y.
+    pub dxy: Vec<f64>,
+    /// ∂²φ_j/∂y².
+    pub dyy: Vec<f64>,
+}
+
+impl LaplaceBasis {
+    /// The [`Jet`] of a 2-D basis at `p`, into `jet` (resized). With
+    /// φ = n sin(j_x u) sin(j_y v), u and v the phase angles:
+    /// φ_xx = −(w_x j_x)² φ, φ_yy = −(w_y j_y)² φ, φ_xy = φ_x-factor · φ_y-factor.
+    pub fn jet(&self, p: Vector2<f64>, jet: &mut Jet) {
+        assert_eq!(self.dim(), 2, "jets of 2-D bases only");
+        let u = self.coords(p);
+        let (mut sx, mut dsx, mut sy, mut dsy) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        self.tables(0, u[0], &mut sx, &mut dsx);
+        self.tables(1, u[1], &mut sy, &mut dsy);
+        let wx = std::f64::consts::PI / (2.0 * self.half[0]);
+        let wy = std::f64::consts::PI / (2.0 * self.half[1]);
+        let m = self.len();
+        for v in [
+            &mut jet.value,
+            &mut jet.dx,
+            &mut jet.dy,
+            &mut jet.dxx,
+            &mut jet.dxy,
+            &mut jet.dyy,
+        ] {
+            v.clear();
+            v.reserve(m);
+        }
+        for j in &self.index {
+            let (a, b) = (j[0] - 1, j[1] - 1);
+            let phi = sx[a] * sy[b];
+            let kx = wx * j[0] as f64;
+            let ky = wy * j[1] as f64;
+            jet.value.push(phi);
+            jet.dx.push(dsx[a] * sy[b]);
+            jet.dy.push(sx[a] * dsy[b]);
+            jet.dxx.push(-kx * kx * phi);
+            jet.dxy.push(dsx[a] * dsy[b]);
+            jet.dyy.push(-ky * ky * phi);
+        }
+    }
+}
+
 /// Which Gram matrix [`LaplaceBasis::gram_from_moments`] assembles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GramKind {

@@ -185,6 +185,16 @@ fn prior(
     (ll, r)
 }
 
+/// The prior log-variances of the model's weights at `p`: the (B_x, B_y)
+/// block's columns [e_x, e_y, ∂φ_j] and the B_z block's [e_z, φ_j] (an
+/// EKF over the weights starts from these).
+pub fn prior_log_variances(basis: &LaplaceBasis, p: &CurlParams) -> (Vec<f64>, Vec<f64>) {
+    (
+        prior(basis, p, Block::Horizontal, false).0,
+        prior(basis, p, Block::Vertical, false).0,
+    )
+}
+
 impl CurlFreeGp {
     /// An empty model on the rectangle `[min, max]` (plus the margin).
     pub fn new(

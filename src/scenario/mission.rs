@@ -240,6 +240,7 @@ impl Mission {
                 .as_ref()
                 .map(|s| s.calibration)
                 .unwrap_or_default(),
+            domain: world.bounds,
         };
         let localizer = crate::localize::create_configured(loc, &params, scenario.seed, &setup)
             .map_err(|e| bad("localization", e.to_string()))?;

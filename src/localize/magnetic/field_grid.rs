@@ -189,6 +189,17 @@ impl FieldGrid {
         self.step
     }
 
+    /// The box of the cells (edges, not centres), m.
+    pub fn extent(&self) -> crate::shapes::Bounds {
+        let h = 0.5 * self.step;
+        crate::shapes::Bounds {
+            min_x: self.origin.0 - h,
+            min_y: self.origin.1 - h,
+            max_x: self.origin.0 + (self.width.max(1) - 1) as f64 * self.step + h,
+            max_y: self.origin.1 + (self.height.max(1) - 1) as f64 * self.step + h,
+        }
+    }
+
     /// What a point off the map is given: the map's mean, and the spread of
     /// its means plus its largest variance.
     pub fn prior(&self) -> FieldAt {
