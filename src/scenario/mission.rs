@@ -128,6 +128,10 @@ pub struct MissionReport {
     /// The online map, if the scenario has `[mapping]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mapping: Option<MappingReport>,
+    /// The map a SLAM localizer ends with, against the true field on the
+    /// world's free cells.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub learned_map: Option<crate::magmap::evaluate::Score>,
     /// Odometry against the truth over time.
     pub odometry: OdometryDrift,
     /// Each obstacle stop and the braking after it.
@@ -173,6 +177,7 @@ pub struct Mission {
     map: Option<OnlineMap>,
     drive: DriveMetrics,
     lock: super::lock::LockTracker,
+    learned_map_out: Option<std::path::PathBuf>,
 }
 
 impl Mission {
@@ -268,6 +273,11 @@ impl Mission {
         Ok(Mission {
             drive: DriveMetrics::new(start, initial),
             lock: super::lock::LockTracker::new(super::lock::LOCK_RADIUS),
+            learned_map_out: loc
+                .slam
+                .as_ref()
+                .and_then(|s| s.map_out.as_ref())
+                .map(|p| base.join(p)),
             frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
             last_reading: None,
             last_odom: None,
@@ -564,6 +574,35 @@ impl Mission {
         (n > 0).then(|| self.localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64)
     }
 
+    /// The localizer's learned map on the world's free cells, written to
+    /// `[localization.slam] map_out` if set, scored on the true field.
+    fn learned_map(&self, world: &World) -> Result<Option<crate::magmap::evaluate::Score>> {
+        use crate::magmap::evaluate;
+        let (points, _) = evaluate::free_cells(world)?;
+        let Some(pred) = self.localizer.learned_map(&points) else {
+            return Ok(None);
+        };
+        if let Some(path) = &self.learned_map_out {
+            crate::magmap::map_file::write_map(path, &points, &pred)?;
+        }
+        // Scored where the map has seen the field: the cells whose RMS σ is
+        // at most half the largest (the prior's, far from the route).
+        let rms = |v: &nalgebra::Vector3<f64>| (v.sum() / 3.0).sqrt();
+        let largest = pred.variance.iter().map(rms).fold(0.0, f64::max);
+        let (seen, mean): (Vec<_>, Vec<_>) = points
+            .iter()
+            .zip(pred.mean.iter().zip(&pred.variance))
+            .filter(|(_, (_, v))| rms(v) <= 0.5 * largest)
+            .map(|(p, (m, _))| (*p, *m))
+            .unzip();
+        let truth = evaluate::true_field(world, &seen, self.sensor_height);
+        Ok(Some(evaluate::score(
+            "the true field on the free cells the map has seen (RMS σ at most half its largest)",
+            &mean,
+            &evaluate::complete(&truth),
+        )))
+    }
+
     /// Records the clearance measured now, m.
     pub fn clearance(&mut self, clearance: f64) {
         self.min_clearance = self.min_clearance.min(clearance);
@@ -604,6 +643,7 @@ impl Mission {
             Some(map) => Some(map.report(world, self.sensor_height)?),
             None => None,
         };
+        let learned_map = self.learned_map(world)?;
         Ok(MissionReport {
             goals: self.results,
             localization: LocalizationStats {
@@ -631,6 +671,7 @@ impl Mission {
             readings: self.readings,
             survey: self.survey.as_ref().map(|s| s.report()),
             mapping,
+            learned_map,
             odometry: self.drive.drift(),
             braking: self.drive.braking().to_vec(),
         })

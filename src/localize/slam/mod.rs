@@ -60,6 +60,9 @@ pub struct SlamParams {
     pub update_min_a: f64,
     /// The correction applied to every raw reading; unset: the survey's.
     pub calibration: Option<Calibration>,
+    /// Write the map the run ends with here (CSV as `navtwin magmap --out`,
+    /// on the world's free cells; relative to the scenario file).
+    pub map_out: Option<String>,
 }
 
 impl Default for SlamParams {
@@ -79,6 +82,7 @@ impl Default for SlamParams {
             update_min_d: 0.05,
             update_min_a: 0.1,
             calibration: None,
+            map_out: None,
         }
     }
 }

@@ -1,0 +1,64 @@
+//! Magnetic SLAM without a prior map: tours of the apartment on the strong
+//! floor with worn odometry, localized and mapped by the EKF over the pose
+//! and the curl-free map's weights.
+
+mod common;
+
+use navtwin::scenario::{Scenario, runner};
+
+#[test]
+fn slam_on_a_150_m_route_with_loops_beats_dead_reckoning_by_three_quarters() {
+    let dir = common::temp_dir("magslam");
+    let map_out = dir.join("slam_map.csv");
+    let text = format!(
+        r#"
+world = "../worlds/apartment_strong_floor.toml"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = 2
+duration = 1300.0
+[localization]
+method = "magnetic-slam"
+[localization.slam]
+basis = 300
+sigma_f = 3.9
+map_out = "{}"
+[localization.slam.calibration]
+offset_ut = [-1.4775, 0.8166, 0.0]
+gain = [1.0021, 0.9979, 1.0]
+[sensors.odometry]
+wear = "worn"
+[follower.rotate_then_drive]
+speed = 0.2
+{}"#,
+        map_out.display(),
+        common::tour_goals(13)
+    );
+    let path = common::root().join("scenarios/slam_tour.toml");
+    let scenario = Scenario::from_text(&path, &text).expect("parses");
+    let r = runner::run(&scenario, None).expect("runs");
+    let m = r.mission.as_ref().unwrap();
+    let drift = &m.odometry.every_10s_m;
+    let dead = (drift.iter().map(|e| e * e).sum::<f64>() / drift.len() as f64).sqrt();
+    let l = &m.localization;
+    eprintln!(
+        "{:.1} m: SLAM RMSE {:.3} m (max {:.3}), dead reckoning RMSE {dead:.3} m (max {:.3}), {} updates at {:.2} ms",
+        r.distance_m,
+        l.rmse_m,
+        l.max_m,
+        m.odometry.max_m,
+        l.filter_updates,
+        r.timing.filter_update_ms.unwrap_or(0.0)
+    );
+    assert!(r.distance_m >= 150.0, "{}", r.distance_m);
+    assert!(l.rmse_m <= 0.25, "{}", l.rmse_m);
+    assert!(l.rmse_m <= 0.25 * dead, "{} vs {dead}", l.rmse_m);
+    // It learned a map: better than the field's mean on the free cells.
+    let score = m.learned_map.as_ref().expect("a learned map");
+    eprintln!("learned map MSE {:?} against variance {:?}", score.mse, score.variance);
+    for c in 0..3 {
+        assert!(score.mse[c].unwrap() < score.variance[c].unwrap(), "{score:?}");
+    }
+    let text = std::fs::read_to_string(&map_out).expect("map written");
+    assert!(text.starts_with(navtwin::magmap::map_file::MAP_COLUMNS));
+    assert!(text.lines().count() > 1000);
+}
