@@ -436,7 +436,12 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         config.slam = Some(s);
     } else {
         let mut magnetic = MagneticParams {
-            map: args.map.as_deref().unwrap_or(std::path::Path::new("")).to_string_lossy().into_owned(),
+            map: args
+                .map
+                .as_deref()
+                .unwrap_or(std::path::Path::new(""))
+                .to_string_lossy()
+                .into_owned(),
             magnitude_only: args.magnitude_only,
             ..MagneticParams::default()
         };

@@ -54,9 +54,15 @@ speed = 0.2
     assert!(l.rmse_m <= 0.25 * dead, "{} vs {dead}", l.rmse_m);
     // It learned a map: better than the field's mean on the free cells.
     let score = m.learned_map.as_ref().expect("a learned map");
-    eprintln!("learned map MSE {:?} against variance {:?}", score.mse, score.variance);
+    eprintln!(
+        "learned map MSE {:?} against variance {:?}",
+        score.mse, score.variance
+    );
     for c in 0..3 {
-        assert!(score.mse[c].unwrap() < score.variance[c].unwrap(), "{score:?}");
+        assert!(
+            score.mse[c].unwrap() < score.variance[c].unwrap(),
+            "{score:?}"
+        );
     }
     let text = std::fs::read_to_string(&map_out).expect("map written");
     assert!(text.starts_with(navtwin::magmap::map_file::MAP_COLUMNS));

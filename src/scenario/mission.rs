@@ -178,7 +178,12 @@ pub struct Mission {
     drive: DriveMetrics,
     lock: super::lock::LockTracker,
     learned_map_out: Option<std::path::PathBuf>,
+    field_cells: Option<crate::plan::OccupancyGrid>,
+    shared: Option<(u64, f64)>,
 }
+
+/// Simulated seconds between online maps handed to the localizer.
+const SHARE_EVERY: f64 = 60.0;
 
 impl Mission {
     /// Prepares the navigator for `scenario` on `world` from `start`.
@@ -249,6 +254,7 @@ impl Mission {
         };
         let localizer = crate::localize::create_configured(loc, &params, scenario.seed, &setup)
             .map_err(|e| bad("localization", e.to_string()))?;
+        let field_cells = localizer.wants_online_map().then(|| map.clone());
         let pending = nav
             .goals
             .iter()
@@ -273,6 +279,8 @@ impl Mission {
         Ok(Mission {
             drive: DriveMetrics::new(start, initial),
             lock: super::lock::LockTracker::new(super::lock::LOCK_RADIUS),
+            field_cells,
+            shared: None,
             learned_map_out: loc
                 .slam
                 .as_ref()
@@ -467,6 +475,7 @@ impl Mission {
         if let Some(map) = self.map.as_mut() {
             map.tick(now.seconds())?;
         }
+        self.share_online_map(now.seconds());
         let scan = self.scan.take();
         if let Some(survey) = self.survey.as_mut()
             && let Some(cmd) = survey.update(now, &self.estimate, scan.as_ref(), self.scan_mount)
@@ -572,6 +581,28 @@ impl Mission {
     pub fn filter_update_ms(&self) -> Option<f64> {
         let n = self.localizer.filter_updates();
         (n > 0).then(|| self.localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64)
+    }
+
+    /// Hands a new solve of the online map to a localizer that reads it, as
+    /// a grid on every other free cell of the raw map (0.1 m, fine for the
+    /// field's 0.3 m scales), at most every [`SHARE_EVERY`] seconds (a
+    /// grid's variance costs O(m²) a cell).
+    fn share_online_map(&mut self, now: f64) {
+        let (Some(cells), Some((model, version))) = (
+            self.field_cells.as_ref(),
+            self.map.as_ref().and_then(|m| m.current()),
+        ) else {
+            return;
+        };
+        let due = self
+            .shared
+            .is_none_or(|(v, t)| v != version && now >= t + SHARE_EVERY);
+        if due {
+            let grid =
+                crate::localize::magnetic::field_grid::FieldGrid::from_model(model, cells, 2);
+            self.localizer.set_field_map(grid);
+            self.shared = Some((version, now));
+        }
     }
 
     /// The localizer's learned map on the world's free cells, written to

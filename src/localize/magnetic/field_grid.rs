@@ -92,11 +92,17 @@ impl FieldGrid {
             .map_err(|(line, msg)| bad(format!("line {}, columns x, y", line + 2), msg))
     }
 
-    /// The map of `model` predicted at the free cells of `grid` (one batch).
-    pub fn from_model(model: &dyn FieldModel, grid: &OccupancyGrid) -> FieldGrid {
+    /// The map of `model` predicted in one batch at the free cells of
+    /// `grid` whose column and row are multiples of `stride` (a lattice of
+    /// `stride` cells: the variance costs O(m²) a point).
+    pub fn from_model(model: &dyn FieldModel, grid: &OccupancyGrid, stride: usize) -> FieldGrid {
+        let stride = stride.max(1);
         let mut points = Vec::new();
         for i in 0..grid.len() {
-            if let Some(c) = grid.cell_at(i).filter(|c| grid.is_traversable(*c)) {
+            if let Some(c) = grid
+                .cell_at(i)
+                .filter(|c| c.x % stride == 0 && c.y % stride == 0 && grid.is_traversable(*c))
+            {
                 let (x, y) = grid.cell_center(c);
                 points.push(Vector2::new(x, y));
             }
@@ -111,9 +117,9 @@ impl FieldGrid {
                 var: [v.x, v.y, v.z],
             })
             .collect();
+        let step = grid.resolution() * stride as f64;
         // The grid's own cells: on the lattice by construction.
-        Self::from_points(&points, &values, grid.resolution())
-            .unwrap_or_else(|_| Self::empty(grid.resolution()))
+        Self::from_points(&points, &values, step).unwrap_or_else(|_| Self::empty(step))
     }
 
     fn empty(step: f64) -> FieldGrid {

@@ -123,7 +123,8 @@ impl SlamParams {
             }
         }
         if let Some(c) = &self.calibration {
-            c.check().map_err(|(f, m)| (format!("calibration.{f}"), m))?;
+            c.check()
+                .map_err(|(f, m)| (format!("calibration.{f}"), m))?;
         }
         Ok(())
     }
