@@ -11,12 +11,12 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Vector2, Vector3};
+use navtwin::localize::AmclParams;
 use navtwin::localize::amcl::{Amcl, Step};
 use navtwin::localize::magnetic::field_grid::{FieldAt, FieldGrid, FieldLookup, ModelLookup};
 use navtwin::localize::magnetic::likelihood::FieldLikelihood;
 use navtwin::localize::magnetic::sensor::FieldSensor;
 use navtwin::localize::slam::ekf::FieldSlam;
-use navtwin::localize::AmclParams;
 use navtwin::magmap::Sample;
 use navtwin::magmap::basis::LaplaceBasis;
 use navtwin::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
@@ -42,8 +42,8 @@ const MOUNT: Mount = Mount {
 /// a curl-free model on it (fixed hyperparameters, m = 1000) and its grid.
 fn map() -> (World, CurlFreeGp, FieldGrid) {
     let root = env!("CARGO_MANIFEST_DIR");
-    let world = World::load(&Path::new(root).join("worlds/apartment_strong_floor.toml"))
-        .expect("world");
+    let world =
+        World::load(&Path::new(root).join("worlds/apartment_strong_floor.toml")).expect("world");
     let b = world.bounds;
     let mut samples = Vec::new();
     let mut y = b.min_y + 0.15;

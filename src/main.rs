@@ -210,6 +210,14 @@ struct MagmapArgs {
     /// millimetres apart share one pose error; see the README).
     #[arg(long, default_value_t = navtwin::magmap::thin::DEFAULT_SPACING, allow_hyphen_values = true)]
     spacing: f64,
+    /// σ of the readings' positions, m (the localizer's error): the noise σ is kept at or
+    /// above what it makes of the data's gradient (0: no floor; see the README).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pose_sigma: f64,
+    /// Also score the map on held-out readings: a random 20 % and unseen path segments
+    /// (two more fits).
+    #[arg(long)]
+    score: bool,
     /// Training sizes of the study, comma-separated.
     #[arg(long, value_delimiter = ',', default_values_t = navtwin::magmap::study::DEFAULT_SIZES)]
     sizes: Vec<usize>,
@@ -224,6 +232,12 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         if !args.study {
             navtwin::error::check_writable(path)?;
         }
+    }
+    if !(args.pose_sigma.is_finite() && args.pose_sigma >= 0.0) {
+        return Err(Error::Request(format!(
+            "--pose-sigma {}: must be a distance of 0 m or more",
+            args.pose_sigma
+        )));
     }
     if !(args.spacing.is_finite() && args.spacing >= 0.0) {
         return Err(Error::Request(format!(
@@ -282,6 +296,8 @@ fn magmap(args: MagmapArgs) -> Result<()> {
         seed: args.seed,
         sensor_height: height,
         spacing,
+        score: args.score,
+        pose_sigma: args.pose_sigma,
         target,
     };
     let (report, map) = evaluate::evaluate(&args.survey, &survey, &req)?;

@@ -68,6 +68,8 @@ lane_spacing = 0.25
         seed: 0,
         sensor_height: common::waffle().mag_mount.z,
         spacing: navtwin::magmap::thin::DEFAULT_SPACING,
+        score: false,
+        pose_sigma: 0.0,
         target: Target::Grid(&w),
     };
     let (_, map) = evaluate::evaluate(&survey, &run.readings, &req).expect("map fits");

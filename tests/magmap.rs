@@ -655,6 +655,7 @@ fn per_axis_models_learn_z_from_every_reading_and_xy_where_kept() {
         let spec = ModelSpec {
             kind,
             basis: Some(300),
+            noise_floor: None,
             domain: (lo, hi),
         };
         let counts = spec.counts(&readings);

@@ -77,6 +77,7 @@ fn map_of_the_apartment_is_close_to_the_true_field() {
         "--png",
         png.to_str().unwrap(),
         "--json",
+        "--score",
     ]);
     let report = json(&out);
     let rows = map_rows(&map);
@@ -124,19 +125,29 @@ fn map_of_the_apartment_is_close_to_the_true_field() {
     assert!(!report["hyperparameters"].as_array().unwrap().is_empty());
     let png = std::fs::read(&png).expect("png");
     assert_eq!(&png[1..4], b"PNG");
-    // The table names both splits too.
-    let table = ok(&navtwin(&[
-        "magmap",
-        survey.to_str().unwrap(),
-        "--world",
-        "worlds/apartment.toml",
-        "--model",
-        "curl-free",
-        "--basis",
-        "400",
-    ]));
-    assert!(table.contains("random 20 % hold-out") && table.contains("unseen path segments"));
-    assert!(table.contains("true field"), "{table}");
+    // The table names both splits too; without --score there are none.
+    let table = |extra: &[&str]| {
+        let mut args = vec![
+            "magmap",
+            survey.to_str().unwrap(),
+            "--world",
+            "worlds/apartment.toml",
+            "--model",
+            "curl-free",
+            "--basis",
+            "400",
+        ];
+        args.extend_from_slice(extra);
+        ok(&navtwin(&args))
+    };
+    let scored = table(&["--score"]);
+    assert!(scored.contains("random 20 % hold-out") && scored.contains("unseen path segments"));
+    assert!(scored.contains("true field"), "{scored}");
+    let plain = table(&[]);
+    assert!(
+        !plain.contains("unseen path segments") && plain.contains("true field"),
+        "{plain}"
+    );
 }
 
 #[test]
@@ -213,6 +224,7 @@ fn thesis_mode_readings_keep_z_from_every_heading() {
             "--basis",
             "400",
             "--json",
+            "--score",
         ]))
     };
     let rr = run("reduced-rank");
@@ -464,4 +476,61 @@ fn study_skips_the_exact_models_above_their_limit() {
     );
     let csv = std::fs::read_to_string(out_dir.join("study.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2, "{csv}");
+}
+
+#[test]
+fn a_pose_sigma_sets_a_noise_floor_from_the_data_gradient() {
+    let dir = temp_dir("magmap-cli-floor");
+    let readings = small_survey();
+    let survey = write_survey(&dir, &readings);
+    let run = |sigma: &str| {
+        json(&navtwin(&[
+            "magmap",
+            survey.to_str().unwrap(),
+            "--world",
+            "worlds/apartment.toml",
+            "--model",
+            "reduced-rank",
+            "--basis",
+            "400",
+            "--pose-sigma",
+            sigma,
+            "--json",
+        ]))
+    };
+    let plain = run("0");
+    assert!(plain["noise_floor_ut"].is_null());
+    let floored = run("0.05");
+    let floor = floored["noise_floor_ut"].as_f64().expect("a floor");
+    let gradient = navtwin::magmap::evaluate::path_gradient(&readings).unwrap();
+    assert!(
+        (floor - 0.05 * gradient / 3f64.sqrt()).abs() < 1e-9,
+        "{floor}"
+    );
+    for (name, value) in floored["hyperparameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| (h[0].as_str().unwrap(), h[1].as_f64().unwrap()))
+    {
+        if name.ends_with("sigma_noise") {
+            assert!(
+                value >= floor * (1.0 - 1e-9),
+                "{name} {value} below {floor}"
+            );
+        }
+    }
+    assert!(floored["warnings"].is_array());
+    let out = navtwin(&[
+        "magmap",
+        survey.to_str().unwrap(),
+        "--world",
+        "worlds/apartment.toml",
+        "--model",
+        "joint",
+        "--pose-sigma",
+        "-1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose-sigma"));
 }

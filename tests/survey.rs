@@ -437,6 +437,7 @@ fn reduced_rank_grid_mse(world: &World, readings: &[SurveyReading]) -> ([f64; 3]
     let spec = ModelSpec {
         kind: ModelKind::ReducedRank,
         basis: None,
+        noise_floor: None,
         domain: (
             Vector2::new(b.min_x, b.min_y),
             Vector2::new(b.max_x, b.max_y),

@@ -51,6 +51,12 @@ pub struct MapRequest<'a> {
     pub sensor_height: f64,
     /// Keep one reading per this many metres of path ([`thin`]; 0 keeps all).
     pub spacing: f64,
+    /// Also refit on the two held-out splits and score them (two more fits).
+    pub score: bool,
+    /// σ of the readings' positions, m: with it the noise σ is kept at or
+    /// above what that error makes of the data's own gradient
+    /// ([`noise_floor`]); 0 for no floor.
+    pub pose_sigma: f64,
     /// Where to predict.
     pub target: Target<'a>,
 }
@@ -135,8 +141,62 @@ pub struct MapReport {
     pub hyperparameters: Vec<(String, f64)>,
     /// Errors against the world's true field on the map's points.
     pub truth: Option<Score>,
-    /// Errors on held-out readings, one per split.
+    /// Errors on held-out readings, one per split (with `--score`).
     pub held_out: Vec<HeldOut>,
+    /// Where the map does worse than predicting the plain mean.
+    pub warnings: Vec<String>,
+    /// The noise floor the fit kept to, µT (from `--pose-sigma`).
+    pub noise_floor_ut: Option<f64>,
+}
+
+/// The median change of the field vector per metre of path between
+/// consecutive complete readings 2–20 cm apart, µT/m: the data's own
+/// gradient, or `None` without such pairs.
+pub fn path_gradient(readings: &[SurveyReading]) -> Option<f64> {
+    let mut rates: Vec<f64> = Vec::new();
+    let mut last: Option<(nalgebra::Vector2<f64>, Vector3<f64>)> = None;
+    for r in readings {
+        let Some(b) = r.field() else { continue };
+        match last {
+            Some((p, f)) => {
+                let d = (r.sensor - p).norm();
+                if d >= 0.02 {
+                    if d <= 0.2 {
+                        rates.push((b - f).norm() / d);
+                    }
+                    last = Some((r.sensor, b));
+                }
+            }
+            None => last = Some((r.sensor, b)),
+        }
+    }
+    if rates.is_empty() {
+        return None;
+    }
+    rates.sort_by(f64::total_cmp);
+    Some(rates[rates.len() / 2])
+}
+
+/// The per-axis noise σ a position error of `pose_sigma` m makes of a field
+/// changing by `gradient` µT/m (a vector change, so √3 less per axis), µT.
+pub fn noise_floor(pose_sigma: f64, gradient: f64) -> f64 {
+    pose_sigma * gradient / 3f64.sqrt()
+}
+
+/// Warnings for every axis of `score` whose MSE exceeds the variance of its
+/// reference (the MSE of predicting the reference's mean).
+pub fn worse_than_mean(what: &str, score: &Score) -> Vec<String> {
+    (0..3)
+        .filter_map(|c| {
+            let (m, v) = (score.mse[c]?, score.variance[c]?);
+            (m > v).then(|| {
+                format!(
+                    "{what}: axis {} MSE {m:.3} µT² is worse than the plain mean ({v:.3} µT²): the map should not be trusted there",
+                    ["x", "y", "z"][c]
+                )
+            })
+        })
+        .collect()
 }
 
 /// A predicted map: its points and the prediction there.
@@ -320,9 +380,13 @@ pub fn evaluate(
             (kept, None, dropped, "--at points".to_string())
         }
     };
+    let floor = (req.pose_sigma > 0.0)
+        .then(|| path_gradient(&readings).map(|g| noise_floor(req.pose_sigma, g)))
+        .flatten();
     let spec = ModelSpec {
         kind: req.kind,
         basis: req.basis.or(req.kind.default_basis()),
+        noise_floor: floor,
         domain: domain(
             world,
             readings
@@ -372,15 +436,26 @@ pub fn evaluate(
             &complete(&t),
         )
     });
-    let times: Vec<f64> = readings.iter().map(|r| r.time).collect();
-    let splits = [
-        split::random_holdout(readings.len(), RANDOM_FRACTION, req.seed),
-        split::path_segments(&times, SEGMENTS.0, SEGMENTS.1),
-    ];
-    let held = splits
-        .iter()
-        .map(|s| held_out(&spec, survey, &readings, s))
-        .collect::<Result<Vec<_>>>()?;
+    let held = if req.score {
+        let times: Vec<f64> = readings.iter().map(|r| r.time).collect();
+        let splits = [
+            split::random_holdout(readings.len(), RANDOM_FRACTION, req.seed),
+            split::path_segments(&times, SEGMENTS.0, SEGMENTS.1),
+        ];
+        splits
+            .iter()
+            .map(|s| held_out(&spec, survey, &readings, s))
+            .collect::<Result<Vec<_>>>()?
+    } else {
+        Vec::new()
+    };
+    let mut warnings = Vec::new();
+    if let Some(t) = &truth {
+        warnings.extend(worse_than_mean("true field", t));
+    }
+    for h in &held {
+        warnings.extend(worse_than_mean(&h.split, &h.score));
+    }
     let (lo, hi) = spec.domain;
     let report = MapReport {
         model: req.kind.name().into(),
@@ -399,6 +474,8 @@ pub fn evaluate(
         hyperparameters: model.hyperparameters(),
         truth,
         held_out: held,
+        warnings,
+        noise_floor_ut: floor,
     };
     Ok((
         report,
@@ -475,6 +552,58 @@ impl MapReport {
             let name = format!("{} ({} test)", h.split, h.test);
             let _ = writeln!(s, "{name:<66} {}", mse_cells(&h.score));
         }
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pose::Pose2;
+
+    fn at(x: f64, b: Vector3<f64>) -> SurveyReading {
+        SurveyReading {
+            time: x,
+            pose: Pose2::new(x, 0.0, 0.0),
+            sensor: nalgebra::Vector2::new(x, 0.0),
+            bx: Some(b.x),
+            by: Some(b.y),
+            bz: b.z,
+            truth: None,
+            odom: None,
+        }
+    }
+
+    #[test]
+    fn the_path_gradient_is_the_field_change_per_metre() {
+        // 3 µT/m in x and 4 in z: 5 µT/m, readings 1 cm apart (pairs 2 cm).
+        let readings: Vec<SurveyReading> = (0..100)
+            .map(|i| {
+                let x = i as f64 * 0.01;
+                at(x, Vector3::new(20.0 + 3.0 * x, 1.0, -40.0 + 4.0 * x))
+            })
+            .collect();
+        assert!((path_gradient(&readings).unwrap() - 5.0).abs() < 1e-9);
+        assert!((noise_floor(0.03, 5.0) - 0.03 * 5.0 / 3f64.sqrt()).abs() < 1e-15);
+        assert_eq!(path_gradient(&readings[..1]), None);
+    }
+
+    #[test]
+    fn a_map_worse_than_the_mean_is_named_per_axis() {
+        let s = Score {
+            against: "t".into(),
+            points: [10; 3],
+            mse: [Some(1.0), Some(5.0), None],
+            variance: [Some(2.0), Some(4.0), Some(1.0)],
+        };
+        let w = worse_than_mean("unseen path segments", &s);
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].contains("axis y") && w[0].contains("unseen path segments"),
+            "{w:?}"
+        );
     }
 }

@@ -97,6 +97,9 @@ pub struct ModelSpec {
     /// The rectangle (min, max) the reduced-rank basis covers, metres
     /// (the models add their own margin).
     pub domain: (Vector2<f64>, Vector2<f64>),
+    /// The smallest noise σ the search may choose, µT (`None`: the models'
+    /// own floor).
+    pub noise_floor: Option<f64>,
 }
 
 /// How many readings each axis learns from.
@@ -141,7 +144,7 @@ impl ModelSpec {
                 let axis = |positions, values| AxisData { positions, values };
                 Box::new(IndividualGp::fit_axes(
                     [axis(&xy, &v[0]), axis(&xy, &v[1]), axis(&z, &vz)],
-                    &ExactOptions::default(),
+                    &self.exact(),
                 )?)
             }
             // The other per-axis model: reduced-rank.
@@ -162,17 +165,31 @@ impl ModelSpec {
         })
     }
 
+    /// A noise bound `(lo, hi)` raised to the floor.
+    fn floored(&self, (lo, hi): (f64, f64)) -> (f64, f64) {
+        let lo = self.noise_floor.map_or(lo, |f| lo.max(f));
+        (lo, hi.max(lo))
+    }
+
+    fn exact(&self) -> ExactOptions {
+        let mut opt = ExactOptions::default();
+        opt.bounds.sigma_noise = self.floored(opt.bounds.sigma_noise);
+        opt
+    }
+
     fn reduced(&self) -> ReducedOptions {
-        ReducedOptions {
+        let mut opt = ReducedOptions {
             basis: self.basis.unwrap_or(ReducedOptions::default().basis),
             ..ReducedOptions::default()
-        }
+        };
+        opt.bounds.sigma_noise = self.floored(opt.bounds.sigma_noise);
+        opt
     }
 
     /// Fits the model on complete samples (every axis at every point).
     pub fn fit_samples(&self, samples: &[Sample]) -> Result<Box<dyn FieldModel>, MagmapError> {
         let (lo, hi) = self.domain;
-        let exact = ExactOptions::default();
+        let exact = self.exact();
         Ok(match self.kind {
             ModelKind::Individual => Box::new(IndividualGp::fit(samples, &exact)?),
             ModelKind::Joint => Box::new(JointGp::fit(samples, &exact)?),
@@ -180,10 +197,11 @@ impl ModelSpec {
                 Box::new(ReducedRankGp::fit(samples, lo, hi, &self.reduced())?)
             }
             ModelKind::CurlFree => {
-                let opt = CurlFreeOptions {
+                let mut opt = CurlFreeOptions {
                     basis: self.basis.unwrap_or(CurlFreeOptions::default().basis),
                     ..CurlFreeOptions::default()
                 };
+                opt.sigma_noise = self.floored(opt.sigma_noise);
                 Box::new(CurlFreeGp::fit(samples, lo, hi, &opt)?)
             }
         })

@@ -99,6 +99,7 @@ pub fn run(survey: &Path, readings: &[SurveyReading], req: &StudyRequest) -> Res
         let spec = ModelSpec {
             kind,
             basis: req.basis.or(kind.default_basis()),
+            noise_floor: None,
             domain: evaluate::domain(Some(req.world), std::iter::empty()),
         };
         for &n in &sizes {
