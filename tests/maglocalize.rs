@@ -446,3 +446,67 @@ fn the_field_breaks_the_lidar_look_alikes_of_the_kidnapped_scenario() {
         assert!(locked[0] < 8, "{model}: LiDAR alone {}", locked[0]);
     }
 }
+
+#[test]
+fn the_robots_own_motors_and_a_moved_cabinet_at_most_double_the_error() {
+    let base = tour("apartment_strong_floor.toml", 6, 3, "");
+    let rmse = |r: &Report| localization(r).rmse_m;
+    // The motors: 1.5 µT in z and 0.6 µT in x at cruising speed (wheels at
+    // 75 % of full speed), 0.45 µT in y turning in place at full speed.
+    let f = fixture("apartment_strong_floor.toml");
+    let motors = {
+        let text = format!(
+            r#"
+world = "{}"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = 3
+duration = 600.0
+{}
+[sensors.odometry]
+wear = "worn"
+[sensors.magnetometer]
+motor_field = [0.4e-6, 0.45e-6, 1.0e-6]
+[follower.rotate_then_drive]
+speed = 0.2
+{}"#,
+            world_path("apartment_strong_floor.toml").display(),
+            magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", ""),
+            common::tour_goals(6)
+        );
+        runner::run(&scenario("motors.toml", &text), None).expect("runs")
+    };
+    // The cabinet: the map was made without it.
+    let moved = {
+        let text = format!(
+            r#"
+world = "{}"
+robot = "../robots/turtlebot3_waffle_pi.urdf"
+seed = 3
+duration = 600.0
+{}
+[sensors.odometry]
+wear = "worn"
+[follower.rotate_then_drive]
+speed = 0.2
+{}"#,
+            world_path("apartment_strong_floor_moved_cabinet.toml").display(),
+            magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", ""),
+            common::tour_goals(6)
+        );
+        runner::run(&scenario("moved.toml", &text), None).expect("runs")
+    };
+    eprintln!(
+        "RMSE undisturbed {:.3} m, motors {:.3} m, moved cabinet {:.3} m",
+        rmse(&base),
+        rmse(&motors),
+        rmse(&moved)
+    );
+    assert!(rmse(&motors) <= 2.0 * rmse(&base));
+    assert!(rmse(&moved) <= 2.0 * rmse(&base));
+    // The cabinet does change the field along the route by microtesla.
+    let with = World::load(&world_path("apartment_strong_floor_moved_cabinet.toml")).unwrap();
+    let without = World::load(&world_path("apartment_strong_floor.toml")).unwrap();
+    let at = nalgebra::Vector3::new(1.8, 1.2, 0.2);
+    let change = (with.field.at(at) - without.field.at(at)).norm() * 1e6;
+    assert!(change > 2.0, "{change} µT");
+}

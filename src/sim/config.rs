@@ -217,6 +217,11 @@ pub struct MagnetometerConfig {
     pub hard_iron: [f64; 3],
     /// Per-axis gain (soft-iron and scale errors on the diagonal).
     pub gain: [f64; 3],
+    /// The field of the left wheel's motor at the sensor, sensor frame,
+    /// tesla, at full forward wheel speed; it scales with the wheel's signed
+    /// speed (its current) and the right motor's is its mirror across x–z.
+    /// Zero by default (the thesis mounted the sensor away from the motors).
+    pub motor_field: [f64; 3],
 }
 
 impl Default for MagnetometerConfig {
@@ -227,6 +232,7 @@ impl Default for MagnetometerConfig {
             resolution: 1e-6 / 75.0,
             hard_iron: [1.5e-6, -0.8e-6, 0.6e-6],
             gain: [1.0, 1.0, 1.0],
+            motor_field: [0.0; 3],
         }
     }
 }
@@ -348,11 +354,12 @@ impl SensorConfig {
         if m.hard_iron
             .iter()
             .chain(m.gain.iter())
+            .chain(m.motor_field.iter())
             .any(|v| !v.is_finite())
         {
             return Err((
                 "sensors.magnetometer".into(),
-                "hard_iron and gain must be finite".into(),
+                "hard_iron, gain and motor_field must be finite".into(),
             ));
         }
         Ok(())

@@ -214,7 +214,11 @@ impl Simulator {
             self.outbox.push(Message::Joints(joints));
         }
         if self.mag_schedule.take_due(self.now_ns).is_some() {
-            let reading = self.magnetometer.sample(self.now_ns, &pose, &self.field);
+            let max = self.robot.params.motor.max_wheel_speed;
+            let load = self.drive.wheels.map(|w| (w.speed / max).clamp(-1.0, 1.0));
+            let reading = self
+                .magnetometer
+                .sample(self.now_ns, &pose, &self.field, load);
             self.outbox.push(Message::Mag(reading));
         }
     }
