@@ -10,6 +10,7 @@ pub mod interface; // the robot's face to the services (sim or real)
 pub mod interrupt; // SIGINT/SIGTERM as a flag long commands poll
 pub mod localize; // odometry, AMCL, fused and magnetic pose estimates from messages
 pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
+pub mod magstudy; // the magnetic-localization studies: tracking, kidnapped, fusion, SLAM
 pub mod msg; // ROS-shaped message types
 pub mod noise; // seeded named random streams
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics

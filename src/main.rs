@@ -324,7 +324,18 @@ fn magmap(args: MagmapArgs) -> Result<()> {
 struct LocalizeArgs {
     /// The readings file (CSV, the survey format; odom_x, odom_y, odom_heading for the
     /// dead reckoning).
-    readings: PathBuf,
+    #[arg(required_unless_present = "study")]
+    readings: Option<PathBuf>,
+    /// Run the magnetic-localization studies instead (tracking, kidnapped, fusion, SLAM on
+    /// three fields; run from the repository) and write CSV and figures to --out.
+    #[arg(long, requires = "out")]
+    study: bool,
+    /// The study's seeds: tracking, kidnapped, fusion, SLAM (comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = [10, 50, 8, 20])]
+    study_seeds: Vec<u64>,
+    /// Runs of the study at once.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
     /// The field map (CSV from navtwin magmap --out): what magnetic localizes on; for
     /// magnetic-slam, the box its map covers and the points it is written at.
     #[arg(long)]
@@ -372,7 +383,7 @@ struct LocalizeArgs {
     /// The magnetometer's x in base_link, m (the Waffle Pi's mag_link: −0.18).
     #[arg(long, default_value_t = -0.18, allow_hyphen_values = true)]
     mount_x: f64,
-    /// Write the track here (CSV).
+    /// Write the track here (CSV); with --study, the folder of the study's outputs.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Draw truth, dead reckoning and estimate over the map (PNG).
@@ -387,6 +398,30 @@ fn localize(args: LocalizeArgs) -> Result<()> {
     use navtwin::localize::magnetic::MagneticParams;
     use navtwin::localize::{LocalizationConfig, LocalizerKind};
     use navtwin::replay::{self, ReplayRequest};
+    if args.study {
+        let (Some(out), [tracking, kidnapped, fusion, slam]) = (&args.out, &args.study_seeds[..])
+        else {
+            return Err(Error::Request(
+                "--study needs --out and --study-seeds TRACKING,KIDNAPPED,FUSION,SLAM".into(),
+            ));
+        };
+        let seeds = navtwin::magstudy::Seeds {
+            tracking: *tracking,
+            kidnapped: *kidnapped,
+            fusion: *fusion,
+            slam: *slam,
+        };
+        let rows = navtwin::magstudy::run(std::path::Path::new("."), out, seeds, args.jobs)?;
+        say(navtwin::magstudy::table(&rows).trim_end());
+        say(&format!(
+            "wrote {}/runs.csv, tracking.png, kidnapped.png, fusion.png, slam.png, maps/",
+            out.display()
+        ));
+        return Ok(());
+    }
+    let Some(readings_path) = args.readings.clone() else {
+        return Err(Error::Request("give a readings file (or --study)".into()));
+    };
     for path in [&args.out, &args.png, &args.map_out].into_iter().flatten() {
         navtwin::error::check_writable(path)?;
     }
@@ -473,7 +508,7 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         yaw: 0.0,
     };
     let readings = navtwin::magmap::readings::read_readings(
-        &args.readings,
+        &readings_path,
         nalgebra::Vector2::new(mount.x, 0.0),
     )?;
     let req = ReplayRequest {
@@ -485,7 +520,7 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         seed: args.seed,
         domain: map.as_ref().map(|m| m.extent()),
     };
-    let (report, rows, localizer) = replay::replay(&args.readings, &readings, &req)?;
+    let (report, rows, localizer) = replay::replay(&readings_path, &readings, &req)?;
     if let Some(path) = &args.out {
         replay::write_track(path, &rows)?;
     }
@@ -503,8 +538,7 @@ fn localize(args: LocalizeArgs) -> Result<()> {
             (Some(p), Some(m)) => (navtwin::magmap::map_file::read_norms(p)?, m.step()),
             _ => (Vec::new(), navtwin::plan::DEFAULT_RESOLUTION),
         };
-        let title = args
-            .readings
+        let title = readings_path
             .file_stem()
             .map_or("track".into(), |s| s.to_string_lossy().into_owned());
         navtwin::viz::track_figure::draw(path, &title, &cells, step, &rows)?;

@@ -6,76 +6,33 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use navtwin::magmap::evaluate::{self, MapRequest, Target};
-use navtwin::magmap::select::ModelKind;
-use navtwin::magmap::{map_file, readings};
-use navtwin::noise::NoiseStream;
-use navtwin::plan::world_grid::world_grid;
+use navtwin::magmap::readings;
+use navtwin::magstudy::scenarios::{self, CALIBRATION, Paths, magnetic};
 use navtwin::scenario::report::Report;
 use navtwin::scenario::{Scenario, runner};
 use navtwin::world::World;
 
-/// The calibration the survey and the localizer apply (the rotate-in-place
-/// ellipse fit of scenarios/survey_lawnmower.toml).
-const CALIBRATION: &str = "offset_ut = [-1.4775, 0.8166, 0.0]\ngain = [1.0021, 0.9979, 1.0]\n";
+fn paths() -> Paths {
+    Paths {
+        root: common::root().to_path_buf(),
+    }
+}
+
+fn world_path(world: &str) -> PathBuf {
+    paths().world(world)
+}
+
+fn scenario(name: &str, text: &str) -> Scenario {
+    paths().scenario(name, text).expect("scenario parses")
+}
 
 /// A survey of `world` and the curl-free map fitted on it.
 struct Fixture {
     dir: PathBuf,
     map: PathBuf,
-}
-
-fn scenario(name: &str, text: &str) -> Scenario {
-    let path = common::root().join("scenarios").join(name);
-    Scenario::from_text(&path, text).expect("scenario parses")
-}
-
-fn world_path(world: &str) -> PathBuf {
-    common::root().join("worlds").join(world)
-}
-
-/// Surveys `world` with 0.25 m lanes (as
-/// scenarios/survey_lawnmower_strong_floor.toml) and fits its map.
-fn build_fixture(world: &str) -> Fixture {
-    let dir = common::temp_dir(&format!("maglocalize-{world}"));
-    let survey_text = format!(
-        r#"
-world = "{}"
-robot = "../robots/turtlebot3_waffle_pi.urdf"
-seed = 3
-duration = 680.0
-[localization]
-method = "amcl"
-[survey]
-mode = "lawnmower"
-speed = 0.1
-lane_spacing = 0.25
-[survey.calibration]
-{CALIBRATION}"#,
-        world_path(world).display()
-    );
-    let run = navtwin::survey::run::survey(&scenario("survey.toml", &survey_text), &mut [])
-        .expect("survey runs");
-    let survey = dir.join("survey.csv");
-    readings::write_readings(&survey, &run.readings).expect("readings written");
-    let w = World::load(&world_path(world)).expect("world");
-    let req = MapRequest {
-        kind: ModelKind::CurlFree,
-        basis: None,
-        seed: 0,
-        sensor_height: common::waffle().mag_mount.z,
-        spacing: navtwin::magmap::thin::DEFAULT_SPACING,
-        score: false,
-        pose_sigma: 0.0,
-        target: Target::Grid(&w),
-    };
-    let (_, map) = evaluate::evaluate(&survey, &run.readings, &req).expect("map fits");
-    let path = dir.join("map.csv");
-    map_file::write_map(&path, &map.points, &map.prediction).expect("map written");
-    Fixture { dir, map: path }
 }
 
 fn fixture(world: &'static str) -> &'static Fixture {
@@ -87,39 +44,22 @@ fn fixture(world: &'static str) -> &'static Fixture {
         "apartment.toml" => &OWN,
         _ => &WEAK,
     };
-    cell.get_or_init(|| build_fixture(world))
+    cell.get_or_init(|| {
+        let dir = common::temp_dir(&format!("maglocalize-{world}"));
+        let (map, _) = scenarios::field_map(&paths(), world, &dir).expect("survey and map");
+        Fixture { dir, map }
+    })
 }
 
-/// The `[localization]` sections of a magnetic run on `map`.
-fn magnetic(map: &Path, amcl: &str, extra: &str) -> String {
-    format!(
-        "[localization]\nmethod = \"magnetic\"\n[localization.amcl]\n{amcl}\n\
-         [localization.magnetic]\nmap = \"{}\"\n{extra}\n[localization.magnetic.calibration]\n{CALIBRATION}",
-        map.display()
-    )
-}
-
-/// `loops` tours of the landmarks at 0.2 m/s on worn odometry, localized by
-/// the field against `fixture`'s map.
+/// `loops` tours at 0.2 m/s on worn odometry, localized by the field
+/// against `world`'s map (its `[localization.magnetic]` lines `extra`).
 fn tour(world: &'static str, loops: usize, seed: u64, extra: &str) -> Report {
-    let f = fixture(world);
-    let text = format!(
-        r#"
-world = "{}"
-robot = "../robots/turtlebot3_waffle_pi.urdf"
-seed = {seed}
-duration = {}
-{}
-[sensors.odometry]
-wear = "worn"
-[follower.rotate_then_drive]
-speed = 0.2
-{}"#,
-        world_path(world).display(),
-        100.0 * loops as f64,
-        magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", extra),
-        common::tour_goals(loops)
+    let loc = magnetic(
+        &fixture(world).map,
+        "min_particles = 500\nmax_particles = 2000",
+        extra,
     );
+    let text = scenarios::tour(&paths(), world, loops, seed, &loc, "");
     runner::run(&scenario("tour.toml", &text), None).expect("tour runs")
 }
 
@@ -168,51 +108,12 @@ fn magnitude_only_still_beats_worn_odometry() {
     assert!(l.rmse_m < 0.25 * drift, "{} vs {drift}", l.rmse_m);
 }
 
-/// A start drawn from `seed`: a free cell the robot fits in, any heading.
-fn random_start(world: &World, seed: u64) -> (f64, f64, f64) {
-    let radius = common::waffle().footprint.circumscribed_radius() + 0.1;
-    let grid = world_grid(world, 0.05, radius).expect("grid");
-    let free: Vec<(f64, f64)> = (0..grid.len())
-        .filter_map(|i| grid.cell_at(i))
-        .filter(|c| grid.is_traversable(*c))
-        .map(|c| grid.cell_center(c))
-        .collect();
-    let mut rng = NoiseStream::new(seed, "kidnapped-start");
-    let k = (rng.uniform() * free.len() as f64) as usize;
-    let (x, y) = free[k.min(free.len() - 1)];
-    (x, y, (rng.uniform() * 2.0 - 1.0) * std::f64::consts::PI)
-}
-
-/// A kidnapped robot: 20,000 particles over the map's surveyed cells, any
-/// heading; it random-walks on worn odometry for `seconds`.
+/// A kidnapped robot with unknown heading on `world`'s map, from a start
+/// drawn from `seed`, random-walking for `seconds`.
 fn kidnapped(world: &'static str, seed: u64, seconds: f64) -> Report {
-    let f = fixture(world);
     let w = World::load(&world_path(world)).expect("world");
-    let (x, y, yaw) = random_start(&w, seed);
-    let text = format!(
-        r#"
-world = "{}"
-robot = "../robots/turtlebot3_waffle_pi.urdf"
-seed = {seed}
-duration = {seconds}
-[start]
-x = {x}
-y = {y}
-yaw = {yaw}
-{}
-[sensors.odometry]
-wear = "worn"
-[survey]
-mode = "random_walk"
-speed = 0.2
-"#,
-        world_path(world).display(),
-        magnetic(
-            &f.map,
-            "global_localization = true\nmin_particles = 500\nmax_particles = 20000",
-            ""
-        ),
-    );
+    let start = scenarios::random_start(&paths(), &w, seed).expect("a start");
+    let text = scenarios::kidnapped(&paths(), world, &fixture(world).map, start, seed, seconds);
     runner::run(&scenario("kidnapped.toml", &text), None).expect("kidnapped runs")
 }
 
@@ -397,26 +298,12 @@ speed = 0.2
     );
 }
 
-/// The shipped kidnapped scenario (global start, a turn in place, then to
-/// the desk) with 3,000 particles, the laser model `laser_model`, and the
-/// field fused when `fused`.
+/// The shipped kidnapped scenario with 3,000 particles, fused with the
+/// apartment's own field map when `fused`.
 fn kidnapped_amcl(seed: u64, laser_model: &str, fused: bool) -> Report {
-    let path = common::root().join("scenarios/kidnapped_global_amcl.toml");
-    let mut text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("seed = 31", &format!("seed = {seed}"))
-        .replace(
-            "max_particles = 10000",
-            &format!("max_particles = 3000\nlaser_model_type = \"{laser_model}\""),
-        );
-    if fused {
-        let map = &fixture("apartment.toml").map;
-        text.push_str(&format!(
-            "\n[localization.magnetic]\nmap = \"{}\"\n[localization.magnetic.calibration]\n{CALIBRATION}",
-            map.display()
-        ));
-    }
-    runner::run(&Scenario::from_text(&path, &text).unwrap(), None).expect("runs")
+    let map = fused.then(|| fixture("apartment.toml").map.as_path());
+    let s = scenarios::kidnapped_amcl(&paths(), seed, laser_model, map).expect("parses");
+    runner::run(&s, None).expect("runs")
 }
 
 #[test]
@@ -453,48 +340,19 @@ fn the_robots_own_motors_and_a_moved_cabinet_at_most_double_the_error() {
     let rmse = |r: &Report| localization(r).rmse_m;
     // The motors: 1.5 µT in z and 0.6 µT in x at cruising speed (wheels at
     // 75 % of full speed), 0.45 µT in y turning in place at full speed.
-    let f = fixture("apartment_strong_floor.toml");
-    let motors = {
-        let text = format!(
-            r#"
-world = "{}"
-robot = "../robots/turtlebot3_waffle_pi.urdf"
-seed = 3
-duration = 600.0
-{}
-[sensors.odometry]
-wear = "worn"
-[sensors.magnetometer]
-motor_field = [0.4e-6, 0.45e-6, 1.0e-6]
-[follower.rotate_then_drive]
-speed = 0.2
-{}"#,
-            world_path("apartment_strong_floor.toml").display(),
-            magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", ""),
-            common::tour_goals(6)
-        );
-        runner::run(&scenario("motors.toml", &text), None).expect("runs")
-    };
+    let loc = magnetic(
+        &fixture("apartment_strong_floor.toml").map,
+        "min_particles = 500\nmax_particles = 2000",
+        "",
+    );
+    let p = paths();
+    let motor = "[sensors.magnetometer]\nmotor_field = [0.4e-6, 0.45e-6, 1.0e-6]";
+    let text = scenarios::tour(&p, "apartment_strong_floor.toml", 6, 3, &loc, motor);
+    let motors = runner::run(&scenario("motors.toml", &text), None).expect("runs");
     // The cabinet: the map was made without it.
-    let moved = {
-        let text = format!(
-            r#"
-world = "{}"
-robot = "../robots/turtlebot3_waffle_pi.urdf"
-seed = 3
-duration = 600.0
-{}
-[sensors.odometry]
-wear = "worn"
-[follower.rotate_then_drive]
-speed = 0.2
-{}"#,
-            world_path("apartment_strong_floor_moved_cabinet.toml").display(),
-            magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", ""),
-            common::tour_goals(6)
-        );
-        runner::run(&scenario("moved.toml", &text), None).expect("runs")
-    };
+    let world = "apartment_strong_floor_moved_cabinet.toml";
+    let text = scenarios::tour(&p, world, 6, 3, &loc, "");
+    let moved = runner::run(&scenario("moved.toml", &text), None).expect("runs");
     eprintln!(
         "RMSE undisturbed {:.3} m, motors {:.3} m, moved cabinet {:.3} m",
         rmse(&base),

@@ -31,7 +31,7 @@ wear = "worn"
 speed = 0.2
 {}"#,
         map_out.display(),
-        common::tour_goals(13)
+        navtwin::magstudy::scenarios::tour_goals(13)
     );
     let path = common::root().join("scenarios/slam_tour.toml");
     let scenario = Scenario::from_text(&path, &text).expect("parses");

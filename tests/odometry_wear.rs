@@ -21,7 +21,7 @@ wear = "{wear}"
 [follower.rotate_then_drive]
 speed = 0.2
 {}"#,
-        common::tour_goals(20)
+        navtwin::magstudy::scenarios::tour_goals(20)
     );
     let path = common::root().join("scenarios/worn_tour.toml");
     let scenario = Scenario::from_text(&path, &text).expect("scenario parses");

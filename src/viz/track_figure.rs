@@ -11,6 +11,9 @@ use super::figure::{draw_error, draw_legend, extent_chart, labelled_line, render
 use crate::error::Result;
 use crate::replay::TrackRow;
 
+/// Picks one trajectory's point out of a track row.
+type Pick = fn(&TrackRow) -> Option<(f64, f64)>;
+
 /// Draws `rows` over the map cells `(x, y, |B|)` (cell size `step`, m) into `path`.
 pub fn draw(
     path: &Path,
@@ -63,7 +66,7 @@ pub fn draw(
                 )
             }))
             .map_err(err)?;
-        let lines: [(&str, fn(&TrackRow) -> Option<(f64, f64)>); 3] = [
+        let lines: [(&str, Pick); 3] = [
             ("truth", |r| r.truth.map(|t| (t.x, t.y))),
             ("dead reckoning", |r| {
                 Some((r.dead_reckoning.x, r.dead_reckoning.y))

@@ -86,21 +86,3 @@ pub fn navtwin(args: &[&str]) -> std::process::Output {
         .output()
         .expect("navtwin runs")
 }
-
-/// The landmarks of one counter-clockwise loop of the apartment (about
-/// 10 m): living room, through the bedroom opening, the bedroom and
-/// kitchen, back through the kitchen opening.
-pub const TOUR: [&str; 7] = [
-    "desk", "window", "shelf", "bed", "table", "kitchen", "station",
-];
-
-/// `loops` tours of the landmarks as `[[goals]]` entries.
-pub fn tour_goals(loops: usize) -> String {
-    let mut s = String::new();
-    for _ in 0..loops {
-        for to in TOUR {
-            s.push_str(&format!("[[goals]]\nto = \"{to}\"\n"));
-        }
-    }
-    s
-}

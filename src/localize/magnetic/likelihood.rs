@@ -78,9 +78,9 @@ impl FieldLikelihood {
                 reading.z,
             ];
             let mut ll = 0.0;
-            for k in 0..3 {
-                let var = f.var[k] + self.sigma2;
-                let d = b[k] - f.mean[k];
+            for ((&bk, &mean), &var) in b.iter().zip(&f.mean).zip(&f.var) {
+                let var = var + self.sigma2;
+                let d = bk - mean;
                 ll -= 0.5 * (d * d / var + var.ln());
             }
             out.push(ll);

@@ -109,12 +109,12 @@ impl FieldSlam {
     /// Puts the robot at `pose` with variances `var`, independent of the map.
     pub fn set_pose(&mut self, pose: Pose2, var: [f64; 3]) {
         let n = self.len();
-        for i in 0..3 {
+        for (i, v) in var.iter().enumerate() {
             for j in 0..n {
                 self.cov[(i, j)] = 0.0;
                 self.cov[(j, i)] = 0.0;
             }
-            self.cov[(i, i)] = var[i];
+            self.cov[(i, i)] = *v;
         }
         self.state[0] = pose.x;
         self.state[1] = pose.y;
@@ -232,10 +232,10 @@ impl FieldSlam {
         let (hz0, _) = self.split();
         let m = self.basis.len();
         self.ht.fill(0.0);
-        for r in 0..3 {
-            self.ht[(0, r)] = dh_dp[r][0];
-            self.ht[(1, r)] = dh_dp[r][1];
-            self.ht[(2, r)] = dh_dp[r][0] * dp_dth[0] + dh_dp[r][1] * dp_dth[1];
+        for (r, d) in dh_dp.iter().enumerate() {
+            self.ht[(0, r)] = d[0];
+            self.ht[(1, r)] = d[1];
+            self.ht[(2, r)] = d[0] * dp_dth[0] + d[1] * dp_dth[1];
         }
         // The rotation's own derivative by θ: ∂(Rᵀ b)/∂ψ = (h_y, −h_x, 0).
         self.ht[(2, 0)] += h.y;
