@@ -368,3 +368,44 @@ fn the_robots_own_motors_and_a_moved_cabinet_at_most_double_the_error() {
     let change = (with.field.at(at) - without.field.at(at)).norm() * 1e6;
     assert!(change > 2.0, "{change} µT");
 }
+
+#[test]
+fn an_online_model_becomes_a_grid_on_every_other_free_cell() {
+    use navtwin::localize::magnetic::field_grid::FieldGrid;
+    use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
+    use navtwin::magmap::{FieldModel, Sample};
+    // A gently sloping field sampled densely over a 2 m square.
+    let field = |x: f64, y: f64| nalgebra::Vector3::new(20.0 + 2.0 * x, 1.0 - y, -45.0 + x * y);
+    let mut samples = Vec::new();
+    for i in 0..41 {
+        for j in 0..41 {
+            let (x, y) = (i as f64 * 0.05, j as f64 * 0.05);
+            samples.push(Sample {
+                position: nalgebra::Vector2::new(x, y),
+                field: field(x, y),
+            });
+        }
+    }
+    let (lo, hi) = (
+        nalgebra::Vector2::new(0.0, 0.0),
+        nalgebra::Vector2::new(2.0, 2.0),
+    );
+    let opt = ReducedOptions {
+        basis: 200,
+        ..ReducedOptions::default()
+    };
+    let model = ReducedRankGp::fit(&samples, lo, hi, &opt).expect("fits");
+    let grid = navtwin::plan::OccupancyGrid::new(40, 40, 0.05, 0.0, 0.0, 0).unwrap();
+    let map = FieldGrid::from_model(&model, &grid, 2);
+    assert!((map.step() - 0.1).abs() < 1e-12);
+    assert_eq!(map.known_cells().count(), 20 * 20);
+    let p = nalgebra::Vector2::new(0.83, 1.37);
+    let (got, want) = (map.at(p), model.predict(&[p]));
+    for c in 0..3 {
+        assert!(
+            (got.mean[c] - want.mean[0][c]).abs() < 0.05,
+            "{got:?} {want:?}"
+        );
+        assert!((got.mean[c] - field(p.x, p.y)[c]).abs() < 0.1);
+    }
+}
