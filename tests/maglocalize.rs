@@ -176,6 +176,29 @@ fn a_bad_map_file_is_named_with_its_line_and_column() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("localization.magnetic"), "{err}");
+    for (section, want) in [
+        (
+            "[localization.magnetic]\nmap = \"m.csv\"\nsigma_ut = -1.0\n",
+            "localization.magnetic.sigma_ut",
+        ),
+        (
+            "[localization.slam]\nsigma_f = nan\n",
+            "localization.slam.sigma_f",
+        ),
+        (
+            "[localization.slam]\nbasis = 5\n",
+            "localization.slam.basis",
+        ),
+    ] {
+        let text = format!(
+            "world = \"{}\"\nrobot = \"../robots/turtlebot3_waffle_pi.urdf\"\nduration = 1.0\n[localization]\nmethod = \"magnetic-slam\"\n{section}",
+            world_path("apartment.toml").display()
+        );
+        let err = Scenario::from_text(&common::root().join("scenarios/x.toml"), &text)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("x.toml") && err.contains(want), "{err}");
+    }
 }
 
 #[test]

@@ -49,12 +49,15 @@ fn round_trip_keeps_every_value() {
     let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(
         text.lines().next().unwrap(),
-        "time,x,y,heading,sensor_x,sensor_y,bx,by,bz,true_x,true_y,true_heading,true_sensor_x,true_sensor_y"
+        "time,x,y,heading,sensor_x,sensor_y,bx,by,bz,true_x,true_y,true_heading,true_sensor_x,true_sensor_y,odom_x,odom_y,odom_heading"
     );
     assert!(!dir.join("survey.csv.partial").exists());
     // A different mount on reading: the file's sensor columns win.
     let back = read_readings(&path, Vector2::new(0.5, 0.5)).expect("read");
     assert_eq!(back, readings);
+    // Row 3 (i = 2) has no odometry: its three cells are empty.
+    assert!(text.lines().nth(3).unwrap().ends_with(",,,"));
+    assert!(back[2].odom.is_none() && back[3].odom.is_some());
     // Row 1 (i = 1) keeps z only: its x and y cells are empty.
     assert!(text.lines().nth(2).unwrap().contains(",,,-42.")); // bx, by empty
     assert!(back[1].sample().is_none() && back[0].sample().is_some());
@@ -125,6 +128,11 @@ fn bad_input_names_the_file_line_and_column() {
             "half_truth.csv",
             "x,y,heading,bx,by,bz,true_x,true_y,true_heading\n0,0,0,1,2,3,1,,\n",
             "line 2, column true_x: true_x, true_y and true_heading must be all given",
+        ),
+        (
+            "half_odom.csv",
+            "x,y,heading,bx,by,bz,odom_x,odom_y,odom_heading\n0,0,0,1,2,3,0.1,0.2,\n",
+            "line 2, column odom_x: odom_x, odom_y and odom_heading must be all given",
         ),
         (
             "half_sensor.csv",

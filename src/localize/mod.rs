@@ -177,6 +177,9 @@ impl LocalizationConfig {
         self.amcl
             .check()
             .map_err(|(f, m)| (format!("amcl.{f}"), m))?;
+        if let Some(s) = &self.slam {
+            s.check().map_err(|(f, m)| (format!("slam.{f}"), m))?;
+        }
         match (&self.magnetic, self.method) {
             (Some(m), _) => m.check().map_err(|(f, msg)| (format!("magnetic.{f}"), msg)),
             (None, LocalizerKind::Magnetic) => Err((
