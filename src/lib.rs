@@ -3,11 +3,13 @@
 //!
 //! The crate map, one line a module:
 
+pub mod bridge; // the rosbridge v2 server: protocol, hub, rosapi, WebSocket side
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
 pub mod error; // one error type naming the file and field
 pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)
 pub mod interface; // the robot's face to the services (sim or real)
 pub mod interrupt; // SIGINT/SIGTERM as a flag long commands poll
+pub mod live; // navtwin serve: a run paced to the wall clock, on the network
 pub mod localize; // odometry, AMCL and fused pose estimates from messages
 pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
 pub mod msg; // ROS-shaped message types
@@ -15,6 +17,7 @@ pub mod noise; // seeded named random streams
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
+pub mod rosmsg; // the one message layer: vendored definitions, JSON and CDR codecs
 pub mod scenario; // scenario files, the headless runner, reports and CSV logs
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
 pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock

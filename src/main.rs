@@ -55,7 +55,16 @@ enum Command {
         /// Stream the run to a running Rerun viewer (default address if no URL).
         #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
         connect: Option<String>,
+        /// Apply the inputs a served run recorded (serve --record-inputs) at their times.
+        #[arg(long)]
+        inputs: Option<PathBuf>,
+        /// Override the scenario's duration, simulated seconds.
+        #[arg(long)]
+        duration: Option<f64>,
     },
+    /// Run a scenario live, paced to the wall clock, as a TurtleBot3 on a
+    /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it).
+    Serve(ServeArgs),
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
     /// Export a world's planning grid as a ROS map_server map (.yaml + .pgm).
@@ -80,6 +89,196 @@ enum Command {
         /// The URDF file (its parameters file sits beside it).
         urdf: PathBuf,
     },
+}
+
+/// `navtwin serve`.
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// The rosbridge port (0: any free port, printed when ready).
+    #[arg(long, default_value_t = 9090)]
+    port: u16,
+    /// The address to listen on (loopback by default; 0.0.0.0 exposes the twin).
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
+    /// Simulated seconds per wall second, or "max" for as fast as it goes.
+    #[arg(long, default_value = "1")]
+    speed: String,
+    /// Stop after this many simulated seconds (default: at Ctrl-C).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// ros2 (sec/nanosec, pkg/msg/Type) or ros1 (secs/nsecs, seq, pkg/Type).
+    #[arg(long, default_value = "ros2")]
+    ros_flavor: String,
+    /// Prefix every topic, service and frame (e.g. tb3_0).
+    #[arg(long)]
+    namespace: Option<String>,
+    /// /cmd_vel is geometry_msgs/TwistStamped (as on Jazzy and later).
+    #[arg(long)]
+    stamped_cmd_vel: bool,
+    /// Messages a client may have waiting before its oldest are dropped.
+    #[arg(long, default_value_t = navtwin::bridge::queue::DEFAULT_CAPACITY)]
+    queue: usize,
+    /// Record what clients do (JSON lines) for `navtwin run --inputs`.
+    #[arg(long)]
+    record_inputs: Option<PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the JSON report (of the run since its last reset) here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write the message streams as CSV files into this directory.
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Draw the run summary as PNG at the end.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Save a Rerun recording of the run to this .rrd file.
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+    /// Start a Rerun viewer (`rerun` on PATH) and stream the run to it.
+    #[arg(long)]
+    spawn: bool,
+    /// Stream the run to a running Rerun viewer (default address if no URL).
+    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
+    connect: Option<String>,
+}
+
+impl ServeArgs {
+    fn options(&self) -> Result<navtwin::live::ServeOptions> {
+        let speed = match self.speed.as_str() {
+            "max" => None,
+            s => Some(
+                s.parse::<f64>()
+                    .ok()
+                    .filter(|k| k.is_finite() && *k > 0.0 && *k <= 10_000.0)
+                    .ok_or_else(|| {
+                        Error::Request(format!("--speed {s}: a factor in (0, 10000] or \"max\""))
+                    })?,
+            ),
+        };
+        if let Some(d) = self.duration
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(Error::Request(format!(
+                "--duration {d}: simulated seconds, more than 0"
+            )));
+        }
+        let flavor = navtwin::rosmsg::Flavor::parse(&self.ros_flavor).ok_or_else(|| {
+            Error::Request(format!("--ros-flavor {}: ros1 or ros2", self.ros_flavor))
+        })?;
+        if self.queue == 0 {
+            return Err(Error::Request("--queue 0: at least one message".into()));
+        }
+        Ok(navtwin::live::ServeOptions {
+            bind: std::net::SocketAddr::new(self.bind, self.port),
+            speed,
+            duration: self.duration,
+            flavor,
+            namespace: self.namespace.clone(),
+            stamped_cmd_vel: self.stamped_cmd_vel,
+            record_inputs: self.record_inputs.clone(),
+            queue_capacity: self.queue,
+        })
+    }
+}
+
+fn serve(args: ServeArgs) -> Result<Outcome> {
+    let options = args.options()?;
+    let viewer = Destinations {
+        rrd: args.rrd.clone(),
+        spawn: args.spawn,
+        connect: args.connect.clone(),
+    };
+    viewer.check()?;
+    for path in [&args.png, &args.report, &args.record_inputs]
+        .into_iter()
+        .flatten()
+    {
+        navtwin::error::check_writable(path)?;
+    }
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let ready = |r: &navtwin::live::Ready| {
+        let list = |items: &[(String, String)]| {
+            items
+                .iter()
+                .map(|(n, t)| format!("{n} ({t})"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        say(&format!(
+            "navtwin serve: {} on {} (rosbridge v2, {}, speed {})",
+            scenario.name, r.url, args.ros_flavor, args.speed
+        ));
+        say(&format!("  publishes  {}", list(&r.published)));
+        say(&format!("  subscribes {}", list(&r.subscribed)));
+        say(&format!("  services   {}", list(&r.services)));
+        say("  Ctrl-C to stop");
+    };
+    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+        runner::with_track(args.log.as_deref(), others, |observers| {
+            navtwin::live::serve(&scenario, &options, observers, ready)
+        })
+    };
+    let (served, recording) = if viewer.any() {
+        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| body(&mut [recorder]))?
+    } else {
+        body(&mut [])?
+    };
+    let passed = present(
+        &scenario,
+        &served.report,
+        &recording,
+        args.png.as_deref(),
+        viewer.rrd.as_deref(),
+        args.report.as_deref(),
+    )?;
+    Ok(if served.signal.is_some() || passed {
+        Outcome::Passed
+    } else {
+        Outcome::Failed
+    })
+}
+
+/// Prints a run's summary and verdict and writes its figure, recording
+/// summary and report; returns whether its expectations held.
+fn present(
+    scenario: &Scenario,
+    outcome: &navtwin::scenario::report::Report,
+    recording: &navtwin::scenario::track::Recording,
+    png: Option<&std::path::Path>,
+    rrd: Option<&std::path::Path>,
+    report: Option<&std::path::Path>,
+) -> Result<bool> {
+    if let Some(path) = png {
+        let world = World::load(&scenario.world)?;
+        let grid = navtwin::plan::rasterize(
+            &world.bounds,
+            &world.shapes,
+            navtwin::plan::DEFAULT_RESOLUTION,
+        )?;
+        navtwin::viz::run_figure::draw(path, &grid, outcome, recording)?;
+    }
+    say(&outcome.summary());
+    if let Some(path) = rrd {
+        let found = navtwin::viewer::contents::read(path)?;
+        say(&format!(
+            "  recording {}: {} entities, {} rows on sim_time",
+            path.display(),
+            found.rows.len() + found.statics.len(),
+            found.rows.values().sum::<usize>()
+        ));
+    }
+    say(&outcome.verdict_line());
+    if let Some(path) = report {
+        outcome.write(path)?;
+    }
+    Ok(outcome.passed())
 }
 
 /// How the planning grid is made.
@@ -528,6 +727,8 @@ fn run(cli: Cli) -> Result<Outcome> {
             rrd,
             spawn,
             connect,
+            inputs,
+            duration,
         } => {
             let viewer = Destinations {
                 rrd,
@@ -535,27 +736,42 @@ fn run(cli: Cli) -> Result<Outcome> {
                 connect,
             };
             if scenarios.len() > 1
-                && (report.is_some() || log.is_some() || png.is_some() || viewer.any())
+                && (report.is_some()
+                    || log.is_some()
+                    || png.is_some()
+                    || viewer.any()
+                    || inputs.is_some())
             {
                 return Err(Error::Request(
-                    "--report, --log, --png, --rrd, --spawn and --connect take one scenario at a time"
+                    "--report, --log, --png, --rrd, --spawn, --connect and --inputs take one scenario at a time"
                         .into(),
                 ));
             }
             viewer.check()?;
-            if let Some(path) = &png {
+            for path in [&png, &report].into_iter().flatten() {
                 navtwin::error::check_writable(path)?;
             }
             let mut loaded = scenarios
                 .iter()
                 .map(|p| Scenario::load(p))
                 .collect::<Result<Vec<_>>>()?;
-            if let Some(seed) = seed {
-                loaded.iter_mut().for_each(|s| s.seed = seed);
+            for s in loaded.iter_mut() {
+                if let Some(seed) = seed {
+                    s.seed = seed;
+                }
+                if let Some(d) = duration {
+                    if !(d.is_finite() && d > 0.0) {
+                        return Err(Error::Request(format!(
+                            "--duration {d}: simulated seconds, more than 0"
+                        )));
+                    }
+                    s.duration = d;
+                }
             }
-            if let Some(path) = &report {
-                navtwin::error::check_writable(path)?;
-            }
+            let recorded = inputs
+                .as_deref()
+                .map(navtwin::live::input::read_inputs)
+                .transpose()?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(jobs.max(1))
                 .build()
@@ -565,12 +781,23 @@ fn run(cli: Cli) -> Result<Outcome> {
                 loaded
                     .par_iter()
                     .map(|s| {
+                        let body =
+                            |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+                                runner::with_track(log.as_deref(), others, |observers| {
+                                    match &recorded {
+                                        Some(records) => {
+                                            navtwin::live::run_with_inputs(s, records, observers)
+                                        }
+                                        None => runner::run_observed(s, observers),
+                                    }
+                                })
+                            };
                         if viewer.any() {
                             navtwin::viewer::with_recorder(&s.name, &viewer, |recorder| {
-                                runner::run_recorded(s, log.as_deref(), &mut [recorder])
+                                body(&mut [recorder])
                             })
                         } else {
-                            runner::run_recorded(s, log.as_deref(), &mut [])
+                            body(&mut [])
                         }
                     })
                     .collect()
@@ -578,31 +805,18 @@ fn run(cli: Cli) -> Result<Outcome> {
             let mut all_passed = true;
             for (outcome, scenario) in outcomes.into_iter().zip(&loaded) {
                 let (outcome, recording) = outcome?;
-                if let Some(path) = &png {
-                    let world = World::load(&scenario.world)?;
-                    let grid = navtwin::plan::rasterize(
-                        &world.bounds,
-                        &world.shapes,
-                        navtwin::plan::DEFAULT_RESOLUTION,
-                    )?;
-                    navtwin::viz::run_figure::draw(path, &grid, &outcome, &recording)?;
-                }
                 if loaded.len() == 1 {
-                    say(&outcome.summary());
-                }
-                if let Some(path) = &viewer.rrd {
-                    let found = navtwin::viewer::contents::read(path)?;
-                    say(&format!(
-                        "  recording {}: {} entities, {} rows on sim_time",
-                        path.display(),
-                        found.rows.len() + found.statics.len(),
-                        found.rows.values().sum::<usize>()
-                    ));
-                }
-                say(&outcome.verdict_line());
-                all_passed &= outcome.passed();
-                if let Some(path) = &report {
-                    outcome.write(path)?;
+                    all_passed &= present(
+                        scenario,
+                        &outcome,
+                        &recording,
+                        png.as_deref(),
+                        viewer.rrd.as_deref(),
+                        report.as_deref(),
+                    )?;
+                } else {
+                    say(&outcome.verdict_line());
+                    all_passed &= outcome.passed();
                 }
             }
             Ok(if all_passed {
@@ -611,6 +825,7 @@ fn run(cli: Cli) -> Result<Outcome> {
                 Outcome::Failed
             })
         }
+        Command::Serve(args) => serve(args),
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
         Command::Survey(args) => survey(args),

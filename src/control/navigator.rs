@@ -97,6 +97,14 @@ const STOP_MARGIN: f64 = 0.05;
 /// A blocked robot turns to face its target when off by more than this, rad.
 const FACE_TARGET_TOLERANCE: f64 = 0.1;
 
+/// An outside velocity command lapses after this long without another, s
+/// (the firmware's command timeout, facts §2.1).
+const DRIVE_LAPSE: f64 = 0.5;
+
+/// Refusals of outside commands in auto mode are logged at most this
+/// often, s (a teleop sends ten a second).
+const REFUSAL_EVERY: f64 = 1.0;
+
 enum Follower {
     Corners(RotateThenDrive),
     Pursuit(PurePursuit),
@@ -113,6 +121,9 @@ pub struct Navigator {
     mode: Mode,
     goal: Option<(f64, f64)>,
     last_plan: Option<Plan>,
+    plans_made: u64,
+    driven: Option<(Twist, f64)>,
+    last_refusal: Option<f64>,
     was_blocked: bool,
     states: Vec<NavState>,
     events: Vec<NavEvent>,
@@ -138,6 +149,9 @@ impl Navigator {
             mode,
             goal: None,
             last_plan: None,
+            plans_made: 0,
+            driven: None,
+            last_refusal: None,
             was_blocked: false,
             states: Vec::new(),
             events: Vec::new(),
@@ -214,6 +228,7 @@ impl Navigator {
             self.event(now, "goal cancelled: manual control");
         }
         self.mode = mode;
+        self.driven = None;
         self.teleop.press(Key::Stop);
         self.event(
             now,
@@ -227,6 +242,49 @@ impl Navigator {
             ),
         );
         self.note_state();
+    }
+
+    /// Drops the goal being driven to (the operator's cancel); false when
+    /// there was none.
+    pub fn cancel_goal(&mut self, now: Time) -> bool {
+        if self.goal.is_none() {
+            return false;
+        }
+        self.cancel();
+        self.event(now, "goal cancelled");
+        self.note_state();
+        true
+    }
+
+    /// A velocity command from outside (a client's `/cmd_vel`): in manual
+    /// mode it drives until the next one, a key, or [`DRIVE_LAPSE`] without
+    /// another; in auto mode it is refused (an event, at most once a second).
+    /// Returns whether it was taken.
+    pub fn drive(&mut self, cmd: Twist, now: Time) -> bool {
+        if self.mode == Mode::Manual {
+            // The keys' held command yields to the client's, and stays off
+            // once the client's lapses.
+            self.teleop.press(Key::Stop);
+            self.driven = Some((cmd, now.seconds() + DRIVE_LAPSE));
+            return true;
+        }
+        let t = now.seconds();
+        if self
+            .last_refusal
+            .is_none_or(|last| t - last >= REFUSAL_EVERY)
+        {
+            self.last_refusal = Some(t);
+            self.event(
+                now,
+                "manual control inactive: /cmd_vel refused in auto mode",
+            );
+        }
+        false
+    }
+
+    /// Plans made so far (a new one is published on `/plan`).
+    pub fn plans_made(&self) -> u64 {
+        self.plans_made
     }
 
     fn cancel(&mut self) {
@@ -243,6 +301,7 @@ impl Navigator {
             self.event(now, "teleop ignored: auto mode");
             return;
         }
+        self.driven = None;
         self.teleop.press(key);
     }
 
@@ -287,6 +346,7 @@ impl Navigator {
                     ),
                 );
                 self.last_plan = Some(plan);
+                self.plans_made += 1;
                 self.note_state();
                 Ok(())
             }
@@ -376,7 +436,10 @@ impl Navigator {
             self.was_blocked = blocked;
         }
         let cmd = match self.mode {
-            Mode::Manual => self.teleop.command(),
+            Mode::Manual => match self.driven {
+                Some((cmd, until)) if now.seconds() < until => cmd,
+                _ => self.teleop.command(),
+            },
             Mode::Auto => match &mut self.follower {
                 Follower::Corners(f) => f.update(pose),
                 Follower::Pursuit(p) => p.update(pose, self.stop.nearest()),

@@ -23,6 +23,20 @@ pub struct Mount {
     pub yaw: f64,
 }
 
+/// A fixed joint of the URDF: where `child` sits in `parent` (what
+/// `robot_state_publisher` puts on `/tf_static`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixedJoint {
+    /// The parent link.
+    pub parent: String,
+    /// The child link.
+    pub child: String,
+    /// Translation, m.
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw, rad.
+    pub rpy: [f64; 3],
+}
+
 /// The footprint: the base collision box projected on the floor, in `base_footprint`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Footprint {
@@ -70,6 +84,8 @@ pub struct RobotModel {
     pub mag_mount: Mount,
     /// Mean x of the caster links in `base_footprint` (0 when there are none).
     pub caster_x: f64,
+    /// The URDF's fixed joints, in file order.
+    pub fixed_joints: Vec<FixedJoint>,
     /// Parameters from the file beside the URDF.
     pub params: RobotParams,
 }

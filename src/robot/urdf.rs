@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
 
-use super::{Footprint, Mount, RobotModel, RobotParams};
+use super::{FixedJoint, Footprint, Mount, RobotModel, RobotParams};
 use crate::error::{Error, Result};
 
 /// The robot's root frame on the floor between the wheels.
@@ -129,6 +129,17 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
         imu_mount: mount(SENSOR_LINKS[1])?,
         mag_mount: mount(SENSOR_LINKS[2])?,
         caster_x: caster_x(&frames),
+        fixed_joints: robot
+            .joints
+            .iter()
+            .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Fixed))
+            .map(|j| FixedJoint {
+                parent: j.parent.link.clone(),
+                child: j.child.link.clone(),
+                xyz: j.origin.xyz.0,
+                rpy: j.origin.rpy.0,
+            })
+            .collect(),
         params,
     })
 }

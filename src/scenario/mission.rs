@@ -132,6 +132,17 @@ pub struct MissionReport {
     pub braking: Vec<Braking>,
 }
 
+/// The answer to a go-to request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoToAnswer {
+    /// Whether the navigator took it (planned a path there).
+    pub accepted: bool,
+    /// Why not, or where to.
+    pub message: String,
+    /// Where the destination is, m.
+    pub point: (f64, f64),
+}
+
 /// A plan as figures draw it: the path's cell centres and its corners, m.
 #[derive(Debug, Clone, Default)]
 pub struct PlannedPath {
@@ -352,14 +363,7 @@ impl Mission {
             super::Action::SetMode(mode) => self.navigator.set_mode(*mode, now),
             super::Action::Key(key) => self.navigator.key(*key, now),
             super::Action::GoTo(goal) => {
-                let goal = goal.clone().relative_to(&self.base);
-                let (point, check) = self.resolve(&goal, world)?;
-                if self.navigator.mode() == Mode::Manual {
-                    // Refused, and recorded as an event by the navigator.
-                    let _ = self.navigator.go_to(point, &self.estimate, now);
-                } else {
-                    self.start_goal(goal.to_string(), point, check, now);
-                }
+                self.go_to(goal, now, world)?;
             }
             super::Action::ReadField => {
                 if let Some(field_ut) = self.last_mag {
@@ -375,17 +379,94 @@ impl Mission {
         Ok(())
     }
 
+    /// Asks the navigator to go to `goal`: refused in manual mode (the
+    /// thesis's "manual control active"), or when no path leads there. A
+    /// goal that names nothing (an unknown landmark) is an error.
+    pub fn go_to(&mut self, goal: &Goal, now: Time, world: &World) -> Result<GoToAnswer> {
+        let goal = goal.clone().relative_to(&self.base);
+        let (point, check) = self.resolve(&goal, world)?;
+        if self.navigator.mode() == Mode::Manual {
+            // Refused, and recorded as an event by the navigator.
+            let _ = self.navigator.go_to(point, &self.estimate, now);
+            return Ok(GoToAnswer {
+                accepted: false,
+                message: "manual control active: switch to auto mode first".into(),
+                point,
+            });
+        }
+        let planned = self.start_goal(goal.to_string(), point, check, now);
+        Ok(GoToAnswer {
+            accepted: planned.is_ok(),
+            message: planned
+                .err()
+                .unwrap_or_else(|| format!("going to {goal} at ({:.2}, {:.2})", point.0, point.1)),
+            point,
+        })
+    }
+
+    /// A velocity command from outside: drives in manual mode, refused in
+    /// auto mode. Returns whether it was taken.
+    pub fn drive(&mut self, cmd: Twist, now: Time) -> bool {
+        self.navigator.drive(cmd, now)
+    }
+
+    /// Drops the goal being driven to (recorded as not reached); false when
+    /// there was none.
+    pub fn cancel(&mut self, now: Time) -> bool {
+        self.navigator.cancel_goal(now)
+    }
+
+    /// Restarts the localizer at `pose` with variances (x, y, yaw), as
+    /// `/initialpose` does.
+    pub fn set_initial_pose(&mut self, pose: Pose2, var: [f64; 3]) {
+        self.localizer.set_initial_pose(pose, var);
+        self.estimate = self.localizer.estimate().pose;
+    }
+
+    /// The destination being driven to, as written.
+    pub fn destination(&self) -> Option<&str> {
+        self.current.as_ref().map(|g| g.to.as_str())
+    }
+
+    /// Every destination `go_to` takes by name, and where each is now: the
+    /// landmarks, the field extremes of the world's map and, once solved,
+    /// of the online map.
+    pub fn destinations(&self, world: &World) -> Vec<(String, (f64, f64))> {
+        let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
+        let mut goals: Vec<Goal> = world
+            .landmarks
+            .iter()
+            .map(|l| Goal::Landmark(l.name.clone()))
+            .chain([Goal::MaxField, Goal::MinField])
+            .collect();
+        if online.is_some() {
+            goals.extend([true, false].map(|max| Goal::MapField {
+                max,
+                source: crate::plan::goal::FieldSource::Online,
+            }));
+        }
+        goals
+            .into_iter()
+            .filter_map(|g| {
+                let at = g
+                    .resolve_with(world, &self.grid, self.sensor_height, online)
+                    .ok()?;
+                Some((g.to_string(), at))
+            })
+            .collect()
+    }
+
     fn start_goal(
         &mut self,
         to: String,
         point: (f64, f64),
         field: Option<FieldGoalCheck>,
         now: Time,
-    ) {
+    ) -> std::result::Result<(), String> {
         self.finish_goal(false, 0.0, None);
-        let planned = self
-            .navigator
-            .go_to(point, &self.estimate, now)
+        let outcome = self.navigator.go_to(point, &self.estimate, now);
+        let planned = outcome
+            .as_ref()
             .ok()
             .and_then(|_| self.navigator.last_plan().map(|p| p.length_m));
         if self.first_plan.is_none() {
@@ -405,6 +486,7 @@ impl Mission {
             final_error_m: f64::NAN,
             field,
         });
+        outcome
     }
 
     fn finish_goal(&mut self, reached: bool, error: f64, time: Option<f64>) {
@@ -445,7 +527,8 @@ impl Mission {
             && let Some((to, goal)) = self.pending.pop()
         {
             let (point, check) = self.resolve(&goal, world)?;
-            self.start_goal(to, point, check, now);
+            // A goal no path leads to ends as not reached (its event says why).
+            let _ = self.start_goal(to, point, check, now);
             self.goal_started_at = distance;
         }
         let cmd = self

@@ -39,6 +39,18 @@ pub fn run_recorded(
     log_dir: Option<&Path>,
     others: &mut [&mut dyn RunObserver],
 ) -> Result<(Report, Recording)> {
+    with_track(log_dir, others, |observers| {
+        run_observed(scenario, observers)
+    })
+}
+
+/// Carries out `body` (a run) watched by the figure track, the CSV logger
+/// (with `log_dir`) and `others`; returns what it gave and the track.
+pub fn with_track<T>(
+    log_dir: Option<&Path>,
+    others: &mut [&mut dyn RunObserver],
+    body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
+) -> Result<(T, Recording)> {
     let mut logger = log_dir.map(Logger::create).transpose()?;
     let mut track = TrackRecorder::default();
     let mut observers: Vec<&mut dyn RunObserver> = vec![&mut track];
@@ -48,200 +60,320 @@ pub fn run_recorded(
     for o in others.iter_mut() {
         observers.push(&mut **o);
     }
-    let report = run_observed(scenario, &mut observers)?;
+    let value = body(&mut observers)?;
     drop(observers);
-    Ok((report, track.recording))
+    Ok((value, track.recording))
 }
 
 /// Runs `scenario`, showing every step to each observer.
 pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
-    let world = World::load(&scenario.world)?;
-    let robot = RobotModel::load(&scenario.robot)?;
-    let start = scenario.start.unwrap_or(world.start);
-    if !world.is_free(start.x, start.y) {
-        return Err(Error::invalid(
-            &scenario.path,
-            "start",
-            format!(
-                "({}, {}) is inside a solid of {}",
-                start.x,
-                start.y,
-                scenario.world.display()
-            ),
-        ));
+    let mut run = Run::new(scenario)?;
+    run.begin(observers)?;
+    while run.seconds() < scenario.duration - 1e-9 {
+        run.step(observers)?;
     }
-    let mut sim = Simulator::new(
-        &world,
-        &robot,
-        start,
-        &scenario.physics,
-        &scenario.sensors,
-        scenario.seed,
-    )
-    .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
-    let mut mission = if scenario.drives() {
-        Some(Mission::new(scenario, &world, &robot, start)?)
-    } else {
-        None
-    };
-    let mut next_clearance = 0.0;
+    run.finish(observers)
+}
 
-    let wall = Instant::now();
-    let mut counts = MessageCounts::default();
-    let mut last_odom = Pose2::default();
-    let mut odom_distance = 0.0;
-    let mut held: Option<Twist> = None;
-    let mut next_send = 0.0;
-    let mut next_event = 0;
-    let mut inbox = Vec::new();
-    // What the observers see now (a macro: the view borrows what the loop mutates).
-    macro_rules! view {
-        ($mission:expr) => {
-            RunView {
-                scenario,
-                world: &world,
-                sim: &sim,
-                mission: $mission,
-                odometry: start.compose(&last_odom),
-            }
+/// A scenario run in progress, one physics step at a time: the headless
+/// runner steps it as fast as it can, `navtwin serve` paces it to the wall
+/// clock and feeds it what clients send.
+pub struct Run<'a> {
+    scenario: &'a Scenario,
+    world: World,
+    robot: RobotModel,
+    start: Pose2,
+    sim: Simulator,
+    mission: Option<Mission>,
+    next_clearance: f64,
+    wall: Instant,
+    counts: MessageCounts,
+    last_odom: Pose2,
+    odom_distance: f64,
+    held: Option<Twist>,
+    next_send: f64,
+    next_event: usize,
+    inbox: Vec<Message>,
+}
+
+impl<'a> Run<'a> {
+    /// Loads the world and robot of `scenario` and places the robot at its start.
+    pub fn new(scenario: &'a Scenario) -> Result<Run<'a>> {
+        let world = World::load(&scenario.world)?;
+        let robot = RobotModel::load(&scenario.robot)?;
+        let start = scenario.start.unwrap_or(world.start);
+        if !world.is_free(start.x, start.y) {
+            return Err(Error::invalid(
+                &scenario.path,
+                "start",
+                format!(
+                    "({}, {}) is inside a solid of {}",
+                    start.x,
+                    start.y,
+                    scenario.world.display()
+                ),
+            ));
+        }
+        let sim = Simulator::new(
+            &world,
+            &robot,
+            start,
+            &scenario.physics,
+            &scenario.sensors,
+            scenario.seed,
+        )
+        .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
+        let mission = if scenario.drives() {
+            Some(Mission::new(scenario, &world, &robot, start)?)
+        } else {
+            None
         };
+        Ok(Run {
+            scenario,
+            world,
+            robot,
+            start,
+            sim,
+            mission,
+            next_clearance: 0.0,
+            wall: Instant::now(),
+            counts: MessageCounts::default(),
+            last_odom: Pose2::default(),
+            odom_distance: 0.0,
+            held: None,
+            next_send: 0.0,
+            next_event: 0,
+            inbox: Vec::new(),
+        })
     }
-    for o in observers.iter_mut() {
-        o.begin(&view!(mission.as_ref()))?;
+
+    /// What observers may look at now.
+    pub fn view(&self) -> RunView<'_> {
+        RunView {
+            scenario: self.scenario,
+            world: &self.world,
+            sim: &self.sim,
+            mission: self.mission.as_ref(),
+            odometry: self.start.compose(&self.last_odom),
+        }
     }
-    while sim.seconds() < scenario.duration - 1e-9 {
-        let now = sim.seconds();
+
+    /// The simulated clock.
+    pub fn now(&self) -> crate::msg::Time {
+        self.sim.now()
+    }
+
+    /// Simulated seconds so far.
+    pub fn seconds(&self) -> f64 {
+        self.sim.seconds()
+    }
+
+    /// The simulator.
+    pub fn sim(&self) -> &Simulator {
+        &self.sim
+    }
+
+    /// The navigation services, when the scenario drives by them.
+    pub fn mission(&self) -> Option<&Mission> {
+        self.mission.as_ref()
+    }
+
+    /// The navigation services, to act on.
+    pub fn mission_mut(&mut self) -> Option<&mut Mission> {
+        self.mission.as_mut()
+    }
+
+    /// The navigation services with the world they plan in, to act on.
+    pub fn services(&mut self) -> Option<(&mut Mission, &World)> {
+        self.mission.as_mut().map(|m| (m, &self.world))
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// The messages the last step published.
+    pub fn messages(&self) -> &[Message] {
+        &self.inbox
+    }
+
+    /// Shows the run's start to each observer.
+    pub fn begin(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        for o in observers.iter_mut() {
+            o.begin(&self.view())?;
+        }
+        Ok(())
+    }
+
+    /// Sends a velocity command from outside the scenario (a client's
+    /// `/cmd_vel`) straight to the robot, once: the firmware's timeout
+    /// stops the robot unless more follow. It replaces a held timeline command.
+    pub fn command(&mut self, cmd: Twist, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        self.held = None;
+        self.sim.send_command(cmd);
+        for o in observers.iter_mut() {
+            o.command(self.sim.seconds(), &cmd)?;
+        }
+        Ok(())
+    }
+
+    /// One physics step: due timeline events, the held command, the step,
+    /// the services' control tick; then every observer sees it.
+    pub fn step(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        let scenario = self.scenario;
+        let now = self.sim.seconds();
         while let Some(event) = scenario
             .timeline
-            .get(next_event)
+            .get(self.next_event)
             .filter(|e| e.at <= now + 1e-9)
         {
-            if let Some(m) = mission.as_mut() {
-                m.apply(&event.action, sim.now(), &world).map_err(|e| {
-                    Error::invalid(
-                        &scenario.path,
-                        format!("timeline[{next_event}]"),
-                        e.to_string(),
-                    )
-                })?;
+            if let Some(m) = self.mission.as_mut() {
+                m.apply(&event.action, self.sim.now(), &self.world)
+                    .map_err(|e| {
+                        Error::invalid(
+                            &scenario.path,
+                            format!("timeline[{}]", self.next_event),
+                            e.to_string(),
+                        )
+                    })?;
             }
-            apply(&mut sim, &event.action, &mut held, scenario, next_event)?;
+            apply(
+                &mut self.sim,
+                &event.action,
+                &mut self.held,
+                scenario,
+                self.next_event,
+            )?;
             for o in observers.iter_mut() {
-                o.action(&view!(mission.as_ref()), &event.action)?;
+                o.action(&self.view(), &event.action)?;
             }
-            next_send = now;
-            next_event += 1;
+            self.next_send = now;
+            self.next_event += 1;
         }
-        if let Some(cmd) = held.filter(|_| now >= next_send - 1e-9) {
-            sim.send_command(cmd);
+        if let Some(cmd) = self.held.filter(|_| now >= self.next_send - 1e-9) {
+            self.sim.send_command(cmd);
             for o in observers.iter_mut() {
                 o.command(now, &cmd)?;
             }
-            next_send = now + RESEND_PERIOD;
+            self.next_send = now + RESEND_PERIOD;
         }
-        sim.step();
-        sim.take_messages(&mut inbox);
+        self.inbox.clear();
+        self.sim.step();
+        self.sim.take_messages(&mut self.inbox);
         let mut tick = false;
-        if let Some(mission) = mission.as_mut() {
-            for m in &inbox {
+        if let Some(mission) = self.mission.as_mut() {
+            for m in &self.inbox {
                 tick |= mission.on_message(m)?;
             }
             if tick {
-                let cmd =
-                    mission.tick(sim.now(), &world, &sim.truth(), sim.distance_travelled())?;
-                sim.send_command(cmd);
+                let cmd = mission.tick(
+                    self.sim.now(),
+                    &self.world,
+                    &self.sim.truth(),
+                    self.sim.distance_travelled(),
+                )?;
+                self.sim.send_command(cmd);
                 for o in observers.iter_mut() {
-                    o.command(sim.seconds(), &cmd)?;
+                    o.command(self.sim.seconds(), &cmd)?;
                 }
             }
-            if sim.seconds() >= next_clearance {
-                mission.clearance(sim.physics().clearance(1.0));
-                next_clearance += 0.1;
+            if self.sim.seconds() >= self.next_clearance {
+                mission.clearance(self.sim.physics().clearance(1.0));
+                self.next_clearance += 0.1;
             }
         }
-        for m in &inbox {
+        for m in &self.inbox {
             match m {
-                Message::Scan(_) => counts.scan += 1,
+                Message::Scan(_) => self.counts.scan += 1,
                 Message::Odom(o) => {
-                    counts.odom += 1;
+                    self.counts.odom += 1;
                     let p = o.pose.pose.to_pose2();
-                    odom_distance += p.distance(&last_odom);
-                    last_odom = p;
+                    self.odom_distance += p.distance(&self.last_odom);
+                    self.last_odom = p;
                 }
-                Message::Imu(_) => counts.imu += 1,
-                Message::Mag(_) => counts.magnetic_field += 1,
-                Message::Joints(_) => counts.joint_states += 1,
+                Message::Imu(_) => self.counts.imu += 1,
+                Message::Mag(_) => self.counts.magnetic_field += 1,
+                Message::Joints(_) => self.counts.joint_states += 1,
             }
         }
         for o in observers.iter_mut() {
-            o.step(&view!(mission.as_ref()), &inbox)?;
+            o.step(&self.view(), &self.inbox)?;
         }
-        inbox.clear();
+        Ok(())
     }
-    if let Some(m) = mission.as_mut() {
-        m.solve_map()?;
-    }
-    for o in observers.iter_mut() {
-        o.last_step(&view!(mission.as_ref()))?;
-    }
-    let wall_s = wall.elapsed().as_secs_f64();
 
-    let truth = sim.truth().pose;
-    let odometry = start.compose(&last_odom);
-    let contacts = sim.contacts();
-    let filter_update_ms = mission.as_ref().and_then(Mission::filter_update_ms);
-    let map_solves = mission
-        .as_ref()
-        .map_or(&[][..], |m| m.map_solve_seconds())
-        .to_vec();
-    let mission = mission
-        .map(|m| m.finish(&sim.truth(), &world))
-        .transpose()?;
-    let mut expectations = super::expect::evaluate(
-        &scenario.navigation.expect,
-        mission.as_ref(),
-        contacts.collisions,
-    );
-    expectations.extend(crate::survey::expect::evaluate(
-        &scenario.navigation.expect,
-        mission.as_ref(),
-    ));
-    let verdict = if expectations.iter().all(|e| e.passed) {
-        "pass"
-    } else {
-        "fail"
+    /// Ends the run: the last map solve, the mission's close, the
+    /// expectations and the report, shown to each observer.
+    pub fn finish(mut self, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
+        if let Some(m) = self.mission.as_mut() {
+            m.solve_map()?;
+        }
+        for o in observers.iter_mut() {
+            o.last_step(&self.view())?;
+        }
+        let wall_s = self.wall.elapsed().as_secs_f64();
+        let sim = &self.sim;
+        let truth = sim.truth().pose;
+        let odometry = self.start.compose(&self.last_odom);
+        let contacts = sim.contacts();
+        let filter_update_ms = self.mission.as_ref().and_then(Mission::filter_update_ms);
+        let map_solves = self
+            .mission
+            .as_ref()
+            .map_or(&[][..], |m| m.map_solve_seconds())
+            .to_vec();
+        let mission = self
+            .mission
+            .take()
+            .map(|m| m.finish(&sim.truth(), &self.world))
+            .transpose()?;
+        let expect = &self.scenario.navigation.expect;
+        let mut expectations =
+            super::expect::evaluate(expect, mission.as_ref(), contacts.collisions);
+        expectations.extend(crate::survey::expect::evaluate(expect, mission.as_ref()));
+        let verdict = if expectations.iter().all(|e| e.passed) {
+            "pass"
+        } else {
+            "fail"
+        }
+        .to_string();
+        let report = Report {
+            scenario: self.scenario.name.clone(),
+            world: self.world.name.clone(),
+            robot: self.robot.name.clone(),
+            seed: self.scenario.seed,
+            simulated_s: sim.seconds(),
+            final_truth: truth.into(),
+            final_odometry: odometry.into(),
+            odometry_error: PoseError::between(&odometry, &truth),
+            distance_m: sim.distance_travelled(),
+            odometry_distance_m: self.odom_distance,
+            collisions: contacts.collisions,
+            max_penetration_m: contacts.max_penetration,
+            messages: self.counts,
+            mission,
+            expectations,
+            verdict,
+            timing: Timing {
+                wall_s,
+                real_time_factor: sim.seconds() / wall_s.max(1e-9),
+                map_solve_mean_s: (!map_solves.is_empty())
+                    .then(|| map_solves.iter().sum::<f64>() / map_solves.len() as f64),
+                map_solve_max_s: map_solves.iter().copied().reduce(f64::max),
+                filter_update_ms,
+            },
+        };
+        for o in observers.iter_mut() {
+            o.finish(&self.view(), &report)?;
+        }
+        Ok(report)
     }
-    .to_string();
-    let report = Report {
-        scenario: scenario.name.clone(),
-        world: world.name.clone(),
-        robot: robot.name.clone(),
-        seed: scenario.seed,
-        simulated_s: sim.seconds(),
-        final_truth: truth.into(),
-        final_odometry: odometry.into(),
-        odometry_error: PoseError::between(&odometry, &truth),
-        distance_m: sim.distance_travelled(),
-        odometry_distance_m: odom_distance,
-        collisions: contacts.collisions,
-        max_penetration_m: contacts.max_penetration,
-        messages: counts,
-        mission,
-        expectations,
-        verdict,
-        timing: Timing {
-            wall_s,
-            real_time_factor: sim.seconds() / wall_s.max(1e-9),
-            map_solve_mean_s: (!map_solves.is_empty())
-                .then(|| map_solves.iter().sum::<f64>() / map_solves.len() as f64),
-            map_solve_max_s: map_solves.iter().copied().reduce(f64::max),
-            filter_update_ms,
-        },
-    };
-    for o in observers.iter_mut() {
-        o.finish(&view!(None), &report)?;
-    }
-    Ok(report)
 }
 
 fn apply(

@@ -1,9 +1,21 @@
 //! ROS-shaped messages: the same fields, units (SI, tesla) and frames as
 //! `sensor_msgs`, `nav_msgs` and `geometry_msgs`, so a bridge to a real robot
-//! is a translation, not a redesign.
+//! is a translation, not a redesign. Each type mirrors a vendored definition
+//! (`assets/msg/`) field for field, which [`crate::rosmsg`] checks; serde
+//! gives their rosbridge JSON shape.
+//!
+//! The sensor messages the robot publishes are here; the rest by package:
+//! [`geometry`] (stamped poses and twists, transforms), [`nav`] (maps and
+//! paths), [`system`] (clock, log, the twin's status).
+
+pub mod geometry;
+pub mod nav;
+pub mod system;
+
+use serde::{Deserialize, Serialize};
 
 /// `builtin_interfaces/Time`: seconds and nanoseconds of the simulated clock.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub struct Time {
     /// Whole seconds.
     pub sec: i32,
@@ -24,10 +36,15 @@ impl Time {
     pub fn seconds(&self) -> f64 {
         self.sec as f64 + self.nanosec as f64 * 1e-9
     }
+
+    /// Nanoseconds since zero (0 for a time before it).
+    pub fn nanos(&self) -> u64 {
+        (self.sec.max(0) as u64) * 1_000_000_000 + self.nanosec as u64
+    }
 }
 
 /// `std_msgs/Header`.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Header {
     /// When the data was taken.
     pub stamp: Time,
@@ -46,7 +63,7 @@ impl Header {
 }
 
 /// `geometry_msgs/Vector3`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Vector3 {
     /// x component.
     pub x: f64,
@@ -64,7 +81,7 @@ impl Vector3 {
 }
 
 /// `geometry_msgs/Quaternion`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Quaternion {
     /// x component.
     pub x: f64,
@@ -88,6 +105,19 @@ impl Quaternion {
         }
     }
 
+    /// The rotation of roll, pitch and yaw (fixed axes x, y, z, as URDF's `rpy`).
+    pub fn from_rpy(roll: f64, pitch: f64, yaw: f64) -> Quaternion {
+        let (sr, cr) = (roll / 2.0).sin_cos();
+        let (sp, cp) = (pitch / 2.0).sin_cos();
+        let (sy, cy) = (yaw / 2.0).sin_cos();
+        Quaternion {
+            x: sr * cp * cy - cr * sp * sy,
+            y: cr * sp * cy + sr * cp * sy,
+            z: cr * cp * sy - sr * sp * cy,
+            w: cr * cp * cy + sr * sp * sy,
+        }
+    }
+
     /// The rotation about +z (assumes roll and pitch are zero or small).
     pub fn yaw(&self) -> f64 {
         (2.0 * (self.w * self.z + self.x * self.y))
@@ -102,7 +132,7 @@ impl Default for Quaternion {
 }
 
 /// `geometry_msgs/Twist`: linear in m/s, angular in rad/s, body frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Twist {
     /// Linear velocity.
     pub linear: Vector3,
@@ -121,7 +151,7 @@ impl Twist {
 }
 
 /// `geometry_msgs/Pose`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose {
     /// Position in metres.
     pub position: Vector3,
@@ -146,7 +176,7 @@ impl Pose {
 
 /// `sensor_msgs/LaserScan`. Index `i` is the beam at `angle_min + i·angle_increment`
 /// counter-clockwise from the sensor's +x; 0.0 marks "no return" as on the LDS-01.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct LaserScan {
     /// Stamp (end of the sweep, as the LDS-01 driver) and frame `base_scan`.
     pub header: Header,
@@ -171,25 +201,27 @@ pub struct LaserScan {
 }
 
 /// `geometry_msgs/PoseWithCovariance`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PoseWithCovariance {
     /// The pose.
     pub pose: Pose,
     /// Row-major 6×6 covariance of (x, y, z, roll, pitch, yaw).
+    #[serde(with = "fixed")]
     pub covariance: [f64; 36],
 }
 
 /// `geometry_msgs/TwistWithCovariance`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TwistWithCovariance {
     /// The twist.
     pub twist: Twist,
     /// Row-major 6×6 covariance.
+    #[serde(with = "fixed")]
     pub covariance: [f64; 36],
 }
 
 /// `nav_msgs/Odometry`: pose in `header.frame_id` (`odom`), twist in `child_frame_id`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Odometry {
     /// Stamp and frame `odom`.
     pub header: Header,
@@ -202,7 +234,7 @@ pub struct Odometry {
 }
 
 /// `sensor_msgs/Imu`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Imu {
     /// Stamp and frame `imu_link`.
     pub header: Header,
@@ -221,7 +253,7 @@ pub struct Imu {
 }
 
 /// `sensor_msgs/MagneticField`, tesla, in the sensor frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MagneticField {
     /// Stamp and frame `mag_link`.
     pub header: Header,
@@ -232,7 +264,7 @@ pub struct MagneticField {
 }
 
 /// `sensor_msgs/JointState` of the two wheels.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointState {
     /// Stamp.
     pub header: Header,
@@ -260,4 +292,49 @@ pub enum Message {
     Mag(MagneticField),
     /// `/joint_states`.
     Joints(JointState),
+}
+
+/// serde for fixed arrays longer than serde's 32: a list of exactly N.
+pub(crate) mod fixed {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes the array as a list.
+    pub fn serialize<S: Serializer, const N: usize>(a: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(a.iter())
+    }
+
+    /// Reads a list of exactly N numbers.
+    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<[f64; N], D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        let n = v.len();
+        v.try_into()
+            .map_err(|_| D::Error::custom(format!("expected {N} numbers, got {n}")))
+    }
+}
+
+/// Declares which vendored definition each Rust type mirrors.
+macro_rules! ros_types {
+    ($($ty:ty => $name:literal),* $(,)?) => {
+        $(impl $crate::rosmsg::convert::RosMessage for $ty { const TYPE: &'static str = $name; })*
+    };
+}
+pub(crate) use ros_types;
+
+ros_types! {
+    Time => "builtin_interfaces/msg/Time",
+    Header => "std_msgs/msg/Header",
+    Vector3 => "geometry_msgs/msg/Vector3",
+    Quaternion => "geometry_msgs/msg/Quaternion",
+    Twist => "geometry_msgs/msg/Twist",
+    Pose => "geometry_msgs/msg/Pose",
+    PoseWithCovariance => "geometry_msgs/msg/PoseWithCovariance",
+    TwistWithCovariance => "geometry_msgs/msg/TwistWithCovariance",
+    LaserScan => "sensor_msgs/msg/LaserScan",
+    Odometry => "nav_msgs/msg/Odometry",
+    Imu => "sensor_msgs/msg/Imu",
+    MagneticField => "sensor_msgs/msg/MagneticField",
+    JointState => "sensor_msgs/msg/JointState",
 }

@@ -1,0 +1,3 @@
+# A span of time: seconds and nanoseconds.
+int32 sec
+uint32 nanosec

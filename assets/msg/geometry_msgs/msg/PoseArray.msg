@@ -1,0 +1,3 @@
+# An array of poses with a header for global reference.
+std_msgs/Header header
+Pose[] poses

@@ -1,0 +1,3 @@
+# A pose with a reference frame and timestamp.
+std_msgs/Header header
+Pose pose

@@ -1,0 +1,3 @@
+# An estimated pose with a reference frame and timestamp.
+std_msgs/Header header
+PoseWithCovariance pose

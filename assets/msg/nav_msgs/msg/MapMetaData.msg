@@ -1,0 +1,6 @@
+# Basic information about the characteristics of an OccupancyGrid.
+builtin_interfaces/Time map_load_time
+float32 resolution
+uint32 width
+uint32 height
+geometry_msgs/Pose origin

@@ -1,0 +1,2 @@
+# The current simulation time.
+builtin_interfaces/Time clock

@@ -1,0 +1,6 @@
+# The state of a set of torque-controlled joints.
+std_msgs/Header header
+string[] name
+float64[] position
+float64[] velocity
+float64[] effort

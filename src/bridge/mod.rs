@@ -1,0 +1,20 @@
+//! A rosbridge v2 server (DESIGN §5), so roslibpy, roslibjs, ROS#/Unity,
+//! MATLAB and Foxglove/Lichtblick's Rosbridge source connect to the twin
+//! unchanged. The protocol, every client quirk it answers and the message
+//! shapes are in `../shared/reference/ros-interop.md` §1 and §2.
+//!
+//! The parts: [`protocol`] (frames in and out), [`payload`] (a message and
+//! its cached encodings), [`queue`] (a client's bounded send queue),
+//! [`hub`] (topics, subscriptions, services, clients), [`rosapi`] (the
+//! introspection services), [`server`] (the WebSocket side, on its own
+//! threads). Messages are encoded by [`crate::rosmsg`].
+
+pub mod hub;
+pub mod payload;
+pub mod protocol;
+pub mod queue;
+pub mod rosapi;
+pub mod server;
+
+pub use hub::{Hub, HubConfig, TwinRequest};
+pub use server::Server;

@@ -1,0 +1,404 @@
+//! The run as ROS topics: an observer that turns each step into the
+//! messages a TurtleBot3 and its navigation stack would publish, frames
+//! renamed under the namespace, and hands them to a [`TopicSink`] (the
+//! rosbridge hub; a recorder).
+
+use std::sync::Arc;
+
+use super::names::Names;
+use super::topics::{self, Capabilities};
+use crate::bridge::Hub;
+use crate::error::Result;
+use crate::interface::RobotInterface;
+use crate::msg::geometry::{
+    PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
+    TwistStamped,
+};
+use crate::msg::nav::{MapMetaData, OccupancyGrid, Path};
+use crate::msg::system::{Clock, Log, LogLevel, Status};
+use crate::msg::{
+    Header, MagneticField, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
+    TwistWithCovariance, Vector3,
+};
+use crate::pose::Pose2;
+use crate::rosmsg::convert::RosMessage;
+use crate::scenario::observe::{RunObserver, RunView};
+
+/// Where published messages go.
+pub trait TopicSink {
+    /// Whether a message on `topic` would be seen (so building it is worth it).
+    fn wants(&self, topic: &str) -> bool;
+    /// Publishes `msg` on `topic` (a full name).
+    fn publish<T: RosMessage + Send + Sync + 'static>(&mut self, topic: &str, msg: T);
+    /// The clock moved on.
+    fn set_time(&mut self, _now: Time) {}
+}
+
+impl TopicSink for Arc<Hub> {
+    fn wants(&self, topic: &str) -> bool {
+        Hub::wants(self, topic)
+    }
+
+    fn publish<T: RosMessage + Send + Sync + 'static>(&mut self, topic: &str, msg: T) {
+        Hub::publish(self, topic, msg)
+    }
+
+    fn set_time(&mut self, now: Time) {
+        Hub::set_time(self, now)
+    }
+}
+
+/// How often `/clock` is published, ns of sim time (100 Hz).
+const CLOCK_PERIOD_NS: u64 = 10_000_000;
+
+/// How often `/navtwin/status` is published when nothing changes, ns (2 Hz).
+const STATUS_PERIOD_NS: u64 = 500_000_000;
+
+/// Every topic's full name, resolved once.
+struct TopicNames {
+    scan: String,
+    odom: String,
+    imu: String,
+    mag: String,
+    joints: String,
+    tf: String,
+    tf_static: String,
+    map: String,
+    clock: String,
+    rosout: String,
+    cmd_vel: String,
+    plan: String,
+    amcl_pose: String,
+    particles: String,
+    status: String,
+    truth: String,
+}
+
+/// Publishes a run's messages.
+pub struct TwinPublisher<S: TopicSink> {
+    sink: S,
+    names: Names,
+    topics: TopicNames,
+    stamped_cmd_vel: bool,
+    next_clock_ns: u64,
+    next_status_ns: u64,
+    events_seen: (usize, usize),
+    plans_seen: u64,
+    updates_seen: u64,
+    last_status: Option<Status>,
+    last_mag: Option<MagneticField>,
+    last_cmd: Twist,
+}
+
+impl<S: TopicSink> TwinPublisher<S> {
+    /// A publisher into `sink` under `names`.
+    pub fn new(sink: S, names: Names, capabilities: &Capabilities) -> TwinPublisher<S> {
+        let t = |spec: topics::TopicSpec| names.topic(spec.name);
+        TwinPublisher {
+            topics: TopicNames {
+                scan: t(topics::SCAN),
+                odom: t(topics::ODOM),
+                imu: t(topics::IMU),
+                mag: t(topics::MAGNETIC_FIELD),
+                joints: t(topics::JOINT_STATES),
+                tf: t(topics::TF),
+                tf_static: t(topics::TF_STATIC),
+                map: t(topics::MAP),
+                clock: t(topics::CLOCK),
+                rosout: t(topics::ROSOUT),
+                cmd_vel: t(topics::CMD_VEL),
+                plan: t(topics::PLAN),
+                amcl_pose: t(topics::AMCL_POSE),
+                particles: t(topics::PARTICLE_CLOUD),
+                status: t(topics::STATUS),
+                truth: t(topics::TRUTH),
+            },
+            names,
+            stamped_cmd_vel: capabilities.stamped_cmd_vel,
+            sink,
+            next_clock_ns: 0,
+            next_status_ns: 0,
+            events_seen: (0, 0),
+            plans_seen: 0,
+            updates_seen: 0,
+            last_status: None,
+            last_mag: None,
+            last_cmd: Twist::default(),
+        }
+    }
+
+    /// The newest magnetometer message (sensor frame, tesla).
+    pub fn last_field(&self) -> Option<&MagneticField> {
+        self.last_mag.as_ref()
+    }
+
+    fn header(&self, stamp: Time, frame: &str) -> Header {
+        Header::new(stamp, &self.names.frame(frame))
+    }
+
+    fn rename(&self, header: &Header) -> Header {
+        self.header(header.stamp, &header.frame_id)
+    }
+
+    fn transform(&self, stamp: Time, parent: &str, child: &str, pose: &Pose2) -> TfMessage {
+        TfMessage {
+            transforms: vec![TransformStamped {
+                header: self.header(stamp, parent),
+                child_frame_id: self.names.frame(child),
+                transform: Transform::planar(pose),
+            }],
+        }
+    }
+
+    fn sensors(&mut self, messages: &[Message], run: &RunView) {
+        for m in messages {
+            match m {
+                Message::Scan(s) => {
+                    if self.sink.wants(&self.topics.scan) {
+                        let mut s = s.clone();
+                        s.header = self.rename(&s.header);
+                        self.sink.publish(&self.topics.scan, s);
+                    }
+                }
+                Message::Odom(o) => self.odometry(o, run),
+                Message::Imu(i) => {
+                    let mut i = i.clone();
+                    i.header = self.rename(&i.header);
+                    self.sink.publish(&self.topics.imu, i);
+                }
+                Message::Mag(b) => {
+                    let mut b = b.clone();
+                    b.header = self.rename(&b.header);
+                    self.last_mag = Some(b.clone());
+                    self.sink.publish(&self.topics.mag, b);
+                }
+                Message::Joints(j) => {
+                    let mut j = j.clone();
+                    j.header = self.rename(&j.header);
+                    self.sink.publish(&self.topics.joints, j);
+                }
+            }
+        }
+    }
+
+    fn odometry(&mut self, o: &Odometry, run: &RunView) {
+        let stamp = o.header.stamp;
+        let mut odom = o.clone();
+        odom.header = self.rename(&o.header);
+        odom.child_frame_id = self.names.frame(&o.child_frame_id);
+        let pose = o.pose.pose.to_pose2();
+        let tf = self.transform(stamp, &o.header.frame_id, &o.child_frame_id, &pose);
+        self.sink.publish(&self.topics.odom, odom);
+        self.sink.publish(&self.topics.tf, tf);
+        if let Some(mission) = run.mission {
+            // map → odom: what puts odometry's pose onto the estimate.
+            let map_odom = mission.estimate().compose(&pose.inverse());
+            let tf = self.transform(stamp, "map", &o.header.frame_id, &map_odom);
+            self.sink.publish(&self.topics.tf, tf);
+        }
+        if self.sink.wants(&self.topics.truth) {
+            let truth = run.sim.truth();
+            let msg = Odometry {
+                header: self.header(stamp, "map"),
+                child_frame_id: self.names.frame(&o.child_frame_id),
+                pose: PoseWithCovariance {
+                    pose: Pose::planar(&truth.pose),
+                    covariance: [0.0; 36],
+                },
+                twist: TwistWithCovariance {
+                    twist: Twist {
+                        linear: Vector3::new(truth.linear, truth.lateral, 0.0),
+                        angular: Vector3::new(0.0, 0.0, truth.angular),
+                    },
+                    covariance: [0.0; 36],
+                },
+            };
+            self.sink.publish(&self.topics.truth, msg);
+        }
+    }
+
+    fn services(&mut self, run: &RunView, now: Time) {
+        let Some(mission) = run.mission else { return };
+        let loc = mission.localizer();
+        if loc.filter_updates() != self.updates_seen {
+            self.updates_seen = loc.filter_updates();
+            let estimate = loc.estimate();
+            let msg = PoseWithCovarianceStamped {
+                header: self.header(estimate.stamp, "map"),
+                pose: estimate.to_msg(),
+            };
+            self.sink.publish(&self.topics.amcl_pose, msg);
+            if self.sink.wants(&self.topics.particles) {
+                let cloud = PoseArray {
+                    header: self.header(estimate.stamp, "map"),
+                    poses: loc.particles().iter().map(Pose::planar).collect(),
+                };
+                self.sink.publish(&self.topics.particles, cloud);
+            }
+        }
+        let nav = mission.driving_navigator();
+        if nav.plans_made() != self.plans_seen {
+            self.plans_seen = nav.plans_made();
+            if let Some(plan) = nav.last_plan() {
+                let header = self.header(now, "map");
+                let path = Path {
+                    poses: plan
+                        .points
+                        .iter()
+                        .map(|&(x, y)| PoseStamped {
+                            header: header.clone(),
+                            pose: Pose::planar(&Pose2::new(x, y, 0.0)),
+                        })
+                        .collect(),
+                    header,
+                };
+                self.sink.publish(&self.topics.plan, path);
+            }
+        }
+        let goal_events = mission.navigator().events();
+        let survey_events = mission.survey_navigator().map_or(&[][..], |n| n.events());
+        let (seen_goal, seen_survey) = self.events_seen;
+        let fresh: Vec<_> = goal_events
+            .get(seen_goal..)
+            .unwrap_or(&[])
+            .iter()
+            .chain(survey_events.get(seen_survey..).unwrap_or(&[]))
+            .cloned()
+            .collect();
+        self.events_seen = (goal_events.len(), survey_events.len().max(seen_survey));
+        for e in fresh {
+            let warn = ["refused", "manual control active", "plan failed", "ignored"]
+                .iter()
+                .any(|w| e.what.contains(w));
+            let log = Log {
+                stamp: Time::from_nanos((e.time * 1e9).round() as u64),
+                level: if warn { LogLevel::Warn } else { LogLevel::Info } as u8,
+                name: self.names.frame(topics::TWIN_NODE),
+                msg: e.what.clone(),
+                ..Log::default()
+            };
+            self.sink.publish(&self.topics.rosout, log);
+        }
+    }
+
+    fn status(&mut self, run: &RunView, now: Time) {
+        let (mode, state, destination, last_event) = match run.mission {
+            Some(m) => {
+                let nav = m.driving_navigator();
+                (
+                    if nav.mode() == crate::control::navigator::Mode::Manual {
+                        "manual"
+                    } else {
+                        "auto"
+                    },
+                    serde_json::to_value(nav.state())
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default(),
+                    m.destination().unwrap_or("").to_string(),
+                    nav.events()
+                        .last()
+                        .map(|e| e.what.clone())
+                        .unwrap_or_default(),
+                )
+            }
+            None => ("manual", "manual".to_string(), String::new(), String::new()),
+        };
+        let status = Status {
+            header: self.header(now, "map"),
+            mode: mode.into(),
+            state,
+            destination,
+            linear: self.last_cmd.linear.x,
+            angular: self.last_cmd.angular.z,
+            last_event,
+        };
+        let changed = self.last_status.as_ref().is_none_or(|s| {
+            (&s.mode, &s.state, &s.destination, &s.last_event)
+                != (
+                    &status.mode,
+                    &status.state,
+                    &status.destination,
+                    &status.last_event,
+                )
+        });
+        if changed || now.nanos() >= self.next_status_ns {
+            self.next_status_ns = now.nanos() + STATUS_PERIOD_NS;
+            self.last_status = Some(status.clone());
+            self.sink.publish(&self.topics.status, status);
+        }
+    }
+}
+
+impl<S: TopicSink> RunObserver for TwinPublisher<S> {
+    fn begin(&mut self, run: &RunView) -> Result<()> {
+        let now = run.sim.now();
+        self.sink.set_time(now);
+        let robot = run.sim.robot();
+        let statics = TfMessage {
+            transforms: robot
+                .fixed_joints
+                .iter()
+                .map(|j| TransformStamped {
+                    header: self.header(now, &j.parent),
+                    child_frame_id: self.names.frame(&j.child),
+                    transform: Transform {
+                        translation: Vector3::new(j.xyz[0], j.xyz[1], j.xyz[2]),
+                        rotation: Quaternion::from_rpy(j.rpy[0], j.rpy[1], j.rpy[2]),
+                    },
+                })
+                .collect(),
+        };
+        self.sink.publish(&self.topics.tf_static, statics);
+        let grid =
+            crate::plan::world_grid::world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
+        let (ox, oy) = grid.origin();
+        let map = OccupancyGrid {
+            header: self.header(now, "map"),
+            info: MapMetaData {
+                map_load_time: now,
+                resolution: grid.resolution() as f32,
+                width: grid.width() as u32,
+                height: grid.height() as u32,
+                origin: Pose::planar(&Pose2::new(ox, oy, 0.0)),
+            },
+            data: grid.cells().to_vec(),
+        };
+        self.sink.publish(&self.topics.map, map);
+        self.next_clock_ns = 0;
+        self.events_seen = (0, 0);
+        self.plans_seen = 0;
+        self.updates_seen = 0;
+        self.last_status = None;
+        Ok(())
+    }
+
+    fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        self.last_cmd = *cmd;
+        let topic = &self.topics.cmd_vel;
+        if self.stamped_cmd_vel {
+            let stamp = Time::from_nanos((time * 1e9).round() as u64);
+            let msg = TwistStamped {
+                header: self.header(stamp, "base_link"),
+                twist: *cmd,
+            };
+            self.sink.publish(topic, msg);
+        } else {
+            self.sink.publish(topic, *cmd);
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
+        let now = run.sim.now();
+        self.sink.set_time(now);
+        if now.nanos() >= self.next_clock_ns {
+            self.next_clock_ns = now.nanos() + CLOCK_PERIOD_NS;
+            self.sink.publish(&self.topics.clock, Clock { clock: now });
+        }
+        self.sensors(messages, run);
+        self.services(run, now);
+        self.status(run, now);
+        Ok(())
+    }
+}

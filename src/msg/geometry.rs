@@ -1,0 +1,90 @@
+//! `geometry_msgs` and `tf2_msgs` beyond the sensor messages' parts: stamped
+//! poses and twists, particle clouds, transforms.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Header, Pose, PoseWithCovariance, Quaternion, Twist, Vector3, ros_types};
+use crate::pose::Pose2;
+
+/// `geometry_msgs/TwistStamped`: `/cmd_vel` when the robot wants it stamped.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TwistStamped {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The command.
+    pub twist: Twist,
+}
+
+/// `geometry_msgs/PoseStamped`: a goal on `/goal_pose`, a pose of a path.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct PoseStamped {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The pose.
+    pub pose: Pose,
+}
+
+/// `geometry_msgs/PoseWithCovarianceStamped`: `/amcl_pose`, `/initialpose`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseWithCovarianceStamped {
+    /// Stamp and frame `map`.
+    pub header: Header,
+    /// The pose and its covariance.
+    pub pose: PoseWithCovariance,
+}
+
+/// `geometry_msgs/PoseArray`: AMCL's particles on `/particlecloud`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct PoseArray {
+    /// Stamp and frame `map`.
+    pub header: Header,
+    /// The poses.
+    pub poses: Vec<Pose>,
+}
+
+/// `geometry_msgs/Transform`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Transform {
+    /// Translation, m.
+    pub translation: Vector3,
+    /// Rotation.
+    pub rotation: Quaternion,
+}
+
+impl Transform {
+    /// A transform in the plane.
+    pub fn planar(p: &Pose2) -> Transform {
+        Transform {
+            translation: Vector3::new(p.x, p.y, 0.0),
+            rotation: Quaternion::from_yaw(p.yaw),
+        }
+    }
+}
+
+/// `geometry_msgs/TransformStamped`: `header.frame_id` → `child_frame_id`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TransformStamped {
+    /// Stamp and parent frame.
+    pub header: Header,
+    /// The child frame.
+    pub child_frame_id: String,
+    /// Where the child is in the parent.
+    pub transform: Transform,
+}
+
+/// `tf2_msgs/TFMessage`: `/tf` and `/tf_static`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TfMessage {
+    /// The transforms.
+    pub transforms: Vec<TransformStamped>,
+}
+
+ros_types! {
+    TwistStamped => "geometry_msgs/msg/TwistStamped",
+    PoseStamped => "geometry_msgs/msg/PoseStamped",
+    PoseWithCovarianceStamped => "geometry_msgs/msg/PoseWithCovarianceStamped",
+    PoseArray => "geometry_msgs/msg/PoseArray",
+    Transform => "geometry_msgs/msg/Transform",
+    TransformStamped => "geometry_msgs/msg/TransformStamped",
+    TfMessage => "tf2_msgs/msg/TFMessage",
+}

@@ -1,0 +1,335 @@
+//! CDR (XCDR1, little endian), the ROS 2 wire format, for canonical values
+//! of any vendored type: a 4-byte encapsulation header `00 01 00 00`, then
+//! the fields in order, each primitive aligned to its size counted from after
+//! the header; a string is a u32 length counting its NUL, the bytes and the
+//! NUL; `T[]` is a u32 count and the elements; `T[N]` has no count; nested
+//! messages are inlined; an empty message is one `uint8` (ROS 2's
+//! `structure_needs_at_least_one_member`). Written by hand rather than with
+//! a serde CDR crate because it works on any definition, not only on Rust
+//! types — relayed client topics and bags of types navtwin has no struct for
+//! (reference: ros-interop.md §4.1).
+
+use serde_json::{Map, Number, Value};
+
+use super::schema::{Arity, FieldType, MessageDef, Primitive, Registry};
+
+/// The encapsulation header of little-endian plain CDR.
+pub const HEADER: [u8; 4] = [0, 1, 0, 0];
+
+/// CDR that does not decode as its type.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct CdrError {
+    /// The field being read or written (dotted).
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+fn err(path: &str, message: impl Into<String>) -> CdrError {
+    CdrError {
+        path: path.to_string(),
+        message: message.into(),
+    }
+}
+
+fn child(path: &str, name: &str) -> String {
+    if path.is_empty() {
+        name.to_string()
+    } else {
+        format!("{path}.{name}")
+    }
+}
+
+fn size_of(p: Primitive) -> usize {
+    match p {
+        Primitive::Bool | Primitive::Byte | Primitive::Char | Primitive::I8 | Primitive::U8 => 1,
+        Primitive::I16 | Primitive::U16 => 2,
+        Primitive::I32 | Primitive::U32 | Primitive::F32 | Primitive::String => 4,
+        Primitive::I64 | Primitive::U64 | Primitive::F64 => 8,
+    }
+}
+
+/// Encodes a canonical value of `def` (see [`super::json::normalize`]).
+pub fn encode(reg: &Registry, def: &MessageDef, value: &Value) -> Result<Vec<u8>, CdrError> {
+    let mut w = Writer {
+        reg,
+        out: HEADER.to_vec(),
+    };
+    w.message(def, value, "")?;
+    Ok(w.out)
+}
+
+struct Writer<'a> {
+    reg: &'a Registry,
+    out: Vec<u8>,
+}
+
+impl Writer<'_> {
+    fn align(&mut self, n: usize) {
+        let pos = self.out.len() - HEADER.len();
+        let pad = (n - pos % n) % n;
+        self.out.extend(std::iter::repeat_n(0, pad));
+    }
+
+    fn u32(&mut self, v: u32) {
+        self.align(4);
+        self.out.extend_from_slice(&v.to_le_bytes());
+    }
+
+    fn message(&mut self, def: &MessageDef, value: &Value, path: &str) -> Result<(), CdrError> {
+        if def.fields.is_empty() {
+            self.out.push(0);
+            return Ok(());
+        }
+        for f in &def.fields {
+            let fp = child(path, &f.name);
+            let v = value.get(&f.name).unwrap_or(&Value::Null);
+            match f.arity {
+                Arity::Single => self.element(&f.ty, v, &fp)?,
+                arity => {
+                    let empty = Vec::new();
+                    let items = match v {
+                        Value::Array(a) => a,
+                        Value::Null => &empty,
+                        _ => return Err(err(&fp, "expected a list")),
+                    };
+                    match arity {
+                        Arity::Fixed(n) if items.len() != n => {
+                            return Err(err(&fp, format!("expected {n} elements")));
+                        }
+                        Arity::Fixed(_) => {}
+                        _ => self.u32(items.len() as u32),
+                    }
+                    for item in items {
+                        self.element(&f.ty, item, &fp)?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn element(&mut self, ty: &FieldType, v: &Value, path: &str) -> Result<(), CdrError> {
+        let p = match ty {
+            FieldType::Message(m) => return self.message(self.reg.resolved(m), v, path),
+            FieldType::Primitive(p) => *p,
+        };
+        if p == Primitive::String {
+            let s = v.as_str().unwrap_or("");
+            self.u32(s.len() as u32 + 1);
+            self.out.extend_from_slice(s.as_bytes());
+            self.out.push(0);
+            return Ok(());
+        }
+        self.align(size_of(p));
+        let int = || -> Result<i64, CdrError> {
+            match v {
+                Value::Null => Ok(0),
+                Value::Bool(b) => Ok(*b as i64),
+                Value::Number(n) => n
+                    .as_i64()
+                    .or_else(|| n.as_u64().map(|u| u as i64))
+                    .ok_or_else(|| err(path, "expected an integer")),
+                _ => Err(err(path, "expected an integer")),
+            }
+        };
+        let float = v.as_f64().unwrap_or(f64::NAN);
+        match p {
+            Primitive::Bool => self.out.push(v.as_bool().unwrap_or(false) as u8),
+            Primitive::Byte | Primitive::Char | Primitive::U8 => self.out.push(int()? as u8),
+            Primitive::I8 => self.out.push(int()? as i8 as u8),
+            Primitive::I16 => self.out.extend_from_slice(&(int()? as i16).to_le_bytes()),
+            Primitive::U16 => self.out.extend_from_slice(&(int()? as u16).to_le_bytes()),
+            Primitive::I32 => self.out.extend_from_slice(&(int()? as i32).to_le_bytes()),
+            Primitive::U32 => self.out.extend_from_slice(&(int()? as u32).to_le_bytes()),
+            Primitive::I64 => self.out.extend_from_slice(&int()?.to_le_bytes()),
+            Primitive::U64 => self.out.extend_from_slice(&(int()? as u64).to_le_bytes()),
+            Primitive::F32 => self.out.extend_from_slice(&(float as f32).to_le_bytes()),
+            Primitive::F64 => self.out.extend_from_slice(&float.to_le_bytes()),
+            Primitive::String => {}
+        }
+        Ok(())
+    }
+}
+
+/// Decodes CDR bytes (with their encapsulation header) as a canonical
+/// value of `def`. NaN and ±inf become `null`, as JSON writes them.
+pub fn decode(reg: &Registry, def: &MessageDef, bytes: &[u8]) -> Result<Value, CdrError> {
+    match bytes.get(..4) {
+        Some([0, 1, _, _]) => {}
+        Some([0, 0, _, _]) => return Err(err("", "big-endian CDR is not supported")),
+        _ => return Err(err("", "not CDR: no little-endian encapsulation header")),
+    }
+    let mut r = Reader {
+        reg,
+        data: &bytes[4..],
+        pos: 0,
+    };
+    r.message(def, "")
+}
+
+struct Reader<'a> {
+    reg: &'a Registry,
+    data: &'a [u8],
+    pos: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize, path: &str) -> Result<&[u8], CdrError> {
+        let end = self.pos.checked_add(n).filter(|e| *e <= self.data.len());
+        let end = end.ok_or_else(|| err(path, "the message ends early"))?;
+        let s = &self.data[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+
+    fn align(&mut self, n: usize, path: &str) -> Result<(), CdrError> {
+        let pad = (n - self.pos % n) % n;
+        self.take(pad, path).map(|_| ())
+    }
+
+    fn u32(&mut self, path: &str) -> Result<u32, CdrError> {
+        self.align(4, path)?;
+        let b = self.take(4, path)?;
+        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+
+    fn message(&mut self, def: &MessageDef, path: &str) -> Result<Value, CdrError> {
+        if def.fields.is_empty() {
+            self.take(1, path)?;
+            return Ok(Value::Object(Map::new()));
+        }
+        let mut obj = Map::new();
+        for f in &def.fields {
+            let fp = child(path, &f.name);
+            let v = match f.arity {
+                Arity::Single => self.element(&f.ty, &fp)?,
+                arity => {
+                    let n = match arity {
+                        Arity::Fixed(n) => n,
+                        _ => self.u32(&fp)? as usize,
+                    };
+                    if let Arity::Bounded(max) = arity
+                        && n > max
+                    {
+                        return Err(err(&fp, format!("{n} elements, at most {max} allowed")));
+                    }
+                    // Every element takes at least a byte: a count beyond what
+                    // is left is a corrupt message, not a reason to allocate.
+                    if n > self.data.len() - self.pos {
+                        return Err(err(&fp, format!("{n} elements do not fit the message")));
+                    }
+                    let mut items = Vec::with_capacity(n);
+                    for _ in 0..n {
+                        items.push(self.element(&f.ty, &fp)?);
+                    }
+                    Value::Array(items)
+                }
+            };
+            obj.insert(f.name.clone(), v);
+        }
+        Ok(Value::Object(obj))
+    }
+
+    fn element(&mut self, ty: &FieldType, path: &str) -> Result<Value, CdrError> {
+        let p = match ty {
+            FieldType::Message(m) => return self.message(self.reg.resolved(m), path),
+            FieldType::Primitive(p) => *p,
+        };
+        if p == Primitive::String {
+            let n = self.u32(path)? as usize;
+            let bytes = self.take(n, path)?;
+            let text = bytes.strip_suffix(&[0]).unwrap_or(bytes);
+            return String::from_utf8(text.to_vec())
+                .map(Value::String)
+                .map_err(|_| err(path, "a string that is not UTF-8"));
+        }
+        self.align(size_of(p), path)?;
+        let b = self.take(size_of(p), path)?;
+        let float = |f: f64| Number::from_f64(f).map_or(Value::Null, Value::Number);
+        Ok(match p {
+            Primitive::Bool => Value::Bool(b[0] != 0),
+            Primitive::Byte | Primitive::Char | Primitive::U8 => Value::from(b[0]),
+            Primitive::I8 => Value::from(b[0] as i8),
+            Primitive::I16 => Value::from(i16::from_le_bytes([b[0], b[1]])),
+            Primitive::U16 => Value::from(u16::from_le_bytes([b[0], b[1]])),
+            Primitive::I32 => Value::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            Primitive::U32 => Value::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            Primitive::I64 => Value::from(i64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
+            Primitive::U64 => Value::from(u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
+            Primitive::F32 => float(f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64),
+            Primitive::F64 => float(f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
+            Primitive::String => Value::Null,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rosmsg::registry;
+    use serde_json::json;
+
+    fn def(name: &str) -> &'static MessageDef {
+        registry().message(name).unwrap()
+    }
+
+    #[test]
+    fn a_header_is_laid_out_by_hand() {
+        let v = json!({"stamp": {"sec": 1, "nanosec": 2}, "frame_id": "ab"});
+        let bytes = encode(registry(), def("std_msgs/Header"), &v).unwrap();
+        let expected: Vec<u8> = [
+            &HEADER[..],
+            &1i32.to_le_bytes(),
+            &2u32.to_le_bytes(),
+            &3u32.to_le_bytes(),
+            b"ab\0",
+        ]
+        .concat();
+        assert_eq!(bytes, expected);
+        assert_eq!(
+            decode(registry(), def("std_msgs/Header"), &bytes).unwrap(),
+            v
+        );
+    }
+
+    #[test]
+    fn doubles_align_to_eight_after_the_header() {
+        // Header "x" (4+4+4+2 = 14 bytes) then a pose: the first float64
+        // starts at 16, two bytes of padding.
+        let v = json!({"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "x"},
+                       "pose": {"position": {"x": 1.5, "y": 0.0, "z": 0.0},
+                                "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}});
+        let bytes = encode(registry(), def("geometry_msgs/PoseStamped"), &v).unwrap();
+        assert_eq!(&bytes[4 + 14..4 + 16], &[0, 0]);
+        assert_eq!(&bytes[4 + 16..4 + 24], &1.5f64.to_le_bytes());
+        assert_eq!(bytes.len(), 4 + 16 + 7 * 8);
+        assert_eq!(
+            decode(registry(), def("geometry_msgs/PoseStamped"), &bytes).unwrap(),
+            v
+        );
+    }
+
+    #[test]
+    fn truncated_or_inflated_messages_are_errors() {
+        let v = json!({"name": ["left", "right"], "position": [1.0, 2.0]});
+        let bytes = encode(registry(), def("sensor_msgs/JointState"), &v).unwrap();
+        for cut in 0..bytes.len() {
+            assert!(decode(registry(), def("sensor_msgs/JointState"), &bytes[..cut]).is_err());
+        }
+        let mut huge = HEADER.to_vec();
+        huge.extend_from_slice(&[0; 12]);
+        huge.extend_from_slice(&u32::MAX.to_le_bytes());
+        let e = decode(registry(), def("sensor_msgs/JointState"), &huge).unwrap_err();
+        assert!(e.message.contains("do not fit"), "{e}");
+    }
+
+    #[test]
+    fn nan_decodes_as_null() {
+        let v = json!({"ranges": [1.0, null]});
+        let bytes = encode(registry(), def("sensor_msgs/LaserScan"), &v).unwrap();
+        let back = decode(registry(), def("sensor_msgs/LaserScan"), &bytes).unwrap();
+        assert_eq!(back["ranges"], json!([1.0, null]));
+    }
+}
