@@ -72,9 +72,13 @@ struct ServiceEntry {
     node: String,
 }
 
+/// One client's subscriptions to one topic. rosbridge sends a client each
+/// message once however many times it subscribed, with the lowest throttle,
+/// the smallest fragment size, the longest queue and the strongest
+/// compression among them.
 struct Subscription {
     client: ClientId,
-    id: Option<Value>,
+    ids: Vec<(Option<Value>, SubscribeOptions)>,
     topic: String,
     options: SubscribeOptions,
     last_sent: Option<Instant>,
@@ -452,8 +456,11 @@ impl Hub {
             } => self.client_subscribe(client, id, &topic, ty.as_deref(), options),
             ClientOp::Unsubscribe { id, topic } => {
                 if let Some(t) = self.lock().topics.get_mut(&canonical(&topic)) {
-                    t.subscriptions
-                        .retain(|s| s.client != client || (id.is_some() && s.id != id));
+                    for s in t.subscriptions.iter_mut().filter(|s| s.client == client) {
+                        s.ids.retain(|(sid, _)| id.is_some() && *sid != id);
+                        s.merge();
+                    }
+                    t.subscriptions.retain(|s| !s.ids.is_empty());
                 }
                 Ok(())
             }
@@ -628,21 +635,30 @@ impl Hub {
                 self.config.flavor.type_name(&t.def.name)
             ));
         }
-        t.subscriptions
-            .retain(|s| !(s.client == client && s.id.is_some() && s.id == id));
-        let mut sub = Subscription {
-            client,
-            id,
-            topic: topic.to_string(),
-            options,
-            last_sent: None,
-            pending: VecDeque::new(),
+        let latched = t.last.clone();
+        let sub = match t.subscriptions.iter_mut().position(|s| s.client == client) {
+            Some(i) => &mut t.subscriptions[i],
+            None => {
+                t.subscriptions.push(Subscription {
+                    client,
+                    ids: Vec::new(),
+                    topic: topic.to_string(),
+                    options: options.clone(),
+                    last_sent: None,
+                    pending: VecDeque::new(),
+                });
+                let last = t.subscriptions.len() - 1;
+                &mut t.subscriptions[last]
+            }
         };
-        if let (Some(last), Some(c)) = (t.last.clone(), clients.get(&client)) {
+        // Subscribing again with an id already in use replaces it.
+        sub.ids.retain(|(sid, _)| sid.is_none() || *sid != id);
+        sub.ids.push((id, options));
+        sub.merge();
+        if let (Some(last), Some(c)) = (latched, clients.get(&client)) {
             sub.last_sent = Some(Instant::now());
             c.queue.push(sub.outgoing(last));
         }
-        t.subscriptions.push(sub);
         Ok(())
     }
 
@@ -920,6 +936,26 @@ fn response_frame(
 }
 
 impl Subscription {
+    /// The options that serve every one of the client's subscriptions.
+    fn merge(&mut self) {
+        use super::protocol::Compression;
+        let strength = |c: Compression| match c {
+            Compression::None => 0,
+            Compression::Cbor => 1,
+            Compression::CborRaw => 2,
+        };
+        let all = || self.ids.iter().map(|(_, o)| o);
+        self.options = SubscribeOptions {
+            throttle_ms: all().map(|o| o.throttle_ms).min().unwrap_or(0),
+            queue_length: all().map(|o| o.queue_length).max().unwrap_or(0),
+            fragment_size: all().filter_map(|o| o.fragment_size).min(),
+            compression: all()
+                .map(|o| o.compression)
+                .max_by_key(|c| strength(*c))
+                .unwrap_or_default(),
+        };
+    }
+
     fn due(&self, now: Instant) -> bool {
         self.last_sent.is_none_or(|t| {
             now.duration_since(t) >= Duration::from_millis(self.options.throttle_ms)

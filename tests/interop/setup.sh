@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the real clients the interop tests drive — roslibpy, rosbags,
+# mcap-ros2-support and websockets from PyPI into a venv, roslib and the
+# Lichtblick decoders from npm — under the target folder, once per version
+# of the requirements (a fresh machine needs only python3 and npm).
+# Prints the folder it installed into.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+target=${CARGO_TARGET_DIR:-$here/../../target}
+mkdir -p "$target/interop"
+dir=$(cd "$target/interop" && pwd)
+stamp=$(cat "$here/requirements.txt" "$here/package.json" "$here/package-lock.json" | sha256sum | cut -c1-16)
+if [ ! -f "$dir/ready-$stamp" ]; then
+  rm -f "$dir"/ready-*
+  if [ ! -x "$dir/venv/bin/python" ]; then
+    python3 -m venv "$dir/venv"
+  fi
+  "$dir/venv/bin/pip" install --quiet --disable-pip-version-check -r "$here/requirements.txt"
+  mkdir -p "$dir/node"
+  cp "$here/package.json" "$here/package-lock.json" "$dir/node/"
+  (cd "$dir/node" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  touch "$dir/ready-$stamp"
+fi
+echo "$dir"
