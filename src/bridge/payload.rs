@@ -15,11 +15,16 @@ use crate::rosmsg::{Flavor, cdr, json, registry};
 /// A message that can become its canonical JSON value.
 trait Canonical: Send + Sync {
     fn value(&self) -> Value;
+    fn cdr(&self) -> Result<Vec<u8>, cdr::CdrError>;
 }
 
 impl<T: RosMessage + Send + Sync> Canonical for T {
     fn value(&self) -> Value {
         to_value(self)
+    }
+
+    fn cdr(&self) -> Result<Vec<u8>, cdr::CdrError> {
+        cdr::to_cdr(self)
     }
 }
 
@@ -112,11 +117,16 @@ impl Payload {
         v
     }
 
-    /// The message as CDR (with its encapsulation header).
+    /// The message as CDR (with its encapsulation header); a Rust
+    /// message keeps its exact floats (NaN, ±inf).
     pub fn cdr(&self) -> Result<&[u8], &str> {
         self.cdr
             .get_or_init(|| {
-                cdr::encode(registry(), self.def, self.value()).map_err(|e| e.to_string())
+                match &self.source {
+                    Source::Rust(m) => m.cdr(),
+                    Source::Value(v) => cdr::encode(registry(), self.def, v),
+                }
+                .map_err(|e| e.to_string())
             })
             .as_ref()
             .map(Vec::as_slice)

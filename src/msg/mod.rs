@@ -299,9 +299,14 @@ pub(crate) mod fixed {
     use serde::de::Error;
     use serde::{Deserialize, Deserializer, Serializer};
 
-    /// Writes the array as a list.
+    /// Writes the array as a tuple: a list in JSON, no count in CDR.
     pub fn serialize<S: Serializer, const N: usize>(a: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(a.iter())
+        use serde::ser::SerializeTuple;
+        let mut t = s.serialize_tuple(N)?;
+        for v in a {
+            t.serialize_element(v)?;
+        }
+        t.end()
     }
 
     /// Reads a list of exactly N numbers.

@@ -51,35 +51,58 @@ fn size_of(p: Primitive) -> usize {
 }
 
 /// Encodes a canonical value of `def` (see [`super::json::normalize`]).
+/// JSON has no NaN or ±inf, so a `null` float is written as NaN; a Rust
+/// message keeps its exact floats through [`to_cdr`].
 pub fn encode(reg: &Registry, def: &MessageDef, value: &Value) -> Result<Vec<u8>, CdrError> {
     let mut w = Writer {
         reg,
-        out: HEADER.to_vec(),
+        out: Out::new(),
     };
     w.message(def, value, "")?;
-    Ok(w.out)
+    Ok(w.out.buf)
+}
+
+/// The bytes being written, with CDR's alignment (counted from after the
+/// encapsulation header).
+struct Out {
+    buf: Vec<u8>,
+}
+
+impl Out {
+    fn new() -> Out {
+        Out {
+            buf: HEADER.to_vec(),
+        }
+    }
+
+    fn align(&mut self, n: usize) {
+        let pos = self.buf.len() - HEADER.len();
+        let pad = (n - pos % n) % n;
+        self.buf.extend(std::iter::repeat_n(0, pad));
+    }
+
+    /// A primitive of `N` bytes, aligned to its size.
+    fn put<const N: usize>(&mut self, bytes: [u8; N]) {
+        self.align(N);
+        self.buf.extend_from_slice(&bytes);
+    }
+
+    fn string(&mut self, s: &str) {
+        self.put((s.len() as u32 + 1).to_le_bytes());
+        self.buf.extend_from_slice(s.as_bytes());
+        self.buf.push(0);
+    }
 }
 
 struct Writer<'a> {
     reg: &'a Registry,
-    out: Vec<u8>,
+    out: Out,
 }
 
 impl Writer<'_> {
-    fn align(&mut self, n: usize) {
-        let pos = self.out.len() - HEADER.len();
-        let pad = (n - pos % n) % n;
-        self.out.extend(std::iter::repeat_n(0, pad));
-    }
-
-    fn u32(&mut self, v: u32) {
-        self.align(4);
-        self.out.extend_from_slice(&v.to_le_bytes());
-    }
-
     fn message(&mut self, def: &MessageDef, value: &Value, path: &str) -> Result<(), CdrError> {
         if def.fields.is_empty() {
-            self.out.push(0);
+            self.out.buf.push(0);
             return Ok(());
         }
         for f in &def.fields {
@@ -99,7 +122,7 @@ impl Writer<'_> {
                             return Err(err(&fp, format!("expected {n} elements")));
                         }
                         Arity::Fixed(_) => {}
-                        _ => self.u32(items.len() as u32),
+                        _ => self.out.put((items.len() as u32).to_le_bytes()),
                     }
                     for item in items {
                         self.element(&f.ty, item, &fp)?;
@@ -115,14 +138,6 @@ impl Writer<'_> {
             FieldType::Message(m) => return self.message(self.reg.resolved(m), v, path),
             FieldType::Primitive(p) => *p,
         };
-        if p == Primitive::String {
-            let s = v.as_str().unwrap_or("");
-            self.u32(s.len() as u32 + 1);
-            self.out.extend_from_slice(s.as_bytes());
-            self.out.push(0);
-            return Ok(());
-        }
-        self.align(size_of(p));
         let int = || -> Result<i64, CdrError> {
             match v {
                 Value::Null => Ok(0),
@@ -135,20 +150,211 @@ impl Writer<'_> {
             }
         };
         let float = v.as_f64().unwrap_or(f64::NAN);
+        let out = &mut self.out;
         match p {
-            Primitive::Bool => self.out.push(v.as_bool().unwrap_or(false) as u8),
-            Primitive::Byte | Primitive::Char | Primitive::U8 => self.out.push(int()? as u8),
-            Primitive::I8 => self.out.push(int()? as i8 as u8),
-            Primitive::I16 => self.out.extend_from_slice(&(int()? as i16).to_le_bytes()),
-            Primitive::U16 => self.out.extend_from_slice(&(int()? as u16).to_le_bytes()),
-            Primitive::I32 => self.out.extend_from_slice(&(int()? as i32).to_le_bytes()),
-            Primitive::U32 => self.out.extend_from_slice(&(int()? as u32).to_le_bytes()),
-            Primitive::I64 => self.out.extend_from_slice(&int()?.to_le_bytes()),
-            Primitive::U64 => self.out.extend_from_slice(&(int()? as u64).to_le_bytes()),
-            Primitive::F32 => self.out.extend_from_slice(&(float as f32).to_le_bytes()),
-            Primitive::F64 => self.out.extend_from_slice(&float.to_le_bytes()),
-            Primitive::String => {}
+            Primitive::String => out.string(v.as_str().unwrap_or("")),
+            Primitive::Bool => out.put([v.as_bool().unwrap_or(false) as u8]),
+            Primitive::Byte | Primitive::Char | Primitive::U8 => out.put([int()? as u8]),
+            Primitive::I8 => out.put([int()? as i8 as u8]),
+            Primitive::I16 => out.put((int()? as i16).to_le_bytes()),
+            Primitive::U16 => out.put((int()? as u16).to_le_bytes()),
+            Primitive::I32 => out.put((int()? as i32).to_le_bytes()),
+            Primitive::U32 => out.put((int()? as u32).to_le_bytes()),
+            Primitive::I64 => out.put(int()?.to_le_bytes()),
+            Primitive::U64 => out.put((int()? as u64).to_le_bytes()),
+            Primitive::F32 => out.put((float as f32).to_le_bytes()),
+            Primitive::F64 => out.put(float.to_le_bytes()),
         }
+        Ok(())
+    }
+}
+
+/// Encodes a Rust message as CDR straight from its fields (their order and
+/// widths are the definition's, which a test checks), keeping NaN and ±inf.
+pub fn to_cdr<T: serde::Serialize>(msg: &T) -> Result<Vec<u8>, CdrError> {
+    let mut s = Serializer { out: Out::new() };
+    msg.serialize(&mut s)?;
+    Ok(s.out.buf)
+}
+
+impl serde::ser::Error for CdrError {
+    fn custom<M: std::fmt::Display>(msg: M) -> Self {
+        err("", msg.to_string())
+    }
+}
+
+/// serde's view of CDR: sequences are counted, tuples (fixed arrays) are not.
+struct Serializer {
+    out: Out,
+}
+
+macro_rules! put_primitive {
+    ($($method:ident: $ty:ty),* $(,)?) => {
+        $(fn $method(self, v: $ty) -> Result<(), CdrError> {
+            self.out.put(v.to_le_bytes());
+            Ok(())
+        })*
+    };
+}
+
+impl<'a> serde::Serializer for &'a mut Serializer {
+    type Ok = ();
+    type Error = CdrError;
+    type SerializeSeq = Self;
+    type SerializeTuple = Self;
+    type SerializeTupleStruct = Self;
+    type SerializeTupleVariant = serde::ser::Impossible<(), CdrError>;
+    type SerializeMap = serde::ser::Impossible<(), CdrError>;
+    type SerializeStruct = Self;
+    type SerializeStructVariant = serde::ser::Impossible<(), CdrError>;
+
+    put_primitive! {
+        serialize_i8: i8, serialize_i16: i16, serialize_i32: i32, serialize_i64: i64,
+        serialize_u8: u8, serialize_u16: u16, serialize_u32: u32, serialize_u64: u64,
+        serialize_f32: f32, serialize_f64: f64,
+    }
+
+    fn serialize_bool(self, v: bool) -> Result<(), CdrError> {
+        self.out.put([v as u8]);
+        Ok(())
+    }
+
+    fn serialize_char(self, v: char) -> Result<(), CdrError> {
+        self.out.put([v as u32 as u8]);
+        Ok(())
+    }
+
+    fn serialize_str(self, v: &str) -> Result<(), CdrError> {
+        self.out.string(v);
+        Ok(())
+    }
+
+    fn serialize_bytes(self, v: &[u8]) -> Result<(), CdrError> {
+        self.out.put((v.len() as u32).to_le_bytes());
+        self.out.buf.extend_from_slice(v);
+        Ok(())
+    }
+
+    fn serialize_none(self) -> Result<(), CdrError> {
+        Err(err("", "CDR has no optional fields"))
+    }
+
+    fn serialize_some<T: serde::Serialize + ?Sized>(self, v: &T) -> Result<(), CdrError> {
+        v.serialize(self)
+    }
+
+    fn serialize_unit(self) -> Result<(), CdrError> {
+        Ok(())
+    }
+
+    fn serialize_unit_struct(self, _: &'static str) -> Result<(), CdrError> {
+        self.out.buf.push(0);
+        Ok(())
+    }
+
+    fn serialize_unit_variant(
+        self,
+        _: &'static str,
+        i: u32,
+        _: &'static str,
+    ) -> Result<(), CdrError> {
+        self.out.put(i.to_le_bytes());
+        Ok(())
+    }
+
+    fn serialize_newtype_struct<T: serde::Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        v: &T,
+    ) -> Result<(), CdrError> {
+        v.serialize(self)
+    }
+
+    fn serialize_newtype_variant<T: serde::Serialize + ?Sized>(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: &T,
+    ) -> Result<(), CdrError> {
+        Err(err("", "CDR has no tagged unions here"))
+    }
+
+    fn serialize_seq(self, len: Option<usize>) -> Result<Self, CdrError> {
+        let n = len.ok_or_else(|| err("", "a sequence of unknown length"))?;
+        self.out.put((n as u32).to_le_bytes());
+        Ok(self)
+    }
+
+    fn serialize_tuple(self, _: usize) -> Result<Self, CdrError> {
+        Ok(self)
+    }
+
+    fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Self, CdrError> {
+        Ok(self)
+    }
+
+    fn serialize_tuple_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeTupleVariant, CdrError> {
+        Err(err("", "CDR has no tagged unions here"))
+    }
+
+    fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, CdrError> {
+        Err(err("", "CDR has no maps"))
+    }
+
+    fn serialize_struct(self, _: &'static str, _: usize) -> Result<Self, CdrError> {
+        Ok(self)
+    }
+
+    fn serialize_struct_variant(
+        self,
+        _: &'static str,
+        _: u32,
+        _: &'static str,
+        _: usize,
+    ) -> Result<Self::SerializeStructVariant, CdrError> {
+        Err(err("", "CDR has no tagged unions here"))
+    }
+}
+
+macro_rules! compound {
+    ($($trait:ident, $method:ident);* $(;)?) => {
+        $(impl serde::ser::$trait for &mut Serializer {
+            type Ok = ();
+            type Error = CdrError;
+            fn $method<T: serde::Serialize + ?Sized>(&mut self, v: &T) -> Result<(), CdrError> {
+                v.serialize(&mut **self)
+            }
+            fn end(self) -> Result<(), CdrError> {
+                Ok(())
+            }
+        })*
+    };
+}
+
+compound! {
+    SerializeSeq, serialize_element;
+    SerializeTuple, serialize_element;
+    SerializeTupleStruct, serialize_field;
+}
+
+impl serde::ser::SerializeStruct for &mut Serializer {
+    type Ok = ();
+    type Error = CdrError;
+    fn serialize_field<T: serde::Serialize + ?Sized>(
+        &mut self,
+        _: &'static str,
+        v: &T,
+    ) -> Result<(), CdrError> {
+        v.serialize(&mut **self)
+    }
+    fn end(self) -> Result<(), CdrError> {
         Ok(())
     }
 }

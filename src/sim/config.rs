@@ -47,6 +47,9 @@ pub struct LidarConfig {
     pub dropout: f64,
     /// Range resolution, m (the driver reports whole millimetres).
     pub resolution: f64,
+    /// What a beam with no return reads: 0.0 as the LDS-01 driver reports it
+    /// (facts §3.2), or `inf` as Gazebo's simulated LiDAR does (§3.3).
+    pub no_return: f64,
 }
 
 impl Default for LidarConfig {
@@ -60,6 +63,7 @@ impl Default for LidarConfig {
             sigma_far_fraction: 0.0175,
             dropout: 0.027,
             resolution: 0.001,
+            no_return: 0.0,
         }
     }
 }
@@ -203,6 +207,15 @@ impl SensorConfig {
             return Err((
                 "sensors.lidar.dropout".into(),
                 "must be a probability in [0, 1]".into(),
+            ));
+        }
+        if !(self.lidar.no_return == 0.0 || self.lidar.no_return == f64::INFINITY) {
+            return Err((
+                "sensors.lidar.no_return".into(),
+                format!(
+                    "0.0 (the LDS-01) or inf (Gazebo), got {}",
+                    self.lidar.no_return
+                ),
             ));
         }
         if self.lidar.beams == 0 {

@@ -55,11 +55,12 @@ impl Lidar {
     fn measure(&mut self, index: usize, (x, y): (f64, f64), yaw: f64, physics: &Physics) -> f32 {
         let angle = yaw + self.mount.yaw + self.angle_increment() * index as f64;
         let c = &self.config;
+        let none = c.no_return as f32;
         let Some(range) = physics.cast_ray(x, y, angle, c.range_max) else {
-            return 0.0;
+            return none;
         };
         if self.noise.uniform() < c.dropout {
-            return 0.0;
+            return none;
         }
         let sigma = if range < 0.5 {
             c.sigma_near
@@ -68,7 +69,7 @@ impl Lidar {
         };
         let noisy = ((range + self.noise.gaussian(sigma)) / c.resolution).round() * c.resolution;
         if noisy < c.range_min || noisy > c.range_max {
-            0.0
+            none
         } else {
             noisy as f32
         }
