@@ -106,7 +106,7 @@ struct ServeArgs {
     #[arg(long, default_value = "1")]
     speed: String,
     /// Stop after this many simulated seconds (default: at Ctrl-C).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     duration: Option<f64>,
     /// ros2 (sec/nanosec, pkg/msg/Type) or ros1 (secs/nsecs, seq, pkg/Type).
     #[arg(long, default_value = "ros2")]

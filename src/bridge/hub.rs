@@ -718,12 +718,13 @@ impl Hub {
                 protocol::service_response(service, id.as_ref(), false, Value::String(msg)),
             )
         };
-        let (def, provider) = {
-            let st = self.lock();
-            match st.services.get(&key) {
-                Some(e) => (e.def, e.provider.clone()),
-                None => return fail(format!("service {key} does not exist")),
-            }
+        let found = self
+            .lock()
+            .services
+            .get(&key)
+            .map(|e| (e.def, e.provider.clone()));
+        let Some((def, provider)) = found else {
+            return fail(format!("service {key} does not exist"));
         };
         let args = match args {
             Value::Array(list) => Value::Object(

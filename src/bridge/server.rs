@@ -23,6 +23,12 @@ use super::queue::{ClientQueue, Outgoing};
 use crate::error::{Error, Result};
 use crate::rosmsg::Flavor;
 
+/// The kernel's send buffer for each client, bytes: small enough that a
+/// client that stops reading soon backs up into its own queue (where the
+/// oldest messages are dropped and counted) rather than into megabytes of
+/// stale data, large enough for `--speed max` on loopback.
+const SEND_BUFFER: usize = 256 << 10;
+
 /// How often throttled subscriptions are looked at.
 const THROTTLE_TICK: Duration = Duration::from_millis(5);
 
@@ -91,6 +97,7 @@ async fn accept(listener: TcpListener, hub: Arc<Hub>, mut stop: watch::Receiver<
             accepted = listener.accept() => match accepted {
                 Ok((stream, peer)) => {
                     let _ = stream.set_nodelay(true);
+                    let _ = socket2::SockRef::from(&stream).set_send_buffer_size(SEND_BUFFER);
                     tokio::spawn(connection(stream, peer, Arc::clone(&hub), stop.clone()));
                 }
                 Err(e) => eprintln!("navtwin serve: accept: {e}"),

@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
+pub mod interop;
+
 use navtwin::field::MagneticField;
 use navtwin::pose::Pose2;
 use navtwin::robot::RobotModel;

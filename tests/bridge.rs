@@ -1,0 +1,141 @@
+//! The twin on the network: `navtwin serve` driven by clients no one here
+//! wrote — roslibpy 2.1 (PyPI), roslib 2.1 and the Lichtblick decoders (npm),
+//! and raw frames sent with `websockets` — on loopback, each bounded in time.
+
+mod common;
+
+use common::interop::{Served, node, python, scenario_with};
+use common::{navtwin, root, temp_dir};
+use std::time::Duration;
+
+const MINUTE: Duration = Duration::from_secs(60);
+
+fn live() -> std::path::PathBuf {
+    root().join("scenarios/live_apartment.toml")
+}
+
+fn raw(served: &Served, case: &str, speed: &str) -> serde_json::Value {
+    python("raw_wire.py", &[&served.url, case, speed], MINUTE)
+}
+
+#[test]
+fn roslibpy_lists_subscribes_drives_throttles_and_goes_to_the_table() {
+    let served = Served::start(&live(), &["--speed", "5"]);
+    let port = served.port.to_string();
+    let r = python("roslibpy_client.py", &["127.0.0.1", &port, "5"], 2 * MINUTE);
+    let moved = r["cmd_vel_moved_m"].as_f64().unwrap();
+    assert!((moved - 0.5).abs() <= 0.025, "{r}");
+    assert!(r["go_to_off_m"].as_f64().unwrap() <= 0.1, "{r}");
+    let (status, log) = served.stop();
+    assert!(status.success(), "Ctrl-C ends a served run with exit 0: {status}\n{log}");
+}
+
+#[test]
+fn roslib_in_node_with_null_ranges_integer_floats_and_cbor_raw_for_lichtblick() {
+    let dir = temp_dir("roslib");
+    // Gazebo-style "inf" for no return, which JSON carries as null.
+    let scenario = scenario_with(&dir, "live_apartment.toml", "[sensors.lidar]\nno_return = inf");
+    let served = Served::start(&scenario, &["--speed", "5"]);
+    let r = node("roslib_client.mjs", &[&served.url, "5"], 2 * MINUTE);
+    assert!(r["null_ranges"].as_u64().unwrap() > 0, "{r}");
+    assert_eq!(r["cbor_raw_beams"], 360, "{r}");
+    assert!(r["go_to_off_m"].as_f64().unwrap() <= 0.1, "{r}");
+}
+
+#[test]
+fn a_client_offering_a_subprotocol_gets_none() {
+    let served = Served::start(&live(), &["--speed", "2"]);
+    raw(&served, "no_subprotocol", "2");
+}
+
+#[test]
+fn json_in_binary_continuation_frames_and_fragments_both_ways() {
+    let served = Served::start(&live(), &[]);
+    let r = raw(&served, "continuation", "1");
+    assert!(r["fragments"].as_u64().unwrap() >= 5, "{r}");
+    assert!(r["map_fragments"].as_u64().unwrap() >= 2, "{r}");
+}
+
+#[test]
+fn the_ros1_flavor_speaks_secs_nsecs_seq_and_short_type_names() {
+    let served = Served::start(&live(), &["--ros-flavor", "ros1", "--speed", "2"]);
+    raw(&served, "ros1", "2");
+}
+
+#[test]
+fn a_late_subscriber_gets_the_latched_map_and_tf_static_at_once() {
+    let served = Served::start(&live(), &["--speed", "2"]);
+    let r = raw(&served, "latched", "2");
+    assert!(r["map_after_s"].as_f64().unwrap() < 1.0, "{r}");
+}
+
+#[test]
+fn two_hundred_bad_frames_leave_the_server_serving() {
+    let served = Served::start(&live(), &["--speed", "2"]);
+    let r = raw(&served, "garbage", "2");
+    assert!(r["status_errors"].as_u64().unwrap() >= 100, "{r}");
+    let (status, log) = served.stop();
+    assert!(status.success(), "{log}");
+    assert!(log.contains("unknown op"), "errors are logged by the server:\n{log}");
+}
+
+#[test]
+fn twenty_clients_come_and_go() {
+    let served = Served::start(&live(), &["--speed", "2"]);
+    raw(&served, "churn", "2");
+    let (_, log) = served.stop();
+    assert_eq!(log.matches(" left after ").count(), 21, "{log}");
+}
+
+#[test]
+fn a_client_that_never_reads_costs_the_others_nothing() {
+    let served = Served::start(&live(), &["--speed", "2", "--queue", "64"]);
+    let r = raw(&served, "stuck", "2");
+    assert!(r["odom_hz_beside_a_stuck_client"].as_f64().unwrap() > 54.0, "{r}");
+    let (_, log) = served.stop();
+    let stuck = log
+        .lines()
+        .find(|l| l.contains(" left after ") && l.contains("dropped "))
+        .unwrap_or_else(|| panic!("the stuck client's drops are reported:\n{log}"));
+    assert!(stuck.contains("/imu"), "{stuck}");
+}
+
+#[test]
+fn services_lists_relays_and_echoes_as_rosbridge_does() {
+    let served = Served::start(&live(), &["--speed", "2"]);
+    raw(&served, "protocol", "2");
+}
+
+#[test]
+fn stamped_cmd_vel_and_namespaces() {
+    let dir = temp_dir("bridge-stamped");
+    let served = Served::start(&live(), &["--speed", "2", "--stamped-cmd-vel"]);
+    raw(&served, "stamped", "2");
+    drop(served);
+    let served = Served::start(&live(), &["--namespace", "tb3_0", "--speed", "2"]);
+    raw(&served, "namespaced", "2");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn bad_serve_flags_are_named() {
+    for (flag, value, says) in [
+        ("--speed", "0", "--speed 0"),
+        ("--speed", "fast", "--speed fast"),
+        ("--ros-flavor", "ros3", "ros1 or ros2"),
+        ("--namespace", "tb 3", "--namespace"),
+        ("--duration", "-1", "--duration"),
+    ] {
+        let out = navtwin(&[
+            "serve",
+            "scenarios/live_apartment.toml",
+            "--port",
+            "0",
+            flag,
+            value,
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{flag} {value}: {err}");
+    }
+}

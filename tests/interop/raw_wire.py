@@ -1,0 +1,334 @@
+"""Raw rosbridge frames against `navtwin serve`, with the `websockets`
+library: what ROS#, MATLAB and hand-written clients send, and what a server
+must survive. Usage: raw_wire.py URL CASE [SPEED]. Prints one JSON line of
+what it measured; exits non-zero when a check fails."""
+
+import asyncio
+import json
+import random
+import socket
+import sys
+import time
+
+import websockets
+
+URL, CASE = sys.argv[1], sys.argv[2]
+SPEED = float(sys.argv[3]) if len(sys.argv) > 3 else 1.0
+result = {"case": CASE}
+
+
+def check(ok, what):
+    if not ok:
+        print(json.dumps(result))
+        raise SystemExit(f"FAILED: {what}")
+
+
+async def recv_json(ws, timeout=10.0, want=lambda m: True):
+    """The next JSON frame that `want` accepts (others are skipped)."""
+    end = time.time() + timeout
+    while time.time() < end:
+        frame = await asyncio.wait_for(ws.recv(), timeout=max(0.01, end - time.time()))
+        if isinstance(frame, bytes):
+            continue
+        m = json.loads(frame)
+        if want(m):
+            return m
+    check(False, "no suitable frame in time")
+
+
+async def call(ws, service, args=None, id="c1"):
+    frame = {"op": "call_service", "id": id, "service": service}
+    if args is not None:
+        frame["args"] = args
+    await ws.send(json.dumps(frame))
+    return await recv_json(ws, want=lambda m: m.get("op") == "service_response" and m.get("id") == id)
+
+
+async def rate_of(ws, topic, seconds):
+    await ws.send(json.dumps({"op": "subscribe", "id": "rate", "topic": topic}))
+    await recv_json(ws, want=lambda m: m.get("topic") == topic)
+    n, end = 0, time.time() + seconds
+    while time.time() < end:
+        try:
+            m = json.loads(await asyncio.wait_for(ws.recv(), timeout=end - time.time()))
+        except asyncio.TimeoutError:
+            break
+        n += m.get("topic") == topic
+    return n / seconds
+
+
+async def no_subprotocol():
+    async with websockets.connect(URL, subprotocols=["foxglove.websocket.v1"]) as ws:
+        check(ws.subprotocol is None, f"no subprotocol chosen, got {ws.subprotocol}")
+        headers = ws.response.headers
+        check("Sec-WebSocket-Protocol" not in headers, "no Sec-WebSocket-Protocol header")
+        check("permessage-deflate" not in headers.get("Sec-WebSocket-Extensions", ""), "no deflate")
+        r = await call(ws, "/rosapi/topics")
+        check(r["result"] and "/scan" in r["values"]["topics"], "rosapi works")
+    async with websockets.connect(URL, compression=None) as ws:
+        r = await call(ws, "rosapi/topics", id=7)
+        check(r["id"] == 7 and r["service"] == "rosapi/topics", "integer id and service echoed as sent")
+
+
+async def continuation():
+    async with websockets.connect(URL) as ws:
+        frame = json.dumps({"op": "call_service", "id": "big", "service": "/rosapi/topic_type",
+                            "args": {"topic": "/odom", "padding": "x" * 5000}}).encode()
+        pieces = [frame[i:i + 1024] for i in range(0, len(frame), 1024)]
+        result["fragments"] = len(pieces)
+        await ws.send(iter(pieces))  # one message in binary continuation frames
+        r = await recv_json(ws, want=lambda m: m.get("id") == "big")
+        check(r["result"] and r["values"]["type"] == "nav_msgs/msg/Odometry", f"answered: {r}")
+        # rosbridge's own fragment op, in three pieces.
+        inner = json.dumps({"op": "call_service", "id": "frag", "service": "/rosapi/get_time"})
+        thirds = [inner[:10], inner[10:30], inner[30:]]
+        for num, data in enumerate(thirds):
+            await ws.send(json.dumps({"op": "fragment", "id": "f9", "data": data, "num": num, "total": 3}))
+        r = await recv_json(ws, want=lambda m: m.get("id") == "frag")
+        check(r["result"] and "sec" in r["values"]["time"], f"fragments joined: {r}")
+        # A big answer in fragments when asked: /map in 4,000-character pieces.
+        await ws.send(json.dumps({"op": "subscribe", "id": "m", "topic": "/map", "fragment_size": 4000}))
+        parts = {}
+        while True:
+            m = await recv_json(ws, want=lambda m: m.get("op") == "fragment")
+            parts[m["num"]] = m["data"]
+            if len(parts) == m["total"]:
+                break
+        whole = json.loads("".join(parts[i] for i in range(len(parts))))
+        check(whole["topic"] == "/map" and whole["msg"]["info"]["width"] > 0, "fragments rebuild /map")
+        result["map_fragments"] = len(parts)
+
+
+async def ros1():
+    async with websockets.connect(URL) as ws:
+        r = await call(ws, "/rosapi/topics")
+        types = dict(zip(r["values"]["topics"], r["values"]["types"]))
+        check(types["/odom"] == "nav_msgs/Odometry", f"ROS 1 type names, got {types['/odom']}")
+        await ws.send(json.dumps({"op": "subscribe", "topic": "/odom"}))
+        a = await recv_json(ws, want=lambda m: m.get("topic") == "/odom")
+        b = await recv_json(ws, want=lambda m: m.get("topic") == "/odom")
+        h = b["msg"]["header"]
+        check(set(h["stamp"]) == {"secs", "nsecs"}, f"secs/nsecs, got {h['stamp']}")
+        check(b["msg"]["header"]["seq"] == a["msg"]["header"]["seq"] + 1, "seq counts up")
+        t = await call(ws, "/rosapi/get_time")
+        check("secs" in t["values"]["time"], f"get_time in secs: {t}")
+        v = await call(ws, "/rosapi/get_ros_version")
+        check(v["values"]["version"] == 1, "ROS 1")
+        raw = await call(ws, "/rosapi/topics_and_raw_types")
+        text = raw["values"]["typedefs_full_text"][raw["values"]["topics"].index("/odom")]
+        check("uint32 seq" in text and "time stamp" in text, "ROS 1 definition text")
+        # Both time spellings on input: a goal stamped with sec/nanosec.
+        await ws.send(json.dumps({"op": "publish", "topic": "/goal_pose", "msg": {
+            "header": {"stamp": {"sec": 1, "nanosec": 0}, "frame_id": "map"},
+            "pose": {"position": {"x": 0.5, "y": 0.0, "z": 0.0}}}}))
+        await ws.send(json.dumps({"op": "subscribe", "topic": "/navtwin/status"}))
+        st = await recv_json(ws, timeout=20, want=lambda m: m.get("topic") == "/navtwin/status"
+                             and m["msg"]["destination"] != "")
+        check(st["msg"]["destination"].startswith("0.5"), f"the goal was taken: {st['msg']}")
+
+
+async def latched():
+    await asyncio.sleep(2.0 / SPEED + 0.5)
+    async with websockets.connect(URL) as ws:
+        w0 = time.time()
+        await ws.send(json.dumps({"op": "subscribe", "id": "late", "topic": "/map"}))
+        m = await recv_json(ws, timeout=2, want=lambda m: m.get("topic") == "/map")
+        result["map_after_s"] = time.time() - w0
+        info = m["msg"]["info"]
+        check(len(m["msg"]["data"]) == info["width"] * info["height"], "a whole grid")
+        check(set(m["msg"]["data"]) <= {-1, 0, 100}, "occupancy values")
+        await ws.send(json.dumps({"op": "subscribe", "topic": "tf_static"}))
+        t = await recv_json(ws, timeout=2, want=lambda m: m.get("topic") == "tf_static")
+        frames = {x["child_frame_id"]: x for x in t["msg"]["transforms"]}
+        check({"base_link", "base_scan", "imu_link", "mag_link"} <= set(frames), f"fixed joints: {list(frames)}")
+        mag = frames["mag_link"]["transform"]["translation"]
+        check(abs(mag["x"] + 0.18) < 1e-9, f"mag_link 0.18 m behind base_link, got {mag}")
+        result["tf_static_frames"] = sorted(frames)
+
+
+def garbage_frames(rng):
+    frames = ["", "{", "[]", "null", "42", '"op"', "{\"op\": 3}", "{\"op\": \"dance\"}",
+              "{\"op\": \"subscribe\"}", "{\"op\": \"publish\", \"topic\": \"/cmd_vel\"}",
+              "{\"op\": \"publish\", \"topic\": \"/cmd_vel\", \"msg\": {\"linear\": {\"x\": \"fast\"}}}",
+              "{\"op\": \"subscribe\", \"topic\": \"/nowhere\"}",
+              "{\"op\": \"subscribe\", \"topic\": \"/odom\", \"type\": \"std_msgs/msg/String\"}",
+              "{\"op\": \"advertise\", \"topic\": \"/scan\", \"type\": \"no/Such\"}",
+              "{\"op\": \"call_service\", \"service\": \"/nope\", \"id\": \"g\"}",
+              "{\"op\": \"call_service\", \"service\": \"/navtwin/go_to\", \"args\": {\"destination\": 5}, \"id\": \"g2\"}",
+              "{\"op\": \"fragment\", \"id\": \"x\", \"data\": \"{\", \"num\": 5, \"total\": 2}",
+              "{\"op\": \"set_level\", \"level\": \"loud\"}",
+              "{\"op\": \"publish\", \"topic\": \"/imu\", \"msg\": {\"orientation_covariance\": [1]}}",
+              "{\"op\": \"subscribe\", \"topic\": \"/scan\", \"throttle_rate\": -5, \"queue_length\": 1e308}"]
+    while len(frames) < 200:
+        kind = rng.random()
+        if kind < 0.4:
+            frames.append(bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 300))))
+        elif kind < 0.7:
+            frames.append(json.dumps({"op": rng.choice(["publish", "subscribe", "call_service", "advertise"]),
+                                      "topic": rng.choice(["/cmd_vel", "/goal_pose", "/x", ""]),
+                                      "msg": rng.choice([None, 1, "s", [1, 2], {"linear": [1]}]),
+                                      "service": rng.choice(["/rosapi/nodes", "/navtwin/reset?", 3])}))
+        else:
+            base = json.dumps({"op": "publish", "topic": "/cmd_vel", "msg": {"linear": {"x": 0.0}}})
+            cut = rng.randint(0, len(base))
+            frames.append(base[:cut] + "".join(rng.choice("{}[]\",:0aé") for _ in range(5)))
+    return frames
+
+
+async def garbage():
+    rng = random.Random(12)
+    async with websockets.connect(URL) as bad, websockets.connect(URL) as good:
+        await bad.send(json.dumps({"op": "set_level", "level": "error"}))
+        for f in garbage_frames(rng):
+            await bad.send(f)
+        statuses, deadline = 0, time.time() + 5
+        while time.time() < deadline:
+            try:
+                m = await asyncio.wait_for(bad.recv(), timeout=0.5)
+            except asyncio.TimeoutError:
+                break
+            if isinstance(m, str) and json.loads(m).get("op") == "status":
+                statuses += 1
+        result["status_errors"] = statuses
+        check(statuses >= 100, f"errors reported to the client that asked, got {statuses}")
+        r = await call(bad, "/rosapi/nodes", id="after")
+        check(r["result"], "the garbage client is still served")
+        r = await call(good, "/rosapi/topics", id="good")
+        check(r["result"] and "/scan" in r["values"]["topics"], "another client is served")
+        rate = await rate_of(good, "/odom", 2.0)
+        result["odom_hz"] = rate
+        check(rate > 0.8 * 30 * SPEED, f"/odom at full rate for the good client, got {rate:.1f} Hz")
+        # It never asked for status frames: none came.
+        quiet = [json.loads(m) for m in [await good.recv() for _ in range(5)]]
+        check(all(m.get("op") != "status" for m in quiet), "no status without set_level")
+
+
+async def churn():
+    for i in range(20):
+        async with websockets.connect(URL) as ws:
+            await ws.send(json.dumps({"op": "subscribe", "id": f"s{i}", "topic": "/scan"}))
+            m = await recv_json(ws, want=lambda m: m.get("topic") == "/scan")
+            check(len(m["msg"]["ranges"]) == 360, "a scan each time")
+    async with websockets.connect(URL) as ws:
+        r = await call(ws, "/rosapi/topics")
+        check(r["result"], "still serving after 20 comings and goings")
+    result["clients"] = 20
+
+
+async def stuck():
+    # A client that subscribes to everything and then never reads.
+    host, port = URL.split("//")[1].strip("/").split(":")
+    s = socket.create_connection((host, int(port)))
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    s.sendall((f"GET / HTTP/1.1\r\nHost: {host}:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+               "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
+    time.sleep(0.2)
+    s.recv(1024)  # the 101 answer; nothing more is ever read
+
+    def frame(text):
+        data = text.encode()
+        mask = bytes([1, 2, 3, 4])
+        head = bytes([0x81, 0x80 | 126]) + len(data).to_bytes(2, "big") if len(data) > 125 else bytes([0x81, 0x80 | len(data)])
+        return head + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(data))
+
+    for t in ["/scan", "/odom", "/imu", "/tf", "/particlecloud", "/map", "/clock", "/joint_states"]:
+        s.sendall(frame(json.dumps({"op": "subscribe", "topic": t})))
+    await asyncio.sleep(3.0)
+    async with websockets.connect(URL) as ws:
+        rate = await rate_of(ws, "/odom", 3.0)
+    result["odom_hz_beside_a_stuck_client"] = rate
+    check(rate > 0.9 * 30 * SPEED, f"the others keep their rate, got {rate:.1f} Hz")
+    s.close()
+
+
+async def protocol():
+    async with websockets.connect(URL) as ws, websockets.connect(URL) as provider:
+        # Service args as a list, in field order.
+        r = await call(ws, "/rosapi/topic_type", ["/scan"], id="list")
+        check(r["values"]["type"] == "sensor_msgs/msg/LaserScan", "args as a list")
+        # A client's own service, called by another client.
+        await provider.send(json.dumps({"op": "advertise_service", "service": "/panel/ping", "type": "std_srvs/srv/Trigger"}))
+        await asyncio.sleep(0.2)
+        await ws.send(json.dumps({"op": "call_service", "id": "p1", "service": "panel/ping"}))
+        fwd = await recv_json(provider, want=lambda m: m.get("op") == "call_service")
+        check(fwd["service"] == "/panel/ping", "forwarded to the provider")
+        await provider.send(json.dumps({"op": "service_response", "id": fwd["id"], "service": fwd["service"],
+                                        "result": True, "values": {"success": True, "message": "pong"}}))
+        r = await recv_json(ws, want=lambda m: m.get("id") == "p1")
+        check(r["values"]["message"] == "pong" and r["service"] == "panel/ping", f"answer routed back: {r}")
+        listed = await call(ws, "/rosapi/services", id="svc")
+        check("/panel/ping" in listed["values"]["services"], "listed by rosapi")
+        # Topic echoed byte for byte; unsubscribe by id and all.
+        await ws.send(json.dumps({"op": "subscribe", "id": "a", "topic": "clock"}))
+        m = await recv_json(ws, want=lambda m: m.get("op") == "publish")
+        check(m["topic"] == "clock", f"topic echoed as written, got {m['topic']}")
+        await ws.send(json.dumps({"op": "subscribe", "id": "b", "topic": "clock", "compression": "png"}))
+        await ws.send(json.dumps({"op": "unsubscribe", "id": "a", "topic": "clock"}))
+        m = await recv_json(ws, want=lambda m: m.get("op") == "publish")
+        check(isinstance(m["msg"]["clock"]["sec"], int), "png answered as plain JSON")
+        await ws.send(json.dumps({"op": "unsubscribe", "topic": "clock"}))
+        await asyncio.sleep(0.3)
+        while True:
+            try:
+                await asyncio.wait_for(ws.recv(), timeout=0.3)
+            except asyncio.TimeoutError:
+                break
+        # Relay: a client's message reaches another subscriber.
+        await provider.send(json.dumps({"op": "subscribe", "topic": "/chatter", "type": "std_msgs/String"}))
+        await ws.send(json.dumps({"op": "advertise", "topic": "/chatter", "type": "std_msgs/msg/String"}))
+        await asyncio.sleep(0.2)
+        await ws.send(json.dumps({"op": "publish", "topic": "/chatter", "msg": {"data": "hello"}}))
+        m = await recv_json(provider, want=lambda m: m.get("topic") == "/chatter")
+        check(m["msg"]["data"] == "hello", "relayed between clients")
+        # NaN in a float stays null on the way out.
+        await provider.send(json.dumps({"op": "subscribe", "topic": "/probe", "type": "geometry_msgs/msg/Vector3"}))
+        await asyncio.sleep(0.2)
+        await ws.send(json.dumps({"op": "publish", "topic": "/probe", "type": "geometry_msgs/msg/Vector3", "msg": {"x": None, "y": 1}}))
+        m = await recv_json(provider, want=lambda m: m.get("topic") == "/probe")
+        check(m["msg"] == {"x": None, "y": 1.0, "z": 0.0}, f"null in, null out: {m['msg']}")
+
+
+async def odom_position():
+    """Where /odom puts the robot now (a fresh subscription: no backlog)."""
+    async with websockets.connect(URL) as ws:
+        await ws.send(json.dumps({"op": "subscribe", "topic": "/odom"}))
+        m = await recv_json(ws, want=lambda m: m.get("topic") == "/odom")
+        return m["msg"]["pose"]["pose"]["position"]
+
+
+async def stamped():
+    async with websockets.connect(URL) as ws:
+        r = await call(ws, "/rosapi/topic_type", {"topic": "/cmd_vel"})
+        check(r["values"]["type"] == "geometry_msgs/msg/TwistStamped", f"TwistStamped, got {r}")
+        r = await call(ws, "/navtwin/set_auto_mode", {"data": False})
+        check(r["values"]["success"], "manual")
+        first = await odom_position()
+        for _ in range(40):
+            await ws.send(json.dumps({"op": "publish", "topic": "/cmd_vel", "msg": {
+                "header": {"frame_id": "base_link"}, "twist": {"linear": {"x": 0.2}}}}))
+            await asyncio.sleep(0.05 / SPEED)
+        last = await odom_position()
+        result["moved_m"] = last["x"] - first["x"]
+        check(last["x"] - first["x"] > 0.05, f"a TwistStamped drives, moved {last['x'] - first['x']:.3f} m")
+
+
+async def namespaced():
+    async with websockets.connect(URL) as ws:
+        r = await call(ws, "/rosapi/topics")
+        topics = r["values"]["topics"]
+        check("/tb3_0/scan" in topics and "/scan" not in topics, f"names prefixed: {topics}")
+        await ws.send(json.dumps({"op": "subscribe", "topic": "/tb3_0/scan"}))
+        m = await recv_json(ws, want=lambda m: m.get("topic") == "/tb3_0/scan")
+        check(m["msg"]["header"]["frame_id"] == "tb3_0/base_scan", "frames prefixed")
+        await ws.send(json.dumps({"op": "subscribe", "topic": "/tb3_0/tf_static"}))
+        t = await recv_json(ws, want=lambda m: m.get("topic") == "/tb3_0/tf_static")
+        check(all(x["child_frame_id"].startswith("tb3_0/") for x in t["msg"]["transforms"]), "static frames prefixed")
+        r = await call(ws, "/tb3_0/navtwin/read_field", id="f")
+        check(r["values"]["valid"] and r["values"]["reading"]["header"]["frame_id"] == "tb3_0/mag_link", f"read_field: {r}")
+        b = r["values"]
+        check(abs((b["x_ut"] ** 2 + b["y_ut"] ** 2 + b["z_ut"] ** 2) ** 0.5 - b["magnitude_ut"]) < 1e-9, "magnitude")
+        check(abs(b["reading"]["magnetic_field"]["x"] * 1e6 - b["x_ut"]) < 1e-9, "tesla and µT agree")
+
+
+asyncio.run(globals()[CASE]())
+print(json.dumps(result))
