@@ -139,3 +139,69 @@ fn bad_serve_flags_are_named() {
         assert!(err.contains(says), "{flag} {value}: {err}");
     }
 }
+
+/// The report without its wall-clock part.
+fn without_timing(path: &std::path::Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("report")).expect("JSON");
+    v.as_object_mut().expect("object").remove("timing");
+    v
+}
+
+#[test]
+fn a_served_session_replayed_headless_gives_the_same_report() {
+    let dir = temp_dir("bridge-replay");
+    let (inputs, served_report, replayed) = (
+        dir.join("inputs.jsonl"),
+        dir.join("served.json"),
+        dir.join("replayed.json"),
+    );
+    let served = Served::start(
+        &live(),
+        &[
+            "--speed",
+            "4",
+            "--duration",
+            "16",
+            "--record-inputs",
+            inputs.to_str().unwrap(),
+            "--report",
+            served_report.to_str().unwrap(),
+        ],
+    );
+    raw(&served, "inputs", "4");
+    let (status, log) = served.wait();
+    assert!(status.success(), "{log}");
+    let recorded = std::fs::read_to_string(&inputs).expect("inputs recorded");
+    for kind in ["cmd_vel", "set_mode", "read_field", "go_to", "cancel", "end"] {
+        assert!(recorded.contains(kind), "{kind} recorded:\n{recorded}");
+    }
+    let out = navtwin(&[
+        "run",
+        "scenarios/live_apartment.toml",
+        "--inputs",
+        inputs.to_str().unwrap(),
+        "--report",
+        replayed.to_str().unwrap(),
+    ]);
+    assert!(out.status.code().is_some_and(|c| c <= 1), "{out:?}");
+    let (a, b) = (without_timing(&served_report), without_timing(&replayed));
+    assert_eq!(a["simulated_s"], 16.0);
+    assert!(a["mission"]["field_readings"].as_array().unwrap().len() == 1, "{a}");
+    assert_eq!(a, b, "the served run and its headless replay differ");
+    let goals: Vec<&str> = a["mission"]["goals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["to"].as_str().unwrap())
+        .collect();
+    assert_eq!(goals, ["door", "0.6,-0.2"], "{a}");
+    let goals: Vec<&str> = a["mission"]["goals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["to"].as_str().unwrap())
+        .collect();
+    assert_eq!(goals, ["door", "0.6,-0.2"], "{a}");
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -107,6 +107,13 @@ impl Served {
         (status, std::fs::read_to_string(&self.stderr).unwrap_or_default())
     }
 
+    /// Waits (bounded) for the server to end by itself (`--duration`).
+    pub fn wait(mut self) -> (std::process::ExitStatus, String) {
+        let mut child = self.child.take().expect("running");
+        let status = wait_bounded(&mut child, Duration::from_secs(120));
+        (status, std::fs::read_to_string(&self.stderr).unwrap_or_default())
+    }
+
     /// What the server logged so far.
     pub fn log(&self) -> String {
         std::fs::read_to_string(&self.stderr).unwrap_or_default()

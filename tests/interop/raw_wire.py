@@ -330,5 +330,37 @@ async def namespaced():
         check(abs(b["reading"]["magnetic_field"]["x"] * 1e6 - b["x_ut"]) < 1e-9, "tesla and µT agree")
 
 
+async def inputs():
+    """A session of a person at the panel, timed by /clock: manual driving,
+    a field reading, a goal, a cancel and a /goal_pose."""
+    async with websockets.connect(URL) as ws, websockets.connect(URL) as clock:
+        await clock.send(json.dumps({"op": "subscribe", "topic": "/clock", "throttle_rate": 20}))
+
+        async def until(t):
+            while True:
+                m = await recv_json(clock, want=lambda m: m.get("topic") == "/clock")
+                if m["msg"]["clock"]["sec"] + m["msg"]["clock"]["nanosec"] * 1e-9 >= t:
+                    return
+
+        await until(1.0)
+        check((await call(ws, "/navtwin/set_auto_mode", {"data": False}))["values"]["success"], "manual")
+        for _ in range(30):
+            await ws.send(json.dumps({"op": "publish", "topic": "/cmd_vel",
+                                      "msg": {"linear": {"x": 0.12}, "angular": {"z": 0.3}}}))
+            await asyncio.sleep(0.05 / SPEED)
+        r = await call(ws, "/navtwin/read_field", id="rf")
+        check(r["values"]["valid"], "a reading")
+        await call(ws, "/navtwin/set_auto_mode", {"data": True}, id="auto")
+        go = await call(ws, "/navtwin/go_to", {"destination": "door"}, id="go")
+        check(go["values"]["accepted"], f"go_to door: {go}")
+        await until(8.0)
+        c = await call(ws, "/navtwin/cancel", id="cancel")
+        check(c["values"]["success"], f"cancelled: {c}")
+        await ws.send(json.dumps({"op": "publish", "topic": "/goal_pose", "msg": {
+            "header": {"frame_id": "map"}, "pose": {"position": {"x": 0.6, "y": -0.2}}}}))
+        await until(12.0)
+        result["done"] = True
+
+
 asyncio.run(globals()[CASE]())
 print(json.dumps(result))
