@@ -27,14 +27,21 @@ fn roslibpy_lists_subscribes_drives_throttles_and_goes_to_the_table() {
     assert!((moved - 0.5).abs() <= 0.025, "{r}");
     assert!(r["go_to_off_m"].as_f64().unwrap() <= 0.1, "{r}");
     let (status, log) = served.stop();
-    assert!(status.success(), "Ctrl-C ends a served run with exit 0: {status}\n{log}");
+    assert!(
+        status.success(),
+        "Ctrl-C ends a served run with exit 0: {status}\n{log}"
+    );
 }
 
 #[test]
 fn roslib_in_node_with_null_ranges_integer_floats_and_cbor_raw_for_lichtblick() {
     let dir = temp_dir("roslib");
     // Gazebo-style "inf" for no return, which JSON carries as null.
-    let scenario = scenario_with(&dir, "live_apartment.toml", "[sensors.lidar]\nno_return = inf");
+    let scenario = scenario_with(
+        &dir,
+        "live_apartment.toml",
+        "[sensors.lidar]\nno_return = inf",
+    );
     let served = Served::start(&scenario, &["--speed", "5"]);
     let r = node("roslib_client.mjs", &[&served.url, "5"], 2 * MINUTE);
     assert!(r["null_ranges"].as_u64().unwrap() > 0, "{r}");
@@ -76,7 +83,10 @@ fn two_hundred_bad_frames_leave_the_server_serving() {
     assert!(r["status_errors"].as_u64().unwrap() >= 100, "{r}");
     let (status, log) = served.stop();
     assert!(status.success(), "{log}");
-    assert!(log.contains("unknown op"), "errors are logged by the server:\n{log}");
+    assert!(
+        log.contains("unknown op"),
+        "errors are logged by the server:\n{log}"
+    );
 }
 
 #[test]
@@ -91,7 +101,10 @@ fn twenty_clients_come_and_go() {
 fn a_client_that_never_reads_costs_the_others_nothing() {
     let served = Served::start(&live(), &["--speed", "2", "--queue", "64"]);
     let r = raw(&served, "stuck", "2");
-    assert!(r["odom_hz_beside_a_stuck_client"].as_f64().unwrap() > 54.0, "{r}");
+    assert!(
+        r["odom_hz_beside_a_stuck_client"].as_f64().unwrap() > 54.0,
+        "{r}"
+    );
     let (_, log) = served.stop();
     let stuck = log
         .lines()
@@ -173,7 +186,14 @@ fn a_served_session_replayed_headless_gives_the_same_report() {
     let (status, log) = served.wait();
     assert!(status.success(), "{log}");
     let recorded = std::fs::read_to_string(&inputs).expect("inputs recorded");
-    for kind in ["cmd_vel", "set_mode", "read_field", "go_to", "cancel", "end"] {
+    for kind in [
+        "cmd_vel",
+        "set_mode",
+        "read_field",
+        "go_to",
+        "cancel",
+        "end",
+    ] {
         assert!(recorded.contains(kind), "{kind} recorded:\n{recorded}");
     }
     let out = navtwin(&[
@@ -187,7 +207,10 @@ fn a_served_session_replayed_headless_gives_the_same_report() {
     assert!(out.status.code().is_some_and(|c| c <= 1), "{out:?}");
     let (a, b) = (without_timing(&served_report), without_timing(&replayed));
     assert_eq!(a["simulated_s"], 16.0);
-    assert!(a["mission"]["field_readings"].as_array().unwrap().len() == 1, "{a}");
+    assert!(
+        a["mission"]["field_readings"].as_array().unwrap().len() == 1,
+        "{a}"
+    );
     assert_eq!(a, b, "the served run and its headless replay differ");
     let goals: Vec<&str> = a["mission"]["goals"]
         .as_array()

@@ -46,13 +46,25 @@ fn twist() -> Twist {
 
 fn conforms<T: RosMessage + PartialEq + std::fmt::Debug>(msg: T) {
     let reg = registry();
-    let def = reg.message(T::TYPE).unwrap_or_else(|| panic!("{} is vendored", T::TYPE));
+    let def = reg
+        .message(T::TYPE)
+        .unwrap_or_else(|| panic!("{} is vendored", T::TYPE));
     let value = to_value(&msg);
     let normalized = json::normalize(reg, def, &value, Time::default()).expect("normalizes");
-    assert_eq!(normalized, value, "{}: fields or kinds differ from the definition", T::TYPE);
+    assert_eq!(
+        normalized,
+        value,
+        "{}: fields or kinds differ from the definition",
+        T::TYPE
+    );
     let from_struct = cdr::to_cdr(&msg).expect("CDR from the struct");
     let from_def = cdr::encode(reg, def, &value).expect("CDR from the definition");
-    assert_eq!(from_struct, from_def, "{}: field order or widths differ", T::TYPE);
+    assert_eq!(
+        from_struct,
+        from_def,
+        "{}: field order or widths differ",
+        T::TYPE
+    );
     let decoded = cdr::decode(reg, def, &from_struct).expect("decodes");
     assert_eq!(decoded, value, "{}: CDR round trip", T::TYPE);
     let back: T = from_value(&decoded).expect("reads back");

@@ -197,7 +197,7 @@ macro_rules! put_primitive {
     };
 }
 
-impl<'a> serde::Serializer for &'a mut Serializer {
+impl serde::Serializer for &mut Serializer {
     type Ok = ();
     type Error = CdrError;
     type SerializeSeq = Self;

@@ -104,14 +104,20 @@ impl Served {
         let mut child = self.child.take().expect("running");
         interrupt(&child);
         let status = wait_bounded(&mut child, Duration::from_secs(20));
-        (status, std::fs::read_to_string(&self.stderr).unwrap_or_default())
+        (
+            status,
+            std::fs::read_to_string(&self.stderr).unwrap_or_default(),
+        )
     }
 
     /// Waits (bounded) for the server to end by itself (`--duration`).
     pub fn wait(mut self) -> (std::process::ExitStatus, String) {
         let mut child = self.child.take().expect("running");
         let status = wait_bounded(&mut child, Duration::from_secs(120));
-        (status, std::fs::read_to_string(&self.stderr).unwrap_or_default())
+        (
+            status,
+            std::fs::read_to_string(&self.stderr).unwrap_or_default(),
+        )
     }
 
     /// What the server logged so far.
@@ -176,7 +182,8 @@ fn run_bounded(mut cmd: Command, limit: Duration, what: &str) -> Output {
 /// Runs a Python script of tests/interop/ in the clients' venv.
 pub fn python(script: &str, args: &[&str], limit: Duration) -> serde_json::Value {
     let mut cmd = Command::new(clients().join("venv/bin/python"));
-    cmd.arg(root().join("tests/interop").join(script)).args(args);
+    cmd.arg(root().join("tests/interop").join(script))
+        .args(args);
     last_json(run_bounded(cmd, limit, script))
 }
 
@@ -192,14 +199,23 @@ pub fn node(script: &str, args: &[&str], limit: Duration) -> serde_json::Value {
 
 fn last_json(out: Output) -> serde_json::Value {
     let text = String::from_utf8_lossy(&out.stdout);
-    let line = text.lines().rev().find(|l| l.starts_with('{')).unwrap_or("{}");
+    let line = text
+        .lines()
+        .rev()
+        .find(|l| l.starts_with('{'))
+        .unwrap_or("{}");
     serde_json::from_str(line).unwrap_or_else(|e| panic!("bad JSON from a client ({e}): {text}"))
 }
 
 /// A copy of a shipped scenario with absolute paths, `extra` TOML appended.
 pub fn scenario_with(dir: &Path, name: &str, extra: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenarios").join(name)).expect("scenario");
-    let abs = |rel: &str| root().join(rel.trim_start_matches("../")).display().to_string();
+    let abs = |rel: &str| {
+        root()
+            .join(rel.trim_start_matches("../"))
+            .display()
+            .to_string()
+    };
     let text = text
         .replace("\"../worlds/", &format!("\"{}/", abs("worlds")))
         .replace("\"../robots/", &format!("\"{}/", abs("robots")));
