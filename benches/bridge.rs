@@ -121,14 +121,15 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn latency() {
-    let (url, server) = serve("scenarios/live_apartment.toml", options(Some(1.0), 75.0));
+    let seconds: f64 = std::env::var("BRIDGE_LATENCY_S").ok().and_then(|s| s.parse().ok()).unwrap_or(60.0);
+    let (url, server) = serve("scenarios/live_apartment.toml", options(Some(1.0), seconds + 15.0));
     let port = url
         .trim_end_matches('/')
         .rsplit(':')
         .next()
         .unwrap()
         .to_string();
-    let c = client(&["latency", "127.0.0.1", &port, "60"]);
+    let c = client(&["latency", "127.0.0.1", &port, &seconds.to_string()]);
     let arrivals = finish(c);
     let (clock, _) = server.join().expect("server");
     let published: std::collections::HashMap<u64, u128> = clock.scans.into_iter().collect();
@@ -142,6 +143,12 @@ fn latency() {
         })
         .collect();
     ms.sort_by(f64::total_cmp);
+    assert!(
+        !ms.is_empty(),
+        "no scan matched: {} published, arrivals {}",
+        published.len(),
+        arrivals
+    );
     println!(
         "latency /scan → roslibpy at --speed 1: {} scans, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
         ms.len(),

@@ -5,6 +5,7 @@ mod common;
 
 use common::{root, temp_dir};
 
+use navtwin::control::event::EventKind;
 use navtwin::control::rotate_then_drive::{FollowState, RotateThenDrive, RotateThenDriveConfig};
 use navtwin::interface::RobotInterface;
 use navtwin::msg::Message;
@@ -145,12 +146,12 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
     let stop = mission
         .events
         .iter()
-        .find(|e| e.what.starts_with("obstacle stop"))
+        .find(|e| matches!(e.kind, EventKind::ObstacleStop { .. }))
         .expect("a stop");
     let clear = mission
         .events
         .iter()
-        .find(|e| e.what == "obstacle cleared")
+        .find(|e| e.kind == EventKind::ObstacleCleared)
         .expect("released");
     assert!(
         stop.time > 12.0 && stop.time < 20.0,
@@ -184,7 +185,7 @@ fn a_goal_in_manual_mode_is_refused_and_the_robot_stays_still() {
         mission
             .events
             .iter()
-            .any(|e| e.what == "manual control active")
+            .any(|e| e.kind == EventKind::ManualControlActive)
     );
     assert!(report.distance_m < 0.001, "moved {}", report.distance_m);
     assert_eq!(
@@ -277,7 +278,7 @@ fn switching_to_manual_during_a_goal_stops_it() {
         mission
             .events
             .iter()
-            .any(|e| e.what == "goal cancelled: manual control"),
+            .any(|e| e.kind == EventKind::GoalCancelled { by_manual: true }),
         "{:?}",
         mission.events
     );

@@ -2,6 +2,7 @@
 //! plain struct fed with poses (from a localizer) and scans; each returns a
 //! `geometry_msgs/Twist`. None of them sees the simulator.
 
+pub mod event;
 pub mod navigator;
 pub mod obstacle_stop;
 pub mod pure_pursuit;

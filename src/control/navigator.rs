@@ -53,14 +53,7 @@ pub enum NavState {
     Arrived,
 }
 
-/// Something that happened, for the event log and expectations.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NavEvent {
-    /// When, s.
-    pub time: f64,
-    /// What, in words (e.g. "manual control active", "obstacle stop").
-    pub what: String,
-}
+pub use super::event::{EventKind, NavEvent};
 
 /// Settings of the navigator.
 #[derive(Debug, Clone)]
@@ -161,10 +154,10 @@ impl Navigator {
         nav
     }
 
-    fn event(&mut self, now: Time, what: impl Into<String>) {
+    fn event(&mut self, now: Time, kind: EventKind) {
         self.events.push(NavEvent {
             time: now.seconds(),
-            what: what.into(),
+            kind,
         });
     }
 
@@ -225,22 +218,12 @@ impl Navigator {
         }
         if mode == Mode::Manual && self.goal.is_some() {
             self.cancel();
-            self.event(now, "goal cancelled: manual control");
+            self.event(now, EventKind::GoalCancelled { by_manual: true });
         }
         self.mode = mode;
         self.driven = None;
         self.teleop.press(Key::Stop);
-        self.event(
-            now,
-            format!(
-                "mode {}",
-                if mode == Mode::Manual {
-                    "manual"
-                } else {
-                    "auto"
-                }
-            ),
-        );
+        self.event(now, EventKind::Mode(mode));
         self.note_state();
     }
 
@@ -251,7 +234,7 @@ impl Navigator {
             return false;
         }
         self.cancel();
-        self.event(now, "goal cancelled");
+        self.event(now, EventKind::GoalCancelled { by_manual: false });
         self.note_state();
         true
     }
@@ -274,10 +257,7 @@ impl Navigator {
             .is_none_or(|last| t - last >= REFUSAL_EVERY)
         {
             self.last_refusal = Some(t);
-            self.event(
-                now,
-                "manual control inactive: /cmd_vel refused in auto mode",
-            );
+            self.event(now, EventKind::CmdVelRefused);
         }
         false
     }
@@ -298,7 +278,7 @@ impl Navigator {
     /// A teleop key; ignored (with an event) in auto mode.
     pub fn key(&mut self, key: Key, now: Time) {
         if self.mode != Mode::Manual {
-            self.event(now, "teleop ignored: auto mode");
+            self.event(now, EventKind::TeleopIgnored);
             return;
         }
         self.driven = None;
@@ -310,7 +290,7 @@ impl Navigator {
     /// returns the reason.
     pub fn go_to(&mut self, goal: (f64, f64), from: &Pose2, now: Time) -> Result<(), String> {
         if self.mode == Mode::Manual {
-            self.event(now, "manual control active");
+            self.event(now, EventKind::ManualControlActive);
             return Err("manual control active".into());
         }
         self.goal = Some(goal);
@@ -340,10 +320,10 @@ impl Navigator {
                 }
                 self.event(
                     now,
-                    format!(
-                        "planned {:.2} m to ({:.2}, {:.2})",
-                        plan.length_m, goal.0, goal.1
-                    ),
+                    EventKind::Planned {
+                        length_m: plan.length_m,
+                        goal,
+                    },
                 );
                 self.last_plan = Some(plan);
                 self.plans_made += 1;
@@ -352,7 +332,7 @@ impl Navigator {
             }
             Err(e) => {
                 let reason = crate::error::Error::from(e).to_string();
-                self.event(now, format!("plan failed: {reason}"));
+                self.event(now, EventKind::PlanFailed(reason.clone()));
                 self.cancel();
                 Err(reason)
             }
@@ -392,7 +372,7 @@ impl Navigator {
             }
         }
         self.planner = Planner::new(&grid, self.config.connectivity);
-        self.event(now, "replanning around the obstacle");
+        self.event(now, EventKind::Replanning);
         let _ = self.replan(pose, now);
         self.planner = Planner::new(&self.base_grid, self.config.connectivity);
     }
@@ -417,13 +397,12 @@ impl Navigator {
                 if blocked && !self.was_blocked {
                     self.event(
                         now,
-                        format!(
-                            "obstacle stop at {:.2} m",
-                            self.stop.nearest().unwrap_or(0.0)
-                        ),
+                        EventKind::ObstacleStop {
+                            distance_m: self.stop.nearest().unwrap_or(0.0),
+                        },
                     );
                 } else if !blocked && self.was_blocked {
-                    self.event(now, "obstacle cleared");
+                    self.event(now, EventKind::ObstacleCleared);
                 }
                 if blocked && self.stop.should_replan(now) {
                     self.replan_around(scan, pose, scan_mount, now);
@@ -467,7 +446,7 @@ impl Navigator {
             && before != Some(NavState::Arrived)
             && let Some(g) = self.goal.take()
         {
-            self.event(now, format!("goal reached ({:.2}, {:.2})", g.0, g.1));
+            self.event(now, EventKind::GoalReached { goal: g });
         }
         cmd
     }

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use super::names::Names;
 use super::topics::{self, Capabilities};
 use crate::bridge::Hub;
+use crate::control::event::Severity;
 use crate::error::Result;
 use crate::interface::RobotInterface;
 use crate::msg::geometry::{
@@ -267,14 +268,15 @@ impl<S: TopicSink> TwinPublisher<S> {
             .collect();
         self.events_seen = (goal_events.len(), survey_events.len().max(seen_survey));
         for e in fresh {
-            let warn = ["refused", "manual control active", "plan failed", "ignored"]
-                .iter()
-                .any(|w| e.what.contains(w));
+            let level = match e.kind.severity() {
+                Severity::Warn => LogLevel::Warn,
+                Severity::Info => LogLevel::Info,
+            };
             let log = Log {
                 stamp: Time::from_nanos((e.time * 1e9).round() as u64),
-                level: if warn { LogLevel::Warn } else { LogLevel::Info } as u8,
+                level: level as u8,
                 name: self.names.frame(topics::TWIN_NODE),
-                msg: e.what.clone(),
+                msg: e.what(),
                 ..Log::default()
             };
             self.sink.publish(&self.topics.rosout, log);
@@ -298,7 +300,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                     m.destination().unwrap_or("").to_string(),
                     nav.events()
                         .last()
-                        .map(|e| e.what.clone())
+                        .map(|e| e.what())
                         .unwrap_or_default(),
                 )
             }

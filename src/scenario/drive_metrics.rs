@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use crate::control::navigator::NavEvent;
+use crate::control::event::{EventKind, NavEvent};
 use crate::msg::Message;
 use crate::pose::Pose2;
 use crate::sim::GroundTruth;
@@ -151,7 +151,7 @@ impl DriveMetrics {
         self.slip = self.odom_distance - distance;
 
         for event in &events[self.events_seen.min(events.len())..] {
-            if event.what.starts_with("obstacle stop") {
+            if matches!(event.kind, EventKind::ObstacleStop { .. }) {
                 self.braking.push(Braking {
                     time_s: event.time,
                     speed_mps: truth.linear,
@@ -221,7 +221,7 @@ mod tests {
         let mut d = DriveMetrics::new(Pose2::default(), Pose2::default());
         let stop = NavEvent {
             time: 1.0,
-            what: "obstacle stop at 0.48 m".into(),
+            kind: EventKind::ObstacleStop { distance_m: 0.48 },
         };
         d.on_tick(0.9, &truth(0.0, 0.2), 0.50, 0, &[]);
         d.on_tick(1.0, &truth(0.0, 0.2), 0.52, 0, std::slice::from_ref(&stop));

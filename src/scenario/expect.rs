@@ -89,7 +89,7 @@ pub fn evaluate(
     }
     for wanted in &expect.expect_event {
         let seen =
-            mission.is_some_and(|m| m.events.iter().any(|e| e.what.contains(wanted.as_str())));
+            mission.is_some_and(|m| m.events.iter().any(|e| e.what().contains(wanted.as_str())));
         out.push(check(
             "expect_event",
             seen,

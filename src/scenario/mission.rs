@@ -681,7 +681,7 @@ impl Mission {
             planner,
             stop_events: events
                 .iter()
-                .filter(|e| e.what.starts_with("obstacle stop"))
+                .filter(|e| matches!(e.kind, crate::control::event::EventKind::ObstacleStop { .. }))
                 .count(),
             min_clearance_m: self.min_clearance,
             states: self.navigator.states().to_vec(),

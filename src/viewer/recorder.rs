@@ -498,17 +498,14 @@ impl RerunRecorder {
     fn log_events(&self, events: &[crate::control::navigator::NavEvent]) -> Result<()> {
         for event in events {
             self.stream.set_duration_secs("sim_time", event.time);
-            let level = if event.what.starts_with("obstacle stop")
-                || event.what.starts_with("plan failed")
-            {
-                rerun::TextLogLevel::WARN
-            } else {
-                rerun::TextLogLevel::INFO
+            let level = match event.kind.severity() {
+                crate::control::event::Severity::Warn => rerun::TextLogLevel::WARN,
+                crate::control::event::Severity::Info => rerun::TextLogLevel::INFO,
             };
             log(
                 &self.stream,
                 path::EVENTS,
-                &rerun::TextLog::new(event.what.clone()).with_level(level),
+                &rerun::TextLog::new(event.what()).with_level(level),
             )?;
         }
         Ok(())

@@ -58,7 +58,7 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
             .flat_map(|m| {
                 m.events
                     .iter()
-                    .filter(|e| e.what.starts_with("obstacle stop"))
+                    .filter(|e| matches!(e.kind, crate::control::event::EventKind::ObstacleStop { .. }))
                     .map(|e| e.time)
             })
             .collect();
