@@ -121,8 +121,14 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn latency() {
-    let seconds: f64 = std::env::var("BRIDGE_LATENCY_S").ok().and_then(|s| s.parse().ok()).unwrap_or(60.0);
-    let (url, server) = serve("scenarios/live_apartment.toml", options(Some(1.0), seconds + 15.0));
+    let seconds: f64 = std::env::var("BRIDGE_LATENCY_S")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60.0);
+    let (url, server) = serve(
+        "scenarios/live_apartment.toml",
+        options(Some(1.0), seconds + 15.0),
+    );
     let port = url
         .trim_end_matches('/')
         .rsplit(':')

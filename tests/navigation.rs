@@ -131,7 +131,8 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
     let free = scenario_file(&dir, "duration = 12.0\n[[goals]]\nto = \"2.5,0\"\n");
     let at_12 = runner::run(&Scenario::load(&free).expect("loads"), None)
         .expect("runs")
-        .final_truth;
+        .final_truth
+        .expect("the twin has a truth");
     let front = at_12.x + 0.069;
     let face = front + 0.6;
     let body = format!(
@@ -164,12 +165,12 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
         clear.time
     );
     assert!(
-        mission.min_clearance_m >= 0.3,
-        "came within {:.3} m",
+        mission.min_clearance_m.unwrap() >= 0.3,
+        "came within {:?} m",
         mission.min_clearance_m
     );
     assert!(mission.goals[0].reached, "{:?}", mission.goals[0]);
-    assert_eq!(report.collisions, 0);
+    assert_eq!(report.collisions, Some(0));
 }
 
 #[test]
@@ -187,7 +188,11 @@ fn a_goal_in_manual_mode_is_refused_and_the_robot_stays_still() {
             .iter()
             .any(|e| e.kind == EventKind::ManualControlActive)
     );
-    assert!(report.distance_m < 0.001, "moved {}", report.distance_m);
+    assert!(
+        report.distance_m.unwrap() < 0.001,
+        "moved {:?}",
+        report.distance_m
+    );
     assert_eq!(
         mission.states,
         vec![navtwin::control::navigator::NavState::Manual]
@@ -284,7 +289,8 @@ fn switching_to_manual_during_a_goal_stops_it() {
     );
     assert!(!mission.goals[0].reached);
     // Stopped well short of the goal: 5 s at most 0.1 m/s, less the turn-up.
-    assert!(report.final_truth.x < 0.55, "x {}", report.final_truth.x);
+    let x = report.final_truth.unwrap().x;
+    assert!(x < 0.55, "x {x}");
     use navtwin::control::navigator::NavState;
     assert_eq!(mission.states.last(), Some(&NavState::Manual));
 }

@@ -83,13 +83,13 @@ fn the_report_holds_what_the_run_did() {
     let report = runner::run(&Scenario::load(&path).expect("loads"), None).expect("runs");
     // 5 s at 0.2 m/s less the wheel lag (τ = 0.05 s): about 0.99 m, then braking.
     assert!(
-        (report.distance_m - 1.0).abs() < 0.03,
-        "driven {}",
+        (report.distance_m.unwrap() - 1.0).abs() < 0.03,
+        "driven {:?}",
         report.distance_m
     );
-    assert!((report.odometry_distance_m - report.distance_m).abs() < 0.01);
-    assert!(report.odometry_error.position_m < 0.02);
-    assert_eq!(report.collisions, 0);
+    assert!((report.odometry_distance_m - report.distance_m.unwrap()).abs() < 0.01);
+    assert!(report.odometry_error.unwrap().position_m < 0.02);
+    assert_eq!(report.collisions, Some(0));
     assert_eq!(report.messages.scan, 30);
     assert_eq!(report.messages.imu, 1201);
     assert_eq!(report.messages.odom, 181);
@@ -108,13 +108,13 @@ fn obstacles_in_the_timeline_stop_the_robot() {
     );
     let report = runner::run(&Scenario::load(&path).expect("loads"), None).expect("runs");
     // The crate's near face is at 0.65 m, the robot's front 0.069 m ahead of its origin.
-    assert!(report.collisions >= 1);
+    assert!(report.collisions.unwrap() >= 1);
     assert!(
-        report.final_truth.x < 0.65 - 0.069 + 0.01,
-        "x {}",
-        report.final_truth.x
+        report.final_truth.unwrap().x < 0.65 - 0.069 + 0.01,
+        "x {:?}",
+        report.final_truth
     );
-    assert!(report.max_penetration_m < 0.01);
+    assert!(report.max_penetration_m.unwrap() < 0.01);
 }
 
 #[test]

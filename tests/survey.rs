@@ -128,16 +128,20 @@ fn the_random_walk_never_collides_and_covers_ground() {
     let s = scenario("survey_random_walk.toml");
     let done = run::survey(&s, &mut []).expect("runs");
     let r = &done.report;
-    assert_eq!(r.collisions, 0, "{}", r.summary());
+    assert_eq!(r.collisions, Some(0), "{}", r.summary());
     let m = r.mission.as_ref().expect("a mission");
     // The walk keeps the circumscribed circle plus 5 cm free: the footprint
     // stays clear of every solid (a few mm lost to range noise and dropouts).
-    assert!(m.min_clearance_m > 0.02, "clearance {}", m.min_clearance_m);
+    assert!(
+        m.min_clearance_m.unwrap() > 0.02,
+        "clearance {:?}",
+        m.min_clearance_m
+    );
     let turns = m.survey.as_ref().and_then(|s| s.turns).expect("turns");
     assert!(turns >= 10, "{turns} turns");
     // 600 s at 0.05 m/s: about 30 m. Stuck in a 1 m square it would touch
     // 16 cells of 0.25 m; along one line at most 120. It touches at least 30.
-    assert!(r.distance_m > 20.0, "driven {}", r.distance_m);
+    assert!(r.distance_m.unwrap() > 20.0, "driven {:?}", r.distance_m);
     let cells: std::collections::BTreeSet<(i64, i64)> = done
         .readings
         .iter()

@@ -95,7 +95,11 @@ impl fmt::Display for EventKind {
             EventKind::Mode(Mode::Manual) => write!(f, "mode manual"),
             EventKind::Mode(Mode::Auto) => write!(f, "mode auto"),
             EventKind::Planned { length_m, goal } => {
-                write!(f, "planned {length_m:.2} m to ({:.2}, {:.2})", goal.0, goal.1)
+                write!(
+                    f,
+                    "planned {length_m:.2} m to ({:.2}, {:.2})",
+                    goal.0, goal.1
+                )
             }
             EventKind::PlanFailed(reason) => write!(f, "plan failed: {reason}"),
             EventKind::ManualControlActive => write!(f, "manual control active"),
@@ -103,7 +107,9 @@ impl fmt::Display for EventKind {
                 write!(f, "manual control inactive: /cmd_vel refused in auto mode")
             }
             EventKind::TeleopIgnored => write!(f, "teleop ignored: auto mode"),
-            EventKind::ObstacleStop { distance_m } => write!(f, "obstacle stop at {distance_m:.2} m"),
+            EventKind::ObstacleStop { distance_m } => {
+                write!(f, "obstacle stop at {distance_m:.2} m")
+            }
             EventKind::ObstacleCleared => write!(f, "obstacle cleared"),
             EventKind::Replanning => write!(f, "replanning around the obstacle"),
             EventKind::GoalReached { goal } => {

@@ -10,7 +10,6 @@ use super::topics::{self, Capabilities};
 use crate::bridge::Hub;
 use crate::control::event::Severity;
 use crate::error::Result;
-use crate::interface::RobotInterface;
 use crate::msg::geometry::{
     PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
     TwistStamped,
@@ -197,8 +196,7 @@ impl<S: TopicSink> TwinPublisher<S> {
             let tf = self.transform(stamp, "map", &o.header.frame_id, &map_odom);
             self.sink.publish(&self.topics.tf, tf);
         }
-        if self.sink.wants(&self.topics.truth) {
-            let truth = run.sim.truth();
+        if let Some(truth) = run.truth.filter(|_| self.sink.wants(&self.topics.truth)) {
             let msg = Odometry {
                 header: self.header(stamp, "map"),
                 child_frame_id: self.names.frame(&o.child_frame_id),
@@ -298,10 +296,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                         .and_then(|v| v.as_str().map(str::to_string))
                         .unwrap_or_default(),
                     m.destination().unwrap_or("").to_string(),
-                    nav.events()
-                        .last()
-                        .map(|e| e.what())
-                        .unwrap_or_default(),
+                    nav.events().last().map(|e| e.what()).unwrap_or_default(),
                 )
             }
             None => ("manual", "manual".to_string(), String::new(), String::new()),
@@ -334,9 +329,9 @@ impl<S: TopicSink> TwinPublisher<S> {
 
 impl<S: TopicSink> RunObserver for TwinPublisher<S> {
     fn begin(&mut self, run: &RunView) -> Result<()> {
-        let now = run.sim.now();
+        let now = run.now;
         self.sink.set_time(now);
-        let robot = run.sim.robot();
+        let robot = run.robot;
         let statics = TfMessage {
             transforms: robot
                 .fixed_joints
@@ -392,7 +387,7 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
     }
 
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
-        let now = run.sim.now();
+        let now = run.now;
         self.sink.set_time(now);
         if now.nanos() >= self.next_clock_ns {
             self.next_clock_ns = now.nanos() + CLOCK_PERIOD_NS;

@@ -177,9 +177,15 @@ impl Goal {
                 ))
             }),
             Goal::MaxField | Goal::MinField => {
+                let field = world.true_field().ok_or_else(|| {
+                    Error::Request(format!(
+                        "{self} needs the world's true field, and world {} gives none ([field]): \
+                         use {self}@online (the run's online map) or {self}@FILE.csv (a map from navtwin magmap --out)",
+                        world.name
+                    ))
+                })?;
                 let values = traversable(grid).map(|(cx, cy)| {
-                    let b = world
-                        .field
+                    let b = field
                         .at(nalgebra::Vector3::new(cx, cy, sensor_height))
                         .norm();
                     ((cx, cy), b)

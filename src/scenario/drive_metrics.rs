@@ -213,6 +213,7 @@ mod tests {
             linear,
             lateral: 0.0,
             angular: 0.0,
+            distance: 0.0,
         }
     }
 

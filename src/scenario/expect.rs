@@ -11,17 +11,32 @@ use super::navigation::Expectations;
 pub struct Checked {
     /// Its name as in the file.
     pub name: String,
-    /// Whether it held.
+    /// Whether it held (true when it could not be checked).
     pub passed: bool,
     /// What was measured against what was asked.
     pub detail: String,
+    /// It needs the ground truth, which this run has not: not checked.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub unavailable: bool,
 }
 
-fn check(name: &str, passed: bool, detail: String) -> Checked {
+/// A checked expectation.
+pub fn check(name: &str, passed: bool, detail: String) -> Checked {
     Checked {
         name: name.into(),
         passed,
         detail,
+        unavailable: false,
+    }
+}
+
+/// An expectation this run cannot check: it needs the ground truth.
+pub fn unavailable(name: &str) -> Checked {
+    Checked {
+        name: name.into(),
+        passed: true,
+        detail: "not checked: it needs the ground truth, which this run has not".into(),
+        unavailable: true,
     }
 }
 
@@ -29,22 +44,34 @@ fn check(name: &str, passed: bool, detail: String) -> Checked {
 pub fn evaluate(
     expect: &Expectations,
     mission: Option<&MissionReport>,
-    collisions: u32,
+    collisions: Option<u32>,
 ) -> Vec<Checked> {
     let mut out = Vec::new();
     let goals = mission.map_or(&[][..], |m| &m.goals[..]);
     if expect.reach_all_goals == Some(true) {
+        // Without a truth the navigator's own "arrived" is all there is.
         let tolerance = expect.goal_tolerance_m;
         let missed: Vec<String> = goals
             .iter()
             .filter(|g| {
                 !g.reached
-                    || tolerance.is_some_and(|t| g.final_error_m.is_nan() || g.final_error_m > t)
+                    || tolerance
+                        .zip(g.final_error_m)
+                        .is_some_and(|(t, e)| e.is_nan() || e > t)
             })
-            .map(|g| format!("{} (off by {:.3} m)", g.to, g.final_error_m))
+            .map(|g| match g.final_error_m {
+                Some(e) => format!("{} (off by {e:.3} m)", g.to),
+                None => g.to.clone(),
+            })
             .collect();
         let passed = missed.is_empty() && !goals.is_empty();
-        let detail = if passed {
+        let judged_by_truth = goals.iter().all(|g| g.final_error_m.is_some());
+        let detail = if passed && !judged_by_truth {
+            format!(
+                "{} goals reached (by the navigator; no truth to measure the error)",
+                goals.len()
+            )
+        } else if passed {
             format!("{} goals reached", goals.len())
         } else if goals.is_empty() {
             "no goals".into()
@@ -65,27 +92,30 @@ pub fn evaluate(
         ));
     }
     if expect.no_collision == Some(true) {
-        out.push(check(
-            "no_collision",
-            collisions == 0,
-            format!("{collisions} collisions"),
-        ));
+        out.push(match collisions {
+            Some(n) => check("no_collision", n == 0, format!("{n} collisions")),
+            None => unavailable("no_collision"),
+        });
     }
     if let (Some(limit), Some(m)) = (expect.max_localization_error_m, mission) {
-        let e = m.localization.max_m;
-        out.push(check(
-            "max_localization_error_m",
-            e <= limit,
-            format!("max error {e:.3} m, limit {limit} m"),
-        ));
+        out.push(match m.localization.max_m {
+            Some(e) => check(
+                "max_localization_error_m",
+                e <= limit,
+                format!("max error {e:.3} m, limit {limit} m"),
+            ),
+            None => unavailable("max_localization_error_m"),
+        });
     }
     if let (Some(limit), Some(m)) = (expect.min_obstacle_clearance_m, mission) {
-        let c = m.min_clearance_m;
-        out.push(check(
-            "min_obstacle_clearance_m",
-            c >= limit,
-            format!("min clearance {c:.3} m, limit {limit} m"),
-        ));
+        out.push(match m.min_clearance_m {
+            Some(c) => check(
+                "min_obstacle_clearance_m",
+                c >= limit,
+                format!("min clearance {c:.3} m, limit {limit} m"),
+            ),
+            None => unavailable("min_obstacle_clearance_m"),
+        });
     }
     for wanted in &expect.expect_event {
         let seen =

@@ -170,7 +170,10 @@ impl RunObserver for Logger {
         for m in messages {
             self.message(m)?;
         }
-        self.truth(run.sim.seconds(), &run.sim.truth())
+        match run.truth {
+            Some(t) => self.truth(run.seconds(), &t),
+            None => Ok(()),
+        }
     }
 
     fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {

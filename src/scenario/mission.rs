@@ -1,11 +1,13 @@
-//! A navigation run: the localizer's estimate, the navigator, the goal list
-//! and the figures the report and the expectations need. The services inside
-//! see messages only; the truth passed in is for evaluation alone.
+//! A navigation run's services: the localizer's estimate, the navigator,
+//! the goal list, the survey and the online map, and what the report says
+//! of them. They see messages and the clock only: nothing here takes the
+//! truth; the figures against it are the evaluation's
+//! ([`super::evaluation`]), which exists only when a truth does.
 
 use serde::Serialize;
 
 use super::Scenario;
-use super::drive_metrics::{Braking, DriveMetrics, OdometryDrift, UpdateRate};
+use super::drive_metrics::{Braking, OdometryDrift, UpdateRate};
 use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
 use crate::error::{Error, Result};
 use crate::localize::Localizer;
@@ -17,7 +19,6 @@ use crate::plan::graph::Connectivity;
 use crate::plan::world_grid::world_grid;
 use crate::pose::Pose2;
 use crate::robot::RobotModel;
-use crate::sim::GroundTruth;
 use crate::survey::Survey;
 use crate::survey::online::{MappingReport, OnlineMap};
 use crate::survey::reading::ReadingFrame;
@@ -36,10 +37,10 @@ pub struct GoalResult {
     pub time_s: Option<f64>,
     /// Planned path length, m.
     pub planned_length_m: Option<f64>,
-    /// Distance truly driven for this goal, m.
-    pub driven_m: f64,
-    /// True distance from the goal at arrival (or at the end), m.
-    pub final_error_m: f64,
+    /// Distance truly driven for this goal, m (evaluation: none without a truth).
+    pub driven_m: Option<f64>,
+    /// True distance from the goal at arrival (or at the end), m (evaluation).
+    pub final_error_m: Option<f64>,
     /// For a field goal: how good the chosen point truly is (evaluation only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field: Option<FieldGoalCheck>,
@@ -58,21 +59,22 @@ pub struct FieldGoalCheck {
     pub distance_m: f64,
 }
 
-/// Localization error against the truth over the run.
+/// The localizer, and its error against the truth over the run.
 #[derive(Debug, Clone, Serialize)]
 pub struct LocalizationStats {
     /// Which localizer.
     pub kind: String,
-    /// Root-mean-square position error, m.
-    pub rmse_m: f64,
-    /// Largest position error, m.
-    pub max_m: f64,
-    /// Samples (one per control tick).
+    /// Root-mean-square position error, m (evaluation).
+    pub rmse_m: Option<f64>,
+    /// Largest position error, m (evaluation).
+    pub max_m: Option<f64>,
+    /// Samples (one per control tick; 0 without a truth).
     pub samples: u64,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
-    /// Filter updates per second of motion, and the published estimate's error.
-    pub update_rate: UpdateRate,
+    /// Filter updates per second of motion, and the published estimate's
+    /// error (evaluation).
+    pub update_rate: Option<UpdateRate>,
 }
 
 /// The first plan's figures.
@@ -110,8 +112,8 @@ pub struct MissionReport {
     pub planner: Option<PlannerMetrics>,
     /// Obstacle stops.
     pub stop_events: usize,
-    /// Smallest clearance to walls and obstacles seen, m.
-    pub min_clearance_m: f64,
+    /// Smallest clearance to walls and obstacles seen, m (the twin only).
+    pub min_clearance_m: Option<f64>,
     /// The states the navigator went through.
     pub states: Vec<NavState>,
     /// Everything that happened.
@@ -126,10 +128,10 @@ pub struct MissionReport {
     /// The online map, if the scenario has `[mapping]`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mapping: Option<MappingReport>,
-    /// Odometry against the truth over time.
-    pub odometry: OdometryDrift,
-    /// Each obstacle stop and the braking after it.
-    pub braking: Vec<Braking>,
+    /// Odometry against the truth over time (evaluation).
+    pub odometry: Option<OdometryDrift>,
+    /// Each obstacle stop and the braking after it (evaluation).
+    pub braking: Option<Vec<Braking>>,
 }
 
 /// The answer to a go-to request.
@@ -162,14 +164,11 @@ pub struct Mission {
     sensor_height: f64,
     pending: Vec<(String, Goal)>,
     current: Option<GoalResult>,
-    goal_started_at: f64,
+    goals_started: usize,
     results: Vec<GoalResult>,
     scan: Option<LaserScan>,
     last_mag: Option<[f64; 3]>,
-    error_sq: f64,
-    error_max: f64,
-    samples: u64,
-    min_clearance: f64,
+    published: Option<Pose2>,
     field_readings: Vec<FieldReading>,
     kind: String,
     first_plan: Option<PlannedPath>,
@@ -179,7 +178,6 @@ pub struct Mission {
     readings: u64,
     survey: Option<Survey>,
     map: Option<OnlineMap>,
-    drive: DriveMetrics,
 }
 
 impl Mission {
@@ -260,9 +258,7 @@ impl Mission {
             })
             .transpose()
             .map_err(|e| bad("mapping", e.to_string()))?;
-        let initial = localizer.estimate().pose;
         Ok(Mission {
-            drive: DriveMetrics::new(start, initial),
             frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
             last_reading: None,
             readings: 0,
@@ -277,14 +273,11 @@ impl Mission {
             sensor_height: robot.mag_mount.z,
             pending: pending.into_iter().rev().collect(),
             current: None,
-            goal_started_at: 0.0,
+            goals_started: 0,
             results: Vec::new(),
             scan: None,
             last_mag: None,
-            error_sq: 0.0,
-            error_max: 0.0,
-            samples: 0,
-            min_clearance: f64::INFINITY,
+            published: None,
             field_readings: Vec::new(),
             kind: loc.method.name().to_string(),
             first_plan: None,
@@ -295,8 +288,7 @@ impl Mission {
     /// new odometry estimate). A magnetometer reading becomes a survey
     /// reading at the current estimate and feeds the online map.
     pub fn on_message(&mut self, m: &Message) -> Result<bool> {
-        let published = self.localizer.update(m);
-        self.drive.on_message(m, published.map(|e| e.pose));
+        self.published = self.localizer.update(m).map(|e| e.pose);
         if let Message::Mag(b) = m {
             let r = self.frame.reading(&self.estimate, b);
             if let Some(map) = self.map.as_mut() {
@@ -324,37 +316,13 @@ impl Mission {
     }
 
     /// Where `goal` is: field goals @online use the current map, solved
-    /// first if readings came since its last solve; field goals are checked
-    /// against the true field (evaluation only).
-    fn resolve(
-        &mut self,
-        goal: &Goal,
-        world: &World,
-    ) -> Result<((f64, f64), Option<FieldGoalCheck>)> {
+    /// first if readings came since its last solve.
+    fn resolve(&mut self, goal: &Goal, world: &World) -> Result<(f64, f64)> {
         if goal.needs_online_map() {
             self.solve_map()?;
         }
         let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
-        let h = self.sensor_height;
-        let point = goal.resolve_with(world, &self.grid, h, online)?;
-        let max = match goal {
-            Goal::MaxField => true,
-            Goal::MinField => false,
-            Goal::MapField { max, .. } => *max,
-            _ => return Ok((point, None)),
-        };
-        let truth = if max { Goal::MaxField } else { Goal::MinField };
-        let at = truth.resolve(world, &self.grid, h)?;
-        let b = |(x, y): (f64, f64)| world.field.at(nalgebra::Vector3::new(x, y, h)).norm() * 1e6;
-        Ok((
-            point,
-            Some(FieldGoalCheck {
-                true_b_ut: b(point),
-                true_extreme_ut: b(at),
-                true_extreme_at: at,
-                distance_m: (point.0 - at.0).hypot(point.1 - at.1),
-            }),
-        ))
+        goal.resolve_with(world, &self.grid, self.sensor_height, online)
     }
 
     /// Carries out a timeline action that concerns the navigator.
@@ -384,7 +352,7 @@ impl Mission {
     /// goal that names nothing (an unknown landmark) is an error.
     pub fn go_to(&mut self, goal: &Goal, now: Time, world: &World) -> Result<GoToAnswer> {
         let goal = goal.clone().relative_to(&self.base);
-        let (point, check) = self.resolve(&goal, world)?;
+        let point = self.resolve(&goal, world)?;
         if self.navigator.mode() == Mode::Manual {
             // Refused, and recorded as an event by the navigator.
             let _ = self.navigator.go_to(point, &self.estimate, now);
@@ -394,7 +362,7 @@ impl Mission {
                 point,
             });
         }
-        let planned = self.start_goal(goal.to_string(), point, check, now);
+        let planned = self.start_goal(goal.to_string(), point, now);
         Ok(GoToAnswer {
             accepted: planned.is_ok(),
             message: planned
@@ -460,10 +428,10 @@ impl Mission {
         &mut self,
         to: String,
         point: (f64, f64),
-        field: Option<FieldGoalCheck>,
         now: Time,
     ) -> std::result::Result<(), String> {
-        self.finish_goal(false, 0.0, None);
+        self.finish_goal(false, None);
+        self.goals_started += 1;
         let outcome = self.navigator.go_to(point, &self.estimate, now);
         let planned = outcome
             .as_ref()
@@ -475,44 +443,29 @@ impl Mission {
                 corners: p.corner_points(),
             });
         }
-        self.goal_started_at = 0.0;
         self.current = Some(GoalResult {
             to,
             point,
             reached: false,
             time_s: None,
             planned_length_m: planned,
-            driven_m: 0.0,
-            final_error_m: f64::NAN,
-            field,
+            driven_m: None,
+            final_error_m: None,
+            field: None,
         });
         outcome
     }
 
-    fn finish_goal(&mut self, reached: bool, error: f64, time: Option<f64>) {
+    fn finish_goal(&mut self, reached: bool, time: Option<f64>) {
         if let Some(mut g) = self.current.take() {
             g.reached = reached;
             g.time_s = time;
-            if g.final_error_m.is_nan() {
-                g.final_error_m = error;
-            }
             self.results.push(g);
         }
     }
 
-    /// One control tick at `now`; `truth` and `distance` (truly driven so far)
-    /// are for evaluation only. Returns the command to send.
-    pub fn tick(
-        &mut self,
-        now: Time,
-        world: &World,
-        truth: &GroundTruth,
-        distance: f64,
-    ) -> Result<Twist> {
-        let error = self.estimate.distance(&truth.pose);
-        self.error_sq += error * error;
-        self.error_max = self.error_max.max(error);
-        self.samples += 1;
+    /// One control tick at `now`. Returns the command to send.
+    pub fn tick(&mut self, now: Time, world: &World) -> Result<Twist> {
         if let Some(map) = self.map.as_mut() {
             map.tick(now.seconds())?;
         }
@@ -526,30 +479,43 @@ impl Mission {
             && self.navigator.mode() == Mode::Auto
             && let Some((to, goal)) = self.pending.pop()
         {
-            let (point, check) = self.resolve(&goal, world)?;
+            let point = self.resolve(&goal, world)?;
             // A goal no path leads to ends as not reached (its event says why).
-            let _ = self.start_goal(to, point, check, now);
-            self.goal_started_at = distance;
+            let _ = self.start_goal(to, point, now);
         }
         let cmd = self
             .navigator
             .update(now, &self.estimate, scan.as_ref(), self.scan_mount);
-        self.drive.on_tick(
-            now.seconds(),
-            truth,
-            distance,
-            self.localizer.filter_updates(),
-            self.navigator.events(),
-        );
-        if let Some(g) = self.current.as_mut() {
-            g.driven_m = distance - self.goal_started_at;
-            if !self.navigator.busy() {
-                let arrived = self.navigator.state() == NavState::Arrived;
-                let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
-                self.finish_goal(arrived, off, arrived.then_some(now.seconds()));
-            }
+        if self.current.is_some() && !self.navigator.busy() {
+            let arrived = self.navigator.state() == NavState::Arrived;
+            self.finish_goal(arrived, arrived.then_some(now.seconds()));
         }
         Ok(cmd)
+    }
+
+    /// The estimate the localizer published on the last message, if it did.
+    pub fn just_published(&self) -> Option<Pose2> {
+        self.published
+    }
+
+    /// The goals finished so far, in order.
+    pub fn finished_goals(&self) -> &[GoalResult] {
+        &self.results
+    }
+
+    /// The goal being driven to.
+    pub fn current_goal(&self) -> Option<&GoalResult> {
+        self.current.as_ref()
+    }
+
+    /// Goals started so far.
+    pub fn goals_started(&self) -> usize {
+        self.goals_started
+    }
+
+    /// The grid the navigator plans on (inflated), without obstacles seen.
+    pub fn grid(&self) -> &crate::plan::OccupancyGrid {
+        &self.grid
     }
 
     /// The localizer's pose estimate now.
@@ -624,18 +590,12 @@ impl Mission {
         (n > 0).then(|| self.localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64)
     }
 
-    /// Records the clearance measured now, m.
-    pub fn clearance(&mut self, clearance: f64) {
-        self.min_clearance = self.min_clearance.min(clearance);
-    }
-
     /// Closes the run: unfinished goals are recorded as not reached, the
-    /// online map is solved a last time and scored on `world`'s true field.
-    pub fn finish(mut self, truth: &GroundTruth, world: &World) -> Result<MissionReport> {
-        if let Some(g) = self.current.as_ref() {
-            let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
-            self.finish_goal(false, off, None);
-        }
+    /// online map is solved a last time and, when the world has a true
+    /// field, scored on it. The figures against the truth are left empty
+    /// for the evaluation to fill.
+    pub fn finish(mut self, world: &World) -> Result<MissionReport> {
+        self.finish_goal(false, None);
         while let Some((to, _)) = self.pending.pop() {
             self.results.push(GoalResult {
                 to,
@@ -643,8 +603,8 @@ impl Mission {
                 reached: false,
                 time_s: None,
                 planned_length_m: None,
-                driven_m: 0.0,
-                final_error_m: f64::NAN,
+                driven_m: None,
+                final_error_m: None,
                 field: None,
             });
         }
@@ -668,30 +628,31 @@ impl Mission {
             goals: self.results,
             localization: LocalizationStats {
                 kind: self.kind,
-                rmse_m: if self.samples > 0 {
-                    (self.error_sq / self.samples as f64).sqrt()
-                } else {
-                    0.0
-                },
-                max_m: self.error_max,
-                samples: self.samples,
+                rmse_m: None,
+                max_m: None,
+                samples: 0,
                 filter_updates: self.localizer.filter_updates(),
-                update_rate: self.drive.update_rate(),
+                update_rate: None,
             },
             planner,
             stop_events: events
                 .iter()
-                .filter(|e| matches!(e.kind, crate::control::event::EventKind::ObstacleStop { .. }))
+                .filter(|e| {
+                    matches!(
+                        e.kind,
+                        crate::control::event::EventKind::ObstacleStop { .. }
+                    )
+                })
                 .count(),
-            min_clearance_m: self.min_clearance,
+            min_clearance_m: None,
             states: self.navigator.states().to_vec(),
             events,
             field_readings: self.field_readings,
             readings: self.readings,
             survey: self.survey.as_ref().map(|s| s.report()),
             mapping,
-            odometry: self.drive.drift(),
-            braking: self.drive.braking().to_vec(),
+            odometry: None,
+            braking: None,
         })
     }
 }

@@ -39,12 +39,14 @@
 //! ```
 
 pub mod drive_metrics;
+pub mod evaluation;
 pub mod expect;
 pub mod log;
 pub mod mission;
 pub mod navigation;
 pub mod observe;
 pub mod report;
+pub mod robot;
 pub mod runner;
 pub mod track;
 

@@ -7,9 +7,10 @@ use super::mission::Mission;
 use super::report::Report;
 use super::{Action, Scenario};
 use crate::error::Result;
-use crate::msg::{Message, Twist};
+use crate::msg::{Message, Time, Twist};
 use crate::pose::Pose2;
-use crate::sim::Simulator;
+use crate::robot::RobotModel;
+use crate::sim::{GroundTruth, Simulator};
 use crate::world::World;
 
 /// What an observer may look at, read-only.
@@ -18,12 +19,25 @@ pub struct RunView<'a> {
     pub scenario: &'a Scenario,
     /// Its world.
     pub world: &'a World,
-    /// The simulator (ground truth lives here: for evaluation and display only).
-    pub sim: &'a Simulator,
+    /// The run's clock.
+    pub now: Time,
+    /// The robot's model.
+    pub robot: &'a RobotModel,
+    /// The true state, when the robot has one (for evaluation and display only).
+    pub truth: Option<GroundTruth>,
+    /// The simulator, when the run is the twin's.
+    pub sim: Option<&'a Simulator>,
     /// The navigation services, when the scenario drives by them.
     pub mission: Option<&'a Mission>,
     /// The firmware odometry pose, put in the map through the start pose.
     pub odometry: Pose2,
+}
+
+impl RunView<'_> {
+    /// The run's clock in seconds.
+    pub fn seconds(&self) -> f64 {
+        self.now.seconds()
+    }
 }
 
 /// Something that watches a run. Every hook but `step` does nothing unless

@@ -94,20 +94,20 @@ pub struct Report {
     pub seed: u64,
     /// Simulated seconds.
     pub simulated_s: f64,
-    /// Where the robot truly ended (map frame).
-    pub final_truth: PoseReport,
+    /// Where the robot truly ended (map frame); none without a truth.
+    pub final_truth: Option<PoseReport>,
     /// Where odometry says it ended, put in the map frame through the start pose.
     pub final_odometry: PoseReport,
     /// Odometry against the truth at the end.
-    pub odometry_error: PoseError,
+    pub odometry_error: Option<PoseError>,
     /// Distance truly driven, m.
-    pub distance_m: f64,
+    pub distance_m: Option<f64>,
     /// Distance by odometry, m.
     pub odometry_distance_m: f64,
-    /// Times the robot came into contact with a wall or an obstacle.
-    pub collisions: u32,
-    /// Deepest overlap with a wall or obstacle, m.
-    pub max_penetration_m: f64,
+    /// Times the robot came into contact with a wall or an obstacle (the twin).
+    pub collisions: Option<u32>,
+    /// Deepest overlap with a wall or obstacle, m (the twin).
+    pub max_penetration_m: Option<f64>,
     /// Messages published.
     pub messages: MessageCounts,
     /// Goals, localization, planner, events: when the navigator drove.
@@ -154,50 +154,56 @@ impl Report {
 
     /// A few lines for a person.
     pub fn summary(&self) -> String {
+        let metres = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.3} m"));
         let mut goals = String::new();
         if let Some(m) = &self.mission {
             for g in &m.goals {
                 goals.push_str(&format!(
-                    "\n  goal {:<10} {} at {}, off by {:.3} m",
+                    "\n  goal {:<10} {} at {}, off by {}",
                     g.to,
                     if g.reached { "reached" } else { "NOT reached" },
                     g.time_s.map_or("-".into(), |t| format!("{t:.1} s")),
-                    g.final_error_m
+                    metres(g.final_error_m)
                 ));
             }
             goals.push_str(&format!(
-                "\n  localization {}: RMSE {:.3} m, max {:.3} m; obstacle stops {}",
-                m.localization.kind, m.localization.rmse_m, m.localization.max_m, m.stop_events
+                "\n  localization {}: RMSE {}, max {}; obstacle stops {}",
+                m.localization.kind,
+                metres(m.localization.rmse_m),
+                metres(m.localization.max_m),
+                m.stop_events
             ));
         }
         for e in &self.expectations {
-            goals.push_str(&format!(
-                "\n  {} {}: {}",
-                if e.passed { "ok  " } else { "FAIL" },
-                e.name,
-                e.detail
-            ));
+            let tag = match (e.unavailable, e.passed) {
+                (true, _) => "n/a ",
+                (false, true) => "ok  ",
+                (false, false) => "FAIL",
+            };
+            goals.push_str(&format!("\n  {tag} {}: {}", e.name, e.detail));
         }
+        let o = &self.final_odometry;
+        let truth = match (&self.final_truth, &self.odometry_error) {
+            (Some(t), Some(e)) => format!(
+                "\n  truth    x {:+.3} y {:+.3} yaw {:+.3}\n  \
+                 odometry x {:+.3} y {:+.3} yaw {:+.3}  (error {:.3} m, {:.3} rad)",
+                t.x, t.y, t.yaw, o.x, o.y, o.yaw, e.position_m, e.heading_rad
+            ),
+            _ => format!(
+                "\n  odometry x {:+.3} y {:+.3} yaw {:+.3}  (no truth to compare)",
+                o.x, o.y, o.yaw
+            ),
+        };
         let head = format!(
-            "{}: {:.1} s simulated in {:.2} s ({:.0}x real time)\n  \
-             truth    x {:+.3} y {:+.3} yaw {:+.3}\n  \
-             odometry x {:+.3} y {:+.3} yaw {:+.3}  (error {:.3} m, {:.3} rad)\n  \
-             driven {:.3} m (odometry {:.3} m), collisions {}",
+            "{}: {:.1} s simulated in {:.2} s ({:.0}x real time){truth}\n  \
+             driven {} (odometry {:.3} m), collisions {}",
             self.scenario,
             self.simulated_s,
             self.timing.wall_s,
             self.timing.real_time_factor,
-            self.final_truth.x,
-            self.final_truth.y,
-            self.final_truth.yaw,
-            self.final_odometry.x,
-            self.final_odometry.y,
-            self.final_odometry.yaw,
-            self.odometry_error.position_m,
-            self.odometry_error.heading_rad,
-            self.distance_m,
+            metres(self.distance_m),
             self.odometry_distance_m,
-            self.collisions,
+            self.collisions.map_or("n/a".to_string(), |c| c.to_string()),
         );
         head + &goals
     }

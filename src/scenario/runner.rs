@@ -5,14 +5,15 @@
 use std::path::Path;
 use std::time::Instant;
 
+use super::evaluation::Evaluation;
 use super::log::Logger;
 use super::mission::Mission;
 use super::observe::{RunObserver, RunView};
 use super::report::{MessageCounts, PoseError, Report, Timing};
+use super::robot::Robot;
 use super::track::{Recording, TrackRecorder};
 use super::{Action, Scenario};
 use crate::error::{Error, Result};
-use crate::interface::RobotInterface;
 use crate::msg::{Message, Twist};
 use crate::pose::Pose2;
 use crate::robot::RobotModel;
@@ -75,16 +76,18 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
     run.finish(observers)
 }
 
-/// A scenario run in progress, one physics step at a time: the headless
-/// runner steps it as fast as it can, `navtwin serve` paces it to the wall
-/// clock and feeds it what clients send.
+/// A scenario run in progress, one step at a time: the headless runner
+/// steps the twin as fast as it can, `navtwin serve` paces it to the wall
+/// clock and feeds it what clients send, `navtwin drive` runs the same
+/// services against a robot over the network.
 pub struct Run<'a> {
     scenario: &'a Scenario,
     world: World,
-    robot: RobotModel,
+    robot: Box<dyn Robot + 'a>,
     start: Pose2,
-    sim: Simulator,
+    t0: f64,
     mission: Option<Mission>,
+    evaluation: Option<Evaluation>,
     next_clearance: f64,
     wall: Instant,
     counts: MessageCounts,
@@ -97,7 +100,7 @@ pub struct Run<'a> {
 }
 
 impl<'a> Run<'a> {
-    /// Loads the world and robot of `scenario` and places the robot at its start.
+    /// Loads the world and robot of `scenario` and places the twin at its start.
     pub fn new(scenario: &'a Scenario) -> Result<Run<'a>> {
         let world = World::load(&scenario.world)?;
         let robot = RobotModel::load(&scenario.robot)?;
@@ -123,18 +126,39 @@ impl<'a> Run<'a> {
             scenario.seed,
         )
         .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
+        Run::with_robot(scenario, world, Box::new(sim), start)
+    }
+
+    /// A run of `scenario`'s services against `robot`, which starts at
+    /// `start` in `world`; evaluated when the robot has a truth.
+    pub fn with_robot(
+        scenario: &'a Scenario,
+        world: World,
+        robot: Box<dyn Robot + 'a>,
+        start: Pose2,
+    ) -> Result<Run<'a>> {
         let mission = if scenario.drives() {
-            Some(Mission::new(scenario, &world, &robot, start)?)
+            Some(Mission::new(scenario, &world, robot.model(), start)?)
         } else {
             None
+        };
+        let evaluation = match (&mission, robot.truth()) {
+            (Some(m), Some(_)) => Some(Evaluation::new(
+                start,
+                m.estimate(),
+                m.grid().clone(),
+                robot.model().mag_mount.z,
+            )),
+            _ => None,
         };
         Ok(Run {
             scenario,
             world,
+            t0: robot.now().seconds(),
             robot,
             start,
-            sim,
             mission,
+            evaluation,
             next_clearance: 0.0,
             wall: Instant::now(),
             counts: MessageCounts::default(),
@@ -152,25 +176,28 @@ impl<'a> Run<'a> {
         RunView {
             scenario: self.scenario,
             world: &self.world,
-            sim: &self.sim,
+            now: self.robot.now(),
+            robot: self.robot.model(),
+            truth: self.robot.truth(),
+            sim: self.robot.simulator(),
             mission: self.mission.as_ref(),
             odometry: self.start.compose(&self.last_odom),
         }
     }
 
-    /// The simulated clock.
+    /// The robot's clock.
     pub fn now(&self) -> crate::msg::Time {
-        self.sim.now()
+        self.robot.now()
     }
 
-    /// Simulated seconds so far.
+    /// Seconds since the run started (the timeline's clock).
     pub fn seconds(&self) -> f64 {
-        self.sim.seconds()
+        self.robot.now().seconds() - self.t0
     }
 
-    /// The simulator.
-    pub fn sim(&self) -> &Simulator {
-        &self.sim
+    /// The simulator, when the run is the twin's.
+    pub fn sim(&self) -> Option<&Simulator> {
+        self.robot.simulator()
     }
 
     /// The navigation services, when the scenario drives by them.
@@ -193,12 +220,12 @@ impl<'a> Run<'a> {
         &self.world
     }
 
-    /// The robot.
+    /// The robot's model.
     pub fn robot(&self) -> &RobotModel {
-        &self.robot
+        self.robot.model()
     }
 
-    /// The messages the last step published.
+    /// The messages the last step brought.
     pub fn messages(&self) -> &[Message] {
         &self.inbox
     }
@@ -216,40 +243,37 @@ impl<'a> Run<'a> {
     /// stops the robot unless more follow. It replaces a held timeline command.
     pub fn command(&mut self, cmd: Twist, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
         self.held = None;
-        self.sim.send_command(cmd);
+        self.robot.send_command(cmd);
+        let t = self.seconds();
         for o in observers.iter_mut() {
-            o.command(self.sim.seconds(), &cmd)?;
+            o.command(t, &cmd)?;
         }
         Ok(())
     }
 
-    /// One physics step: due timeline events, the held command, the step,
-    /// the services' control tick; then every observer sees it.
+    /// One step: due timeline events, the held command, the robot's step
+    /// (the twin's physics, or what a remote robot sent), the services'
+    /// control tick and the evaluation; then every observer sees it.
     pub fn step(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
         let scenario = self.scenario;
-        let now = self.sim.seconds();
+        let now = self.seconds();
         while let Some(event) = scenario
             .timeline
             .get(self.next_event)
             .filter(|e| e.at <= now + 1e-9)
         {
+            let in_timeline = |e: Error| {
+                Error::invalid(
+                    &scenario.path,
+                    format!("timeline[{}]", self.next_event),
+                    e.to_string(),
+                )
+            };
             if let Some(m) = self.mission.as_mut() {
-                m.apply(&event.action, self.sim.now(), &self.world)
-                    .map_err(|e| {
-                        Error::invalid(
-                            &scenario.path,
-                            format!("timeline[{}]", self.next_event),
-                            e.to_string(),
-                        )
-                    })?;
+                m.apply(&event.action, self.robot.now(), &self.world)
+                    .map_err(in_timeline)?;
             }
-            apply(
-                &mut self.sim,
-                &event.action,
-                &mut self.held,
-                scenario,
-                self.next_event,
-            )?;
+            apply(self.robot.as_mut(), &event.action, &mut self.held).map_err(in_timeline)?;
             for o in observers.iter_mut() {
                 o.action(&self.view(), &event.action)?;
             }
@@ -257,34 +281,38 @@ impl<'a> Run<'a> {
             self.next_event += 1;
         }
         if let Some(cmd) = self.held.filter(|_| now >= self.next_send - 1e-9) {
-            self.sim.send_command(cmd);
+            self.robot.send_command(cmd);
             for o in observers.iter_mut() {
                 o.command(now, &cmd)?;
             }
             self.next_send = now + RESEND_PERIOD;
         }
         self.inbox.clear();
-        self.sim.step();
-        self.sim.take_messages(&mut self.inbox);
-        let mut tick = false;
+        self.robot.advance()?;
+        self.robot.take_messages(&mut self.inbox);
         if let Some(mission) = self.mission.as_mut() {
+            let mut tick = false;
             for m in &self.inbox {
                 tick |= mission.on_message(m)?;
-            }
-            if tick {
-                let cmd = mission.tick(
-                    self.sim.now(),
-                    &self.world,
-                    &self.sim.truth(),
-                    self.sim.distance_travelled(),
-                )?;
-                self.sim.send_command(cmd);
-                for o in observers.iter_mut() {
-                    o.command(self.sim.seconds(), &cmd)?;
+                if let Some(e) = self.evaluation.as_mut() {
+                    e.on_message(m, mission.just_published());
                 }
             }
-            if self.sim.seconds() >= self.next_clearance {
-                mission.clearance(self.sim.physics().clearance(1.0));
+            if tick {
+                let cmd = mission.tick(self.robot.now(), &self.world)?;
+                self.robot.send_command(cmd);
+                let t = self.robot.now().seconds() - self.t0;
+                for o in observers.iter_mut() {
+                    o.command(t, &cmd)?;
+                }
+                if let (Some(e), Some(truth)) = (self.evaluation.as_mut(), self.robot.truth()) {
+                    e.on_tick(t, mission, &truth, &self.world);
+                }
+            }
+            if let (Some(e), Some(sim)) = (self.evaluation.as_mut(), self.robot.simulator())
+                && sim.seconds() >= self.next_clearance
+            {
+                e.on_clearance(sim.physics().clearance(1.0));
                 self.next_clearance += 0.1;
             }
         }
@@ -308,8 +336,8 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Ends the run: the last map solve, the mission's close, the
-    /// expectations and the report, shown to each observer.
+    /// Ends the run: the last map solve, the mission's close and its
+    /// evaluation, the expectations and the report, shown to each observer.
     pub fn finish(mut self, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
         if let Some(m) = self.mission.as_mut() {
             m.solve_map()?;
@@ -318,24 +346,27 @@ impl<'a> Run<'a> {
             o.last_step(&self.view())?;
         }
         let wall_s = self.wall.elapsed().as_secs_f64();
-        let sim = &self.sim;
-        let truth = sim.truth().pose;
+        let truth = self.robot.truth();
         let odometry = self.start.compose(&self.last_odom);
-        let contacts = sim.contacts();
+        let contacts = self.robot.simulator().map(Simulator::contacts);
         let filter_update_ms = self.mission.as_ref().and_then(Mission::filter_update_ms);
         let map_solves = self
             .mission
             .as_ref()
             .map_or(&[][..], |m| m.map_solve_seconds())
             .to_vec();
-        let mission = self
+        let mut mission = self
             .mission
             .take()
-            .map(|m| m.finish(&sim.truth(), &self.world))
+            .map(|m| m.finish(&self.world))
             .transpose()?;
+        if let (Some(report), Some(e), Some(t)) = (mission.as_mut(), self.evaluation.take(), &truth)
+        {
+            e.fill(report, t);
+        }
         let expect = &self.scenario.navigation.expect;
         let mut expectations =
-            super::expect::evaluate(expect, mission.as_ref(), contacts.collisions);
+            super::expect::evaluate(expect, mission.as_ref(), contacts.map(|c| c.collisions));
         expectations.extend(crate::survey::expect::evaluate(expect, mission.as_ref()));
         let verdict = if expectations.iter().all(|e| e.passed) {
             "pass"
@@ -343,26 +374,27 @@ impl<'a> Run<'a> {
             "fail"
         }
         .to_string();
+        let simulated_s = self.seconds();
         let report = Report {
             scenario: self.scenario.name.clone(),
             world: self.world.name.clone(),
-            robot: self.robot.name.clone(),
+            robot: self.robot.model().name.clone(),
             seed: self.scenario.seed,
-            simulated_s: sim.seconds(),
-            final_truth: truth.into(),
+            simulated_s,
+            final_truth: truth.map(|t| t.pose.into()),
             final_odometry: odometry.into(),
-            odometry_error: PoseError::between(&odometry, &truth),
-            distance_m: sim.distance_travelled(),
+            odometry_error: truth.map(|t| PoseError::between(&odometry, &t.pose)),
+            distance_m: truth.map(|t| t.distance),
             odometry_distance_m: self.odom_distance,
-            collisions: contacts.collisions,
-            max_penetration_m: contacts.max_penetration,
+            collisions: contacts.map(|c| c.collisions),
+            max_penetration_m: contacts.map(|c| c.max_penetration),
             messages: self.counts,
             mission,
             expectations,
             verdict,
             timing: Timing {
                 wall_s,
-                real_time_factor: sim.seconds() / wall_s.max(1e-9),
+                real_time_factor: simulated_s / wall_s.max(1e-9),
                 map_solve_mean_s: (!map_solves.is_empty())
                     .then(|| map_solves.iter().sum::<f64>() / map_solves.len() as f64),
                 map_solve_max_s: map_solves.iter().copied().reduce(f64::max),
@@ -376,28 +408,30 @@ impl<'a> Run<'a> {
     }
 }
 
-fn apply(
-    sim: &mut Simulator,
-    action: &Action,
-    held: &mut Option<Twist>,
-    scenario: &Scenario,
-    index: usize,
-) -> Result<()> {
-    let in_timeline =
-        |e: Error| Error::invalid(&scenario.path, format!("timeline[{index}]"), e.to_string());
+/// Carries out what a timeline action asks of the robot: a held command,
+/// or an obstacle (which only the twin has).
+fn apply(robot: &mut dyn Robot, action: &Action, held: &mut Option<Twist>) -> Result<()> {
+    let twin_only =
+        || Error::Request("obstacles exist only in the twin, not on a real robot".into());
     match action {
         Action::Command { linear, angular } => *held = Some(Twist::planar(*linear, *angular)),
-        Action::PlaceObstacle { name, shape, pose } => sim
-            .place_obstacle(name, shape, *pose)
-            .map_err(in_timeline)?,
-        Action::MoveObstacle { name, pose } => {
-            sim.move_obstacle(name, *pose).map_err(in_timeline)?
-        }
+        Action::PlaceObstacle { name, shape, pose } => robot
+            .simulator_mut()
+            .ok_or_else(twin_only)?
+            .place_obstacle(name, shape, *pose)?,
+        Action::MoveObstacle { name, pose } => robot
+            .simulator_mut()
+            .ok_or_else(twin_only)?
+            .move_obstacle(name, *pose)?,
         Action::RemoveObstacle { name } => {
-            if !sim.remove_obstacle(name) {
-                return Err(in_timeline(Error::Request(format!(
+            if !robot
+                .simulator_mut()
+                .ok_or_else(twin_only)?
+                .remove_obstacle(name)
+            {
+                return Err(Error::Request(format!(
                     "no obstacle named {name} to remove"
-                ))));
+                )));
             }
         }
         Action::SetMode(_) | Action::Key(_) | Action::GoTo(_) | Action::ReadField => {}

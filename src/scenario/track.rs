@@ -15,8 +15,8 @@ const TRACK_PERIOD: f64 = 0.1;
 pub struct TrackSample {
     /// Simulated time, s.
     pub time: f64,
-    /// The true pose.
-    pub truth: Pose2,
+    /// The true pose, when the run has one.
+    pub truth: Option<Pose2>,
     /// The odometry pose, put in the map through the start.
     pub odometry: Pose2,
     /// The localizer's estimate, when a navigator drove.
@@ -45,11 +45,11 @@ impl RunObserver for TrackRecorder {
         if self.recording.plan.is_none() {
             self.recording.plan = run.mission.and_then(|m| m.first_plan()).cloned();
         }
-        let time = run.sim.seconds();
+        let time = run.seconds();
         if time >= self.next {
             self.recording.track.push(TrackSample {
                 time,
-                truth: run.sim.truth().pose,
+                truth: run.truth.map(|t| t.pose),
                 odometry: run.odometry,
                 estimate: run.mission.map(|m| m.estimate()),
             });

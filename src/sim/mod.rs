@@ -42,6 +42,8 @@ pub struct GroundTruth {
     pub lateral: f64,
     /// Yaw rate, rad/s.
     pub angular: f64,
+    /// Distance truly travelled since the start, m.
+    pub distance: f64,
 }
 
 /// Contact bookkeeping of the robot with walls and obstacles.
@@ -75,7 +77,6 @@ pub struct Simulator {
     last_imu_point_velocity: Option<(u64, [f64; 2])>,
     truth: GroundTruth,
     contacts: ContactStats,
-    distance: f64,
     outbox: Vec<Message>,
 }
 
@@ -128,7 +129,6 @@ impl Simulator {
                 ..GroundTruth::default()
             },
             contacts: ContactStats::default(),
-            distance: 0.0,
             outbox: Vec::new(),
             physics,
         };
@@ -149,9 +149,7 @@ impl Simulator {
             .apply_traction(body, dt, self.robot.params.contact.friction);
         self.physics.world.step();
         self.now_ns += self.step_ns;
-        let before = self.truth.pose;
         self.update_truth();
-        self.distance += before.distance(&self.truth.pose);
         let (touching, depth) = self.physics.robot_contact();
         if touching && !self.contacts.touching {
             self.contacts.collisions += 1;
@@ -177,10 +175,11 @@ impl Simulator {
         let (s, c) = pose.yaw.sin_cos();
         let (vx, vy) = (v.x as f64, v.y as f64);
         self.truth = GroundTruth {
-            pose,
             linear: c * vx + s * vy,
             lateral: -s * vx + c * vy,
             angular: body.angvel() as f64,
+            distance: self.truth.distance + pose.distance(&self.truth.pose),
+            pose,
         };
     }
 
@@ -251,7 +250,7 @@ impl Simulator {
 
     /// Distance the robot truly travelled, m.
     pub fn distance_travelled(&self) -> f64 {
-        self.distance
+        self.truth.distance
     }
 
     /// The wheels' speeds (rad/s) and turned angles (rad), left then right.

@@ -236,7 +236,9 @@ impl RunObserver for CalibrationRecorder {
             if let Message::Mag(b) = m {
                 let f = &b.magnetic_field;
                 self.raw.push(Vector3::new(f.x, f.y, f.z) * 1e6);
-                self.reference.push(run.sim.ideal_magnetometer() * 1e6);
+                if let Some(sim) = run.sim {
+                    self.reference.push(sim.ideal_magnetometer() * 1e6);
+                }
             }
         }
         Ok(())

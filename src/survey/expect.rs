@@ -2,17 +2,9 @@
 //! mission's report (the `[expect]` keys `field_goal_margin_ut`,
 //! `field_goal_within_m`, `max_map_mse_ut2` and `min_readings`).
 
-use crate::scenario::expect::Checked;
+use crate::scenario::expect::{Checked, check};
 use crate::scenario::mission::MissionReport;
 use crate::scenario::navigation::Expectations;
-
-fn check(name: &str, passed: bool, detail: String) -> Checked {
-    Checked {
-        name: name.into(),
-        passed,
-        detail,
-    }
-}
 
 /// Checks every survey expectation set in `expect`; one with nothing to
 /// check (no field goal, no map) fails.

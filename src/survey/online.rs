@@ -275,12 +275,15 @@ impl OnlineMap {
     }
 
     /// Scores the current map on `world`'s free cells at `height` against
-    /// the true field (evaluation only).
+    /// the true field (evaluation only; unscored — null — when the world
+    /// gives no true field).
     pub fn report(&self, world: &World, height: f64) -> Result<MappingReport> {
         let (cells, _) = free_cells(world)?;
         let truth = true_field(world, &cells, height);
         let field: &dyn FieldModel = &self.models;
-        let (mse, var) = if self.version > 0 {
+        let (mse, var) = if world.true_field().is_none() {
+            ([f64::NAN; 3], [None; 3])
+        } else if self.version > 0 {
             let s = score("truth", &field.predict(&cells).mean, &complete(&truth));
             (s.mse.map(|v| v.unwrap_or(f64::NAN)), s.variance)
         } else {

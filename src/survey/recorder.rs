@@ -18,7 +18,7 @@ pub struct SurveyRecorder {
 
 impl RunObserver for SurveyRecorder {
     fn begin(&mut self, run: &RunView) -> Result<()> {
-        self.frame = Some(ReadingFrame::new(run.sim.robot().mag_mount, None));
+        self.frame = Some(ReadingFrame::new(run.robot.mag_mount, None));
         Ok(())
     }
 
@@ -30,10 +30,9 @@ impl RunObserver for SurveyRecorder {
             return Ok(());
         }
         if let Some(mut r) = mission.last_reading() {
-            let pose = run.sim.truth().pose;
-            r.truth = Some(TruePose {
-                pose,
-                sensor: frame.sensor(&pose),
+            r.truth = run.truth.map(|t| TruePose {
+                pose: t.pose,
+                sensor: frame.sensor(&t.pose),
             });
             self.readings.push(r);
         }

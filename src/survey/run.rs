@@ -55,14 +55,14 @@ impl SurveyRun {
         let r = &self.report;
         let xy = self.readings.iter().filter(|r| r.bx.is_some()).count();
         let mut s = format!(
-            "{}: {} readings ({} with x/y), {:.2} m driven in {:.1} s simulated ({:.2} s wall), collisions {}",
+            "{}: {} readings ({} with x/y), {} m driven in {:.1} s simulated ({:.2} s wall), collisions {}",
             r.scenario,
             self.readings.len(),
             xy,
-            r.distance_m,
+            r.distance_m.map_or("n/a".into(), |d| format!("{d:.2}")),
             r.simulated_s,
             r.timing.wall_s,
-            r.collisions
+            r.collisions.map_or("n/a".into(), |c| c.to_string())
         );
         let Some(m) = &r.mission else { return s };
         if let Some(sv) = &m.survey {

@@ -197,7 +197,7 @@ impl GpImages {
         else {
             return Ok(());
         };
-        let time = run.sim.seconds();
+        let time = run.seconds();
         if version == self.version || (!last && time + 1e-9 < self.next) {
             return Ok(());
         }
@@ -299,11 +299,12 @@ impl RerunRecorder {
     }
 
     fn scan(&self, run: &RunView, scan: &LaserScan) -> Result<()> {
-        let truth = run.sim.truth().pose;
+        let truth = run.truth.map(|t| t.pose);
         for (entity, base, colour) in [
             (path::SCAN_TRUTH, truth, [220, 40, 40]),
-            (path::SCAN_ESTIMATE, Self::belief(run), [40, 90, 220]),
+            (path::SCAN_ESTIMATE, Some(Self::belief(run)), [40, 90, 220]),
         ] {
+            let Some(base) = base else { continue };
             log(
                 &self.stream,
                 entity,
@@ -324,7 +325,7 @@ impl RerunRecorder {
         let magnitude = (ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]).sqrt();
         let (lo, hi) = READING_SCALE;
         self.readings.push(
-            run.sim.seconds(),
+            run.seconds(),
             [at.x as f32, at.y as f32],
             colour_scale((magnitude - lo) / (hi - lo)),
             false,
@@ -333,13 +334,14 @@ impl RerunRecorder {
     }
 
     fn poses(&mut self, run: &RunView) -> Result<()> {
-        let time = run.sim.seconds();
-        let truth = run.sim.truth().pose;
+        let time = run.seconds();
+        let truth = run.truth.map(|t| t.pose);
         let belief = Self::belief(run);
-        let poses = [truth, run.odometry, belief];
+        let poses = [truth, Some(run.odometry), Some(belief)];
         let redraw = self.ticks.is_multiple_of(REDRAW_EVERY);
         self.ticks += 1;
         for (track, pose) in self.tracks.iter_mut().zip(poses) {
+            let Some(pose) = pose else { continue };
             if track.entity == path::ESTIMATE && run.mission.is_none() {
                 continue;
             }
@@ -351,13 +353,15 @@ impl RerunRecorder {
         let Some(mission) = run.mission else {
             return Ok(());
         };
-        let position_error = belief.distance(&truth);
-        let heading_error = crate::pose::angle_diff(belief.yaw, truth.yaw).abs();
-        log(
-            &self.stream,
-            path::SERIES_ERROR,
-            &rerun::Scalars::new([position_error, heading_error]),
-        )?;
+        if let Some(truth) = truth {
+            let position_error = belief.distance(&truth);
+            let heading_error = crate::pose::angle_diff(belief.yaw, truth.yaw).abs();
+            log(
+                &self.stream,
+                path::SERIES_ERROR,
+                &rerun::Scalars::new([position_error, heading_error]),
+            )?;
+        }
         let c = mission.localizer().estimate().covariance;
         log(
             &self.stream,
@@ -514,7 +518,7 @@ impl RerunRecorder {
 
 impl RunObserver for RerunRecorder {
     fn begin(&mut self, run: &RunView) -> Result<()> {
-        let robot = run.sim.robot();
+        let robot = run.robot;
         self.footprint = robot.footprint;
         self.scan_mount = mount_pose(&robot.scan_mount);
         self.mag_mount = mount_pose(&robot.mag_mount);
@@ -540,7 +544,7 @@ impl RunObserver for RerunRecorder {
     }
 
     fn action(&mut self, run: &RunView, action: &Action) -> Result<()> {
-        self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        self.stream.set_duration_secs("sim_time", run.seconds());
         match action {
             Action::PlaceObstacle { name, shape, pose } => {
                 self.obstacles.insert(name.clone(), shape.clone());
@@ -579,7 +583,7 @@ impl RunObserver for RerunRecorder {
     }
 
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
-        let time = run.sim.seconds();
+        let time = run.seconds();
         let pose_due = time + 1e-9 >= self.next_pose;
         let wheels_due = time + 1e-9 >= self.next_wheels;
         // Most physics steps log nothing: set the clock only for those that do.
@@ -618,12 +622,12 @@ impl RunObserver for RerunRecorder {
     }
 
     fn last_step(&mut self, run: &RunView) -> Result<()> {
-        self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        self.stream.set_duration_secs("sim_time", run.seconds());
         self.gp.log(&self.stream, run, true)
     }
 
     fn finish(&mut self, run: &RunView, report: &Report) -> Result<()> {
-        self.stream.set_duration_secs("sim_time", run.sim.seconds());
+        self.stream.set_duration_secs("sim_time", run.seconds());
         for track in &self.tracks {
             if !track.trail.points.is_empty() {
                 track.trail.log_line(&self.stream, track.colour)?;

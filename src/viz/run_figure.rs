@@ -41,7 +41,7 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
                 .map_err(err)?;
         }
         let tracks: [(&str, Pick); 3] = [
-            ("truth", |s| Some((s.truth.x, s.truth.y))),
+            ("truth", |s| s.truth.map(|t| (t.x, t.y))),
             ("odometry", |s| Some((s.odometry.x, s.odometry.y))),
             ("estimate", |s| s.estimate.map(|e| (e.x, e.y))),
         ];
@@ -58,7 +58,12 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
             .flat_map(|m| {
                 m.events
                     .iter()
-                    .filter(|e| matches!(e.kind, crate::control::event::EventKind::ObstacleStop { .. }))
+                    .filter(|e| {
+                        matches!(
+                            e.kind,
+                            crate::control::event::EventKind::ObstacleStop { .. }
+                        )
+                    })
                     .map(|e| e.time)
             })
             .collect();
@@ -66,7 +71,7 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
             run.track
                 .iter()
                 .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
-                .map(|s| (s.truth.x, s.truth.y))
+                .map(|s| s.truth.map_or((s.odometry.x, s.odometry.y), |t| (t.x, t.y)))
         });
         chart
             .draw_series(stop_points.map(|p| Cross::new(p, 6, RED.stroke_width(2))))
@@ -79,8 +84,8 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
                 .filter_map(|s| f(s).map(|e| (s.time, e)))
                 .collect()
         };
-        let odometry = error(&|s| Some(s.odometry.distance(&s.truth)));
-        let estimate = error(&|s| s.estimate.map(|e| e.distance(&s.truth)));
+        let odometry = error(&|s| s.truth.map(|t| s.odometry.distance(&t)));
+        let estimate = error(&|s| s.estimate.zip(s.truth).map(|(e, t)| e.distance(&t)));
         let t_max = run.track.last().map_or(1.0, |s| s.time.max(1e-3));
         let e_max = odometry
             .iter()

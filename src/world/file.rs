@@ -93,6 +93,7 @@ pub fn from_map(map: &MapServerMap, name: &str, path: &Path) -> Result<World> {
         landmarks: Vec::new(),
         start,
         field: MagneticField::default(),
+        field_known: false,
     })
 }
 
@@ -156,8 +157,7 @@ struct WorldSpec {
     circles: Vec<CircleSpec>,
     #[serde(default)]
     landmarks: Vec<LandmarkSpec>,
-    #[serde(default)]
-    field: FieldSpec,
+    field: Option<FieldSpec>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -397,7 +397,11 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         });
     }
 
-    let field = MagneticField::from_spec(&spec.field, path)?;
+    let field = spec
+        .field
+        .as_ref()
+        .map(|f| MagneticField::from_spec(f, path))
+        .transpose()?;
     let name = match spec.name {
         Some(n) if n.trim().is_empty() => {
             return Err(Error::invalid(path, "name", "must not be empty"));
@@ -411,6 +415,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         shapes,
         landmarks,
         start,
-        field,
+        field_known: field.is_some(),
+        field: field.unwrap_or_default(),
     })
 }

@@ -32,14 +32,24 @@ pub struct World {
     pub landmarks: Vec<Landmark>,
     /// Where a robot starts unless a scenario says otherwise.
     pub start: Pose2,
-    /// The magnetic field everywhere in the world.
+    /// The magnetic field the twin simulates everywhere in the world: the
+    /// file's `[field]`, or the Earth's alone when it has none.
     pub field: MagneticField,
+    /// Whether the file gave the field (`[field]`): only then is `field`
+    /// the world's true field, to score maps and field goals against. A
+    /// real building's world has none.
+    pub field_known: bool,
 }
 
 impl World {
     /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`file::load`].
     pub fn load(path: &std::path::Path) -> crate::error::Result<World> {
         file::load(path)
+    }
+
+    /// The world's true field, when its file gives one.
+    pub fn true_field(&self) -> Option<&MagneticField> {
+        self.field_known.then_some(&self.field)
     }
 
     /// Distance from a point to the nearest solid (infinite when there is none).

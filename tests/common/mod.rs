@@ -51,6 +51,7 @@ pub fn square_room(side: f64) -> World {
         landmarks: vec![],
         start: Pose2::default(),
         field: MagneticField::default(),
+        field_known: true,
     }
 }
 
