@@ -64,7 +64,7 @@ impl RunObserver for Clock {
                     .unwrap()
                     .as_nanos();
                 self.scans.push((s.header.stamp.nanos(), wall));
-                self.progress.push((Instant::now(), run.sim.seconds()));
+                self.progress.push((Instant::now(), run.seconds()));
             }
         }
         Ok(())
