@@ -29,6 +29,9 @@ pub enum Error {
     /// A request that cannot be carried out (an unknown name, a bad flag value).
     #[error("{0}")]
     Request(String),
+    /// SIGINT or SIGTERM asked the command to stop; what was complete is kept.
+    #[error("stopped by {}", .0.name())]
+    Interrupted(crate::interrupt::Signal),
 }
 
 impl Error {
@@ -70,15 +73,34 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-/// Parses a TOML document into `T`, naming the file and the line of any error.
+/// Parses a TOML document into `T`, naming the file, the field (as
+/// `[table] key`) and the line and column of any error.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
-    toml::from_str(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|span| text[..span.start.min(text.len())].lines().count().max(1));
-        let field = line.map_or_else(|| "document".to_string(), |l| format!("line {l}"));
-        Error::invalid(path, field, e.message().trim().to_string())
+    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, "", &e, text))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        toml_error(path, &field, e.inner(), text)
     })
+}
+
+/// A TOML error as ours: its message, with the line and column when known.
+fn toml_error(path: &Path, field: &str, e: &toml::de::Error, text: &str) -> Error {
+    let field = if field.is_empty() || field == "." {
+        "(toml)".to_string()
+    } else {
+        crate::bounds::display_field(field)
+    };
+    let at = e.span().map(|s| {
+        let before = text.get(..s.start).unwrap_or(text);
+        let line = before.matches('\n').count() + 1;
+        let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+        format!(" (line {line}, column {col})")
+    });
+    Error::invalid(
+        path,
+        field,
+        format!("{}{}", e.message().trim_end(), at.unwrap_or_default()),
+    )
 }
 
 /// Fails early, before a long run, when `path` could not be written: its
@@ -95,6 +117,36 @@ pub fn check_writable(path: &Path) -> Result<()> {
             path,
             std::io::Error::new(std::io::ErrorKind::NotFound, "its folder does not exist"),
         ))
+    }
+}
+
+/// Fails unless `value`'s every number is finite, before it is written to
+/// `path`: no writer puts NaN or inf into a file.
+pub fn check_written<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    match crate::bounds::leaves::first_non_finite(value) {
+        Some((field, v)) => Err(Error::invalid(
+            path,
+            field,
+            format!("is {v}, not a number: nothing was written"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Fails when the output `path` is one of the `inputs` (the same file by
+/// another name too): writing it would destroy what was read.
+pub fn check_not_input(path: &Path, inputs: &[&Path]) -> Result<()> {
+    let same = |input: &Path| match (std::fs::canonicalize(path), std::fs::canonicalize(input)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    match inputs.iter().find(|i| same(i)) {
+        Some(input) => Err(Error::Request(format!(
+            "{}: is the input {}; write the output elsewhere",
+            path.display(),
+            input.display()
+        ))),
+        None => Ok(()),
     }
 }
 

@@ -3,6 +3,7 @@
 //!
 //! The crate map, one line a module:
 
+pub mod bounds; // every parameter's bounds in one registry, checked when a file is read
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
 pub mod error; // one error type naming the file and field
 pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)

@@ -213,6 +213,28 @@ struct MagmapArgs {
     sizes: Vec<usize>,
 }
 
+/// The `magmap` flags against the bounds registry, and its outputs apart from its inputs.
+fn check_magmap_flags(args: &MagmapArgs) -> Result<()> {
+    use navtwin::bounds::{check_flag, memory_context};
+    check_flag("--spacing", args.spacing, &[])?;
+    check_flag("--mount-x", args.mount_x, &[])?;
+    if let Some(basis) = args.basis {
+        check_flag("--basis", basis as f64, &memory_context())?;
+    }
+    for size in &args.sizes {
+        check_flag("--sizes", *size as f64, &[])?;
+    }
+    let inputs: Vec<&std::path::Path> = [Some(&args.survey), args.world.as_ref(), args.at.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+    for out in [&args.png, &args.out].into_iter().flatten() {
+        navtwin::error::check_not_input(out, &inputs)?;
+    }
+    Ok(())
+}
+
 fn magmap(args: MagmapArgs) -> Result<()> {
     use navtwin::magmap::evaluate::{self, MapRequest, Target};
     use navtwin::magmap::select::ModelKind;
@@ -223,16 +245,14 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             navtwin::error::check_writable(path)?;
         }
     }
-    if !(args.spacing.is_finite() && args.spacing >= 0.0) {
-        return Err(Error::Request(format!(
-            "--spacing {}: must be a distance of 0 m or more",
-            args.spacing
-        )));
-    }
+    check_magmap_flags(&args)?;
     let spacing = args.spacing;
     let mount = nalgebra::Vector2::new(args.mount_x, 0.0);
     let survey = readings::read_readings(&args.survey, mount)?;
     let world = args.world.as_deref().map(World::load).transpose()?;
+    if let Some(w) = &world {
+        readings::check_inside(&args.survey, &survey, &w.bounds)?;
+    }
     let height = match &world {
         Some(_) => RobotModel::load(&args.robot)?.mag_mount.z,
         None => 0.0,
@@ -250,6 +270,7 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             basis: args.basis,
             spacing,
         };
+        navtwin::interrupt::install()?;
         let result = study::run(&args.survey, &survey, &req)?;
         study::write(out, &result)?;
         if args.json {
@@ -322,8 +343,11 @@ struct SweepArgs {
     #[arg(long)]
     shards: Option<usize>,
     /// Keep the runs already in OUT/runs.csv and run only the rest.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "force")]
     resume: bool,
+    /// Replace the files of an earlier sweep in OUT.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Subcommand)]
@@ -392,6 +416,7 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
     }) = args.calibrate
     {
         navtwin::error::check_writable(&out)?;
+        navtwin::error::check_not_input(&out, &[&scenario])?;
         let mut s = Scenario::load(&scenario)?;
         if let Some(seed) = seed {
             s.seed = seed;
@@ -414,9 +439,9 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
             "navtwin survey SCENARIO --out FILE.csv (or: navtwin survey calibrate ...)".into(),
         ));
     };
-    navtwin::error::check_writable(&out)?;
-    if let Some(report) = &args.report {
-        navtwin::error::check_writable(report)?;
+    for output in [Some(&out), args.report.as_ref(), args.rrd.as_ref()].into_iter().flatten() {
+        navtwin::error::check_writable(output)?;
+        navtwin::error::check_not_input(output, &[&path])?;
     }
     let mut scenario = Scenario::load(&path)?;
     if let Some(seed) = args.seed {
@@ -439,6 +464,7 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
         connect: None,
     };
     viewer.check()?;
+    navtwin::interrupt::install()?;
     let done = if viewer.any() {
         navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| {
             run::survey(&scenario, &mut [recorder])
@@ -480,7 +506,13 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok(), args.shards)?.unwrap_or(Shard::ALL),
     };
-    let outcome = run::run(&sweep, &args.out, args.jobs, shard, args.resume)?;
+    let existing = match (args.resume, args.force) {
+        (true, _) => run::Existing::Resume,
+        (_, true) => run::Existing::Replace,
+        _ => run::Existing::Refuse,
+    };
+    navtwin::interrupt::install()?;
+    let outcome = run::run(&sweep, &args.out, args.jobs, shard, existing)?;
     say(&format!(
         "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv{}",
         outcome.ran + outcome.skipped,
@@ -511,7 +543,10 @@ fn main() -> ExitCode {
         Ok(Outcome::Failed) => ExitCode::from(1),
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            match e {
+                Error::Interrupted(signal) => ExitCode::from(signal.exit_code()),
+                _ => ExitCode::from(2),
+            }
         }
     }
 }
@@ -543,6 +578,11 @@ fn run(cli: Cli) -> Result<Outcome> {
                 ));
             }
             viewer.check()?;
+            navtwin::bounds::check_flag("--jobs", jobs as f64, &[("runs", scenarios.len() as f64)])?;
+            let inputs: Vec<&std::path::Path> = scenarios.iter().map(|p| p.as_path()).collect();
+            for out in [&png, &report, &viewer.rrd].into_iter().flatten() {
+                navtwin::error::check_not_input(out, &inputs)?;
+            }
             if let Some(path) = &png {
                 navtwin::error::check_writable(path)?;
             }
@@ -556,8 +596,9 @@ fn run(cli: Cli) -> Result<Outcome> {
             if let Some(path) = &report {
                 navtwin::error::check_writable(path)?;
             }
+            navtwin::interrupt::install()?;
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(jobs.max(1))
+                .num_threads(jobs)
                 .build()
                 .map_err(|e| Error::Request(format!("--jobs {jobs}: {e}")))?;
             let outcomes: Vec<Result<_>> = pool.install(|| {
@@ -616,10 +657,14 @@ fn run(cli: Cli) -> Result<Outcome> {
         Command::Survey(args) => survey(args),
         Command::Magmap(args) => magmap(args).map(|()| Outcome::Passed),
         Command::Map { world, out, grid } => {
+            let input = world;
             let (world, _, cells) =
-                request::load_grid(&world, &grid.robot, grid.resolution, grid.inflation()?)?;
+                request::load_grid(&input, &grid.robot, grid.resolution, grid.inflation()?)?;
             std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
             let yaml = out.join(format!("{}.yaml", world.name));
+            for written in [&yaml, &yaml.with_extension("pgm")] {
+                navtwin::error::check_not_input(written, &[&input, &grid.robot])?;
+            }
             world_grid::export(&cells, &yaml)?;
             say(&format!(
                 "wrote {} ({} × {} cells at {} m)",
@@ -639,6 +684,8 @@ fn run(cli: Cli) -> Result<Outcome> {
 }
 
 fn plan(args: PlanArgs) -> Result<()> {
+    navtwin::bounds::check_flag("--pairs", args.pairs as f64, &[])?;
+    navtwin::bounds::check_flag("--repeats", args.repeats as f64, &[])?;
     let connectivity: Connectivity = args.connectivity.parse()?;
     let algorithms = request::algorithms(&args.algo, connectivity)?;
     if let (true, Some(out)) = (args.study, &args.out) {

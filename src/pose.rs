@@ -52,7 +52,7 @@ impl Pose2 {
 }
 
 /// A pose as files write it: `x`, `y` in metres and an optional `yaw` in radians.
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseSpec {
     /// x, m.

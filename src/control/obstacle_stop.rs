@@ -8,12 +8,12 @@
 //! `corridor_margin` either side of its heading). The bare cone also stops
 //! for door frames and walls beside the path; `corridor = false` restores it.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::msg::{LaserScan, Time};
 
 /// Settings of the obstacle stop.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObstacleStopConfig {
     /// Whether the stop is active.

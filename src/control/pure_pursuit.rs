@@ -3,13 +3,13 @@
 //! obstacles and near the goal (the thesis's future work: "turn like a car
 //! instead of stop-and-rotate"; after Nav2's regulated pure pursuit).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::msg::Twist;
 use crate::pose::Pose2;
 
 /// Settings of the pure-pursuit follower.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PurePursuitConfig {
     /// Cruise speed, m/s.

@@ -2,13 +2,13 @@
 //! rotate in place towards the next, then drive straight with a small heading
 //! correction, slowing near the corner; stop within the goal tolerance.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::msg::Twist;
 use crate::pose::{Pose2, angle_diff};
 
 /// Settings of the rotate-then-drive follower.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RotateThenDriveConfig {
     /// Cruise speed, m/s (thesis: 0.1 navigating, 0.05 surveying).

@@ -2,7 +2,7 @@
 //! in the teleop's steps (facts §2.1: 0.01 m/s and 0.1 rad/s, limits 0.26 m/s
 //! and 1.82 rad/s).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::msg::Twist;
 
@@ -12,7 +12,7 @@ pub const LINEAR_STEP: f64 = 0.01;
 pub const ANGULAR_STEP: f64 = 0.1;
 
 /// A teleop key.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Key {
     /// Drive forward at the set speed.

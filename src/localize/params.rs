@@ -137,68 +137,18 @@ impl Default for AmclParams {
     }
 }
 
-/// The largest particle count accepted.
-pub const MAX_PARTICLES_LIMIT: usize = 1_000_000;
+/// Where these parameters sit in a scenario file.
+const SECTION: &str = "localization.amcl";
 
 impl AmclParams {
-    /// Checks every value; returns the offending field and the problem.
+    /// Checks every value (the numbers against the bounds registry);
+    /// returns the offending field and the problem.
     pub fn check(&self) -> Result<(), (String, String)> {
         let err = |f: &str, m: String| Err((f.to_string(), m));
-        if self.min_particles == 0 {
-            return err("min_particles", "must be at least 1".into());
-        }
-        if self.max_particles < self.min_particles || self.max_particles > MAX_PARTICLES_LIMIT {
-            return err(
-                "max_particles",
-                format!(
-                    "must be between min_particles ({}) and {MAX_PARTICLES_LIMIT}, got {}",
-                    self.min_particles, self.max_particles
-                ),
-            );
-        }
-        let open_unit = [("kld_err", self.kld_err)];
-        for (f, v) in open_unit {
-            if !(v > 0.0 && v < 1.0) {
-                return err(f, format!("must be in (0, 1), got {v}"));
-            }
-        }
-        let positive = [
-            ("kld_z", self.kld_z),
-            ("laser_likelihood_max_dist", self.laser_likelihood_max_dist),
-            ("sigma_hit", self.sigma_hit),
-        ];
-        for (f, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return err(f, format!("must be a positive number, got {v}"));
-            }
-        }
-        let non_negative = [
-            ("update_min_d", self.update_min_d),
-            ("update_min_a", self.update_min_a),
-            ("z_hit", self.z_hit),
-            ("z_rand", self.z_rand),
-            ("odom_alpha1", self.odom_alpha1),
-            ("odom_alpha2", self.odom_alpha2),
-            ("odom_alpha3", self.odom_alpha3),
-            ("odom_alpha4", self.odom_alpha4),
-            ("initial_cov_xx", self.initial_cov_xx),
-            ("initial_cov_yy", self.initial_cov_yy),
-            ("initial_cov_aa", self.initial_cov_aa),
-        ];
-        for (f, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return err(f, format!("must be zero or positive, got {v}"));
-            }
-        }
-        let unit = [
-            ("recovery_alpha_slow", self.recovery_alpha_slow),
-            ("recovery_alpha_fast", self.recovery_alpha_fast),
-        ];
-        for (f, v) in unit {
-            if !(0.0..=1.0).contains(&v) {
-                return err(f, format!("must be in [0, 1], got {v}"));
-            }
-        }
+        crate::bounds::check_section(SECTION, self).map_err(|v| {
+            let field = v.field.strip_prefix(SECTION).unwrap_or(&v.field);
+            (field.trim_start_matches('.').to_string(), v.message)
+        })?;
         if self.recovery_alpha_slow > 0.0 && self.recovery_alpha_fast <= self.recovery_alpha_slow {
             return err(
                 "recovery_alpha_fast",
@@ -210,30 +160,6 @@ impl AmclParams {
         }
         if self.z_hit + self.z_rand <= 0.0 {
             return err("z_hit", "z_hit + z_rand must be positive".into());
-        }
-        if self.resample_interval == 0 {
-            return err("resample_interval", "must be at least 1".into());
-        }
-        if self.laser_max_beams < 2 {
-            return err(
-                "laser_max_beams",
-                format!("must be at least 2, got {}", self.laser_max_beams),
-            );
-        }
-        let finite = [
-            ("laser_min_range", self.laser_min_range),
-            ("laser_max_range", self.laser_max_range),
-            ("initial_pose_x", self.initial_pose_x),
-            ("initial_pose_y", self.initial_pose_y),
-            ("initial_pose_a", self.initial_pose_a),
-            ("laser_pose", self.laser_pose[0]),
-            ("laser_pose", self.laser_pose[1]),
-            ("laser_pose", self.laser_pose[2]),
-        ];
-        for (f, v) in finite {
-            if !v.is_finite() {
-                return err(f, format!("must be a finite number, got {v}"));
-            }
         }
         if self.laser_min_range > 0.0
             && self.laser_max_range > 0.0

@@ -26,6 +26,8 @@ use std::path::Path;
 use nalgebra::{Vector2, Vector3};
 
 use super::Sample;
+use crate::bounds;
+use crate::shapes::Bounds;
 use crate::error::{Error, Result};
 use crate::pose::Pose2;
 
@@ -221,7 +223,12 @@ impl Row<'_> {
             return Ok(None);
         }
         match text.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(Some(v)),
+            Ok(v) if v.is_finite() => {
+                let cell = [(name.to_string(), bounds::Leaf::Float(v))];
+                bounds::check(bounds::Source::Readings, &cell, &[])
+                    .map_err(|v| self.error(name, v.message))?;
+                Ok(Some(v))
+            }
             Ok(_) => Err(self.error(name, format!("{text:?} is not a finite number"))),
             Err(_) => Err(self.error(name, format!("{text:?} is not a number"))),
         }
@@ -341,4 +348,33 @@ pub fn read_readings(path: &Path, mount: Vector2<f64>) -> Result<Vec<SurveyReadi
         out.push(row.reading(out.len(), mount)?);
     }
     Ok(out)
+}
+
+/// Fails when a reading's pose or sensor position lies more than a metre
+/// outside `world` (a reading taken elsewhere, or a unit mistake), naming
+/// the file and the line (one reading a line after the header, as the
+/// survey writes them) and the column.
+pub fn check_inside(path: &Path, readings: &[SurveyReading], world: &Bounds) -> Result<()> {
+    let outside = |x: f64, y: f64| {
+        let dx = (world.min_x - x).max(x - world.max_x).max(0.0);
+        let dy = (world.min_y - y).max(y - world.max_y).max(0.0);
+        dx.hypot(dy)
+    };
+    for (i, r) in readings.iter().enumerate() {
+        let places = [
+            ("x", r.pose.x, r.pose.y),
+            ("sensor_x", r.sensor.x, r.sensor.y),
+        ];
+        for (column, x, y) in places {
+            let leaf = [("position".to_string(), bounds::Leaf::Float(outside(x, y)))];
+            bounds::check(bounds::Source::Readings, &leaf, &[]).map_err(|v| {
+                Error::invalid(
+                    path,
+                    format!("line {}, column {column}", i + 2),
+                    format!("({x}, {y}) is outside the world's box: {}", v.message),
+                )
+            })?;
+        }
+    }
+    Ok(())
 }

@@ -102,6 +102,9 @@ pub fn run(survey: &Path, readings: &[SurveyReading], req: &StudyRequest) -> Res
             domain: evaluate::domain(Some(req.world), std::iter::empty()),
         };
         for &n in &sizes {
+            if let Some(signal) = crate::interrupt::requested() {
+                return Err(Error::Interrupted(signal));
+            }
             if kind.is_exact() && n > EXACT_LIMIT {
                 study.skipped.push(format!(
                     "{} at n = {n}: exact models stop at {EXACT_LIMIT} readings",

@@ -68,12 +68,13 @@ pub fn load_grid(
 ) -> Result<(World, RobotModel, OccupancyGrid)> {
     let world = World::load(world)?;
     let robot = RobotModel::load(robot)?;
-    let radius = inflation.radius(robot.footprint.circumscribed_radius());
-    if !(radius.is_finite() && radius >= 0.0) {
-        return Err(Error::Request(format!(
-            "--inflation: must be zero or a positive radius, got {radius}"
-        )));
+    let half_size = [("world.half_size", 0.5 * world.bounds.width().min(world.bounds.height()))];
+    crate::bounds::check_flag("--resolution", resolution, &[])?;
+    match inflation {
+        Inflation::Radius(r) => crate::bounds::check_flag("--inflation", r, &half_size)?,
+        Inflation::Robot { margin } => crate::bounds::check_flag("--margin", margin, &half_size)?,
     }
+    let radius = inflation.radius(robot.footprint.circumscribed_radius());
     let grid = world_grid(&world, resolution, radius)?;
     Ok((world, robot, grid))
 }

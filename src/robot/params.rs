@@ -1,13 +1,14 @@
 //! The robot parameters file (`<robot>.toml` beside the URDF): what a URDF
 //! does not carry. Every value is documented in the shipped files.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::bounds;
+use crate::error::Result;
 
 /// Drive limits and the firmware's command handling.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriveParams {
     /// Largest forward speed, m/s.
@@ -27,7 +28,7 @@ pub struct DriveParams {
 }
 
 /// The wheel actuators (Dynamixel velocity loop) and encoders.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotorParams {
     /// Time constant of the wheel's first-order velocity response, s.
@@ -41,7 +42,7 @@ pub struct MotorParams {
 }
 
 /// The wheel–floor contact.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactParams {
     /// Coulomb friction coefficient μ: traction saturates at μ·N.
@@ -51,7 +52,7 @@ pub struct ContactParams {
 }
 
 /// All robot parameters.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotParams {
     /// Drive limits and command handling.
@@ -72,52 +73,7 @@ impl RobotParams {
     }
 
     fn check(&self, path: &Path) -> Result<()> {
-        let positive = [
-            ("drive.max_linear", self.drive.max_linear),
-            ("drive.max_angular", self.drive.max_angular),
-            (
-                "drive.firmware_wheel_separation",
-                self.drive.firmware_wheel_separation,
-            ),
-            ("drive.command_timeout", self.drive.command_timeout),
-            ("drive.linear_step", self.drive.linear_step),
-            ("drive.angular_step", self.drive.angular_step),
-            ("drive.control_rate", self.drive.control_rate),
-            (
-                "motor.velocity_time_constant",
-                self.motor.velocity_time_constant,
-            ),
-            (
-                "motor.max_rim_acceleration",
-                self.motor.max_rim_acceleration,
-            ),
-            ("motor.max_wheel_speed", self.motor.max_wheel_speed),
-            ("contact.friction", self.contact.friction),
-        ];
-        for (field, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::invalid(
-                    path,
-                    field,
-                    format!("must be a positive number, got {value}"),
-                ));
-            }
-        }
-        if !(self.contact.rolling_resistance.is_finite() && self.contact.rolling_resistance >= 0.0)
-        {
-            return Err(Error::invalid(
-                path,
-                "contact.rolling_resistance",
-                "must be zero or positive",
-            ));
-        }
-        if self.motor.encoder_ticks == 0 {
-            return Err(Error::invalid(
-                path,
-                "motor.encoder_ticks",
-                "must be at least 1",
-            ));
-        }
-        Ok(())
+        bounds::check(bounds::Source::RobotParams, &bounds::leaves::of(self), &[])
+            .map_err(|v| v.in_file(path))
     }
 }

@@ -9,6 +9,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use super::{Footprint, Mount, RobotModel, RobotParams};
+use crate::bounds;
 use crate::error::{Error, Result};
 
 /// The robot's root frame on the floor between the wheels.
@@ -59,6 +60,13 @@ impl Transform {
 pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<RobotModel> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| Error::invalid(path, "robot", format!("not a readable URDF: {e}")))?;
+    if let Some((field, v)) = bounds::leaves::first_non_finite(&robot) {
+        return Err(Error::invalid(
+            path,
+            field,
+            format!("must be a finite number, got {v}"),
+        ));
+    }
     let frames = frame_tree(&robot, path)?;
     let links: HashMap<&str, &urdf_rs::Link> =
         robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
@@ -98,16 +106,22 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
     }
     let wheel_radius = (wheel_radii[0] + wheel_radii[1]) / 2.0;
     let wheel_separation = (wheel_points[0].y - wheel_points[1].y).abs();
-    if !(wheel_radius > 0.0 && wheel_separation > 0.0) {
-        return Err(Error::invalid(
-            path,
-            "wheels",
-            "wheel radius and separation must be positive",
-        ));
-    }
-
     let footprint = base_footprint_box(&links, &frames, path)?;
     let (mass, center_of_mass, yaw_inertia) = planar_mass(&robot, &frames, path)?;
+    let derived = [
+        ("wheel_radius", wheel_radius),
+        ("wheel_separation", wheel_separation),
+        ("mass", mass),
+        ("yaw_inertia", yaw_inertia),
+        ("footprint_radius", footprint.circumscribed_radius()),
+    ];
+    let derived: Vec<(String, bounds::Leaf)> = derived
+        .iter()
+        .map(|(name, v)| (name.to_string(), bounds::Leaf::Float(*v)))
+        .collect();
+    bounds::check(bounds::Source::Urdf, &derived, &[]).map_err(|v| {
+        Error::invalid(path, format!("{} (from the links and joints)", v.field), v.message)
+    })?;
     let mount = |name: &str| -> Result<Mount> {
         let t = frame(&frames, name, path)?;
         Ok(Mount {

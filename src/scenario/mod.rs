@@ -44,11 +44,12 @@ pub mod log;
 pub mod mission;
 pub mod navigation;
 pub mod observe;
+pub mod preflight;
 pub mod report;
 pub mod runner;
 pub mod track;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use crate::control::navigator::Mode;
@@ -62,7 +63,7 @@ use crate::sim::config::{PhysicsConfig, SensorConfig};
 use navigation::NavigationSpec;
 
 /// The file as written.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioFile {
     name: Option<String>,
@@ -96,7 +97,7 @@ struct ScenarioFile {
 }
 
 /// One timeline entry as written: which kind it is follows from its keys.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct EventSpec {
     at: f64,
@@ -214,29 +215,13 @@ impl Scenario {
         let file: ScenarioFile = crate::error::parse_toml(path, &text)?;
         let base = path.parent().unwrap_or(Path::new("."));
         let bad = |field: &str, msg: String| Error::invalid(path, field, msg);
-        if !(file.duration.is_finite() && file.duration > 0.0) {
-            return Err(bad(
-                "duration",
-                format!(
-                    "must be a positive number of seconds, got {}",
-                    file.duration
-                ),
-            ));
-        }
-        if !(file.physics.rate.is_finite() && file.physics.rate > 0.0) {
-            return Err(bad(
-                "physics.rate",
-                format!("must be a positive rate in Hz, got {}", file.physics.rate),
-            ));
-        }
-        file.sensors
-            .check()
-            .map_err(|(field, msg)| bad(&field, msg))?;
-        let start = match file.start {
-            Some(s) if [s.x, s.y, s.yaw].iter().all(|v| v.is_finite()) => Some(s.pose()),
-            Some(_) => return Err(bad("start", "x, y and yaw must be finite numbers".into())),
-            None => None,
-        };
+        crate::bounds::check(
+            crate::bounds::Source::Scenario,
+            &crate::bounds::leaves::of(&file),
+            &crate::bounds::memory_context(),
+        )
+        .map_err(|v| v.in_file(path))?;
+        let start = file.start.map(|s| s.pose());
         let mut timeline = Vec::with_capacity(file.timeline.len());
         for (i, spec) in file.timeline.into_iter().enumerate() {
             let event = event_from_spec(spec).map_err(|msg| bad(&format!("timeline[{i}]"), msg))?;
@@ -330,14 +315,6 @@ impl Scenario {
     }
 }
 
-fn finite(name: &str, v: Option<f64>) -> std::result::Result<f64, String> {
-    match v {
-        Some(v) if v.is_finite() => Ok(v),
-        Some(v) => Err(format!("{name} must be a finite number, got {v}")),
-        None => Ok(0.0),
-    }
-}
-
 impl Action {
     /// Whether this action needs the navigator (goals, modes, teleop keys).
     pub fn needs_navigator(&self) -> bool {
@@ -346,9 +323,6 @@ impl Action {
 }
 
 fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
-    if !(s.at.is_finite() && s.at >= 0.0) {
-        return Err(format!("at must be a time ≥ 0 in seconds, got {}", s.at));
-    }
     let kinds = [
         s.linear.is_some() || s.angular.is_some(),
         s.obstacle.is_some(),
@@ -399,8 +373,8 @@ fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
             );
         }
         (None, true) => Action::Command {
-            linear: finite("linear", s.linear)?,
-            angular: finite("angular", s.angular)?,
+            linear: s.linear.unwrap_or(0.0),
+            angular: s.angular.unwrap_or(0.0),
         },
         (Some(name), false) => {
             let name = name.clone();
@@ -408,9 +382,9 @@ fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
                 Action::RemoveObstacle { name }
             } else {
                 let pose = Pose2::new(
-                    finite("x", Some(s.x.ok_or("an obstacle event needs x")?))?,
-                    finite("y", Some(s.y.ok_or("an obstacle event needs y")?))?,
-                    finite("yaw", s.yaw)?,
+                    s.x.ok_or("an obstacle event needs x")?,
+                    s.y.ok_or("an obstacle event needs y")?,
+                    s.yaw.unwrap_or(0.0),
                 );
                 match s.shape.as_deref() {
                     None => Action::MoveObstacle { name, pose },
@@ -434,9 +408,6 @@ fn obstacle_shape(
     match kind {
         "box" => {
             let [w, h] = size.ok_or("a box needs size = [width, height]")?;
-            if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
-                return Err(format!("size must be two positive lengths, got [{w}, {h}]"));
-            }
             Ok(Shape::Rect(Rect {
                 cx: 0.0,
                 cy: 0.0,
@@ -447,9 +418,6 @@ fn obstacle_shape(
         }
         "circle" => {
             let r = radius.ok_or("a circle needs radius")?;
-            if !(r.is_finite() && r > 0.0) {
-                return Err(format!("radius must be a positive length, got {r}"));
-            }
             Ok(Shape::Circle {
                 cx: 0.0,
                 cy: 0.0,

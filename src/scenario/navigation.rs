@@ -33,7 +33,7 @@
 //! min_readings = 1000                # magnetometer readings taken
 //! ```
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::control::navigator::{FollowerKind, Mode};
 use crate::control::obstacle_stop::ObstacleStopConfig;
@@ -41,7 +41,7 @@ use crate::control::pure_pursuit::PurePursuitConfig;
 use crate::control::rotate_then_drive::RotateThenDriveConfig;
 
 /// `[planner]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerSpec {
     /// Algorithm name.
@@ -69,7 +69,7 @@ impl Default for PlannerSpec {
 }
 
 /// `[follower]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FollowerSpec {
     /// Which follower.
@@ -91,7 +91,7 @@ impl Default for FollowerSpec {
 }
 
 /// One `[[goals]]` entry.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GoalSpec {
     /// Where: a landmark, `"x,y"`, `max_field` or `min_field`.
@@ -99,7 +99,7 @@ pub struct GoalSpec {
 }
 
 /// `[expect]`: what must hold for the run to pass.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Expectations {
     /// Every goal reached within `goal_tolerance_m`.
@@ -153,7 +153,8 @@ impl NavigationSpec {
 }
 
 impl NavigationSpec {
-    /// Checks values serde cannot: returns the field and the problem.
+    /// Checks what the bounds registry cannot (names, 4 or 8, the inflation's
+    /// form, the goals): returns the field and the problem.
     pub fn check(&self) -> Result<(), (String, String)> {
         let p = &self.planner;
         if p.algorithm.parse::<crate::plan::Algorithm>().is_err() {
@@ -168,30 +169,11 @@ impl NavigationSpec {
                 format!("must be 4 or 8, got {}", p.connectivity),
             ));
         }
-        if !(p.resolution.is_finite() && p.resolution > 0.0) {
-            return Err((
-                "planner.resolution".into(),
-                "must be a positive number of metres".into(),
-            ));
-        }
         self.inflation()
             .map_err(|m| ("planner.inflation".to_string(), m))?;
         for (i, g) in self.goals.iter().enumerate() {
             g.to.parse::<crate::plan::goal::Goal>()
                 .map_err(|e| (format!("goals[{i}].to"), e.to_string()))?;
-        }
-        let s = &self.obstacle_stop;
-        if !(s.cone_deg.is_finite() && s.cone_deg > 0.0 && s.cone_deg <= 180.0) {
-            return Err((
-                "obstacle_stop.cone_deg".into(),
-                "must be in (0, 180] degrees".into(),
-            ));
-        }
-        if !(s.stop_distance.is_finite() && s.stop_distance >= 0.0) {
-            return Err((
-                "obstacle_stop.stop_distance".into(),
-                "must be zero or a positive distance".into(),
-            ));
         }
         Ok(())
     }

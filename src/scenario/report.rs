@@ -123,6 +123,7 @@ pub struct Report {
 impl Report {
     /// Writes the report as pretty JSON, whole or not at all.
     pub fn write(&self, path: &Path) -> Result<()> {
+        crate::error::check_written(path, self)?;
         let json = serde_json::to_string_pretty(self)
             .map_err(|e| Error::Request(format!("report: cannot encode: {e}")))?;
         crate::error::write_atomic(path, format!("{json}\n").as_bytes())

@@ -57,19 +57,7 @@ pub fn run_recorded(
 pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
     let world = World::load(&scenario.world)?;
     let robot = RobotModel::load(&scenario.robot)?;
-    let start = scenario.start.unwrap_or(world.start);
-    if !world.is_free(start.x, start.y) {
-        return Err(Error::invalid(
-            &scenario.path,
-            "start",
-            format!(
-                "({}, {}) is inside a solid of {}",
-                start.x,
-                start.y,
-                scenario.world.display()
-            ),
-        ));
-    }
+    let start = super::preflight::check(scenario, &world, &robot)?;
     let mut sim = Simulator::new(
         &world,
         &robot,
@@ -110,6 +98,9 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         o.begin(&view!(mission.as_ref()))?;
     }
     while sim.seconds() < scenario.duration - 1e-9 {
+        if let Some(signal) = crate::interrupt::requested() {
+            return Err(Error::Interrupted(signal));
+        }
         let now = sim.seconds();
         while let Some(event) = scenario
             .timeline

@@ -3,10 +3,10 @@
 //! turtlebot3-facts.md); a scenario's `[physics]` and `[sensors.*]` sections
 //! override them field by field.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Physics settings.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicsConfig {
     /// Fixed physics rate, Hz.
@@ -26,7 +26,7 @@ impl Default for PhysicsConfig {
 }
 
 /// LDS-01 settings (facts §3).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LidarConfig {
     /// Scan rate, Hz (300 rpm = 5 Hz; real units measure 4.91–4.97 Hz, facts §10).
@@ -65,7 +65,7 @@ impl Default for LidarConfig {
 }
 
 /// IMU settings (facts §4).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImuConfig {
     /// Sample and publish rate, Hz (ROS 1 firmware: 200 Hz).
@@ -103,7 +103,7 @@ impl Default for ImuConfig {
 }
 
 /// Firmware odometry settings (facts §2.5).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OdometryConfig {
     /// Publish rate, Hz (ROS 1 firmware: 30 Hz, facts §2.4).
@@ -117,7 +117,7 @@ impl Default for OdometryConfig {
 }
 
 /// RM3100 settings (facts §7).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MagnetometerConfig {
     /// Sample rate, Hz.
@@ -145,7 +145,7 @@ impl Default for MagnetometerConfig {
 }
 
 /// All sensor settings.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorConfig {
     /// LiDAR.
@@ -156,75 +156,4 @@ pub struct SensorConfig {
     pub odometry: OdometryConfig,
     /// Magnetometer.
     pub magnetometer: MagnetometerConfig,
-}
-
-impl SensorConfig {
-    /// Every rate must be positive and every noise finite and non-negative;
-    /// returns the offending field's dotted name and the problem.
-    pub fn check(&self) -> Result<(), (String, String)> {
-        let rates = [
-            ("sensors.lidar.rate", self.lidar.rate),
-            ("sensors.imu.rate", self.imu.rate),
-            ("sensors.odometry.rate", self.odometry.rate),
-            ("sensors.magnetometer.rate", self.magnetometer.rate),
-            ("sensors.lidar.range_max", self.lidar.range_max),
-            ("sensors.lidar.resolution", self.lidar.resolution),
-        ];
-        for (field, v) in rates {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((field.into(), format!("must be a positive number, got {v}")));
-            }
-        }
-        let noises = [
-            ("sensors.lidar.range_min", self.lidar.range_min),
-            ("sensors.lidar.sigma_near", self.lidar.sigma_near),
-            (
-                "sensors.lidar.sigma_far_fraction",
-                self.lidar.sigma_far_fraction,
-            ),
-            ("sensors.imu.gyro_noise", self.imu.gyro_noise),
-            ("sensors.imu.gyro_bias_sigma", self.imu.gyro_bias_sigma),
-            ("sensors.imu.gyro_bias_walk", self.imu.gyro_bias_walk),
-            ("sensors.imu.gyro_dead_band", self.imu.gyro_dead_band),
-            ("sensors.imu.gyro_resolution", self.imu.gyro_resolution),
-            ("sensors.imu.accel_noise", self.imu.accel_noise),
-            ("sensors.magnetometer.noise", self.magnetometer.noise),
-            (
-                "sensors.magnetometer.resolution",
-                self.magnetometer.resolution,
-            ),
-        ];
-        for (field, v) in noises {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((field.into(), format!("must be zero or positive, got {v}")));
-            }
-        }
-        if !(0.0..=1.0).contains(&self.lidar.dropout) {
-            return Err((
-                "sensors.lidar.dropout".into(),
-                "must be a probability in [0, 1]".into(),
-            ));
-        }
-        if self.lidar.beams == 0 {
-            return Err(("sensors.lidar.beams".into(), "must be at least 1".into()));
-        }
-        if self.lidar.range_min >= self.lidar.range_max {
-            return Err((
-                "sensors.lidar.range_min".into(),
-                "must be below range_max".into(),
-            ));
-        }
-        let m = &self.magnetometer;
-        if m.hard_iron
-            .iter()
-            .chain(m.gain.iter())
-            .any(|v| !v.is_finite())
-        {
-            return Err((
-                "sensors.magnetometer".into(),
-                "hard_iron and gain must be finite".into(),
-            ));
-        }
-        Ok(())
-    }
 }

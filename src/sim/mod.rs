@@ -21,6 +21,7 @@ use odometry::FirmwareOdometry;
 use physics::Physics;
 use schedule::Schedule;
 
+use crate::bounds;
 use crate::error::{Error, Result};
 use crate::field::MagneticField;
 use crate::interface::RobotInterface;
@@ -89,15 +90,17 @@ impl Simulator {
         sensors: &SensorConfig,
         seed: u64,
     ) -> Result<Simulator> {
+        let mut settings = bounds::leaves::under("physics", physics_config);
+        settings.extend(bounds::leaves::under("sensors", sensors));
+        bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
+            Error::Request(format!("{}: {}", bounds::display_field(&v.field), v.message))
+        })?;
         let rate = physics_config.rate;
-        if !(rate.is_finite() && rate >= 50.0 && (1e9 / rate).fract() == 0.0) {
+        if (1e9 / rate).fract() != 0.0 {
             return Err(Error::Request(format!(
-                "physics.rate {rate} Hz: must be at least 50 Hz and divide a second into whole nanoseconds"
+                "physics.rate {rate} Hz: must divide a second into whole nanoseconds"
             )));
         }
-        sensors
-            .check()
-            .map_err(|(field, msg)| Error::Request(format!("{field}: {msg}")))?;
         let physics = Physics::new(&world.shapes, robot, start, physics_config)?;
         let mut sim = Simulator {
             robot: robot.clone(),

@@ -201,6 +201,22 @@ impl Physics {
         (touching, depth)
     }
 
+    /// Whether the robot's footprint overlaps a wall or an obstacle (a
+    /// start pose whose point is free can still put a corner in a wall).
+    pub fn footprint_overlaps(&self) -> bool {
+        let robot = &self.world.colliders[self.robot_collider];
+        self.world.colliders.iter().any(|(handle, other)| {
+            handle != self.robot_collider
+                && rapier2d::parry::query::intersection_test(
+                    robot.position(),
+                    robot.shape(),
+                    other.position(),
+                    other.shape(),
+                )
+                .unwrap_or(false)
+        })
+    }
+
     /// The distance from the robot's footprint to the nearest wall or
     /// obstacle (0 when touching), looking no further than `max_range`.
     pub fn clearance(&self, max_range: f64) -> f64 {

@@ -62,31 +62,23 @@ impl Calibration {
         )
     }
 
-    /// Every number finite and every gain non-zero; returns the field and the problem.
-    pub fn check(&self) -> std::result::Result<(), (String, String)> {
-        if !self.offset_ut.iter().all(|v| v.is_finite()) {
-            return Err(("offset_ut".into(), "every offset must be finite".into()));
-        }
-        if !self.gain.iter().all(|g| g.is_finite() && *g != 0.0) {
-            return Err((
-                "gain".into(),
-                "every gain must be finite and non-zero".into(),
-            ));
-        }
-        Ok(())
-    }
-
     /// Reads a calibration file (TOML with `offset_ut` and `gain`, as written
     /// by [`Calibration::write`]).
     pub fn load(path: &Path) -> Result<Calibration> {
         let text = crate::error::read_text(path)?;
         let c: Calibration = crate::error::parse_toml(path, &text)?;
-        c.check().map_err(|(f, m)| Error::invalid(path, f, m))?;
+        crate::bounds::check(
+            crate::bounds::Source::Calibration,
+            &crate::bounds::leaves::of(&c),
+            &[],
+        )
+        .map_err(|v| v.in_file(path))?;
         Ok(c)
     }
 
     /// Writes the calibration as TOML, whole or not at all.
     pub fn write(&self, path: &Path, comment: &str) -> Result<()> {
+        crate::error::check_written(path, self)?;
         let body = toml::to_string(self)
             .map_err(|e| Error::Request(format!("calibration: cannot encode: {e}")))?;
         let head: String = comment.lines().map(|l| format!("# {l}\n")).collect();

@@ -30,12 +30,12 @@
 //! sigma_f = 2.4                 # curl-free only
 //! ```
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::calibration::Calibration;
 
 /// How the survey drives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SurveyMode {
     /// Straight lines, a seeded random turn whenever the LiDAR sees an
@@ -56,7 +56,7 @@ impl SurveyMode {
 }
 
 /// `[survey]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurveySpec {
     /// How to drive.
@@ -107,74 +107,24 @@ fn default_tolerance() -> f64 {
     0.05
 }
 
-/// Checks a number: `Err((field, message))` unless `ok(v)`.
-fn need(field: &str, v: f64, ok: bool, what: &str) -> std::result::Result<(), (String, String)> {
-    if v.is_finite() && ok {
-        Ok(())
-    } else {
-        Err((field.into(), format!("must be {what}, got {v}")))
-    }
-}
-
 impl SurveySpec {
-    /// Checks values serde cannot: returns the dotted field and the problem.
+    /// Checks what the bounds registry cannot: that the area's corners are
+    /// in order. Returns the dotted field and the problem.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
-        need(
-            "survey.speed",
-            self.speed,
-            self.speed > 0.0,
-            "a positive speed in m/s",
-        )?;
-        if let Some(d) = self.duration {
-            need(
-                "survey.duration",
-                d,
-                d > 0.0,
-                "a positive number of seconds",
-            )?;
-        }
-        need(
-            "survey.lane_spacing",
-            self.lane_spacing,
-            self.lane_spacing > 0.0,
-            "a positive distance in metres",
-        )?;
-        need(
-            "survey.margin",
-            self.margin,
-            self.margin >= 0.0,
-            "zero or a positive distance in metres",
-        )?;
-        need(
-            "survey.min_turn_deg",
-            self.min_turn_deg,
-            (0.0..=180.0).contains(&self.min_turn_deg),
-            "an angle in [0, 180] degrees",
-        )?;
-        need(
-            "survey.heading_tolerance",
-            self.heading_tolerance,
-            (0.0..=std::f64::consts::PI).contains(&self.heading_tolerance),
-            "an angle in [0, π] radians",
-        )?;
-        if let Some([lo, hi]) = self.area
-            && !(lo.iter().chain(&hi).all(|v| v.is_finite()) && lo[0] < hi[0] && lo[1] < hi[1])
-        {
-            return Err((
+        match self.area {
+            Some([lo, hi]) if !(lo[0] < hi[0] && lo[1] < hi[1]) => Err((
                 "survey.area".into(),
                 format!(
                     "must be [[min x, min y], [max x, max y]] with min < max, got {lo:?}, {hi:?}"
                 ),
-            ));
+            )),
+            _ => Ok(()),
         }
-        self.calibration
-            .check()
-            .map_err(|(f, m)| (format!("survey.calibration.{f}"), m))
     }
 }
 
 /// Which streaming model maps online.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 pub enum OnlineModel {
     /// Per-axis SE + constant, reduced-rank.
     #[serde(rename = "reduced-rank")]
@@ -198,7 +148,7 @@ impl OnlineModel {
 type Keys<'a> = &'a [(&'a str, Option<f64>)];
 
 /// `[mapping]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MappingSpec {
     /// The model.
@@ -242,61 +192,21 @@ fn default_map_spacing() -> f64 {
 }
 
 impl MappingSpec {
-    /// Checks values serde cannot: returns the dotted field and the problem.
+    /// Checks what the bounds registry cannot: that the hyperparameters
+    /// given are the model's. Returns the dotted field and the problem.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
-        if !(16..=4000).contains(&self.basis) {
-            return Err((
-                "mapping.basis".into(),
-                format!(
-                    "must be between 16 and 4000 eigenfunctions, got {}",
-                    self.basis
-                ),
-            ));
-        }
-        need(
-            "mapping.solve_every",
-            self.solve_every,
-            self.solve_every > 0.0,
-            "a positive number of seconds",
-        )?;
-        need(
-            "mapping.spacing",
-            self.spacing,
-            self.spacing >= 0.0,
-            "a distance of 0 m or more",
-        )?;
-        let (own, other): (Keys, Keys) = match self.model {
-            OnlineModel::ReducedRank => (
-                &[
-                    ("sigma_se", self.sigma_se),
-                    ("sigma_const", self.sigma_const),
-                ],
-                &[("sigma_lin", self.sigma_lin), ("sigma_f", self.sigma_f)],
-            ),
-            OnlineModel::CurlFree => (
-                &[("sigma_lin", self.sigma_lin), ("sigma_f", self.sigma_f)],
-                &[
-                    ("sigma_se", self.sigma_se),
-                    ("sigma_const", self.sigma_const),
-                ],
-            ),
+        let other: Keys = match self.model {
+            OnlineModel::ReducedRank => &[("sigma_lin", self.sigma_lin), ("sigma_f", self.sigma_f)],
+            OnlineModel::CurlFree => &[
+                ("sigma_se", self.sigma_se),
+                ("sigma_const", self.sigma_const),
+            ],
         };
         if let Some((name, _)) = other.iter().find(|(_, v)| v.is_some()) {
             return Err((
                 format!("mapping.{name}"),
                 format!("is not a hyperparameter of the {} model", self.model.name()),
             ));
-        }
-        let shared = [("length", self.length), ("sigma_noise", self.sigma_noise)];
-        for (name, v) in shared.iter().chain(own) {
-            if let Some(v) = v {
-                need(
-                    &format!("mapping.{name}"),
-                    *v,
-                    *v > 0.0,
-                    "a positive number",
-                )?;
-            }
         }
         Ok(())
     }

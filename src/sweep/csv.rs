@@ -8,7 +8,6 @@
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::Path;
 
 use super::FigureSpec;
@@ -114,20 +113,20 @@ impl Manifest {
         (&self.axes, &self.metrics, &self.timing) == (&other.axes, &other.metrics, &other.timing)
     }
 
-    /// The `runs.csv` header.
-    pub fn header(&self) -> String {
+    /// The `runs.csv` header's fields.
+    pub fn header(&self) -> Vec<String> {
         let mut h = vec!["run".to_string()];
         h.extend(self.axes.iter().cloned());
         h.extend(self.metrics.iter().cloned());
         h.push("verdict".into());
-        h.join(",")
+        h
     }
 
-    fn timing_header(&self) -> String {
+    fn timing_header(&self) -> Vec<String> {
         let mut h = vec!["run".to_string()];
         h.extend(self.axes.iter().cloned());
         h.extend(self.timing.iter().cloned());
-        h.join(",")
+        h
     }
 
     /// Where the metric `name` is kept.
@@ -187,91 +186,143 @@ impl Manifest {
     }
 }
 
-fn push_numbers(s: &mut String, values: &[f64]) {
-    for m in values {
-        if m.is_nan() {
-            s.push(',');
-        } else {
-            let _ = write!(s, ",{m}");
-        }
+/// Numbers as CSV fields: NaN (no value), or anything not finite, as an empty field.
+fn number_fields(values: &[f64]) -> impl Iterator<Item = String> + '_ {
+    values
+        .iter()
+        .map(|m| if m.is_finite() { m.to_string() } else { String::new() })
+}
+
+/// Records as CSV text (quoted where a field needs it), each ending in a newline.
+pub fn encode<I, R>(records: I) -> String
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator,
+    R::Item: AsRef<[u8]>,
+{
+    let mut w = ::csv::WriterBuilder::new()
+        .terminator(::csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    for record in records {
+        // Writing into a Vec cannot fail.
+        let _ = w.write_record(record);
     }
+    let bytes = w.into_inner().unwrap_or_default();
+    String::from_utf8(bytes).unwrap_or_default()
 }
 
 impl Row {
-    /// The row as a `runs.csv` line.
-    pub fn line(&self) -> String {
-        let mut s = self.run.to_string();
-        for v in &self.values {
-            let _ = write!(s, ",{v}");
-        }
-        push_numbers(&mut s, &self.metrics);
-        let _ = write!(s, ",{}", self.verdict.replace(',', ";"));
-        s
+    /// The row's `runs.csv` fields.
+    pub fn record(&self) -> Vec<String> {
+        let mut r = vec![self.run.to_string()];
+        r.extend(self.values.iter().cloned());
+        r.extend(number_fields(&self.metrics));
+        r.push(self.verdict.clone());
+        r
     }
 
-    /// The row as a `timing.csv` line.
+    /// The row's `timing.csv` fields.
+    pub fn timing_record(&self) -> Vec<String> {
+        let mut r = vec![self.run.to_string()];
+        r.extend(self.values.iter().cloned());
+        r.extend(number_fields(&self.timing));
+        r
+    }
+
+    /// The row as a `runs.csv` line, with its newline.
+    pub fn line(&self) -> String {
+        encode([self.record()])
+    }
+
+    /// The row as a `timing.csv` line, with its newline.
     pub fn timing_line(&self) -> String {
-        let mut s = self.run.to_string();
-        for v in &self.values {
-            let _ = write!(s, ",{v}");
-        }
-        push_numbers(&mut s, &self.timing);
-        s
+        encode([self.timing_record()])
     }
 }
 
-/// The lines of a CSV file after its header, split into fields. A last line
-/// without its newline, and lines with another number of fields, were cut
-/// short by a crash and are left out.
-fn records(path: &Path, header: &str, fields: usize) -> Result<Vec<(String, Vec<String>)>> {
+/// A record of a CSV file and the line it starts on.
+struct Record {
+    line: u64,
+    fields: Vec<String>,
+}
+
+impl Record {
+    fn at(&self) -> String {
+        format!("line {}", self.line)
+    }
+}
+
+/// The records of a CSV file after its header, read strictly: a record
+/// that does not parse or has another number of fields is an error naming
+/// its line. Only a last line without its newline is left out: a run cut
+/// short while it was being appended.
+fn records(path: &Path, header: &[String]) -> Result<Vec<Record>> {
     let text = crate::error::read_text(path)?;
     let finished = match text.rfind('\n') {
-        Some(end) => &text[..end],
-        None => text.as_str(),
+        Some(end) => &text[..=end],
+        None => "",
     };
-    let mut lines = finished.lines();
-    if lines.next() != Some(header) {
-        return Err(Error::invalid(
-            path,
-            "line 1",
-            format!("expected the header {header}"),
-        ));
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(finished.as_bytes());
+    let mut out = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let line = |e: &::csv::Error| e.position().map_or(0, |p| p.line());
+        let record = record.map_err(|e| {
+            Error::invalid(path, format!("line {}", line(&e)), e.to_string())
+        })?;
+        let fields: Vec<String> = record.iter().map(str::to_string).collect();
+        let line = record.position().map_or(0, |p| p.line());
+        if i == 0 {
+            if fields != header {
+                return Err(Error::invalid(
+                    path,
+                    "line 1",
+                    format!("expected the header {}", header.join(",")),
+                ));
+            }
+            continue;
+        }
+        if fields.len() != header.len() {
+            return Err(Error::invalid(
+                path,
+                format!("line {line}"),
+                format!("{} fields, expected {}", fields.len(), header.len()),
+            ));
+        }
+        out.push(Record { line, fields });
     }
-    Ok(lines
-        .enumerate()
-        .map(|(i, line)| {
-            (
-                format!("line {}", i + 2),
-                line.split(',').map(str::to_string).collect::<Vec<_>>(),
-            )
-        })
-        .filter(|(_, f)| f.len() == fields)
-        .collect())
+    if out.is_empty() && finished.is_empty() && !text.is_empty() {
+        return Err(Error::invalid(path, "line 1", "the header is cut short"));
+    }
+    Ok(out)
 }
 
-fn numbers(path: &Path, at: &str, fields: &[String]) -> Result<Vec<f64>> {
+fn numbers(path: &Path, r: &Record, fields: &[String]) -> Result<Vec<f64>> {
     fields
         .iter()
         .map(|v| {
             if v.is_empty() {
                 Ok(f64::NAN)
             } else {
-                v.parse::<f64>()
+                v.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
+                    Error::invalid(path, r.at(), format!("a metric is not a finite number: {v}"))
+                })
             }
         })
-        .collect::<std::result::Result<Vec<_>, _>>()
-        .map_err(|_| Error::invalid(path, at, "a metric is not a number"))
+        .collect()
 }
 
-fn run_id(path: &Path, at: &str, field: &str) -> Result<usize> {
-    field
+fn run_id(path: &Path, r: &Record) -> Result<usize> {
+    r.fields[0]
         .parse()
-        .map_err(|_| Error::invalid(path, at, "run id is not a number"))
+        .map_err(|_| Error::invalid(path, r.at(), "run id is not a number"))
 }
 
 /// Reads the runs of `dir` (`runs.csv`, and `timing.csv` when the manifest
 /// has wall-clock metrics) written for `manifest`; missing files are no rows.
-pub fn read_runs(dir: &Path, manifest: &Manifest) -> Result<Vec<Row>> {
+/// Each row keeps the line it came from, for messages.
+pub fn read_runs(dir: &Path, manifest: &Manifest) -> Result<Vec<(u64, Row)>> {
     let path = dir.join("runs.csv");
     if !path.exists() {
         return Ok(Vec::new());
@@ -284,21 +335,31 @@ pub fn read_runs(dir: &Path, manifest: &Manifest) -> Result<Vec<Row>> {
     let timing_path = dir.join("timing.csv");
     let mut timing: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
     if nt > 0 && timing_path.exists() {
-        for (at, f) in records(&timing_path, &manifest.timing_header(), 1 + na + nt)? {
-            let run = run_id(&timing_path, &at, &f[0])?;
-            timing.insert(run, numbers(&timing_path, &at, &f[1 + na..])?);
+        for r in records(&timing_path, &manifest.timing_header())? {
+            let run = run_id(&timing_path, &r)?;
+            timing.insert(run, numbers(&timing_path, &r, &r.fields[1 + na..])?);
         }
     }
-    let mut rows = Vec::new();
-    for (at, f) in records(&path, &manifest.header(), 2 + na + nm)? {
-        let run = run_id(&path, &at, &f[0])?;
-        rows.push(Row {
-            run,
-            values: f[1..1 + na].to_vec(),
-            metrics: numbers(&path, &at, &f[1 + na..1 + na + nm])?,
-            timing: timing.remove(&run).unwrap_or_else(|| vec![f64::NAN; nt]),
-            verdict: f[1 + na + nm].clone(),
-        });
+    let mut rows: Vec<(u64, Row)> = Vec::new();
+    for r in records(&path, &manifest.header())? {
+        let run = run_id(&path, &r)?;
+        if rows.iter().any(|(_, row)| row.run == run) {
+            return Err(Error::invalid(
+                &path,
+                r.at(),
+                format!("run {run} appears twice"),
+            ));
+        }
+        rows.push((
+            r.line,
+            Row {
+                run,
+                values: r.fields[1..1 + na].to_vec(),
+                metrics: numbers(&path, &r, &r.fields[1 + na..1 + na + nm])?,
+                timing: timing.remove(&run).unwrap_or_else(|| vec![f64::NAN; nt]),
+                verdict: r.fields[1 + na + nm].clone(),
+            },
+        ));
     }
     Ok(rows)
 }
@@ -315,21 +376,15 @@ fn remove_stale(path: &Path) -> Result<()> {
 pub fn write_runs(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<()> {
     let mut sorted: Vec<&Row> = rows.iter().collect();
     sorted.sort_by_key(|r| r.run);
-    let mut s = manifest.header() + "\n";
-    for r in &sorted {
-        s.push_str(&r.line());
-        s.push('\n');
-    }
-    crate::error::write_atomic(&dir.join("runs.csv"), s.as_bytes())?;
+    let runs = encode(std::iter::once(manifest.header()).chain(sorted.iter().map(|r| r.record())));
+    crate::error::write_atomic(&dir.join("runs.csv"), runs.as_bytes())?;
     if manifest.timing.is_empty() {
         return remove_stale(&dir.join("timing.csv"));
     }
-    let mut s = manifest.timing_header() + "\n";
-    for r in &sorted {
-        s.push_str(&r.timing_line());
-        s.push('\n');
-    }
-    crate::error::write_atomic(&dir.join("timing.csv"), s.as_bytes())
+    let timing = encode(
+        std::iter::once(manifest.timing_header()).chain(sorted.iter().map(|r| r.timing_record())),
+    );
+    crate::error::write_atomic(&dir.join("timing.csv"), timing.as_bytes())
 }
 
 /// Writes `summary.csv` (and `timing_summary.csv`) into `dir`: runs grouped
@@ -348,22 +403,18 @@ pub fn write_summary(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<()
                 header.push(format!("{m}.{stat}"));
             }
         }
-        let mut s = header.join(",") + "\n";
-        for g in &groups {
+        let lines = groups.iter().map(|g| {
             let mut line = g.key.clone();
             line.push(g.rows.len().to_string());
             for k in 0..names.len() {
                 match Stats::of(g.rows.iter().map(|r| column(k).of(r))) {
-                    Some(st) => {
-                        line.extend([st.mean, st.std, st.min, st.max].map(|x| x.to_string()))
-                    }
+                    Some(st) => line.extend(number_fields(&[st.mean, st.std, st.min, st.max])),
                     None => line.extend(["", "", "", ""].map(String::from)),
                 }
             }
-            s.push_str(&line.join(","));
-            s.push('\n');
-        }
-        s
+            line
+        });
+        encode(std::iter::once(header).chain(lines))
     };
     let summary = table(&manifest.metrics, Column::Metric);
     crate::error::write_atomic(&dir.join("summary.csv"), summary.as_bytes())?;

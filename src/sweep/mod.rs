@@ -28,12 +28,14 @@
 //! and `timing_summary.csv`, apart from the files that compare byte for byte.
 
 pub mod csv;
+pub mod metrics;
 pub mod run;
 pub mod shard;
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+use crate::bounds::{self, Leaf, Source};
 use crate::error::{Error, Result};
 
 /// One axis as written.
@@ -155,6 +157,9 @@ impl Sweep {
     pub fn load(path: &Path) -> Result<Sweep> {
         let text = crate::error::read_text(path)?;
         let file: SweepFile = crate::error::parse_toml(path, &text)?;
+        let table: toml::Table = crate::error::parse_toml(path, &text)?;
+        bounds::check(Source::Sweep, &bounds::leaves::of(&table), &[])
+            .map_err(|v| v.in_file(path))?;
         let scenario = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
         let base: toml::Table =
             crate::error::parse_toml(&scenario, &crate::error::read_text(&scenario)?)?;
@@ -199,6 +204,12 @@ impl Sweep {
                 values,
             });
         }
+        let runs = axes
+            .iter()
+            .try_fold(1usize, |n, a: &Axis| n.checked_mul(a.values.len()))
+            .unwrap_or(usize::MAX);
+        bounds::check(Source::Sweep, &[("runs".into(), Leaf::Int(runs as i128))], &[])
+            .map_err(|v| v.in_file(path))?;
         let figures = file
             .figures
             .into_iter()
@@ -360,19 +371,18 @@ fn figure(
     })
 }
 
+/// The most values one axis's range may make.
+const MAX_AXIS_VALUES: f64 = 100_000.0;
+
 fn range_values(r: &RangeSpec) -> std::result::Result<Vec<toml::Value>, String> {
-    if !(r.from.is_finite()
-        && r.to.is_finite()
-        && r.step.is_finite()
-        && r.step > 0.0
-        && r.to >= r.from)
-    {
-        return Err("needs finite from ≤ to and a positive step".into());
+    let count = ((r.to - r.from) / r.step + 1e-9).floor() + 1.0;
+    if !(1.0..=MAX_AXIS_VALUES).contains(&count) {
+        return Err(format!(
+            "from {} to {} by {} makes {count} values; an axis takes 1 to {MAX_AXIS_VALUES}",
+            r.from, r.to, r.step
+        ));
     }
-    let n = ((r.to - r.from) / r.step + 1e-9).floor() as usize + 1;
-    if n > 100_000 {
-        return Err(format!("{n} values is too many"));
-    }
+    let n = count as usize;
     let integral = [r.from, r.to, r.step].iter().all(|v| v.fract() == 0.0);
     Ok((0..n)
         .map(|k| {

@@ -30,18 +30,6 @@ pub struct SweepOutcome {
     pub figures: Vec<String>,
 }
 
-/// The value at a dotted path of a JSON report (array items by number:
-/// `mission.goals.0.final_error_m`), as a number.
-fn metric(report: &serde_json::Value, path: &str) -> f64 {
-    path.split('.')
-        .try_fold(report, |v, k| match v {
-            serde_json::Value::Array(items) => k.parse::<usize>().ok().and_then(|i| items.get(i)),
-            _ => v.get(k),
-        })
-        .and_then(|v| v.as_f64())
-        .unwrap_or(f64::NAN)
-}
-
 /// An axis value as `runs.csv` writes it.
 pub fn value_text(v: &toml::Value) -> String {
     match v {
@@ -50,43 +38,75 @@ pub fn value_text(v: &toml::Value) -> String {
     }
 }
 
-/// Runs `sweep`'s `shard` into `out` with `jobs` workers; `resume` keeps the
-/// runs already in `out/runs.csv`.
+/// How a sweep treats an output folder that already holds files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Existing {
+    /// Refuse a folder that is not empty.
+    Refuse,
+    /// Keep the runs in `runs.csv` whose axis values match the sweep's and
+    /// run the rest; refuse a changed sweep.
+    Resume,
+    /// Remove the earlier sweep's files and start over.
+    Replace,
+}
+
+/// The files a sweep writes into its folder, besides the figures.
+const OUTPUTS: [&str; 5] = [
+    "sweep.json",
+    "runs.csv",
+    "timing.csv",
+    "summary.csv",
+    "timing_summary.csv",
+];
+
+/// Runs `sweep`'s `shard` into `out` with `jobs` workers; `existing` says
+/// what to do with the files already there. Every point is checked (its
+/// scenario, and against its world and robot) before the first run, and so
+/// are the metric paths; a run that fails or panics is recorded as failed
+/// and the sweep goes on. SIGINT/SIGTERM (see [`crate::interrupt`]) stop it
+/// between runs, the finished runs kept.
 pub fn run(
     sweep: &Sweep,
     out: &Path,
     jobs: usize,
     shard: Shard,
-    resume: bool,
+    existing: Existing,
 ) -> Result<SweepOutcome> {
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let manifest = sweep.manifest();
-    let runs_path = out.join("runs.csv");
-    let timing_path = out.join("timing.csv");
-    let done = if resume {
-        if out.join("sweep.json").exists() && !Manifest::read(out)?.same_columns(&manifest) {
-            return Err(Error::invalid(
-                &out.join("sweep.json"),
-                "axes/metrics",
-                "another sweep wrote this folder",
-            ));
-        }
-        read_runs(out, &manifest)?
-    } else {
-        Vec::new()
-    };
-    manifest.write(out)?;
-    write_runs(out, &manifest, &done)?;
-    let todo: Vec<RunPoint> = sweep
+    let points: Vec<RunPoint> = sweep
         .points()
         .into_iter()
-        .filter(|p| shard.owns(p.index) && !done.iter().any(|r| r.run == p.index))
+        .filter(|p| shard.owns(p.index))
+        .collect();
+    crate::bounds::check_flag("--jobs", jobs as f64, &[("runs", points.len().max(1) as f64)])?;
+    let done = prepare(sweep, out, &manifest, existing)?;
+    let runs_path = out.join("runs.csv");
+    let timing_path = out.join("timing.csv");
+    manifest.write(out)?;
+    write_runs(out, &manifest, &done)?;
+    let todo: Vec<RunPoint> = points
+        .into_iter()
+        .filter(|p| !done.iter().any(|r| r.run == p.index))
         .collect();
     // Check every scenario before the first run: a bad axis value fails now.
     let scenarios = todo
         .iter()
         .map(|p| sweep.scenario_for(p))
         .collect::<Result<Vec<_>>>()?;
+    for (point, scenario) in todo.iter().zip(&scenarios) {
+        let world = crate::world::World::load(&scenario.world)?;
+        let robot = crate::robot::RobotModel::load(&scenario.robot)?;
+        crate::scenario::preflight::check(scenario, &world, &robot).map_err(|e| {
+            Error::Request(format!(
+                "sweep run {} ({}): {e}",
+                point.index,
+                super::describe(&sweep.axes, point)
+            ))
+        })?;
+    }
+    if let Some(first) = scenarios.first() {
+        super::metrics::check(sweep, first)?;
+    }
     let append = |path: &Path| {
         OpenOptions::new()
             .append(true)
@@ -107,23 +127,26 @@ pub fn run(
     bar.set_message("0");
     let failed = Mutex::new(0usize);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
+        .num_threads(jobs)
         .build()
         .map_err(|e| Error::Request(format!("--jobs {jobs}: {e}")))?;
-    let rows: Vec<Result<Row>> = pool.install(|| {
+    let rows: Vec<Option<Result<Row>>> = pool.install(|| {
         todo.par_iter()
             .zip(scenarios.par_iter())
             .map(|(point, scenario)| {
-                let outcome = crate::scenario::runner::run(scenario, None);
-                let (json, verdict) = match &outcome {
+                if crate::interrupt::requested().is_some() {
+                    return None;
+                }
+                let (json, verdict) = match one_run(scenario) {
                     Ok(report) => (
-                        serde_json::to_value(report).unwrap_or(serde_json::Value::Null),
+                        serde_json::to_value(&report).unwrap_or(serde_json::Value::Null),
                         report.verdict.clone(),
                     ),
+                    Err(Error::Interrupted(_)) => return None,
                     Err(e) => (serde_json::Value::Null, format!("error: {e}")),
                 };
                 let collect = |names: &[String]| -> Vec<f64> {
-                    names.iter().map(|m| metric(&json, m)).collect()
+                    names.iter().map(|m| super::metrics::value(&json, m)).collect()
                 };
                 let row = Row {
                     run: point.index,
@@ -138,23 +161,32 @@ pub fn run(
                     *f += 1;
                     bar.set_message(f.to_string());
                 }
-                let mut f = files
+                let written = files
                     .lock()
-                    .map_err(|_| Error::Request("runs.csv writer poisoned".into()))?;
-                writeln!(f.0, "{}", row.line()).map_err(|e| Error::io(&runs_path, e))?;
-                if let Some(t) = f.1.as_mut() {
-                    writeln!(t, "{}", row.timing_line()).map_err(|e| Error::io(&timing_path, e))?;
-                }
+                    .map_err(|_| Error::Request("runs.csv writer poisoned".into()))
+                    .and_then(|mut f| {
+                        f.0.write_all(row.line().as_bytes())
+                            .map_err(|e| Error::io(&runs_path, e))?;
+                        if let Some(t) = f.1.as_mut() {
+                            t.write_all(row.timing_line().as_bytes())
+                                .map_err(|e| Error::io(&timing_path, e))?;
+                        }
+                        Ok(())
+                    });
                 bar.inc(1);
-                Ok(row)
+                Some(written.map(|()| row))
             })
             .collect()
     });
     bar.finish_and_clear();
     let mut all = done;
     let skipped = all.len();
-    for row in rows {
+    for row in rows.into_iter().flatten() {
         all.push(row?);
+    }
+    if let Some(signal) = crate::interrupt::requested() {
+        write_runs(out, &manifest, &all)?;
+        return Err(Error::Interrupted(signal));
     }
     let figures = write_outputs(out, &manifest, &all)?;
     let failed = failed.into_inner().unwrap_or(0);
@@ -164,6 +196,84 @@ pub fn run(
         failed,
         figures,
     })
+}
+
+/// One run of a sweep; a panic inside it is that run's error, not the
+/// sweep's end.
+fn one_run(scenario: &crate::scenario::Scenario) -> Result<crate::scenario::report::Report> {
+    std::panic::catch_unwind(|| crate::scenario::runner::run(scenario, None)).unwrap_or_else(
+        |panic| {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(Error::Request(format!("the run panicked: {what}")))
+        },
+    )
+}
+
+/// Makes `out` ready for `sweep` as `existing` says; returns the runs kept.
+fn prepare(sweep: &Sweep, out: &Path, manifest: &Manifest, existing: Existing) -> Result<Vec<Row>> {
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let occupied = std::fs::read_dir(out)
+        .map_err(|e| Error::io(out, e))?
+        .next()
+        .is_some();
+    match existing {
+        Existing::Refuse if occupied => Err(Error::Request(format!(
+            "{}: the folder is not empty; --resume finishes the sweep there, --force replaces its files",
+            out.display()
+        ))),
+        Existing::Refuse => Ok(Vec::new()),
+        Existing::Replace => {
+            let figures = Manifest::read(out)
+                .map(|m| crate::viz::sweep_figure::file_names(&m))
+                .unwrap_or_default();
+            for name in OUTPUTS.iter().map(|s| s.to_string()).chain(figures) {
+                let path = out.join(name);
+                match std::fs::remove_file(&path) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                        return Err(Error::io(&path, e));
+                    }
+                    _ => {}
+                }
+            }
+            Ok(Vec::new())
+        }
+        Existing::Resume => {
+            if out.join("sweep.json").exists() && !Manifest::read(out)?.same_columns(manifest) {
+                return Err(Error::invalid(
+                    &out.join("sweep.json"),
+                    "axes/metrics",
+                    "another sweep wrote this folder; --force replaces its files",
+                ));
+            }
+            let points = sweep.points();
+            let kept = read_runs(out, manifest)?;
+            for (line, row) in &kept {
+                let expected = points
+                    .get(row.run)
+                    .map(|p| p.values.iter().map(value_text).collect::<Vec<_>>());
+                if expected.as_ref() != Some(&row.values) {
+                    let now = expected.map_or_else(
+                        || "no such run".to_string(),
+                        |v| v.join(", "),
+                    );
+                    return Err(Error::invalid(
+                        &out.join("runs.csv"),
+                        format!("line {line}"),
+                        format!(
+                            "run {} was made with {} but the sweep now gives {now}: the sweep changed; --force starts over",
+                            row.run,
+                            row.values.join(", ")
+                        ),
+                    ));
+                }
+            }
+            Ok(kept.into_iter().map(|(_, row)| row).collect())
+        }
+    }
 }
 
 /// Writes the runs, the summaries and the figures of `rows` into `out`;
@@ -191,7 +301,7 @@ pub fn merge(dirs: &[&Path], out: &Path) -> Result<(usize, Vec<String>)> {
                 "a different sweep than the first folder",
             ));
         }
-        for row in read_runs(dir, &manifest)? {
+        for (_, row) in read_runs(dir, &manifest)? {
             match all.iter().find(|r| r.run == row.run) {
                 Some(r) if r.line() != row.line() => {
                     return Err(Error::invalid(

@@ -54,11 +54,30 @@ pub fn figures(manifest: &Manifest, rows: &[Row]) -> Vec<FigureSpec> {
         .map(|m| FigureSpec {
             x: x.clone(),
             y: vec![m.clone()],
-            file: format!("{m}.png"),
+            file: default_file(m),
             title: format!("{m} against {x}"),
             only: Vec::new(),
         })
         .collect()
+}
+
+/// The file of a metric's figure when the sweep names none.
+fn default_file(metric: &str) -> String {
+    format!("{metric}.png")
+}
+
+/// Every figure file a sweep with `manifest` may have written.
+pub fn file_names(manifest: &Manifest) -> Vec<String> {
+    if manifest.figures.is_empty() {
+        manifest
+            .metrics
+            .iter()
+            .chain(&manifest.timing)
+            .map(|m| default_file(m))
+            .collect()
+    } else {
+        manifest.figures.iter().map(|f| f.file.clone()).collect()
+    }
 }
 
 /// The lines of `figure` over `rows`: mean ± std per parameter point.

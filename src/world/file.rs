@@ -39,7 +39,8 @@ use serde::Deserialize;
 
 use super::map_server::{self, MapServerMap};
 use super::{Landmark, World};
-use crate::error::{Error, Result, check_finite, read_text};
+use crate::bounds::{self, Source};
+use crate::error::{Error, Result, read_text};
 use crate::field::{FieldSpec, MagneticField, exact};
 use crate::pose::Pose2;
 use crate::shapes::{Bounds, Rect, Shape, convex_ccw};
@@ -67,11 +68,9 @@ pub fn load(path: &Path) -> Result<World> {
 
 /// Parses a TOML world; `path` names it in errors and anchors a relative `map`.
 pub fn from_toml_str(text: &str, path: &Path) -> Result<World> {
-    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, "(toml)", &e, text))?;
-    let spec: WorldSpec = serde_path_to_error::deserialize(de).map_err(|e| {
-        let field = e.path().to_string();
-        toml_error(path, &field, e.inner(), text)
-    })?;
+    let spec: WorldSpec = crate::error::parse_toml(path, text)?;
+    let table: toml::Table = crate::error::parse_toml(path, text)?;
+    bounds::check(Source::World, &bounds::leaves::of(&table), &[]).map_err(|v| v.in_file(path))?;
     build(spec, path)
 }
 
@@ -117,26 +116,6 @@ fn file_stem(path: &Path) -> String {
     path.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "world".into())
-}
-
-/// A TOML error as ours: its message, with the line and column when known.
-fn toml_error(path: &Path, field: &str, e: &toml::de::Error, text: &str) -> Error {
-    let field = if field.is_empty() || field == "." {
-        "(toml)"
-    } else {
-        field
-    };
-    let at = e.span().map(|s| {
-        let before = text.get(..s.start).unwrap_or(text);
-        let line = before.matches('\n').count() + 1;
-        let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-        format!(" (line {line}, column {col})")
-    });
-    Error::invalid(
-        path,
-        field,
-        format!("{}{}", e.message().trim_end(), at.unwrap_or_default()),
-    )
 }
 
 #[derive(Debug, Deserialize)]
@@ -217,19 +196,6 @@ struct LandmarkSpec {
     position: [f64; 2],
 }
 
-/// Fails unless `v` is a finite number above zero, naming `field`.
-fn positive(path: &Path, field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            path,
-            field,
-            format!("must be a positive length, got {v}"),
-        ))
-    }
-}
-
 /// Checks the spec and turns it into a world.
 fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     let mut shapes: Vec<Shape> = Vec::new();
@@ -237,9 +203,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     for (i, w) in spec.walls.iter().enumerate() {
         let at = format!("walls[{i}]");
-        check_finite(path, format!("{at}.from"), &w.from)?;
-        check_finite(path, format!("{at}.to"), &w.to)?;
-        positive(path, &format!("{at}.thickness"), w.thickness)?;
         let rect = Rect::from_segment((w.from[0], w.from[1]), (w.to[0], w.to[1]), w.thickness)
             .ok_or_else(|| Error::invalid(path, &at, "zero length: `from` equals `to`"))?;
         shapes.push(Shape::Rect(rect));
@@ -247,10 +210,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     }
     for (i, b) in spec.boxes.iter().enumerate() {
         let at = format!("boxes[{i}]");
-        check_finite(path, format!("{at}.center"), &b.center)?;
-        check_finite(path, format!("{at}.yaw"), &[b.yaw])?;
-        positive(path, &format!("{at}.size"), b.size[0])?;
-        positive(path, &format!("{at}.size"), b.size[1])?;
         shapes.push(Shape::Rect(Rect {
             cx: b.center[0],
             cy: b.center[1],
@@ -265,7 +224,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         let mut pts: Vec<(f64, f64)> = Vec::new();
         for (j, q) in p.points.iter().enumerate() {
             let field = format!("{at}.points[{j}]");
-            check_finite(path, &field, q)?;
             match q[..] {
                 [x, y] => pts.push((x, y)),
                 _ => {
@@ -283,8 +241,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     }
     for (i, c) in spec.circles.iter().enumerate() {
         let at = format!("circles[{i}]");
-        check_finite(path, format!("{at}.center"), &c.center)?;
-        positive(path, &format!("{at}.radius"), c.radius)?;
         shapes.push(Shape::Circle {
             cx: c.center[0],
             cy: c.center[1],
@@ -311,8 +267,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     let bounds = match (&spec.bounds, &map) {
         (Some(b), _) => {
-            check_finite(path, "bounds.min", &b.min)?;
-            check_finite(path, "bounds.max", &b.max)?;
             if !(b.min[0] < b.max[0] && b.min[1] < b.max[1]) {
                 return Err(Error::invalid(
                     path,
@@ -342,7 +296,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
 
     // A place must be on the map and in free space; say which solid is in the way.
     let place_check = |field: &str, x: f64, y: f64| -> Result<()> {
-        check_finite(path, field, &[x, y])?;
         if !bounds.contains(x, y) {
             return Err(Error::invalid(
                 path,
@@ -364,10 +317,7 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
     };
 
     let start = match &spec.start {
-        Some(s) => {
-            check_finite(path, "start.yaw", &[s.yaw])?;
-            s.pose()
-        }
+        Some(s) => s.pose(),
         None => Pose2::default(),
     };
     place_check("start", start.x, start.y)?;
