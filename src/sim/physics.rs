@@ -213,7 +213,7 @@ impl Physics {
                     other.position(),
                     other.shape(),
                 )
-                .unwrap_or(false)
+                .is_ok_and(|hit| hit.intersecting)
         })
     }
 
