@@ -439,7 +439,10 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
             "navtwin survey SCENARIO --out FILE.csv (or: navtwin survey calibrate ...)".into(),
         ));
     };
-    for output in [Some(&out), args.report.as_ref(), args.rrd.as_ref()].into_iter().flatten() {
+    for output in [Some(&out), args.report.as_ref(), args.rrd.as_ref()]
+        .into_iter()
+        .flatten()
+    {
         navtwin::error::check_writable(output)?;
         navtwin::error::check_not_input(output, &[&path])?;
     }
@@ -578,7 +581,11 @@ fn run(cli: Cli) -> Result<Outcome> {
                 ));
             }
             viewer.check()?;
-            navtwin::bounds::check_flag("--jobs", jobs as f64, &[("runs", scenarios.len() as f64)])?;
+            navtwin::bounds::check_flag(
+                "--jobs",
+                jobs as f64,
+                &[("runs", scenarios.len() as f64)],
+            )?;
             let inputs: Vec<&std::path::Path> = scenarios.iter().map(|p| p.as_path()).collect();
             for out in [&png, &report, &viewer.rrd].into_iter().flatten() {
                 navtwin::error::check_not_input(out, &inputs)?;

@@ -237,7 +237,9 @@ fn readings_outside_the_world_are_dropped_with_a_count() {
     let dir = temp_dir("magmap-cli-outside");
     let mut readings = small_survey();
     for (k, r) in readings.iter_mut().take(3).enumerate() {
-        r.sensor.x = 40.0 + k as f64; // the apartment's box ends at x = 4.85
+        // The apartment's box ends at x = 4.85; within a metre of it a reading
+        // is dropped, farther it is an error (see the reliability tests).
+        r.sensor.x = 5.0 + 0.1 * k as f64;
     }
     let survey = write_survey(&dir, &readings);
     let at = dir.join("points.csv");

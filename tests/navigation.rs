@@ -197,12 +197,19 @@ fn a_goal_in_manual_mode_is_refused_and_the_robot_stays_still() {
 fn expectations_fail_when_they_should_and_say_why() {
     let dir = temp_dir("fail");
     let bin = env!("CARGO_BIN_EXE_navtwin");
+    // Inside the wall: no path can end there, which is bad input (exit 2).
+    let path = scenario_file(
+        &dir,
+        "duration = 5.0\n[[goals]]\nto = \"3.05,0\"\n[expect]\nreach_all_goals = true\n",
+    );
+    let out = Command::new(bin)
+        .arg("run")
+        .arg(&path)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("goals[0].to"));
     let cases = [
-        // Inside the wall: no free cell there, so no plan.
-        (
-            "duration = 5.0\n[[goals]]\nto = \"3.05,0\"\n[expect]\nreach_all_goals = true\n",
-            "reach_all_goals",
-        ),
         (
             "duration = 2.0\n[[goals]]\nto = \"corner_ne\"\n[expect]\nreach_all_goals = true\ngoal_tolerance_m = 0.01\nmax_time_s = 1.0\n",
             "max_time_s",

@@ -363,8 +363,8 @@ fn a_bad_or_missing_parameter_is_named() {
         &msg,
         &[
             &path.with_extension("toml").display().to_string(),
-            "drive.max_linear",
-            "positive",
+            "[drive] max_linear",
+            "> 0",
         ],
     );
 

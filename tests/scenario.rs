@@ -137,7 +137,7 @@ fn bad_scenarios_name_the_file_and_the_field() {
         ),
         (
             "duration = 1.0\n[sensors.lidar]\ndropout = 2.0\n",
-            "sensors.lidar.dropout",
+            "[sensors.lidar] dropout",
         ),
         ("duration = 1.0\n[start]\nx = 0.0\ny = nan\n", "start"),
     ];

@@ -608,37 +608,37 @@ fn malformed_survey_and_mapping_sections_are_named_errors() {
     let cases = [
         (
             "[survey]\nmode = \"random_walk\"\nspeed = -0.1\n",
-            "survey.speed",
+            "[survey] speed",
         ),
         ("[survey]\nmode = \"spiral\"\n", "spiral"),
         (
             "[survey]\nmode = \"lawnmower\"\nlane_spacing = 0.0\n",
-            "survey.lane_spacing",
+            "[survey] lane_spacing",
         ),
         (
             "[survey]\nmode = \"lawnmower\"\narea = [[1.0, 0.0], [0.0, 1.0]]\n",
-            "survey.area",
+            "[survey] area",
         ),
         (
             "[survey]\nmode = \"random_walk\"\n[survey.calibration]\noffset_ut = [0.0, 0.0, 0.0]\ngain = [1.0, 0.0, 1.0]\n",
-            "survey.calibration.gain",
+            "[survey.calibration] gain",
         ),
         ("[survey]\nmode = \"random_walk\"\ncolour = 3\n", "colour"),
         (
             "[mapping]\nmodel = \"reduced-rank\"\nbasis = 3\n",
-            "mapping.basis",
+            "[mapping] basis",
         ),
         (
             "[mapping]\nmodel = \"reduced-rank\"\nsigma_lin = 1.0\n",
-            "mapping.sigma_lin",
+            "[mapping] sigma_lin",
         ),
         (
             "[mapping]\nmodel = \"curl-free\"\nlength = -0.3\n",
-            "mapping.length",
+            "[mapping] length",
         ),
         (
             "[mapping]\nmodel = \"curl-free\"\nspacing = -0.05\n",
-            "mapping.spacing",
+            "[mapping] spacing",
         ),
         ("[mapping]\nmodel = \"exact\"\n", "exact"),
         ("[[goals]]\nto = \"max_field@online\"\n", "goals[0].to"),

@@ -123,12 +123,12 @@ fn wrong_types_are_named() {
 #[test]
 fn non_finite_numbers_are_named() {
     let (field, _) = err_of(&with("center = [4.0, 3.0]", "center = [nan, 3.0]"));
-    assert_eq!(field, "boxes[0].center");
+    assert_eq!(field, "boxes[0].center[0]");
     let (field, _) = err_of(&with(
         "moment = [0.0, 0.0, 1.0]",
         "moment = [0.0, inf, 1.0]",
     ));
-    assert_eq!(field, "field.dipoles[0].moment");
+    assert_eq!(field, "field.dipoles[0].moment[1]");
 }
 
 #[test]
@@ -148,7 +148,7 @@ fn zero_length_wall_is_named() {
 #[test]
 fn non_positive_sizes_are_named() {
     let (field, _) = err_of(&with("size = [0.8, 0.4]", "size = [0.8, 0.0]"));
-    assert_eq!(field, "boxes[0].size");
+    assert_eq!(field, "boxes[0].size[1]");
     let (field, _) = err_of(&with("radius = 0.15", "radius = -0.15"));
     assert_eq!(field, "circles[0].radius");
     let (field, _) = err_of(&with("thickness = 0.2", "thickness = 0.0"));
@@ -277,7 +277,7 @@ fn unknown_extension_is_refused() {
 #[test]
 fn wrong_counts_of_numbers_are_named() {
     let (field, message) = err_of(&with("max = [5.0, 4.0]", "max = [5.0, 4.0, 1.0]"));
-    assert_eq!(field, "bounds.max");
+    assert_eq!(field, "[bounds] max");
     assert!(message.contains("2 numbers"), "{message}");
     let (field, _) = err_of(&with("moment = [0.0, 0.0, 1.0]", "moment = [0.0, 1.0]"));
     assert_eq!(field, "field.dipoles[0].moment");

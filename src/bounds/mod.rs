@@ -281,8 +281,12 @@ pub fn check_section<T: serde::Serialize + ?Sized>(
 
 /// Checks one command-line flag's value against its registered bound.
 pub fn check_flag(flag: &str, value: f64, context: &[(&str, f64)]) -> crate::error::Result<()> {
-    check(Source::Flag, &[(flag.to_string(), Leaf::Float(value))], context)
-        .map_err(|v| Error::Request(format!("{flag} {value}: {}", v.message)))
+    check(
+        Source::Flag,
+        &[(flag.to_string(), Leaf::Float(value))],
+        context,
+    )
+    .map_err(|v| Error::Request(format!("{flag} {value}: {}", v.message)))
 }
 
 /// Checks `value` against `bound`; the message says the range and why.
@@ -452,7 +456,10 @@ mod tests {
         let err = check(Source::Scenario, &leaves, &[]).unwrap_err();
         assert_eq!(err.field, "physics.rate");
         assert!(err.message.contains("≤ 10,000 Hz"), "{}", err.message);
-        assert_eq!(display_field("sensors.lidar.beams"), "[sensors.lidar] beams");
+        assert_eq!(
+            display_field("sensors.lidar.beams"),
+            "[sensors.lidar] beams"
+        );
         assert_eq!(display_field("timeline[2].at"), "timeline[2].at");
     }
 
@@ -466,7 +473,10 @@ mod tests {
         ];
         let err = check(Source::Scenario, &bad, &[]).unwrap_err();
         assert!(err.message.contains("physics.rate"), "{}", err.message);
-        let sweep = [leaf("axes[1].range.from", 5.0), leaf("axes[1].range.to", 4.0)];
+        let sweep = [
+            leaf("axes[1].range.from", 5.0),
+            leaf("axes[1].range.to", 4.0),
+        ];
         let err = check(Source::Sweep, &sweep, &[]).unwrap_err();
         assert_eq!(err.field, "axes[1].range.to");
         let basis = [leaf("mapping.basis", 3000.0)];
@@ -493,8 +503,10 @@ mod tests {
                 "{} twice",
                 a.field
             );
-            if let (End::Incl(lo) | End::Excl(lo), End::Incl(hi) | End::Excl(hi) | End::Least(hi, _)) =
-                (a.lo, a.hi)
+            if let (
+                End::Incl(lo) | End::Excl(lo),
+                End::Incl(hi) | End::Excl(hi) | End::Least(hi, _),
+            ) = (a.lo, a.hi)
             {
                 assert!(lo < hi, "{}: empty range", a.field);
             }

@@ -2,7 +2,9 @@
 //! "why")`. A new parameter adds its line here; `tests/bounds.rs` fails
 //! while a number of a shipped file, or of the defaults, has none.
 
-use super::Source::{Calibration, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, World};
+use super::Source::{
+    Calibration, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, World,
+};
 use super::{Bound, OPEN, b, excl, field, field_excl, incl, least};
 
 /// One simulated week, s: the longest run or wait.
@@ -60,8 +62,8 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "timeline[].size[]", "m", excl(0.0), incl(100.0), "an obstacle in a room"),
     b(Scenario, "timeline[].radius", "m", excl(0.0), incl(100.0), "an obstacle in a room"),
     // Scenario: localization.
-    b(Scenario, "localization.amcl.min_particles", "", incl(1.0), field("localization.amcl.max_particles"), "at most max_particles"),
-    b(Scenario, "localization.amcl.max_particles", "", incl(1.0), incl(1_000_000.0), "an update costs particles × beams"),
+    b(Scenario, "localization.amcl.min_particles", "", incl(1.0), incl(1_000_000.0), "an update costs particles × beams"),
+    b(Scenario, "localization.amcl.max_particles", "", field("localization.amcl.min_particles"), incl(1_000_000.0), "at least min_particles"),
     b(Scenario, "localization.amcl.kld_err", "", excl(0.0), excl(1.0), "a probability bound"),
     b(Scenario, "localization.amcl.kld_z", "", excl(0.0), incl(10.0), "a normal quantile"),
     b(Scenario, "localization.amcl.update_min_d", "m", incl(0.0), incl(100.0), "a distance driven"),

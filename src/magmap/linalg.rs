@@ -5,7 +5,10 @@
 //! matrix-multiply speed instead of nalgebra's unblocked column loops.
 //!
 //! Matrices are nalgebra's column-major `DMatrix<f64>`; only the lower
-//! triangle of a symmetric input is read.
+//! triangle of a symmetric input is read. Every public routine checks the
+//! shapes it is given with `assert!` (in release builds too), so a
+//! mismatched call panics instead of reaching outside a buffer: the raw
+//! pointers below only ever see blocks that those checks put in bounds.
 
 use nalgebra::DMatrix;
 
@@ -32,7 +35,7 @@ impl View {
     /// The block `rows × cols` at (r0, c0) of `m`.
     fn of(m: &mut DMatrix<f64>, r0: usize, c0: usize, rows: usize, cols: usize) -> View {
         let ld = m.nrows();
-        debug_assert!(r0 + rows <= m.nrows() && c0 + cols <= m.ncols());
+        assert!(r0 + rows <= m.nrows() && c0 + cols <= m.ncols());
         // SAFETY: the offset is inside the buffer by the assertion above.
         let ptr = unsafe { m.as_mut_ptr().add(r0 + c0 * ld) };
         View {
@@ -47,7 +50,7 @@ impl View {
     /// A read-only block of `m`; only ever passed as a gemm source.
     fn of_ref(m: &DMatrix<f64>, r0: usize, c0: usize, rows: usize, cols: usize) -> View {
         let ld = m.nrows();
-        debug_assert!(r0 + rows <= m.nrows() && c0 + cols <= m.ncols());
+        assert!(r0 + rows <= m.nrows() && c0 + cols <= m.ncols());
         // SAFETY: in bounds by the assertion; the pointer is never written
         // through (sources of `gemm` are read only).
         let ptr = unsafe { m.as_ptr().add(r0 + c0 * ld) as *mut f64 };
@@ -75,7 +78,7 @@ impl View {
 /// c ← α·a·b + β·c. The caller guarantees that `c` overlaps neither `a` nor
 /// `b` (all call sites below use disjoint blocks or separate buffers).
 fn gemm(alpha: f64, a: View, b: View, beta: f64, c: View) {
-    debug_assert!(a.cols == b.rows && a.rows == c.rows && b.cols == c.cols);
+    assert!(a.cols == b.rows && a.rows == c.rows && b.cols == c.cols);
     if c.rows == 0 || c.cols == 0 {
         return;
     }
@@ -94,6 +97,7 @@ fn gemm(alpha: f64, a: View, b: View, beta: f64, c: View) {
 /// different buffer. Used to accumulate Φᵀ Φ of a batch of basis rows.
 pub fn syrk_lower_tn(alpha: f64, a: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
     let (k, m) = a.shape();
+    assert_eq!(c.shape(), (m, m), "syrk: c must be m × m for a k × m");
     for s in (0..m).step_by(NB) {
         let bs = NB.min(m - s);
         let lhs = View::of_ref(a, 0, s, k, m - s).t();
@@ -132,6 +136,7 @@ fn chol_diag(a: &mut DMatrix<f64>, c: usize, b: usize) -> Result<(), usize> {
 /// scratch of at least `n × BLOCK`.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) -> Result<(), usize> {
     let n = a.nrows();
+    assert_eq!(a.ncols(), n, "cholesky: a must be square");
     assert!(
         tmp.nrows() >= n && tmp.ncols() >= NB,
         "tmp must be at least n × BLOCK"
@@ -206,6 +211,7 @@ fn inv_lower_small_into(
 /// `tmp` is scratch space of at least `n × BLOCK`.
 pub fn invert_lower_in_place(l: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) {
     let n = l.nrows();
+    assert_eq!(l.ncols(), n, "invert_lower: l must be square");
     if n == 0 {
         return;
     }
@@ -247,6 +253,12 @@ pub fn invert_lower_in_place(l: &mut DMatrix<f64>, tmp: &mut DMatrix<f64>) {
 /// is A⁻¹. Writes the full symmetric result into `w` (n × n).
 pub fn inverse_from_inv_factor(x: &DMatrix<f64>, w: &mut DMatrix<f64>) {
     let n = x.nrows();
+    assert_eq!(x.ncols(), n, "inverse_from_inv_factor: x must be square");
+    assert_eq!(
+        w.shape(),
+        (n, n),
+        "inverse_from_inv_factor: w must be n × n"
+    );
     for s in (0..n).step_by(NB) {
         let bs = NB.min(n - s);
         // Block (i-block at q, j-block at s), q ≥ s: Σ_{k ≥ q} X_kiᵀ X_kj.
@@ -268,6 +280,8 @@ pub fn inverse_from_inv_factor(x: &DMatrix<f64>, w: &mut DMatrix<f64>) {
 pub fn gemm_nt(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
     let (p, k) = a.shape();
     let q = b.nrows();
+    assert_eq!(b.ncols(), k, "gemm_nt: a and b must share k columns");
+    assert_eq!(c.shape(), (p, q), "gemm_nt: c must be p × q");
     let (av, bv) = (View::of_ref(a, 0, 0, p, k), View::of_ref(b, 0, 0, q, k).t());
     gemm(alpha, av, bv, beta, View::of(c, 0, 0, p, q));
 }
@@ -276,6 +290,8 @@ pub fn gemm_nt(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mu
 pub fn gemm_nn(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
     let (p, k) = a.shape();
     let q = b.ncols();
+    assert_eq!(b.nrows(), k, "gemm_nn: b must have k rows");
+    assert_eq!(c.shape(), (p, q), "gemm_nn: c must be p × q");
     let (av, bv) = (View::of_ref(a, 0, 0, p, k), View::of_ref(b, 0, 0, k, q));
     gemm(alpha, av, bv, beta, View::of(c, 0, 0, p, q));
 }
@@ -284,6 +300,8 @@ pub fn gemm_nn(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mu
 pub fn gemm_tn(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
     let (k, p) = a.shape();
     let q = b.ncols();
+    assert_eq!(b.nrows(), k, "gemm_tn: a and b must share k rows");
+    assert_eq!(c.shape(), (p, q), "gemm_tn: c must be p × q");
     let (av, bv) = (View::of_ref(a, 0, 0, k, p).t(), View::of_ref(b, 0, 0, k, q));
     gemm(alpha, av, bv, beta, View::of(c, 0, 0, p, q));
 }
@@ -291,6 +309,10 @@ pub fn gemm_tn(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mu
 /// Solves L x = b in place for a lower-triangular L.
 pub fn solve_lower(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
+    assert!(
+        l.ncols() == n && b.len() == n,
+        "solve_lower: l n × n, b of n"
+    );
     for j in 0..n {
         let x = b[j] / l[(j, j)];
         b[j] = x;
@@ -306,6 +328,10 @@ pub fn solve_lower(l: &DMatrix<f64>, b: &mut [f64]) {
 /// Solves Lᵀ x = b in place for a lower-triangular L.
 pub fn solve_lower_t(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
+    assert!(
+        l.ncols() == n && b.len() == n,
+        "solve_lower_t: l n × n, b of n"
+    );
     for j in (0..n).rev() {
         let col = l.column(j);
         let mut s = b[j];

@@ -27,9 +27,9 @@ use nalgebra::{Vector2, Vector3};
 
 use super::Sample;
 use crate::bounds;
-use crate::shapes::Bounds;
 use crate::error::{Error, Result};
 use crate::pose::Pose2;
+use crate::shapes::Bounds;
 
 /// The columns in the order [`write_readings`] writes them.
 pub const COLUMNS: [&str; 14] = [

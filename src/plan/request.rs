@@ -68,7 +68,10 @@ pub fn load_grid(
 ) -> Result<(World, RobotModel, OccupancyGrid)> {
     let world = World::load(world)?;
     let robot = RobotModel::load(robot)?;
-    let half_size = [("world.half_size", 0.5 * world.bounds.width().min(world.bounds.height()))];
+    let half_size = [(
+        "world.half_size",
+        0.5 * world.bounds.width().min(world.bounds.height()),
+    )];
     crate::bounds::check_flag("--resolution", resolution, &[])?;
     match inflation {
         Inflation::Radius(r) => crate::bounds::check_flag("--inflation", r, &half_size)?,

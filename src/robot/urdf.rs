@@ -120,7 +120,11 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
         .map(|(name, v)| (name.to_string(), bounds::Leaf::Float(*v)))
         .collect();
     bounds::check(bounds::Source::Urdf, &derived, &[]).map_err(|v| {
-        Error::invalid(path, format!("{} (from the links and joints)", v.field), v.message)
+        Error::invalid(
+            path,
+            format!("{} (from the links and joints)", v.field),
+            v.message,
+        )
     })?;
     let mount = |name: &str| -> Result<Mount> {
         let t = frame(&frames, name, path)?;

@@ -214,7 +214,9 @@ impl Scenario {
         let text = text.to_string();
         let file: ScenarioFile = crate::error::parse_toml(path, &text)?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let bad = |field: &str, msg: String| Error::invalid(path, field, msg);
+        let bad = |field: &str, msg: String| {
+            Error::invalid(path, crate::bounds::display_field(field), msg)
+        };
         crate::bounds::check(
             crate::bounds::Source::Scenario,
             &crate::bounds::leaves::of(&file),

@@ -51,7 +51,8 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
     let goals = scenario.navigation.goals.iter().enumerate().map(|(i, g)| {
         (
             format!("goals[{i}].to"),
-            g.to.parse::<Goal>().map_err(|e| bad(&format!("goals[{i}].to"), e.to_string())),
+            g.to.parse::<Goal>()
+                .map_err(|e| bad(&format!("goals[{i}].to"), e.to_string())),
         )
     });
     let events = scenario

@@ -93,7 +93,11 @@ impl Simulator {
         let mut settings = bounds::leaves::under("physics", physics_config);
         settings.extend(bounds::leaves::under("sensors", sensors));
         bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
-            Error::Request(format!("{}: {}", bounds::display_field(&v.field), v.message))
+            Error::Request(format!(
+                "{}: {}",
+                bounds::display_field(&v.field),
+                v.message
+            ))
         })?;
         let rate = physics_config.rate;
         if (1e9 / rate).fract() != 0.0 {

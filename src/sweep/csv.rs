@@ -188,9 +188,13 @@ impl Manifest {
 
 /// Numbers as CSV fields: NaN (no value), or anything not finite, as an empty field.
 fn number_fields(values: &[f64]) -> impl Iterator<Item = String> + '_ {
-    values
-        .iter()
-        .map(|m| if m.is_finite() { m.to_string() } else { String::new() })
+    values.iter().map(|m| {
+        if m.is_finite() {
+            m.to_string()
+        } else {
+            String::new()
+        }
+    })
 }
 
 /// Records as CSV text (quoted where a field needs it), each ending in a newline.
@@ -268,9 +272,8 @@ fn records(path: &Path, header: &[String]) -> Result<Vec<Record>> {
     let mut out = Vec::new();
     for (i, record) in reader.records().enumerate() {
         let line = |e: &::csv::Error| e.position().map_or(0, |p| p.line());
-        let record = record.map_err(|e| {
-            Error::invalid(path, format!("line {}", line(&e)), e.to_string())
-        })?;
+        let record = record
+            .map_err(|e| Error::invalid(path, format!("line {}", line(&e)), e.to_string()))?;
         let fields: Vec<String> = record.iter().map(str::to_string).collect();
         let line = record.position().map_or(0, |p| p.line());
         if i == 0 {
@@ -305,9 +308,16 @@ fn numbers(path: &Path, r: &Record, fields: &[String]) -> Result<Vec<f64>> {
             if v.is_empty() {
                 Ok(f64::NAN)
             } else {
-                v.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| {
-                    Error::invalid(path, r.at(), format!("a metric is not a finite number: {v}"))
-                })
+                v.parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        Error::invalid(
+                            path,
+                            r.at(),
+                            format!("a metric is not a finite number: {v}"),
+                        )
+                    })
             }
         })
         .collect()

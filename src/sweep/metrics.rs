@@ -70,9 +70,15 @@ fn names_something(report: &serde_json::Value, path: &str) -> std::result::Resul
             },
             serde_json::Value::Array(items) => {
                 if key.parse::<usize>().is_err() {
-                    return Err(format!("{} is a list: index it by number", walked.join(".")));
+                    return Err(format!(
+                        "{} is a list: index it by number",
+                        walked.join(".")
+                    ));
                 }
-                match items.get(key.parse::<usize>().unwrap_or(0)).or(items.first()) {
+                match items
+                    .get(key.parse::<usize>().unwrap_or(0))
+                    .or(items.first())
+                {
                     Some(v) => v,
                     None => return Ok(()),
                 }
@@ -97,9 +103,18 @@ mod tests {
             "odometry_error": {"position_m": 0.1},
             "mission": {"braking": [], "goals": [{"final_error_m": 0.02}]}
         });
-        assert_eq!(names_something(&report, "odometry_error.position_m"), Ok(()));
-        assert_eq!(names_something(&report, "mission.braking.3.braking_m"), Ok(()));
-        assert_eq!(names_something(&report, "mission.goals.1.final_error_m"), Ok(()));
+        assert_eq!(
+            names_something(&report, "odometry_error.position_m"),
+            Ok(())
+        );
+        assert_eq!(
+            names_something(&report, "mission.braking.3.braking_m"),
+            Ok(())
+        );
+        assert_eq!(
+            names_something(&report, "mission.goals.1.final_error_m"),
+            Ok(())
+        );
         assert!(names_something(&report, "mission.goals.0.nothing").is_err());
         assert!(names_something(&report, "odometry_eror.position_m").is_err());
         assert!(names_something(&report, "mission").is_err());

@@ -208,8 +208,12 @@ impl Sweep {
             .iter()
             .try_fold(1usize, |n, a: &Axis| n.checked_mul(a.values.len()))
             .unwrap_or(usize::MAX);
-        bounds::check(Source::Sweep, &[("runs".into(), Leaf::Int(runs as i128))], &[])
-            .map_err(|v| v.in_file(path))?;
+        bounds::check(
+            Source::Sweep,
+            &[("runs".into(), Leaf::Int(runs as i128))],
+            &[],
+        )
+        .map_err(|v| v.in_file(path))?;
         let figures = file
             .figures
             .into_iter()

@@ -78,12 +78,12 @@ pub fn run(
         .into_iter()
         .filter(|p| shard.owns(p.index))
         .collect();
-    crate::bounds::check_flag("--jobs", jobs as f64, &[("runs", points.len().max(1) as f64)])?;
-    let done = prepare(sweep, out, &manifest, existing)?;
-    let runs_path = out.join("runs.csv");
-    let timing_path = out.join("timing.csv");
-    manifest.write(out)?;
-    write_runs(out, &manifest, &done)?;
+    crate::bounds::check_flag(
+        "--jobs",
+        jobs as f64,
+        &[("runs", points.len().max(1) as f64)],
+    )?;
+    let done = kept_runs(sweep, out, &manifest, existing)?;
     let todo: Vec<RunPoint> = points
         .into_iter()
         .filter(|p| !done.iter().any(|r| r.run == p.index))
@@ -107,6 +107,15 @@ pub fn run(
     if let Some(first) = scenarios.first() {
         super::metrics::check(sweep, first)?;
     }
+    // Only now, with everything checked, touch the folder.
+    if existing == Existing::Replace {
+        remove_outputs(out)?;
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let runs_path = out.join("runs.csv");
+    let timing_path = out.join("timing.csv");
+    manifest.write(out)?;
+    write_runs(out, &manifest, &done)?;
     let append = |path: &Path| {
         OpenOptions::new()
             .append(true)
@@ -146,7 +155,10 @@ pub fn run(
                     Err(e) => (serde_json::Value::Null, format!("error: {e}")),
                 };
                 let collect = |names: &[String]| -> Vec<f64> {
-                    names.iter().map(|m| super::metrics::value(&json, m)).collect()
+                    names
+                        .iter()
+                        .map(|m| super::metrics::value(&json, m))
+                        .collect()
                 };
                 let row = Row {
                     run: point.index,
@@ -213,34 +225,36 @@ fn one_run(scenario: &crate::scenario::Scenario) -> Result<crate::scenario::repo
     )
 }
 
-/// Makes `out` ready for `sweep` as `existing` says; returns the runs kept.
-fn prepare(sweep: &Sweep, out: &Path, manifest: &Manifest, existing: Existing) -> Result<Vec<Row>> {
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let occupied = std::fs::read_dir(out)
-        .map_err(|e| Error::io(out, e))?
-        .next()
-        .is_some();
+/// Removes the files an earlier sweep wrote into `out`.
+fn remove_outputs(out: &Path) -> Result<()> {
+    let figures = Manifest::read(out)
+        .map(|m| crate::viz::sweep_figure::file_names(&m))
+        .unwrap_or_default();
+    for name in OUTPUTS.iter().map(|s| s.to_string()).chain(figures) {
+        let path = out.join(name);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&path, e)),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// The runs of `out` that `existing` keeps, read and checked without
+/// writing anything.
+fn kept_runs(
+    sweep: &Sweep,
+    out: &Path,
+    manifest: &Manifest,
+    existing: Existing,
+) -> Result<Vec<Row>> {
+    let occupied = std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some());
     match existing {
         Existing::Refuse if occupied => Err(Error::Request(format!(
             "{}: the folder is not empty; --resume finishes the sweep there, --force replaces its files",
             out.display()
         ))),
-        Existing::Refuse => Ok(Vec::new()),
-        Existing::Replace => {
-            let figures = Manifest::read(out)
-                .map(|m| crate::viz::sweep_figure::file_names(&m))
-                .unwrap_or_default();
-            for name in OUTPUTS.iter().map(|s| s.to_string()).chain(figures) {
-                let path = out.join(name);
-                match std::fs::remove_file(&path) {
-                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                        return Err(Error::io(&path, e));
-                    }
-                    _ => {}
-                }
-            }
-            Ok(Vec::new())
-        }
+        Existing::Refuse | Existing::Replace => Ok(Vec::new()),
         Existing::Resume => {
             if out.join("sweep.json").exists() && !Manifest::read(out)?.same_columns(manifest) {
                 return Err(Error::invalid(
@@ -256,10 +270,7 @@ fn prepare(sweep: &Sweep, out: &Path, manifest: &Manifest, existing: Existing) -
                     .get(row.run)
                     .map(|p| p.values.iter().map(value_text).collect::<Vec<_>>());
                 if expected.as_ref() != Some(&row.values) {
-                    let now = expected.map_or_else(
-                        || "no such run".to_string(),
-                        |v| v.join(", "),
-                    );
+                    let now = expected.map_or_else(|| "no such run".to_string(), |v| v.join(", "));
                     return Err(Error::invalid(
                         &out.join("runs.csv"),
                         format!("line {line}"),

@@ -1,0 +1,155 @@
+//! The fuzz harness (`tests/fuzzing/`) and its corpus. `cargo test` replays
+//! the corpus: every input that ever crashed, hung or wrote NaN, kept with
+//! its command (`args`, one argument a line, `{root}` for the repository),
+//! the exit code it must give now (`expect`) and the outputs to scan for
+//! NaN and inf (`outputs`, optional). The harness itself runs
+//! for a time budget, from `.ci/run`:
+//!
+//! ```sh
+//! NAVTWIN_FUZZ_SECONDS=150 NAVTWIN_FUZZ_SEED=1 cargo test --release --test fuzz -- --ignored --nocapture
+//! ```
+//!
+//! A failing case is kept under `target/tmp/fuzz/failures/` with its inputs,
+//! `args` and the binary's stderr, ready to minimise into the corpus.
+
+mod fuzzing;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use fuzzing::targets::{self, TARGETS};
+use fuzzing::{Outcome, execute, mutate};
+
+/// How long one case may run before it counts as a hang.
+const CASE_LIMIT: Duration = Duration::from_secs(30);
+
+fn env_number(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// Copies every file of `from` into `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("folder");
+    for entry in std::fs::read_dir(from).expect("read folder").flatten() {
+        let path = entry.path();
+        if path.is_file() {
+            std::fs::copy(&path, to.join(entry.file_name())).expect("copy");
+        }
+    }
+}
+
+#[test]
+#[ignore = "runs for NAVTWIN_FUZZ_SECONDS; CI runs it from .ci/run"]
+fn fuzz_every_file_type_for_a_time_budget() {
+    let budget = Duration::from_secs(env_number("NAVTWIN_FUZZ_SECONDS", 60));
+    let seed = env_number("NAVTWIN_FUZZ_SEED", 1);
+    let work = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz");
+    let _ = std::fs::remove_dir_all(&work);
+    std::fs::create_dir_all(&work).expect("work folder");
+    let bases = targets::bases(&work);
+    let started = Instant::now();
+    let mut counts: BTreeMap<&str, BTreeMap<String, usize>> = BTreeMap::new();
+    let mut failures: Vec<(usize, &str, Outcome)> = Vec::new();
+    let mut case = 0usize;
+    while started.elapsed() < budget {
+        let (name, build) = TARGETS[case % TARGETS.len()];
+        let mut rng = mutate::stream(seed.wrapping_mul(1_000_003).wrapping_add(case as u64));
+        let dir = work.join(format!("case-{case}"));
+        std::fs::create_dir_all(&dir).expect("case folder");
+        let built = build(&mut rng, &bases, &dir);
+        std::fs::write(dir.join("args"), built.args.join("\n")).expect("args");
+        let outputs: Vec<PathBuf> = built.outputs.iter().map(|o| dir.join(o)).collect();
+        let outcome = execute(&dir, &built.args, &outputs, CASE_LIMIT);
+        let class = match &outcome {
+            Outcome::Clean(code) => format!("exit {code}"),
+            other => other.failure().unwrap_or("?").to_string(),
+        };
+        *counts.entry(name).or_default().entry(class).or_default() += 1;
+        if outcome.failure().is_some() {
+            copy_dir(&dir, &work.join("failures").join(format!("case-{case}")));
+            failures.push((case, name, outcome));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        case += 1;
+    }
+    let classes = [
+        "exit 0",
+        "exit 1",
+        "exit 2",
+        "panic",
+        "abort",
+        "hang",
+        "exit code",
+        "NaN/inf written",
+    ];
+    println!(
+        "fuzz: seed {seed}, {case} inputs in {:.0} s",
+        started.elapsed().as_secs_f64()
+    );
+    println!("| target | inputs | {} |", classes.join(" | "));
+    println!("|---|---|{}", "---|".repeat(classes.len()));
+    for (name, by_class) in &counts {
+        let total: usize = by_class.values().sum();
+        let cells: Vec<String> = classes
+            .iter()
+            .map(|c| by_class.get(*c).copied().unwrap_or(0).to_string())
+            .collect();
+        println!("| {name} | {total} | {} |", cells.join(" | "));
+    }
+    for (case, name, outcome) in &failures {
+        println!("FAILED case {case} ({name}): {outcome:?}");
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failing inputs, kept in {}",
+        failures.len(),
+        work.join("failures").display()
+    );
+}
+
+#[test]
+fn every_input_of_the_corpus_is_answered_cleanly() {
+    let corpus = targets::root().join("tests/fuzz_corpus");
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(&corpus)
+        .expect("tests/fuzz_corpus")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_dir())
+        .collect();
+    entries.sort();
+    assert!(!entries.is_empty(), "the corpus is empty");
+    let work = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-corpus");
+    let _ = std::fs::remove_dir_all(&work);
+    for entry in entries {
+        let name = entry
+            .file_name()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
+        let dir = work.join(&name);
+        copy_dir(&entry, &dir);
+        let read = |file: &str| std::fs::read_to_string(entry.join(file)).expect(file);
+        let root = targets::root().display().to_string();
+        let args: Vec<String> = read("args")
+            .lines()
+            .map(|l| l.replace("{root}", &root))
+            .collect();
+        let expected: i32 = read("expect").trim().parse().expect("an exit code");
+        let outputs: Vec<PathBuf> = std::fs::read_to_string(entry.join("outputs"))
+            .unwrap_or_default()
+            .lines()
+            .map(|o| dir.join(o))
+            .collect();
+        let outcome = execute(&dir, &args, &outputs, Duration::from_secs(60));
+        let stderr = std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default();
+        assert_eq!(
+            outcome,
+            Outcome::Clean(expected),
+            "corpus entry {name}: {args:?}\n{stderr}"
+        );
+    }
+}

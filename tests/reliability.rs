@@ -1,0 +1,502 @@
+//! One regression test per class of the reliability pass (issue 17): each
+//! input that once panicked, aborted, hung, wrote NaN or was silently wrong
+//! now gets a named error and exit 2 (or the right result), leaves nothing
+//! half-written, and says which file and field.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh folder for one test.
+fn folder(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("reliability")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("folder");
+    dir
+}
+
+fn navtwin(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("navtwin runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Asserts exit 2 with every one of `words` in the message.
+fn refused(out: &Output, words: &[&str]) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for w in words {
+        assert!(err.contains(w), "{w:?} not in: {err}");
+    }
+}
+
+/// Sets `a.b.c = value` in a TOML table.
+fn set(table: &mut toml::Table, path: &str, value: toml::Value) {
+    let mut parts: Vec<&str> = path.split('.').collect();
+    let last = parts.pop().expect("a key");
+    let mut at = table;
+    for p in parts {
+        at = at
+            .entry(p)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .expect("a table");
+    }
+    at.insert(last.into(), value);
+}
+
+/// A shipped scenario with absolute paths and `duration` seconds.
+fn scenario(name: &str, duration: f64) -> toml::Table {
+    let dir = root().join("scenarios");
+    let mut t: toml::Table = std::fs::read_to_string(dir.join(name))
+        .expect("scenario")
+        .parse()
+        .expect("toml");
+    for key in ["world", "robot"] {
+        let abs = dir
+            .join(t[key].as_str().expect("path"))
+            .canonicalize()
+            .expect("file");
+        t.insert(key.into(), abs.display().to_string().into());
+    }
+    t.insert("duration".into(), duration.into());
+    t
+}
+
+fn write(dir: &Path, name: &str, table: &toml::Table) -> String {
+    std::fs::write(dir.join(name), toml::to_string(table).expect("toml")).expect("write");
+    name.to_string()
+}
+
+/// Runs `base` with one field set, expecting a refusal naming `field`.
+fn run_refused(test: &str, base: &str, path: &str, value: toml::Value, field: &str) {
+    let dir = folder(test);
+    let mut s = scenario(base, 2.0);
+    set(&mut s, path, value);
+    let file = write(&dir, "s.toml", &s);
+    refused(&navtwin(&dir, &["run", &file]), &["s.toml", field]);
+}
+
+#[test]
+fn follower_gains_that_once_panicked_or_drove_backwards_are_refused() {
+    let amcl = "station_to_table_amcl.toml";
+    for (i, v) in [0.0, -1.0, f64::NAN].into_iter().enumerate() {
+        run_refused(
+            &format!("max_angular{i}"),
+            amcl,
+            "follower.rotate_then_drive.max_angular",
+            v.into(),
+            "[follower.rotate_then_drive] max_angular",
+        );
+    }
+    run_refused(
+        "speed",
+        amcl,
+        "follower.rotate_then_drive.speed",
+        (-0.1).into(),
+        "[follower.rotate_then_drive] speed",
+    );
+    run_refused(
+        "heading_gain",
+        amcl,
+        "follower.rotate_then_drive.heading_gain",
+        f64::INFINITY.into(),
+        "heading_gain",
+    );
+}
+
+#[test]
+fn values_that_once_aborted_or_hung_are_refused_at_load() {
+    let k = "station_to_kitchen.toml";
+    run_refused(
+        "beams_float",
+        k,
+        "sensors.lidar.beams",
+        1e12.into(),
+        "[sensors.lidar] beams",
+    );
+    run_refused(
+        "beams",
+        k,
+        "sensors.lidar.beams",
+        1_000_000_000_000i64.into(),
+        "[sensors.lidar] beams",
+    );
+    run_refused("rate", k, "physics.rate", 1e9.into(), "[physics] rate");
+    run_refused("duration", k, "duration", 1e308.into(), "duration");
+    run_refused(
+        "lidar_rate",
+        k,
+        "sensors.lidar.rate",
+        600.0.into(),
+        "physics.rate",
+    );
+    let survey = "survey_lawnmower.toml";
+    run_refused(
+        "lanes",
+        survey,
+        "survey.lane_spacing",
+        1e-6.into(),
+        "[survey] lane_spacing",
+    );
+    let mapped = "survey_then_visit_strongest_field.toml";
+    run_refused(
+        "solve",
+        mapped,
+        "mapping.solve_every",
+        1e-9.into(),
+        "[mapping] solve_every",
+    );
+    run_refused(
+        "basis",
+        mapped,
+        "mapping.basis",
+        100_000.into(),
+        "[mapping] basis",
+    );
+}
+
+#[test]
+fn sensor_values_that_once_wrote_nan_are_refused() {
+    let k = "station_to_kitchen.toml";
+    run_refused(
+        "gyro",
+        k,
+        "sensors.imu.gyro_resolution",
+        0.0.into(),
+        "[sensors.imu] gyro_resolution",
+    );
+    let gain = toml::Value::Array(vec![1e308.into(), 1.0.into(), 1.0.into()]);
+    run_refused("gain", k, "sensors.magnetometer.gain", gain, "gain[0]");
+}
+
+#[test]
+fn command_line_flags_are_bounded() {
+    let dir = folder("flags");
+    let world = root().join("worlds/apartment.toml").display().to_string();
+    let robot = root()
+        .join("robots/turtlebot3_waffle_pi.urdf")
+        .display()
+        .to_string();
+    let plan = navtwin(
+        &dir,
+        &[
+            "plan",
+            "--world",
+            &world,
+            "--robot",
+            &robot,
+            "--from",
+            "station",
+            "--to",
+            "bed",
+            "--inflation",
+            "100",
+        ],
+    );
+    refused(&plan, &["--inflation", "world.half_size"]);
+    std::fs::write(
+        dir.join("r.csv"),
+        "x,y,heading,bx,by,bz\n0,0,0,1,2,3\n0.1,0,0,1,2,3\n0.2,0,0,1,2,3\n0.3,0,0,1,2,3\n0.4,0,0,1,2,3\n",
+    )
+    .expect("readings");
+    let basis = navtwin(
+        &dir,
+        &[
+            "magmap",
+            "r.csv",
+            "--model",
+            "reduced-rank",
+            "--basis",
+            "100000",
+            "--at",
+            "r.csv",
+        ],
+    );
+    refused(&basis, &["--basis"]);
+    let mut s = scenario("station_to_kitchen.toml", 1.0);
+    s.insert("seed".into(), 1.into());
+    write(&dir, "base.toml", &s);
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "scenario = \"base.toml\"\nmetrics = [\"distance_m\"]\n[[axes]]\npath = \"seed\"\nvalues = [1, 2]\n",
+    )
+    .expect("sweep");
+    let jobs = navtwin(
+        &dir,
+        &["sweep", "sweep.toml", "--out", "out", "--jobs", "100000"],
+    );
+    refused(&jobs, &["--jobs", "runs"]);
+    assert!(
+        !dir.join("out").exists(),
+        "nothing written before the checks"
+    );
+}
+
+#[test]
+fn implausible_readings_name_the_file_line_and_column() {
+    let dir = folder("readings");
+    std::fs::write(
+        dir.join("r.csv"),
+        "x,y,heading,bx,by,bz\n0,0,0,1,2,3\n0.1,0,0,1,2,1e308\n",
+    )
+    .expect("readings");
+    let out = navtwin(
+        &dir,
+        &[
+            "magmap",
+            "r.csv",
+            "--model",
+            "reduced-rank",
+            "--at",
+            "r.csv",
+        ],
+    );
+    refused(&out, &["r.csv", "line 3, column bz", "1000 µT"]);
+    std::fs::write(
+        dir.join("far.csv"),
+        "x,y,heading,bx,by,bz\n0,0,0,1,2,3\n50,0,0,1,2,3\n",
+    )
+    .expect("readings");
+    let world = root().join("worlds/apartment.toml").display().to_string();
+    let robot = root()
+        .join("robots/turtlebot3_waffle_pi.urdf")
+        .display()
+        .to_string();
+    let far = navtwin(
+        &dir,
+        &[
+            "magmap",
+            "far.csv",
+            "--world",
+            &world,
+            "--robot",
+            &robot,
+            "--model",
+            "reduced-rank",
+        ],
+    );
+    refused(&far, &["far.csv", "line 3, column x", "outside the world"]);
+}
+
+#[test]
+fn a_urdf_inertia_of_nan_is_refused() {
+    let dir = folder("urdf");
+    let urdf =
+        std::fs::read_to_string(root().join("robots/turtlebot3_waffle_pi.urdf")).expect("urdf");
+    let at = urdf.find("izz=\"").expect("an izz") + 5;
+    let end = at + urdf[at..].find('"').expect("quote");
+    let mut bad = urdf.clone();
+    bad.replace_range(at..end, "nan");
+    std::fs::write(dir.join("r.urdf"), bad).expect("urdf");
+    std::fs::copy(
+        root().join("robots/turtlebot3_waffle_pi.toml"),
+        dir.join("r.toml"),
+    )
+    .expect("toml");
+    refused(&navtwin(&dir, &["robot", "r.urdf"]), &["r.urdf", "izz"]);
+}
+
+#[test]
+fn start_poses_and_goals_in_walls_are_refused_before_the_run() {
+    let dir = folder("places");
+    // The station's point is free; 0.12 m to its right, the footprint's
+    // corner is in the wall below it.
+    let mut s = scenario("station_to_table_amcl.toml", 2.0);
+    let world = navtwin::world::World::load(&root().join("worlds/apartment.toml")).expect("world");
+    let robot = navtwin::robot::RobotModel::load(&root().join("robots/turtlebot3_waffle_pi.urdf"))
+        .expect("robot");
+    let reach = robot.footprint.circumscribed_radius();
+    let wall_y = world.bounds.min_y + 0.1;
+    let start = toml::Table::from_iter([
+        ("x".to_string(), toml::Value::from(1.0)),
+        ("y".to_string(), toml::Value::from(wall_y + 0.5 * reach)),
+        ("yaw".to_string(), toml::Value::from(0.0)),
+    ]);
+    assert!(
+        world.is_free(1.0, wall_y + 0.5 * reach),
+        "the point itself is free"
+    );
+    s.insert("start".into(), start.into());
+    let file = write(&dir, "s.toml", &s);
+    refused(&navtwin(&dir, &["run", &file]), &["start", "footprint"]);
+    let mut g = scenario("station_to_table_amcl.toml", 2.0);
+    let goal: toml::Table =
+        toml::from_str(&format!("to = \"0,{}\"", world.bounds.min_y + 0.05)).expect("goal");
+    g.insert("goals".into(), toml::Value::Array(vec![goal.into()]));
+    g.remove("expect");
+    let file = write(&dir, "g.toml", &g);
+    refused(
+        &navtwin(&dir, &["run", &file]),
+        &["goals[0].to", "no path can end there"],
+    );
+}
+
+#[test]
+fn an_output_naming_an_input_is_refused_and_the_input_kept() {
+    let dir = folder("overwrite");
+    let s = scenario("station_to_kitchen.toml", 1.0);
+    let file = write(&dir, "s.toml", &s);
+    let before = std::fs::read(dir.join(&file)).expect("read");
+    refused(
+        &navtwin(&dir, &["run", &file, "--report", "./s.toml"]),
+        &["s.toml", "input"],
+    );
+    assert_eq!(std::fs::read(dir.join(&file)).expect("read"), before);
+}
+
+#[test]
+fn a_full_disk_names_the_file_and_the_cause() {
+    let dir = folder("full");
+    let s = scenario("station_to_kitchen.toml", 1.0);
+    let file = write(&dir, "s.toml", &s);
+    std::os::unix::fs::symlink("/dev/full", dir.join("report.json.partial")).expect("symlink");
+    let out = navtwin(&dir, &["run", &file, "--report", "report.json"]);
+    refused(&out, &["report.json", "No space left on device"]);
+    assert!(!dir.join("report.json").exists());
+}
+
+#[test]
+fn sigint_ends_a_run_with_130_and_leaves_no_partial_files() {
+    let dir = folder("sigint");
+    let s = scenario("station_to_table_amcl.toml", 600.0);
+    let file = write(&dir, "s.toml", &s);
+    let child = Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .args(["run", &file, "--log", "log", "--report", "report.json"])
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Wait for the run to be under way: its log files exist.
+    let started = std::time::Instant::now();
+    while !dir.join("log/odom.csv.partial").exists() {
+        assert!(started.elapsed().as_secs() < 30, "the run did not start");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    let left: Vec<String> = std::fs::read_dir(dir.join("log"))
+        .expect("log")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    assert!(!dir.join("report.json").exists());
+}
+
+/// A two-run sweep of a 1 s scenario whose axis values are free text.
+fn text_sweep(dir: &Path, names: &[&str]) {
+    let s = scenario("station_to_kitchen.toml", 1.0);
+    write(dir, "base.toml", &s);
+    let values: Vec<toml::Value> = names.iter().map(|n| toml::Value::from(*n)).collect();
+    let mut sweep = toml::Table::new();
+    sweep.insert("scenario".into(), "base.toml".into());
+    sweep.insert(
+        "metrics".into(),
+        toml::Value::Array(vec!["distance_m".into()]),
+    );
+    let mut axis = toml::Table::new();
+    axis.insert("path".into(), "name".into());
+    axis.insert("values".into(), toml::Value::Array(values));
+    sweep.insert("axes".into(), toml::Value::Array(vec![axis.into()]));
+    write(dir, "sweep.toml", &sweep);
+}
+
+#[test]
+fn sweep_text_values_with_commas_and_newlines_survive_csv_merge_and_resume() {
+    let dir = folder("sweep_csv");
+    text_sweep(&dir, &["a,b", "say \"hi\"\nthere"]);
+    let ran = navtwin(&dir, &["sweep", "sweep.toml", "--out", "out"]);
+    assert_eq!(ran.status.code(), Some(0), "{}", stderr(&ran));
+    let merged = navtwin(&dir, &["sweep", "merge", "out", "--out", "merged"]);
+    assert!(
+        String::from_utf8_lossy(&merged.stdout).contains("merged 2 runs"),
+        "{}",
+        stderr(&merged)
+    );
+    let runs = std::fs::read_to_string(dir.join("out/runs.csv")).expect("runs");
+    assert_eq!(
+        runs,
+        std::fs::read_to_string(dir.join("merged/runs.csv")).expect("merged")
+    );
+    let resumed = navtwin(&dir, &["sweep", "sweep.toml", "--resume", "--out", "out"]);
+    assert!(
+        String::from_utf8_lossy(&resumed.stdout).contains("2 kept from before"),
+        "{}",
+        stderr(&resumed)
+    );
+    // A row that does not parse is an error naming its line, not a lost run.
+    let broken = runs.replacen("pass\n", "pass\n1,2,3,4,5\n", 1);
+    std::fs::write(dir.join("out/runs.csv"), broken).expect("write");
+    let refused_merge = navtwin(&dir, &["sweep", "merge", "out", "--out", "merged2"]);
+    refused(&refused_merge, &["runs.csv", "line"]);
+}
+
+#[test]
+fn a_changed_sweep_and_an_old_folder_are_refused_unless_forced() {
+    let dir = folder("sweep_folder");
+    text_sweep(&dir, &["one", "two"]);
+    let first = navtwin(&dir, &["sweep", "sweep.toml", "--out", "out"]);
+    assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
+    refused(
+        &navtwin(&dir, &["sweep", "sweep.toml", "--out", "out"]),
+        &["not empty", "--force"],
+    );
+    text_sweep(&dir, &["one", "three"]);
+    refused(
+        &navtwin(&dir, &["sweep", "sweep.toml", "--resume", "--out", "out"]),
+        &["runs.csv", "two", "three", "changed"],
+    );
+    let forced = navtwin(&dir, &["sweep", "sweep.toml", "--force", "--out", "out"]);
+    assert_eq!(forced.status.code(), Some(0), "{}", stderr(&forced));
+    let runs = std::fs::read_to_string(dir.join("out/runs.csv")).expect("runs");
+    assert!(runs.contains("three") && !runs.contains("two"), "{runs}");
+}
+
+#[test]
+fn sweep_points_and_metrics_are_checked_before_the_first_run() {
+    let dir = folder("sweep_points");
+    let s = scenario("station_to_table_amcl.toml", 1.0);
+    write(&dir, "base.toml", &s);
+    let sweep = |body: &str| {
+        std::fs::write(
+            dir.join("sweep.toml"),
+            format!("scenario = \"base.toml\"\n{body}"),
+        )
+        .expect("sweep");
+        navtwin(&dir, &["sweep", "sweep.toml", "--out", "out"])
+    };
+    let late_bad_point = sweep(
+        "metrics = [\"distance_m\"]\n[[axes]]\npath = \"follower.rotate_then_drive.max_angular\"\nvalues = [1.0, 0.0]\n",
+    );
+    refused(&late_bad_point, &["sweep run 1", "max_angular"]);
+    let tiny_step = sweep(
+        "metrics = [\"distance_m\"]\n[[axes]]\npath = \"seed\"\nrange = { from = 1, to = 2, step = 1e-300 }\n",
+    );
+    refused(&tiny_step, &["axes[0].range", "values"]);
+    let misspelt = sweep(
+        "metrics = [\"odometry_eror.position_m\"]\n[[axes]]\npath = \"seed\"\nvalues = [1]\n",
+    );
+    refused(&misspelt, &["metrics", "odometry_eror", "names nothing"]);
+    assert!(
+        !dir.join("out").exists(),
+        "nothing written before the checks"
+    );
+}
