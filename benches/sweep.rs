@@ -65,7 +65,8 @@ fn throughput(c: &mut Criterion) {
         group.bench_function(format!("{RUNS}_runs_jobs_{jobs}_library"), |b| {
             b.iter(|| {
                 let _ = std::fs::remove_dir_all(&out);
-                let outcome = run::run(&sweep, &out, jobs, Shard::ALL, false).expect("sweep runs");
+                let outcome = run::run(&sweep, &out, jobs, Shard::ALL, run::Existing::Refuse)
+                    .expect("sweep runs");
                 assert_eq!(outcome.ran as u64, RUNS);
             })
         });

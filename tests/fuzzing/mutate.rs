@@ -60,7 +60,7 @@ fn pick<'a, T>(rng: &mut Stream, items: &'a [T]) -> &'a T {
 
 /// One of `items`, at random.
 pub fn pick_str<'a>(rng: &mut Stream, items: &[&'a str]) -> &'a str {
-    *pick(rng, items)
+    pick::<&str>(rng, items)
 }
 
 /// A random value of another kind, or an extreme of the same kind.

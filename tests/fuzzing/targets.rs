@@ -79,8 +79,11 @@ const SCENARIOS: [&str; 6] = [
     "station_to_table_pure_pursuit.toml",
 ];
 
-/// The targets, by name: each builds one case into `dir`.
-pub const TARGETS: [(&str, fn(&mut Stream, &Bases, &Path) -> Case); 10] = [
+/// A target's case builder: the case's inputs go into the folder given.
+pub type Build = fn(&mut Stream, &Bases, &Path) -> Case;
+
+/// The targets, by name.
+pub const TARGETS: [(&str, Build); 10] = [
     ("run scenario", run_scenario),
     ("run world", run_world),
     ("plan world", plan_world),
