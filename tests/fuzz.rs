@@ -1,6 +1,7 @@
 //! The fuzz harness (`tests/fuzzing/`) and its corpus. `cargo test` replays
 //! the corpus: every input that ever crashed, hung or wrote NaN, kept with
-//! its command (`args`, one argument a line, `{root}` for the repository),
+//! its command (`args`, one argument a line; `{root}` there and in the
+//! inputs stands for the repository),
 //! the exit code it must give now (`expect`) and the outputs to scan for
 //! NaN and inf (`outputs`, optional). The harness itself runs
 //! for a time budget, from `.ci/run`:
@@ -132,8 +133,13 @@ fn every_input_of_the_corpus_is_answered_cleanly() {
             .into_owned();
         let dir = work.join(&name);
         copy_dir(&entry, &dir);
-        let read = |file: &str| std::fs::read_to_string(entry.join(file)).expect(file);
         let root = targets::root().display().to_string();
+        for file in std::fs::read_dir(&dir).expect("copied").flatten() {
+            if let Ok(text) = std::fs::read_to_string(file.path()) {
+                std::fs::write(file.path(), text.replace("{root}", &root)).expect("write");
+            }
+        }
+        let read = |file: &str| std::fs::read_to_string(entry.join(file)).expect(file);
         let args: Vec<String> = read("args")
             .lines()
             .map(|l| l.replace("{root}", &root))

@@ -223,6 +223,6 @@ pub const BOUNDS: &[Bound] = &[
     b(Flag, "--resolution", "m", incl(0.005), incl(1.0), "a grid cell"),
     b(Flag, "--inflation", "m", incl(0.0), field("world.half_size"), "at most half the world's size"),
     b(Flag, "--margin", "m", incl(0.0), field("world.half_size"), "at most half the world's size"),
-    b(Flag, "--pairs", "", incl(1.0), incl(1_000_000.0), "planner pairs"),
+    b(Flag, "--pairs", "", incl(1.0), incl(5_000.0), "planner pairs: 200 take 0.7 s"),
     b(Flag, "--repeats", "", incl(1.0), incl(10_000.0), "searches a planner"),
 ];

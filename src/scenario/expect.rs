@@ -41,7 +41,10 @@ pub fn evaluate(
                 !g.reached
                     || tolerance.is_some_and(|t| g.final_error_m.is_nan() || g.final_error_m > t)
             })
-            .map(|g| format!("{} (off by {:.3} m)", g.to, g.final_error_m))
+            .map(|g| match g.final_error_m {
+                e if e.is_finite() => format!("{} (off by {e:.3} m)", g.to),
+                _ => format!("{} (never started)", g.to),
+            })
             .collect();
         let passed = missed.is_empty() && !goals.is_empty();
         let detail = if passed {
@@ -56,12 +59,15 @@ pub fn evaluate(
     if let Some(limit) = expect.max_time_s {
         let last = goals
             .iter()
-            .map(|g| g.time_s.unwrap_or(f64::INFINITY))
-            .fold(0.0, f64::max);
+            .map(|g| g.time_s)
+            .try_fold(0.0, |latest: f64, t| t.map(|t| latest.max(t)));
         out.push(check(
             "max_time_s",
-            last <= limit,
-            format!("last goal at {last:.2} s, limit {limit} s"),
+            last.is_some_and(|t| t <= limit),
+            match last {
+                Some(t) => format!("last goal at {t:.2} s, limit {limit} s"),
+                None => format!("a goal was never reached, limit {limit} s"),
+            },
         ));
     }
     if expect.no_collision == Some(true) {

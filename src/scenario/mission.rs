@@ -28,7 +28,8 @@ use crate::world::World;
 pub struct GoalResult {
     /// As written.
     pub to: String,
-    /// Where that is, m.
+    /// Where that is, m (null for a goal never started).
+    #[serde(serialize_with = "super::report::unknown_as_null")]
     pub point: (f64, f64),
     /// Whether the navigator arrived there.
     pub reached: bool,
@@ -38,7 +39,9 @@ pub struct GoalResult {
     pub planned_length_m: Option<f64>,
     /// Distance truly driven for this goal, m.
     pub driven_m: f64,
-    /// True distance from the goal at arrival (or at the end), m.
+    /// True distance from the goal at arrival (or at the end), m (null for
+    /// a goal never started).
+    #[serde(serialize_with = "super::report::unknown_as_null")]
     pub final_error_m: f64,
     /// For a field goal: how good the chosen point truly is (evaluation only).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -203,3 +203,18 @@ impl Report {
         head + &goals
     }
 }
+
+/// Serialises numbers a report does not know (NaN, as for a goal never
+/// started) as null, so no NaN reaches the file and the NaN guard of
+/// [`Report::write`] still catches every other.
+pub fn unknown_as_null<T, S>(value: &T, serializer: S) -> std::result::Result<S::Ok, S::Error>
+where
+    T: Serialize,
+    S: serde::Serializer,
+{
+    if crate::bounds::leaves::first_non_finite(value).is_some() {
+        serializer.serialize_none()
+    } else {
+        value.serialize(serializer)
+    }
+}

@@ -93,10 +93,19 @@ pub fn run(
         .iter()
         .map(|p| sweep.scenario_for(p))
         .collect::<Result<Vec<_>>>()?;
+    let mut worlds = std::collections::HashMap::new();
+    let mut robots = std::collections::HashMap::new();
     for (point, scenario) in todo.iter().zip(&scenarios) {
-        let world = crate::world::World::load(&scenario.world)?;
-        let robot = crate::robot::RobotModel::load(&scenario.robot)?;
-        crate::scenario::preflight::check(scenario, &world, &robot).map_err(|e| {
+        if !worlds.contains_key(&scenario.world) {
+            let world = crate::world::World::load(&scenario.world)?;
+            worlds.insert(scenario.world.clone(), world);
+        }
+        if !robots.contains_key(&scenario.robot) {
+            let robot = crate::robot::RobotModel::load(&scenario.robot)?;
+            robots.insert(scenario.robot.clone(), robot);
+        }
+        let (world, robot) = (&worlds[&scenario.world], &robots[&scenario.robot]);
+        crate::scenario::preflight::check(scenario, world, robot).map_err(|e| {
             Error::Request(format!(
                 "sweep run {} ({}): {e}",
                 point.index,

@@ -33,8 +33,10 @@ const EXTREME_FLOATS: [f64; 14] = [
     0.5,
 ];
 
-/// Integers at the edges.
-const EXTREME_INTS: [i64; 8] = [0, -1, 1, 2, i64::MAX, i64::MIN, 1_000_000_000, 100_000];
+/// Integers at the edges. (None is large and legal in a count that costs
+/// time, such as a sweep's range: the harness looks for bad handling, and
+/// a legal hour-long sweep would read as a hang.)
+const EXTREME_INTS: [i64; 8] = [0, -1, 1, 2, i64::MAX, i64::MIN, 1_000_000_000, 4097];
 
 /// Cell texts for CSV files.
 const EXTREME_CELLS: [&str; 14] = [
@@ -67,11 +69,12 @@ pub fn pick_str<'a>(rng: &mut Stream, items: &[&'a str]) -> &'a str {
 fn replacement(rng: &mut Stream, old: &toml::Value) -> toml::Value {
     use toml::Value;
     match rng.random_range(0..10) {
-        0..=3 => Value::Float(*pick(rng, &EXTREME_FLOATS)),
-        4 | 5 => Value::Integer(*pick(rng, &EXTREME_INTS)),
-        6 => match old {
-            Value::Float(v) => Value::Float(v * pick(rng, &[10.0, 0.1, -1.0, 1000.0])),
-            Value::Integer(v) => Value::Integer(v.saturating_mul(*pick(rng, &[10, -1, 0]))),
+        0..=2 => Value::Float(*pick(rng, &EXTREME_FLOATS)),
+        3 => Value::Integer(*pick(rng, &EXTREME_INTS)),
+        4..=6 => match old {
+            // Gentle scalings reach past the checks into the run itself.
+            Value::Float(v) => Value::Float(v * pick(rng, &[2.0, 0.5, 10.0, 0.1, -1.0])),
+            Value::Integer(v) => Value::Integer(v.saturating_mul(*pick(rng, &[2, 10, -1, 0]))),
             _ => {
                 Value::String(pick(rng, &["", "x", "a,b\nc\"d", "robot", "../nowhere"]).to_string())
             }
@@ -136,7 +139,12 @@ pub fn toml_text(rng: &mut Stream, text: &str) -> String {
         return bytes_text(rng, text);
     };
     let mut root = toml::Value::Table(table);
-    for _ in 0..rng.random_range(1..=3) {
+    let edits = if chance(rng, 0.6) {
+        1
+    } else {
+        rng.random_range(2..=3)
+    };
+    for _ in 0..edits {
         let mut paths = Vec::new();
         leaf_paths(&root, &mut Vec::new(), &mut paths);
         if paths.is_empty() {

@@ -115,6 +115,7 @@ fn scenario_in(dir: &Path, world: &str, robot: &str) {
     s.remove("goals");
     s.insert("goals".into(), toml::Value::Array(vec![]));
     s.insert("mode".into(), "auto".into());
+    s.remove("expect");
     write(dir, "s.toml", toml::to_string(&s).expect("toml"));
 }
 
@@ -295,6 +296,7 @@ fn magmap_points(rng: &mut Stream, bases: &Bases, dir: &Path) -> Case {
 fn survey_calibration(rng: &mut Stream, _: &Bases, dir: &Path) -> Case {
     let mut s = shipped_scenario("survey_random_walk.toml");
     s.insert("duration".into(), 3.0.into());
+    s.remove("expect");
     write(dir, "s.toml", toml::to_string(&s).expect("toml"));
     let cal = "offset_ut = [-1.4775, 0.8166, 0.0]\ngain = [1.0021, 0.9979, 1.0]\n";
     write(dir, "cal.toml", mutate::toml_text(rng, cal));
@@ -452,6 +454,7 @@ pub fn bases(work: &Path) -> Bases {
     };
     let mut s = shipped_scenario("survey_random_walk.toml");
     s.insert("duration".into(), 25.0.into());
+    s.remove("expect");
     std::fs::write(work.join("survey.toml"), toml::to_string(&s).expect("toml")).expect("write");
     run(&["survey", "survey.toml", "--out", "readings.csv"]);
     let world = abs("worlds/apartment.toml");
