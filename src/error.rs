@@ -133,6 +133,26 @@ pub fn check_written<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Re
     }
 }
 
+/// Whether a CSV line has a cell that is NaN or an infinity as Rust prints
+/// them (`NaN`, `inf`, `-inf`).
+pub fn has_non_finite_cell(line: &str) -> bool {
+    line.split(',')
+        .any(|cell| matches!(cell.trim(), "NaN" | "inf" | "-inf"))
+}
+
+/// Writes a CSV table of numbers whole or not at all, refusing one with a
+/// NaN or infinite cell: no writer puts them into a file.
+pub fn write_numbers(path: &Path, text: &str) -> Result<()> {
+    if let Some(line) = text.lines().position(has_non_finite_cell) {
+        return Err(Error::invalid(
+            path,
+            format!("line {}", line + 1),
+            "a value is NaN or infinite: nothing was written",
+        ));
+    }
+    write_atomic(path, text.as_bytes())
+}
+
 /// Fails when the output `path` is one of the `inputs` (the same file by
 /// another name too): writing it would destroy what was read.
 pub fn check_not_input(path: &Path, inputs: &[&Path]) -> Result<()> {

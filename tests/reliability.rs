@@ -500,3 +500,158 @@ fn sweep_points_and_metrics_are_checked_before_the_first_run() {
         "nothing written before the checks"
     );
 }
+
+#[test]
+fn a_robot_that_leaves_a_world_without_walls_fails_the_run_saying_so() {
+    let dir = folder("no_walls");
+    std::fs::write(
+        dir.join("w.toml"),
+        "[bounds]\nmin = [-1.0, -1.0]\nmax = [1.0, 1.0]\n",
+    )
+    .expect("world");
+    let mut s = scenario("station_to_kitchen.toml", 30.0);
+    s.insert("world".into(), "w.toml".into());
+    let command: toml::Table =
+        toml::from_str("at = 0.0\nlinear = 0.2\nangular = 0.0").expect("event");
+    s.insert("timeline".into(), toml::Value::Array(vec![command.into()]));
+    s.remove("expect");
+    let file = write(&dir, "s.toml", &s);
+    let out = navtwin(&dir, &["run", &file, "--report", "report.json"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{text}{}", stderr(&out));
+    assert!(
+        text.contains("inside_world") && text.contains("left the world"),
+        "{text}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report"))
+            .expect("json");
+    let ended = report["simulated_s"].as_f64().expect("simulated_s");
+    assert!(
+        (4.0..10.0).contains(&ended),
+        "ends when it leaves, 1 m at 0.2 m/s: {ended}"
+    );
+}
+
+#[test]
+fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
+    use nalgebra::{Vector2, Vector3};
+    let dir = folder("writers");
+    let gone = |name: &str| {
+        assert!(!dir.join(name).exists(), "{name} was written");
+        assert!(
+            !dir.join(format!("{name}.partial")).exists(),
+            "{name}.partial left"
+        );
+    };
+    // The JSON report.
+    let s = navtwin::scenario::Scenario::from_text(
+        &root().join("scenarios/x.toml"),
+        &toml::to_string(&scenario("station_to_kitchen.toml", 0.5)).expect("toml"),
+    )
+    .expect("scenario");
+    let mut report = navtwin::scenario::runner::run(&s, None).expect("runs");
+    report.distance_m = f64::NAN;
+    let err = report
+        .write(&dir.join("report.json"))
+        .expect_err("NaN report")
+        .to_string();
+    assert!(err.contains("distance_m"), "{err}");
+    gone("report.json");
+    // The field map.
+    let prediction = navtwin::magmap::Prediction {
+        mean: vec![Vector3::new(f64::INFINITY, 0.0, 0.0)],
+        variance: vec![Vector3::new(1.0, 1.0, 1.0)],
+    };
+    let points = [Vector2::new(0.0, 0.0)];
+    assert!(
+        navtwin::magmap::map_file::write_map(&dir.join("map.csv"), &points, &prediction).is_err()
+    );
+    gone("map.csv");
+    // The survey readings.
+    let reading = navtwin::magmap::readings::SurveyReading {
+        time: 0.0,
+        pose: navtwin::pose::Pose2::new(0.0, 0.0, 0.0),
+        sensor: Vector2::new(0.0, 0.0),
+        bx: Some(f64::NAN),
+        by: None,
+        bz: 1.0,
+        truth: None,
+    };
+    assert!(navtwin::magmap::readings::write_readings(&dir.join("r.csv"), &[reading]).is_err());
+    gone("r.csv");
+    // The calibration.
+    let cal = navtwin::survey::calibration::Calibration {
+        offset_ut: [0.0; 3],
+        gain: [f64::NAN, 1.0, 1.0],
+    };
+    assert!(cal.write(&dir.join("cal.toml"), "test").is_err());
+    gone("cal.toml");
+    // Any table of numbers (the studies use this).
+    assert!(navtwin::error::write_numbers(&dir.join("t.csv"), "a,b\n1,inf\n").is_err());
+    gone("t.csv");
+    // The message logs.
+    let mut logger = navtwin::scenario::log::Logger::create(&dir.join("log")).expect("logger");
+    let cmd = navtwin::msg::Twist::planar(f64::NAN, 0.0);
+    assert!(logger.command(0.0, &cmd).is_err());
+    drop(logger);
+    assert_eq!(std::fs::read_dir(dir.join("log")).expect("log").count(), 0);
+    // The sweep's files write an empty cell, never NaN or inf.
+    let row = navtwin::sweep::csv::Row {
+        run: 0,
+        values: vec!["a".into()],
+        metrics: vec![f64::INFINITY],
+        timing: vec![],
+        verdict: "pass".into(),
+    };
+    assert_eq!(row.line(), "0,a,,pass\n");
+}
+
+#[test]
+fn mismatched_linalg_shapes_panic_in_release_instead_of_writing_out_of_bounds() {
+    use nalgebra::DMatrix;
+    use navtwin::magmap::linalg;
+    let a = DMatrix::<f64>::zeros(4, 3);
+    let b = DMatrix::<f64>::zeros(5, 2);
+    let calls: [(&str, Box<dyn Fn()>); 5] = [
+        (
+            "gemm_nn",
+            Box::new(|| linalg::gemm_nn(1.0, &a, &b, 0.0, &mut DMatrix::zeros(4, 2))),
+        ),
+        (
+            "gemm_tn",
+            Box::new(|| linalg::gemm_tn(1.0, &a, &b, 0.0, &mut DMatrix::zeros(3, 2))),
+        ),
+        (
+            "gemm_nt small c",
+            Box::new(|| {
+                linalg::gemm_nt(
+                    1.0,
+                    &a,
+                    &DMatrix::zeros(2, 3),
+                    0.0,
+                    &mut DMatrix::zeros(1, 1),
+                )
+            }),
+        ),
+        (
+            "cholesky",
+            Box::new(|| {
+                let _ = linalg::cholesky_in_place(
+                    &mut DMatrix::zeros(4, 3),
+                    &mut DMatrix::zeros(4, linalg::BLOCK),
+                );
+            }),
+        ),
+        (
+            "inverse",
+            Box::new(|| {
+                linalg::inverse_from_inv_factor(&DMatrix::identity(4, 4), &mut DMatrix::zeros(2, 2))
+            }),
+        ),
+    ];
+    for (name, call) in calls {
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(call));
+        assert!(outcome.is_err(), "{name} accepted mismatched shapes");
+    }
+}

@@ -115,5 +115,5 @@ pub fn write_map(path: &Path, points: &[Vector2<f64>], pred: &Prediction) -> Res
             m.norm()
         );
     }
-    crate::error::write_atomic(path, s.as_bytes())
+    crate::error::write_numbers(path, &s)
 }

@@ -170,7 +170,7 @@ fn series(rows: &[StudyRow], value: impl Fn(&StudyRow) -> f64) -> Vec<Series> {
 /// `time.png` (fit seconds).
 pub fn write(dir: &Path, study: &Study) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    crate::error::write_atomic(&dir.join("study.csv"), csv(&study.rows).as_bytes())?;
+    crate::error::write_numbers(&dir.join("study.csv"), &csv(&study.rows))?;
     for (c, axis) in ["x", "y", "z"].iter().enumerate() {
         xy_chart(
             &dir.join(format!("mse_{axis}.png")),

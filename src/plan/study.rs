@@ -154,7 +154,7 @@ pub fn write(dir: &Path, rows: &[StudyRow]) -> Result<()> {
             s.memory_kib
         );
     }
-    crate::error::write_atomic(&dir.join("study.csv"), csv.as_bytes())?;
+    crate::error::write_numbers(&dir.join("study.csv"), &csv)?;
     let mut avg = String::from("algorithm,length_m,expanded,time_us,memory_kib\n");
     for a in averages(rows) {
         let _ = writeln!(
@@ -163,7 +163,7 @@ pub fn write(dir: &Path, rows: &[StudyRow]) -> Result<()> {
             a.algorithm, a.length_m, a.expanded, a.time_us, a.memory_kib
         );
     }
-    crate::error::write_atomic(&dir.join("averages.csv"), avg.as_bytes())?;
+    crate::error::write_numbers(&dir.join("averages.csv"), &avg)?;
     let figure =
         |file: &str, what: &str, unit: &str, value: &dyn Fn(&PlanSummary) -> f64| -> Result<()> {
             let series: Vec<Series> = averages(rows)

@@ -25,6 +25,16 @@ fn check(name: &str, passed: bool, detail: String) -> Checked {
     }
 }
 
+/// The check every run gets, asked or not, when the robot left the world's
+/// bounds (at `time`, at `x`, `y`): the run fails saying so and ends there.
+pub fn left_world(time: f64, x: f64, y: f64) -> Checked {
+    check(
+        "inside_world",
+        false,
+        format!("the robot left the world's bounds at {time:.2} s, at ({x:.2}, {y:.2})"),
+    )
+}
+
 /// Checks every expectation set in `expect`.
 pub fn evaluate(
     expect: &Expectations,

@@ -62,8 +62,16 @@ impl Logger {
     }
 
     fn write(&mut self, stream: usize, line: std::fmt::Arguments) -> Result<()> {
-        writeln!(self.files[stream], "{line}")
-            .map_err(|e| Error::io(&partial(&self.dir, STREAMS[stream].0), e))
+        let line = line.to_string();
+        let path = self.dir.join(format!("{}.csv", STREAMS[stream].0));
+        if crate::error::has_non_finite_cell(&line) {
+            return Err(Error::invalid(
+                &path,
+                "a message",
+                format!("holds NaN or inf ({line}): the log was not kept"),
+            ));
+        }
+        writeln!(self.files[stream], "{line}").map_err(|e| Error::io(&path, e))
     }
 
     /// Logs one message.

@@ -73,6 +73,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         None
     };
     let mut next_clearance = 0.0;
+    let mut left_world = None;
 
     let wall = Instant::now();
     let mut counts = MessageCounts::default();
@@ -131,6 +132,11 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
             next_send = now + RESEND_PERIOD;
         }
         sim.step();
+        let at = sim.truth().pose;
+        if !world.bounds.contains(at.x, at.y) {
+            left_world = Some(super::expect::left_world(sim.seconds(), at.x, at.y));
+            break;
+        }
         sim.take_messages(&mut inbox);
         let mut tick = false;
         if let Some(mission) = mission.as_mut() {
@@ -197,6 +203,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
         &scenario.navigation.expect,
         mission.as_ref(),
     ));
+    expectations.extend(left_world);
     let verdict = if expectations.iter().all(|e| e.passed) {
         "pass"
     } else {
