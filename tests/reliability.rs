@@ -655,3 +655,29 @@ fn mismatched_linalg_shapes_panic_in_release_instead_of_writing_out_of_bounds() 
         assert!(outcome.is_err(), "{name} accepted mismatched shapes");
     }
 }
+
+#[test]
+fn a_recording_that_fills_the_disk_names_the_file_and_the_cause() {
+    // A 200 KiB file system fills a few seconds into the recording (root, as
+    // on the development machines and in CI, may mount one).
+    let dir = folder("full_rrd");
+    let small = dir.join("small");
+    std::fs::create_dir_all(&small).expect("folder");
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=200k", "tmpfs"])
+        .arg(&small)
+        .status()
+        .expect("mount runs");
+    assert!(mounted.success(), "this test needs to mount a small tmpfs (root)");
+    let s = scenario("station_to_kitchen.toml", 40.0);
+    let file = write(&dir, "s.toml", &s);
+    let out = navtwin(&dir, &["run", &file, "--rrd", "small/run.rrd"]);
+    let left: Vec<String> = std::fs::read_dir(&small)
+        .expect("small")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    let _ = Command::new("umount").arg(&small).status();
+    refused(&out, &["small/run.rrd", "No space left on device"]);
+    assert!(left.is_empty(), "left behind: {left:?}");
+}

@@ -92,12 +92,30 @@ impl Destinations {
 
     /// Flushes the stream and gives the `.rrd` its final name.
     pub fn finish(&self, stream: RecordingStream) -> Result<()> {
-        stream.flush_with_timeout(FLUSH_TIMEOUT).map_err(|e| {
-            Error::Request(format!(
-                "the recording was not taken within {} s: {e}",
-                FLUSH_TIMEOUT.as_secs()
-            ))
-        })?;
+        if let Err(e) = stream.flush_with_timeout(FLUSH_TIMEOUT) {
+            drop(stream);
+            // The file sink says only that its thread stopped; a write of our
+            // own to the same file finds what the operating system said.
+            let failed_file = self.rrd.as_ref().and_then(|path| {
+                let partial = partial_path(path);
+                let cause = write_probe(&partial);
+                let _ = std::fs::remove_file(&partial);
+                cause.map(|io| (path, io))
+            });
+            return Err(match failed_file {
+                Some((path, io)) => Error::io(
+                    path,
+                    std::io::Error::new(
+                        io.kind(),
+                        format!("the recording could not be written: {io} ({e})"),
+                    ),
+                ),
+                None => Error::Request(format!(
+                    "the recording was not taken within {} s: {e}",
+                    FLUSH_TIMEOUT.as_secs()
+                )),
+            });
+        }
         drop(stream);
         if let Some(path) = &self.rrd {
             let partial = partial_path(path);
@@ -144,6 +162,19 @@ fn check_listening(url: &str, uri: &ProxyUri) -> Result<()> {
         }
     }
     Err(unreachable(last))
+}
+
+/// The error a write to `path` gives now, if any: appends a block and
+/// syncs it (the file is about to be removed either way).
+fn write_probe(path: &Path) -> Option<std::io::Error> {
+    use std::io::Write;
+    let mut file = match std::fs::OpenOptions::new().append(true).open(path) {
+        Ok(f) => f,
+        Err(e) => return Some(e),
+    };
+    file.write_all(&[0; 64 * 1024])
+        .and_then(|()| file.sync_all())
+        .err()
 }
 
 /// The name an `.rrd` is written under while the run goes.
