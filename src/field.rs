@@ -174,11 +174,6 @@ impl MagneticField {
         }
         b
     }
-
-    /// The field minus its Earth part: what the sources add at `p`, tesla.
-    pub fn anomaly_at(&self, p: Vector3<f64>) -> Vector3<f64> {
-        self.at(p) - self.earth
-    }
 }
 
 impl Dipole {

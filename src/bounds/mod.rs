@@ -169,10 +169,6 @@ impl Violation {
         Error::invalid(path, display_field(&self.field), self.message)
     }
 
-    /// As an error of a command-line flag.
-    pub fn as_flag(self) -> Error {
-        Error::Request(format!("{}: {}", self.field, self.message))
-    }
 }
 
 /// `sensors.lidar.beams` as `[sensors.lidar] beams`, the way the file reads;

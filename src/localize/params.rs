@@ -175,11 +175,6 @@ impl AmclParams {
         }
         Ok(())
     }
-
-    /// Whether the random-particle recovery is on (both rates positive, as amcl).
-    pub fn recovery_enabled(&self) -> bool {
-        self.recovery_alpha_slow > 0.0 && self.recovery_alpha_fast > 0.0
-    }
 }
 
 #[cfg(test)]

@@ -114,11 +114,6 @@ impl LaplaceBasis {
         &self.index
     }
 
-    /// Half-widths of the box, metres.
-    pub fn half_widths(&self) -> &[f64] {
-        &self.half
-    }
-
     /// The smallest length-scale the basis resolves, `RESOLUTION / ω_max`.
     pub fn min_length(&self) -> f64 {
         RESOLUTION / self.lambda.last().copied().unwrap_or(1.0).sqrt()

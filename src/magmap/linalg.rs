@@ -92,20 +92,6 @@ fn gemm(alpha: f64, a: View, b: View, beta: f64, c: View) {
     }
 }
 
-/// c ← α·aᵀ·a + β·c for a column-major `a` (k × m) into `c` (m × m), the
-/// lower triangle only (upper blocks are left as they were); `c` must be a
-/// different buffer. Used to accumulate Φᵀ Φ of a batch of basis rows.
-pub fn syrk_lower_tn(alpha: f64, a: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
-    let (k, m) = a.shape();
-    assert_eq!(c.shape(), (m, m), "syrk: c must be m × m for a k × m");
-    for s in (0..m).step_by(NB) {
-        let bs = NB.min(m - s);
-        let lhs = View::of_ref(a, 0, s, k, m - s).t();
-        let rhs = View::of_ref(a, 0, s, k, bs);
-        gemm(alpha, lhs, rhs, beta, View::of(c, s, s, m - s, bs));
-    }
-}
-
 /// Unblocked Cholesky of the `b × b` diagonal block at (c, c), lower, in
 /// place. Returns the global index of a failing pivot.
 fn chol_diag(a: &mut DMatrix<f64>, c: usize, b: usize) -> Result<(), usize> {

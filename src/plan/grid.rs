@@ -8,7 +8,6 @@
 use std::fmt;
 
 use crate::error::{Error, Result};
-use crate::pose::Pose2;
 
 /// Value of an unknown cell.
 pub const UNKNOWN: i8 = -1;
@@ -142,11 +141,6 @@ impl OccupancyGrid {
     /// Map-frame position of the lower-left corner of cell (0, 0).
     pub fn origin(&self) -> (f64, f64) {
         (self.origin_x, self.origin_y)
-    }
-
-    /// The origin as a pose (yaw is always 0: the grid is axis-aligned).
-    pub fn origin_pose(&self) -> Pose2 {
-        Pose2::new(self.origin_x, self.origin_y, 0.0)
     }
 
     /// The raw cells, row-major from the bottom row (`nav_msgs` `data`).
