@@ -96,63 +96,31 @@ fn every_number_of_the_defaults_has_a_bound_and_is_within_it() {
     );
 }
 
-#[test]
-fn every_number_of_the_shipped_files_has_a_bound_and_is_within_it() {
-    let memory = bounds::memory_context();
-    for file in toml_files("scenarios") {
-        let found = leaves::of(&table(&file));
-        assert_eq!(
-            unregistered(Source::Scenario, &found),
-            Vec::<String>::new(),
-            "{file:?}"
-        );
-        assert_eq!(
-            bounds::check(Source::Scenario, &found, &memory),
-            Ok(()),
-            "{file:?}"
-        );
-    }
-    for file in toml_files("worlds") {
-        let found = leaves::of(&table(&file));
-        assert_eq!(
-            unregistered(Source::World, &found),
-            Vec::<String>::new(),
-            "{file:?}"
-        );
-        assert_eq!(
-            bounds::check(Source::World, &found, &[]),
-            Ok(()),
-            "{file:?}"
-        );
-    }
-    for file in toml_files("robots") {
-        let found = leaves::of(&table(&file));
-        assert_eq!(
-            unregistered(Source::RobotParams, &found),
-            Vec::<String>::new(),
-            "{file:?}"
-        );
-        assert_eq!(
-            bounds::check(Source::RobotParams, &found, &[]),
-            Ok(()),
-            "{file:?}"
-        );
-    }
-    for file in toml_files("scenarios/sweeps") {
-        // Axis values are values of scenario fields, checked as scenarios.
+/// Checks every TOML file of `dir` as a `source` file, leaving out the
+/// leaves `skip` names.
+fn check_folder(dir: &str, source: Source, skip: fn(&str) -> bool) {
+    let context = bounds::memory_context();
+    for file in toml_files(dir) {
         let found: Vec<(String, Leaf)> = leaves::of(&table(&file))
             .into_iter()
-            .filter(|(p, _)| !p.contains(".values[") && !p.starts_with("figures"))
+            .filter(|(p, _)| !skip(p))
             .collect();
         assert_eq!(
-            unregistered(Source::Sweep, &found),
+            unregistered(source, &found),
             Vec::<String>::new(),
             "{file:?}"
         );
-        assert_eq!(
-            bounds::check(Source::Sweep, &found, &[]),
-            Ok(()),
-            "{file:?}"
-        );
+        assert_eq!(bounds::check(source, &found, &context), Ok(()), "{file:?}");
     }
+}
+
+#[test]
+fn every_number_of_the_shipped_files_has_a_bound_and_is_within_it() {
+    check_folder("scenarios", Source::Scenario, |_| false);
+    check_folder("worlds", Source::World, |_| false);
+    check_folder("robots", Source::RobotParams, |_| false);
+    // Axis values are values of scenario fields, checked as scenarios.
+    check_folder("scenarios/sweeps", Source::Sweep, |p| {
+        p.contains(".values[") || p.starts_with("figures")
+    });
 }

@@ -668,7 +668,10 @@ fn a_recording_that_fills_the_disk_names_the_file_and_the_cause() {
         .arg(&small)
         .status()
         .expect("mount runs");
-    assert!(mounted.success(), "this test needs to mount a small tmpfs (root)");
+    assert!(
+        mounted.success(),
+        "this test needs to mount a small tmpfs (root)"
+    );
     let s = scenario("station_to_kitchen.toml", 40.0);
     let file = write(&dir, "s.toml", &s);
     let out = navtwin(&dir, &["run", &file, "--rrd", "small/run.rrd"]);

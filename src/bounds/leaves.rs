@@ -101,6 +101,15 @@ impl<'a> Collector<'a> {
         }
     }
 
+    /// The fields of an enum variant, under the variant's name.
+    fn variant(mut self, name: &str) -> Compound<'a> {
+        let path = self.child(name).path;
+        Compound::new(Collector {
+            path,
+            out: self.out,
+        })
+    }
+
     fn item(&mut self, index: usize) -> Collector<'_> {
         Collector {
             path: format!("{}[{index}]", self.path),
@@ -289,17 +298,13 @@ impl<'a> ser::Serializer for Collector<'a> {
         Ok(Compound::new(self))
     }
     fn serialize_tuple_variant(
-        mut self,
+        self,
         _: &'static str,
         _: u32,
         variant: &'static str,
         _: usize,
     ) -> Result<Compound<'a>, Never> {
-        let path = self.child(variant).path;
-        Ok(Compound::new(Collector {
-            path,
-            out: self.out,
-        }))
+        Ok(self.variant(variant))
     }
     fn serialize_map(self, _: Option<usize>) -> Result<Compound<'a>, Never> {
         Ok(Compound::new(self))
@@ -308,17 +313,13 @@ impl<'a> ser::Serializer for Collector<'a> {
         Ok(Compound::new(self))
     }
     fn serialize_struct_variant(
-        mut self,
+        self,
         _: &'static str,
         _: u32,
         variant: &'static str,
         _: usize,
     ) -> Result<Compound<'a>, Never> {
-        let path = self.child(variant).path;
-        Ok(Compound::new(Collector {
-            path,
-            out: self.out,
-        }))
+        Ok(self.variant(variant))
     }
 }
 

@@ -168,7 +168,6 @@ impl Violation {
     pub fn in_file(self, path: &Path) -> Error {
         Error::invalid(path, display_field(&self.field), self.message)
     }
-
 }
 
 /// `sensors.lidar.beams` as `[sensors.lidar] beams`, the way the file reads;

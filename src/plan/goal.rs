@@ -164,18 +164,10 @@ impl Goal {
         let none = || Error::Request(format!("world {} has no free cell to go to", world.name));
         match self {
             Goal::Point(x, y) => Ok((*x, *y)),
-            Goal::Landmark(name) => world.landmark(name).map(|l| (l.x, l.y)).ok_or_else(|| {
-                let names: Vec<&str> = world.landmarks.iter().map(|l| l.name.as_str()).collect();
-                Error::Request(format!(
-                    "world {} has no landmark \"{name}\"; it has: {}",
-                    world.name,
-                    if names.is_empty() {
-                        "none".to_string()
-                    } else {
-                        names.join(", ")
-                    }
-                ))
-            }),
+            Goal::Landmark(name) => world
+                .named_landmark(name)
+                .map(|l| (l.x, l.y))
+                .map_err(Error::Request),
             Goal::MaxField | Goal::MinField => {
                 let values = traversable(grid).map(|(cx, cy)| {
                     let b = world

@@ -66,24 +66,9 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
     for (field, goal) in goals.chain(events) {
         let point = match goal? {
             Goal::Point(x, y) => (x, y),
-            Goal::Landmark(name) => match world.landmark(&name) {
-                Some(l) => (l.x, l.y),
-                None => {
-                    let names: Vec<&str> =
-                        world.landmarks.iter().map(|l| l.name.as_str()).collect();
-                    return Err(bad(
-                        &field,
-                        format!(
-                            "world {} has no landmark \"{name}\"; it has: {}",
-                            world.name,
-                            if names.is_empty() {
-                                "none".into()
-                            } else {
-                                names.join(", ")
-                            }
-                        ),
-                    ));
-                }
+            Goal::Landmark(name) => match world.named_landmark(&name) {
+                Ok(l) => (l.x, l.y),
+                Err(message) => return Err(bad(&field, message)),
             },
             _ => continue,
         };

@@ -59,4 +59,20 @@ impl World {
     pub fn landmark(&self, name: &str) -> Option<&Landmark> {
         self.landmarks.iter().find(|l| l.name == name)
     }
+
+    /// The landmark with this name, or a message listing the ones there are.
+    pub fn named_landmark(&self, name: &str) -> std::result::Result<&Landmark, String> {
+        self.landmark(name).ok_or_else(|| {
+            let names: Vec<&str> = self.landmarks.iter().map(|l| l.name.as_str()).collect();
+            format!(
+                "world {} has no landmark \"{name}\"; it has: {}",
+                self.name,
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )
+        })
+    }
 }

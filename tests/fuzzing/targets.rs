@@ -336,92 +336,33 @@ fn flags(rng: &mut Stream, bases: &Bases, dir: &Path) -> Case {
     let world = abs("worlds/apartment.toml");
     let robot = abs("robots/turtlebot3_waffle_pi.urdf");
     write(dir, "r.csv", &bases.readings);
-    let a = match rng.random_range(0..7) {
-        0 => args(&[
-            "magmap",
-            "r.csv",
-            "--world",
-            &world,
-            "--robot",
-            &robot,
-            "--model",
-            "reduced-rank",
-            "--basis",
-            v,
-        ]),
-        1 => args(&[
-            "magmap",
-            "r.csv",
-            "--world",
-            &world,
-            "--robot",
-            &robot,
-            "--model",
-            "reduced-rank",
-            "--basis",
-            "32",
-            "--spacing",
-            v,
-        ]),
-        2 => args(&[
-            "plan",
-            "--world",
-            &world,
-            "--robot",
-            &robot,
-            "--from",
-            "station",
-            "--to",
-            "bed",
-            "--repeats",
-            "1",
-            "--inflation",
-            v,
-        ]),
-        3 => args(&[
-            "plan",
-            "--world",
-            &world,
-            "--robot",
-            &robot,
-            "--from",
-            "station",
-            "--to",
-            "bed",
-            "--repeats",
-            "1",
-            "--resolution",
-            v,
-        ]),
-        4 => args(&[
-            "plan",
-            "--world",
-            &world,
-            "--robot",
-            &robot,
-            "--from",
-            "station",
-            "--to",
-            "bed",
-            "--margin",
-            v,
-            "--repeats",
-            "1",
-        ]),
-        5 => args(&[
-            "plan",
-            "--study",
-            "--world",
-            &world,
-            "--robot",
-            &robot,
-            "--pairs",
-            v,
-            "--repeats",
-            "1",
-            "--out",
-            "out",
-        ]),
+    let magmap = ["magmap", "r.csv", "--model", "reduced-rank", "--world"];
+    let plan = [
+        "plan",
+        "--from",
+        "station",
+        "--to",
+        "bed",
+        "--repeats",
+        "1",
+        "--world",
+    ];
+    let study = [
+        "plan",
+        "--study",
+        "--repeats",
+        "1",
+        "--out",
+        "out",
+        "--world",
+    ];
+    let (command, flag): (&[&str], &str) = match rng.random_range(0..7) {
+        0 => (&magmap, "--basis"),
+        1 => (&magmap, "--spacing"),
+        2 => (&plan, "--inflation"),
+        3 => (&plan, "--resolution"),
+        4 => (&plan, "--margin"),
+        5 => (&study, "--pairs"),
         _ => {
             let mut s = shipped_scenario("station_to_kitchen.toml");
             s.insert("duration".into(), 1.0.into());
@@ -431,9 +372,14 @@ fn flags(rng: &mut Stream, bases: &Bases, dir: &Path) -> Case {
                 "sweep.toml",
                 "scenario = \"base.toml\"\nmetrics = [\"distance_m\"]\n[[axes]]\npath = \"seed\"\nvalues = [1, 2]\n",
             );
-            args(&["sweep", "sweep.toml", "--out", "out", "--jobs", v])
+            return Case {
+                args: args(&["sweep", "sweep.toml", "--out", "out", "--jobs", v]),
+                outputs: vec!["out".into()],
+            };
         }
     };
+    let mut a = args(command);
+    a.extend([world, "--robot".into(), robot, flag.into(), v.into()]);
     Case {
         args: a,
         outputs: vec!["out".into()],
