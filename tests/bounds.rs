@@ -58,10 +58,15 @@ fn the_readme_tables_are_the_registry() {
         std::fs::write(&path, updated).expect("write README");
         return;
     }
-    assert_eq!(
-        readme[start..end].trim(),
-        generated.trim(),
-        "README bounds tables are stale: NAVTWIN_BLESS=1 cargo test --release --test bounds"
+    let stale = readme[start..end]
+        .trim()
+        .lines()
+        .zip(generated.trim().lines())
+        .find(|(a, b)| a != b);
+    assert!(
+        stale.is_none()
+            && readme[start..end].trim().lines().count() == generated.trim().lines().count(),
+        "README bounds tables are stale ({stale:?}): NAVTWIN_BLESS=1 cargo test --release --test bounds"
     );
 }
 

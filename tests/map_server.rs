@@ -85,7 +85,7 @@ fn missing_resolution_is_a_clear_error() {
 fn non_positive_resolution_is_a_clear_error() {
     let (field, message) = load_err("bad_zero_resolution.yaml");
     assert_eq!(field, "resolution");
-    assert!(message.contains("positive"), "{message}");
+    assert!(message.contains("≥ 0.001 m"), "{message}");
 }
 
 #[test]
@@ -95,7 +95,7 @@ fn bad_thresholds_are_a_clear_error() {
     assert!(message.contains("below occupied_thresh"), "{message}");
     let (field, message) = load_err("bad_threshold_range.yaml");
     assert_eq!(field, "occupied_thresh");
-    assert!(message.contains("[0, 1]"), "{message}");
+    assert!(message.contains("a probability; range 0 … 1"), "{message}");
 }
 
 #[test]

@@ -203,7 +203,7 @@ pub const BOUNDS: &[Bound] = &[
     b(MapYaml, "resolution", "m", incl(0.001), incl(100.0), "a map cell"),
     b(MapYaml, "origin[]", "m, rad", incl(-COORD), incl(COORD), "a building's extent"),
     b(MapYaml, "occupied_thresh", "", incl(0.0), incl(1.0), "a probability"),
-    b(MapYaml, "free_thresh", "", incl(0.0), field("occupied_thresh"), "at most occupied_thresh"),
+    b(MapYaml, "free_thresh", "", incl(0.0), field_excl("occupied_thresh"), "below occupied_thresh"),
     b(MapYaml, "negate", "", incl(0.0), incl(1.0), "0 or 1"),
     b(MapYaml, "cells", "", incl(1.0), incl(5e7), "a map's cells in memory"),
     // Magnetometer calibration files.

@@ -23,6 +23,10 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
         &[("world.half_size", half_size)],
     )
     .map_err(|v| v.in_file(&scenario.path))?;
+    scenario
+        .physics
+        .step_ns()
+        .map_err(|m| bad("[physics] rate", m))?;
     let start = scenario.start.unwrap_or(world.start);
     if !world.is_free(start.x, start.y) {
         return Err(bad(

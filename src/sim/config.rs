@@ -25,6 +25,22 @@ impl Default for PhysicsConfig {
     }
 }
 
+impl PhysicsConfig {
+    /// The step in whole nanoseconds (the clock counts them), or why the
+    /// rate gives none.
+    pub fn step_ns(&self) -> Result<u64, String> {
+        let ns = 1e9 / self.rate;
+        if ns.is_finite() && ns >= 1.0 && ns.fract() == 0.0 {
+            Ok(ns as u64)
+        } else {
+            Err(format!(
+                "physics.rate {} Hz: must divide a second into whole nanoseconds",
+                self.rate
+            ))
+        }
+    }
+}
+
 /// LDS-01 settings (facts §3).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]

@@ -99,12 +99,7 @@ impl Simulator {
                 v.message
             ))
         })?;
-        let rate = physics_config.rate;
-        if (1e9 / rate).fract() != 0.0 {
-            return Err(Error::Request(format!(
-                "physics.rate {rate} Hz: must divide a second into whole nanoseconds"
-            )));
-        }
+        let step_ns = physics_config.step_ns().map_err(Error::Request)?;
         let physics = Physics::new(&world.shapes, robot, start, physics_config)?;
         let mut sim = Simulator {
             robot: robot.clone(),
@@ -126,7 +121,7 @@ impl Simulator {
             imu_schedule: Schedule::new(sensors.imu.rate),
             odom_schedule: Schedule::new(sensors.odometry.rate),
             mag_schedule: Schedule::new(sensors.magnetometer.rate),
-            step_ns: (1e9 / rate) as u64,
+            step_ns,
             now_ns: 0,
             imu_yaw: 0.0,
             last_imu_point_velocity: None,

@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
+use crate::bounds;
 use crate::error::{Error, Result, read_text, write_atomic};
 use crate::pose::Pose2;
 use crate::shapes::{Bounds, Rect};
@@ -88,7 +89,7 @@ impl MapServerMap {
 
 /// The yaml as written; everything optional so that a missing key gets a
 /// clear message of its own.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 struct MapYaml {
     image: Option<String>,
     resolution: Option<f64>,
@@ -100,7 +101,7 @@ struct MapYaml {
 }
 
 /// `negate` is `0`/`1` in files map_saver writes, a bool in some hand-made ones.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(untagged)]
 enum Negate {
     Int(i64),
@@ -120,21 +121,23 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
         Error::invalid(yaml, field, e.inner().to_string())
     })?;
 
+    let occ = spec.occupied_thresh.unwrap_or(DEFAULT_OCCUPIED_THRESH);
+    let free = spec.free_thresh.unwrap_or(DEFAULT_FREE_THRESH);
+    let context = [("occupied_thresh", occ)];
+    bounds::check(
+        bounds::Source::MapYaml,
+        &bounds::leaves::of(&spec),
+        &context,
+    )
+    .map_err(|v| v.in_file(yaml))?;
     let missing = |f: &str| Error::invalid(yaml, f, "missing (required by map_server)");
     let resolution = spec.resolution.ok_or_else(|| missing("resolution"))?;
-    if !(resolution.is_finite() && resolution > 0.0) {
-        return Err(Error::invalid(
-            yaml,
-            "resolution",
-            format!("must be a positive number of metres per cell, got {resolution}"),
-        ));
-    }
     let origin = spec.origin.ok_or_else(|| missing("origin"))?;
-    if origin.len() != 3 || origin.iter().any(|v| !v.is_finite()) {
+    if origin.len() != 3 {
         return Err(Error::invalid(
             yaml,
             "origin",
-            format!("must be three finite numbers [x, y, yaw], got {origin:?}"),
+            format!("must be three numbers [x, y, yaw], got {origin:?}"),
         ));
     }
     let origin = Pose2::new(origin[0], origin[1], origin[2]);
@@ -149,29 +152,6 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
             ));
         }
     };
-    let occ = spec.occupied_thresh.unwrap_or(DEFAULT_OCCUPIED_THRESH);
-    let free = spec.free_thresh.unwrap_or(DEFAULT_FREE_THRESH);
-    if !(0.0..=1.0).contains(&occ) {
-        return Err(Error::invalid(
-            yaml,
-            "occupied_thresh",
-            format!("must be within [0, 1], got {occ}"),
-        ));
-    }
-    if !(0.0..=1.0).contains(&free) {
-        return Err(Error::invalid(
-            yaml,
-            "free_thresh",
-            format!("must be within [0, 1], got {free}"),
-        ));
-    }
-    if free >= occ {
-        return Err(Error::invalid(
-            yaml,
-            "free_thresh",
-            format!("must be below occupied_thresh ({occ}), got {free}"),
-        ));
-    }
     match spec.mode.as_deref() {
         None | Some("trinary") => {}
         Some(other) => {
@@ -199,13 +179,21 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
         )
     })?;
     let (width, height) = (img.width() as usize, img.height() as usize);
-    if width == 0 || height == 0 {
-        return Err(Error::invalid(
+    let cells = [(
+        "cells".to_string(),
+        bounds::Leaf::Int((width * height) as i128),
+    )];
+    bounds::check(bounds::Source::MapYaml, &cells, &[]).map_err(|v| {
+        Error::invalid(
             yaml,
             "image",
-            format!("{} has no pixels", image_path.display()),
-        ));
-    }
+            format!(
+                "{} is {width} × {height} pixels: {}",
+                image_path.display(),
+                v.message
+            ),
+        )
+    })?;
     // map_server averages the colour channels (alpha left out) of 8-bit pixels.
     let shades: Vec<f64> = if img.color().has_color() {
         img.to_rgb8()
