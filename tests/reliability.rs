@@ -613,7 +613,8 @@ fn mismatched_linalg_shapes_panic_in_release_instead_of_writing_out_of_bounds() 
     use navtwin::magmap::linalg;
     let a = DMatrix::<f64>::zeros(4, 3);
     let b = DMatrix::<f64>::zeros(5, 2);
-    let calls: [(&str, Box<dyn Fn()>); 5] = [
+    type Call<'a> = Box<dyn Fn() + 'a>;
+    let calls: [(&str, Call); 5] = [
         (
             "gemm_nn",
             Box::new(|| linalg::gemm_nn(1.0, &a, &b, 0.0, &mut DMatrix::zeros(4, 2))),
