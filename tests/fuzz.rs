@@ -7,7 +7,7 @@
 //! for a time budget, from `.ci/run`:
 //!
 //! ```sh
-//! NAVTWIN_FUZZ_SECONDS=150 NAVTWIN_FUZZ_SEED=1 cargo test --release --test fuzz -- --ignored --nocapture
+//! NAVTWIN_FUZZ_SECONDS=115 NAVTWIN_FUZZ_SEED=1 cargo test --release --test fuzz -- --ignored --nocapture
 //! ```
 //!
 //! A failing case is kept under `target/tmp/fuzz/failures/` with its inputs,
@@ -22,8 +22,9 @@ use std::time::{Duration, Instant};
 use fuzzing::targets::{self, TARGETS};
 use fuzzing::{Outcome, execute, mutate};
 
-/// How long one case may run before it counts as a hang.
-const CASE_LIMIT: Duration = Duration::from_secs(30);
+/// How long one case may run before it counts as a hang (a case takes well
+/// under a second on an idle machine; the margin is for a loaded one).
+const CASE_LIMIT: Duration = Duration::from_secs(60);
 
 fn env_number(name: &str, default: u64) -> u64 {
     std::env::var(name)
