@@ -3,6 +3,7 @@
 //!
 //! The crate map, one line a module:
 
+pub mod bounds; // every parameter's bounds in one registry, checked when a file is read
 pub mod bridge; // the rosbridge v2 server: protocol, hub, rosapi, WebSocket side
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
 pub mod error; // one error type naming the file and field

@@ -40,6 +40,16 @@ pub fn unavailable(name: &str) -> Checked {
     }
 }
 
+/// The check every run gets, asked or not, when the robot left the world's
+/// bounds (at `time`, at `x`, `y`): the run fails saying so and ends there.
+pub fn left_world(time: f64, x: f64, y: f64) -> Checked {
+    check(
+        "inside_world",
+        false,
+        format!("the robot left the world's bounds at {time:.2} s, at ({x:.2}, {y:.2})"),
+    )
+}
+
 /// Checks every expectation set in `expect`.
 pub fn evaluate(
     expect: &Expectations,
@@ -60,8 +70,9 @@ pub fn evaluate(
                         .is_some_and(|(t, e)| e.is_nan() || e > t)
             })
             .map(|g| match g.final_error_m {
-                Some(e) => format!("{} (off by {e:.3} m)", g.to),
-                None => g.to.clone(),
+                Some(e) if e.is_finite() => format!("{} (off by {e:.3} m)", g.to),
+                _ if g.point.0.is_nan() => format!("{} (never started)", g.to),
+                _ => g.to.clone(),
             })
             .collect();
         let passed = missed.is_empty() && !goals.is_empty();
@@ -83,12 +94,15 @@ pub fn evaluate(
     if let Some(limit) = expect.max_time_s {
         let last = goals
             .iter()
-            .map(|g| g.time_s.unwrap_or(f64::INFINITY))
-            .fold(0.0, f64::max);
+            .map(|g| g.time_s)
+            .try_fold(0.0, |latest: f64, t| t.map(|t| latest.max(t)));
         out.push(check(
             "max_time_s",
-            last <= limit,
-            format!("last goal at {last:.2} s, limit {limit} s"),
+            last.is_some_and(|t| t <= limit),
+            match last {
+                Some(t) => format!("last goal at {t:.2} s, limit {limit} s"),
+                None => format!("a goal was never reached, limit {limit} s"),
+            },
         ));
     }
     if expect.no_collision == Some(true) {

@@ -29,7 +29,8 @@ use crate::world::World;
 pub struct GoalResult {
     /// As written.
     pub to: String,
-    /// Where that is, m.
+    /// Where that is, m (null for a goal never started).
+    #[serde(serialize_with = "super::report::unknown_as_null")]
     pub point: (f64, f64),
     /// Whether the navigator arrived there.
     pub reached: bool,

@@ -123,6 +123,7 @@ pub struct Report {
 impl Report {
     /// Writes the report as pretty JSON, whole or not at all.
     pub fn write(&self, path: &Path) -> Result<()> {
+        crate::error::check_written(path, self)?;
         let json = serde_json::to_string_pretty(self)
             .map_err(|e| Error::Request(format!("report: cannot encode: {e}")))?;
         crate::error::write_atomic(path, format!("{json}\n").as_bytes())
@@ -206,5 +207,20 @@ impl Report {
             self.collisions.map_or("n/a".to_string(), |c| c.to_string()),
         );
         head + &goals
+    }
+}
+
+/// Serialises numbers a report does not know (NaN, as for a goal never
+/// started) as null, so no NaN reaches the file and the NaN guard of
+/// [`Report::write`] still catches every other.
+pub fn unknown_as_null<T, S>(value: &T, serializer: S) -> std::result::Result<S::Ok, S::Error>
+where
+    T: Serialize,
+    S: serde::Serializer,
+{
+    if crate::bounds::leaves::first_non_finite(value).is_some() {
+        serializer.serialize_none()
+    } else {
+        value.serialize(serializer)
     }
 }

@@ -70,7 +70,10 @@ pub fn with_track<T>(
 pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
     let mut run = Run::new(scenario)?;
     run.begin(observers)?;
-    while run.seconds() < scenario.duration - 1e-9 {
+    while run.seconds() < scenario.duration - 1e-9 && !run.ended() {
+        if let Some(signal) = crate::interrupt::requested() {
+            return Err(Error::Interrupted(signal));
+        }
         run.step(observers)?;
     }
     run.finish(observers)
@@ -97,6 +100,7 @@ pub struct Run<'a> {
     next_send: f64,
     next_event: usize,
     inbox: Vec<Message>,
+    left_world: Option<super::expect::Checked>,
 }
 
 impl<'a> Run<'a> {
@@ -104,19 +108,7 @@ impl<'a> Run<'a> {
     pub fn new(scenario: &'a Scenario) -> Result<Run<'a>> {
         let world = World::load(&scenario.world)?;
         let robot = RobotModel::load(&scenario.robot)?;
-        let start = scenario.start.unwrap_or(world.start);
-        if !world.is_free(start.x, start.y) {
-            return Err(Error::invalid(
-                &scenario.path,
-                "start",
-                format!(
-                    "({}, {}) is inside a solid of {}",
-                    start.x,
-                    start.y,
-                    scenario.world.display()
-                ),
-            ));
-        }
+        let start = super::preflight::check(scenario, &world, &robot)?;
         let sim = Simulator::new(
             &world,
             &robot,
@@ -168,6 +160,7 @@ impl<'a> Run<'a> {
             next_send: 0.0,
             next_event: 0,
             inbox: Vec::new(),
+            left_world: None,
         })
     }
 
@@ -230,6 +223,11 @@ impl<'a> Run<'a> {
         &self.inbox
     }
 
+    /// Whether the run has ended by itself (the robot left the world).
+    pub fn ended(&self) -> bool {
+        self.left_world.is_some()
+    }
+
     /// Shows the run's start to each observer.
     pub fn begin(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
         for o in observers.iter_mut() {
@@ -289,6 +287,12 @@ impl<'a> Run<'a> {
         }
         self.inbox.clear();
         self.robot.advance()?;
+        if let Some(at) = self.robot.truth().map(|t| t.pose)
+            && !self.world.bounds.contains(at.x, at.y)
+        {
+            self.left_world = Some(super::expect::left_world(self.seconds(), at.x, at.y));
+            return Ok(());
+        }
         self.robot.take_messages(&mut self.inbox);
         if let Some(mission) = self.mission.as_mut() {
             let mut tick = false;
@@ -368,6 +372,7 @@ impl<'a> Run<'a> {
         let mut expectations =
             super::expect::evaluate(expect, mission.as_ref(), contacts.map(|c| c.collisions));
         expectations.extend(crate::survey::expect::evaluate(expect, mission.as_ref()));
+        expectations.extend(self.left_world.take());
         let verdict = if expectations.iter().all(|e| e.passed) {
             "pass"
         } else {

@@ -55,7 +55,7 @@ impl Lidar {
     fn measure(&mut self, index: usize, (x, y): (f64, f64), yaw: f64, physics: &Physics) -> f32 {
         let angle = yaw + self.mount.yaw + self.angle_increment() * index as f64;
         let c = &self.config;
-        let none = c.no_return as f32;
+        let none = c.no_return.range();
         let Some(range) = physics.cast_ray(x, y, angle, c.range_max) else {
             return none;
         };

@@ -21,6 +21,7 @@ use odometry::FirmwareOdometry;
 use physics::Physics;
 use schedule::Schedule;
 
+use crate::bounds;
 use crate::error::{Error, Result};
 use crate::field::MagneticField;
 use crate::interface::RobotInterface;
@@ -90,15 +91,16 @@ impl Simulator {
         sensors: &SensorConfig,
         seed: u64,
     ) -> Result<Simulator> {
-        let rate = physics_config.rate;
-        if !(rate.is_finite() && rate >= 50.0 && (1e9 / rate).fract() == 0.0) {
-            return Err(Error::Request(format!(
-                "physics.rate {rate} Hz: must be at least 50 Hz and divide a second into whole nanoseconds"
-            )));
-        }
-        sensors
-            .check()
-            .map_err(|(field, msg)| Error::Request(format!("{field}: {msg}")))?;
+        let mut settings = bounds::leaves::under("physics", physics_config);
+        settings.extend(bounds::leaves::under("sensors", sensors));
+        bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
+            Error::Request(format!(
+                "{}: {}",
+                bounds::display_field(&v.field),
+                v.message
+            ))
+        })?;
+        let step_ns = physics_config.step_ns().map_err(Error::Request)?;
         let physics = Physics::new(&world.shapes, robot, start, physics_config)?;
         let mut sim = Simulator {
             robot: robot.clone(),
@@ -120,7 +122,7 @@ impl Simulator {
             imu_schedule: Schedule::new(sensors.imu.rate),
             odom_schedule: Schedule::new(sensors.odometry.rate),
             mag_schedule: Schedule::new(sensors.magnetometer.rate),
-            step_ns: (1e9 / rate) as u64,
+            step_ns,
             now_ns: 0,
             imu_yaw: 0.0,
             last_imu_point_velocity: None,

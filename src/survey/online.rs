@@ -121,10 +121,13 @@ pub struct MappingReport {
     pub hyperparameters: Vec<(String, f64)>,
     /// Free 0.05 m cells of the world the map was scored on.
     pub cells: usize,
-    /// MSE of the final map's mean against the true field there, per axis, µT².
+    /// MSE of the final map's mean against the true field there, per axis,
+    /// µT² (null when there is no true field, or no solve yet).
+    #[serde(serialize_with = "crate::scenario::report::unknown_as_null")]
     pub mse_ut2: [f64; 3],
     /// Variance of the true field over those cells per axis, µT² (the MSE
-    /// of a map that knows only the mean).
+    /// of a map that knows only the mean; null without a true field).
+    #[serde(serialize_with = "crate::scenario::report::unknown_as_null")]
     pub field_variance_ut2: [f64; 3],
     /// Numerical warnings of the last solve.
     pub warnings: Vec<String>,
