@@ -6,6 +6,7 @@
 pub mod bounds; // every parameter's bounds in one registry, checked when a file is read
 pub mod bridge; // the rosbridge v2 server: protocol, hub, rosapi, WebSocket side
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
+pub mod drive; // navtwin drive: the services against a robot over a rosbridge link
 pub mod error; // one error type naming the file and field
 pub mod field; // the synthetic geomagnetic field (earth + dipoles, lines, bars)
 pub mod interface; // the robot's face to the services (sim or real)

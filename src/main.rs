@@ -65,6 +65,9 @@ enum Command {
     /// Run a scenario live, paced to the wall clock, as a TurtleBot3 on a
     /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it).
     Serve(ServeArgs),
+    /// Run a scenario's services (navigator, localizer, survey, online map)
+    /// against a robot over a rosbridge link: a real TurtleBot3 or a served twin.
+    Drive(DriveArgs),
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
     /// Export a world's planning grid as a ROS map_server map (.yaml + .pgm).
@@ -279,6 +282,160 @@ fn present(
         outcome.write(path)?;
     }
     Ok(outcome.passed())
+}
+
+/// `navtwin drive`.
+#[derive(clap::Args)]
+struct DriveArgs {
+    /// The scenario file (TOML): its world's map, the robot, the goals.
+    scenario: PathBuf,
+    /// The robot's rosbridge server, ws://HOST:PORT/.
+    #[arg(long)]
+    robot: String,
+    /// ros2 (sec/nanosec, pkg/msg/Type) or ros1 (secs/nsecs, seq, pkg/Type).
+    #[arg(long, default_value = "ros2")]
+    ros_flavor: String,
+    /// The robot's namespace (e.g. tb3_0).
+    #[arg(long)]
+    namespace: Option<String>,
+    /// /cmd_vel is geometry_msgs/TwistStamped (as on Jazzy and later).
+    #[arg(long)]
+    stamped_cmd_vel: bool,
+    /// Hold the robot when odometry is older than this, s.
+    #[arg(long, default_value_t = 0.5)]
+    odom_stale: f64,
+    /// Hold the robot when scans are older than this, s.
+    #[arg(long, default_value_t = 0.6)]
+    scan_stale: f64,
+    /// Give up after odometry or scans are missing this long, s.
+    #[arg(long, default_value_t = 10.0)]
+    give_up: f64,
+    /// A topic of true poses (nav_msgs/Odometry in map) to evaluate by:
+    /// /navtwin/truth of a served twin.
+    #[arg(long)]
+    truth: Option<String>,
+    /// Drive this many seconds (default: the scenario's duration).
+    #[arg(long, allow_hyphen_values = true)]
+    duration: Option<f64>,
+    /// Override the scenario's seed (the localizer's particles).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write the message streams as CSV files into this directory.
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Write every magnetometer reading (the survey readings CSV) here.
+    #[arg(long)]
+    readings: Option<PathBuf>,
+    /// Draw the run summary as PNG at the end.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Save a Rerun recording of the drive to this .rrd file.
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+    /// Start a Rerun viewer (`rerun` on PATH) and stream the drive to it.
+    #[arg(long)]
+    spawn: bool,
+    /// Stream the drive to a running Rerun viewer (default address if no URL).
+    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
+    connect: Option<String>,
+}
+
+fn drive(args: DriveArgs) -> Result<Outcome> {
+    use navtwin::drive::robot::LinkOptions;
+    let flavor = navtwin::rosmsg::Flavor::parse(&args.ros_flavor).ok_or_else(|| {
+        Error::Request(format!("--ros-flavor {}: ros1 or ros2", args.ros_flavor))
+    })?;
+    for (flag, v) in [
+        ("--odom-stale", args.odom_stale),
+        ("--scan-stale", args.scan_stale),
+        ("--give-up", args.give_up),
+        ("--duration", args.duration.unwrap_or(1.0)),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::Request(format!("{flag} {v}: seconds, more than 0")));
+        }
+    }
+    if !(args.robot.starts_with("ws://") || args.robot.starts_with("wss://")) {
+        return Err(Error::Request(format!(
+            "--robot {}: a rosbridge URL, ws://HOST:PORT/",
+            args.robot
+        )));
+    }
+    let names = navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
+    let viewer = Destinations {
+        rrd: args.rrd.clone(),
+        spawn: args.spawn,
+        connect: args.connect.clone(),
+    };
+    viewer.check()?;
+    for path in [&args.png, &args.report, &args.readings].into_iter().flatten() {
+        navtwin::error::check_writable(path)?;
+        navtwin::error::check_not_input(path, &[args.scenario.as_path()])?;
+    }
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let link = LinkOptions {
+        url: args.robot.clone(),
+        flavor,
+        names,
+        stamped_cmd_vel: args.stamped_cmd_vel,
+        odom_stale: args.odom_stale,
+        scan_stale: args.scan_stale,
+        give_up: args.give_up,
+        truth_topic: args.truth.clone(),
+    };
+    let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
+    let mut body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+        let mut all: Vec<&mut dyn navtwin::scenario::observe::RunObserver> = vec![&mut readings];
+        for o in others.iter_mut() {
+            all.push(&mut **o);
+        }
+        runner::with_track(args.log.as_deref(), &mut all, |observers| {
+            navtwin::drive::drive(&scenario, link.clone(), args.duration, observers)
+        })
+    };
+    let (driven, recording) = if viewer.any() {
+        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| body(&mut [recorder]))?
+    } else {
+        body(&mut [])?
+    };
+    if let Some(path) = &args.readings {
+        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
+    }
+    let passed = present(
+        &scenario,
+        &driven.report,
+        &recording,
+        args.png.as_deref(),
+        viewer.rrd.as_deref(),
+        args.report.as_deref(),
+    )?;
+    if let Some(l) = &driven.report.link {
+        say(&format!(
+            "  link {}: {} commands sent, {} messages late, {} missing, {} outages, {} reconnects, robot clock {}",
+            l.url,
+            l.commands,
+            l.dropped_late.values().sum::<u64>(),
+            l.missing.values().sum::<u64>(),
+            l.outages.len(),
+            l.reconnects,
+            l.clock_offset_s
+                .map_or("unknown".into(), |o| format!("{o:+.3} s from ours"))
+        ));
+    }
+    if let Some(signal) = driven.signal {
+        return Err(Error::Interrupted(signal));
+    }
+    Ok(if passed {
+        Outcome::Passed
+    } else {
+        Outcome::Failed
+    })
 }
 
 /// How the planning grid is made.
@@ -878,6 +1035,7 @@ fn run(cli: Cli) -> Result<Outcome> {
             })
         }
         Command::Serve(args) => serve(args),
+        Command::Drive(args) => drive(args),
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
         Command::Survey(args) => survey(args),

@@ -9,6 +9,7 @@
 //! introspection services), [`server`] (the WebSocket side, on its own
 //! threads). Messages are encoded by [`crate::rosmsg`].
 
+pub mod client;
 pub mod hub;
 pub mod payload;
 pub mod protocol;

@@ -110,6 +110,9 @@ pub struct Report {
     pub max_penetration_m: Option<f64>,
     /// Messages published.
     pub messages: MessageCounts,
+    /// What the link to a robot over the network did (`navtwin drive`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub link: Option<crate::drive::link::LinkReport>,
     /// Goals, localization, planner, events: when the navigator drove.
     pub mission: Option<super::mission::MissionReport>,
     /// Each expectation and whether it held.

@@ -21,6 +21,16 @@ pub trait Robot: RobotInterface {
     /// topic, a recording's): for evaluation and display only.
     fn truth(&self) -> Option<GroundTruth>;
 
+    /// Stops the robot (zero velocity, and time for it to leave).
+    fn stop(&mut self) {
+        self.send_command(crate::msg::Twist::default());
+    }
+
+    /// What the link to the robot did, when there is one.
+    fn link(&self) -> Option<crate::drive::link::LinkReport> {
+        None
+    }
+
     /// The simulator, when this is the twin (obstacles, contacts, clearance).
     fn simulator(&self) -> Option<&Simulator> {
         None

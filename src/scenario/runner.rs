@@ -223,6 +223,11 @@ impl<'a> Run<'a> {
         &self.inbox
     }
 
+    /// Sends the robot zero velocity (a drive's end, an interrupt, an error).
+    pub fn stop_robot(&mut self) {
+        self.robot.stop();
+    }
+
     /// Whether the run has ended by itself (the robot left the world).
     pub fn ended(&self) -> bool {
         self.left_world.is_some()
@@ -394,6 +399,7 @@ impl<'a> Run<'a> {
             collisions: contacts.map(|c| c.collisions),
             max_penetration_m: contacts.map(|c| c.max_penetration),
             messages: self.counts,
+            link: self.robot.link(),
             mission,
             expectations,
             verdict,

@@ -1,0 +1,121 @@
+//! What a rosbridge link did during a drive, for the report: messages by
+//! topic, those dropped as late or out of order, those that never came
+//! (inferred from gaps in the stamps), outages, reconnections, and the
+//! robot clock's offset from ours.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+/// Gaps a topic's period is estimated from (their median).
+const PERIOD_FROM: usize = 20;
+
+/// One stretch without fresh odometry or scans.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outage {
+    /// When it began, s after the link started.
+    pub at_s: f64,
+    /// How long it lasted, s.
+    pub duration_s: f64,
+}
+
+/// A topic's stamps so far: its period and the messages missing.
+#[derive(Debug, Clone, Default)]
+struct Gaps {
+    first: Vec<u64>,
+    period: Option<u64>,
+    missing: u64,
+}
+
+/// The link's account.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinkReport {
+    /// The robot's rosbridge URL.
+    pub url: String,
+    /// Messages received, by topic.
+    pub received: BTreeMap<String, u64>,
+    /// Dropped because their stamp was not newer than the last one's.
+    pub dropped_late: BTreeMap<String, u64>,
+    /// Never arrived, by topic: inferred from gaps in the stamps longer than
+    /// the topic's period (the median of its first gaps).
+    pub missing: BTreeMap<String, u64>,
+    /// Messages that did not read as their type.
+    pub unreadable: BTreeMap<String, u64>,
+    /// Times the robot was held for stale data, and for how long.
+    pub outages: Vec<Outage>,
+    /// Times the connection was lost (and tried again).
+    pub reconnects: u64,
+    /// Velocity commands sent.
+    pub commands: u64,
+    /// The robot's clock minus ours, s (the least delayed message's stamp
+    /// minus its arrival, so a little under the true offset).
+    pub clock_offset_s: Option<f64>,
+    /// Whether the mounts came from `/tf_static` (else from the URDF).
+    pub mounts_from_tf_static: bool,
+    #[serde(skip)]
+    gaps: BTreeMap<String, Gaps>,
+}
+
+impl LinkReport {
+    /// An empty account of the link to `url`.
+    pub fn new(url: &str) -> LinkReport {
+        LinkReport {
+            url: url.to_string(),
+            received: BTreeMap::new(),
+            dropped_late: BTreeMap::new(),
+            missing: BTreeMap::new(),
+            unreadable: BTreeMap::new(),
+            outages: Vec::new(),
+            reconnects: 0,
+            commands: 0,
+            clock_offset_s: None,
+            mounts_from_tf_static: false,
+            gaps: BTreeMap::new(),
+        }
+    }
+
+    /// A message on `topic` stamped `ns`, after one stamped `last`.
+    pub fn note_gap(&mut self, topic: &str, last: Option<u64>, ns: u64) {
+        let Some(last) = last else { return };
+        let gap = ns.saturating_sub(last);
+        let g = self.gaps.entry(topic.to_string()).or_default();
+        match g.period {
+            None => {
+                g.first.push(gap);
+                if g.first.len() == PERIOD_FROM {
+                    g.first.sort_unstable();
+                    g.period = Some(g.first[PERIOD_FROM / 2].max(1));
+                }
+            }
+            Some(p) => {
+                let skipped = ((gap as f64 / p as f64).round() as u64).saturating_sub(1);
+                if skipped > 0 {
+                    g.missing += skipped;
+                    *self.missing.entry(topic.to_string()).or_default() += skipped;
+                }
+            }
+        }
+    }
+
+    /// Messages missing on `topic`.
+    pub fn missing_on(&self, topic: &str) -> u64 {
+        self.missing.get(topic).copied().unwrap_or(0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn missing_messages_are_counted_from_the_stamps() {
+        let mut r = LinkReport::new("ws://x");
+        let period = 33_333_333;
+        let mut last = None;
+        for k in (0..60u64).filter(|k| *k != 40 && *k != 41 && *k != 50) {
+            r.note_gap("/odom", last, k * period);
+            last = Some(k * period);
+        }
+        assert_eq!(r.missing_on("/odom"), 3);
+    }
+}
