@@ -126,6 +126,13 @@ struct ServeArgs {
     /// Record what clients do (JSON lines) for `navtwin run --inputs`.
     #[arg(long)]
     record_inputs: Option<PathBuf>,
+    /// What stamps count from: sim (simulated time, with /clock) or wall
+    /// (the wall clock, as a real robot's system time).
+    #[arg(long, default_value = "sim")]
+    clock: String,
+    /// Seconds added to every stamp: a robot whose clock is off by this much.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    clock_offset: f64,
     /// Override the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
@@ -175,6 +182,19 @@ impl ServeArgs {
         if self.queue == 0 {
             return Err(Error::Request("--queue 0: at least one message".into()));
         }
+        let stamps = match self.clock.as_str() {
+            "sim" => navtwin::live::Stamps::Sim,
+            "wall" => navtwin::live::Stamps::Wall,
+            other => {
+                return Err(Error::Request(format!("--clock {other}: sim or wall")));
+            }
+        };
+        if !(self.clock_offset.is_finite() && self.clock_offset.abs() <= 86_400.0) {
+            return Err(Error::Request(format!(
+                "--clock-offset {}: seconds, within a day",
+                self.clock_offset
+            )));
+        }
         Ok(navtwin::live::ServeOptions {
             bind: std::net::SocketAddr::new(self.bind, self.port),
             speed,
@@ -184,6 +204,8 @@ impl ServeArgs {
             stamped_cmd_vel: self.stamped_cmd_vel,
             record_inputs: self.record_inputs.clone(),
             queue_capacity: self.queue,
+            stamps,
+            clock_offset: self.clock_offset,
         })
     }
 }
@@ -345,9 +367,8 @@ struct DriveArgs {
 
 fn drive(args: DriveArgs) -> Result<Outcome> {
     use navtwin::drive::robot::LinkOptions;
-    let flavor = navtwin::rosmsg::Flavor::parse(&args.ros_flavor).ok_or_else(|| {
-        Error::Request(format!("--ros-flavor {}: ros1 or ros2", args.ros_flavor))
-    })?;
+    let flavor = navtwin::rosmsg::Flavor::parse(&args.ros_flavor)
+        .ok_or_else(|| Error::Request(format!("--ros-flavor {}: ros1 or ros2", args.ros_flavor)))?;
     for (flag, v) in [
         ("--odom-stale", args.odom_stale),
         ("--scan-stale", args.scan_stale),
@@ -364,14 +385,18 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
             args.robot
         )));
     }
-    let names = navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
+    let names =
+        navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
     let viewer = Destinations {
         rrd: args.rrd.clone(),
         spawn: args.spawn,
         connect: args.connect.clone(),
     };
     viewer.check()?;
-    for path in [&args.png, &args.report, &args.readings].into_iter().flatten() {
+    for path in [&args.png, &args.report, &args.readings]
+        .into_iter()
+        .flatten()
+    {
         navtwin::error::check_writable(path)?;
         navtwin::error::check_not_input(path, &[args.scenario.as_path()])?;
     }

@@ -155,12 +155,16 @@ async fn keep_linked(
                 let (mut sink, mut stream) = ws.split();
                 let mut setup = Vec::new();
                 for (i, (topic, ty)) in config.subscribe.iter().enumerate() {
-                    setup.push(json!({"op": "subscribe", "id": format!("subscribe:{topic}:{i}"),
-                        "topic": topic, "type": config.flavor.type_name(ty), "queue_length": 0}));
+                    setup.push(
+                        json!({"op": "subscribe", "id": format!("subscribe:{topic}:{i}"),
+                        "topic": topic, "type": config.flavor.type_name(ty), "queue_length": 0}),
+                    );
                 }
                 for (topic, ty) in &config.advertise {
-                    setup.push(json!({"op": "advertise", "id": format!("advertise:{topic}"),
-                        "topic": topic, "type": config.flavor.type_name(ty)}));
+                    setup.push(
+                        json!({"op": "advertise", "id": format!("advertise:{topic}"),
+                        "topic": topic, "type": config.flavor.type_name(ty)}),
+                    );
                 }
                 let mut failed = None;
                 for frame in setup {

@@ -41,7 +41,9 @@ pub fn drive(
     for (i, e) in scenario.timeline.iter().enumerate() {
         if matches!(
             e.action,
-            Action::PlaceObstacle { .. } | Action::MoveObstacle { .. } | Action::RemoveObstacle { .. }
+            Action::PlaceObstacle { .. }
+                | Action::MoveObstacle { .. }
+                | Action::RemoveObstacle { .. }
         ) {
             return Err(Error::invalid(
                 &scenario.path,

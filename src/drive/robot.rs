@@ -214,9 +214,14 @@ impl RemoteRobot {
                 }
                 LinkEvent::Lost(reason) => {
                     self.report.reconnects += 1;
-                    eprintln!("navtwin drive: the link to {} was lost: {reason}", self.options.url);
+                    eprintln!(
+                        "navtwin drive: the link to {} was lost: {reason}",
+                        self.options.url
+                    );
                 }
-                LinkEvent::Connected => eprintln!("navtwin drive: reconnected to {}", self.options.url),
+                LinkEvent::Connected => {
+                    eprintln!("navtwin drive: reconnected to {}", self.options.url)
+                }
             }
             next = self.client.next_event(Duration::ZERO);
         }
@@ -260,17 +265,23 @@ impl RemoteRobot {
         let kind = kind_of(&message);
         let ns = (on_run_clock.max(0.0) * 1e9).round() as u64;
         if on_run_clock < 0.0 || self.last_stamp.get(kind).is_some_and(|&last| ns <= last) {
-            *self.report.dropped_late.entry(topic.to_string()).or_default() += 1;
+            *self
+                .report
+                .dropped_late
+                .entry(topic.to_string())
+                .or_default() += 1;
             return;
         }
-        self.report.note_gap(topic, self.last_stamp.get(kind).copied(), ns);
+        self.report
+            .note_gap(topic, self.last_stamp.get(kind).copied(), ns);
         self.last_stamp.insert(kind, ns);
         match kind {
             "odom" => self.last_odom = Some(at),
             "scan" => self.last_scan = Some(at),
             _ => {}
         }
-        self.inbox.push((ns, restamped(message, Time::from_nanos(ns))));
+        self.inbox
+            .push((ns, restamped(message, Time::from_nanos(ns))));
     }
 
     fn decode(&self, topic: &str, value: &Value) -> std::result::Result<Message, String> {
@@ -309,7 +320,11 @@ impl RemoteRobot {
                 let v = t.transform.translation;
                 (
                     strip(&t.child_frame_id),
-                    (strip(&t.header.frame_id), [v.x, v.y, v.z], t.transform.rotation.yaw()),
+                    (
+                        strip(&t.header.frame_id),
+                        [v.x, v.y, v.z],
+                        t.transform.rotation.yaw(),
+                    ),
                 )
             })
             .collect();
@@ -375,7 +390,9 @@ impl RemoteRobot {
     /// fresh again, give up after `give_up` seconds.
     fn watch(&mut self) -> Result<()> {
         let now = Instant::now();
-        let age = |seen: Option<Instant>| seen.map_or(f64::INFINITY, |t| now.duration_since(t).as_secs_f64());
+        let age = |seen: Option<Instant>| {
+            seen.map_or(f64::INFINITY, |t| now.duration_since(t).as_secs_f64())
+        };
         let (odom_age, scan_age) = (age(self.last_odom), age(self.last_scan));
         let stale = odom_age > self.options.odom_stale || scan_age > self.options.scan_stale;
         match (stale, self.holding) {
@@ -396,7 +413,10 @@ impl RemoteRobot {
                         self.options.url
                     )));
                 }
-                if self.last_zero.is_none_or(|t| now.duration_since(t).as_secs_f64() >= HOLD_EVERY) {
+                if self
+                    .last_zero
+                    .is_none_or(|t| now.duration_since(t).as_secs_f64() >= HOLD_EVERY)
+                {
                     self.send(Twist::default());
                     self.last_zero = Some(now);
                 }
@@ -414,7 +434,6 @@ impl RemoteRobot {
         }
         Ok(())
     }
-
 }
 
 fn header_of(m: &Message) -> &Header {

@@ -58,6 +58,35 @@ pub struct ServeOptions {
     pub record_inputs: Option<PathBuf>,
     /// Messages a client may have waiting before its oldest are dropped.
     pub queue_capacity: usize,
+    /// What the stamps count from.
+    pub stamps: Stamps,
+    /// Seconds added to every stamp: a robot whose clock is off.
+    pub clock_offset: f64,
+}
+
+/// What the published stamps count from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stamps {
+    /// Simulated time from 0 (with `/clock`, as a simulator runs).
+    #[default]
+    Sim,
+    /// The wall clock, as a real robot stamps (its system time).
+    Wall,
+}
+
+impl Stamps {
+    /// The shift from simulated time to the published clock, s.
+    fn shift(self, offset: f64, sim_now: f64) -> f64 {
+        match self {
+            Stamps::Sim => offset,
+            Stamps::Wall => {
+                let unix = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0.0, |d| d.as_secs_f64());
+                unix - sim_now + offset
+            }
+        }
+    }
 }
 
 /// What the server offers, once it listens.
@@ -132,6 +161,7 @@ pub fn serve(
     });
 
     let mut publisher = TwinPublisher::new(Arc::clone(&hub), names.clone(), &capabilities);
+    publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
     let mut session = Session {
         names: &names,
         stamped: options.stamped_cmd_vel,
@@ -151,6 +181,9 @@ pub fn serve(
             let mut observers = with_publisher(&mut publisher, others);
             if session.take_requests(&requests, &mut run, &mut observers)? {
                 run = Run::new(scenario)?;
+                drop(observers);
+                publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
+                observers = with_publisher(&mut publisher, others);
                 run.begin(&mut observers)?;
                 pacer = Pacer::new(options.speed, run.seconds());
             }

@@ -17,7 +17,7 @@ use crate::msg::geometry::{
 use crate::msg::nav::{MapMetaData, OccupancyGrid, Path};
 use crate::msg::system::{Clock, Log, LogLevel, Status};
 use crate::msg::{
-    Header, MagneticField, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
+    Header, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
     TwistWithCovariance, Vector3,
 };
 use crate::pose::Pose2;
@@ -86,8 +86,8 @@ pub struct TwinPublisher<S: TopicSink> {
     plans_seen: u64,
     updates_seen: u64,
     last_status: Option<Status>,
-    last_mag: Option<MagneticField>,
     last_cmd: Twist,
+    shift_ns: i128,
 }
 
 impl<S: TopicSink> TwinPublisher<S> {
@@ -122,18 +122,24 @@ impl<S: TopicSink> TwinPublisher<S> {
             plans_seen: 0,
             updates_seen: 0,
             last_status: None,
-            last_mag: None,
             last_cmd: Twist::default(),
+            shift_ns: 0,
         }
     }
 
-    /// The newest magnetometer message (sensor frame, tesla).
-    pub fn last_field(&self) -> Option<&MagneticField> {
-        self.last_mag.as_ref()
+    /// Puts every stamp `seconds` later: a robot whose clock is off, or
+    /// the wall clock (`serve --clock wall`).
+    pub fn set_shift(&mut self, seconds: f64) {
+        self.shift_ns = (seconds * 1e9).round() as i128;
+    }
+
+    /// `t` on the published clock.
+    fn shifted(&self, t: Time) -> Time {
+        Time::from_nanos((t.nanos() as i128 + self.shift_ns).max(0) as u64)
     }
 
     fn header(&self, stamp: Time, frame: &str) -> Header {
-        Header::new(stamp, &self.names.frame(frame))
+        Header::new(self.shifted(stamp), &self.names.frame(frame))
     }
 
     fn rename(&self, header: &Header) -> Header {
@@ -169,7 +175,6 @@ impl<S: TopicSink> TwinPublisher<S> {
                 Message::Mag(b) => {
                     let mut b = b.clone();
                     b.header = self.rename(&b.header);
-                    self.last_mag = Some(b.clone());
                     self.sink.publish(&self.topics.mag, b);
                 }
                 Message::Joints(j) => {
@@ -271,7 +276,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                 Severity::Info => LogLevel::Info,
             };
             let log = Log {
-                stamp: Time::from_nanos((e.time * 1e9).round() as u64),
+                stamp: self.shifted(Time::from_nanos((e.time * 1e9).round() as u64)),
                 level: level as u8,
                 name: self.names.frame(topics::TWIN_NODE),
                 msg: e.what(),
@@ -391,7 +396,8 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
         self.sink.set_time(now);
         if now.nanos() >= self.next_clock_ns {
             self.next_clock_ns = now.nanos() + CLOCK_PERIOD_NS;
-            self.sink.publish(&self.topics.clock, Clock { clock: now });
+            let clock = self.shifted(now);
+            self.sink.publish(&self.topics.clock, Clock { clock });
         }
         self.sensors(messages, run);
         self.services(run, now);
