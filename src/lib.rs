@@ -14,6 +14,7 @@ pub mod localize; // odometry, AMCL and fused pose estimates from messages
 pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
 pub mod msg; // ROS-shaped message types
 pub mod noise; // seeded named random streams
+pub mod panel; // the control panel: a web page served over HTTP, a rosbridge client
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)

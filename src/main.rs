@@ -123,6 +123,9 @@ struct ServeArgs {
     /// Record what clients do (JSON lines) for `navtwin run --inputs`.
     #[arg(long)]
     record_inputs: Option<PathBuf>,
+    /// Serve the control panel on this HTTP port (8080 when none is given; 0: any free port), on --bind.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
+    http: Option<u16>,
     /// Override the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
@@ -181,6 +184,7 @@ impl ServeArgs {
             stamped_cmd_vel: self.stamped_cmd_vel,
             record_inputs: self.record_inputs.clone(),
             queue_capacity: self.queue,
+            panel: self.http.map(|port| std::net::SocketAddr::new(self.bind, port)),
         })
     }
 }
@@ -215,6 +219,9 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
             "navtwin serve: {} on {} (rosbridge v2, {}, speed {})",
             scenario.name, r.url, args.ros_flavor, args.speed
         ));
+        if let Some(panel) = &r.panel {
+            say(&format!("  control panel {panel}"));
+        }
         say(&format!("  publishes  {}", list(&r.published)));
         say(&format!("  subscribes {}", list(&r.subscribed)));
         say(&format!("  services   {}", list(&r.services)));

@@ -73,6 +73,14 @@ impl Server {
         self.addr
     }
 
+    /// The server's runtime, for the panel's HTTP side (see [`crate::panel`]).
+    pub fn runtime(&self) -> &tokio::runtime::Handle {
+        self.runtime
+            .as_ref()
+            .expect("the runtime lives until stop")
+            .handle()
+    }
+
     /// Closes every connection (with a close frame) and stops.
     pub fn stop(mut self) {
         let _ = self.stop.send(true);

@@ -6,10 +6,12 @@
 //! sim time they take effect, recordable and replayable headless.
 //!
 //! The parts: [`names`] (namespaces), [`topics`] (what the twin publishes,
-//! subscribes and offers), [`publisher`] (the run as ROS messages),
+//! subscribes and offers), [`publisher`] (the run as ROS messages; the
+//! online map's as [`field_map`]),
 //! [`input`] (inputs, their record and replay), [`requests`] (clients'
 //! messages and calls read as inputs, and the answers), [`pacing`].
 
+pub mod field_map;
 pub mod input;
 pub mod names;
 pub mod pacing;
@@ -27,6 +29,7 @@ use crate::error::{Error, Result};
 use crate::interrupt::{self, Signal};
 use crate::localize::LocalizerKind;
 use crate::msg::MagneticField;
+use crate::panel::{Panel, PanelConfig};
 use crate::rosmsg::Flavor;
 use crate::scenario::Scenario;
 use crate::scenario::observe::RunObserver;
@@ -58,6 +61,8 @@ pub struct ServeOptions {
     pub record_inputs: Option<PathBuf>,
     /// Messages a client may have waiting before its oldest are dropped.
     pub queue_capacity: usize,
+    /// Where the control panel's HTTP side listens, if it runs.
+    pub panel: Option<SocketAddr>,
 }
 
 /// What the server offers, once it listens.
@@ -71,6 +76,8 @@ pub struct Ready {
     pub subscribed: Vec<(String, String)>,
     /// Services offered.
     pub services: Vec<(String, String)>,
+    /// The control panel's URL, if it runs.
+    pub panel: Option<String>,
 }
 
 /// How a served run ended.
@@ -111,6 +118,7 @@ pub fn serve(
             LocalizerKind::Amcl | LocalizerKind::Fused
         ) && run.mission().is_some(),
         stamped_cmd_vel: options.stamped_cmd_vel,
+        field_map: scenario.mapping.is_some() && run.mission().is_some(),
     };
     let hub = Hub::new(HubConfig {
         flavor: options.flavor,
@@ -120,6 +128,17 @@ pub fn serve(
     let (to_twin, requests) = channel();
     hub.connect_twin(to_twin);
     let server = Server::start(Arc::clone(&hub), options.bind)?;
+    let panel = options
+        .panel
+        .map(|addr| {
+            let config = PanelConfig {
+                rosbridge_port: server.local_addr().port(),
+                namespace: options.namespace.clone().unwrap_or_default(),
+                title: format!("twin: {}", scenario.name),
+            };
+            Panel::start(server.runtime(), addr, &config)
+        })
+        .transpose()?;
     let mut log = options
         .record_inputs
         .as_deref()
@@ -128,6 +147,7 @@ pub fn serve(
     interrupt::install()?;
     ready(&Ready {
         url: format!("ws://{}/", server.local_addr()),
+        panel: panel.as_ref().map(Panel::url),
         ..offered
     });
 
@@ -162,6 +182,7 @@ pub fn serve(
         let report = run.finish(&mut with_publisher(&mut publisher, others))?;
         Ok((report, signal))
     })();
+    drop(panel);
     server.stop();
     match outcome {
         Ok((report, signal)) => {
@@ -188,6 +209,7 @@ fn register(hub: &Hub, names: &Names, capabilities: &Capabilities) -> Result<Rea
         published: Vec::new(),
         subscribed: Vec::new(),
         services: Vec::new(),
+        panel: None,
     };
     for t in capabilities.published() {
         let name = names.topic(t.name);

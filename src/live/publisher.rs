@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use super::field_map;
 use super::names::Names;
 use super::topics::{self, Capabilities};
 use crate::bridge::Hub;
@@ -14,7 +15,7 @@ use crate::msg::geometry::{
     PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
     TwistStamped,
 };
-use crate::msg::nav::{MapMetaData, OccupancyGrid, Path};
+use crate::msg::nav::{OccupancyGrid, Path};
 use crate::msg::system::{Clock, Log, LogLevel, Status};
 use crate::msg::{
     Header, MagneticField, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
@@ -72,6 +73,7 @@ struct TopicNames {
     particles: String,
     status: String,
     truth: String,
+    field_map: String,
 }
 
 /// Publishes a run's messages.
@@ -88,6 +90,8 @@ pub struct TwinPublisher<S: TopicSink> {
     last_status: Option<Status>,
     last_mag: Option<MagneticField>,
     last_cmd: Twist,
+    grid: Option<crate::plan::OccupancyGrid>,
+    maps_seen: u64,
 }
 
 impl<S: TopicSink> TwinPublisher<S> {
@@ -112,6 +116,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                 particles: t(topics::PARTICLE_CLOUD),
                 status: t(topics::STATUS),
                 truth: t(topics::TRUTH),
+                field_map: t(topics::FIELD_MAP),
             },
             names,
             stamped_cmd_vel: capabilities.stamped_cmd_vel,
@@ -124,6 +129,8 @@ impl<S: TopicSink> TwinPublisher<S> {
             last_status: None,
             last_mag: None,
             last_cmd: Twist::default(),
+            grid: None,
+            maps_seen: 0,
         }
     }
 
@@ -255,6 +262,13 @@ impl<S: TopicSink> TwinPublisher<S> {
                 self.sink.publish(&self.topics.plan, path);
             }
         }
+        if let (Some((model, version)), Some(grid)) = (mission.field_map(), &self.grid)
+            && version != self.maps_seen
+        {
+            self.maps_seen = version;
+            let msg = field_map::field_map(model, grid, self.header(now, "map"));
+            self.sink.publish(&self.topics.field_map, msg);
+        }
         let goal_events = mission.navigator().events();
         let survey_events = mission.survey_navigator().map_or(&[][..], |n| n.events());
         let (seen_goal, seen_survey) = self.events_seen;
@@ -352,19 +366,14 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
         self.sink.publish(&self.topics.tf_static, statics);
         let grid =
             crate::plan::world_grid::world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
-        let (ox, oy) = grid.origin();
         let map = OccupancyGrid {
             header: self.header(now, "map"),
-            info: MapMetaData {
-                map_load_time: now,
-                resolution: grid.resolution() as f32,
-                width: grid.width() as u32,
-                height: grid.height() as u32,
-                origin: Pose::planar(&Pose2::new(ox, oy, 0.0)),
-            },
+            info: field_map::grid_info(&grid, now),
             data: grid.cells().to_vec(),
         };
         self.sink.publish(&self.topics.map, map);
+        self.grid = Some(grid);
+        self.maps_seen = 0;
         self.next_clock_ns = 0;
         self.events_seen = (0, 0);
         self.plans_seen = 0;

@@ -100,6 +100,11 @@ pub const INITIAL_POSE: TopicSpec = topic(
 );
 /// `/navtwin/status`: mode, state, destination, last event.
 pub const STATUS: TopicSpec = topic("navtwin/status", "navtwin_msgs/msg/Status", TWIN_NODE);
+/// `/navtwin/field_map`: the online GP map's |B| at each solve, latched.
+pub const FIELD_MAP: TopicSpec = TopicSpec {
+    latched: true,
+    ..topic("navtwin/field_map", "navtwin_msgs/msg/FieldMap", TWIN_NODE)
+};
 /// `/navtwin/truth`: the true pose in `map` (the twin only; evaluation and display).
 pub const TRUTH: TopicSpec = topic("navtwin/truth", "nav_msgs/msg/Odometry", TWIN_NODE);
 
@@ -152,6 +157,8 @@ pub struct Capabilities {
     pub particle_filter: bool,
     /// `/cmd_vel` is `TwistStamped`.
     pub stamped_cmd_vel: bool,
+    /// It maps the field online (`[mapping]`).
+    pub field_map: bool,
 }
 
 impl Capabilities {
@@ -177,6 +184,9 @@ impl Capabilities {
         }
         if self.particle_filter {
             list.extend([AMCL_POSE, PARTICLE_CLOUD]);
+        }
+        if self.field_map {
+            list.push(FIELD_MAP);
         }
         list
     }

@@ -60,6 +60,17 @@ pub struct Prediction {
     pub variance: Vec<Vector3<f64>>,
 }
 
+impl Prediction {
+    /// |B| at point `i` and its standard deviation to first order,
+    /// √(Σ (m_c/|m|)² σ_c²), µT.
+    pub fn magnitude(&self, i: usize) -> (f64, f64) {
+        let (m, v) = (self.mean[i], self.variance[i]);
+        let n = m.norm();
+        let unit = m / n.max(1e-12);
+        (n, (0..3).map(|c| unit[c].powi(2) * v[c]).sum::<f64>().sqrt())
+    }
+}
+
 /// What a fit did and what it cost.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FitReport {

@@ -80,26 +80,15 @@ fn components(readings: &[SurveyReading], map: &FieldMap) -> Vec<Component> {
             std: pred.variance.iter().map(|v| v[c].sqrt()).collect(),
         })
         .collect();
-    // |B|: its standard deviation to first order, √(Σ (m_c/|m|)² σ_c²).
+    let (mean, std) = (0..pred.mean.len()).map(|i| pred.magnitude(i)).unzip();
     rows.push(Component {
         name: "|B|",
         data: readings
             .iter()
             .filter_map(|r| Some(((r.sensor.x, r.sensor.y), r.field()?.norm())))
             .collect(),
-        mean: pred.mean.iter().map(|m| m.norm()).collect(),
-        std: pred
-            .mean
-            .iter()
-            .zip(&pred.variance)
-            .map(|(m, v)| {
-                let n = m.norm().max(1e-12);
-                (0..3)
-                    .map(|c| (m[c] / n).powi(2) * v[c])
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .collect(),
+        mean,
+        std,
     });
     rows
 }

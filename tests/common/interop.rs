@@ -44,6 +44,8 @@ pub struct Served {
     pub url: String,
     /// The port.
     pub port: u16,
+    /// The control panel's `http://127.0.0.1:PORT/`, with `--http`.
+    pub panel: Option<String>,
     stderr: PathBuf,
 }
 
@@ -72,19 +74,26 @@ impl Served {
                 let _ = tx.send(line);
             }
         });
-        let url = loop {
+        let (mut url, mut panel) = (None, None);
+        // The ready message: the URL first, the panel's, the lists, then Ctrl-C.
+        loop {
             match rx.recv_timeout(Duration::from_secs(60)) {
+                Ok(line) if line.contains("Ctrl-C") => break,
                 Ok(line) => {
-                    if let Some(at) = line.find("ws://") {
-                        break line[at..].split_whitespace().next().unwrap().to_string();
-                    }
+                    let word = |scheme: &str| {
+                        line.find(scheme)
+                            .map(|at| line[at..].split_whitespace().next().unwrap().to_string())
+                    };
+                    url = url.or(word("ws://"));
+                    panel = panel.or(word("http://"));
                 }
                 Err(_) => panic!(
                     "navtwin serve did not say where it listens:\n{}",
                     std::fs::read_to_string(&stderr).unwrap_or_default()
                 ),
             }
-        };
+        }
+        let url = url.expect("a ws:// URL in the ready message");
         let port = url
             .trim_end_matches('/')
             .rsplit(':')
@@ -95,6 +104,7 @@ impl Served {
             child: Some(child),
             url,
             port,
+            panel,
             stderr,
         }
     }

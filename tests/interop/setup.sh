@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the real clients the interop tests drive — roslibpy, rosbags,
-# mcap-ros2-support and websockets from PyPI into a venv, roslib and the
-# Lichtblick decoders from npm — under the target folder, once per version
-# of the requirements (a fresh machine needs only python3 and npm).
+# mcap-ros2-support, websockets and Playwright (for the system's Chromium)
+# from PyPI into a venv, roslib and the Lichtblick decoders from npm — under
+# the target folder, once per version of the requirements (a fresh machine
+# needs only python3 and npm).
 # Prints the folder it installed into.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -15,7 +16,9 @@ if [ ! -f "$dir/ready-$stamp" ]; then
   if [ ! -x "$dir/venv/bin/python" ]; then
     python3 -m venv "$dir/venv"
   fi
-  "$dir/venv/bin/pip" install --quiet --disable-pip-version-check -r "$here/requirements.txt"
+  # pip through the venv's python: a venv copied with its target folder
+  # keeps the old path in bin/pip's first line.
+  "$dir/venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
   mkdir -p "$dir/node"
   cp "$here/package.json" "$here/package-lock.json" "$dir/node/"
   (cd "$dir/node" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)

@@ -1,0 +1,237 @@
+"""The control panel in a real browser: Debian's Chromium, driven by
+Playwright for Python, against `navtwin serve --http`, with a roslibpy
+client reading back what the robot did (never the page's own figures).
+Usage: panel_browser.py NAVTWIN SCENARIO ARTEFACTS_DIR. The script starts
+the server itself, since it kills it and starts it again on the same ports.
+Prints one JSON line of what it measured; exits non-zero when a check fails."""
+
+import ctypes
+import json
+import math
+import os
+import queue
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import roslibpy
+from playwright.sync_api import sync_playwright
+
+NAVTWIN, SCENARIO, ARTEFACTS = sys.argv[1], sys.argv[2], sys.argv[3]
+SPEED = 5.0
+TABLE = (1.87, -1.82)
+# Cells of the apartment's /map: wall centres (the outer wall's bottom run,
+# the partition's middle run) and free floor away from labels and scans.
+WALLS = [(2.0, -3.45), (1.0, -0.6)]
+FLOOR = [(3.5, -0.2), (0.5, -1.5)]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]
+result = {}
+
+
+def check(ok, what):
+    if not ok:
+        print(json.dumps(result))
+        raise SystemExit(f"FAILED: {what}")
+
+
+def die_with_parent():
+    # PR_SET_PDEATHSIG: the server goes when this script does, however it ends.
+    ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)
+
+
+class Server:
+    """`navtwin serve SCENARIO --http`, once it listens."""
+
+    def __init__(self, ws_port=0, http_port=0):
+        log = open(os.path.join(ARTEFACTS, "serve.log"), "a")
+        self.proc = subprocess.Popen(
+            [NAVTWIN, "serve", SCENARIO, "--speed", str(SPEED), "--duration", "1500",
+             "--bind", "127.0.0.1", "--port", str(ws_port), "--http", str(http_port)],
+            stdout=subprocess.PIPE, stderr=log, text=True, preexec_fn=die_with_parent)
+        lines = queue.Queue()
+        threading.Thread(target=lambda: [lines.put(l) for l in self.proc.stdout], daemon=True).start()
+        self.ws = self.http = None
+        while self.ws is None or self.http is None:
+            try:
+                line = lines.get(timeout=30)
+            except queue.Empty:
+                check(False, "navtwin serve said where it listens")
+            for word in line.split():
+                if word.startswith("ws://"):
+                    self.ws = word
+                elif word.startswith("http://"):
+                    self.http = word
+        self.ws_port = int(self.ws.rstrip("/").rsplit(":", 1)[1])
+        self.http_port = int(self.http.rstrip("/").rsplit(":", 1)[1])
+
+    def kill(self):
+        self.proc.kill()
+        self.proc.wait(timeout=20)
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGINT)
+        return self.proc.wait(timeout=20)
+
+
+class Latest:
+    """The newest message of a topic."""
+
+    def __init__(self, ros, name, ty):
+        self.msg, self.lock = None, threading.Lock()
+        self.topic = roslibpy.Topic(ros, name, ty, queue_length=1)
+        self.topic.subscribe(self._take)
+
+    def _take(self, m):
+        with self.lock:
+            self.msg = m
+
+    def wait(self, pred=lambda m: True, timeout=20.0):
+        end = time.time() + timeout
+        while time.time() < end:
+            with self.lock:
+                if self.msg is not None and pred(self.msg):
+                    return self.msg
+            time.sleep(0.01)
+        check(False, f"no suitable message on {self.topic.name} within {timeout} s")
+
+
+def position(m):
+    p = m["pose"]["pose"]["position"]
+    return p["x"], p["y"]
+
+
+def until(page, expression, timeout=20.0):
+    """Waits for a JavaScript expression to hold in the page. (Polled from
+    here: Playwright's own wait_for_function evaluates strings, which the
+    panel's Content-Security-Policy rightly forbids.)"""
+    end = time.time() + timeout
+    while time.time() < end:
+        if page.evaluate(f"() => Boolean({expression})"):
+            return
+        time.sleep(0.05)
+    check(False, f"{expression} within {timeout} s")
+
+
+def shown(page, element, value, timeout=20.0):
+    until(page, f"document.getElementById('{element}').textContent === {json.dumps(value)}", timeout)
+
+
+server = Server()
+ros = roslibpy.Ros(host="127.0.0.1", port=server.ws_port, transport="asyncio")
+ros.run(timeout=20)
+check(ros.is_connected, "roslibpy connected")
+odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry")
+truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry")
+magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField")
+
+with sync_playwright() as pw:
+    context = pw.chromium.launch_persistent_context(
+        tempfile.mkdtemp(prefix="navtwin-chromium-"), executable_path=CHROMIUM,
+        headless=True, args=CHROMIUM_ARGS, viewport={"width": 1366, "height": 800})
+    page = context.new_page()
+    errors = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+
+    # 1. The page loads, connects and draws the map, with no console error.
+    page.goto(server.http)
+    until(page, "window.panel && window.panel.stats.firstMapMs !== null")
+    result["first_map_ms"] = page.evaluate("window.panel.stats.firstMapMs")
+    page.wait_for_selector('#connection[data-state="connected"]', timeout=20000)
+    shown(page, "st-mode", "auto")
+    page.wait_for_selector('button[data-destination="table"]', timeout=20000)
+
+    # 2. Walls dark, floor light, where the map says they are.
+    pixels = page.evaluate("""(points) => {
+        const view = window.panel.view;
+        const ctx = view.canvas.getContext("2d");
+        return points.map(([x, y]) => {
+            const [u, v] = view.toPixel(x, y);
+            return Array.from(ctx.getImageData(u, v, 1, 1).data);
+        });
+    }""", WALLS + FLOOR)
+    luma = [0.299 * r + 0.587 * g + 0.114 * b for r, g, b, _ in pixels]
+    result["wall_luma"], result["floor_luma"] = luma[:2], luma[2:]
+    check(all(l < 80 for l in luma[:2]), f"walls drawn dark at {WALLS}: {pixels[:2]}")
+    check(all(l > 200 for l in luma[2:]), f"floor drawn light at {FLOOR}: {pixels[2:]}")
+
+    # 3. Manual mode, the forward key ten times (0.10 m/s): /odom moves.
+    page.click("#mode-manual")
+    shown(page, "st-mode", "manual")
+    start = position(odom.wait())
+    for key in ["w"] * 5 + ["ArrowUp"] * 5:
+        page.keyboard.press(key)
+    shown(page, "teleop-target", "linear 0.10 m/s · angular 0.00 rad/s", timeout=5)
+    odom.wait(lambda m: math.dist(position(m), start) >= 0.1, timeout=20)
+    page.keyboard.press("Space")
+    shown(page, "teleop-target", "linear 0.00 m/s · angular 0.00 rad/s", timeout=5)
+    time.sleep(2.0 / SPEED + 0.5)
+    moved = math.dist(position(odom.wait()), start)
+    result["teleop_moved_m"] = moved
+    check(moved >= 0.1, f"the forward key moved the robot 0.1 m or more, moved {moved:.3f} m")
+
+    # 4. A goal in manual mode: the robot's refusal, shown.
+    page.click('button[data-destination="table"]')
+    until(page, """!document.getElementById("alert").hidden &&
+        document.getElementById("alert-text").textContent.includes("manual control active")""", 10)
+    result["refusal"] = page.inner_text("#alert-text")
+
+    # 5. Read field: the page shows the magnetometer's |B| (µT).
+    page.click("#read-field")
+    until(page, "document.getElementById('read-magnitude').textContent !== '–'", 10)
+    b = magnetometer.wait()["magnetic_field"]
+    result["field_message_ut"] = math.sqrt(b["x"] ** 2 + b["y"] ** 2 + b["z"] ** 2) * 1e6
+    result["field_shown_ut"] = float(page.inner_text("#read-magnitude"))
+    off = abs(result["field_shown_ut"] - result["field_message_ut"])
+    check(off <= 0.1, f"read field within 0.1 µT of /magnetic_field, off by {off:.3f} µT")
+
+    # 6. Auto mode, the table from the list: the robot drives there.
+    page.click("#mode-auto")
+    shown(page, "st-mode", "auto")
+    page.click('button[data-destination="table"]')
+    shown(page, "st-state", "following")
+    check(page.is_hidden("#alert"), "an accepted goal clears the refusal")
+    frames = page.evaluate("window.panel.stats.frames")
+    time.sleep(2.0)
+    result["frames_per_s_driving"] = (page.evaluate("window.panel.stats.frames") - frames) / 2.0
+    check(result["frames_per_s_driving"] >= 2, "the map is redrawn while the robot drives")
+    page.screenshot(path=os.path.join(ARTEFACTS, "panel.png"))
+    shown(page, "st-state", "arrived", timeout=60)
+    off = math.dist(position(truth.wait()), TABLE)
+    result["table_off_m"] = off
+    check(off <= 0.1, f"arrived within 0.1 m of the table (true pose), off by {off:.3f} m")
+    check(not errors, f"no console error: {errors}")
+
+    # 7. A tablet in portrait: the map above the controls, finger-sized buttons.
+    page.set_viewport_size({"width": 768, "height": 1024})
+    page.wait_for_timeout(300)
+    canvas = page.locator("#map").bounding_box()
+    stop = page.locator("#teleop-pad .stop").bounding_box()
+    check(canvas["width"] >= 700 and stop["y"] > canvas["y"] + canvas["height"], f"stacked: {canvas} {stop}")
+    check(stop["height"] >= 44, f"touch-sized stop button: {stop}")
+    page.screenshot(path=os.path.join(ARTEFACTS, "panel-tablet.png"), full_page=True)
+    page.set_viewport_size({"width": 1366, "height": 800})
+
+    # 8. The server dies: "connection lost"; it comes back: the page reconnects.
+    ros.close()
+    ports = (server.ws_port, server.http_port)
+    before = float(page.inner_text("#st-time").split()[0])
+    server.kill()
+    until(page, "document.getElementById('connection-text').textContent.includes('connection lost')", 10)
+    page.screenshot(path=os.path.join(ARTEFACTS, "panel-lost.png"))
+    server = Server(*ports)
+    page.wait_for_selector('#connection[data-state="connected"]', timeout=20000)
+    until(page, f"parseFloat(document.getElementById('st-time').textContent) < {before}")
+    result["reconnected"] = True
+    context.close()
+
+result["server_exit"] = server.stop()
+check(result["server_exit"] == 0, "Ctrl-C ends the restarted server with exit 0")
+print(json.dumps(result))
