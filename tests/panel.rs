@@ -118,7 +118,7 @@ fn the_panel_is_off_by_default_and_a_bad_http_value_is_a_clear_error() {
 
     let scenario = live();
     let scenario = scenario.to_str().unwrap();
-    for bad in ["abc", "70000", "-1"] {
+    for bad in ["abc", "70000", "80.5"] {
         let out = navtwin(&["serve", scenario, "--duration", "1", "--http", bad]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "--http {bad}: {err}");
@@ -154,7 +154,7 @@ fn the_online_map_is_published_on_the_map_grid_with_its_extremes_listed() {
         &[&served.url, "field_map", "1"],
         2 * MINUTE,
     );
-    assert!(r["free_cells"].as_u64().unwrap() > 5000, "{r}");
+    assert!(r["free_cells"].as_u64().unwrap() > 600, "{r}");
 }
 
 #[test]

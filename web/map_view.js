@@ -190,12 +190,13 @@ export class MapView extends EventTarget {
     }
   }
 
-  drawImage(layer) {
+  // Draws a cell image over its cells, smoothed (the field) or not (walls).
+  drawImage(layer, smooth = false) {
     const { info, image } = layer;
     const o = info.origin.position;
     const [left, top] = this.toScreen(o.x, o.y + info.height * info.resolution);
     const ctx = this.ctx;
-    ctx.imageSmoothingEnabled = false;
+    ctx.imageSmoothingEnabled = smooth;
     ctx.drawImage(image, left, top, info.width * info.resolution * this.scale, info.height * info.resolution * this.scale);
   }
 
@@ -207,7 +208,7 @@ export class MapView extends EventTarget {
     ctx.fillStyle = BACKGROUND;
     ctx.fillRect(0, 0, this.width, this.height);
     if (scene.grid) this.drawImage(scene.grid);
-    if (scene.field && show.field) this.drawImage(scene.field);
+    if (scene.field && show.field) this.drawImage(scene.field, true);
     if (show.plan && scene.plan && scene.plan.length > 1) {
       ctx.strokeStyle = COLOURS.plan;
       ctx.lineWidth = 2;

@@ -90,8 +90,7 @@ pub struct TwinPublisher<S: TopicSink> {
     last_status: Option<Status>,
     last_mag: Option<MagneticField>,
     last_cmd: Twist,
-    grid: Option<crate::plan::OccupancyGrid>,
-    maps_seen: u64,
+    field_map: Option<field_map::FieldMapTopic>,
 }
 
 impl<S: TopicSink> TwinPublisher<S> {
@@ -129,8 +128,7 @@ impl<S: TopicSink> TwinPublisher<S> {
             last_status: None,
             last_mag: None,
             last_cmd: Twist::default(),
-            grid: None,
-            maps_seen: 0,
+            field_map: None,
         }
     }
 
@@ -262,12 +260,13 @@ impl<S: TopicSink> TwinPublisher<S> {
                 self.sink.publish(&self.topics.plan, path);
             }
         }
-        if let (Some((model, version)), Some(grid)) = (mission.field_map(), &self.grid)
-            && version != self.maps_seen
+        if let Some((model, version)) = mission.field_map()
+            && self.sink.wants(&self.topics.field_map)
         {
-            self.maps_seen = version;
-            let msg = field_map::field_map(model, grid, self.header(now, "map"));
-            self.sink.publish(&self.topics.field_map, msg);
+            let header = self.header(now, "map");
+            if let Some(msg) = self.field_map.as_mut().and_then(|t| t.due(model, version, header)) {
+                self.sink.publish(&self.topics.field_map, msg);
+            }
         }
         let goal_events = mission.navigator().events();
         let survey_events = mission.survey_navigator().map_or(&[][..], |n| n.events());
@@ -372,8 +371,7 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
             data: grid.cells().to_vec(),
         };
         self.sink.publish(&self.topics.map, map);
-        self.grid = Some(grid);
-        self.maps_seen = 0;
+        self.field_map = Some(field_map::FieldMapTopic::new(grid));
         self.next_clock_ns = 0;
         self.events_seen = (0, 0);
         self.plans_seen = 0;

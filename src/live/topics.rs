@@ -100,11 +100,8 @@ pub const INITIAL_POSE: TopicSpec = topic(
 );
 /// `/navtwin/status`: mode, state, destination, last event.
 pub const STATUS: TopicSpec = topic("navtwin/status", "navtwin_msgs/msg/Status", TWIN_NODE);
-/// `/navtwin/field_map`: the online GP map's |B| at each solve, latched.
-pub const FIELD_MAP: TopicSpec = TopicSpec {
-    latched: true,
-    ..topic("navtwin/field_map", "navtwin_msgs/msg/FieldMap", TWIN_NODE)
-};
+/// `/navtwin/field_map`: the online GP map's |B| at each solve (and every 5 s).
+pub const FIELD_MAP: TopicSpec = topic("navtwin/field_map", "navtwin_msgs/msg/FieldMap", TWIN_NODE);
 /// `/navtwin/truth`: the true pose in `map` (the twin only; evaluation and display).
 pub const TRUTH: TopicSpec = topic("navtwin/truth", "nav_msgs/msg/Odometry", TWIN_NODE);
 

@@ -364,24 +364,30 @@ async def inputs():
 
 async def field_map():
     """The online GP map's |B| on /navtwin/field_map at its first solve:
-    the /map grid cell for cell, µT at free cells, null on walls; and
-    the map's extremes among the destinations once it exists."""
+    on the /map grid three cells to a side, µT where the cell's centre is
+    free, null on walls; and the map's extremes among the destinations."""
     async with websockets.connect(URL) as ws:
         await ws.send(json.dumps({"op": "subscribe", "topic": "/map"}))
         grid = (await recv_json(ws, want=lambda m: m.get("topic") == "/map"))["msg"]
         await ws.send(json.dumps({"op": "subscribe", "topic": "/navtwin/field_map"}))
         m = (await recv_json(ws, timeout=90, want=lambda m: m.get("topic") == "/navtwin/field_map"))["msg"]
-        check(m["info"]["width"] == grid["info"]["width"] and m["info"]["height"] == grid["info"]["height"], "the /map grid")
-        check(m["info"]["origin"] == grid["info"]["origin"], "the /map origin")
-        cells = m["magnitude_ut"]
-        check(len(cells) == len(grid["data"]) == len(m["std_ut"]), "one value a cell")
-        walls = [v for v, c in zip(cells, grid["data"]) if c >= 50]
-        free = [v for v, c in zip(cells, grid["data"]) if c == 0]
-        check(walls and all(v is None for v in walls), "null on walls")
-        check(free and all(v is not None and 20 < v < 100 for v in free), "|B| of an indoor field at free cells")
-        check(all(s is not None and s >= 0 for s, c in zip(m["std_ut"], grid["data"]) if c == 0), "a std at free cells")
+        fine, info = grid["info"], m["info"]
+        check(info["origin"] == fine["origin"], "the /map origin")
+        check(abs(info["resolution"] - 3 * fine["resolution"]) < 1e-6, f"3 cells a side: {info}")
+        check(info["width"] == -(-fine["width"] // 3) and info["height"] == -(-fine["height"] // 3), f"{info}")
+        cells, std = m["magnitude_ut"], m["std_ut"]
+        check(len(cells) == len(std) == info["width"] * info["height"], "one value a cell")
+        walls, free = [], []
+        for i, v in enumerate(cells):
+            col, row = 3 * (i % info["width"]) + 1, 3 * (i // info["width"]) + 1
+            if col < fine["width"] and row < fine["height"]:
+                occupancy = grid["data"][row * fine["width"] + col]
+                (walls if occupancy >= 50 else free if occupancy == 0 else []).append(i)
+        check(walls and all(cells[i] is None for i in walls), "null on walls")
+        check(free and all(cells[i] is not None and 20 < cells[i] < 100 for i in free), "|B| of an indoor field")
+        check(all(std[i] is not None and std[i] >= 0 for i in free), "a std at free cells")
         result["free_cells"] = len(free)
-        result["range_ut"] = [min(free), max(free)]
+        result["range_ut"] = [min(cells[i] for i in free), max(cells[i] for i in free)]
         r = await call(ws, "/navtwin/destinations", id="d")
         result["destinations"] = r["values"]["names"]
         check("max_field@online" in r["values"]["names"], f"the online extremes listed: {r}")
