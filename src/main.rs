@@ -184,7 +184,9 @@ impl ServeArgs {
             stamped_cmd_vel: self.stamped_cmd_vel,
             record_inputs: self.record_inputs.clone(),
             queue_capacity: self.queue,
-            panel: self.http.map(|port| std::net::SocketAddr::new(self.bind, port)),
+            panel: self
+                .http
+                .map(|port| std::net::SocketAddr::new(self.bind, port)),
         })
     }
 }

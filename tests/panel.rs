@@ -28,7 +28,9 @@ fn exchange(url: &str, request: &str) -> (u16, String, String) {
         .unwrap();
     stream.write_all(request.as_bytes()).unwrap();
     let mut bytes = Vec::new();
-    stream.read_to_end(&mut bytes).expect("a response, then close");
+    stream
+        .read_to_end(&mut bytes)
+        .expect("a response, then close");
     let text = String::from_utf8(bytes).expect("UTF-8");
     let (head, body) = text.split_once("\r\n\r\n").expect("a head and a body");
     let status = head
@@ -65,7 +67,10 @@ fn the_http_side_serves_the_page_its_modules_and_config_and_nothing_else() {
     let (status, head, page) = get(&panel, "/");
     assert_eq!(status, 200, "{head}");
     assert!(head.contains("Content-Type: text/html"), "{head}");
-    assert!(head.contains("default-src 'self'"), "no CDN, by policy: {head}");
+    assert!(
+        head.contains("default-src 'self'"),
+        "no CDN, by policy: {head}"
+    );
     assert!(page.contains("<canvas id=\"map\""), "{page}");
     // Every file the page and its modules load is served, none from elsewhere.
     let mut files = references(&page);
@@ -84,7 +89,10 @@ fn the_http_side_serves_the_page_its_modules_and_config_and_nothing_else() {
         files.extend(references(&body));
         seen.push(path);
     }
-    assert!(seen.len() >= 5, "the page, its style and its modules: {seen:?}");
+    assert!(
+        seen.len() >= 5,
+        "the page, its style and its modules: {seen:?}"
+    );
 
     let (status, _, config) = get(&panel, "/config.json?fresh=1");
     assert_eq!(status, 200);
@@ -149,11 +157,7 @@ fn the_panel_is_off_by_default_and_a_bad_http_value_is_a_clear_error() {
 fn the_online_map_is_published_on_the_map_grid_with_its_extremes_listed() {
     let scenario = root().join("scenarios/survey_then_visit_strongest_field.toml");
     let served = Served::start(&scenario, &["--speed", "max"]);
-    let r = python(
-        "raw_wire.py",
-        &[&served.url, "field_map", "1"],
-        2 * MINUTE,
-    );
+    let r = python("raw_wire.py", &[&served.url, "field_map", "1"], 2 * MINUTE);
     assert!(r["free_cells"].as_u64().unwrap() > 600, "{r}");
 }
 

@@ -58,21 +58,25 @@ export function gridImage(msg) {
   };
 }
 
-// A navtwin_msgs/FieldMap's |B| as an image, and its range (µT).
+// A navtwin_msgs/FieldMap's |B| as an image, and its range (µT): opaque
+// where the map is sure, fading out where its std nears the largest (far
+// from any reading, where it only knows the prior).
 export function fieldImage(msg) {
-  let min = Infinity;
-  let max = -Infinity;
-  for (const v of msg.magnitude_ut) {
-    if (v !== null && Number.isFinite(v)) {
-      min = Math.min(min, v);
-      max = Math.max(max, v);
-    }
-  }
-  if (!(max >= min)) return null;
-  const span = Math.max(max - min, 1e-9);
-  const image = cellImage(msg.info, msg.magnitude_ut, (v) =>
-    v === null || !Number.isFinite(v) ? UNKNOWN : [...viridis((v - min) / span), 150],
-  );
+  const finite = (v) => v !== null && Number.isFinite(v);
+  const range = (values) => {
+    const kept = values.filter(finite);
+    return kept.length ? [Math.min(...kept), Math.max(...kept)] : null;
+  };
+  const b = range(msg.magnitude_ut);
+  if (!b) return null;
+  const [min, max] = b;
+  const [smin, smax] = range(msg.std_ut) || [0, 0];
+  const cells = msg.magnitude_ut.map((v, i) => [v, msg.std_ut[i]]);
+  const image = cellImage(msg.info, cells, ([v, s]) => {
+    if (!finite(v)) return UNKNOWN;
+    const sure = finite(s) && smax > smin ? 1 - (s - smin) / (smax - smin) : 1;
+    return [...viridis((v - min) / Math.max(max - min, 1e-9)), Math.round(25 + 155 * sure * sure)];
+  });
   return { info: msg.info, image, min, max };
 }
 

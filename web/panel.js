@@ -203,11 +203,13 @@ function showField(row, x, y, z) {
   $(`${row}-magnitude`).textContent = Math.hypot(x, y, z).toFixed(2);
 }
 
-function log(level, text, time = null) {
+// Adds a line to the event log, stamped in the robot's time (the latest
+// status's for the page's own lines).
+function log(level, text, time = seconds(status?.header?.stamp)) {
   const item = document.createElement("li");
   item.className = level;
   const stamp = document.createElement("time");
-  stamp.textContent = time === null ? new Date().toLocaleTimeString() : `${time.toFixed(1)} s`;
+  stamp.textContent = time === null ? "–" : `${time.toFixed(1)} s`;
   item.append(stamp, text);
   const list = $("log");
   list.prepend(item);
@@ -229,6 +231,7 @@ function hideAlert() {
 function connection(state, url) {
   const text = { connecting: `connecting to ${url}…`, connected: `connected to ${url}`, lost: "connection lost" }[state];
   $("connection").dataset.state = state;
+  document.body.dataset.connection = state;
   $("connection-text").textContent = text;
   $("reconnect").hidden = state !== "lost";
   if (state === "connected") {

@@ -89,7 +89,12 @@ impl FieldMapTopic {
     }
 
     /// The message to send now, if one is due: `model` at solve `version`.
-    pub fn due(&mut self, model: &dyn FieldModel, version: u64, header: Header) -> Option<FieldMap> {
+    pub fn due(
+        &mut self,
+        model: &dyn FieldModel,
+        version: u64,
+        header: Header,
+    ) -> Option<FieldMap> {
         let now = header.stamp.nanos();
         let fresh = self.last.as_ref().is_none_or(|(v, _)| *v != version);
         if !fresh && now < self.next_ns {

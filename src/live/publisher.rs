@@ -264,7 +264,11 @@ impl<S: TopicSink> TwinPublisher<S> {
             && self.sink.wants(&self.topics.field_map)
         {
             let header = self.header(now, "map");
-            if let Some(msg) = self.field_map.as_mut().and_then(|t| t.due(model, version, header)) {
+            if let Some(msg) = self
+                .field_map
+                .as_mut()
+                .and_then(|t| t.due(model, version, header))
+            {
                 self.sink.publish(&self.topics.field_map, msg);
             }
         }

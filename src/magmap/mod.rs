@@ -67,7 +67,10 @@ impl Prediction {
         let (m, v) = (self.mean[i], self.variance[i]);
         let n = m.norm();
         let unit = m / n.max(1e-12);
-        (n, (0..3).map(|c| unit[c].powi(2) * v[c]).sum::<f64>().sqrt())
+        (
+            n,
+            (0..3).map(|c| unit[c].powi(2) * v[c]).sum::<f64>().sqrt(),
+        )
     }
 }
 

@@ -12,46 +12,31 @@ pub struct File {
     pub body: &'static str,
 }
 
-const HTML: &str = "text/html; charset=utf-8";
 const JS: &str = "text/javascript; charset=utf-8";
+
+/// The file `web/NAME`, served as `/NAME`.
+macro_rules! web {
+    ($name:literal, $type:expr) => {
+        File {
+            path: concat!("/", $name),
+            content_type: $type,
+            body: include_str!(concat!("../../web/", $name)),
+        }
+    };
+}
 
 /// Every file served, `/` the page itself.
 pub const FILES: &[File] = &[
     File {
         path: "/",
-        content_type: HTML,
-        body: include_str!("../../web/index.html"),
+        ..web!("index.html", "text/html; charset=utf-8")
     },
-    File {
-        path: "/panel.css",
-        content_type: "text/css; charset=utf-8",
-        body: include_str!("../../web/panel.css"),
-    },
-    File {
-        path: "/rosbridge.js",
-        content_type: JS,
-        body: include_str!("../../web/rosbridge.js"),
-    },
-    File {
-        path: "/frames.js",
-        content_type: JS,
-        body: include_str!("../../web/frames.js"),
-    },
-    File {
-        path: "/map_view.js",
-        content_type: JS,
-        body: include_str!("../../web/map_view.js"),
-    },
-    File {
-        path: "/teleop.js",
-        content_type: JS,
-        body: include_str!("../../web/teleop.js"),
-    },
-    File {
-        path: "/panel.js",
-        content_type: JS,
-        body: include_str!("../../web/panel.js"),
-    },
+    web!("panel.css", "text/css; charset=utf-8"),
+    web!("rosbridge.js", JS),
+    web!("frames.js", JS),
+    web!("map_view.js", JS),
+    web!("teleop.js", JS),
+    web!("panel.js", JS),
 ];
 
 /// The file at `path` (`/index.html` is `/`).

@@ -18,6 +18,7 @@ import threading
 import time
 
 import roslibpy
+from latest import Latest
 from playwright.sync_api import sync_playwright
 
 NAVTWIN, SCENARIO, ARTEFACTS = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -80,28 +81,6 @@ class Server:
         return self.proc.wait(timeout=20)
 
 
-class Latest:
-    """The newest message of a topic."""
-
-    def __init__(self, ros, name, ty):
-        self.msg, self.lock = None, threading.Lock()
-        self.topic = roslibpy.Topic(ros, name, ty, queue_length=1)
-        self.topic.subscribe(self._take)
-
-    def _take(self, m):
-        with self.lock:
-            self.msg = m
-
-    def wait(self, pred=lambda m: True, timeout=20.0):
-        end = time.time() + timeout
-        while time.time() < end:
-            with self.lock:
-                if self.msg is not None and pred(self.msg):
-                    return self.msg
-            time.sleep(0.01)
-        check(False, f"no suitable message on {self.topic.name} within {timeout} s")
-
-
 def position(m):
     p = m["pose"]["pose"]["position"]
     return p["x"], p["y"]
@@ -127,9 +106,9 @@ server = Server()
 ros = roslibpy.Ros(host="127.0.0.1", port=server.ws_port, transport="asyncio")
 ros.run(timeout=20)
 check(ros.is_connected, "roslibpy connected")
-odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry")
-truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry")
-magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField")
+odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry", check, queue_length=1)
+truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry", check, queue_length=1)
+magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField", check, queue_length=1)
 
 with sync_playwright() as pw:
     context = pw.chromium.launch_persistent_context(

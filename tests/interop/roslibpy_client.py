@@ -6,10 +6,10 @@ Prints one JSON line of what it measured; exits non-zero when a check fails."""
 import json
 import math
 import sys
-import threading
 import time
 
 import roslibpy
+from latest import Latest
 
 HOST, PORT, SPEED = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 TURTLEBOT3 = {
@@ -41,28 +41,6 @@ def check(ok, what):
 
 def stamp(s):
     return s["sec"] + s["nanosec"] * 1e-9
-
-
-class Latest:
-    """The newest message of a topic, and a count."""
-
-    def __init__(self, ros, name, ty, **kw):
-        self.msg, self.count, self.lock = None, 0, threading.Lock()
-        self.topic = roslibpy.Topic(ros, name, ty, **kw)
-        self.topic.subscribe(self._take)
-
-    def _take(self, m):
-        with self.lock:
-            self.msg, self.count = m, self.count + 1
-
-    def wait(self, pred=lambda m: m is not None, timeout=20.0):
-        end = time.time() + timeout
-        while time.time() < end:
-            with self.lock:
-                if self.msg is not None and pred(self.msg):
-                    return self.msg
-            time.sleep(0.01)
-        check(False, f"no suitable message on {self.topic.name} within {timeout} s")
 
 
 def call(ros, name, ty, args):
@@ -100,8 +78,8 @@ result["scan_gaps_s"] = gaps
 # 3. Manual mode, then /cmd_vel 0.1 m/s for 5 s of sim time: /odom moves 0.5 m.
 answer = call(ros, "/navtwin/set_auto_mode", "std_srvs/srv/SetBool", {"data": False})
 check(answer["success"], "manual mode")
-clock = Latest(ros, "/clock", "rosgraph_msgs/msg/Clock")
-odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry")
+clock = Latest(ros, "/clock", "rosgraph_msgs/msg/Clock", check)
+odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry", check)
 start_pos = odom.wait()["pose"]["pose"]["position"]
 cmd = roslibpy.Topic(ros, "/cmd_vel", "geometry_msgs/msg/Twist")
 t0 = stamp(clock.wait()["clock"])
@@ -119,7 +97,7 @@ check(abs(moved - 0.5) <= 0.025, f"/odom moved 0.5 m ± 5 %, got {moved:.4f} m")
 # 4. throttle_rate 1000 ms: one message a second of wall time (alone on
 # the topic: a server sends a client's topic once, at its lowest throttle).
 odom.topic.unsubscribe()
-slow = Latest(ros, "/odom", "nav_msgs/msg/Odometry", throttle_rate=1000)
+slow = Latest(ros, "/odom", "nav_msgs/msg/Odometry", check, throttle_rate=1000)
 slow.wait()
 n0, w0 = slow.count, time.time()
 time.sleep(3.05)
@@ -135,9 +113,9 @@ table = dict(zip(places["names"], zip(places["x"], places["y"])))["table"]
 go = call(ros, "/navtwin/go_to", "navtwin_msgs/srv/GoTo", {"destination": "table"})
 check(go["accepted"], f"go_to table accepted: {go['message']}")
 check(abs(go["x"] - table[0]) < 1e-9 and abs(go["y"] - table[1]) < 1e-9, "go_to says where the table is")
-status = Latest(ros, "/navtwin/status", "navtwin_msgs/msg/Status")
+status = Latest(ros, "/navtwin/status", "navtwin_msgs/msg/Status", check)
 status.wait(lambda s: s["state"] == "arrived", timeout=150.0 / SPEED + 20)
-truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry").wait()["pose"]["pose"]["position"]
+truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry", check).wait()["pose"]["pose"]["position"]
 off = math.hypot(truth["x"] - table[0], truth["y"] - table[1])
 result["go_to_off_m"] = off
 check(off <= 0.1, f"arrived within the thesis's 0.1 m of the table, off by {off:.3f} m")

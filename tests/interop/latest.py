@@ -1,0 +1,30 @@
+"""The newest message of a topic, for the roslibpy scripts here."""
+
+import threading
+import time
+
+import roslibpy
+
+
+class Latest:
+    """The newest message of a topic, and a count; `check(ok, what)` is the
+    script's way to fail."""
+
+    def __init__(self, ros, name, ty, check, **options):
+        self.msg, self.count, self.lock, self.check = None, 0, threading.Lock(), check
+        self.topic = roslibpy.Topic(ros, name, ty, **options)
+        self.topic.subscribe(self._take)
+
+    def _take(self, m):
+        with self.lock:
+            self.msg, self.count = m, self.count + 1
+
+    def wait(self, pred=lambda m: True, timeout=20.0):
+        """The newest message once one satisfies `pred`."""
+        end = time.time() + timeout
+        while time.time() < end:
+            with self.lock:
+                if self.msg is not None and pred(self.msg):
+                    return self.msg
+            time.sleep(0.01)
+        self.check(False, f"no suitable message on {self.topic.name} within {timeout} s")
