@@ -47,6 +47,7 @@ fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
         queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
         stamps: navtwin::live::Stamps::Sim,
         clock_offset: 0.0,
+        panel: None,
     }
 }
 

@@ -133,6 +133,9 @@ struct ServeArgs {
     /// Seconds added to every stamp: a robot whose clock is off by this much.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     clock_offset: f64,
+    /// Serve the control panel on this HTTP port (8080 when none is given; 0: any free port), on --bind.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
+    http: Option<u16>,
     /// Override the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
@@ -206,6 +209,9 @@ impl ServeArgs {
             queue_capacity: self.queue,
             stamps,
             clock_offset: self.clock_offset,
+            panel: self
+                .http
+                .map(|port| std::net::SocketAddr::new(self.bind, port)),
         })
     }
 }
@@ -240,6 +246,9 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
             "navtwin serve: {} on {} (rosbridge v2, {}, speed {})",
             scenario.name, r.url, args.ros_flavor, args.speed
         ));
+        if let Some(panel) = &r.panel {
+            say(&format!("  control panel {panel}"));
+        }
         say(&format!("  publishes  {}", list(&r.published)));
         say(&format!("  subscribes {}", list(&r.subscribed)));
         say(&format!("  services   {}", list(&r.services)));

@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use super::field_map;
 use super::names::Names;
 use super::topics::{self, Capabilities};
 use crate::bridge::Hub;
@@ -14,7 +15,7 @@ use crate::msg::geometry::{
     PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
     TwistStamped,
 };
-use crate::msg::nav::{MapMetaData, OccupancyGrid, Path};
+use crate::msg::nav::{OccupancyGrid, Path};
 use crate::msg::system::{Clock, Log, LogLevel, Status};
 use crate::msg::{
     Header, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
@@ -72,6 +73,7 @@ struct TopicNames {
     particles: String,
     status: String,
     truth: String,
+    field_map: String,
 }
 
 /// Publishes a run's messages.
@@ -88,6 +90,7 @@ pub struct TwinPublisher<S: TopicSink> {
     last_status: Option<Status>,
     last_cmd: Twist,
     shift_ns: i128,
+    field_map: Option<field_map::FieldMapTopic>,
 }
 
 impl<S: TopicSink> TwinPublisher<S> {
@@ -112,6 +115,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                 particles: t(topics::PARTICLE_CLOUD),
                 status: t(topics::STATUS),
                 truth: t(topics::TRUTH),
+                field_map: t(topics::FIELD_MAP),
             },
             names,
             stamped_cmd_vel: capabilities.stamped_cmd_vel,
@@ -124,6 +128,7 @@ impl<S: TopicSink> TwinPublisher<S> {
             last_status: None,
             last_cmd: Twist::default(),
             shift_ns: 0,
+            field_map: None,
         }
     }
 
@@ -259,6 +264,18 @@ impl<S: TopicSink> TwinPublisher<S> {
                 self.sink.publish(&self.topics.plan, path);
             }
         }
+        if let Some((model, version)) = mission.field_map()
+            && self.sink.wants(&self.topics.field_map)
+        {
+            let header = self.header(now, "map");
+            if let Some(msg) = self
+                .field_map
+                .as_mut()
+                .and_then(|t| t.due(model, version, header))
+            {
+                self.sink.publish(&self.topics.field_map, msg);
+            }
+        }
         let goal_events = mission.navigator().events();
         let survey_events = mission.survey_navigator().map_or(&[][..], |n| n.events());
         let (seen_goal, seen_survey) = self.events_seen;
@@ -354,19 +371,13 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
         self.sink.publish(&self.topics.tf_static, statics);
         let grid =
             crate::plan::world_grid::world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
-        let (ox, oy) = grid.origin();
         let map = OccupancyGrid {
             header: self.header(now, "map"),
-            info: MapMetaData {
-                map_load_time: now,
-                resolution: grid.resolution() as f32,
-                width: grid.width() as u32,
-                height: grid.height() as u32,
-                origin: Pose::planar(&Pose2::new(ox, oy, 0.0)),
-            },
+            info: field_map::grid_info(&grid, now),
             data: grid.cells().to_vec(),
         };
         self.sink.publish(&self.topics.map, map);
+        self.field_map = Some(field_map::FieldMapTopic::new(grid));
         self.next_clock_ns = 0;
         self.events_seen = (0, 0);
         self.plans_seen = 0;
