@@ -97,20 +97,23 @@ fn amcl_scenario(c: &mut Criterion) {
     group.bench_function("run", |b| {
         b.iter(|| navtwin::scenario::runner::run(&scenario, None).expect("runs"))
     });
-    let rrd = std::env::temp_dir().join("navtwin-bench-station_to_door_amcl.rrd");
-    let destinations = navtwin::viewer::Destinations {
-        rrd: Some(rrd.clone()),
-        ..Default::default()
-    };
-    group.bench_function("run_with_rrd", |b| {
-        b.iter(|| {
-            navtwin::viewer::with_recorder(&scenario.name, &destinations, |recorder| {
-                navtwin::scenario::runner::run_recorded(&scenario, None, &mut [recorder])
+    #[cfg(feature = "viewer")]
+    {
+        let rrd = std::env::temp_dir().join("navtwin-bench-station_to_door_amcl.rrd");
+        let destinations = navtwin::viewer::Destinations {
+            rrd: Some(rrd.clone()),
+            ..Default::default()
+        };
+        group.bench_function("run_with_rrd", |b| {
+            b.iter(|| {
+                navtwin::viewer::with_recorder(&scenario.name, &destinations, |recorder| {
+                    navtwin::scenario::runner::run_recorded(&scenario, None, &mut [recorder])
+                })
+                .expect("runs")
             })
-            .expect("runs")
-        })
-    });
-    let _ = std::fs::remove_file(rrd);
+        });
+        let _ = std::fs::remove_file(rrd);
+    }
     group.finish();
 }
 

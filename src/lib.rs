@@ -26,6 +26,7 @@ pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
 pub mod sim; // rapier2d world, diff-drive physics, sensors, the clock
 pub mod survey; // survey drives, readings in the map frame, calibration, online maps
 pub mod sweep; // parameter sweeps: product, workers, shards, CSV
+#[cfg(feature = "viewer")]
 pub mod viewer; // Rerun recordings: .rrd, spawned or running viewer
 pub mod viz; // figures (PNG)
 pub mod world; // world files, map_server import, landmarks

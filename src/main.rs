@@ -1,6 +1,9 @@
 //! The `navtwin` command line: parse, call the library, print.
 
+mod cli;
+
 use clap::{Parser, Subcommand};
+use cli::viewer::ViewerArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -12,7 +15,6 @@ use navtwin::plan::study;
 use navtwin::plan::world_grid::{self, Inflation};
 use navtwin::robot::RobotModel;
 use navtwin::scenario::{Scenario, runner};
-use navtwin::viewer::Destinations;
 use navtwin::world::World;
 
 /// A physics-simulated digital twin of a TurtleBot3 for indoor navigation and
@@ -46,15 +48,8 @@ enum Command {
         /// Draw the run summary (map, plan, trajectories, stops, error) as PNG.
         #[arg(long)]
         png: Option<PathBuf>,
-        /// Save a Rerun recording of the run to this .rrd file.
-        #[arg(long)]
-        rrd: Option<PathBuf>,
-        /// Start a Rerun viewer (`rerun` on PATH) and stream the run to it.
-        #[arg(long)]
-        spawn: bool,
-        /// Stream the run to a running Rerun viewer (default address if no URL).
-        #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
-        connect: Option<String>,
+        #[command(flatten)]
+        viewer: ViewerArgs,
         /// Apply the inputs a served run recorded (serve --record-inputs) at their times.
         #[arg(long)]
         inputs: Option<PathBuf>,
@@ -148,15 +143,8 @@ struct ServeArgs {
     /// Draw the run summary as PNG at the end.
     #[arg(long)]
     png: Option<PathBuf>,
-    /// Save a Rerun recording of the run to this .rrd file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
-    /// Start a Rerun viewer (`rerun` on PATH) and stream the run to it.
-    #[arg(long)]
-    spawn: bool,
-    /// Stream the run to a running Rerun viewer (default address if no URL).
-    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
-    connect: Option<String>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
 }
 
 impl ServeArgs {
@@ -218,12 +206,7 @@ impl ServeArgs {
 
 fn serve(args: ServeArgs) -> Result<Outcome> {
     let options = args.options()?;
-    let viewer = Destinations {
-        rrd: args.rrd.clone(),
-        spawn: args.spawn,
-        connect: args.connect.clone(),
-    };
-    viewer.check()?;
+    args.viewer.check()?;
     for path in [&args.png, &args.report, &args.record_inputs]
         .into_iter()
         .flatten()
@@ -259,17 +242,13 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
             navtwin::live::serve(&scenario, &options, observers, ready)
         })
     };
-    let (served, recording) = if viewer.any() {
-        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| body(&mut [recorder]))?
-    } else {
-        body(&mut [])?
-    };
+    let (served, recording) = args.viewer.watch(&scenario.name, body)?;
     let passed = present(
         &scenario,
         &served.report,
         &recording,
         args.png.as_deref(),
-        viewer.rrd.as_deref(),
+        &args.viewer,
         args.report.as_deref(),
     )?;
     Ok(if served.signal.is_some() || passed {
@@ -286,7 +265,7 @@ fn present(
     outcome: &navtwin::scenario::report::Report,
     recording: &navtwin::scenario::track::Recording,
     png: Option<&std::path::Path>,
-    rrd: Option<&std::path::Path>,
+    viewer: &ViewerArgs,
     report: Option<&std::path::Path>,
 ) -> Result<bool> {
     if let Some(path) = png {
@@ -299,14 +278,8 @@ fn present(
         navtwin::viz::run_figure::draw(path, &grid, outcome, recording)?;
     }
     say(&outcome.summary());
-    if let Some(path) = rrd {
-        let found = navtwin::viewer::contents::read(path)?;
-        say(&format!(
-            "  recording {}: {} entities, {} rows on sim_time",
-            path.display(),
-            found.rows.len() + found.statics.len(),
-            found.rows.values().sum::<usize>()
-        ));
+    if let Some(line) = viewer.describe()? {
+        say(&line);
     }
     say(&outcome.verdict_line());
     if let Some(path) = report {
@@ -363,15 +336,8 @@ struct DriveArgs {
     /// Draw the run summary as PNG at the end.
     #[arg(long)]
     png: Option<PathBuf>,
-    /// Save a Rerun recording of the drive to this .rrd file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
-    /// Start a Rerun viewer (`rerun` on PATH) and stream the drive to it.
-    #[arg(long)]
-    spawn: bool,
-    /// Stream the drive to a running Rerun viewer (default address if no URL).
-    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
-    connect: Option<String>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
 }
 
 fn drive(args: DriveArgs) -> Result<Outcome> {
@@ -396,12 +362,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
     }
     let names =
         navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
-    let viewer = Destinations {
-        rrd: args.rrd.clone(),
-        spawn: args.spawn,
-        connect: args.connect.clone(),
-    };
-    viewer.check()?;
+    args.viewer.check()?;
     for path in [&args.png, &args.report, &args.readings]
         .into_iter()
         .flatten()
@@ -424,7 +385,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         truth_topic: args.truth.clone(),
     };
     let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
-    let mut body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
         let mut all: Vec<&mut dyn navtwin::scenario::observe::RunObserver> = vec![&mut readings];
         for o in others.iter_mut() {
             all.push(&mut **o);
@@ -433,11 +394,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
             navtwin::drive::drive(&scenario, link.clone(), args.duration, observers)
         })
     };
-    let (driven, recording) = if viewer.any() {
-        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| body(&mut [recorder]))?
-    } else {
-        body(&mut [])?
-    };
+    let (driven, recording) = args.viewer.watch(&scenario.name, body)?;
     if let Some(path) = &args.readings {
         navtwin::magmap::readings::write_readings(path, &readings.readings)?;
     }
@@ -446,7 +403,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         &driven.report,
         &recording,
         args.png.as_deref(),
-        viewer.rrd.as_deref(),
+        &args.viewer,
         args.report.as_deref(),
     )?;
     if let Some(l) = &driven.report.link {
@@ -773,9 +730,8 @@ struct SurveyArgs {
     /// Write the JSON report here.
     #[arg(long)]
     report: Option<PathBuf>,
-    /// Save a Rerun recording of the run to this .rrd file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
 }
 
 #[derive(Subcommand)]
@@ -829,9 +785,13 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
             "navtwin survey SCENARIO --out FILE.csv (or: navtwin survey calibrate ...)".into(),
         ));
     };
-    for output in [Some(&out), args.report.as_ref(), args.rrd.as_ref()]
-        .into_iter()
-        .flatten()
+    for output in [
+        Some(&out),
+        args.report.as_ref(),
+        args.viewer.rrd().map(|p| p.to_path_buf()).as_ref(),
+    ]
+    .into_iter()
+    .flatten()
     {
         navtwin::error::check_writable(output)?;
         navtwin::error::check_not_input(output, &[&path])?;
@@ -851,20 +811,11 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
         };
         spec.calibration = cal;
     }
-    let viewer = Destinations {
-        rrd: args.rrd,
-        spawn: false,
-        connect: None,
-    };
-    viewer.check()?;
+    args.viewer.check()?;
     navtwin::interrupt::install()?;
-    let done = if viewer.any() {
-        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| {
-            run::survey(&scenario, &mut [recorder])
-        })?
-    } else {
-        run::survey(&scenario, &mut [])?
-    };
+    let done = args
+        .viewer
+        .watch(&scenario.name, |others| run::survey(&scenario, others))?;
     navtwin::magmap::readings::write_readings(&out, &done.readings)?;
     if let Some(report) = &args.report {
         done.report.write(report)?;
@@ -953,17 +904,10 @@ fn run(cli: Cli) -> Result<Outcome> {
             seed,
             jobs,
             png,
-            rrd,
-            spawn,
-            connect,
+            viewer,
             inputs,
             duration,
         } => {
-            let viewer = Destinations {
-                rrd,
-                spawn,
-                connect,
-            };
             if scenarios.len() > 1
                 && (report.is_some()
                     || log.is_some()
@@ -987,7 +931,8 @@ fn run(cli: Cli) -> Result<Outcome> {
                 .map(|p| p.as_path())
                 .chain(inputs.as_deref())
                 .collect();
-            for out in [&png, &report, &viewer.rrd].into_iter().flatten() {
+            let rrd = viewer.rrd().map(std::path::Path::to_path_buf);
+            for out in [&png, &report, &rrd].into_iter().flatten() {
                 navtwin::error::check_not_input(out, &sources)?;
             }
             for path in [&png, &report].into_iter().flatten() {
@@ -1035,13 +980,7 @@ fn run(cli: Cli) -> Result<Outcome> {
                                     }
                                 })
                             };
-                        if viewer.any() {
-                            navtwin::viewer::with_recorder(&s.name, &viewer, |recorder| {
-                                body(&mut [recorder])
-                            })
-                        } else {
-                            body(&mut [])
-                        }
+                        viewer.watch(&s.name, body)
                     })
                     .collect()
             });
@@ -1054,7 +993,7 @@ fn run(cli: Cli) -> Result<Outcome> {
                         &outcome,
                         &recording,
                         png.as_deref(),
-                        viewer.rrd.as_deref(),
+                        &viewer,
                         report.as_deref(),
                     )?;
                 } else {

@@ -657,6 +657,7 @@ fn mismatched_linalg_shapes_panic_in_release_instead_of_writing_out_of_bounds() 
     }
 }
 
+#[cfg(feature = "viewer")]
 #[test]
 fn a_recording_that_fills_the_disk_names_the_file_and_the_cause() {
     // A 200 KiB file system fills a few seconds into the recording (root, as

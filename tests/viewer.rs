@@ -1,5 +1,6 @@
 //! Rerun recordings: an `.rrd` written for a short run and read back with
 //! Rerun's own decoder, and the errors of `--spawn` and `--rrd`.
+#![cfg(feature = "viewer")]
 
 mod common;
 

@@ -1,0 +1,3 @@
+//! Parts of the command line shared by several commands.
+
+pub mod viewer;
