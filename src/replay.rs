@@ -306,7 +306,7 @@ fn score(rows: &[TrackRow]) -> Option<ReplayScore> {
     })
 }
 
-/// Writes the track as CSV (whole or not at all): `time, x, y, heading,
+/// Writes the track as CSV (whole or not at all, never a NaN): `time, x, y, heading,
 /// sigma` (the estimate), `dr_x, dr_y, dr_heading` (dead reckoning in the
 /// map) and `true_x, true_y, true_heading, error` when known.
 pub fn write_track(path: &Path, rows: &[TrackRow]) -> Result<()> {
@@ -334,7 +334,7 @@ pub fn write_track(path: &Path, rows: &[TrackRow]) -> Result<()> {
             None => s.push_str(",,,,\n"),
         }
     }
-    crate::error::write_atomic(path, s.as_bytes())
+    crate::error::write_numbers(path, &s)
 }
 
 impl ReplayReport {

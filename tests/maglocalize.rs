@@ -67,23 +67,44 @@ fn localization(r: &Report) -> &navtwin::scenario::mission::LocalizationStats {
     &r.mission.as_ref().expect("a mission").localization
 }
 
+// The twin has a truth, so the evaluation's figures are all there.
+
+/// The estimate's RMS error, m.
+fn rmse(r: &Report) -> f64 {
+    localization(r).rmse_m.expect("an RMSE")
+}
+
+/// The odometry's largest drift, m.
+fn drift(r: &Report) -> f64 {
+    let m = r.mission.as_ref().expect("a mission");
+    m.odometry.as_ref().expect("odometry drift").max_m
+}
+
+/// Distance truly driven, m.
+fn driven(r: &Report) -> f64 {
+    r.distance_m.expect("distance driven")
+}
+
+/// The lock figures.
+fn lock(r: &Report) -> navtwin::scenario::lock::LockStats {
+    localization(r).lock.expect("lock figures")
+}
+
 #[test]
 fn tracking_on_the_strong_floor_holds_a_tenth_of_a_metre_where_worn_odometry_drifts() {
     let r = tour("apartment_strong_floor.toml", 20, 1, "");
     let l = localization(&r);
-    let drift = r.mission.as_ref().unwrap().odometry.max_m;
+    let (drift, driven, rmse) = (drift(&r), driven(&r), rmse(&r));
     eprintln!(
-        "{:.1} m: magnetic RMSE {:.3} m (max {:.3}), odometry drift up to {drift:.2} m, {} updates at {:.3} ms",
-        r.distance_m,
-        l.rmse_m,
-        l.max_m,
+        "{driven:.1} m: magnetic RMSE {rmse:.3} m (max {:.3}), odometry drift up to {drift:.2} m, {} updates at {:.3} ms",
+        l.max_m.unwrap_or(f64::NAN),
         l.filter_updates,
         r.timing.filter_update_ms.unwrap_or(0.0)
     );
-    assert!(r.distance_m >= 200.0, "{}", r.distance_m);
+    assert!(driven >= 200.0, "{driven}");
     assert!(drift >= 1.0, "worn odometry drifts {drift} m");
-    assert!(l.rmse_m <= 0.10, "RMSE {}", l.rmse_m);
-    assert!(r.collisions == 0);
+    assert!(rmse <= 0.10, "RMSE {rmse}");
+    assert_eq!(r.collisions, Some(0));
 }
 
 #[test]
@@ -91,7 +112,8 @@ fn the_same_seed_gives_the_same_track() {
     let a = tour("apartment_strong_floor.toml", 1, 4, "");
     let b = tour("apartment_strong_floor.toml", 1, 4, "");
     assert_eq!(localization(&a).rmse_m, localization(&b).rmse_m);
-    assert_eq!(a.final_truth.x, b.final_truth.x);
+    let x = |r: &Report| r.final_truth.as_ref().expect("a truth").x;
+    assert_eq!(x(&a), x(&b));
     let c = tour("apartment_strong_floor.toml", 1, 5, "");
     assert_ne!(localization(&a).rmse_m, localization(&c).rmse_m);
 }
@@ -99,13 +121,9 @@ fn the_same_seed_gives_the_same_track() {
 #[test]
 fn magnitude_only_still_beats_worn_odometry() {
     let r = tour("apartment_strong_floor.toml", 4, 2, "magnitude_only = true");
-    let l = localization(&r);
-    let drift = r.mission.as_ref().unwrap().odometry.max_m;
-    eprintln!(
-        "magnitude only: RMSE {:.3} m, odometry drift {drift:.2} m",
-        l.rmse_m
-    );
-    assert!(l.rmse_m < 0.25 * drift, "{} vs {drift}", l.rmse_m);
+    let (rmse, drift) = (rmse(&r), drift(&r));
+    eprintln!("magnitude only: RMSE {rmse:.3} m, odometry drift {drift:.2} m");
+    assert!(rmse < 0.25 * drift, "{rmse} vs {drift}");
 }
 
 /// A kidnapped robot with unknown heading on `world`'s map, from a start
@@ -122,10 +140,13 @@ fn a_kidnapped_robot_with_unknown_heading_locks_within_five_metres() {
     let mut locked = 0;
     for seed in 1..=10 {
         let r = kidnapped("apartment_strong_floor.toml", seed, 60.0);
-        let lock = localization(&r).lock;
+        let lock = lock(&r);
         eprintln!(
             "seed {seed}: {:.1} m driven, locked after {:?} m, RMSE after {:?} m, longest false lock {:.1} s",
-            r.distance_m, lock.lock_distance_m, lock.rmse_after_lock_m, lock.longest_false_lock_s
+            driven(&r),
+            lock.lock_distance_m,
+            lock.rmse_after_lock_m,
+            lock.longest_false_lock_s
         );
         assert!(
             lock.longest_false_lock_s < 10.0,
@@ -179,15 +200,15 @@ fn a_bad_map_file_is_named_with_its_line_and_column() {
     for (section, want) in [
         (
             "[localization.magnetic]\nmap = \"m.csv\"\nsigma_ut = -1.0\n",
-            "localization.magnetic.sigma_ut",
+            "[localization.magnetic] sigma_ut",
         ),
         (
             "[localization.slam]\nsigma_f = nan\n",
-            "localization.slam.sigma_f",
+            "[localization.slam] sigma_f",
         ),
         (
             "[localization.slam]\nbasis = 5\n",
-            "localization.slam.basis",
+            "[localization.slam] basis",
         ),
     ] {
         let text = format!(
@@ -230,7 +251,7 @@ speed = 0.2
     );
     let run =
         navtwin::survey::run::survey(&scenario("record.toml", &text), &mut []).expect("recorded");
-    let in_run = localization(&run.report).rmse_m;
+    let in_run = rmse(&run.report);
     assert!(run.readings.iter().all(|r| r.odom.is_some()));
     let file = f.dir.join("recorded.csv");
     readings::write_readings(&file, &run.readings).expect("written");
@@ -336,10 +357,10 @@ fn the_field_breaks_the_lidar_look_alikes_of_the_kidnapped_scenario() {
         for seed in 1..=8 {
             for (k, fused) in [false, true].into_iter().enumerate() {
                 let r = kidnapped_amcl(seed, model, fused);
-                let lock = localization(&r).lock;
+                let lock = lock(&r);
                 eprintln!(
                     "{model} seed {seed} fused {fused}: RMSE {:.3} m, locked at {:?} s, {}",
-                    localization(&r).rmse_m,
+                    rmse(&r),
                     lock.lock_time_s,
                     r.verdict
                 );
@@ -360,7 +381,6 @@ fn the_field_breaks_the_lidar_look_alikes_of_the_kidnapped_scenario() {
 #[test]
 fn the_robots_own_motors_and_a_moved_cabinet_at_most_double_the_error() {
     let base = tour("apartment_strong_floor.toml", 6, 3, "");
-    let rmse = |r: &Report| localization(r).rmse_m;
     // The motors: 1.5 µT in z and 0.6 µT in x at cruising speed (wheels at
     // 75 % of full speed), 0.45 µT in y turning in place at full speed.
     let loc = magnetic(

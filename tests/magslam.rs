@@ -37,21 +37,22 @@ speed = 0.2
     let scenario = Scenario::from_text(&path, &text).expect("parses");
     let r = runner::run(&scenario, None).expect("runs");
     let m = r.mission.as_ref().unwrap();
-    let drift = &m.odometry.every_10s_m;
+    // The twin has a truth: every evaluation figure is there.
+    let odometry = m.odometry.as_ref().expect("odometry drift");
+    let drift = &odometry.every_10s_m;
     let dead = (drift.iter().map(|e| e * e).sum::<f64>() / drift.len() as f64).sqrt();
     let l = &m.localization;
+    let (distance, rmse) = (r.distance_m.unwrap(), l.rmse_m.unwrap());
     eprintln!(
-        "{:.1} m: SLAM RMSE {:.3} m (max {:.3}), dead reckoning RMSE {dead:.3} m (max {:.3}), {} updates at {:.2} ms",
-        r.distance_m,
-        l.rmse_m,
-        l.max_m,
-        m.odometry.max_m,
+        "{distance:.1} m: SLAM RMSE {rmse:.3} m (max {:.3}), dead reckoning RMSE {dead:.3} m (max {:.3}), {} updates at {:.2} ms",
+        l.max_m.unwrap(),
+        odometry.max_m,
         l.filter_updates,
         r.timing.filter_update_ms.unwrap_or(0.0)
     );
-    assert!(r.distance_m >= 150.0, "{}", r.distance_m);
-    assert!(l.rmse_m <= 0.25, "{}", l.rmse_m);
-    assert!(l.rmse_m <= 0.25 * dead, "{} vs {dead}", l.rmse_m);
+    assert!(distance >= 150.0, "{distance}");
+    assert!(rmse <= 0.25, "{rmse}");
+    assert!(rmse <= 0.25 * dead, "{rmse} vs {dead}");
     // It learned a map: better than the field's mean on the free cells.
     let score = m.learned_map.as_ref().expect("a learned map");
     eprintln!(

@@ -5,6 +5,7 @@ mod common;
 
 use common::{root, temp_dir};
 
+use navtwin::control::event::EventKind;
 use navtwin::control::rotate_then_drive::{FollowState, RotateThenDrive, RotateThenDriveConfig};
 use navtwin::interface::RobotInterface;
 use navtwin::msg::Message;
@@ -130,7 +131,8 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
     let free = scenario_file(&dir, "duration = 12.0\n[[goals]]\nto = \"2.5,0\"\n");
     let at_12 = runner::run(&Scenario::load(&free).expect("loads"), None)
         .expect("runs")
-        .final_truth;
+        .final_truth
+        .expect("the twin has a truth");
     let front = at_12.x + 0.069;
     let face = front + 0.6;
     let body = format!(
@@ -145,12 +147,12 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
     let stop = mission
         .events
         .iter()
-        .find(|e| e.what.starts_with("obstacle stop"))
+        .find(|e| matches!(e.kind, EventKind::ObstacleStop { .. }))
         .expect("a stop");
     let clear = mission
         .events
         .iter()
-        .find(|e| e.what == "obstacle cleared")
+        .find(|e| e.kind == EventKind::ObstacleCleared)
         .expect("released");
     assert!(
         stop.time > 12.0 && stop.time < 20.0,
@@ -163,12 +165,12 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
         clear.time
     );
     assert!(
-        mission.min_clearance_m >= 0.3,
-        "came within {:.3} m",
+        mission.min_clearance_m.unwrap() >= 0.3,
+        "came within {:?} m",
         mission.min_clearance_m
     );
     assert!(mission.goals[0].reached, "{:?}", mission.goals[0]);
-    assert_eq!(report.collisions, 0);
+    assert_eq!(report.collisions, Some(0));
 }
 
 #[test]
@@ -184,9 +186,13 @@ fn a_goal_in_manual_mode_is_refused_and_the_robot_stays_still() {
         mission
             .events
             .iter()
-            .any(|e| e.what == "manual control active")
+            .any(|e| e.kind == EventKind::ManualControlActive)
     );
-    assert!(report.distance_m < 0.001, "moved {}", report.distance_m);
+    assert!(
+        report.distance_m.unwrap() < 0.001,
+        "moved {:?}",
+        report.distance_m
+    );
     assert_eq!(
         mission.states,
         vec![navtwin::control::navigator::NavState::Manual]
@@ -197,12 +203,19 @@ fn a_goal_in_manual_mode_is_refused_and_the_robot_stays_still() {
 fn expectations_fail_when_they_should_and_say_why() {
     let dir = temp_dir("fail");
     let bin = env!("CARGO_BIN_EXE_navtwin");
+    // Inside the wall: no path can end there, which is bad input (exit 2).
+    let path = scenario_file(
+        &dir,
+        "duration = 5.0\n[[goals]]\nto = \"3.05,0\"\n[expect]\nreach_all_goals = true\n",
+    );
+    let out = Command::new(bin)
+        .arg("run")
+        .arg(&path)
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("goals[0].to"));
     let cases = [
-        // Inside the wall: no free cell there, so no plan.
-        (
-            "duration = 5.0\n[[goals]]\nto = \"3.05,0\"\n[expect]\nreach_all_goals = true\n",
-            "reach_all_goals",
-        ),
         (
             "duration = 2.0\n[[goals]]\nto = \"corner_ne\"\n[expect]\nreach_all_goals = true\ngoal_tolerance_m = 0.01\nmax_time_s = 1.0\n",
             "max_time_s",
@@ -277,13 +290,14 @@ fn switching_to_manual_during_a_goal_stops_it() {
         mission
             .events
             .iter()
-            .any(|e| e.what == "goal cancelled: manual control"),
+            .any(|e| e.kind == EventKind::GoalCancelled { by_manual: true }),
         "{:?}",
         mission.events
     );
     assert!(!mission.goals[0].reached);
     // Stopped well short of the goal: 5 s at most 0.1 m/s, less the turn-up.
-    assert!(report.final_truth.x < 0.55, "x {}", report.final_truth.x);
+    let x = report.final_truth.unwrap().x;
+    assert!(x < 0.55, "x {x}");
     use navtwin::control::navigator::NavState;
     assert_eq!(mission.states.last(), Some(&NavState::Manual));
 }

@@ -33,15 +33,25 @@ fn worn_odometry_drifts_a_metre_over_200_m() {
     for seed in [1, 2] {
         let worn = drive("worn", seed);
         let new = drive("new", seed);
+        // The twin has a truth: its drift figures are there.
         let max = |r: &navtwin::scenario::report::Report| {
-            r.mission.as_ref().expect("a mission").odometry.max_m
+            let m = r.mission.as_ref().expect("a mission");
+            m.odometry.as_ref().expect("odometry drift").max_m
+        };
+        let last = |r: &navtwin::scenario::report::Report| {
+            r.odometry_error
+                .as_ref()
+                .expect("odometry error")
+                .position_m
         };
         let (w, n) = (max(&worn), max(&new));
+        let driven = worn.distance_m.expect("distance driven");
         eprintln!(
-            "seed {seed}: {:.1} m driven; largest drift worn {w:.2} m, new {n:.2} m (final {:.2} / {:.2})",
-            worn.distance_m, worn.odometry_error.position_m, new.odometry_error.position_m
+            "seed {seed}: {driven:.1} m driven; largest drift worn {w:.2} m, new {n:.2} m (final {:.2} / {:.2})",
+            last(&worn),
+            last(&new)
         );
-        assert!(worn.distance_m >= 200.0, "{}", worn.distance_m);
+        assert!(driven >= 200.0, "{driven}");
         assert!(w >= 1.0 && w > 2.0 * n, "worn {w} m, new {n} m");
     }
 }

@@ -53,14 +53,7 @@ pub enum NavState {
     Arrived,
 }
 
-/// Something that happened, for the event log and expectations.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NavEvent {
-    /// When, s.
-    pub time: f64,
-    /// What, in words (e.g. "manual control active", "obstacle stop").
-    pub what: String,
-}
+pub use super::event::{EventKind, NavEvent};
 
 /// Settings of the navigator.
 #[derive(Debug, Clone)]
@@ -97,6 +90,14 @@ const STOP_MARGIN: f64 = 0.05;
 /// A blocked robot turns to face its target when off by more than this, rad.
 const FACE_TARGET_TOLERANCE: f64 = 0.1;
 
+/// An outside velocity command lapses after this long without another, s
+/// (the firmware's command timeout, facts §2.1).
+const DRIVE_LAPSE: f64 = 0.5;
+
+/// Refusals of outside commands in auto mode are logged at most this
+/// often, s (a teleop sends ten a second).
+const REFUSAL_EVERY: f64 = 1.0;
+
 enum Follower {
     Corners(RotateThenDrive),
     Pursuit(PurePursuit),
@@ -113,6 +114,9 @@ pub struct Navigator {
     mode: Mode,
     goal: Option<(f64, f64)>,
     last_plan: Option<Plan>,
+    plans_made: u64,
+    driven: Option<(Twist, f64)>,
+    last_refusal: Option<f64>,
     was_blocked: bool,
     states: Vec<NavState>,
     events: Vec<NavEvent>,
@@ -138,6 +142,9 @@ impl Navigator {
             mode,
             goal: None,
             last_plan: None,
+            plans_made: 0,
+            driven: None,
+            last_refusal: None,
             was_blocked: false,
             states: Vec::new(),
             events: Vec::new(),
@@ -147,10 +154,10 @@ impl Navigator {
         nav
     }
 
-    fn event(&mut self, now: Time, what: impl Into<String>) {
+    fn event(&mut self, now: Time, kind: EventKind) {
         self.events.push(NavEvent {
             time: now.seconds(),
-            what: what.into(),
+            kind,
         });
     }
 
@@ -211,22 +218,53 @@ impl Navigator {
         }
         if mode == Mode::Manual && self.goal.is_some() {
             self.cancel();
-            self.event(now, "goal cancelled: manual control");
+            self.event(now, EventKind::GoalCancelled { by_manual: true });
         }
         self.mode = mode;
+        self.driven = None;
         self.teleop.press(Key::Stop);
-        self.event(
-            now,
-            format!(
-                "mode {}",
-                if mode == Mode::Manual {
-                    "manual"
-                } else {
-                    "auto"
-                }
-            ),
-        );
+        self.event(now, EventKind::Mode(mode));
         self.note_state();
+    }
+
+    /// Drops the goal being driven to (the operator's cancel); false when
+    /// there was none.
+    pub fn cancel_goal(&mut self, now: Time) -> bool {
+        if self.goal.is_none() {
+            return false;
+        }
+        self.cancel();
+        self.event(now, EventKind::GoalCancelled { by_manual: false });
+        self.note_state();
+        true
+    }
+
+    /// A velocity command from outside (a client's `/cmd_vel`): in manual
+    /// mode it drives until the next one, a key, or [`DRIVE_LAPSE`] without
+    /// another; in auto mode it is refused (an event, at most once a second).
+    /// Returns whether it was taken.
+    pub fn drive(&mut self, cmd: Twist, now: Time) -> bool {
+        if self.mode == Mode::Manual {
+            // The keys' held command yields to the client's, and stays off
+            // once the client's lapses.
+            self.teleop.press(Key::Stop);
+            self.driven = Some((cmd, now.seconds() + DRIVE_LAPSE));
+            return true;
+        }
+        let t = now.seconds();
+        if self
+            .last_refusal
+            .is_none_or(|last| t - last >= REFUSAL_EVERY)
+        {
+            self.last_refusal = Some(t);
+            self.event(now, EventKind::CmdVelRefused);
+        }
+        false
+    }
+
+    /// Plans made so far (a new one is published on `/plan`).
+    pub fn plans_made(&self) -> u64 {
+        self.plans_made
     }
 
     fn cancel(&mut self) {
@@ -240,9 +278,10 @@ impl Navigator {
     /// A teleop key; ignored (with an event) in auto mode.
     pub fn key(&mut self, key: Key, now: Time) {
         if self.mode != Mode::Manual {
-            self.event(now, "teleop ignored: auto mode");
+            self.event(now, EventKind::TeleopIgnored);
             return;
         }
+        self.driven = None;
         self.teleop.press(key);
     }
 
@@ -251,7 +290,7 @@ impl Navigator {
     /// returns the reason.
     pub fn go_to(&mut self, goal: (f64, f64), from: &Pose2, now: Time) -> Result<(), String> {
         if self.mode == Mode::Manual {
-            self.event(now, "manual control active");
+            self.event(now, EventKind::ManualControlActive);
             return Err("manual control active".into());
         }
         self.goal = Some(goal);
@@ -281,18 +320,19 @@ impl Navigator {
                 }
                 self.event(
                     now,
-                    format!(
-                        "planned {:.2} m to ({:.2}, {:.2})",
-                        plan.length_m, goal.0, goal.1
-                    ),
+                    EventKind::Planned {
+                        length_m: plan.length_m,
+                        goal,
+                    },
                 );
                 self.last_plan = Some(plan);
+                self.plans_made += 1;
                 self.note_state();
                 Ok(())
             }
             Err(e) => {
                 let reason = crate::error::Error::from(e).to_string();
-                self.event(now, format!("plan failed: {reason}"));
+                self.event(now, EventKind::PlanFailed(reason.clone()));
                 self.cancel();
                 Err(reason)
             }
@@ -332,7 +372,7 @@ impl Navigator {
             }
         }
         self.planner = Planner::new(&grid, self.config.connectivity);
-        self.event(now, "replanning around the obstacle");
+        self.event(now, EventKind::Replanning);
         let _ = self.replan(pose, now);
         self.planner = Planner::new(&self.base_grid, self.config.connectivity);
     }
@@ -357,13 +397,12 @@ impl Navigator {
                 if blocked && !self.was_blocked {
                     self.event(
                         now,
-                        format!(
-                            "obstacle stop at {:.2} m",
-                            self.stop.nearest().unwrap_or(0.0)
-                        ),
+                        EventKind::ObstacleStop {
+                            distance_m: self.stop.nearest().unwrap_or(0.0),
+                        },
                     );
                 } else if !blocked && self.was_blocked {
-                    self.event(now, "obstacle cleared");
+                    self.event(now, EventKind::ObstacleCleared);
                 }
                 if blocked && self.stop.should_replan(now) {
                     self.replan_around(scan, pose, scan_mount, now);
@@ -376,7 +415,10 @@ impl Navigator {
             self.was_blocked = blocked;
         }
         let cmd = match self.mode {
-            Mode::Manual => self.teleop.command(),
+            Mode::Manual => match self.driven {
+                Some((cmd, until)) if now.seconds() < until => cmd,
+                _ => self.teleop.command(),
+            },
             Mode::Auto => match &mut self.follower {
                 Follower::Corners(f) => f.update(pose),
                 Follower::Pursuit(p) => p.update(pose, self.stop.nearest()),
@@ -404,7 +446,7 @@ impl Navigator {
             && before != Some(NavState::Arrived)
             && let Some(g) = self.goal.take()
         {
-            self.event(now, format!("goal reached ({:.2}, {:.2})", g.0, g.1));
+            self.event(now, EventKind::GoalReached { goal: g });
         }
         cmd
     }

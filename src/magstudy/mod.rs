@@ -73,9 +73,13 @@ pub struct Row {
 
 impl Row {
     fn of(study: &str, case: &str, seed: u64, r: &Report) -> Row {
+        // The studies run the twin: every truth figure is there (NaN, and a
+        // row that says so, if one were not).
         let m = r.mission.as_ref();
         let l = m.map(|m| &m.localization);
-        let drift = m.map_or(&[][..], |m| &m.odometry.every_10s_m[..]);
+        let lock = l.and_then(|l| l.lock);
+        let odometry = m.and_then(|m| m.odometry.as_ref());
+        let drift = odometry.map_or(&[][..], |o| &o.every_10s_m[..]);
         let odometry_rmse_m = if drift.is_empty() {
             0.0
         } else {
@@ -85,13 +89,13 @@ impl Row {
             study: study.into(),
             case: case.trim_end_matches(".toml").into(),
             seed,
-            distance_m: r.distance_m,
-            rmse_m: l.map_or(f64::NAN, |l| l.rmse_m),
+            distance_m: r.distance_m.unwrap_or(f64::NAN),
+            rmse_m: l.and_then(|l| l.rmse_m).unwrap_or(f64::NAN),
             odometry_rmse_m,
-            odometry_max_m: m.map_or(0.0, |m| m.odometry.max_m),
-            lock_distance_m: l.and_then(|l| l.lock.lock_distance_m),
-            lock_time_s: l.and_then(|l| l.lock.lock_time_s),
-            longest_false_lock_s: l.map_or(0.0, |l| l.lock.longest_false_lock_s),
+            odometry_max_m: odometry.map_or(f64::NAN, |o| o.max_m),
+            lock_distance_m: lock.and_then(|l| l.lock_distance_m),
+            lock_time_s: lock.and_then(|l| l.lock_time_s),
+            longest_false_lock_s: lock.map_or(f64::NAN, |l| l.longest_false_lock_s),
             update_ms: r.timing.filter_update_ms.unwrap_or(0.0),
             real_time_factor: r.timing.real_time_factor,
             passed: r.passed(),
@@ -209,30 +213,34 @@ fn run_job(paths: &Paths, out: &Path, job: &Job) -> Result<Row> {
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
-    let cell = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
+    // A figure not known (no truth) is an empty cell, never NaN.
+    let cell = |v: Option<f64>, digits: usize| {
+        v.filter(|v| v.is_finite())
+            .map_or(String::new(), |v| format!("{v:.digits$}"))
+    };
     let mut s = String::from(
         "study,case,seed,distance_m,rmse_m,odometry_rmse_m,odometry_max_m,lock_distance_m,lock_time_s,longest_false_lock_s,update_ms,real_time_factor,passed\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{:.2},{:.4},{:.4},{:.4},{},{},{:.2},{:.3},{:.1},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.study,
             r.case,
             r.seed,
-            r.distance_m,
-            r.rmse_m,
-            r.odometry_rmse_m,
-            r.odometry_max_m,
-            cell(r.lock_distance_m),
-            cell(r.lock_time_s),
-            r.longest_false_lock_s,
-            r.update_ms,
-            r.real_time_factor,
+            cell(Some(r.distance_m), 2),
+            cell(Some(r.rmse_m), 4),
+            cell(Some(r.odometry_rmse_m), 4),
+            cell(Some(r.odometry_max_m), 4),
+            cell(r.lock_distance_m, 4),
+            cell(r.lock_time_s, 4),
+            cell(Some(r.longest_false_lock_s), 2),
+            cell(Some(r.update_ms), 3),
+            cell(Some(r.real_time_factor), 1),
             r.passed
         );
     }
-    crate::error::write_atomic(path, s.as_bytes())
+    crate::error::write_numbers(path, &s)
 }
 
 /// The cases of `study`, in first-seen order.

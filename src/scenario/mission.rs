@@ -1,11 +1,13 @@
-//! A navigation run: the localizer's estimate, the navigator, the goal list
-//! and the figures the report and the expectations need. The services inside
-//! see messages only; the truth passed in is for evaluation alone.
+//! A navigation run's services: the localizer's estimate, the navigator,
+//! the goal list, the survey and the online map, and what the report says
+//! of them. They see messages and the clock only: nothing here takes the
+//! truth; the figures against it are the evaluation's
+//! ([`super::evaluation`]), which exists only when a truth does.
 
 use serde::Serialize;
 
 use super::Scenario;
-use super::drive_metrics::{Braking, DriveMetrics, OdometryDrift, UpdateRate};
+use super::drive_metrics::{Braking, OdometryDrift, UpdateRate};
 use crate::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
 use crate::error::{Error, Result};
 use crate::localize::Localizer;
@@ -17,7 +19,6 @@ use crate::plan::graph::Connectivity;
 use crate::plan::world_grid::world_grid;
 use crate::pose::Pose2;
 use crate::robot::RobotModel;
-use crate::sim::GroundTruth;
 use crate::survey::Survey;
 use crate::survey::online::{MappingReport, OnlineMap};
 use crate::survey::reading::ReadingFrame;
@@ -28,7 +29,8 @@ use crate::world::World;
 pub struct GoalResult {
     /// As written.
     pub to: String,
-    /// Where that is, m.
+    /// Where that is, m (null for a goal never started).
+    #[serde(serialize_with = "super::report::unknown_as_null")]
     pub point: (f64, f64),
     /// Whether the navigator arrived there.
     pub reached: bool,
@@ -36,10 +38,10 @@ pub struct GoalResult {
     pub time_s: Option<f64>,
     /// Planned path length, m.
     pub planned_length_m: Option<f64>,
-    /// Distance truly driven for this goal, m.
-    pub driven_m: f64,
-    /// True distance from the goal at arrival (or at the end), m.
-    pub final_error_m: f64,
+    /// Distance truly driven for this goal, m (evaluation: none without a truth).
+    pub driven_m: Option<f64>,
+    /// True distance from the goal at arrival (or at the end), m (evaluation).
+    pub final_error_m: Option<f64>,
     /// For a field goal: how good the chosen point truly is (evaluation only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field: Option<FieldGoalCheck>,
@@ -58,23 +60,25 @@ pub struct FieldGoalCheck {
     pub distance_m: f64,
 }
 
-/// Localization error against the truth over the run.
+/// The localizer, and its error against the truth over the run.
 #[derive(Debug, Clone, Serialize)]
 pub struct LocalizationStats {
     /// Which localizer.
     pub kind: String,
-    /// Root-mean-square position error, m.
-    pub rmse_m: f64,
-    /// Largest position error, m.
-    pub max_m: f64,
-    /// Samples (one per control tick).
+    /// Root-mean-square position error, m (evaluation).
+    pub rmse_m: Option<f64>,
+    /// Largest position error, m (evaluation).
+    pub max_m: Option<f64>,
+    /// Samples (one per control tick; 0 without a truth).
     pub samples: u64,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
-    /// Filter updates per second of motion, and the published estimate's error.
-    pub update_rate: UpdateRate,
-    /// When the estimate came within 0.3 m for good, and false locks.
-    pub lock: super::lock::LockStats,
+    /// Filter updates per second of motion, and the published estimate's
+    /// error (evaluation).
+    pub update_rate: Option<UpdateRate>,
+    /// When the estimate came within 0.3 m for good, and false locks
+    /// (evaluation).
+    pub lock: Option<super::lock::LockStats>,
 }
 
 /// The first plan's figures.
@@ -112,8 +116,8 @@ pub struct MissionReport {
     pub planner: Option<PlannerMetrics>,
     /// Obstacle stops.
     pub stop_events: usize,
-    /// Smallest clearance to walls and obstacles seen, m.
-    pub min_clearance_m: f64,
+    /// Smallest clearance to walls and obstacles seen, m (the twin only).
+    pub min_clearance_m: Option<f64>,
     /// The states the navigator went through.
     pub states: Vec<NavState>,
     /// Everything that happened.
@@ -129,13 +133,24 @@ pub struct MissionReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mapping: Option<MappingReport>,
     /// The map a SLAM localizer ends with, against the true field on the
-    /// world's free cells.
+    /// world's free cells (when the world has one).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub learned_map: Option<crate::magmap::evaluate::Score>,
-    /// Odometry against the truth over time.
-    pub odometry: OdometryDrift,
-    /// Each obstacle stop and the braking after it.
-    pub braking: Vec<Braking>,
+    /// Odometry against the truth over time (evaluation).
+    pub odometry: Option<OdometryDrift>,
+    /// Each obstacle stop and the braking after it (evaluation).
+    pub braking: Option<Vec<Braking>>,
+}
+
+/// The answer to a go-to request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoToAnswer {
+    /// Whether the navigator took it (planned a path there).
+    pub accepted: bool,
+    /// Why not, or where to.
+    pub message: String,
+    /// Where the destination is, m.
+    pub point: (f64, f64),
 }
 
 /// A plan as figures draw it: the path's cell centres and its corners, m.
@@ -157,14 +172,11 @@ pub struct Mission {
     sensor_height: f64,
     pending: Vec<(String, Goal)>,
     current: Option<GoalResult>,
-    goal_started_at: f64,
+    goals_started: usize,
     results: Vec<GoalResult>,
     scan: Option<LaserScan>,
     last_mag: Option<[f64; 3]>,
-    error_sq: f64,
-    error_max: f64,
-    samples: u64,
-    min_clearance: f64,
+    published: Option<Pose2>,
     field_readings: Vec<FieldReading>,
     kind: String,
     first_plan: Option<PlannedPath>,
@@ -175,8 +187,6 @@ pub struct Mission {
     readings: u64,
     survey: Option<Survey>,
     map: Option<OnlineMap>,
-    drive: DriveMetrics,
-    lock: super::lock::LockTracker,
     learned_map_out: Option<std::path::PathBuf>,
     field_cells: Option<crate::plan::OccupancyGrid>,
     shared: Option<(u64, f64)>,
@@ -275,10 +285,7 @@ impl Mission {
             })
             .transpose()
             .map_err(|e| bad("mapping", e.to_string()))?;
-        let initial = localizer.estimate().pose;
         Ok(Mission {
-            drive: DriveMetrics::new(start, initial),
-            lock: super::lock::LockTracker::new(super::lock::LOCK_RADIUS),
             field_cells,
             shared: None,
             learned_map_out: loc
@@ -301,14 +308,11 @@ impl Mission {
             sensor_height: robot.mag_mount.z,
             pending: pending.into_iter().rev().collect(),
             current: None,
-            goal_started_at: 0.0,
+            goals_started: 0,
             results: Vec::new(),
             scan: None,
             last_mag: None,
-            error_sq: 0.0,
-            error_max: 0.0,
-            samples: 0,
-            min_clearance: f64::INFINITY,
+            published: None,
             field_readings: Vec::new(),
             kind: loc.method.name().to_string(),
             first_plan: None,
@@ -319,8 +323,7 @@ impl Mission {
     /// new odometry estimate). A magnetometer reading becomes a survey
     /// reading at the current estimate and feeds the online map.
     pub fn on_message(&mut self, m: &Message) -> Result<bool> {
-        let published = self.localizer.update(m);
-        self.drive.on_message(m, published.map(|e| e.pose));
+        self.published = self.localizer.update(m).map(|e| e.pose);
         if let Message::Odom(o) = m {
             self.last_odom = Some(o.pose.pose.to_pose2());
         }
@@ -352,37 +355,13 @@ impl Mission {
     }
 
     /// Where `goal` is: field goals @online use the current map, solved
-    /// first if readings came since its last solve; field goals are checked
-    /// against the true field (evaluation only).
-    fn resolve(
-        &mut self,
-        goal: &Goal,
-        world: &World,
-    ) -> Result<((f64, f64), Option<FieldGoalCheck>)> {
+    /// first if readings came since its last solve.
+    fn resolve(&mut self, goal: &Goal, world: &World) -> Result<(f64, f64)> {
         if goal.needs_online_map() {
             self.solve_map()?;
         }
         let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
-        let h = self.sensor_height;
-        let point = goal.resolve_with(world, &self.grid, h, online)?;
-        let max = match goal {
-            Goal::MaxField => true,
-            Goal::MinField => false,
-            Goal::MapField { max, .. } => *max,
-            _ => return Ok((point, None)),
-        };
-        let truth = if max { Goal::MaxField } else { Goal::MinField };
-        let at = truth.resolve(world, &self.grid, h)?;
-        let b = |(x, y): (f64, f64)| world.field.at(nalgebra::Vector3::new(x, y, h)).norm() * 1e6;
-        Ok((
-            point,
-            Some(FieldGoalCheck {
-                true_b_ut: b(point),
-                true_extreme_ut: b(at),
-                true_extreme_at: at,
-                distance_m: (point.0 - at.0).hypot(point.1 - at.1),
-            }),
-        ))
+        goal.resolve_with(world, &self.grid, self.sensor_height, online)
     }
 
     /// Carries out a timeline action that concerns the navigator.
@@ -391,14 +370,7 @@ impl Mission {
             super::Action::SetMode(mode) => self.navigator.set_mode(*mode, now),
             super::Action::Key(key) => self.navigator.key(*key, now),
             super::Action::GoTo(goal) => {
-                let goal = goal.clone().relative_to(&self.base);
-                let (point, check) = self.resolve(&goal, world)?;
-                if self.navigator.mode() == Mode::Manual {
-                    // Refused, and recorded as an event by the navigator.
-                    let _ = self.navigator.go_to(point, &self.estimate, now);
-                } else {
-                    self.start_goal(goal.to_string(), point, check, now);
-                }
+                self.go_to(goal, now, world)?;
             }
             super::Action::ReadField => {
                 if let Some(field_ut) = self.last_mag {
@@ -414,17 +386,94 @@ impl Mission {
         Ok(())
     }
 
+    /// Asks the navigator to go to `goal`: refused in manual mode (the
+    /// thesis's "manual control active"), or when no path leads there. A
+    /// goal that names nothing (an unknown landmark) is an error.
+    pub fn go_to(&mut self, goal: &Goal, now: Time, world: &World) -> Result<GoToAnswer> {
+        let goal = goal.clone().relative_to(&self.base);
+        let point = self.resolve(&goal, world)?;
+        if self.navigator.mode() == Mode::Manual {
+            // Refused, and recorded as an event by the navigator.
+            let _ = self.navigator.go_to(point, &self.estimate, now);
+            return Ok(GoToAnswer {
+                accepted: false,
+                message: "manual control active: switch to auto mode first".into(),
+                point,
+            });
+        }
+        let planned = self.start_goal(goal.to_string(), point, now);
+        Ok(GoToAnswer {
+            accepted: planned.is_ok(),
+            message: planned
+                .err()
+                .unwrap_or_else(|| format!("going to {goal} at ({:.2}, {:.2})", point.0, point.1)),
+            point,
+        })
+    }
+
+    /// A velocity command from outside: drives in manual mode, refused in
+    /// auto mode. Returns whether it was taken.
+    pub fn drive(&mut self, cmd: Twist, now: Time) -> bool {
+        self.navigator.drive(cmd, now)
+    }
+
+    /// Drops the goal being driven to (recorded as not reached); false when
+    /// there was none.
+    pub fn cancel(&mut self, now: Time) -> bool {
+        self.navigator.cancel_goal(now)
+    }
+
+    /// Restarts the localizer at `pose` with variances (x, y, yaw), as
+    /// `/initialpose` does.
+    pub fn set_initial_pose(&mut self, pose: Pose2, var: [f64; 3]) {
+        self.localizer.set_initial_pose(pose, var);
+        self.estimate = self.localizer.estimate().pose;
+    }
+
+    /// The destination being driven to, as written.
+    pub fn destination(&self) -> Option<&str> {
+        self.current.as_ref().map(|g| g.to.as_str())
+    }
+
+    /// Every destination `go_to` takes by name, and where each is now: the
+    /// landmarks, the field extremes of the world's map and, once solved,
+    /// of the online map.
+    pub fn destinations(&self, world: &World) -> Vec<(String, (f64, f64))> {
+        let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
+        let mut goals: Vec<Goal> = world
+            .landmarks
+            .iter()
+            .map(|l| Goal::Landmark(l.name.clone()))
+            .chain([Goal::MaxField, Goal::MinField])
+            .collect();
+        if online.is_some() {
+            goals.extend([true, false].map(|max| Goal::MapField {
+                max,
+                source: crate::plan::goal::FieldSource::Online,
+            }));
+        }
+        goals
+            .into_iter()
+            .filter_map(|g| {
+                let at = g
+                    .resolve_with(world, &self.grid, self.sensor_height, online)
+                    .ok()?;
+                Some((g.to_string(), at))
+            })
+            .collect()
+    }
+
     fn start_goal(
         &mut self,
         to: String,
         point: (f64, f64),
-        field: Option<FieldGoalCheck>,
         now: Time,
-    ) {
-        self.finish_goal(false, 0.0, None);
-        let planned = self
-            .navigator
-            .go_to(point, &self.estimate, now)
+    ) -> std::result::Result<(), String> {
+        self.finish_goal(false, None);
+        self.goals_started += 1;
+        let outcome = self.navigator.go_to(point, &self.estimate, now);
+        let planned = outcome
+            .as_ref()
             .ok()
             .and_then(|_| self.navigator.last_plan().map(|p| p.length_m));
         if self.first_plan.is_none() {
@@ -433,45 +482,29 @@ impl Mission {
                 corners: p.corner_points(),
             });
         }
-        self.goal_started_at = 0.0;
         self.current = Some(GoalResult {
             to,
             point,
             reached: false,
             time_s: None,
             planned_length_m: planned,
-            driven_m: 0.0,
-            final_error_m: f64::NAN,
-            field,
+            driven_m: None,
+            final_error_m: None,
+            field: None,
         });
+        outcome
     }
 
-    fn finish_goal(&mut self, reached: bool, error: f64, time: Option<f64>) {
+    fn finish_goal(&mut self, reached: bool, time: Option<f64>) {
         if let Some(mut g) = self.current.take() {
             g.reached = reached;
             g.time_s = time;
-            if g.final_error_m.is_nan() {
-                g.final_error_m = error;
-            }
             self.results.push(g);
         }
     }
 
-    /// One control tick at `now`; `truth` and `distance` (truly driven so far)
-    /// are for evaluation only. Returns the command to send.
-    pub fn tick(
-        &mut self,
-        now: Time,
-        world: &World,
-        truth: &GroundTruth,
-        distance: f64,
-    ) -> Result<Twist> {
-        let error = self.estimate.distance(&truth.pose);
-        let sigma = self.localizer.estimate().position_sigma();
-        self.lock.push(now.seconds(), distance, error, sigma);
-        self.error_sq += error * error;
-        self.error_max = self.error_max.max(error);
-        self.samples += 1;
+    /// One control tick at `now`. Returns the command to send.
+    pub fn tick(&mut self, now: Time, world: &World) -> Result<Twist> {
         if let Some(map) = self.map.as_mut() {
             map.tick(now.seconds())?;
         }
@@ -486,29 +519,43 @@ impl Mission {
             && self.navigator.mode() == Mode::Auto
             && let Some((to, goal)) = self.pending.pop()
         {
-            let (point, check) = self.resolve(&goal, world)?;
-            self.start_goal(to, point, check, now);
-            self.goal_started_at = distance;
+            let point = self.resolve(&goal, world)?;
+            // A goal no path leads to ends as not reached (its event says why).
+            let _ = self.start_goal(to, point, now);
         }
         let cmd = self
             .navigator
             .update(now, &self.estimate, scan.as_ref(), self.scan_mount);
-        self.drive.on_tick(
-            now.seconds(),
-            truth,
-            distance,
-            self.localizer.filter_updates(),
-            self.navigator.events(),
-        );
-        if let Some(g) = self.current.as_mut() {
-            g.driven_m = distance - self.goal_started_at;
-            if !self.navigator.busy() {
-                let arrived = self.navigator.state() == NavState::Arrived;
-                let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
-                self.finish_goal(arrived, off, arrived.then_some(now.seconds()));
-            }
+        if self.current.is_some() && !self.navigator.busy() {
+            let arrived = self.navigator.state() == NavState::Arrived;
+            self.finish_goal(arrived, arrived.then_some(now.seconds()));
         }
         Ok(cmd)
+    }
+
+    /// The estimate the localizer published on the last message, if it did.
+    pub fn just_published(&self) -> Option<Pose2> {
+        self.published
+    }
+
+    /// The goals finished so far, in order.
+    pub fn finished_goals(&self) -> &[GoalResult] {
+        &self.results
+    }
+
+    /// The goal being driven to.
+    pub fn current_goal(&self) -> Option<&GoalResult> {
+        self.current.as_ref()
+    }
+
+    /// Goals started so far.
+    pub fn goals_started(&self) -> usize {
+        self.goals_started
+    }
+
+    /// The grid the navigator plans on (inflated), without obstacles seen.
+    pub fn grid(&self) -> &crate::plan::OccupancyGrid {
+        &self.grid
     }
 
     /// The localizer's pose estimate now.
@@ -606,7 +653,8 @@ impl Mission {
     }
 
     /// The localizer's learned map on the world's free cells, written to
-    /// `[localization.slam] map_out` if set, scored on the true field.
+    /// `[localization.slam] map_out` if set and, when the world has a true
+    /// field, scored on it (as the online map's report is).
     fn learned_map(&self, world: &World) -> Result<Option<crate::magmap::evaluate::Score>> {
         use crate::magmap::evaluate;
         let (points, _) = evaluate::free_cells(world)?;
@@ -615,6 +663,9 @@ impl Mission {
         };
         if let Some(path) = &self.learned_map_out {
             crate::magmap::map_file::write_map(path, &points, &pred)?;
+        }
+        if world.true_field().is_none() {
+            return Ok(None);
         }
         // Scored where the map has seen the field: the cells whose RMS σ is
         // at most half the largest (the prior's, far from the route).
@@ -634,18 +685,12 @@ impl Mission {
         )))
     }
 
-    /// Records the clearance measured now, m.
-    pub fn clearance(&mut self, clearance: f64) {
-        self.min_clearance = self.min_clearance.min(clearance);
-    }
-
     /// Closes the run: unfinished goals are recorded as not reached, the
-    /// online map is solved a last time and scored on `world`'s true field.
-    pub fn finish(mut self, truth: &GroundTruth, world: &World) -> Result<MissionReport> {
-        if let Some(g) = self.current.as_ref() {
-            let off = truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0));
-            self.finish_goal(false, off, None);
-        }
+    /// online map is solved a last time and, when the world has a true
+    /// field, scored on it. The figures against the truth are left empty
+    /// for the evaluation to fill.
+    pub fn finish(mut self, world: &World) -> Result<MissionReport> {
+        self.finish_goal(false, None);
         while let Some((to, _)) = self.pending.pop() {
             self.results.push(GoalResult {
                 to,
@@ -653,8 +698,8 @@ impl Mission {
                 reached: false,
                 time_s: None,
                 planned_length_m: None,
-                driven_m: 0.0,
-                final_error_m: f64::NAN,
+                driven_m: None,
+                final_error_m: None,
                 field: None,
             });
         }
@@ -679,23 +724,24 @@ impl Mission {
             goals: self.results,
             localization: LocalizationStats {
                 kind: self.kind,
-                rmse_m: if self.samples > 0 {
-                    (self.error_sq / self.samples as f64).sqrt()
-                } else {
-                    0.0
-                },
-                max_m: self.error_max,
-                samples: self.samples,
+                rmse_m: None,
+                max_m: None,
+                samples: 0,
                 filter_updates: self.localizer.filter_updates(),
-                update_rate: self.drive.update_rate(),
-                lock: self.lock.stats(),
+                update_rate: None,
+                lock: None,
             },
             planner,
             stop_events: events
                 .iter()
-                .filter(|e| e.what.starts_with("obstacle stop"))
+                .filter(|e| {
+                    matches!(
+                        e.kind,
+                        crate::control::event::EventKind::ObstacleStop { .. }
+                    )
+                })
                 .count(),
-            min_clearance_m: self.min_clearance,
+            min_clearance_m: None,
             states: self.navigator.states().to_vec(),
             events,
             field_readings: self.field_readings,
@@ -703,8 +749,8 @@ impl Mission {
             survey: self.survey.as_ref().map(|s| s.report()),
             mapping,
             learned_map,
-            odometry: self.drive.drift(),
-            braking: self.drive.braking().to_vec(),
+            odometry: None,
+            braking: None,
         })
     }
 }

@@ -3,10 +3,10 @@
 //! turtlebot3-facts.md); a scenario's `[physics]` and `[sensors.*]` sections
 //! override them field by field.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Physics settings.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicsConfig {
     /// Fixed physics rate, Hz.
@@ -25,8 +25,24 @@ impl Default for PhysicsConfig {
     }
 }
 
+impl PhysicsConfig {
+    /// The step in whole nanoseconds (the clock counts them), or why the
+    /// rate gives none.
+    pub fn step_ns(&self) -> Result<u64, String> {
+        let ns = 1e9 / self.rate;
+        if ns.is_finite() && ns >= 1.0 && ns.fract() == 0.0 {
+            Ok(ns as u64)
+        } else {
+            Err(format!(
+                "physics.rate {} Hz: must divide a second into whole nanoseconds",
+                self.rate
+            ))
+        }
+    }
+}
+
 /// LDS-01 settings (facts §3).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LidarConfig {
     /// Scan rate, Hz (300 rpm = 5 Hz; real units measure 4.91–4.97 Hz, facts §10).
@@ -47,6 +63,29 @@ pub struct LidarConfig {
     pub dropout: f64,
     /// Range resolution, m (the driver reports whole millimetres).
     pub resolution: f64,
+    /// What a beam with no return reads.
+    pub no_return: NoReturn,
+}
+
+/// What a LiDAR beam with no return reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoReturn {
+    /// 0.0, as the LDS-01 driver reports it (facts §3.2).
+    #[default]
+    Zero,
+    /// +inf, as Gazebo's simulated LiDAR does (§3.3); `null` in rosbridge JSON.
+    Inf,
+}
+
+impl NoReturn {
+    /// The range a beam with no return reads, m.
+    pub fn range(self) -> f32 {
+        match self {
+            NoReturn::Zero => 0.0,
+            NoReturn::Inf => f32::INFINITY,
+        }
+    }
 }
 
 impl Default for LidarConfig {
@@ -60,12 +99,13 @@ impl Default for LidarConfig {
             sigma_far_fraction: 0.0175,
             dropout: 0.027,
             resolution: 0.001,
+            no_return: NoReturn::Zero,
         }
     }
 }
 
 /// IMU settings (facts §4).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImuConfig {
     /// Sample and publish rate, Hz (ROS 1 firmware: 200 Hz).
@@ -111,7 +151,7 @@ impl Default for ImuConfig {
 /// Firmware odometry settings (facts §2.5), with the systematic errors of a
 /// worn robot (UMBmark's type A, the wheel separation, and type B, unequal
 /// wheels; Borenstein & Feng 1996).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OdometryConfig {
     /// Publish rate, Hz (ROS 1 firmware: 30 Hz, facts §2.4).
@@ -143,7 +183,7 @@ impl Default for OdometryConfig {
 }
 
 /// Where the firmware odometry takes its heading change from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HeadingSource {
     /// The IMU's integrated yaw, as the TurtleBot3 firmware (facts §2.5).
@@ -155,7 +195,7 @@ pub enum HeadingSource {
 }
 
 /// Presets of the systematic odometry errors.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Wear {
     /// No systematic error: the twin's wheels are what the firmware assumes.
@@ -204,7 +244,7 @@ impl Wear {
 }
 
 /// RM3100 settings (facts §7).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MagnetometerConfig {
     /// Sample rate, Hz.
@@ -238,7 +278,7 @@ impl Default for MagnetometerConfig {
 }
 
 /// All sensor settings.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorConfig {
     /// LiDAR.
@@ -267,101 +307,5 @@ impl SensorConfig {
                 .unwrap_or(preset.wheel_separation_scale),
             gyro_scale_error: self.imu.gyro_scale_error.unwrap_or(preset.gyro_scale_error),
         }
-    }
-
-    /// Every rate must be positive and every noise finite and non-negative;
-    /// returns the offending field's dotted name and the problem.
-    pub fn check(&self) -> Result<(), (String, String)> {
-        let rates = [
-            ("sensors.lidar.rate", self.lidar.rate),
-            ("sensors.imu.rate", self.imu.rate),
-            ("sensors.odometry.rate", self.odometry.rate),
-            ("sensors.magnetometer.rate", self.magnetometer.rate),
-            ("sensors.lidar.range_max", self.lidar.range_max),
-            ("sensors.lidar.resolution", self.lidar.resolution),
-        ];
-        for (field, v) in rates {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((field.into(), format!("must be a positive number, got {v}")));
-            }
-        }
-        let noises = [
-            ("sensors.lidar.range_min", self.lidar.range_min),
-            ("sensors.lidar.sigma_near", self.lidar.sigma_near),
-            (
-                "sensors.lidar.sigma_far_fraction",
-                self.lidar.sigma_far_fraction,
-            ),
-            ("sensors.imu.gyro_noise", self.imu.gyro_noise),
-            ("sensors.imu.gyro_bias_sigma", self.imu.gyro_bias_sigma),
-            ("sensors.imu.gyro_bias_walk", self.imu.gyro_bias_walk),
-            ("sensors.imu.gyro_dead_band", self.imu.gyro_dead_band),
-            ("sensors.imu.gyro_resolution", self.imu.gyro_resolution),
-            ("sensors.imu.accel_noise", self.imu.accel_noise),
-            ("sensors.magnetometer.noise", self.magnetometer.noise),
-            (
-                "sensors.magnetometer.resolution",
-                self.magnetometer.resolution,
-            ),
-        ];
-        for (field, v) in noises {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((field.into(), format!("must be zero or positive, got {v}")));
-            }
-        }
-        if !(0.0..=1.0).contains(&self.lidar.dropout) {
-            return Err((
-                "sensors.lidar.dropout".into(),
-                "must be a probability in [0, 1]".into(),
-            ));
-        }
-        if self.lidar.beams == 0 {
-            return Err(("sensors.lidar.beams".into(), "must be at least 1".into()));
-        }
-        if self.lidar.range_min >= self.lidar.range_max {
-            return Err((
-                "sensors.lidar.range_min".into(),
-                "must be below range_max".into(),
-            ));
-        }
-        let e = self.odometry_errors();
-        let scales = [
-            (
-                "sensors.odometry.wheel_radius_scale",
-                e.wheel_radius_scale[0],
-            ),
-            (
-                "sensors.odometry.wheel_radius_scale",
-                e.wheel_radius_scale[1],
-            ),
-            (
-                "sensors.odometry.wheel_separation_scale",
-                e.wheel_separation_scale,
-            ),
-        ];
-        for (field, v) in scales {
-            if !(v.is_finite() && (0.5..=2.0).contains(&v)) {
-                return Err((field.into(), format!("must be in [0.5, 2], got {v}")));
-            }
-        }
-        if !(e.gyro_scale_error.is_finite() && e.gyro_scale_error.abs() <= 0.5) {
-            return Err((
-                "sensors.imu.gyro_scale_error".into(),
-                format!("must be within ±0.5, got {}", e.gyro_scale_error),
-            ));
-        }
-        let m = &self.magnetometer;
-        if m.hard_iron
-            .iter()
-            .chain(m.gain.iter())
-            .chain(m.motor_field.iter())
-            .any(|v| !v.is_finite())
-        {
-            return Err((
-                "sensors.magnetometer".into(),
-                "hard_iron, gain and motor_field must be finite".into(),
-            ));
-        }
-        Ok(())
     }
 }

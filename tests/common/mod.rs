@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
+pub mod interop;
+
 use navtwin::field::MagneticField;
 use navtwin::pose::Pose2;
 use navtwin::robot::RobotModel;
@@ -49,6 +51,7 @@ pub fn square_room(side: f64) -> World {
         landmarks: vec![],
         start: Pose2::default(),
         field: MagneticField::default(),
+        field_known: true,
     }
 }
 

@@ -53,43 +53,23 @@ impl Default for MagneticParams {
     }
 }
 
+/// Where these settings sit in a scenario file.
+const SECTION: &str = "localization.magnetic";
+
 impl MagneticParams {
-    /// Checks every value; returns the offending field and the problem.
+    /// Checks every value (the numbers against the bounds registry);
+    /// returns the offending field and the problem.
     pub fn check(&self) -> Result<(), (String, String)> {
-        let err = |f: &str, m: String| Err((f.to_string(), m));
         if self.map.trim().is_empty() {
-            return err(
-                "map",
+            return Err((
+                "map".into(),
                 "give a map: a `navtwin magmap --out` file or \"online\"".into(),
-            );
+            ));
         }
-        if !(self.sigma_ut.is_finite() && self.sigma_ut > 0.0) {
-            return err(
-                "sigma_ut",
-                format!("must be a positive number of µT, got {}", self.sigma_ut),
-            );
-        }
-        for (f, v) in [
-            ("update_min_d", self.update_min_d),
-            ("update_min_a", self.update_min_a),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return err(f, format!("must be zero or positive, got {v}"));
-            }
-        }
-        if let Some(s) = self.surveyed_std_ut
-            && !(s.is_finite() && s > 0.0)
-        {
-            return err(
-                "surveyed_std_ut",
-                format!("must be a positive number of µT, got {s}"),
-            );
-        }
-        if let Some(c) = &self.calibration {
-            c.check()
-                .map_err(|(f, m)| (format!("calibration.{f}"), m))?;
-        }
-        Ok(())
+        crate::bounds::check_section(SECTION, self).map_err(|v| {
+            let field = v.field.strip_prefix(SECTION).unwrap_or(&v.field);
+            (field.trim_start_matches('.').to_string(), v.message)
+        })
     }
 
     /// Whether the map is the run's online map.

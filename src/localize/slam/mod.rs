@@ -87,46 +87,17 @@ impl Default for SlamParams {
     }
 }
 
+/// Where these settings sit in a scenario file.
+const SECTION: &str = "localization.slam";
+
 impl SlamParams {
-    /// Checks every value; returns the offending field and the problem.
+    /// Checks every value against the bounds registry; returns the
+    /// offending field and the problem.
     pub fn check(&self) -> Result<(), (String, String)> {
-        if !(16..=3000).contains(&self.basis) {
-            return Err((
-                "basis".into(),
-                format!("must be between 16 and 3000, got {}", self.basis),
-            ));
-        }
-        let positive = [
-            ("length", self.length),
-            ("sigma_f", self.sigma_f),
-            ("sigma_lin", self.sigma_lin),
-            ("sigma_noise", self.sigma_noise),
-        ];
-        for (f, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((f.into(), format!("must be a positive number, got {v}")));
-            }
-        }
-        if !self.odom_alphas.iter().all(|a| a.is_finite() && *a >= 0.0) {
-            return Err((
-                "odom_alphas".into(),
-                format!("must be four numbers ≥ 0, got {:?}", self.odom_alphas),
-            ));
-        }
-        for (f, v) in [
-            ("margin", self.margin),
-            ("update_min_d", self.update_min_d),
-            ("update_min_a", self.update_min_a),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((f.into(), format!("must be zero or positive, got {v}")));
-            }
-        }
-        if let Some(c) = &self.calibration {
-            c.check()
-                .map_err(|(f, m)| (format!("calibration.{f}"), m))?;
-        }
-        Ok(())
+        crate::bounds::check_section(SECTION, self).map_err(|v| {
+            let field = v.field.strip_prefix(SECTION).unwrap_or(&v.field);
+            (field.trim_start_matches('.').to_string(), v.message)
+        })
     }
 }
 
