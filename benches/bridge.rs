@@ -45,6 +45,7 @@ fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
         stamped_cmd_vel: false,
         record_inputs: None,
         queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
+        mcap: None,
     }
 }
 

@@ -11,6 +11,7 @@ use navtwin::plan::request::{self, PlanRequest};
 use navtwin::plan::study;
 use navtwin::plan::world_grid::{self, Inflation};
 use navtwin::robot::RobotModel;
+use navtwin::scenario::observe::RunObserver;
 use navtwin::scenario::{Scenario, runner};
 use navtwin::viewer::Destinations;
 use navtwin::world::World;
@@ -61,6 +62,9 @@ enum Command {
         /// Override the scenario's duration, simulated seconds.
         #[arg(long)]
         duration: Option<f64>,
+        /// Record every topic the twin publishes (and the truth) as a ROS 2 bag (MCAP).
+        #[arg(long)]
+        mcap: Option<PathBuf>,
     },
     /// Run a scenario live, paced to the wall clock, as a TurtleBot3 on a
     /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it).
@@ -144,6 +148,9 @@ struct ServeArgs {
     /// Stream the run to a running Rerun viewer (default address if no URL).
     #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
     connect: Option<String>,
+    /// Record every message the twin publishes (and the truth) as a ROS 2 bag (MCAP).
+    #[arg(long)]
+    mcap: Option<PathBuf>,
 }
 
 impl ServeArgs {
@@ -181,6 +188,7 @@ impl ServeArgs {
             stamped_cmd_vel: self.stamped_cmd_vel,
             record_inputs: self.record_inputs.clone(),
             queue_capacity: self.queue,
+            mcap: self.mcap.clone(),
         })
     }
 }
@@ -199,6 +207,7 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
     {
         navtwin::error::check_writable(path)?;
     }
+    check_bag_path(args.mcap.as_deref())?;
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
@@ -220,16 +229,12 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
         say(&format!("  services   {}", list(&r.services)));
         say("  Ctrl-C to stop");
     };
-    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+    // The served run's bag is a tee of what the network sees (ServeOptions::mcap).
+    let (served, recording) = watched(&scenario, &viewer, None, |others| {
         runner::with_track(args.log.as_deref(), others, |observers| {
             navtwin::live::serve(&scenario, &options, observers, ready)
         })
-    };
-    let (served, recording) = if viewer.any() {
-        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| body(&mut [recorder]))?
-    } else {
-        body(&mut [])?
-    };
+    })?;
     let passed = present(
         &scenario,
         &served.report,
@@ -243,6 +248,47 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
     } else {
         Outcome::Failed
     })
+}
+
+/// Lets `body` run `scenario` watched by the bag recorder (with `mcap`) and
+/// the Rerun recorder (when `viewer` asks for a destination); each output
+/// appears only if the run succeeds.
+fn watched<T>(
+    scenario: &Scenario,
+    viewer: &Destinations,
+    mcap: Option<&std::path::Path>,
+    body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
+) -> Result<T> {
+    navtwin::record::with_bag(mcap, scenario, |bag| {
+        let go = |rerun: Option<&mut dyn RunObserver>| {
+            let mut observers: Vec<&mut dyn RunObserver> = Vec::new();
+            if let Some(b) = bag {
+                observers.push(b);
+            }
+            if let Some(r) = rerun {
+                observers.push(r);
+            }
+            body(&mut observers)
+        };
+        if viewer.any() {
+            navtwin::viewer::with_recorder(&scenario.name, viewer, |r| go(Some(r)))
+        } else {
+            go(None)
+        }
+    })
+}
+
+/// Fails early when `--mcap` could not be written.
+fn check_bag_path(path: Option<&std::path::Path>) -> Result<()> {
+    let Some(path) = path else { return Ok(()) };
+    navtwin::error::check_writable(path)?;
+    if path.is_dir() {
+        return Err(Error::Request(format!(
+            "--mcap {}: is a folder; give a file name such as run.mcap",
+            path.display()
+        )));
+    }
+    Ok(())
 }
 
 /// Prints a run's summary and verdict and writes its figure, recording
@@ -561,6 +607,9 @@ struct SurveyArgs {
     /// Save a Rerun recording of the run to this .rrd file.
     #[arg(long)]
     rrd: Option<PathBuf>,
+    /// Record every topic the twin publishes (and the truth) as a ROS 2 bag (MCAP).
+    #[arg(long)]
+    mcap: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -617,6 +666,7 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
     if let Some(report) = &args.report {
         navtwin::error::check_writable(report)?;
     }
+    check_bag_path(args.mcap.as_deref())?;
     let mut scenario = Scenario::load(&path)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
@@ -638,13 +688,9 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
         connect: None,
     };
     viewer.check()?;
-    let done = if viewer.any() {
-        navtwin::viewer::with_recorder(&scenario.name, &viewer, |recorder| {
-            run::survey(&scenario, &mut [recorder])
-        })?
-    } else {
-        run::survey(&scenario, &mut [])?
-    };
+    let done = watched(&scenario, &viewer, args.mcap.as_deref(), |observers| {
+        run::survey(&scenario, observers)
+    })?;
     navtwin::magmap::readings::write_readings(&out, &done.readings)?;
     if let Some(report) = &args.report {
         done.report.write(report)?;
@@ -729,6 +775,7 @@ fn run(cli: Cli) -> Result<Outcome> {
             connect,
             inputs,
             duration,
+            mcap,
         } => {
             let viewer = Destinations {
                 rrd,
@@ -740,14 +787,16 @@ fn run(cli: Cli) -> Result<Outcome> {
                     || log.is_some()
                     || png.is_some()
                     || viewer.any()
-                    || inputs.is_some())
+                    || inputs.is_some()
+                    || mcap.is_some())
             {
                 return Err(Error::Request(
-                    "--report, --log, --png, --rrd, --spawn, --connect and --inputs take one scenario at a time"
+                    "--report, --log, --png, --rrd, --spawn, --connect, --inputs and --mcap take one scenario at a time"
                         .into(),
                 ));
             }
             viewer.check()?;
+            check_bag_path(mcap.as_deref())?;
             for path in [&png, &report].into_iter().flatten() {
                 navtwin::error::check_writable(path)?;
             }
@@ -776,13 +825,13 @@ fn run(cli: Cli) -> Result<Outcome> {
                 .num_threads(jobs.max(1))
                 .build()
                 .map_err(|e| Error::Request(format!("--jobs {jobs}: {e}")))?;
-            let outcomes: Vec<Result<_>> = pool.install(|| {
-                use rayon::prelude::*;
-                loaded
-                    .par_iter()
-                    .map(|s| {
-                        let body =
-                            |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+            let outcomes: Vec<Result<_>> =
+                pool.install(|| {
+                    use rayon::prelude::*;
+                    loaded
+                        .par_iter()
+                        .map(|s| {
+                            watched(s, &viewer, mcap.as_deref(), |others| {
                                 runner::with_track(log.as_deref(), others, |observers| {
                                     match &recorded {
                                         Some(records) => {
@@ -791,17 +840,10 @@ fn run(cli: Cli) -> Result<Outcome> {
                                         None => runner::run_observed(s, observers),
                                     }
                                 })
-                            };
-                        if viewer.any() {
-                            navtwin::viewer::with_recorder(&s.name, &viewer, |recorder| {
-                                body(&mut [recorder])
                             })
-                        } else {
-                            body(&mut [])
-                        }
-                    })
-                    .collect()
-            });
+                        })
+                        .collect()
+                });
             let mut all_passed = true;
             for (outcome, scenario) in outcomes.into_iter().zip(&loaded) {
                 let (outcome, recording) = outcome?;

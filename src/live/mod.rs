@@ -25,8 +25,8 @@ use std::sync::mpsc::{Receiver, channel};
 use crate::bridge::{Hub, HubConfig, Server, TwinRequest};
 use crate::error::{Error, Result};
 use crate::interrupt::{self, Signal};
-use crate::localize::LocalizerKind;
 use crate::msg::MagneticField;
+use crate::record::{self, BagWriter, RunInfo, Tee};
 use crate::rosmsg::Flavor;
 use crate::scenario::Scenario;
 use crate::scenario::observe::RunObserver;
@@ -58,6 +58,8 @@ pub struct ServeOptions {
     pub record_inputs: Option<PathBuf>,
     /// Messages a client may have waiting before its oldest are dropped.
     pub queue_capacity: usize,
+    /// Record every published message here too (a ROS 2 bag, MCAP).
+    pub mcap: Option<PathBuf>,
 }
 
 /// What the server offers, once it listens.
@@ -104,14 +106,7 @@ pub fn serve(
 ) -> Result<Served> {
     let names = Names::new(options.namespace.as_deref()).map_err(Error::Request)?;
     let mut run = Run::new(scenario)?;
-    let capabilities = Capabilities {
-        services: run.mission().is_some(),
-        particle_filter: matches!(
-            scenario.localization.method,
-            LocalizerKind::Amcl | LocalizerKind::Fused
-        ) && run.mission().is_some(),
-        stamped_cmd_vel: options.stamped_cmd_vel,
-    };
+    let capabilities = Capabilities::of(scenario, options.stamped_cmd_vel);
     let hub = Hub::new(HubConfig {
         flavor: options.flavor,
         queue_capacity: options.queue_capacity,
@@ -131,7 +126,22 @@ pub fn serve(
         ..offered
     });
 
-    let mut publisher = TwinPublisher::new(Arc::clone(&hub), names.clone(), &capabilities);
+    let mut bag = options
+        .mcap
+        .as_deref()
+        .map(|path| {
+            BagWriter::create(
+                path,
+                &record::latched_topics(&names, &capabilities),
+                &RunInfo::of(scenario),
+            )
+        })
+        .transpose()?;
+    let sink = Tee {
+        sink: Arc::clone(&hub),
+        bag: bag.as_mut(),
+    };
+    let mut publisher = TwinPublisher::new(sink, names.clone(), &capabilities);
     let mut session = Session {
         names: &names,
         stamped: options.stamped_cmd_vel,
@@ -155,6 +165,9 @@ pub fn serve(
                 pacer = Pacer::new(options.speed, run.seconds());
             }
             run.step(&mut observers)?;
+            if let Some(bag) = &publisher.sink().bag {
+                bag.check()?;
+            }
             session.note_field(&run, &names);
             pacer.wait(run.seconds());
         };
@@ -163,16 +176,23 @@ pub fn serve(
         Ok((report, signal))
     })();
     server.stop();
+    drop(publisher);
     match outcome {
         Ok((report, signal)) => {
             if let Some(log) = log {
                 log.finish()?;
+            }
+            if let Some(bag) = bag {
+                bag.finish()?;
             }
             Ok(Served { report, signal })
         }
         Err(e) => {
             if let Some(log) = log {
                 log.abandon();
+            }
+            if let Some(bag) = bag {
+                bag.abandon();
             }
             Err(e)
         }

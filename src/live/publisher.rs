@@ -34,6 +34,20 @@ pub trait TopicSink {
     fn set_time(&mut self, _now: Time) {}
 }
 
+impl<S: TopicSink + ?Sized> TopicSink for &mut S {
+    fn wants(&self, topic: &str) -> bool {
+        (**self).wants(topic)
+    }
+
+    fn publish<T: RosMessage + Send + Sync + 'static>(&mut self, topic: &str, msg: T) {
+        (**self).publish(topic, msg)
+    }
+
+    fn set_time(&mut self, now: Time) {
+        (**self).set_time(now)
+    }
+}
+
 impl TopicSink for Arc<Hub> {
     fn wants(&self, topic: &str) -> bool {
         Hub::wants(self, topic)
@@ -125,6 +139,11 @@ impl<S: TopicSink> TwinPublisher<S> {
             last_mag: None,
             last_cmd: Twist::default(),
         }
+    }
+
+    /// Where the messages go.
+    pub fn sink(&self) -> &S {
+        &self.sink
     }
 
     /// The newest magnetometer message (sensor frame, tesla).

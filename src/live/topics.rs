@@ -155,6 +155,22 @@ pub struct Capabilities {
 }
 
 impl Capabilities {
+    /// What a run of `scenario` has: services when it drives by them, a
+    /// particle filter when it localizes by AMCL (or fused).
+    pub fn of(scenario: &crate::scenario::Scenario, stamped_cmd_vel: bool) -> Capabilities {
+        use crate::localize::LocalizerKind;
+        let services = scenario.drives();
+        Capabilities {
+            services,
+            particle_filter: services
+                && matches!(
+                    scenario.localization.method,
+                    LocalizerKind::Amcl | LocalizerKind::Fused
+                ),
+            stamped_cmd_vel,
+        }
+    }
+
     /// The topics the twin publishes.
     pub fn published(&self) -> Vec<TopicSpec> {
         let mut list = vec![

@@ -296,8 +296,8 @@ pub enum Message {
 
 /// serde for fixed arrays longer than serde's 32: a list of exactly N.
 pub(crate) mod fixed {
-    use serde::de::Error;
-    use serde::{Deserialize, Deserializer, Serializer};
+    use serde::de::{Error, SeqAccess, Visitor};
+    use serde::{Deserializer, Serializer};
 
     /// Writes the array as a tuple: a list in JSON, no count in CDR.
     pub fn serialize<S: Serializer, const N: usize>(a: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
@@ -309,14 +309,34 @@ pub(crate) mod fixed {
         t.end()
     }
 
-    /// Reads a list of exactly N numbers.
+    /// Reads a tuple of exactly N numbers (a list in JSON, no count in CDR).
     pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(
         d: D,
     ) -> Result<[f64; N], D::Error> {
-        let v = Vec::<f64>::deserialize(d)?;
-        let n = v.len();
-        v.try_into()
-            .map_err(|_| D::Error::custom(format!("expected {N} numbers, got {n}")))
+        d.deserialize_tuple(N, Numbers::<N>)
+    }
+
+    struct Numbers<const N: usize>;
+
+    impl<'de, const N: usize> Visitor<'de> for Numbers<N> {
+        type Value = [f64; N];
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "{N} numbers")
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+            let mut out = [0.0; N];
+            for (i, slot) in out.iter_mut().enumerate() {
+                *slot = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::custom(format!("expected {N} numbers, got {i}")))?;
+            }
+            if seq.next_element::<f64>()?.is_some() {
+                return Err(A::Error::custom(format!("expected {N} numbers, got more")));
+            }
+            Ok(out)
+        }
     }
 }
 

@@ -41,15 +41,6 @@ fn child(path: &str, name: &str) -> String {
     }
 }
 
-fn size_of(p: Primitive) -> usize {
-    match p {
-        Primitive::Bool | Primitive::Byte | Primitive::Char | Primitive::I8 | Primitive::U8 => 1,
-        Primitive::I16 | Primitive::U16 => 2,
-        Primitive::I32 | Primitive::U32 | Primitive::F32 | Primitive::String => 4,
-        Primitive::I64 | Primitive::U64 | Primitive::F64 => 8,
-    }
-}
-
 /// Encodes a canonical value of `def` (see [`super::json::normalize`]).
 /// JSON has no NaN or ±inf, so a `null` float is written as NaN; a Rust
 /// message keeps its exact floats through [`to_cdr`].
@@ -362,27 +353,35 @@ impl serde::ser::SerializeStruct for &mut Serializer {
 /// Decodes CDR bytes (with their encapsulation header) as a canonical
 /// value of `def`. NaN and ±inf become `null`, as JSON writes them.
 pub fn decode(reg: &Registry, def: &MessageDef, bytes: &[u8]) -> Result<Value, CdrError> {
-    match bytes.get(..4) {
-        Some([0, 1, _, _]) => {}
-        Some([0, 0, _, _]) => return Err(err("", "big-endian CDR is not supported")),
-        _ => return Err(err("", "not CDR: no little-endian encapsulation header")),
-    }
     let mut r = Reader {
         reg,
-        data: &bytes[4..],
-        pos: 0,
+        cur: Cursor::after_header(bytes)?,
     };
     r.message(def, "")
 }
 
-struct Reader<'a> {
-    reg: &'a Registry,
+/// CDR bytes being read, with the alignment rule (counted from after the
+/// encapsulation header).
+pub(super) struct Cursor<'a> {
     data: &'a [u8],
     pos: usize,
 }
 
-impl Reader<'_> {
-    fn take(&mut self, n: usize, path: &str) -> Result<&[u8], CdrError> {
+impl<'a> Cursor<'a> {
+    /// The body of `bytes` after a little-endian encapsulation header.
+    pub(super) fn after_header(bytes: &'a [u8]) -> Result<Cursor<'a>, CdrError> {
+        match bytes.get(..4) {
+            Some([0, 1, _, _]) => Ok(Cursor {
+                data: &bytes[4..],
+                pos: 0,
+            }),
+            Some([0, 0, _, _]) => Err(err("", "big-endian CDR is not supported")),
+            _ => Err(err("", "not CDR: no little-endian encapsulation header")),
+        }
+    }
+
+    /// The next `n` bytes.
+    pub(super) fn take(&mut self, n: usize, path: &str) -> Result<&'a [u8], CdrError> {
         let end = self.pos.checked_add(n).filter(|e| *e <= self.data.len());
         let end = end.ok_or_else(|| err(path, "the message ends early"))?;
         let s = &self.data[self.pos..end];
@@ -390,20 +389,54 @@ impl Reader<'_> {
         Ok(s)
     }
 
-    fn align(&mut self, n: usize, path: &str) -> Result<(), CdrError> {
-        let pad = (n - self.pos % n) % n;
-        self.take(pad, path).map(|_| ())
+    /// The next primitive of `N` bytes, aligned to its size.
+    pub(super) fn primitive<const N: usize>(&mut self, path: &str) -> Result<[u8; N], CdrError> {
+        let pad = (N - self.pos % N) % N;
+        self.take(pad, path)?;
+        let b = self.take(N, path)?;
+        Ok(std::array::from_fn(|i| b[i]))
     }
 
-    fn u32(&mut self, path: &str) -> Result<u32, CdrError> {
-        self.align(4, path)?;
-        let b = self.take(4, path)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    /// A count or length.
+    pub(super) fn u32(&mut self, path: &str) -> Result<u32, CdrError> {
+        self.primitive(path).map(u32::from_le_bytes)
     }
 
+    /// An element count, refused when it cannot fit what is left (every
+    /// element takes at least a byte): a corrupt message, not a reason to
+    /// allocate.
+    pub(super) fn count(&mut self, path: &str) -> Result<usize, CdrError> {
+        let n = self.u32(path)? as usize;
+        self.fits(n, path)?;
+        Ok(n)
+    }
+
+    /// Fails unless `n` elements could still fit.
+    pub(super) fn fits(&self, n: usize, path: &str) -> Result<(), CdrError> {
+        if n > self.data.len() - self.pos {
+            return Err(err(path, format!("{n} elements do not fit the message")));
+        }
+        Ok(())
+    }
+
+    /// A string: a length counting the NUL, the bytes, the NUL.
+    pub(super) fn string(&mut self, path: &str) -> Result<String, CdrError> {
+        let n = self.u32(path)? as usize;
+        let bytes = self.take(n, path)?;
+        let text = bytes.strip_suffix(&[0]).unwrap_or(bytes);
+        String::from_utf8(text.to_vec()).map_err(|_| err(path, "a string that is not UTF-8"))
+    }
+}
+
+struct Reader<'a> {
+    reg: &'a Registry,
+    cur: Cursor<'a>,
+}
+
+impl Reader<'_> {
     fn message(&mut self, def: &MessageDef, path: &str) -> Result<Value, CdrError> {
         if def.fields.is_empty() {
-            self.take(1, path)?;
+            self.cur.take(1, path)?;
             return Ok(Value::Object(Map::new()));
         }
         let mut obj = Map::new();
@@ -414,18 +447,14 @@ impl Reader<'_> {
                 arity => {
                     let n = match arity {
                         Arity::Fixed(n) => n,
-                        _ => self.u32(&fp)? as usize,
+                        _ => self.cur.u32(&fp)? as usize,
                     };
                     if let Arity::Bounded(max) = arity
                         && n > max
                     {
                         return Err(err(&fp, format!("{n} elements, at most {max} allowed")));
                     }
-                    // Every element takes at least a byte: a count beyond what
-                    // is left is a corrupt message, not a reason to allocate.
-                    if n > self.data.len() - self.pos {
-                        return Err(err(&fp, format!("{n} elements do not fit the message")));
-                    }
+                    self.cur.fits(n, &fp)?;
                     let mut items = Vec::with_capacity(n);
                     for _ in 0..n {
                         items.push(self.element(&f.ty, &fp)?);
@@ -443,30 +472,23 @@ impl Reader<'_> {
             FieldType::Message(m) => return self.message(self.reg.resolved(m), path),
             FieldType::Primitive(p) => *p,
         };
-        if p == Primitive::String {
-            let n = self.u32(path)? as usize;
-            let bytes = self.take(n, path)?;
-            let text = bytes.strip_suffix(&[0]).unwrap_or(bytes);
-            return String::from_utf8(text.to_vec())
-                .map(Value::String)
-                .map_err(|_| err(path, "a string that is not UTF-8"));
-        }
-        self.align(size_of(p), path)?;
-        let b = self.take(size_of(p), path)?;
+        let cur = &mut self.cur;
         let float = |f: f64| Number::from_f64(f).map_or(Value::Null, Value::Number);
         Ok(match p {
-            Primitive::Bool => Value::Bool(b[0] != 0),
-            Primitive::Byte | Primitive::Char | Primitive::U8 => Value::from(b[0]),
-            Primitive::I8 => Value::from(b[0] as i8),
-            Primitive::I16 => Value::from(i16::from_le_bytes([b[0], b[1]])),
-            Primitive::U16 => Value::from(u16::from_le_bytes([b[0], b[1]])),
-            Primitive::I32 => Value::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-            Primitive::U32 => Value::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-            Primitive::I64 => Value::from(i64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
-            Primitive::U64 => Value::from(u64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
-            Primitive::F32 => float(f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64),
-            Primitive::F64 => float(f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
-            Primitive::String => Value::Null,
+            Primitive::String => Value::String(cur.string(path)?),
+            Primitive::Bool => Value::Bool(cur.primitive::<1>(path)?[0] != 0),
+            Primitive::Byte | Primitive::Char | Primitive::U8 => {
+                Value::from(cur.primitive::<1>(path)?[0])
+            }
+            Primitive::I8 => Value::from(cur.primitive::<1>(path)?[0] as i8),
+            Primitive::I16 => Value::from(i16::from_le_bytes(cur.primitive(path)?)),
+            Primitive::U16 => Value::from(u16::from_le_bytes(cur.primitive(path)?)),
+            Primitive::I32 => Value::from(i32::from_le_bytes(cur.primitive(path)?)),
+            Primitive::U32 => Value::from(u32::from_le_bytes(cur.primitive(path)?)),
+            Primitive::I64 => Value::from(i64::from_le_bytes(cur.primitive(path)?)),
+            Primitive::U64 => Value::from(u64::from_le_bytes(cur.primitive(path)?)),
+            Primitive::F32 => float(f32::from_le_bytes(cur.primitive(path)?) as f64),
+            Primitive::F64 => float(f64::from_le_bytes(cur.primitive(path)?)),
         })
     }
 }

@@ -3,7 +3,7 @@
 //! own text, then each type it uses after a line of 80 `=` and `MSG: pkg/Name`.
 
 use super::Flavor;
-use super::schema::{FieldType, Registry};
+use super::schema::{Arity, FieldType, Registry, SchemaError, split_name};
 
 const SEPARATOR: &str =
     "================================================================================";
@@ -66,6 +66,83 @@ fn own_text(reg: &Registry, full: &str, flavor: Flavor) -> String {
         .collect()
 }
 
+/// The definitions a full text carries (a bag's `ros2msg` schema): `full`
+/// (`pkg/msg/Name`) and each type after a `MSG: pkg/Name` line. Every type a
+/// field names must be among them.
+pub fn parse_full_text(full: &str, text: &str) -> Result<Registry, SchemaError> {
+    let bad = |message: String| SchemaError {
+        file: full.to_string(),
+        line: 1,
+        message,
+    };
+    let path = |name: &str| -> Result<String, SchemaError> {
+        let (pkg, short) =
+            split_name(name.trim()).ok_or_else(|| bad(format!("bad type name {name:?}")))?;
+        Ok(format!("{pkg}/msg/{short}.msg"))
+    };
+    let mut files = vec![(path(full)?, String::new())];
+    for line in text.lines() {
+        if line.starts_with("==========") && line.trim_end().chars().all(|c| c == '=') {
+            files.push((String::new(), String::new()));
+            continue;
+        }
+        let (name, body) = files.last_mut().expect("the top-level type comes first");
+        if name.is_empty() {
+            match line.strip_prefix("MSG:") {
+                Some(dep) => *name = path(dep)?,
+                None if line.trim().is_empty() => {}
+                None => return Err(bad(format!("expected a MSG: line, got {line:?}"))),
+            }
+            continue;
+        }
+        body.push_str(line);
+        body.push('\n');
+    }
+    let files: Vec<(&str, &str)> = files
+        .iter()
+        .filter(|(name, _)| !name.is_empty())
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
+    Registry::from_files(&files)
+}
+
+/// Whether `a_name` in `a` and `b_name` in `b` are laid out alike on the
+/// wire (the same primitives and arrays in the same order; names and
+/// constants aside). `Err` names the first difference.
+pub fn same_layout(a: &Registry, a_name: &str, b: &Registry, b_name: &str) -> Result<(), String> {
+    let (Some(da), Some(db)) = (a.message(a_name), b.message(b_name)) else {
+        return Err(format!("{a_name} or {b_name} is not defined"));
+    };
+    if da.fields.len() != db.fields.len() {
+        return Err(format!(
+            "{a_name} has {} fields, {b_name} {}",
+            da.fields.len(),
+            db.fields.len()
+        ));
+    }
+    for (fa, fb) in da.fields.iter().zip(&db.fields) {
+        let differ = || {
+            Err(format!(
+                "{a_name}.{} differs from {b_name}.{}",
+                fa.name, fb.name
+            ))
+        };
+        let bounded = |x: Arity| match x {
+            Arity::Bounded(_) => Arity::Unbounded,
+            other => other,
+        };
+        if bounded(fa.arity) != bounded(fb.arity) {
+            return differ();
+        }
+        match (&fa.ty, &fb.ty) {
+            (FieldType::Primitive(pa), FieldType::Primitive(pb)) if pa == pb => {}
+            (FieldType::Message(ma), FieldType::Message(mb)) => same_layout(a, ma, b, mb)?,
+            _ => return differ(),
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -90,5 +167,31 @@ mod tests {
         assert!(!text.contains("builtin_interfaces"), "{text}");
         let clock = full_text(registry(), "rosgraph_msgs/msg/Clock", Flavor::Ros1);
         assert!(clock.contains("time clock"), "{clock}");
+    }
+
+    #[test]
+    fn a_full_text_parses_back_into_its_definitions() {
+        for name in ["sensor_msgs/msg/LaserScan", "nav_msgs/msg/OccupancyGrid"] {
+            let text = full_text(registry(), name, Flavor::Ros2);
+            let parsed = parse_full_text(name, &text).unwrap();
+            assert_eq!(
+                parsed.message(name).unwrap().fields,
+                registry().message(name).unwrap().fields
+            );
+            same_layout(&parsed, name, registry(), name).unwrap();
+        }
+    }
+
+    #[test]
+    fn a_missing_dependency_or_a_different_field_is_named() {
+        let text = "std_msgs/Header header\nfloat32[] ranges\n";
+        let e = parse_full_text("pkg/msg/Scan", text).unwrap_err();
+        assert!(e.message.contains("std_msgs/msg/Header"), "{e}");
+        let a = parse_full_text("pkg/msg/A", "float32 x\nint32 y\n").unwrap();
+        let b = parse_full_text("pkg/msg/B", "float32 u\nuint32 v\n").unwrap();
+        let e = same_layout(&a, "pkg/msg/A", &b, "pkg/msg/B").unwrap_err();
+        assert!(e.contains("A.y"), "{e}");
+        let c = parse_full_text("pkg/msg/C", "float32 p\nint32 q\n").unwrap();
+        same_layout(&a, "pkg/msg/A", &c, "pkg/msg/C").unwrap();
     }
 }

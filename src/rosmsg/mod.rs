@@ -8,9 +8,10 @@
 //!
 //! The parts: [`schema`] (the grammar), [`vendored`] (the files),
 //! [`definition`] (full definition text), [`json`] (JSON in and out),
-//! [`cdr`] (CDR in and out), [`convert`] (Rust types ⇄ JSON values).
+//! [`cdr`] (CDR in and out), [`cdr_de`] (CDR into Rust types), [`convert`] (Rust types ⇄ JSON values).
 
 pub mod cdr;
+pub mod cdr_de;
 pub mod convert;
 pub mod definition;
 pub mod json;
