@@ -3,6 +3,7 @@
 //!
 //! The crate map, one line a module:
 
+pub mod bag; // reading ROS 2 bags (MCAP, rosbag2 folders, SQLite) into Rust messages
 pub mod bridge; // the rosbridge v2 server: protocol, hub, rosapi, WebSocket side
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
 pub mod error; // one error type naming the file and field

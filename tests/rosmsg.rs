@@ -1,7 +1,8 @@
 //! Every Rust message type against its vendored definition: its JSON value
 //! has exactly the definition's fields (normalising it changes nothing), its
 //! CDR straight from the struct equals the definition-driven encoding (same
-//! field order and widths), and it survives JSON and CDR round trips.
+//! field order and widths), it reads straight back from that CDR, and it
+//! survives JSON and CDR round trips.
 
 use navtwin::msg::geometry::{
     PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
@@ -11,7 +12,7 @@ use navtwin::msg::nav::{FieldMap, MapMetaData, OccupancyGrid, Path};
 use navtwin::msg::system::{Clock, Log, Status};
 use navtwin::msg::*;
 use navtwin::rosmsg::convert::{RosMessage, from_json, from_value, to_value};
-use navtwin::rosmsg::{Flavor, cdr, definition, json, registry};
+use navtwin::rosmsg::{Flavor, cdr, cdr_de, definition, json, registry};
 
 fn t(sec: i32, nanosec: u32) -> Time {
     Time { sec, nanosec }
@@ -67,6 +68,8 @@ fn conforms<T: RosMessage + PartialEq + std::fmt::Debug>(msg: T) {
     );
     let decoded = cdr::decode(reg, def, &from_struct).expect("decodes");
     assert_eq!(decoded, value, "{}: CDR round trip", T::TYPE);
+    let direct: T = cdr_de::from_cdr(&from_struct).expect("CDR into the struct");
+    assert_eq!(direct, msg, "{}: CDR straight into the struct", T::TYPE);
     let back: T = from_value(&decoded).expect("reads back");
     assert_eq!(back, msg, "{}: value round trip", T::TYPE);
     let text = serde_json::from_str(&value.to_string()).expect("JSON text");

@@ -1,0 +1,362 @@
+//! Runs as ROS 2 bags, both ways: `--mcap` read by readers no one here
+//! wrote (rosbags 0.11, mcap-ros2-support 0.6) and by navtwin's own reader;
+//! bags written by rosbags' writer (MCAP and SQLite storage) read by
+//! navtwin; bags cut short, of the wrong types or missing files refused with
+//! errors that name them.
+
+mod common;
+
+use common::interop::python;
+use common::{navtwin, root, temp_dir};
+use navtwin::bag::{Bag, Contents, ReadOptions, Recorded, Selection};
+use navtwin::msg::Message;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+const MINUTE: Duration = Duration::from_secs(60);
+const SCENARIO: &str = "scenarios/station_to_table_amcl.toml";
+
+/// `navtwin run SCENARIO --duration 20 --mcap DIR/NAME.mcap --log DIR/log
+/// --report DIR/NAME.json ARGS`; returns the bag and the report.
+fn record(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, serde_json::Value) {
+    let bag = dir.join(format!("{name}.mcap"));
+    let report = dir.join(format!("{name}.json"));
+    let log = dir.join("log");
+    let out = navtwin(
+        &[
+            &[
+                "run",
+                SCENARIO,
+                "--duration",
+                "20",
+                "--mcap",
+                bag.to_str().unwrap(),
+                "--log",
+                log.to_str().unwrap(),
+                "--report",
+                report.to_str().unwrap(),
+            ][..],
+            args,
+        ]
+        .concat(),
+    );
+    // 20 s is too short to reach the table: the verdict fails (exit 1), the run does not.
+    assert_ne!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap();
+    (bag, report)
+}
+
+fn read(path: &Path) -> Contents {
+    Bag::open(path)
+        .unwrap()
+        .read(&Selection::default(), ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The rows of a `--log` CSV, as numbers.
+fn csv_rows(path: &Path) -> Vec<Vec<f64>> {
+    // The scan file's header is shorter than its rows.
+    let mut r = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(path)
+        .unwrap();
+    r.records()
+        .map(|row| row.unwrap().iter().map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+fn sensors<'a>(contents: &'a Contents, topic: &'a str) -> impl Iterator<Item = &'a Message> {
+    contents.messages.iter().filter_map(move |m| match &m.item {
+        Recorded::Sensor(s) if m.topic == topic => Some(s),
+        _ => None,
+    })
+}
+
+#[test]
+fn rosbags_and_mcap_ros2_decode_every_message_of_a_twenty_second_amcl_run() {
+    let dir = temp_dir("bag-readers");
+    let (bag, report) = record(&dir, "run", &[]);
+    let r = python(
+        "bags.py",
+        &[
+            "read",
+            bag.to_str().unwrap(),
+            dir.join("log").to_str().unwrap(),
+        ],
+        2 * MINUTE,
+    );
+    let counts = &report["messages"];
+    let ours = read(&bag);
+    for reader in ["rosbags", "mcap_ros2"] {
+        let got = &r[reader]["counts"];
+        for (topic, key) in [
+            ("/scan", "scan"),
+            ("/odom", "odom"),
+            ("/imu", "imu"),
+            ("/magnetic_field", "magnetic_field"),
+            ("/joint_states", "joint_states"),
+        ] {
+            assert_eq!(got[topic], counts[key], "{reader} {topic}: {r}");
+        }
+        assert_eq!(
+            got["/navtwin/truth"], counts["odom"],
+            "one truth per odometry"
+        );
+        assert_eq!(
+            got["/tf"],
+            2 * counts["odom"].as_u64().unwrap(),
+            "odom and map → odom"
+        );
+        for t in &ours.topics {
+            assert_eq!(
+                got[&t.topic], t.count,
+                "{reader} and navtwin agree on {}",
+                t.topic
+            );
+        }
+        let diff = &r[reader]["diff"];
+        assert!(diff["scan"].as_f64().unwrap() <= 1e-3, "{reader}: {diff}");
+        assert!(diff["odom"].as_f64().unwrap() <= 1e-9, "{reader}: {diff}");
+        assert_eq!(diff["stamps_equal"], true, "{reader}: {diff}");
+    }
+    let total: u64 = ours.topics.iter().map(|t| t.count).sum();
+    assert_eq!(r["statistics_messages"], total);
+    assert_eq!(r["profile"], "ros2");
+    assert_eq!(r["schema_encodings"], serde_json::json!(["ros2msg"]));
+    assert_eq!(r["message_encodings"], serde_json::json!(["cdr"]));
+    assert_eq!(r["compression"], serde_json::json!(["zstd"]));
+    assert!(
+        r["chunks"].as_u64().unwrap() >= 20,
+        "a chunk a simulated second: {r}"
+    );
+    for (topic, durability) in r["durability"].as_object().unwrap() {
+        let latched = topic == "/map" || topic == "/tf_static";
+        let expected = if latched {
+            "transient_local"
+        } else {
+            "volatile"
+        };
+        assert_eq!(durability, expected, "{topic}");
+    }
+
+    let robot =
+        navtwin::robot::RobotModel::load(&root().join("robots/turtlebot3_waffle_pi.urdf")).unwrap();
+    let statics = r["tf_static"].as_array().unwrap();
+    assert_eq!(statics.len(), robot.fixed_joints.len());
+    for (j, t) in robot.fixed_joints.iter().zip(statics) {
+        let q = navtwin::msg::Quaternion::from_rpy(j.rpy[0], j.rpy[1], j.rpy[2]);
+        assert_eq!(t[0], j.parent.as_str());
+        assert_eq!(t[1], j.child.as_str());
+        let got: Vec<f64> = t.as_array().unwrap()[2..]
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let expected = [j.xyz[0], j.xyz[1], j.xyz[2], q.x, q.y, q.z, q.w];
+        for (g, e) in got.iter().zip(expected) {
+            assert!(
+                (g - e).abs() <= 1e-12,
+                "{} → {}: {got:?}",
+                j.parent,
+                j.child
+            );
+        }
+    }
+
+    let world = navtwin::world::World::load(&root().join("worlds/apartment.toml")).unwrap();
+    let grid =
+        navtwin::plan::world_grid::world_grid(&world, navtwin::plan::DEFAULT_RESOLUTION, 0.0)
+            .unwrap();
+    let map = &r["map"];
+    assert_eq!(map["frame"], "map");
+    assert_eq!(map["width"], grid.width());
+    assert_eq!(map["height"], grid.height());
+    assert!((map["resolution"].as_f64().unwrap() - grid.resolution()).abs() < 1e-7);
+    let (ox, oy) = grid.origin();
+    assert_eq!(map["origin"], serde_json::json!([ox, oy]));
+    let cells: Vec<i64> = grid.cells().iter().map(|&c| c as i64).collect();
+    assert_eq!(map["data"], serde_json::json!(cells));
+}
+
+#[test]
+fn navtwins_reader_gives_the_runs_messages_in_stamp_order() {
+    let dir = temp_dir("bag-ours");
+    let (bag, report) = record(&dir, "run", &[]);
+    let contents = read(&bag);
+    assert!(
+        contents
+            .messages
+            .windows(2)
+            .all(|w| w[0].stamp <= w[1].stamp)
+    );
+    let scans: Vec<_> = sensors(&contents, "/scan").collect();
+    assert_eq!(
+        scans.len() as u64,
+        report["messages"]["scan"].as_u64().unwrap()
+    );
+    let rows = csv_rows(&dir.join("log/scan.csv"));
+    for (m, row) in scans.iter().zip(&rows) {
+        let Message::Scan(s) = m else {
+            panic!("a scan")
+        };
+        assert_eq!(s.header.stamp.seconds(), row[0]);
+        let csv: Vec<f32> = row[1..].iter().map(|&r| r as f32).collect();
+        assert_eq!(s.ranges, csv, "ranges exact (f32)");
+    }
+    let mounts = contents
+        .messages
+        .iter()
+        .filter(|m| matches!(m.item, Recorded::Mounts(_)))
+        .count();
+    assert_eq!(mounts, 1);
+    let truths = contents
+        .messages
+        .iter()
+        .filter(|m| matches!(m.item, Recorded::Truth(_)))
+        .count() as u64;
+    assert_eq!(truths, report["messages"]["odom"].as_u64().unwrap());
+
+    // The same seed writes the same bytes; another seed does not.
+    let (again, _) = record(&dir, "again", &[]);
+    assert!(std::fs::read(&bag).unwrap() == std::fs::read(&again).unwrap());
+    let (other, _) = record(&dir, "other", &["--seed", "12"]);
+    assert!(std::fs::read(&bag).unwrap() != std::fs::read(&other).unwrap());
+    assert!(!dir.join("run.mcap.partial").exists());
+}
+
+/// Every CSV-logged field of each message of `contents` equals its row.
+fn same_as_the_logs(contents: &Contents, log: &Path, truth_topic: &str) {
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-12, "{what}: {a} vs {b}");
+    // `f32`: the field is a float32 (a scan's ranges), compared as one.
+    let check = |topic: &str, csv: &str, f32: bool, fields: &dyn Fn(&Recorded) -> Vec<f64>| {
+        let got: Vec<Vec<f64>> = contents
+            .messages
+            .iter()
+            .filter(|m| m.topic == topic)
+            .map(|m| {
+                let mut v = vec![m.stamp.seconds()];
+                v.extend(fields(&m.item));
+                v
+            })
+            .collect();
+        let rows = csv_rows(&log.join(csv));
+        assert_eq!(got.len(), rows.len(), "{topic}");
+        for (g, row) in got.iter().zip(&rows) {
+            assert_eq!(g.len(), row.len(), "{topic}");
+            for (i, (a, b)) in g.iter().zip(row).enumerate() {
+                let b = if f32 && i > 0 { *b as f32 as f64 } else { *b };
+                close(*a, b, &format!("{topic} column {i}"));
+            }
+        }
+    };
+    let sensor = |item: &Recorded| match item {
+        Recorded::Sensor(m) => m.clone(),
+        other => panic!("a sensor message, not {other:?}"),
+    };
+    check("/scan", "scan.csv", true, &|i| match sensor(i) {
+        Message::Scan(s) => s.ranges.iter().map(|&r| r as f64).collect(),
+        _ => panic!(),
+    });
+    check("/odom", "odom.csv", false, &|i| match sensor(i) {
+        Message::Odom(o) => {
+            let p = o.pose.pose.to_pose2();
+            vec![
+                p.x,
+                p.y,
+                p.yaw,
+                o.twist.twist.linear.x,
+                o.twist.twist.angular.z,
+            ]
+        }
+        _ => panic!(),
+    });
+    check("/imu", "imu.csv", false, &|i| match sensor(i) {
+        Message::Imu(m) => {
+            let (w, a) = (m.angular_velocity, m.linear_acceleration);
+            vec![m.orientation.yaw(), w.x, w.y, w.z, a.x, a.y, a.z]
+        }
+        _ => panic!(),
+    });
+    check(
+        "/magnetic_field",
+        "magnetic_field.csv",
+        false,
+        &|i| match sensor(i) {
+            Message::Mag(m) => vec![m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z],
+            _ => panic!(),
+        },
+    );
+    check(
+        "/joint_states",
+        "joint_states.csv",
+        false,
+        &|i| match sensor(i) {
+            Message::Joints(j) => [j.position.clone(), j.velocity.clone()].concat(),
+            _ => panic!(),
+        },
+    );
+    // The truth CSV's twist columns are not in a PoseStamped: compare the pose.
+    let truth_rows: Vec<Vec<f64>> = csv_rows(&log.join("truth.csv"))
+        .into_iter()
+        .step_by(10)
+        .collect();
+    let truths: Vec<_> = contents
+        .messages
+        .iter()
+        .filter(|m| m.topic == truth_topic)
+        .collect();
+    assert_eq!(truths.len(), truth_rows.len());
+    for (m, row) in truths.iter().zip(&truth_rows) {
+        let Recorded::Truth(p) = &m.item else {
+            panic!("truth")
+        };
+        let pose = p.pose.to_pose2();
+        close(m.stamp.seconds(), row[0], "truth stamp");
+        close(pose.x, row[1], "truth x");
+        close(pose.y, row[2], "truth y");
+        close(pose.yaw, row[3], "truth yaw");
+    }
+}
+
+#[test]
+fn bags_written_by_rosbags_read_back_as_the_runs_logs() {
+    let dir = temp_dir("bag-rosbags");
+    record(&dir, "run", &[]);
+    let log = dir.join("log");
+    for storage in ["mcap", "sqlite3"] {
+        let out = dir.join(format!("by_rosbags_{storage}"));
+        let w = python(
+            "bags.py",
+            &[
+                "write",
+                log.to_str().unwrap(),
+                out.to_str().unwrap(),
+                storage,
+            ],
+            2 * MINUTE,
+        );
+        let ext = if storage == "mcap" { "mcap" } else { "db3" };
+        let file = out.join(format!("by_rosbags_{storage}.{ext}"));
+        // The folder (metadata.yaml), the metadata file itself and the bare storage file.
+        for path in [out.clone(), out.join("metadata.yaml"), file] {
+            let contents = read(&path);
+            same_as_the_logs(&contents, &log, "/navtwin/truth");
+            for t in &contents.topics {
+                assert_eq!(w["written"][&t.topic], t.count, "{storage}: {}", t.topic);
+            }
+        }
+        let mocap = Selection {
+            truth_topic: Some("/mocap/pose".into()),
+            ..Selection::default()
+        };
+        let contents = Bag::open(&out)
+            .unwrap()
+            .read(&mocap, ReadOptions::default())
+            .unwrap();
+        same_as_the_logs(&contents, &log, "/mocap/pose");
+    }
+}
