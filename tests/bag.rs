@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::interop::python;
+use common::interop::{Served, python};
 use common::{navtwin, root, temp_dir};
 use navtwin::bag::{Bag, Contents, ReadOptions, Recorded, Selection};
 use navtwin::msg::Message;
@@ -359,4 +359,269 @@ fn bags_written_by_rosbags_read_back_as_the_runs_logs() {
             .unwrap();
         same_as_the_logs(&contents, &log, "/mocap/pose");
     }
+}
+
+/// For each topic, `part`'s messages are the first ones of `whole`'s.
+fn is_prefix(part: &Contents, whole: &Contents) {
+    for t in &part.topics {
+        let of = |c: &Contents| -> Vec<navtwin::bag::Stamped> {
+            c.messages
+                .iter()
+                .filter(|m| m.topic == t.topic)
+                .cloned()
+                .collect()
+        };
+        let (p, w) = (of(part), of(whole));
+        assert!(p.len() <= w.len() && p == w[..p.len()], "{}", t.topic);
+    }
+}
+
+#[test]
+fn a_bag_cut_at_any_byte_is_refused_by_name_and_recovery_reads_its_whole_chunks() {
+    use rand::{RngExt, SeedableRng};
+    let dir = temp_dir("bag-cut");
+    let (bag, _) = record(&dir, "run", &[]);
+    let bytes = std::fs::read(&bag).unwrap();
+    let whole = read(&bag);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+    let mut cuts: Vec<usize> = (0..10).map(|_| rng.random_range(0..bytes.len())).collect();
+    cuts.extend([3, bytes.len() / 2, bytes.len() - 1]);
+    let cut = dir.join("cut.mcap");
+    let recover = ReadOptions { recover: true };
+    for at in cuts {
+        std::fs::write(&cut, &bytes[..at]).unwrap();
+        let strict =
+            Bag::open(&cut).and_then(|b| b.read(&Selection::default(), ReadOptions::default()));
+        let e = strict.expect_err("a cut bag is refused").to_string();
+        assert!(e.contains("cut.mcap"), "cut at {at}: {e}");
+        assert!(
+            e.contains("cut short") || e.contains("not a bag"),
+            "cut at {at}: {e}"
+        );
+        let Ok(opened) = Bag::open(&cut) else {
+            continue;
+        };
+        let part = opened.read(&Selection::default(), recover).unwrap();
+        assert_eq!(part.cut_at, Some(at as u64));
+        is_prefix(&part, &whole);
+        if at == bytes.len() - 1 {
+            // Only the footer's last byte is missing: every message is whole.
+            assert_eq!(part.topics, whole.topics);
+        }
+        if at == bytes.len() / 2 {
+            let r = python("bags.py", &["stream", cut.to_str().unwrap()], MINUTE);
+            for t in &part.topics {
+                assert_eq!(
+                    r["counts"][&t.topic], t.count,
+                    "mcap's StreamReader: {}",
+                    t.topic
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_killed_serve_leaves_its_whole_chunks_and_a_finished_one_equals_the_headless_bag() {
+    let dir = temp_dir("bag-serve");
+    let scenario = Path::new("scenarios/live_apartment.toml");
+    let run_bag = dir.join("run.mcap");
+    let out = navtwin(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--duration",
+        "20",
+        "--mcap",
+        run_bag.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The bag holds what the network sees, and that is the headless run's.
+    let served_bag = dir.join("served.mcap");
+    let served = Served::start(
+        scenario,
+        &[
+            "--speed",
+            "max",
+            "--duration",
+            "20",
+            "--mcap",
+            served_bag.to_str().unwrap(),
+        ],
+    );
+    let (status, log) = served.wait();
+    assert!(status.success(), "{log}");
+    assert!(std::fs::read(&run_bag).unwrap() == std::fs::read(&served_bag).unwrap());
+
+    let killed = dir.join("killed.mcap");
+    let partial = dir.join("killed.mcap.partial");
+    let served = Served::start(
+        scenario,
+        &["--speed", "20", "--mcap", killed.to_str().unwrap()],
+    );
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 200_000 {
+        assert!(
+            start.elapsed() < MINUTE,
+            "the bag does not grow: {}",
+            served.log()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    drop(served); // SIGKILL: no footer, no rename.
+    assert!(!killed.exists());
+    let e = Bag::open(&partial)
+        .unwrap()
+        .read(&Selection::default(), ReadOptions::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("cut short"), "{e}");
+    let part = Bag::open(&partial)
+        .unwrap()
+        .read(&Selection::default(), ReadOptions { recover: true })
+        .unwrap();
+    let last = part.messages.last().expect("whole chunks").stamp.seconds();
+    assert!(
+        last >= 5.0,
+        "200 kB hold more than 5 simulated seconds: {last}"
+    );
+    let longer = dir.join("longer.mcap");
+    let out = navtwin(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--duration",
+        &format!("{}", last.ceil() + 2.0),
+        "--mcap",
+        longer.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    is_prefix(&part, &read(&longer));
+}
+
+/// A one-channel MCAP with `schema` (name, definition) on `topic`.
+fn one_channel_bag(path: &Path, topic: &str, schema: &str, text: &str, data: &[u8]) {
+    let file = std::fs::File::create(path).unwrap();
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .create(std::io::BufWriter::new(file))
+        .unwrap();
+    let sid = w.add_schema(schema, "ros2msg", text.as_bytes()).unwrap();
+    let cid = w
+        .add_channel(sid, topic, "cdr", &Default::default())
+        .unwrap();
+    let header = mcap::records::MessageHeader {
+        channel_id: cid,
+        sequence: 1,
+        log_time: 0,
+        publish_time: 0,
+    };
+    w.write_to_known_channel(&header, data).unwrap();
+    w.finish().unwrap();
+}
+
+fn read_error(path: &Path) -> String {
+    Bag::open(path)
+        .and_then(|b| b.read(&Selection::default(), ReadOptions::default()))
+        .expect_err("refused")
+        .to_string()
+}
+
+#[test]
+fn unknown_types_other_definitions_and_missing_files_are_named() {
+    use navtwin::rosmsg::{Flavor, cdr, definition, registry};
+    let dir = temp_dir("bag-bad");
+    let scan = cdr::to_cdr(&navtwin::msg::LaserScan::default()).unwrap();
+    let text = definition::full_text(registry(), "sensor_msgs/msg/LaserScan", Flavor::Ros2);
+
+    let unknown = dir.join("unknown.mcap");
+    one_channel_bag(
+        &unknown,
+        "/scan",
+        "acme_msgs/msg/Sweep",
+        "float32 x\n",
+        &scan,
+    );
+    let e = read_error(&unknown);
+    for part in [
+        "unknown.mcap",
+        "/scan",
+        "acme_msgs/msg/Sweep",
+        "sensor_msgs/msg/LaserScan",
+    ] {
+        assert!(e.contains(part), "{part}: {e}");
+    }
+
+    // A type the replay does not need may be anything.
+    let elsewhere = dir.join("elsewhere.mcap");
+    one_channel_bag(
+        &elsewhere,
+        "/camera/image",
+        "acme_msgs/msg/Sweep",
+        "float32 x\n",
+        &scan,
+    );
+    assert_eq!(read(&elsewhere).topics[0].count, 1);
+
+    let other = dir.join("other.mcap");
+    let changed = text.replacen("float32 range_max", "float64 range_max", 1);
+    one_channel_bag(
+        &other,
+        "/scan",
+        "sensor_msgs/msg/LaserScan",
+        &changed,
+        &scan,
+    );
+    let e = read_error(&other);
+    assert!(
+        e.contains("/scan") && e.contains("range_max: float64 against float32"),
+        "{e}"
+    );
+
+    let garbled = dir.join("garbled.mcap");
+    one_channel_bag(
+        &garbled,
+        "/scan",
+        "sensor_msgs/msg/LaserScan",
+        &text,
+        &scan[..20],
+    );
+    let e = read_error(&garbled);
+    assert!(
+        e.contains("/scan message 1") && e.contains("ends early"),
+        "{e}"
+    );
+
+    let folder = dir.join("missing");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(
+        folder.join("metadata.yaml"),
+        "rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n  relative_file_paths:\n  - missing_0.mcap\n",
+    )
+    .unwrap();
+    let e = read_error(&folder);
+    for part in [
+        "metadata.yaml",
+        "relative_file_paths[0]",
+        "missing_0.mcap",
+        "does not exist",
+    ] {
+        assert!(e.contains(part), "{part}: {e}");
+    }
+    std::fs::write(
+        folder.join("metadata.yaml"),
+        "rosbag2_bagfile_information:\n  version: 9\n  relative_file_paths: []\n",
+    )
+    .unwrap();
+    let e = read_error(&folder);
+    assert!(e.contains("storage_identifier"), "{e}");
+    let e = read_error(&dir.join("nowhere.mcap"));
+    assert!(e.contains("nowhere.mcap"), "{e}");
+    let e = read_error(&root().join("Cargo.toml"));
+    assert!(e.contains("not a bag"), "{e}");
 }

@@ -141,7 +141,7 @@ impl Decoder {
             let theirs = definition::parse_full_text(ty, &d.text)
                 .map_err(|e| format!("the bag's definition of {ty} does not parse: {e}"))?;
             definition::same_layout(&theirs, ty, registry(), ty).map_err(|e| {
-                format!("the bag's definition of {ty} is not navtwin's on the wire: {e}")
+                format!("the bag's definition of {ty} differs from navtwin's on the wire: {e}")
             })?;
         }
         Ok(Decoder { role, ty })
@@ -154,7 +154,7 @@ impl Decoder {
 
     /// One message.
     pub fn decode(&self, data: &[u8]) -> Result<Recorded, String> {
-        let e = |e: crate::rosmsg::cdr::CdrError| e.to_string();
+        let e = |e: crate::rosmsg::cdr::CdrError| e.message;
         Ok(match self.role {
             Role::Scan => Recorded::Sensor(Message::Scan(from_cdr(data).map_err(e)?)),
             Role::Odom => Recorded::Sensor(Message::Odom(Box::new(from_cdr(data).map_err(e)?))),

@@ -78,9 +78,16 @@ fn sniff(path: &Path) -> Result<Storage> {
 
 fn from_metadata(yaml: &Path) -> Result<Vec<StorageFile>> {
     let text = std::fs::read_to_string(yaml).map_err(|e| Error::io(yaml, e))?;
-    let meta: MetadataFile =
-        serde_path_to_error::deserialize(serde_yaml_ng::Deserializer::from_str(&text))
-            .map_err(|e| Error::invalid(yaml, e.path().to_string(), e.inner().to_string()))?;
+    let meta: MetadataFile = serde_path_to_error::deserialize(
+        serde_yaml_ng::Deserializer::from_str(&text),
+    )
+    .map_err(|e| {
+        let field = e.path().to_string();
+        // serde_yaml puts the path in front of its message too.
+        let inner = e.inner().to_string();
+        let message = inner.strip_prefix(&format!("{field}: ")).unwrap_or(&inner);
+        Error::invalid(yaml, &field, message)
+    })?;
     let meta = meta.rosbag2_bagfile_information;
     let field = |f: &str| format!("rosbag2_bagfile_information.{f}");
     if !meta.compression_mode.is_empty() {

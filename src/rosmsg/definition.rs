@@ -108,7 +108,7 @@ pub fn parse_full_text(full: &str, text: &str) -> Result<Registry, SchemaError> 
 
 /// Whether `a_name` in `a` and `b_name` in `b` are laid out alike on the
 /// wire (the same primitives and arrays in the same order; names and
-/// constants aside). `Err` names the first difference.
+/// constants aside). `Err` names the first difference, `a`'s type first.
 pub fn same_layout(a: &Registry, a_name: &str, b: &Registry, b_name: &str) -> Result<(), String> {
     let (Some(da), Some(db)) = (a.message(a_name), b.message(b_name)) else {
         return Err(format!("{a_name} or {b_name} is not defined"));
@@ -123,8 +123,10 @@ pub fn same_layout(a: &Registry, a_name: &str, b: &Registry, b_name: &str) -> Re
     for (fa, fb) in da.fields.iter().zip(&db.fields) {
         let differ = || {
             Err(format!(
-                "{a_name}.{} differs from {b_name}.{}",
-                fa.name, fb.name
+                "{a_name}.{}: {} against {}",
+                fa.name,
+                spelled(&fa.ty, fa.arity),
+                spelled(&fb.ty, fb.arity)
             ))
         };
         let bounded = |x: Arity| match x {
@@ -141,6 +143,20 @@ pub fn same_layout(a: &Registry, a_name: &str, b: &Registry, b_name: &str) -> Re
         }
     }
     Ok(())
+}
+
+/// A field's type as a definition writes it (`float32[]`, `std_msgs/Header`).
+fn spelled(ty: &FieldType, arity: Arity) -> String {
+    let ty = match ty {
+        FieldType::Primitive(p) => p.name().to_string(),
+        FieldType::Message(m) => Flavor::Ros1.type_name(m),
+    };
+    match arity {
+        Arity::Single => ty,
+        Arity::Unbounded => format!("{ty}[]"),
+        Arity::Bounded(n) => format!("{ty}[<={n}]"),
+        Arity::Fixed(n) => format!("{ty}[{n}]"),
+    }
 }
 
 #[cfg(test)]
@@ -190,7 +206,7 @@ mod tests {
         let a = parse_full_text("pkg/msg/A", "float32 x\nint32 y\n").unwrap();
         let b = parse_full_text("pkg/msg/B", "float32 u\nuint32 v\n").unwrap();
         let e = same_layout(&a, "pkg/msg/A", &b, "pkg/msg/B").unwrap_err();
-        assert!(e.contains("A.y"), "{e}");
+        assert_eq!(e, "pkg/msg/A.y: int32 against uint32");
         let c = parse_full_text("pkg/msg/C", "float32 p\nint32 q\n").unwrap();
         same_layout(&a, "pkg/msg/A", &c, "pkg/msg/C").unwrap();
     }

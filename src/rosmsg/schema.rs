@@ -60,6 +60,26 @@ impl Primitive {
         })
     }
 
+    /// The name a definition spells it by.
+    pub fn name(self) -> &'static str {
+        match self {
+            Primitive::Bool => "bool",
+            Primitive::Byte => "byte",
+            Primitive::Char => "char",
+            Primitive::I8 => "int8",
+            Primitive::U8 => "uint8",
+            Primitive::I16 => "int16",
+            Primitive::U16 => "uint16",
+            Primitive::I32 => "int32",
+            Primitive::U32 => "uint32",
+            Primitive::I64 => "int64",
+            Primitive::U64 => "uint64",
+            Primitive::F32 => "float32",
+            Primitive::F64 => "float64",
+            Primitive::String => "string",
+        }
+    }
+
     /// Whether JSON carries an array of this type as base64 (rosbridge's rule
     /// for `uint8[]` and `char[]`).
     pub fn is_octet(self) -> bool {

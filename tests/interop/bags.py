@@ -6,6 +6,10 @@
       with the run's --log CSVs. Prints one JSON line: counts per topic per
       reader, the largest differences, /tf_static, /map, the header profile,
       the schema encodings and each topic's offered durability.
+  bags.py stream BAG.mcap
+      Reads a bag cut short with mcap's StreamReader, which goes record by
+      record without the footer, up to the cut. Prints the whole messages'
+      counts per topic.
   bags.py write LOGDIR OUT mcap|sqlite3
       Writes the CSV streams as a rosbag2 bag with rosbags' own writer:
       /scan, /odom, /imu, /magnetic_field, /joint_states, the truth as
@@ -21,7 +25,11 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
+from mcap.records import Channel
+from mcap.records import Message as McapMessage
+from mcap.stream_reader import StreamReader
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -122,6 +130,20 @@ def read(bag, logdir):
         out["chunks"] = len(summary.chunk_indexes)
         out["statistics_messages"] = summary.statistics.message_count
     print(json.dumps(out))
+
+
+def stream(bag):
+    topics, counts = {}, Counter()
+    with open(bag, "rb") as f:
+        try:
+            for record in StreamReader(f).records:
+                if isinstance(record, Channel):
+                    topics[record.id] = record.topic
+                elif isinstance(record, McapMessage):
+                    counts[topics[record.channel_id]] += 1
+        except EndOfFile:
+            pass
+    print(json.dumps({"counts": counts}))
 
 
 def write(logdir, out, storage):
@@ -243,6 +265,8 @@ def write(logdir, out, storage):
 if __name__ == "__main__":
     if sys.argv[1] == "read":
         read(sys.argv[2], sys.argv[3])
+    elif sys.argv[1] == "stream":
+        stream(sys.argv[2])
     elif sys.argv[1] == "write":
         write(sys.argv[2], sys.argv[3], sys.argv[4])
     else:
