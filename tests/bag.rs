@@ -625,3 +625,62 @@ fn unknown_types_other_definitions_and_missing_files_are_named() {
     let e = read_error(&root().join("Cargo.toml"));
     assert!(e.contains("not a bag"), "{e}");
 }
+
+#[test]
+fn rerun_imports_every_message_of_the_bag() {
+    let dir = temp_dir("bag-rerun");
+    let (bag, _) = record(&dir, "run", &[]);
+    let bytes = std::fs::read(&bag).unwrap();
+    let summary = re_mcap::read_summary(std::io::Cursor::new(&bytes))
+        .unwrap()
+        .expect("a summary");
+    let plan = re_mcap::DecoderRegistry::all_builtin(false)
+        .plan(&bytes, &summary, &re_mcap::TopicFilter::default())
+        .unwrap();
+    let unassigned: Vec<_> = summary
+        .channels
+        .values()
+        .filter(|c| !plan.assignments.iter().any(|a| a.topic == c.topic))
+        .map(|c| c.topic.to_string())
+        .collect();
+    assert!(
+        unassigned.is_empty(),
+        "Rerun has no decoder for {unassigned:?}"
+    );
+    let emitter = re_mcap::decoders::TestEmitter::default();
+    plan.run(
+        &bytes,
+        &summary,
+        rerun::time::TimeType::DurationNs,
+        &*emitter,
+    )
+    .unwrap();
+    // Rows on the message timeline, one per message; /tf_static's transforms
+    // are static rows, one per transform.
+    let mut rows = std::collections::BTreeMap::<String, u64>::new();
+    for chunk in emitter.finish() {
+        let timed = chunk
+            .timelines()
+            .keys()
+            .any(|t| t.as_str() == "message_log_time");
+        let transforms = chunk
+            .components()
+            .component_descriptors()
+            .any(|d| d.to_string().starts_with("Transform3D:"));
+        if timed || transforms {
+            *rows.entry(chunk.entity_path().to_string()).or_default() += chunk.num_rows() as u64;
+        }
+    }
+    let mounts = navtwin::robot::RobotModel::load(&root().join("robots/turtlebot3_waffle_pi.urdf"))
+        .unwrap()
+        .fixed_joints
+        .len() as u64;
+    for t in read(&bag).topics {
+        let expected = if t.topic == "/tf_static" {
+            mounts
+        } else {
+            t.count
+        };
+        assert_eq!(rows.get(&t.topic), Some(&expected), "{}: {rows:?}", t.topic);
+    }
+}
