@@ -72,7 +72,7 @@ fn csv_rows(path: &Path) -> Vec<Vec<f64>> {
 
 fn sensors<'a>(contents: &'a Contents, topic: &'a str) -> impl Iterator<Item = &'a Message> {
     contents.messages.iter().filter_map(move |m| match &m.item {
-        Recorded::Sensor(s) if m.topic == topic => Some(s),
+        Recorded::Sensor(s) if m.topic == topic => Some(&**s),
         _ => None,
     })
 }
@@ -254,7 +254,7 @@ fn same_as_the_logs(contents: &Contents, log: &Path, truth_topic: &str) {
         }
     };
     let sensor = |item: &Recorded| match item {
-        Recorded::Sensor(m) => m.clone(),
+        Recorded::Sensor(m) => (**m).clone(),
         other => panic!("a sensor message, not {other:?}"),
     };
     check("/scan", "scan.csv", true, &|i| match sensor(i) {

@@ -48,8 +48,8 @@ impl Role {
 /// A decoded message of a needed topic.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Recorded {
-    /// A sensor message of the robot.
-    Sensor(Message),
+    /// A sensor message of the robot (boxed: an IMU message is large).
+    Sensor(Box<Message>),
     /// Fixed transforms (sensor mounts).
     Mounts(TfMessage),
     /// The true pose at the stamp (an Odometry truth keeps its pose only).
@@ -60,11 +60,13 @@ impl Recorded {
     /// The message's own stamp (a mounts message: its first transform's).
     pub fn stamp(&self) -> crate::msg::Time {
         match self {
-            Recorded::Sensor(Message::Scan(m)) => m.header.stamp,
-            Recorded::Sensor(Message::Odom(m)) => m.header.stamp,
-            Recorded::Sensor(Message::Imu(m)) => m.header.stamp,
-            Recorded::Sensor(Message::Mag(m)) => m.header.stamp,
-            Recorded::Sensor(Message::Joints(m)) => m.header.stamp,
+            Recorded::Sensor(m) => match m.as_ref() {
+                Message::Scan(m) => m.header.stamp,
+                Message::Odom(m) => m.header.stamp,
+                Message::Imu(m) => m.header.stamp,
+                Message::Mag(m) => m.header.stamp,
+                Message::Joints(m) => m.header.stamp,
+            },
             Recorded::Mounts(m) => m
                 .transforms
                 .first()
@@ -155,12 +157,13 @@ impl Decoder {
     /// One message.
     pub fn decode(&self, data: &[u8]) -> Result<Recorded, String> {
         let e = |e: crate::rosmsg::cdr::CdrError| e.message;
+        let sensor = |m: Message| Recorded::Sensor(Box::new(m));
         Ok(match self.role {
-            Role::Scan => Recorded::Sensor(Message::Scan(from_cdr(data).map_err(e)?)),
-            Role::Odom => Recorded::Sensor(Message::Odom(Box::new(from_cdr(data).map_err(e)?))),
-            Role::Imu => Recorded::Sensor(Message::Imu(from_cdr(data).map_err(e)?)),
-            Role::Mag => Recorded::Sensor(Message::Mag(from_cdr(data).map_err(e)?)),
-            Role::Joints => Recorded::Sensor(Message::Joints(from_cdr(data).map_err(e)?)),
+            Role::Scan => sensor(Message::Scan(from_cdr(data).map_err(e)?)),
+            Role::Odom => sensor(Message::Odom(Box::new(from_cdr(data).map_err(e)?))),
+            Role::Imu => sensor(Message::Imu(from_cdr(data).map_err(e)?)),
+            Role::Mag => sensor(Message::Mag(from_cdr(data).map_err(e)?)),
+            Role::Joints => sensor(Message::Joints(from_cdr(data).map_err(e)?)),
             Role::Mounts => Recorded::Mounts(from_cdr(data).map_err(e)?),
             Role::Truth if self.ty == PoseStamped::TYPE => {
                 Recorded::Truth(from_cdr(data).map_err(e)?)

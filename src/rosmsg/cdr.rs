@@ -54,20 +54,29 @@ pub fn encode(reg: &Registry, def: &MessageDef, value: &Value) -> Result<Vec<u8>
 }
 
 /// The bytes being written, with CDR's alignment (counted from after the
-/// encapsulation header).
+/// encapsulation header, which is at `body - 4`: a message may be appended
+/// to other bytes).
 struct Out {
     buf: Vec<u8>,
+    body: usize,
 }
 
 impl Out {
     fn new() -> Out {
+        Out::after(Vec::new())
+    }
+
+    /// A message appended to `buf`.
+    fn after(mut buf: Vec<u8>) -> Out {
+        buf.extend_from_slice(&HEADER);
         Out {
-            buf: HEADER.to_vec(),
+            body: buf.len(),
+            buf,
         }
     }
 
     fn align(&mut self, n: usize) {
-        let pos = self.buf.len() - HEADER.len();
+        let pos = self.buf.len() - self.body;
         let pad = (n - pos % n) % n;
         self.buf.extend(std::iter::repeat_n(0, pad));
     }
@@ -163,9 +172,24 @@ impl Writer<'_> {
 /// Encodes a Rust message as CDR straight from its fields (their order and
 /// widths are the definition's, which a test checks), keeping NaN and ±inf.
 pub fn to_cdr<T: serde::Serialize>(msg: &T) -> Result<Vec<u8>, CdrError> {
-    let mut s = Serializer { out: Out::new() };
-    msg.serialize(&mut s)?;
-    Ok(s.out.buf)
+    let mut buf = Vec::new();
+    to_cdr_into(msg, &mut buf)?;
+    Ok(buf)
+}
+
+/// [`to_cdr`] appended to `buf` (many messages in one buffer, no
+/// allocation each); on an error `buf` is left as it was.
+pub fn to_cdr_into<T: serde::Serialize>(msg: &T, buf: &mut Vec<u8>) -> Result<(), CdrError> {
+    let start = buf.len();
+    let mut s = Serializer {
+        out: Out::after(std::mem::take(buf)),
+    };
+    let outcome = msg.serialize(&mut s);
+    *buf = s.out.buf;
+    if outcome.is_err() {
+        buf.truncate(start);
+    }
+    outcome
 }
 
 impl serde::ser::Error for CdrError {
@@ -559,5 +583,18 @@ mod tests {
         let bytes = encode(registry(), def("sensor_msgs/LaserScan"), &v).unwrap();
         let back = decode(registry(), def("sensor_msgs/LaserScan"), &bytes).unwrap();
         assert_eq!(back["ranges"], json!([1.0, null]));
+    }
+
+    #[test]
+    fn messages_appended_to_one_buffer_align_each_from_its_own_header() {
+        let v = json!({"stamp": {"sec": 1, "nanosec": 2}, "frame_id": "abc"});
+        let header: crate::msg::Header = crate::rosmsg::convert::from_value(&v).unwrap();
+        let alone = to_cdr(&header).unwrap();
+        let mut buf = vec![7u8; 3];
+        to_cdr_into(&header, &mut buf).unwrap();
+        to_cdr_into(&header, &mut buf).unwrap();
+        assert_eq!(buf[..3], [7, 7, 7]);
+        assert_eq!(buf[3..3 + alone.len()], alone[..]);
+        assert_eq!(buf[3 + alone.len()..], alone[..]);
     }
 }

@@ -1,0 +1,145 @@
+//! `--mcap` benchmarks on the README's main job (`navtwin run
+//! scenarios/station_to_table_amcl.toml`):
+//!
+//! - `overhead`: the run's wall time with `--mcap` against headless, both in
+//!   this process, interleaved (median of several pairs); the target is at
+//!   most 1.3×. Also the twin's publisher alone into a sink that drops
+//!   everything, which splits the cost into building the messages and
+//!   writing the bag; and the CPU time of the simulation's thread (what the
+//!   bag costs the sim loop) apart from the whole process's (the bag's own
+//!   thread compresses and writes). When every core is busy, the bag's
+//!   thread takes its CPU from the run and the wall ratio tends to the
+//!   process CPU ratio.
+//! - the bag's bytes per simulated second.
+//!
+//! A timed harness rather than criterion: each figure is a whole run. Run:
+//! `cargo bench --bench record`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use navtwin::error::Result;
+use navtwin::live::names::Names;
+use navtwin::live::publisher::{TopicSink, TwinPublisher};
+use navtwin::live::topics::Capabilities;
+use navtwin::rosmsg::convert::RosMessage;
+use navtwin::scenario::Scenario;
+use navtwin::scenario::observe::RunObserver;
+use navtwin::scenario::runner;
+
+/// Rounds of the three runs timed; the median of each kind is reported.
+const ROUNDS: usize = 7;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A sink that wants everything and keeps nothing: the publisher's own cost.
+struct Discard;
+
+impl TopicSink for Discard {
+    fn wants(&self, _: &str) -> bool {
+        true
+    }
+
+    fn publish<T: RosMessage + Send + Sync + 'static>(&mut self, _: &str, msg: T) {
+        std::hint::black_box(msg);
+    }
+}
+
+/// CPU seconds of `clock` (this thread's or the process's).
+fn cpu(clock: libc::clockid_t) -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
+    unsafe { libc::clock_gettime(clock, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Wall, this thread's CPU and the process's CPU seconds of each run.
+#[derive(Default)]
+struct Times {
+    wall: Vec<f64>,
+    thread: Vec<f64>,
+    process: Vec<f64>,
+}
+
+impl Times {
+    fn time(&mut self, run: impl FnOnce() -> Result<()>) {
+        let wall = Instant::now();
+        let thread = cpu(libc::CLOCK_THREAD_CPUTIME_ID);
+        let process = cpu(libc::CLOCK_PROCESS_CPUTIME_ID);
+        run().expect("the run succeeds");
+        self.wall.push(wall.elapsed().as_secs_f64());
+        self.thread
+            .push(cpu(libc::CLOCK_THREAD_CPUTIME_ID) - thread);
+        self.process
+            .push(cpu(libc::CLOCK_PROCESS_CPUTIME_ID) - process);
+    }
+
+    /// Medians: wall, thread CPU, process CPU.
+    fn medians(mut self) -> [f64; 3] {
+        [
+            median(&mut self.wall),
+            median(&mut self.thread),
+            median(&mut self.process),
+        ]
+    }
+}
+
+fn main() {
+    let scenario = Scenario::load(&root().join("scenarios/station_to_table_amcl.toml"))
+        .expect("the README's main job loads");
+    let bag = std::env::temp_dir().join(format!("navtwin-bench-{}.mcap", std::process::id()));
+    let (mut headless, mut published, mut recorded) =
+        (Times::default(), Times::default(), Times::default());
+    for _ in 0..ROUNDS {
+        headless.time(|| runner::run_observed(&scenario, &mut []).map(|_| ()));
+        published.time(|| {
+            let capabilities = Capabilities::of(&scenario, false);
+            let mut publisher = TwinPublisher::new(Discard, Names::default(), &capabilities);
+            runner::run_observed(&scenario, &mut [&mut publisher]).map(|_| ())
+        });
+        recorded.time(|| {
+            navtwin::record::with_bag(Some(&bag), &scenario, |recorder| {
+                let mut observers: Vec<&mut dyn RunObserver> = recorder.into_iter().collect();
+                runner::run_observed(&scenario, &mut observers).map(|_| ())
+            })
+        });
+    }
+    let bytes = std::fs::metadata(&bag).expect("the bag").len();
+    let _ = std::fs::remove_file(&bag);
+    let h = headless.medians();
+    println!(
+        "record/overhead ({}, {ROUNDS} rounds, medians)",
+        scenario.name
+    );
+    println!("                            wall             sim thread CPU   process CPU");
+    for (name, t) in [
+        ("headless", h),
+        ("publisher, nothing kept", published.medians()),
+        ("--mcap", recorded.medians()),
+    ] {
+        println!(
+            "  {name:24} {:6.3} s {:5.2}×  {:6.3} s {:5.2}×  {:6.3} s {:5.2}×",
+            t[0],
+            t[0] / h[0],
+            t[1],
+            t[1] / h[1],
+            t[2],
+            t[2] / h[2]
+        );
+    }
+    println!("  target: --mcap wall ≤ 1.30× headless");
+    println!(
+        "record/size: {bytes} bytes, {:.0} bytes per simulated second",
+        bytes as f64 / scenario.duration
+    );
+}
