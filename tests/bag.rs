@@ -684,3 +684,40 @@ fn rerun_imports_every_message_of_the_bag() {
         assert_eq!(rows.get(&t.topic), Some(&expected), "{}: {rows:?}", t.topic);
     }
 }
+
+#[test]
+fn a_survey_records_its_bag_too() {
+    let dir = temp_dir("bag-survey");
+    let (bag, report) = (dir.join("survey.mcap"), dir.join("survey.json"));
+    let out = navtwin(&[
+        "survey",
+        "scenarios/survey_lawnmower.toml",
+        "--out",
+        dir.join("readings.csv").to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--mcap",
+        bag.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap();
+    let contents = read(&bag);
+    let count = |topic: &str| {
+        contents
+            .topics
+            .iter()
+            .find(|t| t.topic == topic)
+            .unwrap()
+            .count
+    };
+    assert_eq!(
+        count("/magnetic_field"),
+        report["messages"]["magnetic_field"]
+    );
+    assert_eq!(count("/scan"), report["messages"]["scan"]);
+}
