@@ -45,6 +45,9 @@ fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
         stamped_cmd_vel: false,
         record_inputs: None,
         queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
+        stamps: navtwin::live::Stamps::Sim,
+        clock_offset: 0.0,
+        panel: None,
         mcap: None,
     }
 }
@@ -65,7 +68,7 @@ impl RunObserver for Clock {
                     .unwrap()
                     .as_nanos();
                 self.scans.push((s.header.stamp.nanos(), wall));
-                self.progress.push((Instant::now(), run.sim.seconds()));
+                self.progress.push((Instant::now(), run.seconds()));
             }
         }
         Ok(())
@@ -122,14 +125,21 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn latency() {
-    let (url, server) = serve("scenarios/live_apartment.toml", options(Some(1.0), 75.0));
+    let seconds: f64 = std::env::var("BRIDGE_LATENCY_S")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60.0);
+    let (url, server) = serve(
+        "scenarios/live_apartment.toml",
+        options(Some(1.0), seconds + 15.0),
+    );
     let port = url
         .trim_end_matches('/')
         .rsplit(':')
         .next()
         .unwrap()
         .to_string();
-    let c = client(&["latency", "127.0.0.1", &port, "60"]);
+    let c = client(&["latency", "127.0.0.1", &port, &seconds.to_string()]);
     let arrivals = finish(c);
     let (clock, _) = server.join().expect("server");
     let published: std::collections::HashMap<u64, u128> = clock.scans.into_iter().collect();
@@ -143,6 +153,12 @@ fn latency() {
         })
         .collect();
     ms.sort_by(f64::total_cmp);
+    assert!(
+        !ms.is_empty(),
+        "no scan matched: {} published, arrivals {}",
+        published.len(),
+        arrivals
+    );
     println!(
         "latency /scan → roslibpy at --speed 1: {} scans, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
         ms.len(),

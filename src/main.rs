@@ -1,6 +1,10 @@
 //! The `navtwin` command line: parse, call the library, print.
 
+mod cli;
+
 use clap::{Parser, Subcommand};
+use cli::bag::BagArgs;
+use cli::viewer::ViewerArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -11,9 +15,7 @@ use navtwin::plan::request::{self, PlanRequest};
 use navtwin::plan::study;
 use navtwin::plan::world_grid::{self, Inflation};
 use navtwin::robot::RobotModel;
-use navtwin::scenario::observe::RunObserver;
 use navtwin::scenario::{Scenario, runner};
-use navtwin::viewer::Destinations;
 use navtwin::world::World;
 
 /// A physics-simulated digital twin of a TurtleBot3 for indoor navigation and
@@ -47,28 +49,23 @@ enum Command {
         /// Draw the run summary (map, plan, trajectories, stops, error) as PNG.
         #[arg(long)]
         png: Option<PathBuf>,
-        /// Save a Rerun recording of the run to this .rrd file.
-        #[arg(long)]
-        rrd: Option<PathBuf>,
-        /// Start a Rerun viewer (`rerun` on PATH) and stream the run to it.
-        #[arg(long)]
-        spawn: bool,
-        /// Stream the run to a running Rerun viewer (default address if no URL).
-        #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
-        connect: Option<String>,
+        #[command(flatten)]
+        viewer: ViewerArgs,
+        #[command(flatten)]
+        bag: BagArgs,
         /// Apply the inputs a served run recorded (serve --record-inputs) at their times.
         #[arg(long)]
         inputs: Option<PathBuf>,
         /// Override the scenario's duration, simulated seconds.
         #[arg(long)]
         duration: Option<f64>,
-        /// Record every topic the twin publishes (and the truth) as a ROS 2 bag (MCAP).
-        #[arg(long)]
-        mcap: Option<PathBuf>,
     },
     /// Run a scenario live, paced to the wall clock, as a TurtleBot3 on a
     /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it).
     Serve(ServeArgs),
+    /// Run a scenario's services (navigator, localizer, survey, online map)
+    /// against a robot over a rosbridge link: a real TurtleBot3 or a served twin.
+    Drive(DriveArgs),
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
     /// Export a world's planning grid as a ROS map_server map (.yaml + .pgm).
@@ -127,6 +124,16 @@ struct ServeArgs {
     /// Record what clients do (JSON lines) for `navtwin run --inputs`.
     #[arg(long)]
     record_inputs: Option<PathBuf>,
+    /// What stamps count from: sim (simulated time, with /clock) or wall
+    /// (the wall clock, as a real robot's system time).
+    #[arg(long, default_value = "sim")]
+    clock: String,
+    /// Seconds added to every stamp: a robot whose clock is off by this much.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    clock_offset: f64,
+    /// Serve the control panel on this HTTP port (8080 when none is given; 0: any free port), on --bind.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
+    http: Option<u16>,
     /// Override the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
@@ -139,18 +146,10 @@ struct ServeArgs {
     /// Draw the run summary as PNG at the end.
     #[arg(long)]
     png: Option<PathBuf>,
-    /// Save a Rerun recording of the run to this .rrd file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
-    /// Start a Rerun viewer (`rerun` on PATH) and stream the run to it.
-    #[arg(long)]
-    spawn: bool,
-    /// Stream the run to a running Rerun viewer (default address if no URL).
-    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
-    connect: Option<String>,
-    /// Record every message the twin publishes (and the truth) as a ROS 2 bag (MCAP).
-    #[arg(long)]
-    mcap: Option<PathBuf>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
+    bag: BagArgs,
 }
 
 impl ServeArgs {
@@ -179,6 +178,19 @@ impl ServeArgs {
         if self.queue == 0 {
             return Err(Error::Request("--queue 0: at least one message".into()));
         }
+        let stamps = match self.clock.as_str() {
+            "sim" => navtwin::live::Stamps::Sim,
+            "wall" => navtwin::live::Stamps::Wall,
+            other => {
+                return Err(Error::Request(format!("--clock {other}: sim or wall")));
+            }
+        };
+        if !(self.clock_offset.is_finite() && self.clock_offset.abs() <= 86_400.0) {
+            return Err(Error::Request(format!(
+                "--clock-offset {}: seconds, within a day",
+                self.clock_offset
+            )));
+        }
         Ok(navtwin::live::ServeOptions {
             bind: std::net::SocketAddr::new(self.bind, self.port),
             speed,
@@ -188,26 +200,26 @@ impl ServeArgs {
             stamped_cmd_vel: self.stamped_cmd_vel,
             record_inputs: self.record_inputs.clone(),
             queue_capacity: self.queue,
-            mcap: self.mcap.clone(),
+            stamps,
+            clock_offset: self.clock_offset,
+            mcap: self.bag.mcap.clone(),
+            panel: self
+                .http
+                .map(|port| std::net::SocketAddr::new(self.bind, port)),
         })
     }
 }
 
 fn serve(args: ServeArgs) -> Result<Outcome> {
     let options = args.options()?;
-    let viewer = Destinations {
-        rrd: args.rrd.clone(),
-        spawn: args.spawn,
-        connect: args.connect.clone(),
-    };
-    viewer.check()?;
+    args.viewer.check()?;
     for path in [&args.png, &args.report, &args.record_inputs]
         .into_iter()
         .flatten()
     {
         navtwin::error::check_writable(path)?;
     }
-    check_bag_path(args.mcap.as_deref())?;
+    args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
@@ -224,23 +236,26 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
             "navtwin serve: {} on {} (rosbridge v2, {}, speed {})",
             scenario.name, r.url, args.ros_flavor, args.speed
         ));
+        if let Some(panel) = &r.panel {
+            say(&format!("  control panel {panel}"));
+        }
         say(&format!("  publishes  {}", list(&r.published)));
         say(&format!("  subscribes {}", list(&r.subscribed)));
         say(&format!("  services   {}", list(&r.services)));
         say("  Ctrl-C to stop");
     };
-    // The served run's bag is a tee of what the network sees (ServeOptions::mcap).
-    let (served, recording) = watched(&scenario, &viewer, None, |others| {
+    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
         runner::with_track(args.log.as_deref(), others, |observers| {
             navtwin::live::serve(&scenario, &options, observers, ready)
         })
-    })?;
+    };
+    let (served, recording) = args.viewer.watch(&scenario.name, body)?;
     let passed = present(
         &scenario,
         &served.report,
         &recording,
         args.png.as_deref(),
-        viewer.rrd.as_deref(),
+        &args.viewer,
         args.report.as_deref(),
     )?;
     Ok(if served.signal.is_some() || passed {
@@ -250,47 +265,6 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
     })
 }
 
-/// Lets `body` run `scenario` watched by the bag recorder (with `mcap`) and
-/// the Rerun recorder (when `viewer` asks for a destination); each output
-/// appears only if the run succeeds.
-fn watched<T>(
-    scenario: &Scenario,
-    viewer: &Destinations,
-    mcap: Option<&std::path::Path>,
-    body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
-) -> Result<T> {
-    navtwin::record::with_bag(mcap, scenario, |bag| {
-        let go = |rerun: Option<&mut dyn RunObserver>| {
-            let mut observers: Vec<&mut dyn RunObserver> = Vec::new();
-            if let Some(b) = bag {
-                observers.push(b);
-            }
-            if let Some(r) = rerun {
-                observers.push(r);
-            }
-            body(&mut observers)
-        };
-        if viewer.any() {
-            navtwin::viewer::with_recorder(&scenario.name, viewer, |r| go(Some(r)))
-        } else {
-            go(None)
-        }
-    })
-}
-
-/// Fails early when `--mcap` could not be written.
-fn check_bag_path(path: Option<&std::path::Path>) -> Result<()> {
-    let Some(path) = path else { return Ok(()) };
-    navtwin::error::check_writable(path)?;
-    if path.is_dir() {
-        return Err(Error::Request(format!(
-            "--mcap {}: is a folder; give a file name such as run.mcap",
-            path.display()
-        )));
-    }
-    Ok(())
-}
-
 /// Prints a run's summary and verdict and writes its figure, recording
 /// summary and report; returns whether its expectations held.
 fn present(
@@ -298,7 +272,7 @@ fn present(
     outcome: &navtwin::scenario::report::Report,
     recording: &navtwin::scenario::track::Recording,
     png: Option<&std::path::Path>,
-    rrd: Option<&std::path::Path>,
+    viewer: &ViewerArgs,
     report: Option<&std::path::Path>,
 ) -> Result<bool> {
     if let Some(path) = png {
@@ -311,20 +285,158 @@ fn present(
         navtwin::viz::run_figure::draw(path, &grid, outcome, recording)?;
     }
     say(&outcome.summary());
-    if let Some(path) = rrd {
-        let found = navtwin::viewer::contents::read(path)?;
-        say(&format!(
-            "  recording {}: {} entities, {} rows on sim_time",
-            path.display(),
-            found.rows.len() + found.statics.len(),
-            found.rows.values().sum::<usize>()
-        ));
+    if let Some(line) = viewer.describe()? {
+        say(&line);
     }
     say(&outcome.verdict_line());
     if let Some(path) = report {
         outcome.write(path)?;
     }
     Ok(outcome.passed())
+}
+
+/// `navtwin drive`.
+#[derive(clap::Args)]
+struct DriveArgs {
+    /// The scenario file (TOML): its world's map, the robot, the goals.
+    scenario: PathBuf,
+    /// The robot's rosbridge server, ws://HOST:PORT/.
+    #[arg(long)]
+    robot: String,
+    /// ros2 (sec/nanosec, pkg/msg/Type) or ros1 (secs/nsecs, seq, pkg/Type).
+    #[arg(long, default_value = "ros2")]
+    ros_flavor: String,
+    /// The robot's namespace (e.g. tb3_0).
+    #[arg(long)]
+    namespace: Option<String>,
+    /// /cmd_vel is geometry_msgs/TwistStamped (as on Jazzy and later).
+    #[arg(long)]
+    stamped_cmd_vel: bool,
+    /// Hold the robot when odometry is older than this, s.
+    #[arg(long, default_value_t = 0.5)]
+    odom_stale: f64,
+    /// Hold the robot when scans are older than this, s.
+    #[arg(long, default_value_t = 0.6)]
+    scan_stale: f64,
+    /// Give up after odometry or scans are missing this long, s.
+    #[arg(long, default_value_t = 10.0)]
+    give_up: f64,
+    /// A topic of true poses (nav_msgs/Odometry in map) to evaluate by:
+    /// /navtwin/truth of a served twin.
+    #[arg(long)]
+    truth: Option<String>,
+    /// Drive this many seconds (default: the scenario's duration).
+    #[arg(long, allow_hyphen_values = true)]
+    duration: Option<f64>,
+    /// Override the scenario's seed (the localizer's particles).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write the message streams as CSV files into this directory.
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Write every magnetometer reading (the survey readings CSV) here.
+    #[arg(long)]
+    readings: Option<PathBuf>,
+    /// Draw the run summary as PNG at the end.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
+    bag: BagArgs,
+}
+
+fn drive(args: DriveArgs) -> Result<Outcome> {
+    use navtwin::drive::robot::LinkOptions;
+    let flavor = navtwin::rosmsg::Flavor::parse(&args.ros_flavor)
+        .ok_or_else(|| Error::Request(format!("--ros-flavor {}: ros1 or ros2", args.ros_flavor)))?;
+    for (flag, v) in [
+        ("--odom-stale", args.odom_stale),
+        ("--scan-stale", args.scan_stale),
+        ("--give-up", args.give_up),
+        ("--duration", args.duration.unwrap_or(1.0)),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::Request(format!("{flag} {v}: seconds, more than 0")));
+        }
+    }
+    if !(args.robot.starts_with("ws://") || args.robot.starts_with("wss://")) {
+        return Err(Error::Request(format!(
+            "--robot {}: a rosbridge URL, ws://HOST:PORT/",
+            args.robot
+        )));
+    }
+    let names =
+        navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
+    args.viewer.check()?;
+    for path in [&args.png, &args.report, &args.readings]
+        .into_iter()
+        .flatten()
+    {
+        navtwin::error::check_writable(path)?;
+        navtwin::error::check_not_input(path, &[args.scenario.as_path()])?;
+    }
+    args.bag.check(&[args.scenario.as_path()])?;
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let link = LinkOptions {
+        url: args.robot.clone(),
+        flavor,
+        names,
+        stamped_cmd_vel: args.stamped_cmd_vel,
+        odom_stale: args.odom_stale,
+        scan_stale: args.scan_stale,
+        give_up: args.give_up,
+        truth_topic: args.truth.clone(),
+    };
+    let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
+    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+        let mut all: Vec<&mut dyn navtwin::scenario::observe::RunObserver> = vec![&mut readings];
+        for o in others.iter_mut() {
+            all.push(&mut **o);
+        }
+        runner::with_track(args.log.as_deref(), &mut all, |observers| {
+            navtwin::drive::drive(&scenario, link.clone(), args.duration, observers)
+        })
+    };
+    let (driven, recording) = cli::bag::watch(&scenario, &args.bag, &args.viewer, body)?;
+    if let Some(path) = &args.readings {
+        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
+    }
+    let passed = present(
+        &scenario,
+        &driven.report,
+        &recording,
+        args.png.as_deref(),
+        &args.viewer,
+        args.report.as_deref(),
+    )?;
+    if let Some(l) = &driven.report.link {
+        say(&format!(
+            "  link {}: {} commands sent, {} messages late, {} missing, {} outages, {} reconnects, robot clock {}",
+            l.url,
+            l.commands,
+            l.dropped_late.values().sum::<u64>(),
+            l.missing.values().sum::<u64>(),
+            l.outages.len(),
+            l.reconnects,
+            l.clock_offset_s
+                .map_or("unknown".into(), |o| format!("{o:+.3} s from ours"))
+        ));
+    }
+    if let Some(signal) = driven.signal {
+        return Err(Error::Interrupted(signal));
+    }
+    Ok(if passed {
+        Outcome::Passed
+    } else {
+        Outcome::Failed
+    })
 }
 
 /// How the planning grid is made.
@@ -458,6 +570,28 @@ struct MagmapArgs {
     sizes: Vec<usize>,
 }
 
+/// The `magmap` flags against the bounds registry, and its outputs apart from its inputs.
+fn check_magmap_flags(args: &MagmapArgs) -> Result<()> {
+    use navtwin::bounds::{check_flag, memory_context};
+    check_flag("--spacing", args.spacing, &[])?;
+    check_flag("--mount-x", args.mount_x, &[])?;
+    if let Some(basis) = args.basis {
+        check_flag("--basis", basis as f64, &memory_context())?;
+    }
+    for size in &args.sizes {
+        check_flag("--sizes", *size as f64, &[])?;
+    }
+    let inputs: Vec<&std::path::Path> = [Some(&args.survey), args.world.as_ref(), args.at.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+    for out in [&args.png, &args.out].into_iter().flatten() {
+        navtwin::error::check_not_input(out, &inputs)?;
+    }
+    Ok(())
+}
+
 fn magmap(args: MagmapArgs) -> Result<()> {
     use navtwin::magmap::evaluate::{self, MapRequest, Target};
     use navtwin::magmap::select::ModelKind;
@@ -468,16 +602,14 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             navtwin::error::check_writable(path)?;
         }
     }
-    if !(args.spacing.is_finite() && args.spacing >= 0.0) {
-        return Err(Error::Request(format!(
-            "--spacing {}: must be a distance of 0 m or more",
-            args.spacing
-        )));
-    }
+    check_magmap_flags(&args)?;
     let spacing = args.spacing;
     let mount = nalgebra::Vector2::new(args.mount_x, 0.0);
     let survey = readings::read_readings(&args.survey, mount)?;
     let world = args.world.as_deref().map(World::load).transpose()?;
+    if let Some(w) = &world {
+        readings::check_inside(&args.survey, &survey, &w.bounds)?;
+    }
     let height = match &world {
         Some(_) => RobotModel::load(&args.robot)?.mag_mount.z,
         None => 0.0,
@@ -495,6 +627,7 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             basis: args.basis,
             spacing,
         };
+        navtwin::interrupt::install()?;
         let result = study::run(&args.survey, &survey, &req)?;
         study::write(out, &result)?;
         if args.json {
@@ -567,8 +700,11 @@ struct SweepArgs {
     #[arg(long)]
     shards: Option<usize>,
     /// Keep the runs already in OUT/runs.csv and run only the rest.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "force")]
     resume: bool,
+    /// Replace the files of an earlier sweep in OUT.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Subcommand)]
@@ -604,12 +740,10 @@ struct SurveyArgs {
     /// Write the JSON report here.
     #[arg(long)]
     report: Option<PathBuf>,
-    /// Save a Rerun recording of the run to this .rrd file.
-    #[arg(long)]
-    rrd: Option<PathBuf>,
-    /// Record every topic the twin publishes (and the truth) as a ROS 2 bag (MCAP).
-    #[arg(long)]
-    mcap: Option<PathBuf>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
+    bag: BagArgs,
 }
 
 #[derive(Subcommand)]
@@ -640,6 +774,7 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
     }) = args.calibrate
     {
         navtwin::error::check_writable(&out)?;
+        navtwin::error::check_not_input(&out, &[&scenario])?;
         let mut s = Scenario::load(&scenario)?;
         if let Some(seed) = seed {
             s.seed = seed;
@@ -662,11 +797,17 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
             "navtwin survey SCENARIO --out FILE.csv (or: navtwin survey calibrate ...)".into(),
         ));
     };
-    navtwin::error::check_writable(&out)?;
-    if let Some(report) = &args.report {
-        navtwin::error::check_writable(report)?;
+    for output in [
+        Some(&out),
+        args.report.as_ref(),
+        args.viewer.rrd().map(|p| p.to_path_buf()).as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        navtwin::error::check_writable(output)?;
+        navtwin::error::check_not_input(output, &[&path])?;
     }
-    check_bag_path(args.mcap.as_deref())?;
     let mut scenario = Scenario::load(&path)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
@@ -682,14 +823,11 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
         };
         spec.calibration = cal;
     }
-    let viewer = Destinations {
-        rrd: args.rrd,
-        spawn: false,
-        connect: None,
-    };
-    viewer.check()?;
-    let done = watched(&scenario, &viewer, args.mcap.as_deref(), |observers| {
-        run::survey(&scenario, observers)
+    args.viewer.check()?;
+    args.bag.check(&[&path])?;
+    navtwin::interrupt::install()?;
+    let done = cli::bag::watch(&scenario, &args.bag, &args.viewer, |others| {
+        run::survey(&scenario, others)
     })?;
     navtwin::magmap::readings::write_readings(&out, &done.readings)?;
     if let Some(report) = &args.report {
@@ -725,7 +863,13 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok(), args.shards)?.unwrap_or(Shard::ALL),
     };
-    let outcome = run::run(&sweep, &args.out, args.jobs, shard, args.resume)?;
+    let existing = match (args.resume, args.force) {
+        (true, _) => run::Existing::Resume,
+        (_, true) => run::Existing::Replace,
+        _ => run::Existing::Refuse,
+    };
+    navtwin::interrupt::install()?;
+    let outcome = run::run(&sweep, &args.out, args.jobs, shard, existing)?;
     say(&format!(
         "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv{}",
         outcome.ran + outcome.skipped,
@@ -756,7 +900,10 @@ fn main() -> ExitCode {
         Ok(Outcome::Failed) => ExitCode::from(1),
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            match e {
+                Error::Interrupted(signal) => ExitCode::from(signal.exit_code()),
+                _ => ExitCode::from(2),
+            }
         }
     }
 }
@@ -770,25 +917,18 @@ fn run(cli: Cli) -> Result<Outcome> {
             seed,
             jobs,
             png,
-            rrd,
-            spawn,
-            connect,
+            viewer,
+            bag,
             inputs,
             duration,
-            mcap,
         } => {
-            let viewer = Destinations {
-                rrd,
-                spawn,
-                connect,
-            };
             if scenarios.len() > 1
                 && (report.is_some()
                     || log.is_some()
                     || png.is_some()
                     || viewer.any()
                     || inputs.is_some()
-                    || mcap.is_some())
+                    || bag.mcap.is_some())
             {
                 return Err(Error::Request(
                     "--report, --log, --png, --rrd, --spawn, --connect, --inputs and --mcap take one scenario at a time"
@@ -796,10 +936,24 @@ fn run(cli: Cli) -> Result<Outcome> {
                 ));
             }
             viewer.check()?;
-            check_bag_path(mcap.as_deref())?;
+            navtwin::bounds::check_flag(
+                "--jobs",
+                jobs as f64,
+                &[("runs", scenarios.len() as f64)],
+            )?;
+            let sources: Vec<&std::path::Path> = scenarios
+                .iter()
+                .map(|p| p.as_path())
+                .chain(inputs.as_deref())
+                .collect();
+            let rrd = viewer.rrd().map(std::path::Path::to_path_buf);
+            for out in [&png, &report, &rrd].into_iter().flatten() {
+                navtwin::error::check_not_input(out, &sources)?;
+            }
             for path in [&png, &report].into_iter().flatten() {
                 navtwin::error::check_writable(path)?;
             }
+            bag.check(&sources)?;
             let mut loaded = scenarios
                 .iter()
                 .map(|p| Scenario::load(p))
@@ -821,17 +975,18 @@ fn run(cli: Cli) -> Result<Outcome> {
                 .as_deref()
                 .map(navtwin::live::input::read_inputs)
                 .transpose()?;
+            navtwin::interrupt::install()?;
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(jobs.max(1))
+                .num_threads(jobs)
                 .build()
                 .map_err(|e| Error::Request(format!("--jobs {jobs}: {e}")))?;
-            let outcomes: Vec<Result<_>> =
-                pool.install(|| {
-                    use rayon::prelude::*;
-                    loaded
-                        .par_iter()
-                        .map(|s| {
-                            watched(s, &viewer, mcap.as_deref(), |others| {
+            let outcomes: Vec<Result<_>> = pool.install(|| {
+                use rayon::prelude::*;
+                loaded
+                    .par_iter()
+                    .map(|s| {
+                        let body =
+                            |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
                                 runner::with_track(log.as_deref(), others, |observers| {
                                     match &recorded {
                                         Some(records) => {
@@ -840,10 +995,11 @@ fn run(cli: Cli) -> Result<Outcome> {
                                         None => runner::run_observed(s, observers),
                                     }
                                 })
-                            })
-                        })
-                        .collect()
-                });
+                            };
+                        cli::bag::watch(s, &bag, &viewer, body)
+                    })
+                    .collect()
+            });
             let mut all_passed = true;
             for (outcome, scenario) in outcomes.into_iter().zip(&loaded) {
                 let (outcome, recording) = outcome?;
@@ -853,7 +1009,7 @@ fn run(cli: Cli) -> Result<Outcome> {
                         &outcome,
                         &recording,
                         png.as_deref(),
-                        viewer.rrd.as_deref(),
+                        &viewer,
                         report.as_deref(),
                     )?;
                 } else {
@@ -868,15 +1024,20 @@ fn run(cli: Cli) -> Result<Outcome> {
             })
         }
         Command::Serve(args) => serve(args),
+        Command::Drive(args) => drive(args),
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
         Command::Survey(args) => survey(args),
         Command::Magmap(args) => magmap(args).map(|()| Outcome::Passed),
         Command::Map { world, out, grid } => {
+            let input = world;
             let (world, _, cells) =
-                request::load_grid(&world, &grid.robot, grid.resolution, grid.inflation()?)?;
+                request::load_grid(&input, &grid.robot, grid.resolution, grid.inflation()?)?;
             std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
             let yaml = out.join(format!("{}.yaml", world.name));
+            for written in [&yaml, &yaml.with_extension("pgm")] {
+                navtwin::error::check_not_input(written, &[&input, &grid.robot])?;
+            }
             world_grid::export(&cells, &yaml)?;
             say(&format!(
                 "wrote {} ({} × {} cells at {} m)",
@@ -896,6 +1057,8 @@ fn run(cli: Cli) -> Result<Outcome> {
 }
 
 fn plan(args: PlanArgs) -> Result<()> {
+    navtwin::bounds::check_flag("--pairs", args.pairs as f64, &[])?;
+    navtwin::bounds::check_flag("--repeats", args.repeats as f64, &[])?;
     let connectivity: Connectivity = args.connectivity.parse()?;
     let algorithms = request::algorithms(&args.algo, connectivity)?;
     if let (true, Some(out)) = (args.study, &args.out) {

@@ -40,7 +40,7 @@ fn roslib_in_node_with_null_ranges_integer_floats_and_cbor_raw_for_lichtblick() 
     let scenario = scenario_with(
         &dir,
         "live_apartment.toml",
-        "[sensors.lidar]\nno_return = inf",
+        "[sensors.lidar]\nno_return = \"inf\"",
     );
     let served = Served::start(&scenario, &["--speed", "5"]);
     let r = node("roslib_client.mjs", &[&served.url, "5"], 2 * MINUTE);

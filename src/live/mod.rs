@@ -6,10 +6,12 @@
 //! sim time they take effect, recordable and replayable headless.
 //!
 //! The parts: [`names`] (namespaces), [`topics`] (what the twin publishes,
-//! subscribes and offers), [`publisher`] (the run as ROS messages),
+//! subscribes and offers), [`publisher`] (the run as ROS messages; the
+//! online map's as [`field_map`]),
 //! [`input`] (inputs, their record and replay), [`requests`] (clients'
 //! messages and calls read as inputs, and the answers), [`pacing`].
 
+pub mod field_map;
 pub mod input;
 pub mod names;
 pub mod pacing;
@@ -26,6 +28,7 @@ use crate::bridge::{Hub, HubConfig, Server, TwinRequest};
 use crate::error::{Error, Result};
 use crate::interrupt::{self, Signal};
 use crate::msg::MagneticField;
+use crate::panel::{Panel, PanelConfig};
 use crate::record::{self, BagWriter, RunInfo, Tee};
 use crate::rosmsg::Flavor;
 use crate::scenario::Scenario;
@@ -60,6 +63,37 @@ pub struct ServeOptions {
     pub queue_capacity: usize,
     /// Record every published message here too (a ROS 2 bag, MCAP).
     pub mcap: Option<PathBuf>,
+    /// What the stamps count from.
+    pub stamps: Stamps,
+    /// Seconds added to every stamp: a robot whose clock is off.
+    pub clock_offset: f64,
+    /// Where the control panel's HTTP side listens, if it runs.
+    pub panel: Option<SocketAddr>,
+}
+
+/// What the published stamps count from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stamps {
+    /// Simulated time from 0 (with `/clock`, as a simulator runs).
+    #[default]
+    Sim,
+    /// The wall clock, as a real robot stamps (its system time).
+    Wall,
+}
+
+impl Stamps {
+    /// The shift from simulated time to the published clock, s.
+    fn shift(self, offset: f64, sim_now: f64) -> f64 {
+        match self {
+            Stamps::Sim => offset,
+            Stamps::Wall => {
+                let unix = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0.0, |d| d.as_secs_f64());
+                unix - sim_now + offset
+            }
+        }
+    }
 }
 
 /// What the server offers, once it listens.
@@ -73,6 +107,8 @@ pub struct Ready {
     pub subscribed: Vec<(String, String)>,
     /// Services offered.
     pub services: Vec<(String, String)>,
+    /// The control panel's URL, if it runs.
+    pub panel: Option<String>,
 }
 
 /// How a served run ended.
@@ -115,6 +151,17 @@ pub fn serve(
     let (to_twin, requests) = channel();
     hub.connect_twin(to_twin);
     let server = Server::start(Arc::clone(&hub), options.bind)?;
+    let panel = options
+        .panel
+        .map(|addr| {
+            let config = PanelConfig {
+                rosbridge_port: server.local_addr().port(),
+                namespace: options.namespace.clone().unwrap_or_default(),
+                title: format!("twin: {}", scenario.name),
+            };
+            Panel::start(server.runtime(), addr, &config)
+        })
+        .transpose()?;
     let mut log = options
         .record_inputs
         .as_deref()
@@ -123,6 +170,7 @@ pub fn serve(
     interrupt::install()?;
     ready(&Ready {
         url: format!("ws://{}/", server.local_addr()),
+        panel: panel.as_ref().map(Panel::url),
         ..offered
     });
 
@@ -142,6 +190,7 @@ pub fn serve(
         bag: bag.as_mut(),
     };
     let mut publisher = TwinPublisher::new(sink, names.clone(), &capabilities);
+    publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
     let mut session = Session {
         names: &names,
         stamped: options.stamped_cmd_vel,
@@ -161,6 +210,9 @@ pub fn serve(
             let mut observers = with_publisher(&mut publisher, others);
             if session.take_requests(&requests, &mut run, &mut observers)? {
                 run = Run::new(scenario)?;
+                drop(observers);
+                publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
+                observers = with_publisher(&mut publisher, others);
                 run.begin(&mut observers)?;
                 pacer = Pacer::new(options.speed, run.seconds());
             }
@@ -175,6 +227,7 @@ pub fn serve(
         let report = run.finish(&mut with_publisher(&mut publisher, others))?;
         Ok((report, signal))
     })();
+    drop(panel);
     server.stop();
     drop(publisher);
     match outcome {
@@ -208,6 +261,7 @@ fn register(hub: &Hub, names: &Names, capabilities: &Capabilities) -> Result<Rea
         published: Vec::new(),
         subscribed: Vec::new(),
         services: Vec::new(),
+        panel: None,
     };
     for t in capabilities.published() {
         let name = names.topic(t.name);

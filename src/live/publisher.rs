@@ -5,19 +5,20 @@
 
 use std::sync::Arc;
 
+use super::field_map;
 use super::names::Names;
 use super::topics::{self, Capabilities};
 use crate::bridge::Hub;
+use crate::control::event::Severity;
 use crate::error::Result;
-use crate::interface::RobotInterface;
 use crate::msg::geometry::{
     PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
     TwistStamped,
 };
-use crate::msg::nav::{MapMetaData, OccupancyGrid, Path};
+use crate::msg::nav::{OccupancyGrid, Path};
 use crate::msg::system::{Clock, Log, LogLevel, Status};
 use crate::msg::{
-    Header, MagneticField, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
+    Header, Message, Odometry, Pose, PoseWithCovariance, Quaternion, Time, Twist,
     TwistWithCovariance, Vector3,
 };
 use crate::pose::Pose2;
@@ -86,6 +87,7 @@ struct TopicNames {
     particles: String,
     status: String,
     truth: String,
+    field_map: String,
 }
 
 /// Publishes a run's messages.
@@ -100,8 +102,9 @@ pub struct TwinPublisher<S: TopicSink> {
     plans_seen: u64,
     updates_seen: u64,
     last_status: Option<Status>,
-    last_mag: Option<MagneticField>,
     last_cmd: Twist,
+    shift_ns: i128,
+    field_map: Option<field_map::FieldMapTopic>,
 }
 
 impl<S: TopicSink> TwinPublisher<S> {
@@ -126,6 +129,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                 particles: t(topics::PARTICLE_CLOUD),
                 status: t(topics::STATUS),
                 truth: t(topics::TRUTH),
+                field_map: t(topics::FIELD_MAP),
             },
             names,
             stamped_cmd_vel: capabilities.stamped_cmd_vel,
@@ -136,8 +140,9 @@ impl<S: TopicSink> TwinPublisher<S> {
             plans_seen: 0,
             updates_seen: 0,
             last_status: None,
-            last_mag: None,
             last_cmd: Twist::default(),
+            shift_ns: 0,
+            field_map: None,
         }
     }
 
@@ -146,13 +151,19 @@ impl<S: TopicSink> TwinPublisher<S> {
         &self.sink
     }
 
-    /// The newest magnetometer message (sensor frame, tesla).
-    pub fn last_field(&self) -> Option<&MagneticField> {
-        self.last_mag.as_ref()
+    /// Puts every stamp `seconds` later: a robot whose clock is off, or
+    /// the wall clock (`serve --clock wall`).
+    pub fn set_shift(&mut self, seconds: f64) {
+        self.shift_ns = (seconds * 1e9).round() as i128;
+    }
+
+    /// `t` on the published clock.
+    fn shifted(&self, t: Time) -> Time {
+        Time::from_nanos((t.nanos() as i128 + self.shift_ns).max(0) as u64)
     }
 
     fn header(&self, stamp: Time, frame: &str) -> Header {
-        Header::new(stamp, &self.names.frame(frame))
+        Header::new(self.shifted(stamp), &self.names.frame(frame))
     }
 
     fn rename(&self, header: &Header) -> Header {
@@ -188,7 +199,6 @@ impl<S: TopicSink> TwinPublisher<S> {
                 Message::Mag(b) => {
                     let mut b = b.clone();
                     b.header = self.rename(&b.header);
-                    self.last_mag = Some(b.clone());
                     self.sink.publish(&self.topics.mag, b);
                 }
                 Message::Joints(j) => {
@@ -215,8 +225,7 @@ impl<S: TopicSink> TwinPublisher<S> {
             let tf = self.transform(stamp, "map", &o.header.frame_id, &map_odom);
             self.sink.publish(&self.topics.tf, tf);
         }
-        if self.sink.wants(&self.topics.truth) {
-            let truth = run.sim.truth();
+        if let Some(truth) = run.truth.filter(|_| self.sink.wants(&self.topics.truth)) {
             let msg = Odometry {
                 header: self.header(stamp, "map"),
                 child_frame_id: self.names.frame(&o.child_frame_id),
@@ -274,6 +283,18 @@ impl<S: TopicSink> TwinPublisher<S> {
                 self.sink.publish(&self.topics.plan, path);
             }
         }
+        if let Some((model, version)) = mission.field_map()
+            && self.sink.wants(&self.topics.field_map)
+        {
+            let header = self.header(now, "map");
+            if let Some(msg) = self
+                .field_map
+                .as_mut()
+                .and_then(|t| t.due(model, version, header))
+            {
+                self.sink.publish(&self.topics.field_map, msg);
+            }
+        }
         let goal_events = mission.navigator().events();
         let survey_events = mission.survey_navigator().map_or(&[][..], |n| n.events());
         let (seen_goal, seen_survey) = self.events_seen;
@@ -286,14 +307,15 @@ impl<S: TopicSink> TwinPublisher<S> {
             .collect();
         self.events_seen = (goal_events.len(), survey_events.len().max(seen_survey));
         for e in fresh {
-            let warn = ["refused", "manual control active", "plan failed", "ignored"]
-                .iter()
-                .any(|w| e.what.contains(w));
+            let level = match e.kind.severity() {
+                Severity::Warn => LogLevel::Warn,
+                Severity::Info => LogLevel::Info,
+            };
             let log = Log {
-                stamp: Time::from_nanos((e.time * 1e9).round() as u64),
-                level: if warn { LogLevel::Warn } else { LogLevel::Info } as u8,
+                stamp: self.shifted(Time::from_nanos((e.time * 1e9).round() as u64)),
+                level: level as u8,
                 name: self.names.frame(topics::TWIN_NODE),
-                msg: e.what.clone(),
+                msg: e.what(),
                 ..Log::default()
             };
             self.sink.publish(&self.topics.rosout, log);
@@ -315,10 +337,7 @@ impl<S: TopicSink> TwinPublisher<S> {
                         .and_then(|v| v.as_str().map(str::to_string))
                         .unwrap_or_default(),
                     m.destination().unwrap_or("").to_string(),
-                    nav.events()
-                        .last()
-                        .map(|e| e.what.clone())
-                        .unwrap_or_default(),
+                    nav.events().last().map(|e| e.what()).unwrap_or_default(),
                 )
             }
             None => ("manual", "manual".to_string(), String::new(), String::new()),
@@ -351,9 +370,9 @@ impl<S: TopicSink> TwinPublisher<S> {
 
 impl<S: TopicSink> RunObserver for TwinPublisher<S> {
     fn begin(&mut self, run: &RunView) -> Result<()> {
-        let now = run.sim.now();
+        let now = run.now;
         self.sink.set_time(now);
-        let robot = run.sim.robot();
+        let robot = run.robot;
         let statics = TfMessage {
             transforms: robot
                 .fixed_joints
@@ -371,19 +390,13 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
         self.sink.publish(&self.topics.tf_static, statics);
         let grid =
             crate::plan::world_grid::world_grid(run.world, crate::plan::DEFAULT_RESOLUTION, 0.0)?;
-        let (ox, oy) = grid.origin();
         let map = OccupancyGrid {
             header: self.header(now, "map"),
-            info: MapMetaData {
-                map_load_time: now,
-                resolution: grid.resolution() as f32,
-                width: grid.width() as u32,
-                height: grid.height() as u32,
-                origin: Pose::planar(&Pose2::new(ox, oy, 0.0)),
-            },
+            info: field_map::grid_info(&grid, now),
             data: grid.cells().to_vec(),
         };
         self.sink.publish(&self.topics.map, map);
+        self.field_map = Some(field_map::FieldMapTopic::new(grid));
         self.next_clock_ns = 0;
         self.events_seen = (0, 0);
         self.plans_seen = 0;
@@ -409,11 +422,12 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
     }
 
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
-        let now = run.sim.now();
+        let now = run.now;
         self.sink.set_time(now);
         if now.nanos() >= self.next_clock_ns {
             self.next_clock_ns = now.nanos() + CLOCK_PERIOD_NS;
-            self.sink.publish(&self.topics.clock, Clock { clock: now });
+            let clock = self.shifted(now);
+            self.sink.publish(&self.topics.clock, Clock { clock });
         }
         self.sensors(messages, run);
         self.services(run, now);

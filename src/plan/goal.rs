@@ -164,22 +164,20 @@ impl Goal {
         let none = || Error::Request(format!("world {} has no free cell to go to", world.name));
         match self {
             Goal::Point(x, y) => Ok((*x, *y)),
-            Goal::Landmark(name) => world.landmark(name).map(|l| (l.x, l.y)).ok_or_else(|| {
-                let names: Vec<&str> = world.landmarks.iter().map(|l| l.name.as_str()).collect();
-                Error::Request(format!(
-                    "world {} has no landmark \"{name}\"; it has: {}",
-                    world.name,
-                    if names.is_empty() {
-                        "none".to_string()
-                    } else {
-                        names.join(", ")
-                    }
-                ))
-            }),
+            Goal::Landmark(name) => world
+                .named_landmark(name)
+                .map(|l| (l.x, l.y))
+                .map_err(Error::Request),
             Goal::MaxField | Goal::MinField => {
+                let field = world.true_field().ok_or_else(|| {
+                    Error::Request(format!(
+                        "{self} needs the world's true field, and world {} gives none ([field]): \
+                         use {self}@online (the run's online map) or {self}@FILE.csv (a map from navtwin magmap --out)",
+                        world.name
+                    ))
+                })?;
                 let values = traversable(grid).map(|(cx, cy)| {
-                    let b = world
-                        .field
+                    let b = field
                         .at(nalgebra::Vector3::new(cx, cy, sensor_height))
                         .norm();
                     ((cx, cy), b)

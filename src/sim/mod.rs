@@ -21,6 +21,7 @@ use odometry::FirmwareOdometry;
 use physics::Physics;
 use schedule::Schedule;
 
+use crate::bounds;
 use crate::error::{Error, Result};
 use crate::field::MagneticField;
 use crate::interface::RobotInterface;
@@ -42,6 +43,8 @@ pub struct GroundTruth {
     pub lateral: f64,
     /// Yaw rate, rad/s.
     pub angular: f64,
+    /// Distance truly travelled since the start, m.
+    pub distance: f64,
 }
 
 /// Contact bookkeeping of the robot with walls and obstacles.
@@ -75,7 +78,6 @@ pub struct Simulator {
     last_imu_point_velocity: Option<(u64, [f64; 2])>,
     truth: GroundTruth,
     contacts: ContactStats,
-    distance: f64,
     outbox: Vec<Message>,
 }
 
@@ -89,15 +91,16 @@ impl Simulator {
         sensors: &SensorConfig,
         seed: u64,
     ) -> Result<Simulator> {
-        let rate = physics_config.rate;
-        if !(rate.is_finite() && rate >= 50.0 && (1e9 / rate).fract() == 0.0) {
-            return Err(Error::Request(format!(
-                "physics.rate {rate} Hz: must be at least 50 Hz and divide a second into whole nanoseconds"
-            )));
-        }
-        sensors
-            .check()
-            .map_err(|(field, msg)| Error::Request(format!("{field}: {msg}")))?;
+        let mut settings = bounds::leaves::under("physics", physics_config);
+        settings.extend(bounds::leaves::under("sensors", sensors));
+        bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
+            Error::Request(format!(
+                "{}: {}",
+                bounds::display_field(&v.field),
+                v.message
+            ))
+        })?;
+        let step_ns = physics_config.step_ns().map_err(Error::Request)?;
         let physics = Physics::new(&world.shapes, robot, start, physics_config)?;
         let mut sim = Simulator {
             robot: robot.clone(),
@@ -119,7 +122,7 @@ impl Simulator {
             imu_schedule: Schedule::new(sensors.imu.rate),
             odom_schedule: Schedule::new(sensors.odometry.rate),
             mag_schedule: Schedule::new(sensors.magnetometer.rate),
-            step_ns: (1e9 / rate) as u64,
+            step_ns,
             now_ns: 0,
             imu_yaw: 0.0,
             last_imu_point_velocity: None,
@@ -128,7 +131,6 @@ impl Simulator {
                 ..GroundTruth::default()
             },
             contacts: ContactStats::default(),
-            distance: 0.0,
             outbox: Vec::new(),
             physics,
         };
@@ -149,9 +151,7 @@ impl Simulator {
             .apply_traction(body, dt, self.robot.params.contact.friction);
         self.physics.world.step();
         self.now_ns += self.step_ns;
-        let before = self.truth.pose;
         self.update_truth();
-        self.distance += before.distance(&self.truth.pose);
         let (touching, depth) = self.physics.robot_contact();
         if touching && !self.contacts.touching {
             self.contacts.collisions += 1;
@@ -177,10 +177,11 @@ impl Simulator {
         let (s, c) = pose.yaw.sin_cos();
         let (vx, vy) = (v.x as f64, v.y as f64);
         self.truth = GroundTruth {
-            pose,
             linear: c * vx + s * vy,
             lateral: -s * vx + c * vy,
             angular: body.angvel() as f64,
+            distance: self.truth.distance + pose.distance(&self.truth.pose),
+            pose,
         };
     }
 
@@ -251,7 +252,7 @@ impl Simulator {
 
     /// Distance the robot truly travelled, m.
     pub fn distance_travelled(&self) -> f64 {
-        self.distance
+        self.truth.distance
     }
 
     /// The wheels' speeds (rad/s) and turned angles (rad), left then right.

@@ -121,10 +121,13 @@ pub struct MappingReport {
     pub hyperparameters: Vec<(String, f64)>,
     /// Free 0.05 m cells of the world the map was scored on.
     pub cells: usize,
-    /// MSE of the final map's mean against the true field there, per axis, µT².
+    /// MSE of the final map's mean against the true field there, per axis,
+    /// µT² (null when there is no true field, or no solve yet).
+    #[serde(serialize_with = "crate::scenario::report::unknown_as_null")]
     pub mse_ut2: [f64; 3],
     /// Variance of the true field over those cells per axis, µT² (the MSE
-    /// of a map that knows only the mean).
+    /// of a map that knows only the mean; null without a true field).
+    #[serde(serialize_with = "crate::scenario::report::unknown_as_null")]
     pub field_variance_ut2: [f64; 3],
     /// Numerical warnings of the last solve.
     pub warnings: Vec<String>,
@@ -275,12 +278,15 @@ impl OnlineMap {
     }
 
     /// Scores the current map on `world`'s free cells at `height` against
-    /// the true field (evaluation only).
+    /// the true field (evaluation only; unscored — null — when the world
+    /// gives no true field).
     pub fn report(&self, world: &World, height: f64) -> Result<MappingReport> {
         let (cells, _) = free_cells(world)?;
         let truth = true_field(world, &cells, height);
         let field: &dyn FieldModel = &self.models;
-        let (mse, var) = if self.version > 0 {
+        let (mse, var) = if world.true_field().is_none() {
+            ([f64::NAN; 3], [None; 3])
+        } else if self.version > 0 {
             let s = score("truth", &field.predict(&cells).mean, &complete(&truth));
             (s.mse.map(|v| v.unwrap_or(f64::NAN)), s.variance)
         } else {

@@ -32,14 +32,24 @@ pub struct World {
     pub landmarks: Vec<Landmark>,
     /// Where a robot starts unless a scenario says otherwise.
     pub start: Pose2,
-    /// The magnetic field everywhere in the world.
+    /// The magnetic field the twin simulates everywhere in the world: the
+    /// file's `[field]`, or the Earth's alone when it has none.
     pub field: MagneticField,
+    /// Whether the file gave the field (`[field]`): only then is `field`
+    /// the world's true field, to score maps and field goals against. A
+    /// real building's world has none.
+    pub field_known: bool,
 }
 
 impl World {
     /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`file::load`].
     pub fn load(path: &std::path::Path) -> crate::error::Result<World> {
         file::load(path)
+    }
+
+    /// The world's true field, when its file gives one.
+    pub fn true_field(&self) -> Option<&MagneticField> {
+        self.field_known.then_some(&self.field)
     }
 
     /// Distance from a point to the nearest solid (infinite when there is none).
@@ -58,5 +68,21 @@ impl World {
     /// The landmark with this name, if any.
     pub fn landmark(&self, name: &str) -> Option<&Landmark> {
         self.landmarks.iter().find(|l| l.name == name)
+    }
+
+    /// The landmark with this name, or a message listing the ones there are.
+    pub fn named_landmark(&self, name: &str) -> std::result::Result<&Landmark, String> {
+        self.landmark(name).ok_or_else(|| {
+            let names: Vec<&str> = self.landmarks.iter().map(|l| l.name.as_str()).collect();
+            format!(
+                "world {} has no landmark \"{name}\"; it has: {}",
+                self.name,
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )
+        })
     }
 }

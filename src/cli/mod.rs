@@ -1,0 +1,4 @@
+//! Parts of the command line shared by several commands.
+
+pub mod bag;
+pub mod viewer;
