@@ -11,6 +11,9 @@
 //!   thread takes its CPU from the run and the wall ratio tends to the
 //!   process CPU ratio.
 //! - the bag's bytes per simulated second.
+//! - `replay`: a 10-minute AMCL survey's bag (`survey_lawnmower.toml`, cut
+//!   to 600 s) through `navtwin replay`'s services, as simulated seconds per
+//!   wall second (the target is at least 100×), median of three.
 //!
 //! A timed harness rather than criterion: each figure is a whole run. Run:
 //! `cargo bench --bench record`.
@@ -141,5 +144,36 @@ fn main() {
     println!(
         "record/size: {bytes} bytes, {:.0} bytes per simulated second",
         bytes as f64 / scenario.duration
+    );
+    replay_speed(&bag);
+}
+
+/// Records ten minutes of the AMCL survey into `bag` and times its replays.
+fn replay_speed(bag: &Path) {
+    let mut survey = Scenario::load(&root().join("scenarios/survey_lawnmower.toml"))
+        .expect("the survey scenario loads");
+    survey.duration = 600.0;
+    navtwin::record::with_bag(Some(bag), &survey, |recorder| {
+        let mut observers: Vec<&mut dyn RunObserver> = recorder.into_iter().collect();
+        runner::run_observed(&survey, &mut observers).map(|_| ())
+    })
+    .expect("the survey records");
+    let bytes = std::fs::metadata(bag).expect("the bag").len();
+    let mut speeds = Vec::new();
+    let mut rate = 0.0;
+    for _ in 0..3 {
+        let wall = Instant::now();
+        let replayed = navtwin::replay::replay(&survey, bag, &Default::default(), &mut [])
+            .expect("the bag replays");
+        let simulated = replayed.report.simulated_s;
+        speeds.push(simulated / wall.elapsed().as_secs_f64());
+        rate = replayed.report.timing.filter_update_ms.unwrap_or(f64::NAN);
+    }
+    let _ = std::fs::remove_file(bag);
+    println!(
+        "record/replay: {} simulated s of AMCL survey ({bytes} bytes) at {:.0}× real time \
+         (median of 3; AMCL update {rate:.2} ms); target ≥ 100×",
+        survey.duration,
+        median(&mut speeds)
     );
 }

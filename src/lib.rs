@@ -21,6 +21,7 @@ pub mod panel; // the control panel: a web page served over HTTP, a rosbridge cl
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
 pub mod record; // --mcap: runs written as ROS 2 bags (MCAP, CDR)
+pub mod replay; // navtwin replay: a bag fed through the services
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
 pub mod rosmsg; // the one message layer: vendored definitions, JSON and CDR codecs
 pub mod scenario; // scenario files, the headless runner, reports and CSV logs

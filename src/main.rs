@@ -66,6 +66,9 @@ enum Command {
     /// Run a scenario's services (navigator, localizer, survey, online map)
     /// against a robot over a rosbridge link: a real TurtleBot3 or a served twin.
     Drive(DriveArgs),
+    /// Feed a recorded ROS 2 bag (MCAP or SQLite, a file or a rosbag2 folder)
+    /// through a scenario's services, as fast as the machine goes.
+    Replay(cli::replay::ReplayArgs),
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
     /// Export a world's planning grid as a ROS map_server map (.yaml + .pgm).
@@ -1025,6 +1028,7 @@ fn run(cli: Cli) -> Result<Outcome> {
         }
         Command::Serve(args) => serve(args),
         Command::Drive(args) => drive(args),
+        Command::Replay(args) => cli::replay::replay(args),
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
         Command::Survey(args) => survey(args),

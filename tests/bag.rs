@@ -2,7 +2,8 @@
 //! wrote (rosbags 0.11, mcap-ros2-support 0.6) and by navtwin's own reader;
 //! bags written by rosbags' writer (MCAP and SQLite storage) read by
 //! navtwin; bags cut short, of the wrong types or missing files refused with
-//! errors that name them.
+//! errors that name them; `navtwin replay` of a run's own bag giving the
+//! run's localization, commands and readings again.
 
 mod common;
 
@@ -49,6 +50,69 @@ fn record(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, serde_json::Value)
     );
     let report = serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap();
     (bag, report)
+}
+
+/// `navtwin replay BAG --scenario SCENARIO --report DIR/NAME.json
+/// --readings-out DIR/NAME.csv --log DIR/NAME_log ARGS`, which must not fail
+/// to run; returns the report.
+fn replay(bag: &Path, scenario: &str, dir: &Path, name: &str, args: &[&str]) -> serde_json::Value {
+    let report = dir.join(format!("{name}.json"));
+    let out = navtwin(
+        &[
+            &[
+                "replay",
+                bag.to_str().unwrap(),
+                "--scenario",
+                scenario,
+                "--report",
+                report.to_str().unwrap(),
+                "--readings-out",
+                dir.join(format!("{name}.csv")).to_str().unwrap(),
+                "--log",
+                dir.join(format!("{name}_log")).to_str().unwrap(),
+            ][..],
+            args,
+        ]
+        .concat(),
+    );
+    assert_ne!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap()
+}
+
+/// Two survey readings files hold the same rows: every column but the true
+/// pose's byte for byte; the true pose (taken from the bag's truth topic,
+/// whose quaternion turns the yaw back by a last bit) to 1e-9. With `loose`
+/// (a bag written from the CSV logs, its truth every tenth step, so up to
+/// 9 ms behind), the services' columns to 1e-9 and the true pose to 0.05
+/// (m, rad: 9 ms at the robot's top speeds).
+fn same_readings(a: &Path, b: &Path, loose: bool) {
+    let (a, b) = (
+        std::fs::read_to_string(a).unwrap(),
+        std::fs::read_to_string(b).unwrap(),
+    );
+    let header: Vec<&str> = a.lines().next().unwrap().split(',').collect();
+    assert_eq!(a.lines().count(), b.lines().count());
+    assert!(a.lines().count() > 100, "readings: {}", a.lines().count());
+    for (i, (ra, rb)) in a.lines().zip(b.lines()).enumerate().skip(1) {
+        for ((name, va), vb) in header.iter().zip(ra.split(',')).zip(rb.split(',')) {
+            let tolerance = match (name.starts_with("true_"), loose) {
+                (true, true) => 5e-2,
+                (false, false) => 0.0,
+                _ => 1e-9,
+            };
+            if tolerance > 0.0 {
+                let (x, y): (f64, f64) = (va.parse().unwrap(), vb.parse().unwrap());
+                assert!((x - y).abs() <= tolerance, "line {i}, {name}: {va} vs {vb}");
+            } else {
+                assert_eq!(va, vb, "line {i}, {name}");
+            }
+        }
+    }
 }
 
 fn read(path: &Path) -> Contents {
@@ -325,8 +389,10 @@ fn same_as_the_logs(contents: &Contents, log: &Path, truth_topic: &str) {
 #[test]
 fn bags_written_by_rosbags_read_back_as_the_runs_logs() {
     let dir = temp_dir("bag-rosbags");
-    record(&dir, "run", &[]);
+    let (own, _) = record(&dir, "run", &[]);
     let log = dir.join("log");
+    // The readings of the run's own bag are the run's (see the replay test).
+    let original = replay(&own, SCENARIO, &dir, "own", &[]);
     for storage in ["mcap", "sqlite3"] {
         let out = dir.join(format!("by_rosbags_{storage}"));
         let w = python(
@@ -358,7 +424,128 @@ fn bags_written_by_rosbags_read_back_as_the_runs_logs() {
             .read(&mocap, ReadOptions::default())
             .unwrap();
         same_as_the_logs(&contents, &log, "/mocap/pose");
+        // Replayed through the services, it gives the run's readings, and
+        // motion capture scores the localization as the twin's truth did.
+        let name = format!("replay_{storage}");
+        let r = replay(
+            &out,
+            SCENARIO,
+            &dir,
+            &name,
+            &["--truth-topic", "/mocap/pose"],
+        );
+        same_readings(&dir.join("own.csv"), &dir.join(format!("{name}.csv")), true);
+        let (a, b) = (
+            &original["mission"]["localization"],
+            &r["mission"]["localization"],
+        );
+        assert_eq!(a["samples"], b["samples"], "{storage}");
+        assert_eq!(a["filter_updates"], b["filter_updates"], "{storage}");
+        // The same estimates against a truth a tenth as often: the same error, nearly.
+        let rmse = |v: &serde_json::Value| v["rmse_m"].as_f64().unwrap();
+        assert!(
+            (rmse(a) - rmse(b)).abs() < 0.05 * rmse(a),
+            "{storage}: {a} vs {b}"
+        );
     }
+}
+
+#[test]
+fn a_runs_own_bag_replays_to_its_localization_track_and_commands() {
+    let dir = temp_dir("bag-replay");
+    let (bag, run) = record(&dir, "run", &[]);
+    let out = dir.join("replay.mcap");
+    let rep = replay(
+        &bag,
+        SCENARIO,
+        &dir,
+        "replay",
+        &["--mcap", out.to_str().unwrap()],
+    );
+    // Every stream the services saw, and every command they gave, again.
+    for csv in [
+        "cmd_vel.csv",
+        "odom.csv",
+        "scan.csv",
+        "imu.csv",
+        "magnetic_field.csv",
+        "joint_states.csv",
+    ] {
+        let (a, b) = (
+            std::fs::read(dir.join("log").join(csv)).unwrap(),
+            std::fs::read(dir.join("replay_log").join(csv)).unwrap(),
+        );
+        assert!(a == b, "{csv} differs");
+    }
+    assert_eq!(run["messages"], rep["messages"]);
+    assert_eq!(
+        run["mission"]["localization"],
+        rep["mission"]["localization"]
+    );
+    assert_eq!(run["mission"]["events"], rep["mission"]["events"]);
+    assert_eq!(run["mission"]["readings"], rep["mission"]["readings"]);
+    // The localizer's track, read by rosbags from both bags: the same poses.
+    let track = |bag: &Path| {
+        python(
+            "bags.py",
+            &["poses", bag.to_str().unwrap(), "/amcl_pose"],
+            MINUTE,
+        )["poses"]
+            .clone()
+    };
+    let (original, replayed) = (track(&bag), track(&out));
+    assert!(original.as_array().unwrap().len() >= 5, "{original}");
+    assert_eq!(original, replayed);
+    // No simulator: what needs its physics is marked, not zero.
+    assert!(rep["collisions"].is_null());
+    let collision = rep["expectations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "no_collision")
+        .unwrap();
+    assert_eq!(collision["unavailable"], true);
+    assert!(!dir.join("replay.mcap.partial").exists());
+}
+
+#[test]
+fn replay_refuses_what_it_cannot_use_by_name() {
+    let dir = temp_dir("bag-replay-bad");
+    let (bag, _) = record(&dir, "run", &[]);
+    let fail = |args: &[&str], want: &[&str]| {
+        let out = navtwin(&[&["replay"][..], args].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for w in want {
+            assert!(err.contains(w), "{args:?}: {err}");
+        }
+    };
+    let b = bag.to_str().unwrap();
+    // A namespace the bag has not: no odometry to move by.
+    fail(
+        &[b, "--scenario", SCENARIO, "--namespace", "tb3_9"],
+        &["run.mcap", "/tb3_9/odom", "Odometry"],
+    );
+    fail(&["nowhere.mcap", "--scenario", SCENARIO], &["nowhere.mcap"]);
+    fail(
+        &[b, "--scenario", SCENARIO, "--readings-out", b],
+        &["run.mcap"],
+    );
+    // A scenario without services has nothing to replay through.
+    let bare = dir.join("bare.toml");
+    std::fs::write(
+        &bare,
+        format!(
+            "world = \"{}\"\nrobot = \"{}\"\nduration = 5.0\n",
+            root().join("worlds/apartment.toml").display(),
+            root().join("robots/turtlebot3_waffle_pi.urdf").display()
+        ),
+    )
+    .unwrap();
+    fail(
+        &[b, "--scenario", bare.to_str().unwrap()],
+        &["bare.toml", "navigation"],
+    );
 }
 
 /// For each topic, `part`'s messages are the first ones of `whole`'s.
@@ -720,4 +907,11 @@ fn a_survey_records_its_bag_too() {
         report["messages"]["magnetic_field"]
     );
     assert_eq!(count("/scan"), report["messages"]["scan"]);
+    // Replayed, the bag gives the survey's readings again.
+    let rep = replay(&bag, "scenarios/survey_lawnmower.toml", &dir, "replay", &[]);
+    same_readings(&dir.join("readings.csv"), &dir.join("replay.csv"), false);
+    assert_eq!(
+        report["mission"]["localization"],
+        rep["mission"]["localization"]
+    );
 }

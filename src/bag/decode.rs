@@ -60,13 +60,7 @@ impl Recorded {
     /// The message's own stamp (a mounts message: its first transform's).
     pub fn stamp(&self) -> crate::msg::Time {
         match self {
-            Recorded::Sensor(m) => match m.as_ref() {
-                Message::Scan(m) => m.header.stamp,
-                Message::Odom(m) => m.header.stamp,
-                Message::Imu(m) => m.header.stamp,
-                Message::Mag(m) => m.header.stamp,
-                Message::Joints(m) => m.header.stamp,
-            },
+            Recorded::Sensor(m) => m.header().stamp,
             Recorded::Mounts(m) => m
                 .transforms
                 .first()

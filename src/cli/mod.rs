@@ -1,4 +1,5 @@
 //! Parts of the command line shared by several commands.
 
 pub mod bag;
+pub mod replay;
 pub mod viewer;

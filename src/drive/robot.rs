@@ -21,7 +21,7 @@ use crate::live::topics;
 use crate::msg::geometry::{TfMessage, TwistStamped};
 use crate::msg::system::Clock;
 use crate::msg::{Header, LaserScan, Message, Odometry, Time, Twist};
-use crate::robot::{Mount, RobotModel};
+use crate::robot::RobotModel;
 use crate::rosmsg::Flavor;
 use crate::rosmsg::convert::from_value;
 use crate::scenario::robot::Robot;
@@ -257,12 +257,12 @@ impl RemoteRobot {
                 return;
             }
         };
-        let stamp = header_of(&message).stamp.seconds();
+        let stamp = message.header().stamp.seconds();
         let off = stamp - self.local(at);
         self.offset = Some(self.offset.map_or(off, |o| o.max(off)));
         let t0 = *self.t0.get_or_insert(stamp);
         let on_run_clock = stamp - t0;
-        let kind = kind_of(&message);
+        let kind = message.kind();
         let ns = (on_run_clock.max(0.0) * 1e9).round() as u64;
         if on_run_clock < 0.0 || self.last_stamp.get(kind).is_some_and(|&last| ns <= last) {
             *self
@@ -280,8 +280,9 @@ impl RemoteRobot {
             "scan" => self.last_scan = Some(at),
             _ => {}
         }
-        self.inbox
-            .push((ns, restamped(message, Time::from_nanos(ns))));
+        let mut message = message;
+        message.header_mut().stamp = Time::from_nanos(ns);
+        self.inbox.push((ns, message));
     }
 
     fn decode(&self, topic: &str, value: &Value) -> std::result::Result<Message, String> {
@@ -309,66 +310,19 @@ impl RemoteRobot {
         })
     }
 
-    /// Mounts of `base_scan`, `imu_link` and `mag_link` in `base_footprint`,
-    /// chained through `base_link` as the URDF's fixed joints put them.
     fn mounts_from(&mut self, tf: &TfMessage) {
-        let strip = |f: &str| f.rsplit('/').next().unwrap_or(f).to_string();
-        let parent_of: BTreeMap<String, (String, [f64; 3], f64)> = tf
-            .transforms
-            .iter()
-            .map(|t| {
-                let v = t.transform.translation;
-                (
-                    strip(&t.child_frame_id),
-                    (
-                        strip(&t.header.frame_id),
-                        [v.x, v.y, v.z],
-                        t.transform.rotation.yaw(),
-                    ),
-                )
-            })
-            .collect();
-        let in_footprint = |frame: &str| -> Option<Mount> {
-            let (mut x, mut y, mut z, mut yaw) = (0.0, 0.0, 0.0, 0.0);
-            let mut at = frame.to_string();
-            for _ in 0..8 {
-                if at == "base_footprint" {
-                    return Some(Mount { x, y, z, yaw });
-                }
-                let (parent, t, dyaw) = parent_of.get(&at)?;
-                // Planar chaining: the parents are level on a TurtleBot3.
-                let (s, c) = yaw.sin_cos();
-                let (tx, ty) = (t[0] * c - t[1] * s, t[0] * s + t[1] * c);
-                (x, y, z, yaw) = (x + tx, y + ty, z + t[2], yaw + dyaw);
-                at = parent.clone();
-            }
-            None
-        };
-        for (frame, mount) in [
-            ("base_scan", &mut self.model.scan_mount),
-            ("imu_link", &mut self.model.imu_mount),
-            ("mag_link", &mut self.model.mag_mount),
-        ] {
-            if let Some(m) = in_footprint(frame) {
-                *mount = m;
-                self.report.mounts_from_tf_static = true;
-            }
+        if crate::robot::tf_mounts::apply(&mut self.model, tf) {
+            self.report.mounts_from_tf_static = true;
         }
     }
 
     fn take_truth(&mut self, o: &Odometry) {
-        let pose = o.pose.pose.to_pose2();
         let t = &o.twist.twist;
-        let distance = self
-            .truth
-            .map_or(0.0, |last| last.distance + last.pose.distance(&pose));
-        self.truth = Some(GroundTruth {
-            pose,
-            linear: t.linear.x,
-            lateral: t.linear.y,
-            angular: t.angular.z,
-            distance,
-        });
+        self.truth = Some(GroundTruth::after(
+            self.truth,
+            o.pose.pose.to_pose2(),
+            [t.linear.x, t.linear.y, t.angular.z],
+        ));
     }
 
     fn send(&mut self, cmd: Twist) {
@@ -434,38 +388,6 @@ impl RemoteRobot {
         }
         Ok(())
     }
-}
-
-fn header_of(m: &Message) -> &Header {
-    match m {
-        Message::Scan(s) => &s.header,
-        Message::Odom(o) => &o.header,
-        Message::Imu(i) => &i.header,
-        Message::Mag(b) => &b.header,
-        Message::Joints(j) => &j.header,
-    }
-}
-
-fn kind_of(m: &Message) -> &'static str {
-    match m {
-        Message::Scan(_) => "scan",
-        Message::Odom(_) => "odom",
-        Message::Imu(_) => "imu",
-        Message::Mag(_) => "mag",
-        Message::Joints(_) => "joints",
-    }
-}
-
-/// The message with its stamp on the run's clock.
-fn restamped(mut m: Message, stamp: Time) -> Message {
-    match &mut m {
-        Message::Scan(s) => s.header.stamp = stamp,
-        Message::Odom(o) => o.header.stamp = stamp,
-        Message::Imu(i) => i.header.stamp = stamp,
-        Message::Mag(b) => b.header.stamp = stamp,
-        Message::Joints(j) => j.header.stamp = stamp,
-    }
-    m
 }
 
 impl RobotInterface for RemoteRobot {

@@ -294,6 +294,41 @@ pub enum Message {
     Joints(JointState),
 }
 
+impl Message {
+    /// The message's header.
+    pub fn header(&self) -> &Header {
+        match self {
+            Message::Scan(s) => &s.header,
+            Message::Odom(o) => &o.header,
+            Message::Imu(i) => &i.header,
+            Message::Mag(b) => &b.header,
+            Message::Joints(j) => &j.header,
+        }
+    }
+
+    /// The message's header, to change (a stamp put on another clock).
+    pub fn header_mut(&mut self) -> &mut Header {
+        match self {
+            Message::Scan(s) => &mut s.header,
+            Message::Odom(o) => &mut o.header,
+            Message::Imu(i) => &mut i.header,
+            Message::Mag(b) => &mut b.header,
+            Message::Joints(j) => &mut j.header,
+        }
+    }
+
+    /// Which stream it is: `scan`, `odom`, `imu`, `mag` or `joints`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Message::Scan(_) => "scan",
+            Message::Odom(_) => "odom",
+            Message::Imu(_) => "imu",
+            Message::Mag(_) => "mag",
+            Message::Joints(_) => "joints",
+        }
+    }
+}
+
 /// serde for fixed arrays longer than serde's 32: a list of exactly N.
 pub(crate) mod fixed {
     use serde::de::{Error, SeqAccess, Visitor};

@@ -2,6 +2,7 @@
 //! parameters file beside it (drive limits, wheel loop, floor contact).
 
 pub mod params;
+pub mod tf_mounts;
 pub mod urdf;
 
 pub use params::RobotParams;

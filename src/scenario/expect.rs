@@ -15,7 +15,7 @@ pub struct Checked {
     pub passed: bool,
     /// What was measured against what was asked.
     pub detail: String,
-    /// It needs the ground truth, which this run has not: not checked.
+    /// It needs what this run has not (the truth, the twin's physics): not checked.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub unavailable: bool,
 }
@@ -30,12 +30,17 @@ pub fn check(name: &str, passed: bool, detail: String) -> Checked {
     }
 }
 
-/// An expectation this run cannot check: it needs the ground truth.
-pub fn unavailable(name: &str) -> Checked {
+/// Needed by an expectation: the true pose (a twin, or a truth topic).
+pub const TRUTH: &str = "the ground truth";
+/// Needed by an expectation: the twin's walls and contacts.
+pub const PHYSICS: &str = "the twin's physics";
+
+/// An expectation this run cannot check: it needs `what` ([`TRUTH`] or [`PHYSICS`]).
+pub fn unavailable(name: &str, what: &str) -> Checked {
     Checked {
         name: name.into(),
         passed: true,
-        detail: "not checked: it needs the ground truth, which this run has not".into(),
+        detail: format!("not checked: it needs {what}, which this run has not"),
         unavailable: true,
     }
 }
@@ -108,7 +113,7 @@ pub fn evaluate(
     if expect.no_collision == Some(true) {
         out.push(match collisions {
             Some(n) => check("no_collision", n == 0, format!("{n} collisions")),
-            None => unavailable("no_collision"),
+            None => unavailable("no_collision", PHYSICS),
         });
     }
     if let (Some(limit), Some(m)) = (expect.max_localization_error_m, mission) {
@@ -118,7 +123,7 @@ pub fn evaluate(
                 e <= limit,
                 format!("max error {e:.3} m, limit {limit} m"),
             ),
-            None => unavailable("max_localization_error_m"),
+            None => unavailable("max_localization_error_m", TRUTH),
         });
     }
     if let (Some(limit), Some(m)) = (expect.min_obstacle_clearance_m, mission) {
@@ -128,7 +133,7 @@ pub fn evaluate(
                 c >= limit,
                 format!("min clearance {c:.3} m, limit {limit} m"),
             ),
-            None => unavailable("min_obstacle_clearance_m"),
+            None => unavailable("min_obstacle_clearance_m", PHYSICS),
         });
     }
     for wanted in &expect.expect_event {

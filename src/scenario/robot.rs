@@ -26,6 +26,12 @@ pub trait Robot: RobotInterface {
         self.send_command(crate::msg::Twist::default());
     }
 
+    /// Whether the robot has nothing more to send: a recording played to
+    /// its end. A live robot never has.
+    fn played_out(&self) -> bool {
+        false
+    }
+
     /// What the link to the robot did, when there is one.
     fn link(&self) -> Option<crate::drive::link::LinkReport> {
         None

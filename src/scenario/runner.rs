@@ -228,9 +228,10 @@ impl<'a> Run<'a> {
         self.robot.stop();
     }
 
-    /// Whether the run has ended by itself (the robot left the world).
+    /// Whether the run has ended by itself: the robot left the world, or a
+    /// recording played out.
     pub fn ended(&self) -> bool {
-        self.left_world.is_some()
+        self.left_world.is_some() || self.robot.played_out()
     }
 
     /// Shows the run's start to each observer.

@@ -47,6 +47,20 @@ pub struct GroundTruth {
     pub distance: f64,
 }
 
+impl GroundTruth {
+    /// The truth at `pose` moving at `[linear, lateral, angular]`, reported
+    /// after `last` (its distance carried on by the straight line between).
+    pub fn after(last: Option<GroundTruth>, pose: Pose2, speeds: [f64; 3]) -> GroundTruth {
+        GroundTruth {
+            pose,
+            linear: speeds[0],
+            lateral: speeds[1],
+            angular: speeds[2],
+            distance: last.map_or(0.0, |l| l.distance + l.pose.distance(&pose)),
+        }
+    }
+}
+
 /// Contact bookkeeping of the robot with walls and obstacles.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactStats {

@@ -10,6 +10,9 @@
       Reads a bag cut short with mcap's StreamReader, which goes record by
       record without the footer, up to the cut. Prints the whole messages'
       counts per topic.
+  bags.py poses BAG TOPIC
+      Prints one JSON line: every PoseWithCovarianceStamped of TOPIC (the
+      localizer's /amcl_pose) as [stamp ns, x, y, yaw], read by rosbags.
   bags.py write LOGDIR OUT mcap|sqlite3
       Writes the CSV streams as a rosbag2 bag with rosbags' own writer:
       /scan, /odom, /imu, /magnetic_field, /joint_states, the truth as
@@ -146,6 +149,17 @@ def stream(bag):
     print(json.dumps({"counts": counts}))
 
 
+def poses(bag, topic):
+    out = []
+    with AnyReader([Path(bag)]) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        for conn, _, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            p = m.pose.pose
+            out.append([stamp(m.header), p.position.x, p.position.y, yaw(p.orientation)])
+    print(json.dumps({"poses": out}))
+
+
 def write(logdir, out, storage):
     ts = get_typestore(Stores.ROS2_HUMBLE)
     T = ts.types
@@ -190,7 +204,8 @@ def write(logdir, out, storage):
                 angle_min=0.0,
                 angle_max=2 * math.pi * 359 / 360,
                 angle_increment=2 * math.pi / 360,
-                time_increment=0.0,
+                # The LDS-01 turns once a scan: 0.2 s over 360 beams.
+                time_increment=0.2 / 360,
                 scan_time=0.2,
                 range_min=0.12,
                 range_max=3.5,
@@ -267,6 +282,8 @@ if __name__ == "__main__":
         read(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "stream":
         stream(sys.argv[2])
+    elif sys.argv[1] == "poses":
+        poses(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "write":
         write(sys.argv[2], sys.argv[3], sys.argv[4])
     else:

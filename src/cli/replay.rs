@@ -1,0 +1,123 @@
+//! `navtwin replay BAG --scenario S.toml`: a ROS 2 bag through the
+//! scenario's services ([`navtwin::replay`]), with the outputs of a run.
+
+use std::path::PathBuf;
+
+use navtwin::error::{Error, Result, check_not_input, check_writable};
+use navtwin::live::names::Names;
+use navtwin::replay::ReplayOptions;
+use navtwin::scenario::Scenario;
+use navtwin::scenario::observe::RunObserver;
+use navtwin::scenario::runner;
+use navtwin::survey::recorder::SurveyRecorder;
+
+use super::bag::BagArgs;
+use super::viewer::ViewerArgs;
+use crate::{Outcome, present, say};
+
+/// `navtwin replay`.
+#[derive(clap::Args)]
+pub struct ReplayArgs {
+    /// The bag: a .mcap or .db3 file, or a rosbag2 folder (metadata.yaml).
+    bag: PathBuf,
+    /// The scenario (TOML) whose services the bag goes through: its world's
+    /// map, the robot's URDF (mounts the bag's /tf_static does not give),
+    /// localization, survey and mapping.
+    #[arg(long)]
+    scenario: PathBuf,
+    /// The robot's namespace in the bag (e.g. tb3_0).
+    #[arg(long)]
+    namespace: Option<String>,
+    /// A topic of true poses (nav_msgs/Odometry or geometry_msgs/PoseStamped
+    /// in map, e.g. motion capture) to score by; /navtwin/truth by default.
+    #[arg(long)]
+    truth_topic: Option<String>,
+    /// Read an MCAP cut short (a killed recording) up to its last whole chunk.
+    #[arg(long)]
+    recover: bool,
+    /// Override the scenario's seed (the localizer's particles).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write the message streams as CSV files into this directory.
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Write every magnetometer reading (the survey readings CSV) here.
+    #[arg(long)]
+    readings_out: Option<PathBuf>,
+    /// Draw the run summary as PNG at the end.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
+    bag_out: BagArgs,
+}
+
+/// Replays the bag and presents the run.
+pub fn replay(args: ReplayArgs) -> Result<Outcome> {
+    let names = Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
+    args.viewer.check()?;
+    let inputs = [args.scenario.as_path(), args.bag.as_path()];
+    let rrd = args.viewer.rrd().map(std::path::Path::to_path_buf);
+    for path in [&args.png, &args.report, &args.readings_out, &rrd]
+        .into_iter()
+        .flatten()
+    {
+        check_writable(path)?;
+        check_not_input(path, &inputs)?;
+    }
+    args.bag_out.check(&inputs)?;
+    let mut scenario = Scenario::load(&args.scenario)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let options = ReplayOptions {
+        names,
+        truth_topic: args.truth_topic.clone(),
+        recover: args.recover,
+    };
+    let mut readings = SurveyRecorder::default();
+    let body = |others: &mut [&mut dyn RunObserver]| {
+        let mut all: Vec<&mut dyn RunObserver> = vec![&mut readings];
+        for o in others.iter_mut() {
+            all.push(&mut **o);
+        }
+        runner::with_track(args.log.as_deref(), &mut all, |observers| {
+            navtwin::replay::replay(&scenario, &args.bag, &options, observers)
+        })
+    };
+    let (replayed, recording) = super::bag::watch(&scenario, &args.bag_out, &args.viewer, body)?;
+    if let Some(path) = &args.readings_out {
+        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
+    }
+    let passed = present(
+        &scenario,
+        &replayed.report,
+        &recording,
+        args.png.as_deref(),
+        &args.viewer,
+        args.report.as_deref(),
+    )?;
+    say(&format!(
+        "  bag {}: {} topics, {} messages{}; mounts from {}",
+        args.bag.display(),
+        replayed.topics.len(),
+        replayed.topics.iter().map(|t| t.count).sum::<u64>(),
+        replayed.cut_at.map_or(String::new(), |at| format!(
+            ", cut at byte {at} (recovered)"
+        )),
+        if replayed.mounts_from_bag {
+            "its /tf_static"
+        } else {
+            "the URDF"
+        }
+    ));
+    Ok(if passed {
+        Outcome::Passed
+    } else {
+        Outcome::Failed
+    })
+}
