@@ -346,10 +346,45 @@ struct DriveArgs {
     /// Draw the run summary as PNG at the end.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// Serve the control panel on this HTTP port of 127.0.0.1 (8080 when none
+    /// is given; 0: any free port): the robot and the services in a browser.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
+    http: Option<u16>,
+    /// Be a rosbridge v2 server on this port of 127.0.0.1 too (the panel's;
+    /// any free port when --http is given without it): the robot's messages
+    /// and the services' outputs, goals, modes and teleop for any client.
+    #[arg(long)]
+    port: Option<u16>,
     #[command(flatten)]
     viewer: ViewerArgs,
     #[command(flatten)]
     bag: BagArgs,
+}
+
+impl DriveArgs {
+    /// The drive's own rosbridge server and panel, when asked for.
+    fn served(&self) -> Option<navtwin::live::ServeOptions> {
+        let loopback = std::net::IpAddr::from([127, 0, 0, 1]);
+        if self.http.is_none() && self.port.is_none() {
+            return None;
+        }
+        Some(navtwin::live::ServeOptions {
+            bind: std::net::SocketAddr::new(loopback, self.port.unwrap_or(0)),
+            speed: None,
+            duration: None,
+            flavor: navtwin::rosmsg::Flavor::Ros2,
+            namespace: None,
+            stamped_cmd_vel: false,
+            record_inputs: None,
+            queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
+            mcap: None,
+            stamps: navtwin::live::Stamps::Sim,
+            clock_offset: 0.0,
+            panel: self
+                .http
+                .map(|port| std::net::SocketAddr::new(loopback, port)),
+        })
+    }
 }
 
 fn drive(args: DriveArgs) -> Result<Outcome> {
@@ -397,6 +432,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         give_up: args.give_up,
         truth_topic: args.truth.clone(),
     };
+    let served = args.served();
     let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
     let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
         let mut all: Vec<&mut dyn navtwin::scenario::observe::RunObserver> = vec![&mut readings];
@@ -404,7 +440,19 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
             all.push(&mut **o);
         }
         runner::with_track(args.log.as_deref(), &mut all, |observers| {
-            navtwin::drive::drive(&scenario, link.clone(), args.duration, observers)
+            navtwin::drive::drive(
+                &scenario,
+                link.clone(),
+                args.duration,
+                served.as_ref(),
+                observers,
+                |r| {
+                    say(&format!("navtwin drive: the services on {} too", r.url));
+                    if let Some(panel) = &r.panel {
+                        say(&format!("  control panel {panel}"));
+                    }
+                },
+            )
         })
     };
     let (driven, recording) = cli::bag::watch(&scenario, &args.bag, &args.viewer, body)?;

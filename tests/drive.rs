@@ -381,3 +381,86 @@ fn bad_drive_input_is_named_and_an_absent_robot_is_a_clear_error() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `navtwin magmap READINGS --world apartment --model reduced-rank --basis
+/// 200 --at POINTS --json`: the map's MSE against the true field at the
+/// points, summed over the three axes, µT².
+fn map_mse(readings: &Path, points: &Path) -> f64 {
+    let out = navtwin(&[
+        "magmap",
+        readings.to_str().unwrap(),
+        "--world",
+        "worlds/apartment.toml",
+        "--model",
+        "reduced-rank",
+        "--basis",
+        "200",
+        "--at",
+        points.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    v["truth"]["mse"].as_array().unwrap().iter().map(f).sum()
+}
+
+#[test]
+fn a_survey_over_the_link_maps_as_well_as_the_in_process_survey() {
+    let dir = temp_dir("drive-survey");
+    let abs = |rel: &str| root().join(rel).display().to_string();
+    let head = format!(
+        "world = \"{}\"\nrobot = \"{}\"\nseed = 3\n",
+        abs("worlds/apartment.toml"),
+        abs("robots/turtlebot3_waffle_pi.urdf")
+    );
+    // The robot alone on the served side, with the survey's seed (so the
+    // same sensor noise); the survey and its AMCL on the drive side.
+    let robot = dir.join("robot.toml");
+    std::fs::write(&robot, format!("{head}duration = 600.0\n")).unwrap();
+    let area = [[-0.5, -0.8], [1.5, 0.6]];
+    let survey = dir.join("survey.toml");
+    std::fs::write(
+        &survey,
+        format!(
+            "{head}duration = 60.0\n[localization]\nmethod = \"amcl\"\n\
+             [survey]\nmode = \"lawnmower\"\nspeed = 0.1\nlane_spacing = 0.3\narea = {area:?}\n\
+             [survey.calibration]\noffset_ut = [-1.4775, 0.8166, 0.0]\ngain = [1.0021, 0.9979, 1.0]\n"
+        ),
+    )
+    .unwrap();
+    let (link, local) = (dir.join("link.csv"), dir.join("local.csv"));
+    let served = Served::start(&robot, &["--speed", "4"]);
+    let out = drive(
+        &served.url,
+        &survey,
+        &["--truth", "/navtwin/truth", "--readings", link.to_str().unwrap()],
+    );
+    let (status, log) = served.stop();
+    assert!(status.success(), "{log}");
+    assert!(out.status.success(), "{out:?}");
+    let out = navtwin(&[
+        "survey",
+        survey.to_str().unwrap(),
+        "--out",
+        local.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let rows = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count() - 1;
+    assert!(rows(&link) >= 550 && rows(&local) >= 550, "{} {}", rows(&link), rows(&local));
+    // Scored over the surveyed area, on a 0.1 m grid.
+    let points = dir.join("area.csv");
+    let mut text = String::from("x,y\n");
+    for i in 0..=20 {
+        for j in 0..=14 {
+            let (x, y) = (area[0][0] + 0.1 * i as f64, area[0][1] + 0.1 * j as f64);
+            text += &format!("{x:.2},{y:.2}\n");
+        }
+    }
+    std::fs::write(&points, text).unwrap();
+    let (over_link, in_process) = (map_mse(&link, &points), map_mse(&local, &points));
+    assert!(
+        (over_link - in_process).abs() <= 0.2 * in_process,
+        "map MSE over the link {over_link:.3} µT² vs in process {in_process:.3} µT²"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

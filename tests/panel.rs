@@ -189,3 +189,62 @@ fn the_panel_in_chromium_drives_refuses_reads_goes_to_the_table_and_reconnects()
     let shot = std::fs::read(artefacts.join("panel.png")).expect("a screenshot mid-run");
     assert!(shot.starts_with(b"\x89PNG") && shot.len() > 20_000, "{r}");
 }
+
+#[test]
+fn the_same_page_drives_a_robot_through_navtwin_drive() {
+    let artefacts = target_dir().join("panel");
+    std::fs::create_dir_all(&artefacts).unwrap();
+    // The robot alone, served; the services and the panel in the drive.
+    let robot = artefacts.join("robot_alone.toml");
+    std::fs::write(
+        &robot,
+        format!(
+            "world = \"{}\"\nrobot = \"{}\"\nseed = 3\nduration = 900.0\n",
+            root().join("worlds/apartment.toml").display(),
+            root().join("robots/turtlebot3_waffle_pi.urdf").display()
+        ),
+    )
+    .unwrap();
+    let served = Served::start(&robot, &["--speed", "2"]);
+    let mut drive = std::process::Command::new(env!("CARGO_BIN_EXE_navtwin"))
+        .current_dir(root())
+        .args(["drive", "--robot", &served.url])
+        .arg(live())
+        .args(["--duration", "600", "--http", "0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the drive starts");
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stdout = drive.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let panel = loop {
+        let line = rx
+            .recv_timeout(MINUTE)
+            .expect("the drive says where its panel is");
+        if let Some(url) = line.trim().strip_prefix("control panel ") {
+            break url.to_string();
+        }
+    };
+    let r = python(
+        "panel_drive.py",
+        &[&panel, &served.url, artefacts.to_str().unwrap()],
+        3 * MINUTE,
+    );
+    // Ctrl-C: the drive stops the robot and ends as interrupted.
+    // SAFETY: kill(2) with the drive's own pid and SIGINT.
+    unsafe { libc::kill(drive.id() as i32, libc::SIGINT) };
+    let status = drive.wait().expect("the drive ends");
+    assert_eq!(status.code(), Some(130));
+    let (status, log) = served.stop();
+    assert!(status.success(), "{log}");
+    assert!(r["teleop_moved_m"].as_f64().unwrap() >= 0.1, "{r}");
+    assert!(r["table_off_m"].as_f64().unwrap() <= 0.15, "{r}");
+    let field = r["field_shown_ut"].as_f64().unwrap() - r["field_message_ut"].as_f64().unwrap();
+    assert!(field.abs() <= 0.2, "{r}");
+}

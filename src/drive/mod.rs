@@ -11,6 +11,7 @@ pub mod robot;
 
 use crate::error::{Error, Result};
 use crate::interrupt::{self, Signal};
+use crate::live::{Ready, ServeOptions};
 use crate::robot::RobotModel;
 use crate::scenario::observe::RunObserver;
 use crate::scenario::report::Report;
@@ -30,13 +31,18 @@ pub struct Driven {
 
 /// Drives `scenario` on the robot at `link.url` for `duration` seconds of
 /// its clock (the scenario's own by default), or until Ctrl-C; `observers`
-/// watch. The robot is sent zero velocity at the end, at an interrupt and
-/// before an error ends the drive.
+/// watch. With `serve`, the drive is itself a rosbridge server (and the
+/// control panel's, with `serve.panel`): clients see the robot's messages
+/// and the services' outputs, switch modes, send goals and teleop through
+/// it; `ready` hears where it listens. The robot is sent zero velocity at
+/// the end, at an interrupt and before an error ends the drive.
 pub fn drive(
     scenario: &Scenario,
     link: LinkOptions,
     duration: Option<f64>,
+    serve: Option<&ServeOptions>,
     observers: &mut [&mut dyn RunObserver],
+    ready: impl FnOnce(&Ready),
 ) -> Result<Driven> {
     for (i, e) in scenario.timeline.iter().enumerate() {
         if matches!(
@@ -59,6 +65,17 @@ pub fn drive(
     interrupt::install()?;
     let mut run = Run::with_robot(scenario, world, Box::new(robot), start)?;
     let limit = duration.unwrap_or(scenario.duration);
+    if let Some(options) = serve {
+        let options = ServeOptions {
+            duration: Some(limit),
+            ..options.clone()
+        };
+        let served = crate::live::serve_run(scenario, run, &options, None, observers, ready)?;
+        return Ok(Driven {
+            report: served.report,
+            signal: served.signal,
+        });
+    }
     let ended = (|| -> Result<Option<Signal>> {
         run.begin(observers)?;
         loop {

@@ -132,16 +132,38 @@ fn with_publisher<'o>(
     all
 }
 
-/// Serves `scenario` until `options.duration` or a signal; `others` watch
-/// the run too (logs, figures, Rerun); `ready` hears where it listens.
+/// Serves `scenario`'s twin until `options.duration` or a signal; `others`
+/// watch the run too (logs, figures, Rerun); `ready` hears where it listens.
+/// A client's reset starts the run again.
 pub fn serve(
     scenario: &Scenario,
     options: &ServeOptions,
     others: &mut [&mut dyn RunObserver],
     ready: impl FnOnce(&Ready),
 ) -> Result<Served> {
+    serve_run(
+        scenario,
+        Run::new(scenario)?,
+        options,
+        Some(&mut || Run::new(scenario)),
+        others,
+        ready,
+    )
+}
+
+/// Serves `run` of `scenario` — the twin, or the services driving a robot
+/// over a link — until `options.duration`, a signal or the run's own end;
+/// `restart` makes the run a client's reset asks for (without one, a reset
+/// is refused). The robot is sent zero velocity at the end.
+pub fn serve_run<'a>(
+    scenario: &'a Scenario,
+    mut run: Run<'a>,
+    options: &ServeOptions,
+    mut restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
+    others: &mut [&mut dyn RunObserver],
+    ready: impl FnOnce(&Ready),
+) -> Result<Served> {
     let names = Names::new(options.namespace.as_deref()).map_err(Error::Request)?;
-    let mut run = Run::new(scenario)?;
     let capabilities = Capabilities::of(scenario, options.stamped_cmd_vel);
     let hub = Hub::new(HubConfig {
         flavor: options.flavor,
@@ -157,7 +179,10 @@ pub fn serve(
             let config = PanelConfig {
                 rosbridge_port: server.local_addr().port(),
                 namespace: options.namespace.clone().unwrap_or_default(),
-                title: format!("twin: {}", scenario.name),
+                title: match run.sim() {
+                    Some(_) => format!("twin: {}", scenario.name),
+                    None => format!("robot: {}", scenario.name),
+                },
             };
             Panel::start(server.runtime(), addr, &config)
         })
@@ -196,20 +221,23 @@ pub fn serve(
         stamped: options.stamped_cmd_vel,
         log: log.as_mut(),
         last_field: None,
+        restartable: restart.is_some(),
     };
-    let outcome = (|| -> Result<(Report, Option<Signal>)> {
+    let outcome = (|| -> Result<Option<Signal>> {
         run.begin(&mut with_publisher(&mut publisher, others))?;
         let mut pacer = Pacer::new(options.speed, run.seconds());
         let signal = loop {
             if let Some(s) = interrupt::requested() {
                 break Some(s);
             }
-            if options.duration.is_some_and(|d| run.seconds() >= d - 1e-9) {
+            if options.duration.is_some_and(|d| run.seconds() >= d - 1e-9) || run.ended() {
                 break None;
             }
             let mut observers = with_publisher(&mut publisher, others);
-            if session.take_requests(&requests, &mut run, &mut observers)? {
-                run = Run::new(scenario)?;
+            if session.take_requests(&requests, &mut run, &mut observers)?
+                && let Some(new_run) = restart.as_mut()
+            {
+                run = new_run()?;
                 drop(observers);
                 publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
                 observers = with_publisher(&mut publisher, others);
@@ -224,9 +252,13 @@ pub fn serve(
             pacer.wait(run.seconds());
         };
         session.record(&run, Input::End)?;
+        Ok(signal)
+    })();
+    run.stop_robot();
+    let outcome = outcome.and_then(|signal| {
         let report = run.finish(&mut with_publisher(&mut publisher, others))?;
         Ok((report, signal))
-    })();
+    });
     drop(panel);
     server.stop();
     drop(publisher);
@@ -290,6 +322,8 @@ struct Session<'a> {
     stamped: bool,
     log: Option<&'a mut InputLog>,
     last_field: Option<MagneticField>,
+    /// Whether a reset may start the run again (not a robot's drive).
+    restartable: bool,
 }
 
 impl Session<'_> {
@@ -349,7 +383,12 @@ impl Session<'_> {
                     let answer = match kind.input(&request) {
                         Some(input) => {
                             let input = self.record(run, input)?;
-                            let applied = input::apply(run, &input, &mut observers[1..]);
+                            let applied = match input::apply(run, &input, &mut observers[1..]) {
+                                Ok(Applied::Restart) if !self.restartable => Err(Error::Request(
+                                    "a drive cannot reset a robot: restart navtwin drive".into(),
+                                )),
+                                applied => applied,
+                            };
                             restart |= matches!(applied, Ok(Applied::Restart));
                             kind.answer(&applied, self.last_field.as_ref())
                         }

@@ -13,33 +13,17 @@ import queue
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 
 import roslibpy
+from browser import check, launch, map_drawn, position, result, shown, until, watch_errors
 from latest import Latest
 from playwright.sync_api import sync_playwright
 
 NAVTWIN, SCENARIO, ARTEFACTS = sys.argv[1], sys.argv[2], sys.argv[3]
 SPEED = 5.0
 TABLE = (1.87, -1.82)
-# Cells of the apartment's /map: wall centres (the outer wall's bottom run,
-# the partition's middle run) and free floor away from labels and scans.
-WALLS = [(2.0, -3.45), (1.0, -0.6)]
-FLOOR = [(3.5, -0.2), (0.5, -1.5)]
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-]
-result = {}
-
-
-def check(ok, what):
-    if not ok:
-        print(json.dumps(result))
-        raise SystemExit(f"FAILED: {what}")
 
 
 def die_with_parent():
@@ -81,27 +65,6 @@ class Server:
         return self.proc.wait(timeout=20)
 
 
-def position(m):
-    p = m["pose"]["pose"]["position"]
-    return p["x"], p["y"]
-
-
-def until(page, expression, timeout=20.0):
-    """Waits for a JavaScript expression to hold in the page. (Polled from
-    here: Playwright's own wait_for_function evaluates strings, which the
-    panel's Content-Security-Policy rightly forbids.)"""
-    end = time.time() + timeout
-    while time.time() < end:
-        if page.evaluate(f"() => Boolean({expression})"):
-            return
-        time.sleep(0.05)
-    check(False, f"{expression} within {timeout} s")
-
-
-def shown(page, element, value, timeout=20.0):
-    until(page, f"document.getElementById('{element}').textContent === {json.dumps(value)}", timeout)
-
-
 server = Server()
 ros = roslibpy.Ros(host="127.0.0.1", port=server.ws_port, transport="asyncio")
 ros.run(timeout=20)
@@ -111,13 +74,9 @@ truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry", check, queue_leng
 magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField", check, queue_length=1)
 
 with sync_playwright() as pw:
-    context = pw.chromium.launch_persistent_context(
-        tempfile.mkdtemp(prefix="navtwin-chromium-"), executable_path=CHROMIUM,
-        headless=True, args=CHROMIUM_ARGS, viewport={"width": 1366, "height": 800})
+    context = launch(pw)
     page = context.new_page()
-    errors = []
-    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: errors.append(str(e)))
+    errors = watch_errors(page)
 
     # 1. The page loads, connects and draws the map, with no console error.
     page.goto(server.http)
@@ -128,18 +87,7 @@ with sync_playwright() as pw:
     page.wait_for_selector('button[data-destination="table"]', timeout=20000)
 
     # 2. Walls dark, floor light, where the map says they are.
-    pixels = page.evaluate("""(points) => {
-        const view = window.panel.view;
-        const ctx = view.canvas.getContext("2d");
-        return points.map(([x, y]) => {
-            const [u, v] = view.toPixel(x, y);
-            return Array.from(ctx.getImageData(u, v, 1, 1).data);
-        });
-    }""", WALLS + FLOOR)
-    luma = [0.299 * r + 0.587 * g + 0.114 * b for r, g, b, _ in pixels]
-    result["wall_luma"], result["floor_luma"] = luma[:2], luma[2:]
-    check(all(l < 80 for l in luma[:2]), f"walls drawn dark at {WALLS}: {pixels[:2]}")
-    check(all(l > 200 for l in luma[2:]), f"floor drawn light at {FLOOR}: {pixels[2:]}")
+    result["wall_luma"], result["floor_luma"] = map_drawn(page)
 
     # 3. Manual mode, the forward key ten times (0.10 m/s): /odom moves.
     page.click("#mode-manual")
