@@ -48,6 +48,7 @@ fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
         stamps: navtwin::live::Stamps::Sim,
         clock_offset: 0.0,
         panel: None,
+        mcap: None,
     }
 }
 

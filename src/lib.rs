@@ -3,6 +3,7 @@
 //!
 //! The crate map, one line a module:
 
+pub mod bag; // reading ROS 2 bags (MCAP, rosbag2 folders, SQLite) into Rust messages
 pub mod bounds; // every parameter's bounds in one registry, checked when a file is read
 pub mod bridge; // the rosbridge v2 server: protocol, hub, rosapi, WebSocket side
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop
@@ -20,7 +21,8 @@ pub mod noise; // seeded named random streams
 pub mod panel; // the control panel: a web page served over HTTP, a rosbridge client
 pub mod plan; // occupancy grid, BFS/Dijkstra/A*, path corners, planner metrics
 pub mod pose; // planar poses and angles (REP-103)
-pub mod replay; // navtwin localize: a readings file replayed through a localizer, scored
+pub mod record; // --mcap: runs written as ROS 2 bags (MCAP, CDR)
+pub mod replay; // navtwin replay: a bag fed through the services
 pub mod robot; // URDF -> RobotModel (wheels, footprint, mass, sensor mounts)
 pub mod rosmsg; // the one message layer: vendored definitions, JSON and CDR codecs
 pub mod scenario; // scenario files, the headless runner, reports and CSV logs

@@ -3,6 +3,7 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
+use cli::bag::BagArgs;
 use cli::viewer::ViewerArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -50,6 +51,8 @@ enum Command {
         png: Option<PathBuf>,
         #[command(flatten)]
         viewer: ViewerArgs,
+        #[command(flatten)]
+        bag: BagArgs,
         /// Apply the inputs a served run recorded (serve --record-inputs) at their times.
         #[arg(long)]
         inputs: Option<PathBuf>,
@@ -63,6 +66,9 @@ enum Command {
     /// Run a scenario's services (navigator, localizer, survey, online map)
     /// against a robot over a rosbridge link: a real TurtleBot3 or a served twin.
     Drive(DriveArgs),
+    /// Feed a recorded ROS 2 bag (MCAP or SQLite, a file or a rosbag2 folder)
+    /// through a scenario's services, as fast as the machine goes.
+    Replay(cli::replay::ReplayArgs),
     /// Plan between two places with one or all planners and compare them.
     Plan(PlanArgs),
     /// Export a world's planning grid as a ROS map_server map (.yaml + .pgm).
@@ -147,6 +153,8 @@ struct ServeArgs {
     png: Option<PathBuf>,
     #[command(flatten)]
     viewer: ViewerArgs,
+    #[command(flatten)]
+    bag: BagArgs,
 }
 
 impl ServeArgs {
@@ -199,6 +207,7 @@ impl ServeArgs {
             queue_capacity: self.queue,
             stamps,
             clock_offset: self.clock_offset,
+            mcap: self.bag.mcap.clone(),
             panel: self
                 .http
                 .map(|port| std::net::SocketAddr::new(self.bind, port)),
@@ -215,6 +224,7 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
     {
         navtwin::error::check_writable(path)?;
     }
+    args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
@@ -338,8 +348,45 @@ struct DriveArgs {
     /// Draw the run summary as PNG at the end.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// Serve the control panel on this HTTP port of 127.0.0.1 (8080 when none
+    /// is given; 0: any free port): the robot and the services in a browser.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
+    http: Option<u16>,
+    /// Be a rosbridge v2 server on this port of 127.0.0.1 too (the panel's;
+    /// any free port when --http is given without it): the robot's messages
+    /// and the services' outputs, goals, modes and teleop for any client.
+    #[arg(long)]
+    port: Option<u16>,
     #[command(flatten)]
     viewer: ViewerArgs,
+    #[command(flatten)]
+    bag: BagArgs,
+}
+
+impl DriveArgs {
+    /// The drive's own rosbridge server and panel, when asked for.
+    fn served(&self) -> Option<navtwin::live::ServeOptions> {
+        let loopback = std::net::IpAddr::from([127, 0, 0, 1]);
+        if self.http.is_none() && self.port.is_none() {
+            return None;
+        }
+        Some(navtwin::live::ServeOptions {
+            bind: std::net::SocketAddr::new(loopback, self.port.unwrap_or(0)),
+            speed: None,
+            duration: None,
+            flavor: navtwin::rosmsg::Flavor::Ros2,
+            namespace: None,
+            stamped_cmd_vel: false,
+            record_inputs: None,
+            queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
+            mcap: None,
+            stamps: navtwin::live::Stamps::Sim,
+            clock_offset: 0.0,
+            panel: self
+                .http
+                .map(|port| std::net::SocketAddr::new(loopback, port)),
+        })
+    }
 }
 
 fn drive(args: DriveArgs) -> Result<Outcome> {
@@ -372,6 +419,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         navtwin::error::check_writable(path)?;
         navtwin::error::check_not_input(path, &[args.scenario.as_path()])?;
     }
+    args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
@@ -386,6 +434,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         give_up: args.give_up,
         truth_topic: args.truth.clone(),
     };
+    let served = args.served();
     let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
     let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
         let mut all: Vec<&mut dyn navtwin::scenario::observe::RunObserver> = vec![&mut readings];
@@ -393,10 +442,22 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
             all.push(&mut **o);
         }
         runner::with_track(args.log.as_deref(), &mut all, |observers| {
-            navtwin::drive::drive(&scenario, link.clone(), args.duration, observers)
+            navtwin::drive::drive(
+                &scenario,
+                link.clone(),
+                args.duration,
+                served.as_ref(),
+                observers,
+                |r| {
+                    say(&format!("navtwin drive: the services on {} too", r.url));
+                    if let Some(panel) = &r.panel {
+                        say(&format!("  control panel {panel}"));
+                    }
+                },
+            )
         })
     };
-    let (driven, recording) = args.viewer.watch(&scenario.name, body)?;
+    let (driven, recording) = cli::bag::watch(&scenario, &args.bag, &args.viewer, body)?;
     if let Some(path) = &args.readings {
         navtwin::magmap::readings::write_readings(path, &readings.readings)?;
     }
@@ -724,7 +785,7 @@ struct LocalizeArgs {
     /// Where the dead reckoning is: estimate (x, y, heading are an estimate; odom_* the
     /// odometry) or odometry (x, y, heading are the odometry).
     #[arg(long, value_enum, default_value = "estimate")]
-    pose: navtwin::replay::PoseSource,
+    pose: navtwin::localize::replay::PoseSource,
     /// The start in the map, x,y,yaw (m, m, rad); default: the first row's x, y, heading.
     #[arg(long, allow_hyphen_values = true)]
     initial: Option<String>,
@@ -791,8 +852,8 @@ fn check_localize_flags(args: &LocalizeArgs) -> Result<()> {
 
 fn localize(args: LocalizeArgs) -> Result<()> {
     use navtwin::localize::magnetic::MagneticParams;
+    use navtwin::localize::replay::{self, ReplayRequest};
     use navtwin::localize::{LocalizationConfig, LocalizerKind};
-    use navtwin::replay::{self, ReplayRequest};
     check_localize_flags(&args)?;
     if args.study {
         let (Some(out), [tracking, kidnapped, fusion, slam]) = (&args.out, &args.study_seeds[..])
@@ -1021,6 +1082,8 @@ struct SurveyArgs {
     report: Option<PathBuf>,
     #[command(flatten)]
     viewer: ViewerArgs,
+    #[command(flatten)]
+    bag: BagArgs,
 }
 
 #[derive(Subcommand)]
@@ -1101,10 +1164,11 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
         spec.calibration = cal;
     }
     args.viewer.check()?;
+    args.bag.check(&[&path])?;
     navtwin::interrupt::install()?;
-    let done = args
-        .viewer
-        .watch(&scenario.name, |others| run::survey(&scenario, others))?;
+    let done = cli::bag::watch(&scenario, &args.bag, &args.viewer, |others| {
+        run::survey(&scenario, others)
+    })?;
     navtwin::magmap::readings::write_readings(&out, &done.readings)?;
     if let Some(report) = &args.report {
         done.report.write(report)?;
@@ -1194,6 +1258,7 @@ fn run(cli: Cli) -> Result<Outcome> {
             jobs,
             png,
             viewer,
+            bag,
             inputs,
             duration,
         } => {
@@ -1202,10 +1267,11 @@ fn run(cli: Cli) -> Result<Outcome> {
                     || log.is_some()
                     || png.is_some()
                     || viewer.any()
-                    || inputs.is_some())
+                    || inputs.is_some()
+                    || bag.mcap.is_some())
             {
                 return Err(Error::Request(
-                    "--report, --log, --png, --rrd, --spawn, --connect and --inputs take one scenario at a time"
+                    "--report, --log, --png, --rrd, --spawn, --connect, --inputs and --mcap take one scenario at a time"
                         .into(),
                 ));
             }
@@ -1227,6 +1293,7 @@ fn run(cli: Cli) -> Result<Outcome> {
             for path in [&png, &report].into_iter().flatten() {
                 navtwin::error::check_writable(path)?;
             }
+            bag.check(&sources)?;
             let mut loaded = scenarios
                 .iter()
                 .map(|p| Scenario::load(p))
@@ -1269,7 +1336,7 @@ fn run(cli: Cli) -> Result<Outcome> {
                                     }
                                 })
                             };
-                        viewer.watch(&s.name, body)
+                        cli::bag::watch(s, &bag, &viewer, body)
                     })
                     .collect()
             });
@@ -1298,6 +1365,7 @@ fn run(cli: Cli) -> Result<Outcome> {
         }
         Command::Serve(args) => serve(args),
         Command::Drive(args) => drive(args),
+        Command::Replay(args) => cli::replay::replay(args),
         Command::Plan(args) => plan(args).map(|()| Outcome::Passed),
         Command::Sweep(args) => sweep(args),
         Command::Survey(args) => survey(args),

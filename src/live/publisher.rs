@@ -35,6 +35,20 @@ pub trait TopicSink {
     fn set_time(&mut self, _now: Time) {}
 }
 
+impl<S: TopicSink + ?Sized> TopicSink for &mut S {
+    fn wants(&self, topic: &str) -> bool {
+        (**self).wants(topic)
+    }
+
+    fn publish<T: RosMessage + Send + Sync + 'static>(&mut self, topic: &str, msg: T) {
+        (**self).publish(topic, msg)
+    }
+
+    fn set_time(&mut self, now: Time) {
+        (**self).set_time(now)
+    }
+}
+
 impl TopicSink for Arc<Hub> {
     fn wants(&self, topic: &str) -> bool {
         Hub::wants(self, topic)
@@ -130,6 +144,11 @@ impl<S: TopicSink> TwinPublisher<S> {
             shift_ns: 0,
             field_map: None,
         }
+    }
+
+    /// Where the messages go.
+    pub fn sink(&self) -> &S {
+        &self.sink
     }
 
     /// Puts every stamp `seconds` later: a robot whose clock is off, or

@@ -29,6 +29,7 @@ pub mod magnetic;
 pub mod motion;
 pub mod odom;
 pub mod params;
+pub mod replay; // navtwin localize: a readings file replayed through a localizer, scored
 pub mod scan;
 pub mod slam;
 

@@ -9,7 +9,7 @@ use super::chart::palette;
 use super::field_figure::viridis;
 use super::figure::{draw_error, draw_legend, extent_chart, labelled_line, render_png};
 use crate::error::Result;
-use crate::replay::TrackRow;
+use crate::localize::replay::TrackRow;
 
 /// Picks one trajectory's point out of a track row.
 type Pick = fn(&TrackRow) -> Option<(f64, f64)>;
