@@ -433,7 +433,12 @@ fn a_survey_over_the_link_maps_as_well_as_the_in_process_survey() {
     let out = drive(
         &served.url,
         &survey,
-        &["--truth", "/navtwin/truth", "--readings", link.to_str().unwrap()],
+        &[
+            "--truth",
+            "/navtwin/truth",
+            "--readings",
+            link.to_str().unwrap(),
+        ],
     );
     let (status, log) = served.stop();
     assert!(status.success(), "{log}");
@@ -446,7 +451,12 @@ fn a_survey_over_the_link_maps_as_well_as_the_in_process_survey() {
     ]);
     assert!(out.status.success(), "{out:?}");
     let rows = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count() - 1;
-    assert!(rows(&link) >= 550 && rows(&local) >= 550, "{} {}", rows(&link), rows(&local));
+    assert!(
+        rows(&link) >= 550 && rows(&local) >= 550,
+        "{} {}",
+        rows(&link),
+        rows(&local)
+    );
     // Scored over the surveyed area, on a 0.1 m grid.
     let points = dir.join("area.csv");
     let mut text = String::from("x,y\n");

@@ -52,8 +52,26 @@ pub struct LinkReport {
     pub clock_offset_s: Option<f64>,
     /// Whether the mounts came from `/tf_static` (else from the URDF).
     pub mounts_from_tf_static: bool,
+    /// From a scan's stamp to the first command sent after it, on the
+    /// robot's clock as estimated (so less the link's least delay).
+    pub control_latency: Option<Latency>,
     #[serde(skip)]
     gaps: BTreeMap<String, Gaps>,
+    #[serde(skip)]
+    latencies: Vec<f64>,
+}
+
+/// Percentiles of a latency, ms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Latency {
+    /// How many were measured.
+    pub samples: usize,
+    /// The median.
+    pub p50_ms: f64,
+    /// The 99th percentile.
+    pub p99_ms: f64,
+    /// The largest.
+    pub max_ms: f64,
 }
 
 impl LinkReport {
@@ -70,8 +88,34 @@ impl LinkReport {
             commands: 0,
             clock_offset_s: None,
             mounts_from_tf_static: false,
+            control_latency: None,
             gaps: BTreeMap::new(),
+            latencies: Vec::new(),
         }
+    }
+
+    /// A command sent `seconds` after the stamp of the scan before it.
+    pub fn note_control(&mut self, seconds: f64) {
+        if seconds.is_finite() {
+            self.latencies.push(seconds * 1e3);
+        }
+    }
+
+    /// The account with the control latency's percentiles worked out.
+    pub fn summarized(&self) -> LinkReport {
+        let mut r = self.clone();
+        let mut sorted = std::mem::take(&mut r.latencies);
+        sorted.sort_by(f64::total_cmp);
+        r.control_latency = (!sorted.is_empty()).then(|| {
+            let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+            Latency {
+                samples: sorted.len(),
+                p50_ms: at(0.5),
+                p99_ms: at(0.99),
+                max_ms: at(1.0),
+            }
+        });
+        r
     }
 
     /// A message on `topic` stamped `ns`, after one stamped `last`.
@@ -117,5 +161,21 @@ mod tests {
             last = Some(k * period);
         }
         assert_eq!(r.missing_on("/odom"), 3);
+    }
+
+    #[test]
+    fn control_latency_percentiles_are_of_every_command_after_a_scan() {
+        let mut r = LinkReport::new("ws://x");
+        assert_eq!(r.summarized().control_latency, None);
+        // 1..=100 ms, shuffled; one NaN (a clock not yet estimated) left out.
+        for k in (1..=100).map(|k| (k * 37) % 100 + 1) {
+            r.note_control(k as f64 * 1e-3);
+        }
+        r.note_control(f64::NAN);
+        let l = r.summarized().control_latency.unwrap();
+        assert_eq!(l.samples, 100);
+        assert!((l.p50_ms - 51.0).abs() < 1e-9, "{l:?}");
+        assert!((l.p99_ms - 99.0).abs() < 1e-9, "{l:?}");
+        assert!((l.max_ms - 100.0).abs() < 1e-9, "{l:?}");
     }
 }

@@ -91,6 +91,8 @@ pub struct RemoteRobot {
     holding: Option<Instant>,
     last_zero: Option<Instant>,
     truth: Option<GroundTruth>,
+    /// The robot's stamp of the newest scan no command has followed yet, s.
+    pending_scan: Option<f64>,
     report: LinkReport,
 }
 
@@ -155,6 +157,7 @@ impl RemoteRobot {
             holding: None,
             last_zero: None,
             truth: None,
+            pending_scan: None,
             report: LinkReport::new(&options.url),
             options,
         };
@@ -183,7 +186,7 @@ impl RemoteRobot {
 
     /// What the link did, for the report.
     pub fn link_report(&self) -> LinkReport {
-        let mut r = self.report.clone();
+        let mut r = self.report.summarized();
         r.clock_offset_s = self.offset;
         r
     }
@@ -277,7 +280,10 @@ impl RemoteRobot {
         self.last_stamp.insert(kind, ns);
         match kind {
             "odom" => self.last_odom = Some(at),
-            "scan" => self.last_scan = Some(at),
+            "scan" => {
+                self.last_scan = Some(at);
+                self.pending_scan = Some(stamp);
+            }
             _ => {}
         }
         let mut message = message;
@@ -338,6 +344,12 @@ impl RemoteRobot {
             self.client.publish(&topic, &cmd);
         }
         self.report.commands += 1;
+        if let (Some(stamp), Some(offset)) = (self.pending_scan.take(), self.offset) {
+            // Our clock put on the robot's by the offset (not `/clock`,
+            // whose messages come at their own pace).
+            self.report
+                .note_control(self.local(Instant::now()) + offset - stamp);
+        }
     }
 
     /// The watchdog: hold on stale odometry or scans, let go when they are
