@@ -433,32 +433,27 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         truth_topic: args.truth.clone(),
     };
     let served = args.served();
-    let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
-    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
-        let mut all: Vec<&mut dyn navtwin::scenario::observe::RunObserver> = vec![&mut readings];
-        for o in others.iter_mut() {
-            all.push(&mut **o);
-        }
-        runner::with_track(args.log.as_deref(), &mut all, |observers| {
-            navtwin::drive::drive(
-                &scenario,
-                link.clone(),
-                args.duration,
-                served.as_ref(),
-                observers,
-                |r| {
-                    say(&format!("navtwin drive: the services on {} too", r.url));
-                    if let Some(panel) = &r.panel {
-                        say(&format!("  control panel {panel}"));
-                    }
-                },
-            )
-        })
+    let outputs = cli::bag::Outputs {
+        log: args.log.as_deref(),
+        readings: args.readings.as_deref(),
+        bag: &args.bag,
+        viewer: &args.viewer,
     };
-    let (driven, recording) = cli::bag::watch(&scenario, &args.bag, &args.viewer, body)?;
-    if let Some(path) = &args.readings {
-        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
-    }
+    let (driven, recording) = cli::bag::with_outputs(&scenario, &outputs, |observers| {
+        navtwin::drive::drive(
+            &scenario,
+            link.clone(),
+            args.duration,
+            served.as_ref(),
+            observers,
+            |r| {
+                say(&format!("navtwin drive: the services on {} too", r.url));
+                if let Some(panel) = &r.panel {
+                    say(&format!("  control panel {panel}"));
+                }
+            },
+        )
+    })?;
     let passed = present(
         &scenario,
         &driven.report,

@@ -17,64 +17,10 @@ use std::time::Duration;
 const MINUTE: Duration = Duration::from_secs(60);
 const SCENARIO: &str = "scenarios/station_to_table_amcl.toml";
 
-/// `navtwin run SCENARIO --duration 20 --mcap DIR/NAME.mcap --log DIR/log
-/// --report DIR/NAME.json ARGS`; returns the bag and the report.
-fn record(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, serde_json::Value) {
-    let bag = dir.join(format!("{name}.mcap"));
-    let report = dir.join(format!("{name}.json"));
-    let log = dir.join("log");
-    let out = navtwin(
-        &[
-            &[
-                "run",
-                SCENARIO,
-                "--duration",
-                "20",
-                "--mcap",
-                bag.to_str().unwrap(),
-                "--log",
-                log.to_str().unwrap(),
-                "--report",
-                report.to_str().unwrap(),
-            ][..],
-            args,
-        ]
-        .concat(),
-    );
-    // 20 s is too short to reach the table: the verdict fails (exit 1), the run does not.
-    assert_ne!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report = serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap();
-    (bag, report)
-}
-
-/// `navtwin replay BAG --scenario SCENARIO --report DIR/NAME.json
-/// --readings-out DIR/NAME.csv --log DIR/NAME_log ARGS`, which must not fail
-/// to run; returns the report.
-fn replay(bag: &Path, scenario: &str, dir: &Path, name: &str, args: &[&str]) -> serde_json::Value {
-    let report = dir.join(format!("{name}.json"));
-    let out = navtwin(
-        &[
-            &[
-                "replay",
-                bag.to_str().unwrap(),
-                "--scenario",
-                scenario,
-                "--report",
-                report.to_str().unwrap(),
-                "--readings-out",
-                dir.join(format!("{name}.csv")).to_str().unwrap(),
-                "--log",
-                dir.join(format!("{name}_log")).to_str().unwrap(),
-            ][..],
-            args,
-        ]
-        .concat(),
-    );
+/// `navtwin ARGS --report REPORT EXTRA`, which may fail its verdict (exit 1)
+/// but not its run; returns the report.
+fn reported(args: &[&str], report: &Path, extra: &[&str]) -> serde_json::Value {
+    let out = navtwin(&[args, &["--report", report.to_str().unwrap()], extra].concat());
     assert_ne!(
         out.status.code(),
         Some(2),
@@ -82,6 +28,47 @@ fn replay(bag: &Path, scenario: &str, dir: &Path, name: &str, args: &[&str]) -> 
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_str(&std::fs::read_to_string(report).unwrap()).unwrap()
+}
+
+/// `navtwin run SCENARIO --duration 20 --mcap DIR/NAME.mcap --log DIR/log
+/// --report DIR/NAME.json ARGS`; returns the bag and the report. (20 s is
+/// too short to reach the table: the verdict fails, the run does not.)
+fn record(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, serde_json::Value) {
+    let bag = dir.join(format!("{name}.mcap"));
+    let log = dir.join("log");
+    let run = [
+        "run",
+        SCENARIO,
+        "--duration",
+        "20",
+        "--mcap",
+        bag.to_str().unwrap(),
+        "--log",
+        log.to_str().unwrap(),
+    ];
+    let report = reported(&run, &dir.join(format!("{name}.json")), args);
+    (bag, report)
+}
+
+/// `navtwin replay BAG --scenario SCENARIO --report DIR/NAME.json
+/// --readings-out DIR/NAME.csv --log DIR/NAME_log ARGS`, which must not fail
+/// to run; returns the report.
+fn replay(bag: &Path, scenario: &str, dir: &Path, name: &str, args: &[&str]) -> serde_json::Value {
+    let (readings, log) = (
+        dir.join(format!("{name}.csv")),
+        dir.join(format!("{name}_log")),
+    );
+    let replay = [
+        "replay",
+        bag.to_str().unwrap(),
+        "--scenario",
+        scenario,
+        "--readings-out",
+        readings.to_str().unwrap(),
+        "--log",
+        log.to_str().unwrap(),
+    ];
+    reported(&replay, &dir.join(format!("{name}.json")), args)
 }
 
 /// Two survey readings files hold the same rows: every column but the true
@@ -814,6 +801,7 @@ fn unknown_types_other_definitions_and_missing_files_are_named() {
 }
 
 #[test]
+#[cfg(feature = "viewer")]
 fn rerun_imports_every_message_of_the_bag() {
     let dir = temp_dir("bag-rerun");
     let (bag, _) = record(&dir, "run", &[]);

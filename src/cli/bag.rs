@@ -59,3 +59,38 @@ pub fn watch<T>(
         })
     })
 }
+
+/// Where a run of the services writes besides its report: the CSV logs,
+/// the survey readings file, the bag and the Rerun recording.
+pub struct Outputs<'a> {
+    /// `--log DIR`.
+    pub log: Option<&'a Path>,
+    /// The readings file (`--readings`, `--readings-out`).
+    pub readings: Option<&'a Path>,
+    /// `--mcap`.
+    pub bag: &'a BagArgs,
+    /// `--rrd`, `--spawn`, `--connect`.
+    pub viewer: &'a ViewerArgs,
+}
+
+/// Runs `body` on `scenario` watched by the figure track and every output
+/// asked for; writes the readings file when the run succeeds. Returns what
+/// `body` gave and the track.
+pub fn with_outputs<T>(
+    scenario: &Scenario,
+    outputs: &Outputs,
+    body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
+) -> Result<(T, navtwin::scenario::track::Recording)> {
+    let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
+    let done = watch(scenario, outputs.bag, outputs.viewer, |others| {
+        let mut all: Vec<&mut dyn RunObserver> = vec![&mut readings];
+        for o in others.iter_mut() {
+            all.push(&mut **o);
+        }
+        navtwin::scenario::runner::with_track(outputs.log, &mut all, body)
+    })?;
+    if let Some(path) = outputs.readings {
+        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
+    }
+    Ok(done)
+}

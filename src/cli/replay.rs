@@ -7,11 +7,8 @@ use navtwin::error::{Error, Result, check_not_input, check_writable};
 use navtwin::live::names::Names;
 use navtwin::replay::ReplayOptions;
 use navtwin::scenario::Scenario;
-use navtwin::scenario::observe::RunObserver;
-use navtwin::scenario::runner;
-use navtwin::survey::recorder::SurveyRecorder;
 
-use super::bag::BagArgs;
+use super::bag::{BagArgs, Outputs, with_outputs};
 use super::viewer::ViewerArgs;
 use crate::{Outcome, present, say};
 
@@ -79,20 +76,15 @@ pub fn replay(args: ReplayArgs) -> Result<Outcome> {
         truth_topic: args.truth_topic.clone(),
         recover: args.recover,
     };
-    let mut readings = SurveyRecorder::default();
-    let body = |others: &mut [&mut dyn RunObserver]| {
-        let mut all: Vec<&mut dyn RunObserver> = vec![&mut readings];
-        for o in others.iter_mut() {
-            all.push(&mut **o);
-        }
-        runner::with_track(args.log.as_deref(), &mut all, |observers| {
-            navtwin::replay::replay(&scenario, &args.bag, &options, observers)
-        })
+    let outputs = Outputs {
+        log: args.log.as_deref(),
+        readings: args.readings_out.as_deref(),
+        bag: &args.bag_out,
+        viewer: &args.viewer,
     };
-    let (replayed, recording) = super::bag::watch(&scenario, &args.bag_out, &args.viewer, body)?;
-    if let Some(path) = &args.readings_out {
-        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
-    }
+    let (replayed, recording) = with_outputs(&scenario, &outputs, |observers| {
+        navtwin::replay::replay(&scenario, &args.bag, &options, observers)
+    })?;
     let passed = present(
         &scenario,
         &replayed.report,
