@@ -1,8 +1,8 @@
 //! The control panel (`navtwin serve --http`): its HTTP side, bad `--http`
-//! values, the online map's topic it draws, and the page itself in a real
-//! browser — Debian's Chromium driven by Playwright for Python, with a
-//! roslibpy client reading back what the robot did. Loopback only, each
-//! bounded in time.
+//! values, the online map's topic it draws, and the page itself in real
+//! browsers — Debian's Chromium driven by Playwright for Python, Debian's
+//! Firefox ESR over WebDriver BiDi — with a roslibpy client reading back what
+//! the robot did. Loopback only, each bounded in time.
 
 mod common;
 
@@ -187,6 +187,37 @@ fn the_panel_in_chromium_drives_refuses_reads_goes_to_the_table_and_reconnects()
     assert!(r["table_off_m"].as_f64().unwrap() <= 0.1, "{r}");
     assert_eq!(r["reconnected"], true, "{r}");
     let shot = std::fs::read(artefacts.join("panel.png")).expect("a screenshot mid-run");
+    assert!(shot.starts_with(b"\x89PNG") && shot.len() > 20_000, "{r}");
+}
+
+#[test]
+fn the_panel_in_firefox_loads_drives_reads_and_goes_to_the_table() {
+    let firefox = std::path::Path::new("/usr/bin/firefox-esr");
+    assert!(
+        firefox.exists(),
+        "{} is missing: .ci/run installs it (apt-get install firefox-esr)",
+        firefox.display()
+    );
+    let artefacts = target_dir().join("panel");
+    std::fs::create_dir_all(&artefacts).unwrap();
+    let r = python(
+        "panel_firefox.py",
+        &[
+            env!("CARGO_BIN_EXE_navtwin"),
+            live().to_str().unwrap(),
+            artefacts.to_str().unwrap(),
+        ],
+        3 * MINUTE,
+    );
+    assert!(r["first_map_ms"].as_f64().unwrap() < 20_000.0, "{r}");
+    assert!(r["teleop_moved_m"].as_f64().unwrap() >= 0.1, "{r}");
+    assert!(r["after_stop_m"].as_f64().unwrap() < 0.005, "{r}");
+    let field = r["field_shown_ut"].as_f64().unwrap() - r["field_message_ut"].as_f64().unwrap();
+    assert!(field.abs() <= 0.1, "{r}");
+    assert!(r["frames_per_s_driving"].as_f64().unwrap() >= 2.0, "{r}");
+    assert!(r["table_off_m"].as_f64().unwrap() <= 0.1, "{r}");
+    assert_eq!(r["server_exit"], 0, "{r}");
+    let shot = std::fs::read(artefacts.join("panel-firefox.png")).expect("a screenshot mid-run");
     assert!(shot.starts_with(b"\x89PNG") && shot.len() > 20_000, "{r}");
 }
 

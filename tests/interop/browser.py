@@ -1,9 +1,16 @@
-"""What the browser scripts here share: Debian's Chromium under Playwright,
-waiting on the page, the apartment map's check points, and failing with the
-figures measured so far."""
+"""What the browser scripts here share: `navtwin serve --http` run for them,
+Debian's Chromium under Playwright, waiting on the page, the apartment map's
+check points, and failing with the figures measured so far."""
 
+import ctypes
 import json
+import math
+import os
+import queue
+import signal
+import subprocess
 import tempfile
+import threading
 import time
 
 CHROMIUM = "/usr/bin/chromium"
@@ -23,6 +30,48 @@ def check(ok, what):
     if not ok:
         print(json.dumps(result))
         raise SystemExit(f"FAILED: {what}")
+
+
+def die_with_parent():
+    """PR_SET_PDEATHSIG, for a child process: it goes when the script does,
+    however the script ends."""
+    ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)
+
+
+class Server:
+    """`navtwin serve SCENARIO --http` at `speed`, once it listens (on the
+    ports given, or any free ones); its log appended to ARTEFACTS/serve.log."""
+
+    def __init__(self, navtwin, scenario, artefacts, speed, ws_port=0, http_port=0):
+        log = open(os.path.join(artefacts, "serve.log"), "a")
+        self.proc = subprocess.Popen(
+            [navtwin, "serve", scenario, "--speed", str(speed), "--duration", "1500",
+             "--bind", "127.0.0.1", "--port", str(ws_port), "--http", str(http_port)],
+            stdout=subprocess.PIPE, stderr=log, text=True, preexec_fn=die_with_parent)
+        lines = queue.Queue()
+        threading.Thread(target=lambda: [lines.put(l) for l in self.proc.stdout], daemon=True).start()
+        self.ws = self.http = None
+        while self.ws is None or self.http is None:
+            try:
+                line = lines.get(timeout=30)
+            except queue.Empty:
+                check(False, "navtwin serve said where it listens")
+            for word in line.split():
+                if word.startswith("ws://"):
+                    self.ws = word
+                elif word.startswith("http://"):
+                    self.http = word
+        self.ws_port = int(self.ws.rstrip("/").rsplit(":", 1)[1])
+        self.http_port = int(self.http.rstrip("/").rsplit(":", 1)[1])
+
+    def kill(self):
+        self.proc.kill()
+        self.proc.wait(timeout=20)
+
+    def stop(self):
+        """Ctrl-C; the exit status."""
+        self.proc.send_signal(signal.SIGINT)
+        return self.proc.wait(timeout=20)
 
 
 def launch(pw):
@@ -76,3 +125,17 @@ def map_drawn(page):
 def position(m):
     p = m["pose"]["pose"]["position"]
     return p["x"], p["y"]
+
+
+def field_read(page, magnetometer, limit_ut):
+    """Clicks "Read field" and checks the |B| the page shows against the
+    newest /magnetic_field (`magnetometer`, a Latest) within `limit_ut`;
+    records both in the result."""
+    page.click("#read-field")
+    until(page, "document.getElementById('read-magnitude').textContent !== '–'", 10)
+    b = magnetometer.wait()["magnetic_field"]
+    result["field_message_ut"] = math.sqrt(b["x"] ** 2 + b["y"] ** 2 + b["z"] ** 2) * 1e6
+    result["field_shown_ut"] = float(
+        page.evaluate("() => document.getElementById('read-magnitude').textContent"))
+    off = abs(result["field_shown_ut"] - result["field_message_ut"])
+    check(off <= limit_ut, f"read field within {limit_ut} µT of /magnetic_field, off by {off:.3f} µT")

@@ -5,19 +5,14 @@ Usage: panel_browser.py NAVTWIN SCENARIO ARTEFACTS_DIR. The script starts
 the server itself, since it kills it and starts it again on the same ports.
 Prints one JSON line of what it measured; exits non-zero when a check fails."""
 
-import ctypes
 import json
 import math
 import os
-import queue
-import signal
-import subprocess
 import sys
-import threading
 import time
 
 import roslibpy
-from browser import check, launch, map_drawn, position, result, shown, until, watch_errors
+from browser import Server, check, field_read, launch, map_drawn, position, result, shown, until, watch_errors
 from latest import Latest
 from playwright.sync_api import sync_playwright
 
@@ -26,46 +21,7 @@ SPEED = 5.0
 TABLE = (1.87, -1.82)
 
 
-def die_with_parent():
-    # PR_SET_PDEATHSIG: the server goes when this script does, however it ends.
-    ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)
-
-
-class Server:
-    """`navtwin serve SCENARIO --http`, once it listens."""
-
-    def __init__(self, ws_port=0, http_port=0):
-        log = open(os.path.join(ARTEFACTS, "serve.log"), "a")
-        self.proc = subprocess.Popen(
-            [NAVTWIN, "serve", SCENARIO, "--speed", str(SPEED), "--duration", "1500",
-             "--bind", "127.0.0.1", "--port", str(ws_port), "--http", str(http_port)],
-            stdout=subprocess.PIPE, stderr=log, text=True, preexec_fn=die_with_parent)
-        lines = queue.Queue()
-        threading.Thread(target=lambda: [lines.put(l) for l in self.proc.stdout], daemon=True).start()
-        self.ws = self.http = None
-        while self.ws is None or self.http is None:
-            try:
-                line = lines.get(timeout=30)
-            except queue.Empty:
-                check(False, "navtwin serve said where it listens")
-            for word in line.split():
-                if word.startswith("ws://"):
-                    self.ws = word
-                elif word.startswith("http://"):
-                    self.http = word
-        self.ws_port = int(self.ws.rstrip("/").rsplit(":", 1)[1])
-        self.http_port = int(self.http.rstrip("/").rsplit(":", 1)[1])
-
-    def kill(self):
-        self.proc.kill()
-        self.proc.wait(timeout=20)
-
-    def stop(self):
-        self.proc.send_signal(signal.SIGINT)
-        return self.proc.wait(timeout=20)
-
-
-server = Server()
+server = Server(NAVTWIN, SCENARIO, ARTEFACTS, SPEED)
 ros = roslibpy.Ros(host="127.0.0.1", port=server.ws_port, transport="asyncio")
 ros.run(timeout=20)
 check(ros.is_connected, "roslibpy connected")
@@ -111,13 +67,7 @@ with sync_playwright() as pw:
     result["refusal"] = page.inner_text("#alert-text")
 
     # 5. Read field: the page shows the magnetometer's |B| (µT).
-    page.click("#read-field")
-    until(page, "document.getElementById('read-magnitude').textContent !== '–'", 10)
-    b = magnetometer.wait()["magnetic_field"]
-    result["field_message_ut"] = math.sqrt(b["x"] ** 2 + b["y"] ** 2 + b["z"] ** 2) * 1e6
-    result["field_shown_ut"] = float(page.inner_text("#read-magnitude"))
-    off = abs(result["field_shown_ut"] - result["field_message_ut"])
-    check(off <= 0.1, f"read field within 0.1 µT of /magnetic_field, off by {off:.3f} µT")
+    field_read(page, magnetometer, 0.1)
 
     # 6. Auto mode, the table from the list: the robot drives there.
     page.click("#mode-auto")
@@ -153,7 +103,7 @@ with sync_playwright() as pw:
     server.kill()
     until(page, "document.getElementById('connection-text').textContent.includes('connection lost')", 10)
     page.screenshot(path=os.path.join(ARTEFACTS, "panel-lost.png"))
-    server = Server(*ports)
+    server = Server(NAVTWIN, SCENARIO, ARTEFACTS, SPEED, *ports)
     page.wait_for_selector('#connection[data-state="connected"]', timeout=20000)
     until(page, f"parseFloat(document.getElementById('st-time').textContent) < {before}")
     result["reconnected"] = True

@@ -12,7 +12,7 @@ import sys
 import time
 
 import roslibpy
-from browser import check, launch, map_drawn, position, result, shown, until, watch_errors
+from browser import check, field_read, launch, map_drawn, position, result, shown, until, watch_errors
 from latest import Latest
 from playwright.sync_api import sync_playwright
 
@@ -57,13 +57,7 @@ with sync_playwright() as pw:
     check(result["after_stop_m"] < 0.01, f"the stop key stopped it: {result['after_stop_m']:.3f} m on")
 
     # 3. Read field: the page shows the robot's own |B| (µT).
-    page.click("#read-field")
-    until(page, "document.getElementById('read-magnitude').textContent !== '–'", 10)
-    b = magnetometer.wait()["magnetic_field"]
-    result["field_message_ut"] = math.sqrt(b["x"] ** 2 + b["y"] ** 2 + b["z"] ** 2) * 1e6
-    result["field_shown_ut"] = float(page.inner_text("#read-magnitude"))
-    off = abs(result["field_shown_ut"] - result["field_message_ut"])
-    check(off <= 0.2, f"read field within 0.2 µT of the robot's /magnetic_field, off by {off:.3f} µT")
+    field_read(page, magnetometer, 0.2)
 
     # 4. Auto mode, the table from the list: the drive's navigator takes the robot there.
     page.click("#mode-auto")
