@@ -5,7 +5,11 @@
 //!   `--speed 1`: p50 and p99 over 60 s of scans.
 //! - `max`: `--speed max` with three clients subscribed to every topic:
 //!   the real-time factor while all three are connected, against the same
-//!   scenario headless, measured in the same process.
+//!   scenario headless, measured in the same process. The clients run at
+//!   nice 19 (on two shared cores, three Python clients reading everything
+//!   at full speed would otherwise take the run's CPU; a real client sits on
+//!   another machine); the simulation thread's CPU per simulated second is
+//!   printed too, which no client's CPU touches.
 //! - `fanout`: 20 clients on `/scan` + `/odom` at `--speed 10`: messages
 //!   each received, gaps in their stamps (a lost message), and the server's
 //!   CPU per client (this process's CPU time with 20 clients minus with none).
@@ -75,24 +79,36 @@ impl RunObserver for Clock {
     }
 }
 
-/// Serves `scenario` on a thread; returns its URL and the thread (which
-/// gives back the observer and the report).
+/// This thread's CPU seconds so far.
+fn thread_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// What a served run gave back: the observer, the report, and the CPU
+/// seconds of its simulation thread.
+type ServedRun = (Clock, navtwin::scenario::report::Report, f64);
+
+/// Serves `scenario` on a thread; returns its URL and the thread.
 fn serve(
     scenario: &'static str,
     options: ServeOptions,
-) -> (
-    String,
-    std::thread::JoinHandle<(Clock, navtwin::scenario::report::Report)>,
-) {
+) -> (String, std::thread::JoinHandle<ServedRun>) {
     let (tx, rx) = mpsc::channel();
     let handle = std::thread::spawn(move || {
         let scenario = Scenario::load(&root().join(scenario)).expect("scenario");
         let mut clock = Clock::default();
+        let cpu = thread_cpu();
         let served = live::serve(&scenario, &options, &mut [&mut clock], |r| {
             let _ = tx.send(r.url.clone());
         })
         .expect("served");
-        (clock, served.report)
+        (clock, served.report, thread_cpu() - cpu)
     });
     let url = rx.recv_timeout(Duration::from_secs(60)).expect("listening");
     (url, handle)
@@ -100,7 +116,16 @@ fn serve(
 
 /// Starts a bench client and waits until it has subscribed.
 fn client(args: &[&str]) -> Child {
-    let mut child = Command::new(interop::clients().join("venv/bin/python"))
+    client_niced(args, 0)
+}
+
+/// A bench client at `nice` (19: it takes only the CPU the run leaves, as
+/// a client on another machine would; on two shared cores three clients
+/// reading everything at full speed otherwise starve the run).
+fn client_niced(args: &[&str], nice: u8) -> Child {
+    let mut child = Command::new("nice")
+        .args(["-n", &nice.to_string()])
+        .arg(interop::clients().join("venv/bin/python"))
         .arg(root().join("benches/bridge_client.py"))
         .args(args)
         .stdout(Stdio::piped())
@@ -141,7 +166,7 @@ fn latency() {
         .to_string();
     let c = client(&["latency", "127.0.0.1", &port, &seconds.to_string()]);
     let arrivals = finish(c);
-    let (clock, _) = server.join().expect("server");
+    let (clock, _, _) = server.join().expect("server");
     let published: std::collections::HashMap<u64, u128> = clock.scans.into_iter().collect();
     let mut ms: Vec<f64> = arrivals["arrivals"]
         .as_array()
@@ -173,15 +198,19 @@ fn max_speed() {
     let duration = 3000.0;
     let mut headless = Scenario::load(&root().join(path)).expect("scenario");
     headless.duration = duration;
+    let cpu = thread_cpu();
     let alone = navtwin::scenario::runner::run(&headless, None).expect("runs");
+    let alone_cpu = thread_cpu() - cpu;
     let (url, server) = serve(path, options(None, duration));
-    let clients: Vec<Child> = (0..3).map(|_| client(&["everything", &url, "6"])).collect();
+    let clients: Vec<Child> = (0..3)
+        .map(|_| client_niced(&["everything", &url, "6"], 19))
+        .collect();
     let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
     let frames: Vec<u64> = clients
         .into_iter()
         .map(|c| finish(c)["frames"].as_u64().unwrap_or(0))
         .collect();
-    let (clock, report) = server.join().expect("server");
+    let (clock, report, served_cpu) = server.join().expect("server");
     let window: Vec<&(Instant, f64)> = clock
         .progress
         .iter()
@@ -190,12 +219,22 @@ fn max_speed() {
     let (first, last) = (window.first().unwrap(), window.last().unwrap());
     let rtf = (last.1 - first.1) / last.0.duration_since(first.0).as_secs_f64();
     println!(
-        "--speed max, 3 clients on every topic: real-time factor {:.0}× while they read ({:.0}× over the whole served run) vs {:.0}× headless: {:.2} of headless; frames read per client {:?}",
+        "--speed max, 3 clients (nice 19) on every topic: real-time factor {:.0}× while they read ({:.0}× over the whole served run) vs {:.0}× headless: {:.2} of headless; frames read per client {:?}",
         rtf,
         report.timing.real_time_factor,
         alone.timing.real_time_factor,
         rtf / alone.timing.real_time_factor,
         frames
+    );
+    // Apart from the clients' own CPU (on two cores they starve the run):
+    // simulated seconds per CPU second of the simulation thread.
+    let (served_rate, alone_rate) = (
+        report.simulated_s / served_cpu,
+        alone.simulated_s / alone_cpu,
+    );
+    println!(
+        "  simulation thread: {served_rate:.0} simulated s per CPU s served with 3 clients vs {alone_rate:.0} headless: {:.2} of headless",
+        served_rate / alone_rate
     );
 }
 
@@ -214,7 +253,7 @@ fn cpu_seconds() -> f64 {
 fn fanout() {
     let (url, server) = serve(
         "scenarios/station_to_table_amcl.toml",
-        options(Some(10.0), 300.0),
+        options(Some(10.0), 700.0),
     );
     let (c0, w0) = (cpu_seconds(), Instant::now());
     std::thread::sleep(Duration::from_secs(8));
@@ -224,7 +263,7 @@ fn fanout() {
     std::thread::sleep(Duration::from_secs(15));
     let busy = (cpu_seconds() - c1) / w1.elapsed().as_secs_f64();
     let results: Vec<serde_json::Value> = clients.into_iter().map(finish).collect();
-    server.join().expect("server");
+    let _ = server.join().expect("server");
     let gaps: u64 = results.iter().map(|r| r["gaps"].as_u64().unwrap()).sum();
     let odom: Vec<u64> = results
         .iter()
