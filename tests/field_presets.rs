@@ -1,5 +1,5 @@
 //! The generated floor fields against the figures they are meant to match
-//! (issue 16's anchors from the Aalto robot lab, turtlebot3-facts §8.2 and
+//! (the anchors from the Aalto robot lab, turtlebot3-facts §8.2 and
 //! gp-magnetic.md §4.3), measured on the worlds that use them.
 
 mod common;

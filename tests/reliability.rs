@@ -1,4 +1,4 @@
-//! One regression test per class of the reliability pass (issue 17): each
+//! One regression test per class of the reliability pass: each
 //! input that once panicked, aborted, hung, wrote NaN or was silently wrong
 //! now gets a named error and exit 2 (or the right result), leaves nothing
 //! half-written, and says which file and field.

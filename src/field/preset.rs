@@ -22,7 +22,7 @@
 //! | `weak_office` | 2.3 / 2.6 / 3.4 | 42–57 | 0.7 m | 7 |
 //! | anchor: office, handheld height | 2–4 | | length 1–2 m | |
 //!
-//! The anchors are issue 16's, from the Aalto robot lab data
+//! The anchors are from the Aalto robot lab data
 //! (turtlebot3-facts §8.2: vector change 3.9 µT per 0.1 m, correlation 0.5
 //! at 0.2–0.3 m) and gp-magnetic.md §4.3 (handheld height: σ 2.4–8.7 µT,
 //! correlation 1–3 m; UK homes σ 1.2–2.6 µT). `strong_floor`: dipoles

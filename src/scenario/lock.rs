@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-/// The lock radius of issue 16's kidnapped-robot study, m.
+/// The lock radius of the kidnapped-robot study, m.
 pub const LOCK_RADIUS: f64 = 0.3;
 
 /// The lock figures of a run.
