@@ -18,6 +18,9 @@
 //! run against external client processes. Run: `cargo bench --bench bridge`
 //! (all) or `BRIDGE_BENCH=latency cargo bench --bench bridge`.
 
+#[path = "common/cpu.rs"]
+#[allow(dead_code)]
+mod cpu;
 #[path = "../tests/common/interop.rs"]
 #[allow(dead_code)]
 mod interop;
@@ -79,17 +82,6 @@ impl RunObserver for Clock {
     }
 }
 
-/// This thread's CPU seconds so far.
-fn thread_cpu() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
-}
-
 /// What a served run gave back: the observer, the report, and the CPU
 /// seconds of its simulation thread.
 type ServedRun = (Clock, navtwin::scenario::report::Report, f64);
@@ -103,12 +95,12 @@ fn serve(
     let handle = std::thread::spawn(move || {
         let scenario = Scenario::load(&root().join(scenario)).expect("scenario");
         let mut clock = Clock::default();
-        let cpu = thread_cpu();
+        let cpu = cpu::thread();
         let served = live::serve(&scenario, &options, &mut [&mut clock], |r| {
             let _ = tx.send(r.url.clone());
         })
         .expect("served");
-        (clock, served.report, thread_cpu() - cpu)
+        (clock, served.report, cpu::thread() - cpu)
     });
     let url = rx.recv_timeout(Duration::from_secs(60)).expect("listening");
     (url, handle)
@@ -198,9 +190,9 @@ fn max_speed() {
     let duration = 3000.0;
     let mut headless = Scenario::load(&root().join(path)).expect("scenario");
     headless.duration = duration;
-    let cpu = thread_cpu();
+    let cpu = cpu::thread();
     let alone = navtwin::scenario::runner::run(&headless, None).expect("runs");
-    let alone_cpu = thread_cpu() - cpu;
+    let alone_cpu = cpu::thread() - cpu;
     let (url, server) = serve(path, options(None, duration));
     let clients: Vec<Child> = (0..3)
         .map(|_| client_niced(&["everything", &url, "6"], 19))
@@ -238,30 +230,18 @@ fn max_speed() {
     );
 }
 
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").expect("stat");
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap()
-        .split_whitespace()
-        .collect();
-    let ticks = |i: usize| fields[i].parse::<f64>().unwrap();
-    (ticks(11) + ticks(12)) / 100.0
-}
-
 fn fanout() {
     let (url, server) = serve(
         "scenarios/station_to_table_amcl.toml",
         options(Some(10.0), 700.0),
     );
-    let (c0, w0) = (cpu_seconds(), Instant::now());
+    let (c0, w0) = (cpu::process(), Instant::now());
     std::thread::sleep(Duration::from_secs(8));
-    let idle = (cpu_seconds() - c0) / w0.elapsed().as_secs_f64();
+    let idle = (cpu::process() - c0) / w0.elapsed().as_secs_f64();
     let clients: Vec<Child> = (0..20).map(|_| client(&["fanout", &url, "20"])).collect();
-    let (c1, w1) = (cpu_seconds(), Instant::now());
+    let (c1, w1) = (cpu::process(), Instant::now());
     std::thread::sleep(Duration::from_secs(15));
-    let busy = (cpu_seconds() - c1) / w1.elapsed().as_secs_f64();
+    let busy = (cpu::process() - c1) / w1.elapsed().as_secs_f64();
     let results: Vec<serde_json::Value> = clients.into_iter().map(finish).collect();
     let _ = server.join().expect("server");
     let gaps: u64 = results.iter().map(|r| r["gaps"].as_u64().unwrap()).sum();

@@ -12,6 +12,9 @@
 //! A timed harness rather than criterion: the figures come from one live
 //! drive. Run: `cargo bench --bench drive`.
 
+#[path = "common/cpu.rs"]
+#[allow(dead_code)]
+mod cpu;
 #[path = "../tests/common/interop.rs"]
 #[allow(dead_code)]
 mod interop;
@@ -26,17 +29,6 @@ use navtwin::scenario::Scenario;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// This process's CPU seconds so far.
-fn process_cpu() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
-    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 fn main() {
@@ -56,10 +48,10 @@ fn main() {
         give_up: 10.0,
         truth_topic: None,
     };
-    let (wall, cpu) = (Instant::now(), process_cpu());
+    let (wall, cpu) = (Instant::now(), cpu::process());
     let driven = navtwin::drive::drive(&scenario, link, Some(90.0), None, &mut [], |_| {})
         .expect("the drive runs");
-    let (wall, cpu) = (wall.elapsed().as_secs_f64(), process_cpu() - cpu);
+    let (wall, cpu) = (wall.elapsed().as_secs_f64(), cpu::process() - cpu);
     let _ = served.stop();
     let link = driven.report.link.expect("a link report");
     let l = link.control_latency.expect("commands after scans");

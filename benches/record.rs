@@ -18,6 +18,10 @@
 //! A timed harness rather than criterion: each figure is a whole run. Run:
 //! `cargo bench --bench record`.
 
+#[path = "common/cpu.rs"]
+#[allow(dead_code)]
+mod cpu;
+
 use std::path::Path;
 use std::time::Instant;
 
@@ -50,17 +54,6 @@ impl TopicSink for Discard {
     }
 }
 
-/// CPU seconds of `clock` (this thread's or the process's).
-fn cpu(clock: libc::clockid_t) -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes the timespec it is given and nothing else.
-    unsafe { libc::clock_gettime(clock, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
-}
-
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -77,14 +70,12 @@ struct Times {
 impl Times {
     fn time(&mut self, run: impl FnOnce() -> Result<()>) {
         let wall = Instant::now();
-        let thread = cpu(libc::CLOCK_THREAD_CPUTIME_ID);
-        let process = cpu(libc::CLOCK_PROCESS_CPUTIME_ID);
+        let thread = cpu::thread();
+        let process = cpu::process();
         run().expect("the run succeeds");
         self.wall.push(wall.elapsed().as_secs_f64());
-        self.thread
-            .push(cpu(libc::CLOCK_THREAD_CPUTIME_ID) - thread);
-        self.process
-            .push(cpu(libc::CLOCK_PROCESS_CPUTIME_ID) - process);
+        self.thread.push(cpu::thread() - thread);
+        self.process.push(cpu::process() - process);
     }
 
     /// Medians: wall, thread CPU, process CPU.

@@ -174,3 +174,38 @@ pub fn draw_legend<'a, 'b: 'a>(chart: &mut XyChart<'a, 'b>) -> Result<()> {
         .draw()
         .map_err(draw_error)
 }
+
+/// The panel of position errors against the truth over time, `t0..t1` s:
+/// each series `(name, [(t, error m)])` a line (colours 3, 4, … of the
+/// palette), an empty one left out.
+pub fn error_panel(
+    area: &Canvas,
+    (t0, t1): (f64, f64),
+    series: Vec<(&str, Vec<(f64, f64)>)>,
+) -> Result<()> {
+    let e_max = series
+        .iter()
+        .flat_map(|(_, points)| points.iter().map(|p| p.1))
+        .fold(0.01, f64::max)
+        * 1.1;
+    let mut chart = ChartBuilder::on(area)
+        .caption("position error against the truth", ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(32)
+        .y_label_area_size(56)
+        .build_cartesian_2d(t0..t1, 0.0..e_max)
+        .map_err(draw_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("error (m)")
+        .label_style(("sans-serif", 11))
+        .draw()
+        .map_err(draw_error)?;
+    for (i, (name, points)) in series.into_iter().enumerate() {
+        if !points.is_empty() {
+            labelled_line(&mut chart, points, super::chart::palette(i + 3), name)?;
+        }
+    }
+    draw_legend(&mut chart)
+}

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use super::chart::palette;
 use super::figure::{
-    draw_error, draw_grid, draw_legend, grid_extent, labelled_line, map_chart, render_png,
+    draw_error, draw_grid, draw_legend, error_panel, grid_extent, labelled_line, map_chart,
+    render_png,
 };
 use crate::error::Result;
 use crate::plan::grid::OccupancyGrid;
@@ -87,36 +88,10 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
         let odometry = error(&|s| s.truth.map(|t| s.odometry.distance(&t)));
         let estimate = error(&|s| s.estimate.zip(s.truth).map(|(e, t)| e.distance(&t)));
         let t_max = run.track.last().map_or(1.0, |s| s.time.max(1e-3));
-        let e_max = odometry
-            .iter()
-            .chain(&estimate)
-            .map(|p| p.1)
-            .fold(0.01, f64::max)
-            * 1.1;
-        let mut chart = ChartBuilder::on(&right)
-            .caption("position error against the truth", ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(32)
-            .y_label_area_size(56)
-            .build_cartesian_2d(0.0..t_max, 0.0..e_max)
-            .map_err(draw_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("error (m)")
-            .label_style(("sans-serif", 11))
-            .draw()
-            .map_err(draw_error)?;
-        for (i, (name, points)) in [("odometry", odometry), ("estimate", estimate)]
-            .into_iter()
-            .enumerate()
-        {
-            if points.is_empty() {
-                continue;
-            }
-            labelled_line(&mut chart, points, palette(i + 3), name)?;
-        }
-        draw_legend(&mut chart)?;
-        Ok(())
+        error_panel(
+            &right,
+            (0.0, t_max),
+            vec![("odometry", odometry), ("estimate", estimate)],
+        )
     })
 }

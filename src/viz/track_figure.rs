@@ -7,7 +7,9 @@ use std::path::Path;
 
 use super::chart::palette;
 use super::field_figure::viridis;
-use super::figure::{draw_error, draw_legend, extent_chart, labelled_line, render_png};
+use super::figure::{
+    draw_error, draw_legend, error_panel, extent_chart, labelled_line, render_png,
+};
 use crate::error::Result;
 use crate::localize::replay::TrackRow;
 
@@ -91,30 +93,10 @@ pub fn draw(
         let est = errors(|r| r.estimate);
         let t0 = rows.first().map_or(0.0, |r| r.time);
         let t1 = rows.last().map_or(1.0, |r| r.time).max(t0 + 1e-3);
-        let e_max = dead.iter().chain(&est).map(|p| p.1).fold(0.01, f64::max) * 1.1;
-        let mut chart = ChartBuilder::on(&right)
-            .caption("position error against the truth", ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(32)
-            .y_label_area_size(56)
-            .build_cartesian_2d(t0..t1, 0.0..e_max)
-            .map_err(draw_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("error (m)")
-            .label_style(("sans-serif", 11))
-            .draw()
-            .map_err(draw_error)?;
-        for (i, (name, pts)) in [("dead reckoning", dead), ("estimate", est)]
-            .into_iter()
-            .enumerate()
-        {
-            if !pts.is_empty() {
-                labelled_line(&mut chart, pts, palette(i + 3), name)?;
-            }
-        }
-        draw_legend(&mut chart)?;
-        Ok(())
+        error_panel(
+            &right,
+            (t0, t1),
+            vec![("dead reckoning", dead), ("estimate", est)],
+        )
     })
 }
