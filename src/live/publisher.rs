@@ -101,7 +101,8 @@ pub struct TwinPublisher<S: TopicSink> {
     events_seen: (usize, usize),
     plans_seen: u64,
     updates_seen: u64,
-    last_status: Option<Status>,
+    /// What the last status said: mode, state, destination, events so far.
+    last_status: Option<StatusKey>,
     last_cmd: Twist,
     shift_ns: i128,
     field_map: Option<field_map::FieldMapTopic>,
@@ -323,6 +324,24 @@ impl<S: TopicSink> TwinPublisher<S> {
     }
 
     fn status(&mut self, run: &RunView, now: Time) {
+        // Built only when it says something new, or at its period: the
+        // comparison is on what it is made of, not on its text.
+        let key = run.mission.map(|m| {
+            let nav = m.driving_navigator();
+            (nav.mode(), nav.state(), m.destination(), nav.events().len())
+        });
+        let same = self.last_status.as_ref().is_some_and(|last| match key {
+            Some((mode, state, destination, events)) => {
+                last.mode == Some(mode)
+                    && last.state == Some(state)
+                    && last.destination == destination.unwrap_or("")
+                    && last.events == events
+            }
+            None => last.mode.is_none(),
+        });
+        if same && now.nanos() < self.next_status_ns {
+            return;
+        }
         let (mode, state, destination, last_event) = match run.mission {
             Some(m) => {
                 let nav = m.driving_navigator();
@@ -351,21 +370,24 @@ impl<S: TopicSink> TwinPublisher<S> {
             angular: self.last_cmd.angular.z,
             last_event,
         };
-        let changed = self.last_status.as_ref().is_none_or(|s| {
-            (&s.mode, &s.state, &s.destination, &s.last_event)
-                != (
-                    &status.mode,
-                    &status.state,
-                    &status.destination,
-                    &status.last_event,
-                )
+        self.next_status_ns = now.nanos() + STATUS_PERIOD_NS;
+        self.last_status = Some(StatusKey {
+            mode: key.map(|k| k.0),
+            state: key.map(|k| k.1),
+            destination: status.destination.clone(),
+            events: key.map_or(0, |k| k.3),
         });
-        if changed || now.nanos() >= self.next_status_ns {
-            self.next_status_ns = now.nanos() + STATUS_PERIOD_NS;
-            self.last_status = Some(status.clone());
-            self.sink.publish(&self.topics.status, status);
-        }
+        self.sink.publish(&self.topics.status, status);
     }
+}
+
+/// What a published status was made of.
+#[derive(Debug, Clone, PartialEq)]
+struct StatusKey {
+    mode: Option<crate::control::navigator::Mode>,
+    state: Option<crate::control::navigator::NavState>,
+    destination: String,
+    events: usize,
 }
 
 impl<S: TopicSink> RunObserver for TwinPublisher<S> {
