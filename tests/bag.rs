@@ -514,6 +514,13 @@ fn replay_refuses_what_it_cannot_use_by_name() {
         &["run.mcap", "/tb3_9/odom", "Odometry"],
     );
     fail(&["nowhere.mcap", "--scenario", SCENARIO], &["nowhere.mcap"]);
+    // A ROS 1 bag is named as one, with the way to convert it.
+    let ros1 = dir.join("old.bag");
+    std::fs::write(&ros1, b"#ROSBAG V2.0\nE\0\0\0").unwrap();
+    fail(
+        &[ros1.to_str().unwrap(), "--scenario", SCENARIO],
+        &["old.bag", "ROS 1 bag", "rosbags-convert"],
+    );
     fail(
         &[b, "--scenario", SCENARIO, "--readings-out", b],
         &["run.mcap"],

@@ -27,6 +27,8 @@ pub struct StorageFile {
 
 const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";
+/// The first bytes of a ROS 1 bag (format 2.0).
+const ROS1_MAGIC: &[u8] = b"#ROSBAG V";
 
 #[derive(Deserialize)]
 struct MetadataFile {
@@ -67,6 +69,13 @@ fn sniff(path: &Path) -> Result<Storage> {
         Ok(Storage::Mcap)
     } else if head.starts_with(SQLITE_MAGIC) {
         Ok(Storage::Sqlite)
+    } else if head.starts_with(ROS1_MAGIC) {
+        Err(Error::invalid(
+            path,
+            "file",
+            "a ROS 1 bag: navtwin reads ROS 2 bags; convert it first, e.g. with \
+             rosbags-convert --src FILE.bag --dst FOLDER (pip install rosbags)",
+        ))
     } else {
         Err(Error::invalid(
             path,
