@@ -13,6 +13,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Vector2, Vector3};
 use navtwin::localize::AmclParams;
 use navtwin::localize::amcl::{Amcl, Step};
+use navtwin::localize::magnetic::MagneticParams;
 use navtwin::localize::magnetic::field_grid::{FieldAt, FieldGrid, FieldLookup, ModelLookup};
 use navtwin::localize::magnetic::likelihood::FieldLikelihood;
 use navtwin::localize::magnetic::sensor::FieldSensor;
@@ -171,7 +172,8 @@ fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
         };
         let sensor = FieldSensor::new(
             Some(field.clone()),
-            FieldLikelihood::new(MOUNT, 3.0, false),
+            FieldLikelihood::new(MOUNT, 3.0, false)
+                .with_error_length(MagneticParams::default().error_length),
             Calibration::default(),
         );
         let mut amcl = Amcl::magnetic(sensor, &free, &params, (0.05, 0.1), 7).expect("filter");

@@ -94,6 +94,7 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "localization.amcl.initial_cov_aa", "rad²", incl(0.0), incl(100.0), "a spread of headings"),
     b(Scenario, "localization.amcl.laser_pose[]", "m, rad", incl(-10.0), incl(10.0), "a mount on the robot"),
     b(Scenario, "localization.magnetic.sigma_ut", "µT", excl(0.0), incl(FIELD_UT), "a plausible field"),
+    b(Scenario, "localization.magnetic.error_length", "m", incl(0.0), incl(100.0), "a distance driven"),
     b(Scenario, "localization.magnetic.update_min_d", "m", incl(0.0), incl(100.0), "a distance driven"),
     b(Scenario, "localization.magnetic.update_min_a", "rad", incl(0.0), incl(10.0), "a turn"),
     b(Scenario, "localization.magnetic.surveyed_std_ut", "µT", excl(0.0), incl(FIELD_UT), "a plausible field"),

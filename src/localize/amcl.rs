@@ -72,6 +72,14 @@ pub struct Amcl {
     field_log_likelihood: Vec<f64>,
 }
 
+/// How far a sensor at `mount` (x, y in the robot frame) moved between the
+/// odometry poses `from` and `to`, m.
+fn sensor_travel(from: &Pose2, to: &Pose2, mount: (f64, f64)) -> f64 {
+    let a = from.transform_point(mount.0, mount.1);
+    let b = to.transform_point(mount.0, mount.1);
+    (b.0 - a.0).hypot(b.1 - a.1)
+}
+
 impl Amcl {
     /// AMCL on `map` with `params` (checked), its random stream from `seed`.
     /// The particles start around the initial pose of `params`, or over all
@@ -198,6 +206,9 @@ impl Amcl {
         };
         self.force_update = true;
         self.resample_count = 0;
+        if let Some(sensor) = self.magnetic.as_mut() {
+            sensor.reset();
+        }
         match self.history.latest() {
             Some((_, odom)) => {
                 self.filter_odom = Some(odom);
@@ -302,6 +313,9 @@ impl Amcl {
         let step = self.model.step(&last, &odom);
         self.filter.apply_motion(&step);
         self.filter_odom = Some(odom);
+        if let Some(sensor) = self.magnetic.as_mut() {
+            sensor.moved(sensor_travel(&last, &odom, sensor.mount()));
+        }
         let fielded = self.field_likelihood(stamp, &odom);
         let extra: &[f64] = if fielded {
             &self.field_log_likelihood
@@ -335,6 +349,9 @@ impl Amcl {
                 .is_multiple_of(self.params.resample_interval)
             {
                 self.filter.resample();
+                if let Some(sensor) = self.magnetic.as_mut() {
+                    sensor.follow(self.filter.parents());
+                }
             }
         }
         self.map_to_odom = Some(estimate.mean.compose(&odom.inverse()));

@@ -49,6 +49,7 @@ pub struct ParticleFilter {
     cell_x: Vec<f32>,
     cell_y: Vec<f32>,
     next: Vec<Pose2>,
+    parents: Vec<u32>,
     slots: Vec<u32>,
     cluster_weight: Vec<f64>,
     bins: BinTable,
@@ -90,6 +91,7 @@ impl ParticleFilter {
             cell_x: Vec::new(),
             cell_y: Vec::new(),
             next: Vec::with_capacity(n),
+            parents: Vec::with_capacity(n),
             slots: Vec::with_capacity(n),
             cluster_weight: Vec::with_capacity(n),
             bins: BinTable::new(n),
@@ -332,15 +334,18 @@ impl ParticleFilter {
             0.0
         };
         self.next.clear();
+        self.parents.clear();
         let offset = self.rng.uniform();
         self.systematic(n, offset, |f, i| {
             let p = f.poses[i];
             f.next.push(p);
+            f.parents.push(i as u32);
         });
         if p_random > 0.0 && !self.free.is_empty() {
             for k in 0..self.next.len() {
                 if self.rng.uniform() < p_random {
                     self.next[k] = self.random_free_pose();
+                    self.parents[k] = u32::MAX;
                 }
             }
             // As amcl: once particles are injected the averages restart.
@@ -351,6 +356,12 @@ impl ParticleFilter {
         let w = 1.0 / self.poses.len() as f64;
         self.weights.clear();
         self.weights.resize(self.poses.len(), w);
+    }
+
+    /// The particle each particle of the last resampling was drawn from
+    /// (`u32::MAX` for a random one).
+    pub fn parents(&self) -> &[u32] {
+        &self.parents
     }
 
     /// Calls `take` with the index of each of `n` systematic draws at comb

@@ -250,7 +250,8 @@ pub fn create_configured(
         Some(FieldGrid::load(&setup.base.join(&mp.map))?)
     };
     let likelihood =
-        magnetic::likelihood::FieldLikelihood::new(setup.mag_mount, mp.sigma_ut, mp.magnitude_only);
+        magnetic::likelihood::FieldLikelihood::new(setup.mag_mount, mp.sigma_ut, mp.magnitude_only)
+            .with_error_length(mp.error_length);
     let calibration = mp.calibration.unwrap_or(setup.calibration);
     let sensor = magnetic::sensor::FieldSensor::new(map.clone(), likelihood, calibration);
     let online = mp.online();

@@ -22,6 +22,13 @@ pub struct MagneticParams {
     /// held a wrong place in 2 of 5 seeds, at 3 µT in none of 10, while the
     /// tracking RMSE rose only from 0.026 to 0.031 m.
     pub sigma_ut: f64,
+    /// Length of the sensor's path over which the map's error stays
+    /// correlated, m: each particle then tracks the error under its sensor,
+    /// and a stretch the map knows poorly costs it once, not at every
+    /// reading (0: readings independent). Default 0.3, the shortest
+    /// correlation length of a floor-level field (0.3–0.4 m); a map's error
+    /// is no smoother than its field.
+    pub error_length: f64,
     /// Match only |B| (for an uncalibrated sensor, whose hard iron turns
     /// with the robot); the heading then comes from odometry alone.
     pub magnitude_only: bool,
@@ -44,6 +51,7 @@ impl Default for MagneticParams {
         MagneticParams {
             map: String::new(),
             sigma_ut: 3.0,
+            error_length: 0.3,
             magnitude_only: false,
             update_min_d: 0.05,
             update_min_a: 0.1,

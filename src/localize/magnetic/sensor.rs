@@ -79,6 +79,27 @@ impl FieldSensor {
         self.map.as_ref()
     }
 
+    /// Where the sensor sits on the robot: forward and left of its centre, m.
+    pub fn mount(&self) -> (f64, f64) {
+        self.likelihood.mount()
+    }
+
+    /// The sensor has moved `distance` m since the last reading weighed.
+    pub fn moved(&mut self, distance: f64) {
+        self.likelihood.moved(distance);
+    }
+
+    /// After a resampling: particle `k` copies particle `parents[k]`, with
+    /// its belief about the map's error (see [`FieldLikelihood::follow`]).
+    pub fn follow(&mut self, parents: &[u32]) {
+        self.likelihood.follow(parents);
+    }
+
+    /// Forgets the particles' map-error beliefs (a new particle set).
+    pub fn reset(&mut self) {
+        self.likelihood.reset();
+    }
+
     /// The latest reading's log-likelihood at each of `poses` into `out`,
     /// the robot having moved by `shift` from the poses' instant to the
     /// reading's; false (and `out` untouched) without a map or a reading.
