@@ -159,12 +159,12 @@ impl FieldLikelihood {
                 reading.z,
             ];
             let mut ll = 0.0;
-            for k in 0..3 {
+            for (k, &bk) in b.iter().enumerate() {
                 let sd = f.var[k].sqrt();
                 let mean = rho * r.mean[k];
                 let var = rho * rho * r.var[k] + 1.0 - rho * rho;
                 let innovation_var = f.var[k] * var + self.sigma2;
-                let d = b[k] - f.mean[k] - sd * mean;
+                let d = bk - f.mean[k] - sd * mean;
                 ll -= 0.5 * (d * d / innovation_var + innovation_var.ln());
                 let gain = sd * var / innovation_var;
                 r.mean[k] = mean + gain * d;
