@@ -34,21 +34,11 @@ enum Command {
         /// The scenario files (TOML), run one after another.
         #[arg(required = true)]
         scenarios: Vec<PathBuf>,
-        /// Write the JSON report here.
-        #[arg(long)]
-        report: Option<PathBuf>,
-        /// Write the message streams as CSV files into this directory.
-        #[arg(long)]
-        log: Option<PathBuf>,
-        /// Override the scenario's seed.
-        #[arg(long)]
-        seed: Option<u64>,
+        #[command(flatten)]
+        outputs: cli::outputs::RunOutputs,
         /// Run this many scenarios at once.
         #[arg(long, default_value_t = 1)]
         jobs: usize,
-        /// Draw the run summary (map, plan, trajectories, stops, error) as PNG.
-        #[arg(long)]
-        png: Option<PathBuf>,
         #[command(flatten)]
         viewer: ViewerArgs,
         #[command(flatten)]
@@ -62,6 +52,7 @@ enum Command {
     },
     /// Run a scenario live, paced to the wall clock, as a TurtleBot3 on a
     /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it).
+    /// Its report, logs and figure are of the run since its last reset.
     Serve(ServeArgs),
     /// Run a scenario's services (navigator, localizer, survey, online map)
     /// against a robot over a rosbridge link: a real TurtleBot3 or a served twin.
@@ -139,18 +130,8 @@ struct ServeArgs {
     /// Serve the control panel on this HTTP port (8080 when none is given; 0: any free port), on --bind.
     #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
     http: Option<u16>,
-    /// Override the scenario's seed.
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Write the JSON report (of the run since its last reset) here.
-    #[arg(long)]
-    report: Option<PathBuf>,
-    /// Write the message streams as CSV files into this directory.
-    #[arg(long)]
-    log: Option<PathBuf>,
-    /// Draw the run summary as PNG at the end.
-    #[arg(long)]
-    png: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: cli::outputs::RunOutputs,
     #[command(flatten)]
     viewer: ViewerArgs,
     #[command(flatten)]
@@ -218,7 +199,7 @@ impl ServeArgs {
 fn serve(args: ServeArgs) -> Result<Outcome> {
     let options = args.options()?;
     args.viewer.check()?;
-    for path in [&args.png, &args.report, &args.record_inputs]
+    for path in [&args.outputs.png, &args.outputs.report, &args.record_inputs]
         .into_iter()
         .flatten()
     {
@@ -226,9 +207,7 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
     }
     args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
+    args.outputs.seed_into(&mut scenario);
     let ready = |r: &navtwin::live::Ready| {
         let list = |items: &[(String, String)]| {
             items
@@ -250,7 +229,7 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
         say("  Ctrl-C to stop");
     };
     let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
-        runner::with_track(args.log.as_deref(), others, |observers| {
+        runner::with_track(args.outputs.log.as_deref(), others, |observers| {
             navtwin::live::serve(&scenario, &options, observers, ready)
         })
     };
@@ -259,9 +238,9 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
         &scenario,
         &served.report,
         &recording,
-        args.png.as_deref(),
+        args.outputs.png.as_deref(),
         &args.viewer,
-        args.report.as_deref(),
+        args.outputs.report.as_deref(),
     )?;
     Ok(if served.signal.is_some() || passed {
         Outcome::Passed
@@ -333,21 +312,11 @@ struct DriveArgs {
     /// Drive this many seconds (default: the scenario's duration).
     #[arg(long, allow_hyphen_values = true)]
     duration: Option<f64>,
-    /// Override the scenario's seed (the localizer's particles).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Write the JSON report here.
-    #[arg(long)]
-    report: Option<PathBuf>,
-    /// Write the message streams as CSV files into this directory.
-    #[arg(long)]
-    log: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: cli::outputs::RunOutputs,
     /// Write every magnetometer reading (the survey readings CSV) here.
     #[arg(long)]
     readings: Option<PathBuf>,
-    /// Draw the run summary as PNG at the end.
-    #[arg(long)]
-    png: Option<PathBuf>,
     /// Serve the control panel on this HTTP port of 127.0.0.1 (8080 when none
     /// is given; 0: any free port): the robot and the services in a browser.
     #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8080")]
@@ -412,7 +381,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
     let names =
         navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
     args.viewer.check()?;
-    for path in [&args.png, &args.report, &args.readings]
+    for path in [&args.outputs.png, &args.outputs.report, &args.readings]
         .into_iter()
         .flatten()
     {
@@ -421,9 +390,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
     }
     args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
+    args.outputs.seed_into(&mut scenario);
     let link = LinkOptions {
         url: args.robot.clone(),
         flavor,
@@ -436,7 +403,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
     };
     let served = args.served();
     let outputs = cli::bag::Outputs {
-        log: args.log.as_deref(),
+        log: args.outputs.log.as_deref(),
         readings: args.readings.as_deref(),
         bag: &args.bag,
         viewer: &args.viewer,
@@ -460,9 +427,9 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         &scenario,
         &driven.report,
         &recording,
-        args.png.as_deref(),
+        args.outputs.png.as_deref(),
         &args.viewer,
-        args.report.as_deref(),
+        args.outputs.report.as_deref(),
     )?;
     if let Some(l) = &driven.report.link {
         say(&format!(
@@ -1247,16 +1214,19 @@ fn run(cli: Cli) -> Result<Outcome> {
     match cli.command {
         Command::Run {
             scenarios,
-            report,
-            log,
-            seed,
+            outputs,
             jobs,
-            png,
             viewer,
             bag,
             inputs,
             duration,
         } => {
+            let cli::outputs::RunOutputs {
+                seed,
+                report,
+                log,
+                png,
+            } = outputs;
             if scenarios.len() > 1
                 && (report.is_some()
                     || log.is_some()

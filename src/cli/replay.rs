@@ -32,21 +32,11 @@ pub struct ReplayArgs {
     /// Read an MCAP cut short (a killed recording) up to its last whole chunk.
     #[arg(long)]
     recover: bool,
-    /// Override the scenario's seed (the localizer's particles).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Write the JSON report here.
-    #[arg(long)]
-    report: Option<PathBuf>,
-    /// Write the message streams as CSV files into this directory.
-    #[arg(long)]
-    log: Option<PathBuf>,
+    #[command(flatten)]
+    outputs: super::outputs::RunOutputs,
     /// Write every magnetometer reading (the survey readings CSV) here.
     #[arg(long)]
     readings_out: Option<PathBuf>,
-    /// Draw the run summary as PNG at the end.
-    #[arg(long)]
-    png: Option<PathBuf>,
     #[command(flatten)]
     viewer: ViewerArgs,
     #[command(flatten)]
@@ -59,25 +49,28 @@ pub fn replay(args: ReplayArgs) -> Result<Outcome> {
     args.viewer.check()?;
     let inputs = [args.scenario.as_path(), args.bag.as_path()];
     let rrd = args.viewer.rrd().map(std::path::Path::to_path_buf);
-    for path in [&args.png, &args.report, &args.readings_out, &rrd]
-        .into_iter()
-        .flatten()
+    for path in [
+        &args.outputs.png,
+        &args.outputs.report,
+        &args.readings_out,
+        &rrd,
+    ]
+    .into_iter()
+    .flatten()
     {
         check_writable(path)?;
         check_not_input(path, &inputs)?;
     }
     args.bag_out.check(&inputs)?;
     let mut scenario = Scenario::load(&args.scenario)?;
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
+    args.outputs.seed_into(&mut scenario);
     let options = ReplayOptions {
         names,
         truth_topic: args.truth_topic.clone(),
         recover: args.recover,
     };
     let outputs = Outputs {
-        log: args.log.as_deref(),
+        log: args.outputs.log.as_deref(),
         readings: args.readings_out.as_deref(),
         bag: &args.bag_out,
         viewer: &args.viewer,
@@ -89,9 +82,9 @@ pub fn replay(args: ReplayArgs) -> Result<Outcome> {
         &scenario,
         &replayed.report,
         &recording,
-        args.png.as_deref(),
+        args.outputs.png.as_deref(),
         &args.viewer,
-        args.report.as_deref(),
+        args.outputs.report.as_deref(),
     )?;
     say(&format!(
         "  bag {}: {} topics, {} messages{}; mounts from {}",
