@@ -440,8 +440,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
             l.missing.values().sum::<u64>(),
             l.outages.len(),
             l.reconnects,
-            l.clock_offset_s
-                .map_or("unknown".into(), |o| format!("{o:+.3} s from ours"))
+            l.clock_summary()
         ));
     }
     if let Some(signal) = driven.signal {

@@ -74,7 +74,24 @@ pub struct Latency {
     pub max_ms: f64,
 }
 
+/// An offset this large (a year, s) is not a clock set wrong but another
+/// time base: a served twin stamps simulated time from 0.
+const OTHER_TIME_BASE_S: f64 = 3.15e7;
+
 impl LinkReport {
+    /// The robot's clock as the drive's summary says it.
+    pub fn clock_summary(&self) -> String {
+        match self.clock_offset_s {
+            None => "unknown".into(),
+            Some(o) if o.abs() >= OTHER_TIME_BASE_S => {
+                format!(
+                    "{o:+.0} s from ours: its own time base (simulated time?), not the wall clock"
+                )
+            }
+            Some(o) => format!("{o:+.3} s from ours"),
+        }
+    }
+
     /// An empty account of the link to `url`.
     pub fn new(url: &str) -> LinkReport {
         LinkReport {
@@ -150,6 +167,19 @@ impl LinkReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_clock_years_off_is_named_another_time_base() {
+        let mut r = LinkReport::new("ws://x");
+        assert_eq!(r.clock_summary(), "unknown");
+        r.clock_offset_s = Some(3.7004);
+        assert_eq!(r.clock_summary(), "+3.700 s from ours");
+        r.clock_offset_s = Some(-1.8e9);
+        assert!(
+            r.clock_summary()
+                .starts_with("-1800000000 s from ours: its own time base")
+        );
+    }
 
     #[test]
     fn missing_messages_are_counted_from_the_stamps() {
