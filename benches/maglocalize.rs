@@ -21,10 +21,7 @@ use navtwin::localize::slam::ekf::FieldSlam;
 use navtwin::magmap::Sample;
 use navtwin::magmap::basis::LaplaceBasis;
 use navtwin::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
-use navtwin::msg::{
-    Header, MagneticField, Message, Odometry, Pose, PoseWithCovariance, Time, Twist,
-    TwistWithCovariance, Vector3 as MsgVector3,
-};
+use navtwin::msg::{Header, MagneticField, Message, Odometry, Time, Vector3 as MsgVector3};
 use navtwin::noise::NoiseStream;
 use navtwin::plan::world_grid::world_grid;
 use navtwin::pose::Pose2;
@@ -127,18 +124,7 @@ fn queries(c: &mut Criterion, world: &World, model: &CurlFreeGp, field: &FieldGr
 }
 
 fn odometry(t: Time, pose: &Pose2) -> Message {
-    Message::Odom(Box::new(Odometry {
-        header: Header::new(t, "odom"),
-        child_frame_id: "base_footprint".into(),
-        pose: PoseWithCovariance {
-            pose: Pose::planar(pose),
-            covariance: [0.0; 36],
-        },
-        twist: TwistWithCovariance {
-            twist: Twist::default(),
-            covariance: [0.0; 36],
-        },
-    }))
+    Message::Odom(Box::new(Odometry::planar(t, pose, 0.0, 0.0)))
 }
 
 fn reading(world: &World, t: Time, pose: &Pose2) -> Message {

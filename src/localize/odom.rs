@@ -79,21 +79,15 @@ impl Localizer for OdomLocalizer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::msg::{Header, Odometry, Pose, PoseWithCovariance, Twist, TwistWithCovariance};
+    use crate::msg::Odometry;
 
     fn odom(t: u64, p: Pose2) -> Message {
-        Message::Odom(Box::new(Odometry {
-            header: Header::new(Time::from_nanos(t), "odom"),
-            child_frame_id: "base_footprint".into(),
-            pose: PoseWithCovariance {
-                pose: Pose::planar(&p),
-                covariance: [0.0; 36],
-            },
-            twist: TwistWithCovariance {
-                twist: Twist::default(),
-                covariance: [0.0; 36],
-            },
-        }))
+        Message::Odom(Box::new(Odometry::planar(
+            Time::from_nanos(t),
+            &p,
+            0.0,
+            0.0,
+        )))
     }
 
     #[test]

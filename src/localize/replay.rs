@@ -21,10 +21,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::localize::{AmclParams, LocalizationConfig, Localizer, Setup};
 use crate::magmap::readings::SurveyReading;
-use crate::msg::{
-    Header, MagneticField, Message, Odometry, Pose, PoseWithCovariance, Time, Twist,
-    TwistWithCovariance, Vector3 as MsgVector3,
-};
+use crate::msg::{Header, MagneticField, Message, Odometry, Time, Vector3 as MsgVector3};
 use crate::plan::grid::{FREE, OccupancyGrid};
 use crate::pose::Pose2;
 use crate::robot::Mount;
@@ -136,18 +133,12 @@ pub fn grid_points(domain: &Bounds, step: f64) -> Vec<nalgebra::Vector2<f64>> {
 
 /// The odometry message of `pose` at `t` ns.
 fn odometry(t: u64, pose: &Pose2) -> Message {
-    Message::Odom(Box::new(Odometry {
-        header: Header::new(Time::from_nanos(t), "odom"),
-        child_frame_id: "base_footprint".into(),
-        pose: PoseWithCovariance {
-            pose: Pose::planar(pose),
-            covariance: [0.0; 36],
-        },
-        twist: TwistWithCovariance {
-            twist: Twist::default(),
-            covariance: [0.0; 36],
-        },
-    }))
+    Message::Odom(Box::new(Odometry::planar(
+        Time::from_nanos(t),
+        pose,
+        0.0,
+        0.0,
+    )))
 }
 
 /// The magnetometer message of a sensor-frame field `b` (µT) at `t` ns.

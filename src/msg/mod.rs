@@ -233,6 +233,31 @@ pub struct Odometry {
     pub twist: TwistWithCovariance,
 }
 
+impl Odometry {
+    /// Planar odometry at `stamp`: `pose` in `odom`, forward speed `linear_x`
+    /// (m/s) and turn rate `angular_z` (rad/s) in `base_footprint`, no
+    /// covariance (the firmware publishes none).
+    pub fn planar(
+        stamp: Time,
+        pose: &crate::pose::Pose2,
+        linear_x: f64,
+        angular_z: f64,
+    ) -> Odometry {
+        Odometry {
+            header: Header::new(stamp, "odom"),
+            child_frame_id: "base_footprint".into(),
+            pose: PoseWithCovariance {
+                pose: Pose::planar(pose),
+                covariance: [0.0; 36],
+            },
+            twist: TwistWithCovariance {
+                twist: Twist::planar(linear_x, angular_z),
+                covariance: [0.0; 36],
+            },
+        }
+    }
+}
+
 /// `sensor_msgs/Imu`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Imu {

@@ -7,9 +7,7 @@
 //! instead of the IMU.
 
 use super::config::{HeadingSource, OdometryErrors};
-use crate::msg::{
-    Header, JointState, Odometry, Pose, PoseWithCovariance, Time, Twist, TwistWithCovariance,
-};
+use crate::msg::{Header, JointState, Odometry, Time};
 use crate::pose::{Pose2, angle_diff};
 
 /// Integer encoder ticks of one wheel from its turned angle.
@@ -83,18 +81,7 @@ impl FirmwareOdometry {
         }
         self.last = Some((now_ns, ticks, imu_yaw));
         let stamp = Time::from_nanos(now_ns);
-        let odom = Odometry {
-            header: Header::new(stamp, "odom"),
-            child_frame_id: "base_footprint".to_string(),
-            pose: PoseWithCovariance {
-                pose: Pose::planar(&self.pose),
-                covariance: [0.0; 36],
-            },
-            twist: TwistWithCovariance {
-                twist: Twist::planar(v, w),
-                covariance: [0.0; 36],
-            },
-        };
+        let odom = Odometry::planar(stamp, &self.pose, v, w);
         let joints = JointState {
             header: Header::new(stamp, "base_link"),
             name: vec![

@@ -28,3 +28,22 @@ class Latest:
                     return self.msg
             time.sleep(0.01)
         self.check(False, f"no suitable message on {self.topic.name} within {timeout} s")
+
+
+def connect(host, port, check):
+    """roslibpy on ws://host:port (the run fails by `check` if it cannot
+    connect), with the newest /odom, /navtwin/truth and /magnetic_field:
+    (ros, odom, truth, magnetometer)."""
+    ros = roslibpy.Ros(host=host, port=port, transport="asyncio")
+    ros.run(timeout=20)
+    check(ros.is_connected, f"roslibpy connected to {host}:{port}")
+
+    def newest(topic, kind):
+        return Latest(ros, topic, kind, check, queue_length=1)
+
+    return (
+        ros,
+        newest("/odom", "nav_msgs/msg/Odometry"),
+        newest("/navtwin/truth", "nav_msgs/msg/Odometry"),
+        newest("/magnetic_field", "sensor_msgs/msg/MagneticField"),
+    )

@@ -11,9 +11,8 @@ import os
 import sys
 import time
 
-import roslibpy
 from browser import Server, check, field_read, launch, map_drawn, position, result, shown, until, watch_errors
-from latest import Latest
+from latest import connect
 from playwright.sync_api import sync_playwright
 
 NAVTWIN, SCENARIO, ARTEFACTS = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -22,12 +21,7 @@ TABLE = (1.87, -1.82)
 
 
 server = Server(NAVTWIN, SCENARIO, ARTEFACTS, SPEED)
-ros = roslibpy.Ros(host="127.0.0.1", port=server.ws_port, transport="asyncio")
-ros.run(timeout=20)
-check(ros.is_connected, "roslibpy connected")
-odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry", check, queue_length=1)
-truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry", check, queue_length=1)
-magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField", check, queue_length=1)
+ros, odom, truth, magnetometer = connect("127.0.0.1", server.ws_port, check)
 
 with sync_playwright() as pw:
     context = launch(pw)

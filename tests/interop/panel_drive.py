@@ -11,20 +11,15 @@ import os
 import sys
 import time
 
-import roslibpy
 from browser import check, field_read, launch, map_drawn, position, result, shown, until, watch_errors
-from latest import Latest
+from latest import connect
 from playwright.sync_api import sync_playwright
 
 PANEL, ROBOT, ARTEFACTS = sys.argv[1], sys.argv[2], sys.argv[3]
 TABLE = (1.87, -1.82)
 
 host, port = ROBOT.removeprefix("ws://").rstrip("/").rsplit(":", 1)
-ros = roslibpy.Ros(host=host, port=int(port), transport="asyncio")
-ros.run(timeout=20)
-check(ros.is_connected, "roslibpy connected to the robot")
-truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry", check, queue_length=1)
-magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField", check, queue_length=1)
+ros, _, truth, magnetometer = connect(host, int(port), check)
 
 with sync_playwright() as pw:
     context = launch(pw)

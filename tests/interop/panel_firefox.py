@@ -11,22 +11,16 @@ import os
 import sys
 import time
 
-import roslibpy
 from browser import Server, check, field_read, map_drawn, position, result, shown, until
 from firefox import Firefox
-from latest import Latest
+from latest import connect
 
 NAVTWIN, SCENARIO, ARTEFACTS = sys.argv[1], sys.argv[2], sys.argv[3]
 SPEED = 5.0
 TABLE = (1.87, -1.82)
 
 server = Server(NAVTWIN, SCENARIO, ARTEFACTS, SPEED)
-ros = roslibpy.Ros(host="127.0.0.1", port=server.ws_port, transport="asyncio")
-ros.run(timeout=20)
-check(ros.is_connected, "roslibpy connected")
-odom = Latest(ros, "/odom", "nav_msgs/msg/Odometry", check, queue_length=1)
-truth = Latest(ros, "/navtwin/truth", "nav_msgs/msg/Odometry", check, queue_length=1)
-magnetometer = Latest(ros, "/magnetic_field", "sensor_msgs/msg/MagneticField", check, queue_length=1)
+ros, odom, truth, magnetometer = connect("127.0.0.1", server.ws_port, check)
 
 with Firefox(ARTEFACTS) as tab:
     result["firefox"] = tab.version
