@@ -93,7 +93,11 @@ impl Destinations {
     /// Flushes the stream and gives the `.rrd` its final name.
     pub fn finish(&self, stream: RecordingStream) -> Result<()> {
         if let Err(e) = stream.flush_with_timeout(FLUSH_TIMEOUT) {
-            drop(stream);
+            // Not dropped: Rerun's drop flushes its sinks again, without a
+            // timeout, and a file sink whose writer died (a full disk) never
+            // answers, so the drop would wait forever. The run ends with this
+            // error; its threads end with the process.
+            std::mem::forget(stream);
             // The file sink says only that its thread stopped; a write of our
             // own to the same file finds what the operating system said.
             let failed_file = self.rrd.as_ref().and_then(|path| {
