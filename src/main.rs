@@ -725,6 +725,10 @@ struct LocalizeArgs {
     /// magnetic-slam, the box its map covers and the points it is written at.
     #[arg(long)]
     map: Option<PathBuf>,
+    /// magnetic: the floor plan (a world file), as a run has it: particles inside its
+    /// walls and furniture are all but ruled out.
+    #[arg(long)]
+    world: Option<PathBuf>,
     /// magnetic (the particle filter on the map) or magnetic-slam (EKF SLAM, no prior map).
     #[arg(long, default_value = "magnetic")]
     method: String,
@@ -931,8 +935,20 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         &readings_path,
         nalgebra::Vector2::new(mount.x, 0.0),
     )?;
+    let floor_plan = match &args.world {
+        Some(path) => {
+            let world = navtwin::world::World::load(path)?;
+            Some(navtwin::plan::world_grid::world_grid(
+                &world,
+                navtwin::plan::DEFAULT_RESOLUTION,
+                0.0,
+            )?)
+        }
+        None => None,
+    };
     let req = ReplayRequest {
         config,
+        floor_plan: floor_plan.as_ref(),
         base: std::path::Path::new("."),
         pose: args.pose,
         initial,

@@ -161,6 +161,49 @@ fn a_kidnapped_robot_with_unknown_heading_locks_within_five_metres() {
 }
 
 #[test]
+fn a_filter_sure_of_a_wrong_start_finds_itself_lost_and_relocks() {
+    // Told with certainty (σ 2 cm, 1°) that it starts where it is not, the
+    // filter claims a position the field contradicts: its lost test spreads
+    // fresh particles over the map and it locks on the truth. Without the
+    // test it holds the wrong place.
+    let world = "apartment_strong_floor.toml";
+    let w = World::load(&world_path(world)).expect("world");
+    let p = paths();
+    for seed in [1, 2] {
+        let truth = scenarios::random_start(&p, &w, seed).expect("a start");
+        let told = scenarios::random_start(&p, &w, seed + 100).expect("another");
+        assert!(truth.distance(&told) > 1.0, "{truth:?} vs {told:?}");
+        let sure = format!(
+            "initial_pose_x = {}\ninitial_pose_y = {}\ninitial_pose_a = {}\n\
+             initial_cov_xx = 0.0004\ninitial_cov_yy = 0.0004\ninitial_cov_aa = 0.0003",
+            told.x, told.y, told.yaw
+        );
+        let text = scenarios::kidnapped(&p, world, &fixture(world).map, truth, seed, 60.0)
+            .replace("global_localization = true", &sure);
+        let with = runner::run(&scenario("told.toml", &text), None).expect("runs");
+        let off = text.replace(
+            "[localization.magnetic]\n",
+            "[localization.magnetic]\nlost_nis = 0.0\n",
+        );
+        let without = runner::run(&scenario("told.toml", &off), None).expect("runs");
+        let (l, l0) = (lock(&with), lock(&without));
+        let restarts = localization(&with).relocalizations;
+        eprintln!(
+            "seed {seed}: lost test: {restarts} restart(s), locked after {:?} m, false lock {:.1} s; without: false lock {:.1} s, {:?}",
+            l.lock_distance_m, l.longest_false_lock_s, l0.longest_false_lock_s, l0.lock_distance_m
+        );
+        assert!(restarts >= 1, "seed {seed}: never found itself lost");
+        assert!(
+            l.lock_distance_m.is_some_and(|d| d <= 5.0),
+            "seed {seed}: {l:?}"
+        );
+        assert!(l.longest_false_lock_s < 10.0, "seed {seed}: {l:?}");
+        assert_eq!(localization(&without).relocalizations, 0);
+        assert!(l0.longest_false_lock_s >= 10.0, "seed {seed}: {l0:?}");
+    }
+}
+
+#[test]
 fn a_bad_map_file_is_named_with_its_line_and_column() {
     let dir = &fixture("apartment_strong_floor.toml").dir;
     let bad = dir.join("bad_map.csv");
@@ -261,6 +304,8 @@ speed = 0.2
         file.to_str().unwrap(),
         "--map",
         f.map.to_str().unwrap(),
+        "--world",
+        world_path("apartment_strong_floor.toml").to_str().unwrap(),
         "--seed",
         "7",
         "--initial",

@@ -180,7 +180,7 @@ fn lanes_cover_a_square_room_boustrophedon() {
     let world = common::square_room(3.0);
     let radius = common::waffle().footprint.circumscribed_radius();
     let grid = world_grid(&world, 0.05, radius).expect("grid");
-    let runs = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1);
+    let runs = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1, false);
     // Lanes at y = -1.6 + 0.25 + 0.5 k; free (with 0.1 m either side) where
     // the cells at y ± 0.1 are: a cell is free when its centre is farther
     // than the radius 0.238 from a wall face at ±1.5, i.e. |centre| ≤ 1.262.
@@ -210,6 +210,30 @@ fn lanes_cover_a_square_room_boustrophedon() {
 }
 
 #[test]
+fn cross_hatched_lanes_add_the_same_lanes_along_y() {
+    // The square room is the same turned a quarter: the lanes along y are
+    // those along x with x and y swapped, after them.
+    let world = common::square_room(3.0);
+    let radius = common::waffle().footprint.circumscribed_radius();
+    let grid = world_grid(&world, 0.05, radius).expect("grid");
+    let along_x = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1, false);
+    let both = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1, true);
+    assert_eq!(both.len(), 2 * along_x.len());
+    assert_eq!(&both[..along_x.len()], &along_x[..]);
+    let swap = |p: (f64, f64)| (p.1, p.0);
+    for (x, y) in along_x.iter().zip(&both[along_x.len()..]) {
+        let close =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9;
+        assert!(
+            close(swap(x.from), y.from) && close(swap(x.to), y.to),
+            "{x:?} vs {y:?}"
+        );
+        // Lanes along y hold x fixed.
+        assert!((y.from.0 - y.to.0).abs() < 1e-12, "{y:?}");
+    }
+}
+
+#[test]
 fn the_lawnmower_drives_every_lane() {
     let s = scenario("survey_lawnmower.toml");
     let done = run::survey(&s, &mut []).expect("runs");
@@ -229,7 +253,13 @@ fn the_lawnmower_drives_every_lane() {
     let radius = common::waffle().footprint.circumscribed_radius();
     let grid = world_grid(&world, 0.05, radius).expect("grid");
     let spec = s.survey.as_ref().expect("[survey]");
-    let runs = lawnmower::lanes(&grid, &world.bounds, spec.lane_spacing, spec.margin);
+    let runs = lawnmower::lanes(
+        &grid,
+        &world.bounds,
+        spec.lane_spacing,
+        spec.margin,
+        spec.crosshatch,
+    );
     assert_eq!(Some(runs.len()), sv.runs);
     let track: Vec<(f64, f64)> = done
         .readings

@@ -95,6 +95,8 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "localization.amcl.laser_pose[]", "m, rad", incl(-10.0), incl(10.0), "a mount on the robot"),
     b(Scenario, "localization.magnetic.sigma_ut", "µT", excl(0.0), incl(FIELD_UT), "a plausible field"),
     b(Scenario, "localization.magnetic.error_length", "m", incl(0.0), incl(100.0), "a distance driven"),
+    b(Scenario, "localization.magnetic.lost_nis", "", incl(0.0), incl(1_000.0), "a mean normalised innovation (0: never lost)"),
+    b(Scenario, "localization.magnetic.lost_window", "", incl(1.0), incl(10_000.0), "field updates averaged"),
     b(Scenario, "localization.magnetic.update_min_d", "m", incl(0.0), incl(100.0), "a distance driven"),
     b(Scenario, "localization.magnetic.update_min_a", "rad", incl(0.0), incl(10.0), "a turn"),
     b(Scenario, "localization.magnetic.surveyed_std_ut", "µT", excl(0.0), incl(FIELD_UT), "a plausible field"),

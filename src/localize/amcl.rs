@@ -9,12 +9,16 @@
 //! The measurement is the laser scan (AMCL), the scan and the latest
 //! magnetometer reading together (LiDAR + field fusion: each particle's
 //! weight is the product of both likelihoods), or the magnetometer reading
-//! alone (the magnetic localizer).
+//! alone (the magnetic localizer). The magnetic localizer, which sees no
+//! walls, may be given the floor plan: a particle whose centre is in an
+//! occupied cell is all but ruled out.
 
+use super::estimate::position_sigma;
 use super::filter::{FilterConfig, Gaussian, ParticleFilter};
 use super::history::OdomHistory;
 use super::likelihood::LikelihoodField;
 use super::magnetic::field_grid::FieldGrid;
+use super::magnetic::lost::{CLAIM_SIGMA, LostDetector, weighted_median};
 use super::magnetic::sensor::{FieldSensor, MAX_READING_AGE};
 use super::motion::DiffMotionModel;
 use super::params::AmclParams;
@@ -22,12 +26,18 @@ use super::scan::{ScanBeams, stamp_ns};
 use crate::error::{Error, Result};
 use crate::msg::{Message, Time};
 use crate::noise::NoiseStream;
-use crate::plan::grid::OccupancyGrid;
+use crate::plan::grid::{OCCUPIED_THRESHOLD, OccupancyGrid};
 use crate::pose::{Pose2, angle_diff};
 use std::time::{Duration, Instant};
 
 /// Odometry poses kept: 4 s at the firmware's 30 Hz.
 const HISTORY: usize = 120;
+
+/// The likelihood factor of a particle whose centre is in an occupied cell
+/// of the floor plan: the robot cannot be inside a wall or a cabinet, but
+/// not zero, so a floor plan a little off (a cabinet moved since) does not
+/// empty the filter.
+const IN_OBSTACLE: f64 = 1e-3;
 
 /// What one message did to the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,6 +67,10 @@ pub struct Amcl {
     filter: ParticleFilter,
     laser: Option<Laser>,
     magnetic: Option<FieldSensor>,
+    floor_plan: Option<OccupancyGrid>,
+    lost: Option<LostDetector>,
+    nis_order: Vec<(f64, f64)>,
+    relocalizations: u64,
     update_min: (f64, f64),
     history: OdomHistory,
     filter_odom: Option<Pose2>,
@@ -110,6 +124,22 @@ impl Amcl {
         self
     }
 
+    /// The magnetic localizer's floor plan (the raw occupancy grid): each
+    /// field update multiplies a particle whose centre is in an occupied
+    /// cell by [`IN_OBSTACLE`]. Off the plan and in unknown cells nothing
+    /// changes.
+    pub fn with_floor_plan(mut self, plan: &OccupancyGrid) -> Amcl {
+        self.floor_plan = Some(plan.clone());
+        self
+    }
+
+    /// The magnetic localizer's test of being lost (see [`LostDetector`]):
+    /// when it fires the filter starts over from its free cells, any heading.
+    pub fn with_lost_detector(mut self, detector: LostDetector) -> Amcl {
+        self.lost = Some(detector);
+        self
+    }
+
     /// A filter on the magnetometer alone: `sensor` weights the particles at
     /// each reading after `update_min` (m, rad) of odometry motion; `free`
     /// holds the cells a global initialisation (and the recovery) draws
@@ -157,6 +187,10 @@ impl Amcl {
             filter,
             laser,
             magnetic,
+            floor_plan: None,
+            lost: None,
+            nis_order: Vec::new(),
+            relocalizations: 0,
             update_min,
             history: OdomHistory::new(HISTORY),
             filter_odom: None,
@@ -317,6 +351,15 @@ impl Amcl {
             sensor.moved(sensor_travel(&last, &odom, sensor.mount()));
         }
         let fielded = self.field_likelihood(stamp, &odom);
+        // The lost test weighs a field-only update of a cloud that claimed a
+        // position before it.
+        let prior_sigma = position_sigma(&self.estimate.cov);
+        let tested = fielded && self.laser.is_none() && self.lost.is_some();
+        let misfit = if tested && prior_sigma <= CLAIM_SIGMA {
+            self.cloud_nis()
+        } else {
+            None
+        };
         let extra: &[f64] = if fielded {
             &self.field_log_likelihood
         } else {
@@ -342,7 +385,17 @@ impl Amcl {
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;
-        if weighed {
+        let lost = match (misfit, self.lost.as_mut()) {
+            (Some(nis), Some(detector)) => detector.push(nis, prior_sigma),
+            (None, Some(detector)) => {
+                detector.reset();
+                false
+            }
+            _ => false,
+        };
+        if lost {
+            self.start_over();
+        } else if weighed {
             self.resample_count += 1;
             if self
                 .resample_count
@@ -354,12 +407,49 @@ impl Amcl {
                 }
             }
         }
-        self.map_to_odom = Some(estimate.mean.compose(&odom.inverse()));
+        self.map_to_odom = Some(self.estimate.mean.compose(&odom.inverse()));
         self.force_update = false;
         self.last_update = Some(Time::from_nanos(stamp));
         self.updates += 1;
         self.update_time += began.elapsed();
         true
+    }
+
+    /// The cloud's normalised innovation squared per axis at the field
+    /// reading just weighed: the weighted median under the weights before
+    /// it, the typical particle's (a few stray particles far off do not
+    /// move it). `None` without a reading.
+    fn cloud_nis(&mut self) -> Option<f64> {
+        let nis = self.magnetic.as_ref()?.nis();
+        let weights = self.filter.weights();
+        if nis.len() != weights.len() {
+            return None;
+        }
+        self.nis_order.clear();
+        self.nis_order
+            .extend(nis.iter().copied().zip(weights.iter().copied()));
+        weighted_median(&mut self.nis_order)
+    }
+
+    /// Lost: as many fresh particles again over the free cells, any
+    /// heading, beside the cloud so far (which keeps its field beliefs, so
+    /// a cloud that was right through a disturbed stretch wins again), the
+    /// lost test forgotten.
+    fn start_over(&mut self) {
+        if !self.filter.add_uniform() {
+            return;
+        }
+        if let Some(sensor) = self.magnetic.as_mut() {
+            sensor.follow(self.filter.parents());
+        }
+        if let Some(detector) = self.lost.as_mut() {
+            detector.reset();
+        }
+        let (estimate, clusters) = self.filter.estimate();
+        self.estimate = estimate;
+        self.clusters = clusters;
+        self.resample_count = 0;
+        self.relocalizations += 1;
     }
 
     /// The field's log-likelihood at every particle into
@@ -380,7 +470,23 @@ impl Amcl {
             Some(then) if t != stamp => odom.inverse().compose(&then),
             _ => Pose2::default(),
         };
-        sensor.log_likelihood(self.filter.poses(), &shift, &mut self.field_log_likelihood)
+        let poses = self.filter.poses();
+        if !sensor.log_likelihood(poses, &shift, &mut self.field_log_likelihood) {
+            return false;
+        }
+        if let Some(plan) = &self.floor_plan {
+            let penalty = IN_OBSTACLE.ln();
+            for (ll, p) in self.field_log_likelihood.iter_mut().zip(poses) {
+                let occupied = plan
+                    .world_to_cell(p.x, p.y)
+                    .and_then(|c| plan.get(c))
+                    .is_some_and(|v| v >= OCCUPIED_THRESHOLD);
+                if occupied {
+                    *ll += penalty;
+                }
+            }
+        }
+        true
     }
 
     /// Replaces the field map (a new solve of the online map); no effect
@@ -428,6 +534,11 @@ impl Amcl {
     /// Stamp of the last filter update.
     pub fn last_update(&self) -> Option<Time> {
         self.last_update
+    }
+
+    /// Times the lost test started the filter over.
+    pub fn relocalizations(&self) -> u64 {
+        self.relocalizations
     }
 
     /// Filter updates so far.

@@ -39,12 +39,17 @@ impl PoseEstimate {
 
     /// Standard deviation of the position along its worst axis, m.
     pub fn position_sigma(&self) -> f64 {
-        let c = &self.covariance;
-        let (a, b, d) = (c[0][0], c[0][1], c[1][1]);
-        let mean = (a + d) / 2.0;
-        let r = (((a - d) / 2.0).powi(2) + b * b).sqrt();
-        (mean + r).max(0.0).sqrt()
+        position_sigma(&self.covariance)
     }
+}
+
+/// Standard deviation of the position along its worst axis of a covariance
+/// of (x, y, yaw), m: the square root of the larger eigenvalue of its x–y block.
+pub fn position_sigma(c: &[[f64; 3]; 3]) -> f64 {
+    let (a, b, d) = (c[0][0], c[0][1], c[1][1]);
+    let mean = (a + d) / 2.0;
+    let r = (((a - d) / 2.0).powi(2) + b * b).sqrt();
+    (mean + r).max(0.0).sqrt()
 }
 
 /// A diagonal covariance from variances of (x, y, yaw).

@@ -116,6 +116,11 @@ impl ParticleFilter {
         &self.poses
     }
 
+    /// The particles' weights (summing to one).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
     /// `max_particles` drawn from a Gaussian around `mean` with variances
     /// `var` (x, y, yaw), equally weighted.
     pub fn init_gaussian(&mut self, mean: Pose2, var: [f64; 3]) {
@@ -143,6 +148,27 @@ impl ParticleFilter {
             let p = self.random_free_pose();
             self.poses.push(p);
         }
+        self.reset_weights();
+        true
+    }
+
+    /// Adds `max_particles` more spread uniformly over the free cells, any
+    /// heading, the whole set then equally weighted: the cloud so far keeps
+    /// its place among fresh hypotheses. [`parents`](Self::parents) then
+    /// maps the old particles to themselves and the new to `u32::MAX`.
+    /// Returns false (and leaves the set alone) when the map has no free cell.
+    pub fn add_uniform(&mut self) -> bool {
+        if self.free.is_empty() {
+            return false;
+        }
+        let old = self.poses.len();
+        for _ in 0..self.config.max_particles {
+            let p = self.random_free_pose();
+            self.poses.push(p);
+        }
+        self.parents.clear();
+        self.parents.extend(0..old as u32);
+        self.parents.resize(self.poses.len(), u32::MAX);
         self.reset_weights();
         true
     }

@@ -126,6 +126,10 @@ impl Localizer for AmclLocalizer {
         self.amcl.updates()
     }
 
+    fn relocalizations(&self) -> u64 {
+        self.amcl.relocalizations()
+    }
+
     fn particles(&self) -> &[Pose2] {
         self.amcl.particles()
     }

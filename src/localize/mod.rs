@@ -74,6 +74,12 @@ pub trait Localizer {
         0
     }
 
+    /// Times the filter found itself lost and started over (the magnetic
+    /// localizer's lost test; 0 for the others).
+    fn relocalizations(&self) -> u64 {
+        0
+    }
+
     /// The particle set in `map`, for display (empty without a filter).
     fn particles(&self) -> &[Pose2] {
         &[]
@@ -273,7 +279,14 @@ pub fn create_configured(
                 None => setup.grid.clone(),
             };
             let update_min = (mp.update_min_d, mp.update_min_a);
-            let amcl = Amcl::magnetic(sensor, &free, params, update_min, seed)?;
+            let mut amcl = Amcl::magnetic(sensor, &free, params, update_min, seed)?
+                .with_floor_plan(setup.grid);
+            // |B| alone leaves the heading to odometry, which a fresh
+            // start would lose, and one axis's NIS is too noisy to test.
+            if mp.lost_nis > 0.0 && !mp.magnitude_only {
+                let detector = magnetic::lost::LostDetector::new(mp.lost_nis, mp.lost_window);
+                amcl = amcl.with_lost_detector(detector);
+            }
             Box::new(AmclLocalizer::new(amcl, LocalizerKind::Magnetic, online))
         }
     })

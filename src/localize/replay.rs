@@ -44,6 +44,9 @@ pub enum PoseSource {
 pub struct ReplayRequest<'a> {
     /// The localizer and its settings (a map path relative to `base`).
     pub config: LocalizationConfig,
+    /// The floor plan (a world's raw occupancy grid), as a run has it;
+    /// `None`: none.
+    pub floor_plan: Option<&'a OccupancyGrid>,
     /// Folder a relative map path starts from.
     pub base: &'a Path,
     /// Where the dead reckoning is.
@@ -105,6 +108,8 @@ pub struct ReplayReport {
     pub distance_m: f64,
     /// Filter updates.
     pub updates: u64,
+    /// Times the filter found itself lost and started over.
+    pub relocalizations: u64,
     /// Mean wall-clock time of an update, ms (not deterministic).
     pub update_ms: Option<f64>,
     /// The score, when the file has the truth.
@@ -212,10 +217,11 @@ pub fn replay(
             }
         }
     };
-    // The magnetic filter draws its particles from the map, not a grid.
-    let grid = OccupancyGrid::new(1, 1, 0.05, initial.x, initial.y, FREE)?;
+    // The magnetic filter draws its particles from the map, not a grid; the
+    // grid is only its floor plan (none: one free cell).
+    let open = OccupancyGrid::new(1, 1, 0.05, initial.x, initial.y, FREE)?;
     let setup = Setup {
-        grid: &grid,
+        grid: req.floor_plan.unwrap_or(&open),
         mag_mount: req.mount,
         base: req.base,
         calibration: Calibration::default(),
@@ -260,6 +266,7 @@ pub fn replay(
         without_xy,
         distance_m: distance,
         updates: n,
+        relocalizations: localizer.relocalizations(),
         update_ms: (n > 0).then(|| localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64),
         score: score(&rows),
         domain,
@@ -337,6 +344,13 @@ impl ReplayReport {
         );
         if let Some(ms) = self.update_ms {
             let _ = write!(s, " ({ms:.3} ms each)");
+        }
+        if self.relocalizations > 0 {
+            let _ = write!(
+                s,
+                "; lost and started over {} time(s)",
+                self.relocalizations
+            );
         }
         match &self.score {
             Some(sc) => {

@@ -63,6 +63,8 @@ pub struct Row {
     pub lock_time_s: Option<f64>,
     /// Longest claimed-but-false lock, s.
     pub longest_false_lock_s: f64,
+    /// Times the filter found itself lost and started over.
+    pub relocalizations: u64,
     /// Mean wall-clock ms of a filter update (not deterministic).
     pub update_ms: f64,
     /// Simulated over wall-clock seconds (not deterministic).
@@ -96,6 +98,7 @@ impl Row {
             lock_distance_m: lock.and_then(|l| l.lock_distance_m),
             lock_time_s: lock.and_then(|l| l.lock_time_s),
             longest_false_lock_s: lock.map_or(f64::NAN, |l| l.longest_false_lock_s),
+            relocalizations: l.map_or(0, |l| l.relocalizations),
             update_ms: r.timing.filter_update_ms.unwrap_or(0.0),
             real_time_factor: r.timing.real_time_factor,
             passed: r.passed(),
@@ -219,12 +222,12 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             .map_or(String::new(), |v| format!("{v:.digits$}"))
     };
     let mut s = String::from(
-        "study,case,seed,distance_m,rmse_m,odometry_rmse_m,odometry_max_m,lock_distance_m,lock_time_s,longest_false_lock_s,update_ms,real_time_factor,passed\n",
+        "study,case,seed,distance_m,rmse_m,odometry_rmse_m,odometry_max_m,lock_distance_m,lock_time_s,longest_false_lock_s,relocalizations,update_ms,real_time_factor,passed\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.study,
             r.case,
             r.seed,
@@ -235,6 +238,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             cell(r.lock_distance_m, 4),
             cell(r.lock_time_s, 4),
             cell(Some(r.longest_false_lock_s), 2),
+            r.relocalizations,
             cell(Some(r.update_ms), 3),
             cell(Some(r.real_time_factor), 1),
             r.passed
@@ -344,7 +348,7 @@ fn figures(out: &Path, rows: &[Row]) -> Result<()> {
 /// A table of each study and case: runs, mean RMSE and the lock figures.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "study      case                                 runs  RMSE mean / max (m)  odometry RMSE (m)  locked ≤ 5 m  false lock ≥ 10 s  update ms\n",
+        "study      case                                 runs  RMSE mean / max (m)  odometry RMSE (m)  locked ≤ 5 m  false lock ≥ 10 s  started over  update ms\n",
     );
     for study in ["tracking", "kidnapped", "fusion", "slam"] {
         for case in cases(rows, study) {
@@ -360,9 +364,10 @@ pub fn table(rows: &[Row]) -> String {
                 .filter(|r| r.lock_distance_m.is_some_and(|d| d <= 5.0) && r.passed)
                 .count();
             let false_locks = rs.iter().filter(|r| r.longest_false_lock_s >= 10.0).count();
+            let restarted = rs.iter().filter(|r| r.relocalizations > 0).count();
             let _ = writeln!(
                 s,
-                "{study:<10} {case:<36} {:>4}  {:>8.3} / {:<8.3}  {:>17.3}  {:>5} of {:<3}  {:>17}  {:>9.2}",
+                "{study:<10} {case:<36} {:>4}  {:>8.3} / {:<8.3}  {:>17.3}  {:>5} of {:<3}  {:>17}  {:>12}  {:>9.2}",
                 rs.len(),
                 mean(|r| r.rmse_m),
                 max,
@@ -370,6 +375,7 @@ pub fn table(rows: &[Row]) -> String {
                 locked,
                 rs.len(),
                 false_locks,
+                restarted,
                 mean(|r| r.update_ms)
             );
         }

@@ -83,13 +83,13 @@ pub fn magnetic(map: &Path, amcl: &str, extra: &str) -> String {
     )
 }
 
-/// A survey of `world` (lawnmower lanes 0.25 m apart at 0.1 m/s on AMCL,
+/// A survey of `world` (cross-hatched lawnmower lanes 0.25 m apart at 0.1 m/s on AMCL,
 /// as `scenarios/survey_lawnmower_strong_floor.toml`), the curl-free map
 /// fitted on it written to `dir/map.csv`, and that map's hyperparameters.
 pub fn field_map(paths: &Paths, world: &str, dir: &Path) -> Result<(PathBuf, Vec<(String, f64)>)> {
     let text = format!(
-        "{}[localization]\nmethod = \"amcl\"\n[survey]\nmode = \"lawnmower\"\nspeed = 0.1\nlane_spacing = 0.25\n[survey.calibration]\n{CALIBRATION}",
-        paths.head(world, 3, 680.0)
+        "{}[localization]\nmethod = \"amcl\"\n[survey]\nmode = \"lawnmower\"\nspeed = 0.1\nlane_spacing = 0.25\ncrosshatch = true\n[survey.calibration]\n{CALIBRATION}",
+        paths.head(world, 3, 1100.0)
     );
     let run = crate::survey::run::survey(&paths.scenario("survey.toml", &text)?, &mut [])?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;

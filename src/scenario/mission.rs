@@ -73,6 +73,8 @@ pub struct LocalizationStats {
     pub samples: u64,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
+    /// Times the filter found itself lost and started over.
+    pub relocalizations: u64,
     /// Filter updates per second of motion, and the published estimate's
     /// error (evaluation).
     pub update_rate: Option<UpdateRate>,
@@ -728,6 +730,7 @@ impl Mission {
                 max_m: None,
                 samples: 0,
                 filter_updates: self.localizer.filter_updates(),
+                relocalizations: self.localizer.relocalizations(),
                 update_rate: None,
                 lock: None,
             },

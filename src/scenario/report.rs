@@ -177,6 +177,12 @@ impl Report {
                 metres(m.localization.max_m),
                 m.stop_events
             ));
+            if m.localization.relocalizations > 0 {
+                goals.push_str(&format!(
+                    "; lost and started over {} time(s)",
+                    m.localization.relocalizations
+                ));
+            }
         }
         for e in &self.expectations {
             let tag = match (e.unavailable, e.passed) {

@@ -2,7 +2,8 @@
 //! lane's two ends a goal for the navigator, so the planner takes the robot
 //! from one lane to the next around whatever is in between.
 //!
-//! Lanes run along x at y = min y + spacing/2 + k·spacing. Each lane is cut
+//! Lanes run along x at y = min y + spacing/2 + k·spacing (and, cross-hatched,
+//! along y at x = min x + spacing/2 + k·spacing too). Each lane is cut
 //! into runs where the (inflated) planning grid is traversable at the lane
 //! and `margin` either side of it, less `margin` at either end (so a small
 //! localization error never puts the robot in an inflated cell, where no
@@ -26,51 +27,97 @@ pub struct Run {
     pub to: (f64, f64),
 }
 
-/// The runs of the lanes over `area` on `grid`, lane by lane.
-pub fn lanes(grid: &OccupancyGrid, area: &Bounds, spacing: f64, margin: f64) -> Vec<Run> {
+/// The runs of the lanes over `area` on `grid`, lane by lane: lanes along x,
+/// then, with `crosshatch`, lanes along y across them (so a pocket narrower
+/// in y than the robot's clearance, which no x lane enters, is surveyed too).
+pub fn lanes(
+    grid: &OccupancyGrid,
+    area: &Bounds,
+    spacing: f64,
+    margin: f64,
+    crosshatch: bool,
+) -> Vec<Run> {
+    let mut out = lanes_along(grid, area, spacing, margin, Axis::X);
+    if crosshatch {
+        out.extend(lanes_along(grid, area, spacing, margin, Axis::Y));
+    }
+    out
+}
+
+/// The axis a lane runs along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Axis {
+    X,
+    Y,
+}
+
+impl Axis {
+    /// The point `along` the lane at `across` it, m.
+    fn point(self, along: f64, across: f64) -> (f64, f64) {
+        match self {
+            Axis::X => (along, across),
+            Axis::Y => (across, along),
+        }
+    }
+
+    /// `area`'s extent along the lanes and across them: (min, max) each.
+    fn extents(self, area: &Bounds) -> ((f64, f64), (f64, f64)) {
+        let x = (area.min_x, area.max_x);
+        let y = (area.min_y, area.max_y);
+        match self {
+            Axis::X => (x, y),
+            Axis::Y => (y, x),
+        }
+    }
+}
+
+/// The runs of the lanes along `axis`, lane by lane.
+fn lanes_along(
+    grid: &OccupancyGrid,
+    area: &Bounds,
+    spacing: f64,
+    margin: f64,
+    axis: Axis,
+) -> Vec<Run> {
     let res = grid.resolution();
+    let ((along_min, along_max), (across_min, across_max)) = axis.extents(area);
     let mut out = Vec::new();
-    let mut y = area.min_y + spacing / 2.0;
+    let mut v = across_min + spacing / 2.0;
     let mut lane = 0usize;
-    while y <= area.max_y - spacing / 4.0 {
-        let mut runs: Vec<Run> = Vec::new();
+    while v <= across_max - spacing / 4.0 {
+        let mut runs: Vec<(f64, f64)> = Vec::new();
         let mut start: Option<f64> = None;
-        let mut x = area.min_x + res / 2.0;
+        let mut u = along_min + res / 2.0;
         let mut last_free = f64::NAN;
-        while x <= area.max_x {
-            let free = [y - margin, y, y + margin].iter().all(|&y| {
+        while u <= along_max {
+            let free = [v - margin, v, v + margin].iter().all(|&v| {
+                let (x, y) = axis.point(u, v);
                 grid.world_to_cell(x, y)
                     .is_some_and(|c: Cell| grid.is_traversable(c))
             });
             match (free, start) {
-                (true, None) => start = Some(x),
+                (true, None) => start = Some(u),
                 (false, Some(s)) => {
-                    runs.push(Run {
-                        from: (s, y),
-                        to: (last_free, y),
-                    });
+                    runs.push((s, last_free));
                     start = None;
                 }
                 _ => {}
             }
             if free {
-                last_free = x;
+                last_free = u;
             }
-            x += res;
+            u += res;
         }
         if let Some(s) = start {
-            runs.push(Run {
-                from: (s, y),
-                to: (last_free, y),
-            });
+            runs.push((s, last_free));
         }
         let mut runs: Vec<Run> = runs
             .into_iter()
-            .filter_map(|r| {
-                let (a, b) = (r.from.0 + margin, r.to.0 - margin);
+            .filter_map(|(s, e)| {
+                let (a, b) = (s + margin, e - margin);
                 (b - a >= 2.0 * res).then_some(Run {
-                    from: (a, y),
-                    to: (b, y),
+                    from: axis.point(a, v),
+                    to: axis.point(b, v),
                 })
             })
             .collect();
@@ -82,7 +129,7 @@ pub fn lanes(grid: &OccupancyGrid, area: &Bounds, spacing: f64, margin: f64) -> 
         }
         out.extend(runs);
         lane += 1;
-        y += spacing;
+        v += spacing;
     }
     out
 }

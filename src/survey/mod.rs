@@ -78,7 +78,7 @@ pub fn build(
             let runs = lawnmower::order(
                 grid,
                 (start.x, start.y),
-                lawnmower::lanes(grid, &area, spec.lane_spacing, spec.margin),
+                lawnmower::lanes(grid, &area, spec.lane_spacing, spec.margin, spec.crosshatch),
             );
             Survey::lawnmower(Lawnmower::new(navigator, runs), spec.duration)
         }

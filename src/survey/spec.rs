@@ -7,6 +7,7 @@
 //! duration = 600.0              # s of surveying before the goals; default: until the lanes are done
 //!                               # (lawnmower) or the run ends (random walk)
 //! lane_spacing = 0.4            # m, lawnmower
+//! crosshatch = false            # lawnmower: lanes along y across the lanes along x too
 //! area = [[-0.8, -0.3], [4.5, 1.4]]  # lawnmower: [min, max] corners, m; default the world's box
 //! margin = 0.1                  # m kept free beyond the robot's radius at lane ends
 //! min_turn_deg = 60.0           # random walk: a turn is a random angle of this much to 180°
@@ -70,6 +71,10 @@ pub struct SurveySpec {
     /// Distance between lawnmower lanes, m.
     #[serde(default = "default_spacing")]
     pub lane_spacing: f64,
+    /// Lawnmower: drive lanes along y across the lanes along x too, so the
+    /// pockets no x lane fits in are surveyed (about twice the driving).
+    #[serde(default)]
+    pub crosshatch: bool,
     /// The lawnmower's rectangle `[[min x, min y], [max x, max y]]`, m;
     /// default: the world's box (lanes keep to the free cells either way).
     pub area: Option<[[f64; 2]; 2]>,

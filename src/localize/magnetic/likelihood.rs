@@ -45,6 +45,7 @@ pub struct FieldLikelihood {
     error_length: f64,
     travelled: f64,
     residuals: Vec<Residual>,
+    nis: Vec<f64>,
     points: Vec<Vector2<f64>>,
     headings: Vec<(f64, f64)>,
     looked: Vec<FieldAt>,
@@ -61,6 +62,7 @@ impl FieldLikelihood {
             error_length: 0.0,
             travelled: 0.0,
             residuals: Vec::new(),
+            nis: Vec::new(),
             points: Vec::new(),
             headings: Vec::new(),
             looked: Vec::new(),
@@ -125,6 +127,7 @@ impl FieldLikelihood {
         }
         map.lookup(&self.points, &mut self.looked);
         out.clear();
+        self.nis.clear();
         if self.magnitude_only {
             let norm = reading.norm();
             out.extend(self.looked.iter().map(|f| {
@@ -132,6 +135,7 @@ impl FieldLikelihood {
                 let n2 = m.norm_squared().max(1e-12);
                 let var = (0..3).map(|c| m[c] * m[c] * f.var[c]).sum::<f64>() / n2 + self.sigma2;
                 let d = norm - n2.sqrt();
+                self.nis.push(d * d / var);
                 -0.5 * (d * d / var + var.ln())
             }));
             return;
@@ -159,6 +163,7 @@ impl FieldLikelihood {
                 reading.z,
             ];
             let mut ll = 0.0;
+            let mut nis = 0.0;
             for (k, &bk) in b.iter().enumerate() {
                 let sd = f.var[k].sqrt();
                 let mean = rho * r.mean[k];
@@ -166,12 +171,20 @@ impl FieldLikelihood {
                 let innovation_var = f.var[k] * var + self.sigma2;
                 let d = bk - f.mean[k] - sd * mean;
                 ll -= 0.5 * (d * d / innovation_var + innovation_var.ln());
+                nis += d * d / innovation_var;
                 let gain = sd * var / innovation_var;
                 r.mean[k] = mean + gain * d;
                 r.var[k] = var * (1.0 - gain * sd);
             }
             out.push(ll);
+            self.nis.push(nis / 3.0);
         }
+    }
+
+    /// Each particle's normalised innovation squared at the last reading,
+    /// per axis matched (about 1 where the particle's model is right).
+    pub fn nis(&self) -> &[f64] {
+        &self.nis
     }
 }
 

@@ -29,6 +29,16 @@ pub struct MagneticParams {
     /// correlation length of a floor-level field (0.3–0.4 m); a map's error
     /// is no smoother than its field.
     pub error_length: f64,
+    /// The filter is lost when, while it claims a position (σ ≤ 0.3 m), the
+    /// mean normalised innovation squared per axis of `lost_window` field
+    /// updates in a row exceeds this; it then starts over from the map's
+    /// surveyed cells (0: never; never with `magnitude_only`). Default 1, the sensor model's own
+    /// budget: the twin's filters track at 0.2–0.6 and held wrong places
+    /// at 0.55–7 (see `lost`).
+    pub lost_nis: f64,
+    /// Field updates the lost test averages over (0.05 m of travel each at
+    /// the default `update_min_d`).
+    pub lost_window: usize,
     /// Match only |B| (for an uncalibrated sensor, whose hard iron turns
     /// with the robot); the heading then comes from odometry alone.
     pub magnitude_only: bool,
@@ -52,6 +62,8 @@ impl Default for MagneticParams {
             map: String::new(),
             sigma_ut: 3.0,
             error_length: 0.3,
+            lost_nis: 1.0,
+            lost_window: 10,
             magnitude_only: false,
             update_min_d: 0.05,
             update_min_a: 0.1,

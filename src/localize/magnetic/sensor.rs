@@ -95,6 +95,12 @@ impl FieldSensor {
         self.likelihood.follow(parents);
     }
 
+    /// Each particle's normalised innovation squared per axis at the last
+    /// reading weighed.
+    pub fn nis(&self) -> &[f64] {
+        self.likelihood.nis()
+    }
+
     /// Forgets the particles' map-error beliefs (a new particle set).
     pub fn reset(&mut self) {
         self.likelihood.reset();

@@ -1,0 +1,126 @@
+//! Knowing when the magnetic filter is lost. While its cloud claims a
+//! position (the estimate's position σ within [`CLAIM_SIGMA`]), the field
+//! readings should fit the sensor model: the normalised innovation squared
+//! (NIS) per axis of the cloud's typical particle (the weighted median) is
+//! about 1 for a model that is right, and below it for the twin's cautious
+//! one (10-update means of 0.2–0.6 tracking on the strong floor). A cloud
+//! that has settled on a place whose field only resembles the robot's runs
+//! above 1 within a few updates (0.55–7 on the kidnapped study's false
+//! locks); when the mean over the last `window` updates of a claimed lock
+//! exceeds the threshold, the filter is lost and fresh particles are spread
+//! over the map's surveyed cells.
+
+use std::collections::VecDeque;
+
+/// The estimate's position σ at and below which a cloud claims a position,
+/// m (the kidnapped study's lock radius).
+pub const CLAIM_SIGMA: f64 = 0.3;
+
+/// The mean NIS of the last updates of a claimed lock.
+#[derive(Debug, Clone)]
+pub struct LostDetector {
+    threshold: f64,
+    window: usize,
+    recent: VecDeque<f64>,
+}
+
+impl LostDetector {
+    /// Lost when the mean NIS per axis of `window` updates in a row, all
+    /// with a claimed position, exceeds `threshold`.
+    pub fn new(threshold: f64, window: usize) -> LostDetector {
+        LostDetector {
+            threshold,
+            window: window.max(1),
+            recent: VecDeque::with_capacity(window.max(1)),
+        }
+    }
+
+    /// One update's cloud-mean NIS per axis, and the estimate's position σ
+    /// after it (m). True: the filter is lost (the count starts again).
+    pub fn push(&mut self, nis: f64, position_sigma: f64) -> bool {
+        // A NaN σ claims nothing.
+        let claimed = position_sigma <= CLAIM_SIGMA;
+        if !claimed {
+            self.recent.clear();
+            return false;
+        }
+        if self.recent.len() == self.window {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(nis);
+        let full = self.recent.len() == self.window;
+        if full && self.recent.iter().sum::<f64>() / self.window as f64 > self.threshold {
+            self.recent.clear();
+            return true;
+        }
+        false
+    }
+
+    /// Forgets the updates so far (a new particle set).
+    pub fn reset(&mut self) {
+        self.recent.clear();
+    }
+}
+
+/// The weighted median of `(value, weight)` pairs (sorted in place by
+/// value): the smallest value with at least half the total weight at or
+/// below it. `None` when empty or weightless.
+pub fn weighted_median(pairs: &mut [(f64, f64)]) -> Option<f64> {
+    let total: f64 = pairs.iter().map(|p| p.1).sum();
+    if total.is_nan() || total <= 0.0 {
+        return None;
+    }
+    pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let mut below = 0.0;
+    for &(value, weight) in pairs.iter() {
+        below += weight;
+        if below >= 0.5 * total {
+            return Some(value);
+        }
+    }
+    pairs.last().map(|p| p.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_weighted_median_ignores_light_outliers() {
+        // 90 % of the weight at NIS 0.3–0.5, a tenth far off: the median
+        // stays with the many; a mean would be pulled to 5.
+        let mut pairs = vec![(0.5, 0.3), (50.0, 0.1), (0.3, 0.3), (0.4, 0.3)];
+        assert_eq!(weighted_median(&mut pairs), Some(0.4));
+        assert_eq!(weighted_median(&mut [(2.0, 1.0)]), Some(2.0));
+        assert_eq!(weighted_median(&mut []), None);
+        assert_eq!(weighted_median(&mut [(1.0, 0.0)]), None);
+    }
+
+    #[test]
+    fn a_claimed_lock_that_misfits_for_a_window_is_lost_and_one_that_fits_is_not() {
+        let mut d = LostDetector::new(1.0, 4);
+        // Fits (NIS 0.3) for long: never lost.
+        assert!((0..50).all(|_| !d.push(0.3, 0.05)));
+        // Misfits: lost at the fourth update whose window mean passes 1
+        // (0.3, 0.3, 0.3, 3 → 0.975; then 0.3, 0.3, 3, 3 → 1.65).
+        assert!(!d.push(3.0, 0.05));
+        assert!(d.push(3.0, 0.05));
+        // The count starts again: three more misfits are not yet a window.
+        assert!(!d.push(3.0, 0.05) && !d.push(3.0, 0.05) && !d.push(3.0, 0.05));
+        assert!(d.push(3.0, 0.05));
+    }
+
+    #[test]
+    fn a_cloud_that_claims_no_position_is_never_lost() {
+        let mut d = LostDetector::new(1.0, 3);
+        // A global cloud misfits by far, but claims nothing.
+        assert!((0..20).all(|_| !d.push(40.0, 2.0)));
+        // A claim interrupted by a spread cloud counts from the claim again.
+        assert!(!d.push(5.0, 0.1) && !d.push(5.0, 0.1));
+        assert!(!d.push(5.0, 0.5));
+        assert!(!d.push(5.0, 0.1) && !d.push(5.0, 0.1));
+        assert!(d.push(5.0, 0.1));
+        // NaN σ claims nothing.
+        assert!((0..5).all(|_| !d.push(5.0, f64::NAN)));
+    }
+}
