@@ -16,6 +16,7 @@ use navtwin::localize::amcl::{Amcl, Step};
 use navtwin::localize::magnetic::MagneticParams;
 use navtwin::localize::magnetic::field_grid::{FieldAt, FieldGrid, FieldLookup, ModelLookup};
 use navtwin::localize::magnetic::likelihood::FieldLikelihood;
+use navtwin::localize::magnetic::lost::LostDetector;
 use navtwin::localize::magnetic::sensor::FieldSensor;
 use navtwin::localize::slam::ekf::FieldSlam;
 use navtwin::magmap::Sample;
@@ -144,6 +145,10 @@ fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
     group.warm_up_time(Duration::from_secs(1));
     let max_std = field.known_cells().map(|(_, s)| s).fold(0.0, f64::max);
     let free = field.surveyed(0.5 * max_std).expect("surveyed");
+    // As a run has it: the floor plan and the lost test (which, the cloud
+    // claiming a position, takes a weighted median at every update).
+    let plan = world_grid(world, 0.05, 0.0).expect("floor plan");
+    let defaults = MagneticParams::default();
     let start = Pose2::new(0.5, 0.0, 0.0);
     for particles in [1000usize, 5000, 20_000] {
         let params = AmclParams {
@@ -159,10 +164,13 @@ fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
         let sensor = FieldSensor::new(
             Some(field.clone()),
             FieldLikelihood::new(MOUNT, 3.0, false)
-                .with_error_length(MagneticParams::default().error_length),
+                .with_error_length(defaults.error_length),
             Calibration::default(),
         );
-        let mut amcl = Amcl::magnetic(sensor, &free, &params, (0.05, 0.1), 7).expect("filter");
+        let mut amcl = Amcl::magnetic(sensor, &free, &params, (0.05, 0.1), 7)
+            .expect("filter")
+            .with_floor_plan(&plan)
+            .with_lost_detector(LostDetector::new(defaults.lost_nis, defaults.lost_window));
         let mut k: u64 = 0;
         group.bench_function(format!("{particles}p"), |b| {
             b.iter(|| {
@@ -177,6 +185,7 @@ fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
             })
         });
         assert_eq!(amcl.particle_count(), particles);
+        assert_eq!(amcl.relocalizations(), 0, "the bench's robot is never lost");
     }
     group.finish();
 }
