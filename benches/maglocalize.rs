@@ -163,8 +163,7 @@ fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
         };
         let sensor = FieldSensor::new(
             Some(field.clone()),
-            FieldLikelihood::new(MOUNT, 3.0, false)
-                .with_error_length(defaults.error_length),
+            FieldLikelihood::new(MOUNT, 3.0, false).with_error_length(defaults.error_length),
             Calibration::default(),
         );
         let mut amcl = Amcl::magnetic(sensor, &free, &params, (0.05, 0.1), 7)
