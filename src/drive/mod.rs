@@ -76,18 +76,9 @@ pub fn drive(
             signal: served.signal,
         });
     }
-    let ended = (|| -> Result<Option<Signal>> {
-        run.begin(observers)?;
-        loop {
-            if let Some(signal) = interrupt::requested() {
-                return Ok(Some(signal));
-            }
-            if run.seconds() >= limit - 1e-9 || run.ended() {
-                return Ok(None);
-            }
-            run.step(observers)?;
-        }
-    })();
+    let ended = run
+        .begin(observers)
+        .and_then(|()| run.step_until(limit, observers));
     run.stop_robot();
     let signal = ended?;
     Ok(Driven {

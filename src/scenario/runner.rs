@@ -70,11 +70,8 @@ pub fn with_track<T>(
 pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
     let mut run = Run::new(scenario)?;
     run.begin(observers)?;
-    while run.seconds() < scenario.duration - 1e-9 && !run.ended() {
-        if let Some(signal) = crate::interrupt::requested() {
-            return Err(Error::Interrupted(signal));
-        }
-        run.step(observers)?;
+    if let Some(signal) = run.step_until(scenario.duration, observers)? {
+        return Err(Error::Interrupted(signal));
     }
     run.finish(observers)
 }
@@ -253,6 +250,23 @@ impl<'a> Run<'a> {
             o.command(t, &cmd)?;
         }
         Ok(())
+    }
+
+    /// Steps as fast as it can until `limit` seconds of the run or the
+    /// mission's end; a SIGINT or SIGTERM before then stops it and is
+    /// returned.
+    pub fn step_until(
+        &mut self,
+        limit: f64,
+        observers: &mut [&mut dyn RunObserver],
+    ) -> Result<Option<crate::interrupt::Signal>> {
+        while self.seconds() < limit - 1e-9 && !self.ended() {
+            if let Some(signal) = crate::interrupt::requested() {
+                return Ok(Some(signal));
+            }
+            self.step(observers)?;
+        }
+        Ok(None)
     }
 
     /// One step: due timeline events, the held command, the robot's step
