@@ -174,12 +174,18 @@ fn the_same_seed_gives_the_same_survey_file() {
     assert_ne!(bytes(5), bytes(6));
 }
 
-#[test]
-fn lanes_cover_a_square_room_boustrophedon() {
-    // A 3 m room, walls at ±1.5; the robot's circumscribed radius inflates them.
+/// A 3 m room, walls at ±1.5, and its planning grid: 5 cm cells, the walls
+/// inflated by the robot's circumscribed radius.
+fn square_room_grid() -> (navtwin::world::World, navtwin::plan::OccupancyGrid) {
     let world = common::square_room(3.0);
     let radius = common::waffle().footprint.circumscribed_radius();
     let grid = world_grid(&world, 0.05, radius).expect("grid");
+    (world, grid)
+}
+
+#[test]
+fn lanes_cover_a_square_room_boustrophedon() {
+    let (world, grid) = square_room_grid();
     let runs = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1, false);
     // Lanes at y = -1.6 + 0.25 + 0.5 k; free (with 0.1 m either side) where
     // the cells at y ± 0.1 are: a cell is free when its centre is farther
@@ -213,9 +219,7 @@ fn lanes_cover_a_square_room_boustrophedon() {
 fn cross_hatched_lanes_add_the_same_lanes_along_y() {
     // The square room is the same turned a quarter: the lanes along y are
     // those along x with x and y swapped, after them.
-    let world = common::square_room(3.0);
-    let radius = common::waffle().footprint.circumscribed_radius();
-    let grid = world_grid(&world, 0.05, radius).expect("grid");
+    let (world, grid) = square_room_grid();
     let along_x = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1, false);
     let both = lawnmower::lanes(&grid, &world.bounds, 0.5, 0.1, true);
     assert_eq!(both.len(), 2 * along_x.len());

@@ -18,7 +18,7 @@ use super::filter::{FilterConfig, Gaussian, ParticleFilter};
 use super::history::OdomHistory;
 use super::likelihood::LikelihoodField;
 use super::magnetic::field_grid::FieldGrid;
-use super::magnetic::lost::{CLAIM_SIGMA, LostDetector, weighted_median};
+use super::magnetic::lost::{LostDetector, weighted_median};
 use super::magnetic::sensor::{FieldSensor, MAX_READING_AGE};
 use super::motion::DiffMotionModel;
 use super::params::AmclParams;
@@ -134,7 +134,8 @@ impl Amcl {
     }
 
     /// The magnetic localizer's test of being lost (see [`LostDetector`]):
-    /// when it fires the filter starts over from its free cells, any heading.
+    /// when it fires, fresh particles are spread over the free cells, any
+    /// heading, beside the cloud.
     pub fn with_lost_detector(mut self, detector: LostDetector) -> Amcl {
         self.lost = Some(detector);
         self
@@ -355,7 +356,7 @@ impl Amcl {
         // position before it.
         let prior_sigma = position_sigma(&self.estimate.cov);
         let tested = fielded && self.laser.is_none() && self.lost.is_some();
-        let misfit = if tested && prior_sigma <= CLAIM_SIGMA {
+        let misfit = if tested && LostDetector::claims(prior_sigma) {
             self.cloud_nis()
         } else {
             None
@@ -385,13 +386,14 @@ impl Amcl {
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;
-        let lost = match (misfit, self.lost.as_mut()) {
-            (Some(nis), Some(detector)) => detector.push(nis, prior_sigma),
-            (None, Some(detector)) => {
+        let lost = match (self.lost.as_mut(), misfit) {
+            (Some(detector), Some(nis)) => detector.push(nis, prior_sigma),
+            // No claim, or no field reading weighed: the count starts again.
+            (Some(detector), None) => {
                 detector.reset();
                 false
             }
-            _ => false,
+            (None, _) => false,
         };
         if lost {
             self.start_over();

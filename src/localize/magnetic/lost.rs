@@ -35,12 +35,17 @@ impl LostDetector {
         }
     }
 
-    /// One update's cloud-mean NIS per axis, and the estimate's position σ
-    /// after it (m). True: the filter is lost (the count starts again).
+    /// Whether a cloud whose estimate has this position σ (m) claims a
+    /// position (a NaN σ claims nothing).
+    pub fn claims(position_sigma: f64) -> bool {
+        position_sigma <= CLAIM_SIGMA
+    }
+
+    /// One update's NIS per axis (the cloud's weighted median), and the
+    /// estimate's position σ before it (m). True: the filter is lost (the
+    /// count starts again).
     pub fn push(&mut self, nis: f64, position_sigma: f64) -> bool {
-        // A NaN σ claims nothing.
-        let claimed = position_sigma <= CLAIM_SIGMA;
-        if !claimed {
+        if !Self::claims(position_sigma) {
             self.recent.clear();
             return false;
         }
