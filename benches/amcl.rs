@@ -10,19 +10,19 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use navtwin::interface::RobotInterface;
-use navtwin::localize::AmclParams;
-use navtwin::localize::amcl::{Amcl, Step};
+use navtwin::base::pose::Pose2;
 use navtwin::msg::{LaserScan, Message, Odometry, Pose, Time};
-use navtwin::plan::raster::rasterize;
-use navtwin::pose::Pose2;
 use navtwin::robot::RobotModel;
+use navtwin::robot::interface::RobotInterface;
+use navtwin::services::localize::AmclParams;
+use navtwin::services::localize::amcl::{Amcl, Step};
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
 use navtwin::world::World;
+use navtwin::world::raster::rasterize;
 
 /// The apartment map, a scan at the station and an odometry message after it.
-fn recorded() -> (navtwin::plan::grid::OccupancyGrid, LaserScan, Odometry) {
+fn recorded() -> (navtwin::world::grid::OccupancyGrid, LaserScan, Odometry) {
     let root = env!("CARGO_MANIFEST_DIR");
     let world = World::load(&Path::new(root).join("worlds/apartment.toml")).expect("world");
     let map = rasterize(&world.bounds, &world.shapes, 0.05).expect("map");

@@ -31,12 +31,12 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use navtwin::error::Result;
-use navtwin::live::{self, ServeOptions};
+use navtwin::base::error::Result;
+use navtwin::edges::serve::{self, ServeOptions};
 use navtwin::msg::Message;
 use navtwin::rosmsg::Flavor;
-use navtwin::scenario::Scenario;
-use navtwin::scenario::observe::{RunObserver, RunView};
+use navtwin::run::observe::{RunObserver, RunView};
+use navtwin::run::scenario::Scenario;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -51,8 +51,8 @@ fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
         namespace: None,
         stamped_cmd_vel: false,
         record_inputs: None,
-        queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
-        stamps: navtwin::live::Stamps::Sim,
+        queue_capacity: navtwin::edges::bridge::queue::DEFAULT_CAPACITY,
+        stamps: navtwin::edges::serve::Stamps::Sim,
         clock_offset: 0.0,
         panel: None,
         mcap: None,
@@ -84,7 +84,7 @@ impl RunObserver for Clock {
 
 /// What a served run gave back: the observer, the report, and the CPU
 /// seconds of its simulation thread.
-type ServedRun = (Clock, navtwin::scenario::report::Report, f64);
+type ServedRun = (Clock, navtwin::run::report::Report, f64);
 
 /// Serves `scenario` on a thread; returns its URL and the thread.
 fn serve(
@@ -96,7 +96,7 @@ fn serve(
         let scenario = Scenario::load(&root().join(scenario)).expect("scenario");
         let mut clock = Clock::default();
         let cpu = cpu::thread();
-        let served = live::serve(&scenario, &options, &mut [&mut clock], |r| {
+        let served = serve::serve(&scenario, &options, &mut [&mut clock], |r| {
             let _ = tx.send(r.url.clone());
         })
         .expect("served");
@@ -191,7 +191,7 @@ fn max_speed() {
     let mut headless = Scenario::load(&root().join(path)).expect("scenario");
     headless.duration = duration;
     let cpu = cpu::thread();
-    let alone = navtwin::scenario::runner::run(&headless, None).expect("runs");
+    let alone = navtwin::run::runner::run(&headless, None).expect("runs");
     let alone_cpu = cpu::thread() - cpu;
     let (url, server) = serve(path, options(None, duration));
     let clients: Vec<Child> = (0..3)

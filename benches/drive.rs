@@ -22,10 +22,10 @@ mod interop;
 use std::path::Path;
 use std::time::Instant;
 
-use navtwin::drive::robot::LinkOptions;
-use navtwin::live::names::Names;
+use navtwin::edges::drive::robot::LinkOptions;
+use navtwin::edges::ros::names::Names;
 use navtwin::rosmsg::Flavor;
-use navtwin::scenario::Scenario;
+use navtwin::run::scenario::Scenario;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -49,7 +49,7 @@ fn main() {
         truth_topic: None,
     };
     let (wall, cpu) = (Instant::now(), cpu::process());
-    let driven = navtwin::drive::drive(&scenario, link, Some(90.0), None, &mut [], |_| {})
+    let driven = navtwin::edges::drive::drive(&scenario, link, Some(90.0), None, &mut [], |_| {})
         .expect("the drive runs");
     let (wall, cpu) = (wall.elapsed().as_secs_f64(), cpu::process() - cpu);
     let _ = served.stop();

@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
-use navtwin::magmap::linalg;
+use navtwin::services::magmap::linalg;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -11,24 +11,26 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Vector2, Vector3};
-use navtwin::localize::AmclParams;
-use navtwin::localize::amcl::{Amcl, Step};
-use navtwin::localize::magnetic::MagneticParams;
-use navtwin::localize::magnetic::field_grid::{FieldAt, FieldGrid, FieldLookup, ModelLookup};
-use navtwin::localize::magnetic::likelihood::FieldLikelihood;
-use navtwin::localize::magnetic::lost::LostDetector;
-use navtwin::localize::magnetic::sensor::FieldSensor;
-use navtwin::localize::slam::ekf::FieldSlam;
-use navtwin::magmap::Sample;
-use navtwin::magmap::basis::LaplaceBasis;
-use navtwin::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
+use navtwin::base::noise::NoiseStream;
+use navtwin::base::pose::Pose2;
 use navtwin::msg::{Header, MagneticField, Message, Odometry, Time, Vector3 as MsgVector3};
-use navtwin::noise::NoiseStream;
-use navtwin::plan::world_grid::world_grid;
-use navtwin::pose::Pose2;
 use navtwin::robot::Mount;
-use navtwin::survey::calibration::Calibration;
+use navtwin::robot::calibration::Calibration;
+use navtwin::services::localize::AmclParams;
+use navtwin::services::localize::amcl::{Amcl, Step};
+use navtwin::services::localize::magnetic::MagneticParams;
+use navtwin::services::localize::magnetic::field_grid::{
+    FieldAt, FieldGrid, FieldLookup, ModelLookup,
+};
+use navtwin::services::localize::magnetic::likelihood::FieldLikelihood;
+use navtwin::services::localize::magnetic::lost::LostDetector;
+use navtwin::services::localize::magnetic::sensor::FieldSensor;
+use navtwin::services::localize::slam::ekf::FieldSlam;
+use navtwin::services::magmap::Sample;
+use navtwin::services::magmap::basis::LaplaceBasis;
+use navtwin::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
 use navtwin::world::World;
+use navtwin::world::planning_grid::world_grid;
 
 const MOUNT: Mount = Mount {
     x: -0.18,

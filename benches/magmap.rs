@@ -28,12 +28,12 @@ use std::time::Instant;
 
 use magmap_data::*;
 use nalgebra::{Vector2, Vector3};
-use navtwin::magmap::curlfree::{CurlFreeGp, CurlFreeOptions};
-use navtwin::magmap::exact::ExactOptions;
-use navtwin::magmap::individual::IndividualGp;
-use navtwin::magmap::joint::JointGp;
-use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
-use navtwin::magmap::{FieldModel, Sample, StreamingModel};
+use navtwin::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions};
+use navtwin::services::magmap::exact::ExactOptions;
+use navtwin::services::magmap::individual::IndividualGp;
+use navtwin::services::magmap::joint::JointGp;
+use navtwin::services::magmap::reduced::{ReducedOptions, ReducedRankGp};
+use navtwin::services::magmap::{FieldModel, Sample, StreamingModel};
 
 const CONFIGS: [&str; 6] = [
     "individual-2k",
@@ -60,7 +60,7 @@ fn path(mask: &FreeMask, n: usize, spacing: f64) -> Vec<Vector2<f64>> {
 /// Test points half-way between the passes (unseen paths) and the truth.
 fn unseen(
     mask: &FreeMask,
-    field: &navtwin::field::MagneticField,
+    field: &navtwin::sim::field::MagneticField,
     spacing: f64,
 ) -> (Vec<Vector2<f64>>, Vec<Vector3<f64>>) {
     let (p, _) = lawnmower(mask, spacing, 0.1);
@@ -228,13 +228,13 @@ fn boxed(m: Box<dyn StreamingModel>) -> Box<dyn FieldModel> {
         fn name(&self) -> &'static str {
             self.0.name()
         }
-        fn predict(&self, p: &[Vector2<f64>]) -> navtwin::magmap::Prediction {
+        fn predict(&self, p: &[Vector2<f64>]) -> navtwin::services::magmap::Prediction {
             self.0.predict(p)
         }
         fn hyperparameters(&self) -> Vec<(String, f64)> {
             self.0.hyperparameters()
         }
-        fn report(&self) -> &navtwin::magmap::FitReport {
+        fn report(&self) -> &navtwin::services::magmap::FitReport {
             self.0.report()
         }
     }
@@ -246,7 +246,7 @@ fn boxed(m: Box<dyn StreamingModel>) -> Box<dyn FieldModel> {
 /// more than one batch.
 fn stream(
     mask: &FreeMask,
-    field: &navtwin::field::MagneticField,
+    field: &navtwin::sim::field::MagneticField,
     n: usize,
     model: &mut dyn StreamingModel,
 ) {
@@ -281,7 +281,7 @@ fn stream(
 
 fn flush(
     batch: &mut Vec<Vector2<f64>>,
-    field: &navtwin::field::MagneticField,
+    field: &navtwin::sim::field::MagneticField,
     seed: &mut u64,
     total: &mut usize,
     model: &mut dyn StreamingModel,

@@ -11,11 +11,10 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use navtwin::plan::graph::STRAIGHT;
-use navtwin::plan::{
-    Algorithm, Cell, Connectivity, FREE, GridGraph, Heuristic, OCCUPIED, OccupancyGrid,
-    PlannerWorkspace, rasterize,
-};
+use navtwin::services::plan::graph::STRAIGHT;
+use navtwin::services::plan::{Algorithm, Connectivity, GridGraph, Heuristic, PlannerWorkspace};
+use navtwin::world::grid::{Cell, FREE, OCCUPIED, OccupancyGrid};
+use navtwin::world::raster::{rasterize};
 use navtwin::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

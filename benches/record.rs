@@ -25,14 +25,14 @@ mod cpu;
 use std::path::Path;
 use std::time::Instant;
 
-use navtwin::error::Result;
-use navtwin::live::names::Names;
-use navtwin::live::publisher::{TopicSink, TwinPublisher};
-use navtwin::live::topics::Capabilities;
+use navtwin::base::error::Result;
+use navtwin::edges::ros::names::Names;
+use navtwin::edges::ros::publisher::{TopicSink, TwinPublisher};
+use navtwin::edges::ros::topics::Capabilities;
 use navtwin::rosmsg::convert::RosMessage;
-use navtwin::scenario::Scenario;
-use navtwin::scenario::observe::RunObserver;
-use navtwin::scenario::runner;
+use navtwin::run::observe::RunObserver;
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
 
 /// Rounds of the three runs timed; the median of each kind is reported.
 const ROUNDS: usize = 7;
@@ -102,7 +102,7 @@ fn main() {
             runner::run_observed(&scenario, &mut [&mut publisher]).map(|_| ())
         });
         recorded.time(|| {
-            navtwin::record::with_bag(Some(&bag), &scenario, |recorder| {
+            navtwin::edges::record::with_bag(Some(&bag), &scenario, |recorder| {
                 let mut observers: Vec<&mut dyn RunObserver> = recorder.into_iter().collect();
                 runner::run_observed(&scenario, &mut observers).map(|_| ())
             })
@@ -144,7 +144,7 @@ fn replay_speed(bag: &Path) {
     let mut survey = Scenario::load(&root().join("scenarios/survey_lawnmower.toml"))
         .expect("the survey scenario loads");
     survey.duration = 600.0;
-    navtwin::record::with_bag(Some(bag), &survey, |recorder| {
+    navtwin::edges::record::with_bag(Some(bag), &survey, |recorder| {
         let mut observers: Vec<&mut dyn RunObserver> = recorder.into_iter().collect();
         runner::run_observed(&survey, &mut observers).map(|_| ())
     })
@@ -154,7 +154,7 @@ fn replay_speed(bag: &Path) {
     let mut rate = 0.0;
     for _ in 0..3 {
         let wall = Instant::now();
-        let replayed = navtwin::replay::replay(&survey, bag, &Default::default(), &mut [])
+        let replayed = navtwin::edges::replay::replay(&survey, bag, &Default::default(), &mut [])
             .expect("the bag replays");
         let simulated = replayed.report.simulated_s;
         speeds.push(simulated / wall.elapsed().as_secs_f64());

@@ -7,9 +7,9 @@
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use std::path::Path;
 
-use navtwin::interface::RobotInterface;
 use navtwin::msg::Twist;
 use navtwin::robot::RobotModel;
+use navtwin::robot::interface::RobotInterface;
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
 use navtwin::sim::physics::Physics;
@@ -90,24 +90,24 @@ fn full_run(c: &mut Criterion) {
 fn amcl_scenario(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenario =
-        navtwin::scenario::Scenario::load(&root.join("scenarios/station_to_door_amcl.toml"))
+        navtwin::run::scenario::Scenario::load(&root.join("scenarios/station_to_door_amcl.toml"))
             .expect("scenario loads");
     let mut group = c.benchmark_group("station_to_door_amcl_90s");
     group.sample_size(10);
     group.bench_function("run", |b| {
-        b.iter(|| navtwin::scenario::runner::run(&scenario, None).expect("runs"))
+        b.iter(|| navtwin::run::runner::run(&scenario, None).expect("runs"))
     });
     #[cfg(feature = "viewer")]
     {
         let rrd = std::env::temp_dir().join("navtwin-bench-station_to_door_amcl.rrd");
-        let destinations = navtwin::viewer::Destinations {
+        let destinations = navtwin::edges::viewer::Destinations {
             rrd: Some(rrd.clone()),
             ..Default::default()
         };
         group.bench_function("run_with_rrd", |b| {
             b.iter(|| {
-                navtwin::viewer::with_recorder(&scenario.name, &destinations, |recorder| {
-                    navtwin::scenario::runner::run_recorded(&scenario, None, &mut [recorder])
+                navtwin::edges::viewer::with_recorder(&scenario.name, &destinations, |recorder| {
+                    navtwin::run::runner::run_recorded(&scenario, None, &mut [recorder])
                 })
                 .expect("runs")
             })

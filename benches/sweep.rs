@@ -11,7 +11,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use navtwin::sweep::{Sweep, run, shard::Shard};
+use navtwin::run::sweep::{Sweep, run, shard::Shard};
 
 /// Runs in the benchmark's sweep.
 const RUNS: u64 = 16;

@@ -8,15 +8,16 @@ use cli::viewer::ViewerArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use navtwin::error::{Error, Result};
-use navtwin::plan::Connectivity;
-use navtwin::plan::compare::{self, PlanSummary};
-use navtwin::plan::request::{self, PlanRequest};
-use navtwin::plan::study;
-use navtwin::plan::world_grid::{self, Inflation};
+use navtwin::base::error::{Error, Result};
 use navtwin::robot::RobotModel;
-use navtwin::scenario::{Scenario, runner};
+use navtwin::run::plan::compare::{self, PlanSummary};
+use navtwin::run::plan::request::{self, PlanRequest};
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
+use navtwin::run::study::planners as study;
+use navtwin::services::plan::Connectivity;
 use navtwin::world::World;
+use navtwin::world::planning_grid::{self as world_grid, Inflation};
 
 /// A physics-simulated digital twin of a TurtleBot3 for indoor navigation and
 /// geomagnetic mapping.
@@ -115,7 +116,7 @@ struct ServeArgs {
     #[arg(long)]
     stamped_cmd_vel: bool,
     /// Messages a client may have waiting before its oldest are dropped.
-    #[arg(long, default_value_t = navtwin::bridge::queue::DEFAULT_CAPACITY)]
+    #[arg(long, default_value_t = navtwin::edges::bridge::queue::DEFAULT_CAPACITY)]
     queue: usize,
     /// Record what clients do (JSON lines) for `navtwin run --inputs`.
     #[arg(long)]
@@ -139,7 +140,7 @@ struct ServeArgs {
 }
 
 impl ServeArgs {
-    fn options(&self) -> Result<navtwin::live::ServeOptions> {
+    fn options(&self) -> Result<navtwin::edges::serve::ServeOptions> {
         let speed = match self.speed.as_str() {
             "max" => None,
             s => Some(
@@ -165,8 +166,8 @@ impl ServeArgs {
             return Err(Error::Request("--queue 0: at least one message".into()));
         }
         let stamps = match self.clock.as_str() {
-            "sim" => navtwin::live::Stamps::Sim,
-            "wall" => navtwin::live::Stamps::Wall,
+            "sim" => navtwin::edges::serve::Stamps::Sim,
+            "wall" => navtwin::edges::serve::Stamps::Wall,
             other => {
                 return Err(Error::Request(format!("--clock {other}: sim or wall")));
             }
@@ -177,7 +178,7 @@ impl ServeArgs {
                 self.clock_offset
             )));
         }
-        Ok(navtwin::live::ServeOptions {
+        Ok(navtwin::edges::serve::ServeOptions {
             bind: std::net::SocketAddr::new(self.bind, self.port),
             speed,
             duration: self.duration,
@@ -203,12 +204,12 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
         .into_iter()
         .flatten()
     {
-        navtwin::error::check_writable(path)?;
+        navtwin::base::error::check_writable(path)?;
     }
     args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
     args.outputs.seed_into(&mut scenario);
-    let ready = |r: &navtwin::live::Ready| {
+    let ready = |r: &navtwin::edges::serve::Ready| {
         let list = |items: &[(String, String)]| {
             items
                 .iter()
@@ -228,9 +229,9 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
         say(&format!("  services   {}", list(&r.services)));
         say("  Ctrl-C to stop");
     };
-    let body = |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+    let body = |others: &mut [&mut dyn navtwin::run::observe::RunObserver]| {
         runner::with_track(args.outputs.log.as_deref(), others, |observers| {
-            navtwin::live::serve(&scenario, &options, observers, ready)
+            navtwin::edges::serve::serve(&scenario, &options, observers, ready)
         })
     };
     let (served, recording) = args.viewer.watch(&scenario.name, body)?;
@@ -253,20 +254,20 @@ fn serve(args: ServeArgs) -> Result<Outcome> {
 /// summary and report; returns whether its expectations held.
 fn present(
     scenario: &Scenario,
-    outcome: &navtwin::scenario::report::Report,
-    recording: &navtwin::scenario::track::Recording,
+    outcome: &navtwin::run::report::Report,
+    recording: &navtwin::run::track::Recording,
     png: Option<&std::path::Path>,
     viewer: &ViewerArgs,
     report: Option<&std::path::Path>,
 ) -> Result<bool> {
     if let Some(path) = png {
         let world = World::load(&scenario.world)?;
-        let grid = navtwin::plan::rasterize(
+        let grid = navtwin::world::raster::rasterize(
             &world.bounds,
             &world.shapes,
-            navtwin::plan::DEFAULT_RESOLUTION,
+            navtwin::world::raster::DEFAULT_RESOLUTION,
         )?;
-        navtwin::viz::run_figure::draw(path, &grid, outcome, recording)?;
+        navtwin::run::figures::run_figure::draw(path, &grid, outcome, recording)?;
     }
     say(&outcome.summary());
     if let Some(line) = viewer.describe()? {
@@ -334,12 +335,12 @@ struct DriveArgs {
 
 impl DriveArgs {
     /// The drive's own rosbridge server and panel, when asked for.
-    fn served(&self) -> Option<navtwin::live::ServeOptions> {
+    fn served(&self) -> Option<navtwin::edges::serve::ServeOptions> {
         let loopback = std::net::IpAddr::from([127, 0, 0, 1]);
         if self.http.is_none() && self.port.is_none() {
             return None;
         }
-        Some(navtwin::live::ServeOptions {
+        Some(navtwin::edges::serve::ServeOptions {
             bind: std::net::SocketAddr::new(loopback, self.port.unwrap_or(0)),
             speed: None,
             duration: None,
@@ -347,9 +348,9 @@ impl DriveArgs {
             namespace: None,
             stamped_cmd_vel: false,
             record_inputs: None,
-            queue_capacity: navtwin::bridge::queue::DEFAULT_CAPACITY,
+            queue_capacity: navtwin::edges::bridge::queue::DEFAULT_CAPACITY,
             mcap: None,
-            stamps: navtwin::live::Stamps::Sim,
+            stamps: navtwin::edges::serve::Stamps::Sim,
             clock_offset: 0.0,
             panel: self
                 .http
@@ -359,7 +360,7 @@ impl DriveArgs {
 }
 
 fn drive(args: DriveArgs) -> Result<Outcome> {
-    use navtwin::drive::robot::LinkOptions;
+    use navtwin::edges::drive::robot::LinkOptions;
     let flavor = navtwin::rosmsg::Flavor::parse(&args.ros_flavor)
         .ok_or_else(|| Error::Request(format!("--ros-flavor {}: ros1 or ros2", args.ros_flavor)))?;
     for (flag, v) in [
@@ -378,15 +379,15 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
             args.robot
         )));
     }
-    let names =
-        navtwin::live::names::Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
+    let names = navtwin::edges::ros::names::Names::new(args.namespace.as_deref())
+        .map_err(Error::Request)?;
     args.viewer.check()?;
     for path in [&args.outputs.png, &args.outputs.report, &args.readings]
         .into_iter()
         .flatten()
     {
-        navtwin::error::check_writable(path)?;
-        navtwin::error::check_not_input(path, &[args.scenario.as_path()])?;
+        navtwin::base::error::check_writable(path)?;
+        navtwin::base::error::check_not_input(path, &[args.scenario.as_path()])?;
     }
     args.bag.check(&[args.scenario.as_path()])?;
     let mut scenario = Scenario::load(&args.scenario)?;
@@ -409,7 +410,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
         viewer: &args.viewer,
     };
     let (driven, recording) = cli::bag::with_outputs(&scenario, &outputs, |observers| {
-        navtwin::drive::drive(
+        navtwin::edges::drive::drive(
             &scenario,
             link.clone(),
             args.duration,
@@ -457,7 +458,7 @@ fn drive(args: DriveArgs) -> Result<Outcome> {
 #[derive(clap::Args)]
 struct GridArgs {
     /// Cell size, m (the thesis used 0.05).
-    #[arg(long, default_value_t = navtwin::plan::DEFAULT_RESOLUTION)]
+    #[arg(long, default_value_t = navtwin::world::raster::DEFAULT_RESOLUTION)]
     resolution: f64,
     /// Inflation radius in metres, or "robot" for the robot's radius plus --margin
     /// (0 plans on the raw grid, as the thesis did).
@@ -577,7 +578,7 @@ struct MagmapArgs {
     study: bool,
     /// Keep one reading per this many metres of sensor path, 0 for all (readings a few
     /// millimetres apart share one pose error; see the README).
-    #[arg(long, default_value_t = navtwin::magmap::thin::DEFAULT_SPACING, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = navtwin::services::magmap::thin::DEFAULT_SPACING, allow_hyphen_values = true)]
     spacing: f64,
     /// σ of the readings' positions, m (the localizer's error): the noise σ is kept at or
     /// above what it makes of the data's gradient (0: no floor; see the README).
@@ -588,13 +589,13 @@ struct MagmapArgs {
     #[arg(long)]
     score: bool,
     /// Training sizes of the study, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = navtwin::magmap::study::DEFAULT_SIZES)]
+    #[arg(long, value_delimiter = ',', default_values_t = navtwin::run::study::magmap::DEFAULT_SIZES)]
     sizes: Vec<usize>,
 }
 
 /// The `magmap` flags against the bounds registry, and its outputs apart from its inputs.
 fn check_magmap_flags(args: &MagmapArgs) -> Result<()> {
-    use navtwin::bounds::{check_flag, memory_context};
+    use navtwin::base::bounds::{check_flag, memory_context};
     check_flag("--spacing", args.spacing, &[])?;
     check_flag("--mount-x", args.mount_x, &[])?;
     check_flag("--pose-sigma", args.pose_sigma, &[])?;
@@ -610,19 +611,20 @@ fn check_magmap_flags(args: &MagmapArgs) -> Result<()> {
         .map(|p| p.as_path())
         .collect();
     for out in [&args.png, &args.out].into_iter().flatten() {
-        navtwin::error::check_not_input(out, &inputs)?;
+        navtwin::base::error::check_not_input(out, &inputs)?;
     }
     Ok(())
 }
 
 fn magmap(args: MagmapArgs) -> Result<()> {
-    use navtwin::magmap::evaluate::{self, MapRequest, Target};
-    use navtwin::magmap::select::ModelKind;
-    use navtwin::magmap::{map_file, readings, study};
+    use navtwin::run::magmap::{self as evaluate, MapRequest, Target};
+    use navtwin::run::study::magmap as study;
+    use navtwin::services::magmap::select::ModelKind;
+    use navtwin::services::magmap::{map_file, readings};
     let model: Option<ModelKind> = args.model.as_deref().map(str::parse).transpose()?;
     for path in [&args.png, &args.out].into_iter().flatten() {
         if !args.study {
-            navtwin::error::check_writable(path)?;
+            navtwin::base::error::check_writable(path)?;
         }
     }
     check_magmap_flags(&args)?;
@@ -650,7 +652,7 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             basis: args.basis,
             spacing,
         };
-        navtwin::interrupt::install()?;
+        navtwin::base::interrupt::install()?;
         let result = study::run(&args.survey, &survey, &req)?;
         study::write(out, &result)?;
         if args.json {
@@ -694,7 +696,7 @@ fn magmap(args: MagmapArgs) -> Result<()> {
             Some(w) => evaluate::inside_world(w, &survey).0,
             None => survey,
         };
-        navtwin::viz::field_figure::draw(path, kind.name(), &shown, &map)?;
+        navtwin::run::figures::field_figure::draw(path, kind.name(), &shown, &map)?;
     }
     if args.json {
         say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
@@ -750,7 +752,7 @@ struct LocalizeArgs {
     /// Where the dead reckoning is: estimate (x, y, heading are an estimate; odom_* the
     /// odometry) or odometry (x, y, heading are the odometry).
     #[arg(long, value_enum, default_value = "estimate")]
-    pose: navtwin::localize::replay::PoseSource,
+    pose: navtwin::run::localize::PoseSource,
     /// The start in the map, x,y,yaw (m, m, rad); default: the first row's x, y, heading.
     #[arg(long, allow_hyphen_values = true)]
     initial: Option<String>,
@@ -785,7 +787,7 @@ struct LocalizeArgs {
 
 /// The `localize` flags against the bounds registry, and its outputs apart from its inputs.
 fn check_localize_flags(args: &LocalizeArgs) -> Result<()> {
-    use navtwin::bounds::{check_flag, memory_context};
+    use navtwin::base::bounds::{check_flag, memory_context};
     check_flag("--mount-x", args.mount_x, &[])?;
     check_flag("--particles", args.particles as f64, &[])?;
     check_flag("--min-particles", args.min_particles as f64, &[])?;
@@ -810,15 +812,15 @@ fn check_localize_flags(args: &LocalizeArgs) -> Result<()> {
         .map(|p| p.as_path())
         .collect();
     for out in [&args.out, &args.png, &args.map_out].into_iter().flatten() {
-        navtwin::error::check_not_input(out, &inputs)?;
+        navtwin::base::error::check_not_input(out, &inputs)?;
     }
     Ok(())
 }
 
 fn localize(args: LocalizeArgs) -> Result<()> {
-    use navtwin::localize::magnetic::MagneticParams;
-    use navtwin::localize::replay::{self, ReplayRequest};
-    use navtwin::localize::{LocalizationConfig, LocalizerKind};
+    use navtwin::run::localize::{self as replay, ReplayRequest};
+    use navtwin::services::localize::magnetic::MagneticParams;
+    use navtwin::services::localize::{LocalizationConfig, LocalizerKind};
     check_localize_flags(&args)?;
     if args.study {
         let (Some(out), [tracking, kidnapped, fusion, slam]) = (&args.out, &args.study_seeds[..])
@@ -827,16 +829,17 @@ fn localize(args: LocalizeArgs) -> Result<()> {
                 "--study needs --out and --study-seeds TRACKING,KIDNAPPED,FUSION,SLAM".into(),
             ));
         };
-        let seeds = navtwin::magstudy::Seeds {
+        let seeds = navtwin::run::study::magnetic::Seeds {
             tracking: *tracking,
             kidnapped: *kidnapped,
             fusion: *fusion,
             slam: *slam,
         };
         // Each run stops at SIGINT/SIGTERM (Error::Interrupted): exit 130/143.
-        navtwin::interrupt::install()?;
-        let rows = navtwin::magstudy::run(std::path::Path::new("."), out, seeds, args.jobs)?;
-        say(navtwin::magstudy::table(&rows).trim_end());
+        navtwin::base::interrupt::install()?;
+        let rows =
+            navtwin::run::study::magnetic::run(std::path::Path::new("."), out, seeds, args.jobs)?;
+        say(navtwin::run::study::magnetic::table(&rows).trim_end());
         say(&format!(
             "wrote {}/runs.csv, tracking.png, kidnapped.png, fusion.png, slam.png, maps/",
             out.display()
@@ -847,7 +850,7 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         return Err(Error::Request("give a readings file (or --study)".into()));
     };
     for path in [&args.out, &args.png, &args.map_out].into_iter().flatten() {
-        navtwin::error::check_writable(path)?;
+        navtwin::base::error::check_writable(path)?;
     }
     let method = LocalizerKind::from_name(&args.method)?;
     let slam = match method {
@@ -876,7 +879,7 @@ fn localize(args: LocalizeArgs) -> Result<()> {
                 .map_err(|_| Error::Request(format!("--initial {s}: expected x,y,yaw")))?;
             match v[..] {
                 [x, y, yaw] if v.iter().all(|c| c.is_finite()) => {
-                    Ok(navtwin::pose::Pose2::new(x, y, yaw))
+                    Ok(navtwin::base::pose::Pose2::new(x, y, yaw))
                 }
                 _ => Err(Error::Request(format!("--initial {s}: expected x,y,yaw"))),
             }
@@ -892,10 +895,10 @@ fn localize(args: LocalizeArgs) -> Result<()> {
     let map = args
         .map
         .as_deref()
-        .map(navtwin::localize::magnetic::field_grid::FieldGrid::load)
+        .map(navtwin::services::localize::magnetic::field_grid::FieldGrid::load)
         .transpose()?;
     if slam {
-        let mut s = navtwin::localize::slam::SlamParams::default();
+        let mut s = navtwin::services::localize::slam::SlamParams::default();
         if let Some(m) = args.basis {
             s.basis = m;
         }
@@ -931,16 +934,16 @@ fn localize(args: LocalizeArgs) -> Result<()> {
         z: 0.0,
         yaw: 0.0,
     };
-    let readings = navtwin::magmap::readings::read_readings(
+    let readings = navtwin::services::magmap::readings::read_readings(
         &readings_path,
         nalgebra::Vector2::new(mount.x, 0.0),
     )?;
     let floor_plan = match &args.world {
         Some(path) => {
             let world = navtwin::world::World::load(path)?;
-            Some(navtwin::plan::world_grid::world_grid(
+            Some(navtwin::world::planning_grid::world_grid(
                 &world,
-                navtwin::plan::DEFAULT_RESOLUTION,
+                navtwin::world::raster::DEFAULT_RESOLUTION,
                 0.0,
             )?)
         }
@@ -963,21 +966,24 @@ fn localize(args: LocalizeArgs) -> Result<()> {
     if let (Some(path), true) = (&args.map_out, slam) {
         let points = match &map {
             Some(m) => m.known_cells().map(|(p, _)| p).collect(),
-            None => replay::grid_points(&report.domain, navtwin::plan::DEFAULT_RESOLUTION),
+            None => replay::grid_points(&report.domain, navtwin::world::raster::DEFAULT_RESOLUTION),
         };
         if let Some(pred) = localizer.learned_map(&points) {
-            navtwin::magmap::map_file::write_map(path, &points, &pred)?;
+            navtwin::services::magmap::map_file::write_map(path, &points, &pred)?;
         }
     }
     if let Some(path) = &args.png {
         let (cells, step) = match (&args.map, &map) {
-            (Some(p), Some(m)) => (navtwin::magmap::map_file::read_norms(p)?, m.step()),
-            _ => (Vec::new(), navtwin::plan::DEFAULT_RESOLUTION),
+            (Some(p), Some(m)) => (
+                navtwin::services::magmap::map_file::read_norms(p)?,
+                m.step(),
+            ),
+            _ => (Vec::new(), navtwin::world::raster::DEFAULT_RESOLUTION),
         };
         let title = readings_path
             .file_stem()
             .map_or("track".into(), |s| s.to_string_lossy().into_owned());
-        navtwin::viz::track_figure::draw(path, &title, &cells, step, &rows)?;
+        navtwin::run::figures::track_figure::draw(path, &title, &cells, step, &rows)?;
     }
     if args.json {
         say(&serde_json::to_string_pretty(&report).map_err(|e| Error::Request(e.to_string()))?);
@@ -1071,7 +1077,7 @@ enum SurveyCommand {
         scenario: PathBuf,
         /// ellipse (bx, by of a rotation) or reference (against the true field, all axes).
         #[arg(long, value_enum, default_value = "ellipse")]
-        method: navtwin::survey::run::Method,
+        method: navtwin::run::survey::Method,
         /// The calibration file to write (TOML: offset_ut, gain).
         #[arg(long)]
         out: PathBuf,
@@ -1082,7 +1088,7 @@ enum SurveyCommand {
 }
 
 fn survey(args: SurveyArgs) -> Result<Outcome> {
-    use navtwin::survey::run;
+    use navtwin::run::survey as run;
     if let Some(SurveyCommand::Calibrate {
         scenario,
         method,
@@ -1090,8 +1096,8 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
         seed,
     }) = args.calibrate
     {
-        navtwin::error::check_writable(&out)?;
-        navtwin::error::check_not_input(&out, &[&scenario])?;
+        navtwin::base::error::check_writable(&out)?;
+        navtwin::base::error::check_not_input(&out, &[&scenario])?;
         let mut s = Scenario::load(&scenario)?;
         if let Some(seed) = seed {
             s.seed = seed;
@@ -1122,15 +1128,15 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
     .into_iter()
     .flatten()
     {
-        navtwin::error::check_writable(output)?;
-        navtwin::error::check_not_input(output, &[&path])?;
+        navtwin::base::error::check_writable(output)?;
+        navtwin::base::error::check_not_input(output, &[&path])?;
     }
     let mut scenario = Scenario::load(&path)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
     if let Some(file) = &args.calibration {
-        let cal = navtwin::survey::calibration::Calibration::load(file)?;
+        let cal = navtwin::robot::calibration::Calibration::load(file)?;
         let Some(spec) = scenario.survey.as_mut() else {
             return Err(Error::invalid(
                 &path,
@@ -1142,11 +1148,11 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
     }
     args.viewer.check()?;
     args.bag.check(&[&path])?;
-    navtwin::interrupt::install()?;
+    navtwin::base::interrupt::install()?;
     let done = cli::bag::watch(&scenario, &args.bag, &args.viewer, |others| {
         run::survey(&scenario, others)
     })?;
-    navtwin::magmap::readings::write_readings(&out, &done.readings)?;
+    navtwin::services::magmap::readings::write_readings(&out, &done.readings)?;
     if let Some(report) = &args.report {
         done.report.write(report)?;
     }
@@ -1161,7 +1167,7 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
 }
 
 fn sweep(args: SweepArgs) -> Result<Outcome> {
-    use navtwin::sweep::{Sweep, run, shard::Shard};
+    use navtwin::run::sweep::{Sweep, run, shard::Shard};
     if let Some(SweepCommand::Merge { dirs, out }) = args.merge {
         let dirs: Vec<&std::path::Path> = dirs.iter().map(|d| d.as_path()).collect();
         let (n, figures) = run::merge(&dirs, &out)?;
@@ -1185,7 +1191,7 @@ fn sweep(args: SweepArgs) -> Result<Outcome> {
         (_, true) => run::Existing::Replace,
         _ => run::Existing::Refuse,
     };
-    navtwin::interrupt::install()?;
+    navtwin::base::interrupt::install()?;
     let outcome = run::run(&sweep, &args.out, args.jobs, shard, existing)?;
     say(&format!(
         "{} runs ({} kept from before), {} failed: {}/runs.csv, summary.csv{}",
@@ -1256,7 +1262,7 @@ fn run(cli: Cli) -> Result<Outcome> {
                 ));
             }
             viewer.check()?;
-            navtwin::bounds::check_flag(
+            navtwin::base::bounds::check_flag(
                 "--jobs",
                 jobs as f64,
                 &[("runs", scenarios.len() as f64)],
@@ -1268,10 +1274,10 @@ fn run(cli: Cli) -> Result<Outcome> {
                 .collect();
             let rrd = viewer.rrd().map(std::path::Path::to_path_buf);
             for out in [&png, &report, &rrd].into_iter().flatten() {
-                navtwin::error::check_not_input(out, &sources)?;
+                navtwin::base::error::check_not_input(out, &sources)?;
             }
             for path in [&png, &report].into_iter().flatten() {
-                navtwin::error::check_writable(path)?;
+                navtwin::base::error::check_writable(path)?;
             }
             bag.check(&sources)?;
             let mut loaded = scenarios
@@ -1293,9 +1299,9 @@ fn run(cli: Cli) -> Result<Outcome> {
             }
             let recorded = inputs
                 .as_deref()
-                .map(navtwin::live::input::read_inputs)
+                .map(navtwin::edges::serve::input::read_inputs)
                 .transpose()?;
-            navtwin::interrupt::install()?;
+            navtwin::base::interrupt::install()?;
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(jobs)
                 .build()
@@ -1306,12 +1312,12 @@ fn run(cli: Cli) -> Result<Outcome> {
                     .par_iter()
                     .map(|s| {
                         let body =
-                            |others: &mut [&mut dyn navtwin::scenario::observe::RunObserver]| {
+                            |others: &mut [&mut dyn navtwin::run::observe::RunObserver]| {
                                 runner::with_track(log.as_deref(), others, |observers| {
                                     match &recorded {
-                                        Some(records) => {
-                                            navtwin::live::run_with_inputs(s, records, observers)
-                                        }
+                                        Some(records) => navtwin::edges::serve::run_with_inputs(
+                                            s, records, observers,
+                                        ),
                                         None => runner::run_observed(s, observers),
                                     }
                                 })
@@ -1358,7 +1364,7 @@ fn run(cli: Cli) -> Result<Outcome> {
             std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
             let yaml = out.join(format!("{}.yaml", world.name));
             for written in [&yaml, &yaml.with_extension("pgm")] {
-                navtwin::error::check_not_input(written, &[&input, &grid.robot])?;
+                navtwin::base::error::check_not_input(written, &[&input, &grid.robot])?;
             }
             world_grid::export(&cells, &yaml)?;
             say(&format!(
@@ -1379,8 +1385,8 @@ fn run(cli: Cli) -> Result<Outcome> {
 }
 
 fn plan(args: PlanArgs) -> Result<()> {
-    navtwin::bounds::check_flag("--pairs", args.pairs as f64, &[])?;
-    navtwin::bounds::check_flag("--repeats", args.repeats as f64, &[])?;
+    navtwin::base::bounds::check_flag("--pairs", args.pairs as f64, &[])?;
+    navtwin::base::bounds::check_flag("--repeats", args.repeats as f64, &[])?;
     let connectivity: Connectivity = args.connectivity.parse()?;
     let algorithms = request::algorithms(&args.algo, connectivity)?;
     if let (true, Some(out)) = (args.study, &args.out) {
@@ -1402,13 +1408,13 @@ fn plan(args: PlanArgs) -> Result<()> {
         ));
         return Ok(());
     }
-    let goal = |g: &Option<String>, flag: &str| -> Result<navtwin::plan::goal::Goal> {
+    let goal = |g: &Option<String>, flag: &str| -> Result<navtwin::services::plan::goal::Goal> {
         g.as_deref()
             .ok_or_else(|| Error::Request(format!("{flag} is required")))?
             .parse()
     };
     if let Some(path) = &args.png {
-        navtwin::error::check_writable(path)?;
+        navtwin::base::error::check_writable(path)?;
     }
     let request = PlanRequest {
         world: args.world,
@@ -1440,7 +1446,7 @@ fn plan(args: PlanArgs) -> Result<()> {
         say(compare::table(&rows).trim_end());
     }
     if let Some(path) = args.png {
-        navtwin::viz::plan_figure::draw(&path, &planned.grid, &planned.plans)?;
+        navtwin::run::figures::plan_figure::draw(&path, &planned.grid, &planned.plans)?;
     }
     Ok(())
 }

@@ -9,7 +9,7 @@ mod common;
 
 use common::interop::{Served, python};
 use common::{navtwin, root, temp_dir};
-use navtwin::bag::{Bag, Contents, ReadOptions, Recorded, Selection};
+use navtwin::edges::bag::{Bag, Contents, ReadOptions, Recorded, Selection};
 use navtwin::msg::Message;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -219,9 +219,12 @@ fn rosbags_and_mcap_ros2_decode_every_message_of_a_twenty_second_amcl_run() {
     }
 
     let world = navtwin::world::World::load(&root().join("worlds/apartment.toml")).unwrap();
-    let grid =
-        navtwin::plan::world_grid::world_grid(&world, navtwin::plan::DEFAULT_RESOLUTION, 0.0)
-            .unwrap();
+    let grid = navtwin::world::planning_grid::world_grid(
+        &world,
+        navtwin::world::raster::DEFAULT_RESOLUTION,
+        0.0,
+    )
+    .unwrap();
     let map = &r["map"];
     assert_eq!(map["frame"], "map");
     assert_eq!(map["width"], grid.width());
@@ -545,7 +548,7 @@ fn replay_refuses_what_it_cannot_use_by_name() {
 /// For each topic, `part`'s messages are the first ones of `whole`'s.
 fn is_prefix(part: &Contents, whole: &Contents) {
     for t in &part.topics {
-        let of = |c: &Contents| -> Vec<navtwin::bag::Stamped> {
+        let of = |c: &Contents| -> Vec<navtwin::edges::bag::Stamped> {
             c.messages
                 .iter()
                 .filter(|m| m.topic == t.topic)

@@ -6,9 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
-use navtwin::bounds::{self, Leaf, Source, leaves};
+use navtwin::base::bounds::{self, Source};
+use navtwin::base::leaves::{self, Leaf};
 
-const BEGIN: &str = "<!-- bounds:begin (generated from src/bounds/table.rs) -->\n";
+const BEGIN: &str = "<!-- bounds:begin (generated from src/base/bounds/table.rs) -->\n";
 const END: &str = "<!-- bounds:end -->";
 
 fn root() -> PathBuf {
@@ -72,11 +73,11 @@ fn the_readme_tables_are_the_registry() {
 
 #[test]
 fn every_number_of_the_defaults_has_a_bound_and_is_within_it() {
-    use navtwin::control::obstacle_stop::ObstacleStopConfig;
-    use navtwin::control::pure_pursuit::PurePursuitConfig;
-    use navtwin::control::rotate_then_drive::RotateThenDriveConfig;
-    use navtwin::localize::AmclParams;
-    use navtwin::scenario::navigation::PlannerSpec;
+    use navtwin::run::scenario::navigation::PlannerSpec;
+    use navtwin::services::control::obstacle_stop::ObstacleStopConfig;
+    use navtwin::services::control::pure_pursuit::PurePursuitConfig;
+    use navtwin::services::control::rotate_then_drive::RotateThenDriveConfig;
+    use navtwin::services::localize::AmclParams;
     use navtwin::sim::config::{PhysicsConfig, SensorConfig};
     let mut found = leaves::under("physics", &PhysicsConfig::default());
     found.extend(leaves::under("sensors", &SensorConfig::default()));
@@ -90,7 +91,7 @@ fn every_number_of_the_defaults_has_a_bound_and_is_within_it() {
     found.extend(leaves::under("localization.amcl", &AmclParams::default()));
     found.extend(leaves::under(
         "localization.magnetic",
-        &navtwin::localize::magnetic::MagneticParams {
+        &navtwin::services::localize::magnetic::MagneticParams {
             surveyed_std_ut: Some(1.0),
             calibration: Some(Default::default()),
             ..Default::default()
@@ -98,7 +99,7 @@ fn every_number_of_the_defaults_has_a_bound_and_is_within_it() {
     ));
     found.extend(leaves::under(
         "localization.slam",
-        &navtwin::localize::slam::SlamParams {
+        &navtwin::services::localize::slam::SlamParams {
             calibration: Some(Default::default()),
             ..Default::default()
         },

@@ -4,10 +4,10 @@
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
-use navtwin::field::{
+use navtwin::base::shapes::Bounds;
+use navtwin::sim::field::{
     Bar, BarSpec, CurrentSpec, Dipole, DipoleSpec, EarthSpec, FieldSpec, LineCurrent, MagneticField,
 };
-use navtwin::shapes::Bounds;
 
 /// The world's box the field is built for (only presets use it).
 const BOX: Bounds = Bounds {

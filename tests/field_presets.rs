@@ -5,9 +5,9 @@
 mod common;
 
 use nalgebra::Vector3;
-use navtwin::field::MagneticField;
-use navtwin::field::preset::SENSOR_HEIGHT;
-use navtwin::noise::NoiseStream;
+use navtwin::base::noise::NoiseStream;
+use navtwin::sim::field::MagneticField;
+use navtwin::sim::field::preset::SENSOR_HEIGHT;
 use navtwin::world::World;
 
 /// Statistics of a field over a world's free space at the sensor height.
@@ -131,7 +131,7 @@ fn a_preset_is_the_same_for_the_same_seed_and_differs_for_another() {
     let a = world("apartment_strong_floor.toml");
     let b = world("apartment_strong_floor.toml");
     assert_eq!(a.field, b.field);
-    let mut spec: navtwin::field::FieldSpec =
+    let mut spec: navtwin::sim::field::FieldSpec =
         toml::from_str("preset = \"strong_floor\"\npreset_seed = 2\n").unwrap();
     let other =
         MagneticField::from_spec(&spec, std::path::Path::new("w.toml"), &a.bounds).expect("builds");

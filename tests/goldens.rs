@@ -78,7 +78,14 @@ fn cases() -> Vec<Vec<Case>> {
         ),
         case(
             "sweep",
-            &["sweep", "tests/goldens/sweep.toml", "--out", "{out}/sweep", "--jobs", "2"],
+            &[
+                "sweep",
+                "tests/goldens/sweep.toml",
+                "--out",
+                "{out}/sweep",
+                "--jobs",
+                "2",
+            ],
         ),
     ];
     let maps = ["curl-free", "reduced-rank"]
@@ -172,7 +179,11 @@ fn hashes(dir: &Path, base: &Path, out: &mut BTreeMap<String, String>) {
         } else {
             bytes
         };
-        let rel = path.strip_prefix(base).unwrap().to_string_lossy().to_string();
+        let rel = path
+            .strip_prefix(base)
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
         out.insert(rel, format!("{:x}", Sha256::digest(&bytes)));
     }
 }

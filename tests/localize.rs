@@ -3,15 +3,15 @@
 
 mod common;
 
-use navtwin::interface::RobotInterface;
-use navtwin::localize::{self, AmclParams, Localizer, LocalizerKind, PoseEstimate};
+use navtwin::base::pose::{Pose2, angle_diff};
 use navtwin::msg::{Message, Twist};
-use navtwin::plan::grid::OccupancyGrid;
-use navtwin::plan::raster::rasterize;
-use navtwin::pose::{Pose2, angle_diff};
+use navtwin::robot::interface::RobotInterface;
+use navtwin::services::localize::{self, AmclParams, Localizer, LocalizerKind, PoseEstimate};
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
 use navtwin::world::World;
+use navtwin::world::grid::OccupancyGrid;
+use navtwin::world::raster::rasterize;
 use std::path::Path;
 
 fn apartment() -> (World, OccupancyGrid) {

@@ -9,10 +9,11 @@ mod common;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use navtwin::magmap::readings;
-use navtwin::magstudy::scenarios::{self, CALIBRATION, Paths, magnetic};
-use navtwin::scenario::report::Report;
-use navtwin::scenario::{Scenario, runner};
+use navtwin::run::report::Report;
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
+use navtwin::run::study::magnetic::scenarios::{self, CALIBRATION, Paths, magnetic};
+use navtwin::services::magmap::readings;
 use navtwin::world::World;
 
 fn paths() -> Paths {
@@ -63,7 +64,7 @@ fn tour(world: &'static str, loops: usize, seed: u64, extra: &str) -> Report {
     runner::run(&scenario("tour.toml", &text), None).expect("tour runs")
 }
 
-fn localization(r: &Report) -> &navtwin::scenario::mission::LocalizationStats {
+fn localization(r: &Report) -> &navtwin::services::mission::LocalizationStats {
     &r.mission.as_ref().expect("a mission").localization
 }
 
@@ -86,7 +87,7 @@ fn driven(r: &Report) -> f64 {
 }
 
 /// The lock figures.
-fn lock(r: &Report) -> navtwin::scenario::lock::LockStats {
+fn lock(r: &Report) -> navtwin::eval::lock::LockStats {
     localization(r).lock.expect("lock figures")
 }
 
@@ -212,7 +213,7 @@ fn a_bad_map_file_is_named_with_its_line_and_column() {
         "x,y,bx,by,bz,bx_std,by_std,bz_std,b_norm\n0,0,1,2,3,0.1,0.1,0.1,4\n0.05,0,1,2,nan,0.1,0.1,0.1,4\n",
     )
     .unwrap();
-    let err = navtwin::localize::magnetic::field_grid::FieldGrid::load(&bad)
+    let err = navtwin::services::localize::magnetic::field_grid::FieldGrid::load(&bad)
         .unwrap_err()
         .to_string();
     assert!(
@@ -293,7 +294,7 @@ speed = 0.2
         ),
     );
     let run =
-        navtwin::survey::run::survey(&scenario("record.toml", &text), &mut []).expect("recorded");
+        navtwin::run::survey::survey(&scenario("record.toml", &text), &mut []).expect("recorded");
     let in_run = rmse(&run.report);
     assert!(run.readings.iter().all(|r| r.odom.is_some()));
     let file = f.dir.join("recorded.csv");
@@ -459,9 +460,9 @@ fn the_robots_own_motors_and_a_moved_cabinet_at_most_double_the_error() {
 
 #[test]
 fn an_online_model_becomes_a_grid_on_every_other_free_cell() {
-    use navtwin::localize::magnetic::field_grid::FieldGrid;
-    use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
-    use navtwin::magmap::{FieldModel, Sample};
+    use navtwin::services::localize::magnetic::field_grid::FieldGrid;
+    use navtwin::services::magmap::reduced::{ReducedOptions, ReducedRankGp};
+    use navtwin::services::magmap::{FieldModel, Sample};
     // A gently sloping field sampled densely over a 2 m square.
     let field = |x: f64, y: f64| nalgebra::Vector3::new(20.0 + 2.0 * x, 1.0 - y, -45.0 + x * y);
     let mut samples = Vec::new();
@@ -483,7 +484,7 @@ fn an_online_model_becomes_a_grid_on_every_other_free_cell() {
         ..ReducedOptions::default()
     };
     let model = ReducedRankGp::fit(&samples, lo, hi, &opt).expect("fits");
-    let grid = navtwin::plan::OccupancyGrid::new(40, 40, 0.05, 0.0, 0.0, 0).unwrap();
+    let grid = navtwin::world::grid::OccupancyGrid::new(40, 40, 0.05, 0.0, 0.0, 0).unwrap();
     let map = FieldGrid::from_model(&model, &grid, 2);
     assert!((map.step() - 0.1).abs() < 1e-12);
     assert_eq!(map.known_cells().count(), 20 * 20);

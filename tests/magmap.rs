@@ -8,15 +8,15 @@ mod magmap_data;
 
 use magmap_data::*;
 use nalgebra::{DMatrix, Vector2, Vector3};
-use navtwin::field::{Dipole, MagneticField};
-use navtwin::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
-use navtwin::magmap::exact::{self, ExactOptions, Workspace};
-use navtwin::magmap::individual::IndividualGp;
-use navtwin::magmap::joint::JointGp;
-use navtwin::magmap::kernel::SeParams;
-use navtwin::magmap::memory::MemMeter;
-use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
-use navtwin::magmap::{FieldModel, MagmapError, Sample, StreamingModel, linalg};
+use navtwin::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
+use navtwin::services::magmap::exact::{self, ExactOptions, Workspace};
+use navtwin::services::magmap::individual::IndividualGp;
+use navtwin::services::magmap::joint::JointGp;
+use navtwin::services::magmap::kernel::SeParams;
+use navtwin::services::magmap::memory::MemMeter;
+use navtwin::services::magmap::reduced::{ReducedOptions, ReducedRankGp};
+use navtwin::services::magmap::{FieldModel, MagmapError, Sample, StreamingModel, linalg};
+use navtwin::sim::field::{Dipole, MagneticField};
 
 fn truth_params() -> [SeParams; 3] {
     let p = |s, l| SeParams {
@@ -28,7 +28,7 @@ fn truth_params() -> [SeParams; 3] {
     [p(4.0, 0.6), p(6.0, 0.8), p(3.0, 0.5)]
 }
 
-fn finite(pred: &navtwin::magmap::Prediction) -> bool {
+fn finite(pred: &navtwin::services::magmap::Prediction) -> bool {
     pred.mean
         .iter()
         .chain(&pred.variance)
@@ -453,7 +453,8 @@ fn streaming_in_batches_equals_one_batch() {
     let samples = survey(&field, &pts, SENSOR_Z, NOISE_UT, 20);
     let (lo, hi) = (Vector2::zeros(), Vector2::new(4.0, 4.0));
     let probe = uniform_points(50, 4.0, 21);
-    let close = |a: &navtwin::magmap::Prediction, b: &navtwin::magmap::Prediction| {
+    let close = |a: &navtwin::services::magmap::Prediction,
+                 b: &navtwin::services::magmap::Prediction| {
         for (x, y) in a
             .mean
             .iter()
@@ -627,9 +628,9 @@ fn duplicates_and_single_points_give_finite_maps() {
 
 #[test]
 fn per_axis_models_learn_z_from_every_reading_and_xy_where_kept() {
-    use navtwin::magmap::readings::SurveyReading;
-    use navtwin::magmap::select::{ModelKind, ModelSpec};
-    use navtwin::pose::Pose2;
+    use navtwin::base::pose::Pose2;
+    use navtwin::services::magmap::readings::SurveyReading;
+    use navtwin::services::magmap::select::{ModelKind, ModelSpec};
     let field = dipole_field();
     let pts = uniform_points(240, 4.0, 30);
     let samples = survey(&field, &pts, SENSOR_Z, NOISE_UT, 31);

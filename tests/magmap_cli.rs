@@ -7,7 +7,7 @@ mod magmap_data;
 
 use common::{navtwin, temp_dir};
 use magmap_data::{NOISE_UT, apartment, survey_readings};
-use navtwin::magmap::readings::{SurveyReading, write_readings};
+use navtwin::services::magmap::readings::{SurveyReading, write_readings};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -453,7 +453,7 @@ fn study_skips_the_exact_models_above_their_limit() {
     let dir = temp_dir("magmap-cli-study-limit");
     // Passes 0.04 m apart, a reading every 0.05 m: over 4,000 readings.
     let readings = survey_readings(&apartment(), 0.04, 0.05, SENSOR_Z, NOISE_UT, 2);
-    let limit = navtwin::magmap::study::EXACT_LIMIT;
+    let limit = navtwin::run::study::magmap::EXACT_LIMIT;
     assert!(readings.len() > limit);
     let survey = write_survey(&dir, &readings);
     let out_dir = dir.join("study");
@@ -504,7 +504,7 @@ fn a_pose_sigma_sets_a_noise_floor_from_the_data_gradient() {
     assert!(plain["noise_floor_ut"].is_null());
     let floored = run("0.05");
     let floor = floored["noise_floor_ut"].as_f64().expect("a floor");
-    let gradient = navtwin::magmap::evaluate::path_gradient(&readings).unwrap();
+    let gradient = navtwin::run::magmap::path_gradient(&readings).unwrap();
     assert!(
         (floor - 0.05 * gradient / 3f64.sqrt()).abs() < 1e-9,
         "{floor}"

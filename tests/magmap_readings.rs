@@ -7,10 +7,10 @@ mod common;
 
 use common::temp_dir;
 use nalgebra::Vector2;
-use navtwin::magmap::readings::{
+use navtwin::base::pose::Pose2;
+use navtwin::services::magmap::readings::{
     SurveyReading, TruePose, read_readings, sensor_position, write_readings,
 };
-use navtwin::pose::Pose2;
 use std::path::{Path, PathBuf};
 
 const MOUNT: Vector2<f64> = Vector2::new(-0.18, 0.0);

@@ -4,7 +4,8 @@
 
 mod common;
 
-use navtwin::scenario::{Scenario, runner};
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
 
 #[test]
 fn slam_on_a_150_m_route_with_loops_beats_dead_reckoning_by_three_quarters() {
@@ -31,7 +32,7 @@ wear = "worn"
 speed = 0.2
 {}"#,
         map_out.display(),
-        navtwin::magstudy::scenarios::tour_goals(13)
+        navtwin::run::study::magnetic::scenarios::tour_goals(13)
     );
     let path = common::root().join("scenarios/slam_tour.toml");
     let scenario = Scenario::from_text(&path, &text).expect("parses");
@@ -66,6 +67,6 @@ speed = 0.2
         );
     }
     let text = std::fs::read_to_string(&map_out).expect("map written");
-    assert!(text.starts_with(navtwin::magmap::map_file::MAP_COLUMNS));
+    assert!(text.starts_with(navtwin::services::magmap::map_file::MAP_COLUMNS));
     assert!(text.lines().count() > 1000);
 }

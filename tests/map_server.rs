@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use navtwin::error::Error;
-use navtwin::pose::Pose2;
+use navtwin::base::error::Error;
+use navtwin::base::pose::Pose2;
 use navtwin::world::map_server::{self, MapServerMap};
 
 const U: i8 = -1;

@@ -5,12 +5,15 @@ mod common;
 
 use common::{root, temp_dir};
 
-use navtwin::control::event::EventKind;
-use navtwin::control::rotate_then_drive::{FollowState, RotateThenDrive, RotateThenDriveConfig};
-use navtwin::interface::RobotInterface;
+use navtwin::base::pose::{Pose2, angle_diff};
 use navtwin::msg::Message;
-use navtwin::pose::{Pose2, angle_diff};
-use navtwin::scenario::{Scenario, runner};
+use navtwin::robot::interface::RobotInterface;
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
+use navtwin::services::control::event::EventKind;
+use navtwin::services::control::rotate_then_drive::{
+    FollowState, RotateThenDrive, RotateThenDriveConfig,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -195,7 +198,7 @@ fn a_goal_in_manual_mode_is_refused_and_the_robot_stays_still() {
     );
     assert_eq!(
         mission.states,
-        vec![navtwin::control::navigator::NavState::Manual]
+        vec![navtwin::services::control::navigator::NavState::Manual]
     );
 }
 
@@ -298,6 +301,6 @@ fn switching_to_manual_during_a_goal_stops_it() {
     // Stopped well short of the goal: 5 s at most 0.1 m/s, less the turn-up.
     let x = report.final_truth.unwrap().x;
     assert!(x < 0.55, "x {x}");
-    use navtwin::control::navigator::NavState;
+    use navtwin::services::control::navigator::NavState;
     assert_eq!(mission.states.last(), Some(&NavState::Manual));
 }

@@ -3,11 +3,12 @@
 
 mod common;
 
-use navtwin::scenario::{Scenario, runner};
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
 
 /// Twenty tours of the apartment's landmarks (about 200 m) at 0.2 m/s,
 /// driven on AMCL so the route is the same whatever the odometry does.
-fn drive(wear: &str, seed: u64) -> navtwin::scenario::report::Report {
+fn drive(wear: &str, seed: u64) -> navtwin::run::report::Report {
     let text = format!(
         r#"
 world = "../worlds/apartment.toml"
@@ -21,7 +22,7 @@ wear = "{wear}"
 [follower.rotate_then_drive]
 speed = 0.2
 {}"#,
-        navtwin::magstudy::scenarios::tour_goals(20)
+        navtwin::run::study::magnetic::scenarios::tour_goals(20)
     );
     let path = common::root().join("scenarios/worn_tour.toml");
     let scenario = Scenario::from_text(&path, &text).expect("scenario parses");
@@ -34,11 +35,11 @@ fn worn_odometry_drifts_a_metre_over_200_m() {
         let worn = drive("worn", seed);
         let new = drive("new", seed);
         // The twin has a truth: its drift figures are there.
-        let max = |r: &navtwin::scenario::report::Report| {
+        let max = |r: &navtwin::run::report::Report| {
             let m = r.mission.as_ref().expect("a mission");
             m.odometry.as_ref().expect("odometry drift").max_m
         };
-        let last = |r: &navtwin::scenario::report::Report| {
+        let last = |r: &navtwin::run::report::Report| {
             r.odometry_error
                 .as_ref()
                 .expect("odometry error")

@@ -2,9 +2,9 @@
 
 mod common;
 
-use navtwin::interface::RobotInterface;
+use navtwin::base::pose::Pose2;
 use navtwin::msg::{Message, Twist};
-use navtwin::pose::Pose2;
+use navtwin::robot::interface::RobotInterface;
 use navtwin::sim::Simulator;
 
 /// Holds a command for `seconds`, re-sending it every 0.1 s as teleop does.
@@ -44,7 +44,7 @@ fn turning_in_place_at_half_a_radian_per_second_for_four_pi_seconds_is_one_turn(
         sim.send_command(Twist::planar(0.0, 0.5));
         sim.run_until((sim.seconds() + 0.05).min(end));
         let yaw = sim.truth().pose.yaw;
-        turned += navtwin::pose::angle_diff(yaw, last);
+        turned += navtwin::base::pose::angle_diff(yaw, last);
         last = yaw;
     }
     // Wheel speeds come from the firmware's 0.287 m separation, the body turns

@@ -1,11 +1,10 @@
 //! Path planning: known optimal lengths, agreement between planners,
 //! admissibility, corners, inflation, errors and determinism.
 
-use navtwin::plan::{
-    Algorithm, Cell, Connectivity, FREE, GridGraph, Heuristic, INFLATED, OCCUPIED, OccupancyGrid,
-    PlanError, Planner, PlannerWorkspace, UNKNOWN, inflate, raster, rasterize,
-};
-use navtwin::shapes::{Bounds, Rect, Shape};
+use navtwin::base::shapes::{Bounds, Rect, Shape};
+use navtwin::services::plan::{Algorithm, Connectivity, GridGraph, Heuristic, PlanError, Planner, PlannerWorkspace};
+use navtwin::world::grid::{Cell, FREE, INFLATED, OCCUPIED, OccupancyGrid, UNKNOWN};
+use navtwin::world::raster::{self, inflate, rasterize};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -119,11 +118,12 @@ fn every_algorithm_finds_the_known_optimal_length() {
 #[test]
 fn diagonal_moves_never_cut_a_blocked_corner() {
     let (grid, s, g) = ascii(&[".G", "S#"]);
-    let plan = navtwin::plan::plan(&grid, Algorithm::Dijkstra, Connectivity::Eight, s, g).unwrap();
+    let plan = navtwin::services::plan::plan(&grid, Algorithm::Dijkstra, Connectivity::Eight, s, g)
+        .unwrap();
     assert!(close(plan.length_cells, 2.0), "{}", plan.length_cells);
     let (grid, s, g) = ascii(&["#G", "S#"]);
-    let err =
-        navtwin::plan::plan(&grid, Algorithm::Dijkstra, Connectivity::Eight, s, g).unwrap_err();
+    let err = navtwin::services::plan::plan(&grid, Algorithm::Dijkstra, Connectivity::Eight, s, g)
+        .unwrap_err();
     assert!(
         matches!(err, PlanError::NoPath { expanded: 1, .. }),
         "{err}"
@@ -245,7 +245,7 @@ fn l_shaped_path_has_two_ends_and_the_bend_as_corners() {
     ]);
     let bend = Cell::new(6, 0);
     for &algo in &Algorithm::ALL {
-        let plan = navtwin::plan::plan(&grid, algo, Connectivity::Four, s, g).unwrap();
+        let plan = navtwin::services::plan::plan(&grid, algo, Connectivity::Four, s, g).unwrap();
         assert_eq!(plan.corners(), vec![s, bend, g], "{algo}");
         let pts = plan.corner_points();
         assert_eq!(
@@ -389,7 +389,7 @@ fn blocked_endpoints_name_the_nearest_free_cell() {
         "start cell (0, 0) at (0.050, 0.050) m is inflated (too close to an obstacle); the nearest free cell is (1, 0) at (0.150, 0.050) m"
     );
     let full = OccupancyGrid::new(2, 2, 0.1, 0.0, 0.0, OCCUPIED).unwrap();
-    let e = navtwin::plan::plan(
+    let e = navtwin::services::plan::plan(
         &full,
         Algorithm::Bfs,
         Connectivity::Four,
@@ -405,7 +405,7 @@ fn no_path_reports_the_cells_explored() {
     // The start's region has 5 cells; the goal is walled off.
     let (grid, s, g) = ascii(&["S.#..", "..#.G", "#.#.."]);
     for &algo in &Algorithm::THESIS {
-        let e = navtwin::plan::plan(&grid, algo, Connectivity::Four, s, g).unwrap_err();
+        let e = navtwin::services::plan::plan(&grid, algo, Connectivity::Four, s, g).unwrap_err();
         assert_eq!(
             e,
             PlanError::NoPath {

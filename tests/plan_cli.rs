@@ -5,10 +5,11 @@ mod common;
 
 use common::{navtwin, root, temp_dir};
 
-use navtwin::plan::goal::Goal;
-use navtwin::plan::world_grid::{export, world_grid};
-use navtwin::plan::{Cell, rasterize};
+use navtwin::services::plan::goal::Goal;
+use navtwin::world::grid::{Cell};
+use navtwin::world::raster::{rasterize};
 use navtwin::world::World;
+use navtwin::world::planning_grid::{export, world_grid};
 
 fn apartment() -> World {
     World::load(&root().join("worlds/apartment.toml")).expect("apartment loads")

@@ -545,12 +545,12 @@ fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
         );
     };
     // The JSON report.
-    let s = navtwin::scenario::Scenario::from_text(
+    let s = navtwin::run::scenario::Scenario::from_text(
         &root().join("scenarios/x.toml"),
         &toml::to_string(&scenario("station_to_kitchen.toml", 0.5)).expect("toml"),
     )
     .expect("scenario");
-    let mut report = navtwin::scenario::runner::run(&s, None).expect("runs");
+    let mut report = navtwin::run::runner::run(&s, None).expect("runs");
     report.distance_m = Some(f64::NAN);
     let err = report
         .write(&dir.join("report.json"))
@@ -559,19 +559,20 @@ fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
     assert!(err.contains("distance_m"), "{err}");
     gone("report.json");
     // The field map.
-    let prediction = navtwin::magmap::Prediction {
+    let prediction = navtwin::services::magmap::Prediction {
         mean: vec![Vector3::new(f64::INFINITY, 0.0, 0.0)],
         variance: vec![Vector3::new(1.0, 1.0, 1.0)],
     };
     let points = [Vector2::new(0.0, 0.0)];
     assert!(
-        navtwin::magmap::map_file::write_map(&dir.join("map.csv"), &points, &prediction).is_err()
+        navtwin::services::magmap::map_file::write_map(&dir.join("map.csv"), &points, &prediction)
+            .is_err()
     );
     gone("map.csv");
     // The survey readings.
-    let reading = navtwin::magmap::readings::SurveyReading {
+    let reading = navtwin::services::magmap::readings::SurveyReading {
         time: 0.0,
-        pose: navtwin::pose::Pose2::new(0.0, 0.0, 0.0),
+        pose: navtwin::base::pose::Pose2::new(0.0, 0.0, 0.0),
         sensor: Vector2::new(0.0, 0.0),
         bx: Some(f64::NAN),
         by: None,
@@ -579,26 +580,29 @@ fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
         truth: None,
         odom: None,
     };
-    assert!(navtwin::magmap::readings::write_readings(&dir.join("r.csv"), &[reading]).is_err());
+    assert!(
+        navtwin::services::magmap::readings::write_readings(&dir.join("r.csv"), &[reading])
+            .is_err()
+    );
     gone("r.csv");
     // The calibration.
-    let cal = navtwin::survey::calibration::Calibration {
+    let cal = navtwin::robot::calibration::Calibration {
         offset_ut: [0.0; 3],
         gain: [f64::NAN, 1.0, 1.0],
     };
     assert!(cal.write(&dir.join("cal.toml"), "test").is_err());
     gone("cal.toml");
     // Any table of numbers (the studies use this).
-    assert!(navtwin::error::write_numbers(&dir.join("t.csv"), "a,b\n1,inf\n").is_err());
+    assert!(navtwin::base::error::write_numbers(&dir.join("t.csv"), "a,b\n1,inf\n").is_err());
     gone("t.csv");
     // The message logs.
-    let mut logger = navtwin::scenario::log::Logger::create(&dir.join("log")).expect("logger");
+    let mut logger = navtwin::run::log::Logger::create(&dir.join("log")).expect("logger");
     let cmd = navtwin::msg::Twist::planar(f64::NAN, 0.0);
     assert!(logger.command(0.0, &cmd).is_err());
     drop(logger);
     assert_eq!(std::fs::read_dir(dir.join("log")).expect("log").count(), 0);
     // The sweep's files write an empty cell, never NaN or inf.
-    let row = navtwin::sweep::csv::Row {
+    let row = navtwin::run::sweep::csv::Row {
         run: 0,
         values: vec!["a".into()],
         metrics: vec![f64::INFINITY],
@@ -611,7 +615,7 @@ fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
 #[test]
 fn mismatched_linalg_shapes_panic_in_release_instead_of_writing_out_of_bounds() {
     use nalgebra::DMatrix;
-    use navtwin::magmap::linalg;
+    use navtwin::services::magmap::linalg;
     let a = DMatrix::<f64>::zeros(4, 3);
     let b = DMatrix::<f64>::zeros(5, 2);
     type Call<'a> = Box<dyn Fn() + 'a>;

@@ -4,7 +4,8 @@ mod common;
 
 use common::{root, temp_dir};
 
-use navtwin::scenario::{Scenario, runner};
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -5,12 +5,12 @@
 mod common;
 
 use nalgebra::Vector3;
-use navtwin::field::Dipole;
-use navtwin::interface::RobotInterface;
+use navtwin::base::pose::{Pose2, angle_diff};
 use navtwin::msg::{LaserScan, Message, Twist};
-use navtwin::pose::{Pose2, angle_diff};
+use navtwin::robot::interface::RobotInterface;
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
+use navtwin::sim::field::Dipole;
 use std::f64::consts::{PI, TAU};
 
 const STEP_NS: u64 = 2_000_000;

@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use navtwin::error::Result;
+use navtwin::base::error::Result;
 use navtwin::msg::Message;
-use navtwin::scenario::Scenario;
-use navtwin::scenario::observe::{RunObserver, RunView};
+use navtwin::run::observe::{RunObserver, RunView};
+use navtwin::run::scenario::Scenario;
 
 /// Sim time at which the baseline memory is taken, s.
 const BASELINE_S: f64 = 300.0;
@@ -62,11 +62,11 @@ fn an_hour_of_random_driving_with_amcl_and_the_online_map_stays_sound() {
     let scenario = Scenario::from_text(&path, &toml::to_string(&table).expect("toml"))
         .expect("the soak scenario");
     let mut probe = MemoryProbe::default();
-    let report = navtwin::scenario::runner::run_observed(&scenario, &mut [&mut probe])
-        .expect("an hour runs");
+    let report =
+        navtwin::run::runner::run_observed(&scenario, &mut [&mut probe]).expect("an hour runs");
     assert!(report.simulated_s >= 3599.9, "ran {} s", report.simulated_s);
     assert_eq!(
-        navtwin::bounds::leaves::first_non_finite(&report),
+        navtwin::base::leaves::first_non_finite(&report),
         None,
         "a NaN or inf in the report"
     );

@@ -7,26 +7,27 @@ mod common;
 use common::{root, temp_dir};
 
 use nalgebra::{Vector2, Vector3};
-use navtwin::magmap::FieldModel;
-use navtwin::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
-use navtwin::magmap::evaluate::{complete, free_cells, score, true_field};
-use navtwin::magmap::kernel::SeParams;
-use navtwin::magmap::readings::{SurveyReading, read_readings};
-use navtwin::magmap::reduced::{ReducedOptions, ReducedRankGp};
-use navtwin::magmap::select::{ModelKind, ModelSpec};
-use navtwin::magmap::thin::{DEFAULT_SPACING, thin};
+use navtwin::base::pose::Pose2;
 use navtwin::msg::{Header, MagneticField, Time, Vector3 as MsgVector3};
-use navtwin::plan::goal::{FieldSource, Goal};
-use navtwin::plan::world_grid::world_grid;
-use navtwin::pose::Pose2;
-use navtwin::scenario::{Scenario, runner};
-use navtwin::survey::calibration::{Calibration, CalibrationRecorder, fit_ellipse};
-use navtwin::survey::lawnmower;
-use navtwin::survey::online;
-use navtwin::survey::reading::ReadingFrame;
-use navtwin::survey::run::{self, Method};
-use navtwin::survey::spec::SurveySpec;
+use navtwin::robot::calibration::{Calibration, CalibrationRecorder, fit_ellipse};
+use navtwin::run::magmap::{complete, free_cells, score, true_field};
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
+use navtwin::run::survey::{self, Method};
+use navtwin::services::magmap::FieldModel;
+use navtwin::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
+use navtwin::services::magmap::kernel::SeParams;
+use navtwin::services::magmap::readings::{SurveyReading, read_readings};
+use navtwin::services::magmap::reduced::{ReducedOptions, ReducedRankGp};
+use navtwin::services::magmap::select::{ModelKind, ModelSpec};
+use navtwin::services::magmap::thin::{DEFAULT_SPACING, thin};
+use navtwin::services::plan::goal::{FieldSource, Goal};
+use navtwin::services::survey::lawnmower;
+use navtwin::services::survey::online;
+use navtwin::services::survey::reading::ReadingFrame;
+use navtwin::services::survey::spec::SurveySpec;
 use navtwin::world::World;
+use navtwin::world::planning_grid::world_grid;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 use std::process::Command;
@@ -126,7 +127,7 @@ fn thesis_mode_keeps_x_and_y_only_at_heading_zero() {
 #[test]
 fn the_random_walk_never_collides_and_covers_ground() {
     let s = scenario("survey_random_walk.toml");
-    let done = run::survey(&s, &mut []).expect("runs");
+    let done = survey::survey(&s, &mut []).expect("runs");
     let r = &done.report;
     assert_eq!(r.collisions, Some(0), "{}", r.summary());
     let m = r.mission.as_ref().expect("a mission");
@@ -166,8 +167,8 @@ fn the_same_seed_gives_the_same_survey_file() {
         let mut s = s.clone();
         s.seed = seed;
         let path = dir.join(format!("s{seed}.csv"));
-        let done = run::survey(&s, &mut []).expect("runs");
-        navtwin::magmap::readings::write_readings(&path, &done.readings).expect("writes");
+        let done = survey::survey(&s, &mut []).expect("runs");
+        navtwin::services::magmap::readings::write_readings(&path, &done.readings).expect("writes");
         std::fs::read(&path).expect("reads")
     };
     assert_eq!(bytes(5), bytes(5));
@@ -176,7 +177,7 @@ fn the_same_seed_gives_the_same_survey_file() {
 
 /// A 3 m room, walls at ±1.5, and its planning grid: 5 cm cells, the walls
 /// inflated by the robot's circumscribed radius.
-fn square_room_grid() -> (navtwin::world::World, navtwin::plan::OccupancyGrid) {
+fn square_room_grid() -> (navtwin::world::World, navtwin::world::grid::OccupancyGrid) {
     let world = common::square_room(3.0);
     let radius = common::waffle().footprint.circumscribed_radius();
     let grid = world_grid(&world, 0.05, radius).expect("grid");
@@ -240,7 +241,7 @@ fn cross_hatched_lanes_add_the_same_lanes_along_y() {
 #[test]
 fn the_lawnmower_drives_every_lane() {
     let s = scenario("survey_lawnmower.toml");
-    let done = run::survey(&s, &mut []).expect("runs");
+    let done = survey::survey(&s, &mut []).expect("runs");
     let r = &done.report;
     assert!(r.passed(), "{}", r.verdict_line());
     let sv = r
@@ -344,7 +345,7 @@ fn the_reference_fit_recovers_offset_and_gain_on_every_axis() {
     s.duration = 300.0;
     s.sensors.magnetometer.gain = [1.04, 0.97, 1.02];
     s.sensors.magnetometer.hard_iron = [2.0e-6, -1.2e-6, 0.9e-6];
-    let fit = run::calibrate(&s, Method::Reference).expect("fits");
+    let fit = survey::calibrate(&s, Method::Reference).expect("fits");
     let (h, g) = fit.calibration.sensor_model();
     let want_h = [2.0, -1.2, 0.9];
     let want_g = [1.04, 0.97, 1.02];
@@ -391,7 +392,7 @@ fn offline_mse(s: &Scenario, readings: &[SurveyReading]) -> [f64; 3] {
     let length = spec.length.unwrap_or(online::DEFAULT_LENGTH);
     let noise = spec.sigma_noise.unwrap_or(online::DEFAULT_SIGMA_NOISE);
     let model: Box<dyn FieldModel> = match spec.model {
-        navtwin::survey::spec::OnlineModel::ReducedRank => {
+        navtwin::services::survey::spec::OnlineModel::ReducedRank => {
             let p = SeParams {
                 sigma_se: spec.sigma_se.unwrap_or(online::DEFAULT_SIGMA_SE),
                 length,
@@ -405,7 +406,7 @@ fn offline_mse(s: &Scenario, readings: &[SurveyReading]) -> [f64; 3] {
             };
             Box::new(ReducedRankGp::fit(&samples, lo, hi, &opt).expect("fits"))
         }
-        navtwin::survey::spec::OnlineModel::CurlFree => {
+        navtwin::services::survey::spec::OnlineModel::CurlFree => {
             let opt = CurlFreeOptions {
                 basis: spec.basis,
                 fixed: Some(CurlParams {
@@ -444,7 +445,7 @@ fn assert_streaming_equals_batch(s: &Scenario, readings: &[SurveyReading], onlin
 #[test]
 fn survey_then_visit_finds_the_strongest_field_and_streaming_equals_batch() {
     let s = scenario("survey_then_visit_strongest_field.toml");
-    let done = run::survey(&s, &mut []).expect("runs");
+    let done = survey::survey(&s, &mut []).expect("runs");
     let r = &done.report;
     assert!(r.passed(), "{}", r.verdict_line());
     let m = r.mission.as_ref().expect("mission");
@@ -497,7 +498,7 @@ fn thinning_the_path_keeps_the_map_from_fitting_the_pose_error() {
     // maximum likelihood takes the error for field detail. The same
     // readings at their true positions need no thinning.
     let s = scenario("survey_lawnmower.toml");
-    let done = run::survey(&s, &mut []).expect("runs");
+    let done = survey::survey(&s, &mut []).expect("runs");
     let world = World::load(&s.world).expect("world");
     let thinned = thin(&done.readings, DEFAULT_SPACING);
     assert!(thinned.len() * 8 < done.readings.len(), "{}", thinned.len());
@@ -542,7 +543,7 @@ fn the_reduced_rank_online_map_equals_its_offline_fit() {
         toml::from_str("model = \"reduced-rank\"\nbasis = 300\nsolve_every = 25.0")
             .expect("[mapping]"),
     );
-    let done = run::survey(&s, &mut []).expect("runs");
+    let done = survey::survey(&s, &mut []).expect("runs");
     let map = done.online_map().expect("online map");
     // Every 25 s up to the last tick before 200 s, then once at the end.
     assert_eq!(map.solves, 8, "7 periodic solves and the last");
@@ -558,7 +559,7 @@ fn in_thesis_mode_the_reduced_rank_online_map_learns_z_from_every_heading() {
         toml::from_str("model = \"reduced-rank\"\nbasis = 400\nsolve_every = 50.0")
             .expect("[mapping]"),
     );
-    let done = run::survey(&s, &mut []).expect("runs");
+    let done = survey::survey(&s, &mut []).expect("runs");
     let map = done.online_map().expect("online map");
     let z = map.z_readings.expect("a z model in thesis mode");
     assert!(

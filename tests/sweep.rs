@@ -62,7 +62,7 @@ fn assert_png(path: &Path) {
         .unwrap_or_else(|e| panic!("{}: not a PNG: {e}", path.display()));
     assert_eq!(
         (image.width(), image.height()),
-        navtwin::viz::chart::XY_CHART_SIZE,
+        navtwin::run::figures::chart::XY_CHART_SIZE,
         "{}",
         path.display()
     );
@@ -268,16 +268,17 @@ fn every_shipped_study_loads_and_a_named_axis_sets_all_its_fields() {
     files.sort();
     assert!(files.len() >= 4, "{files:?}");
     for file in &files {
-        let sweep =
-            navtwin::sweep::Sweep::load(file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let sweep = navtwin::run::sweep::Sweep::load(file)
+            .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         assert!(
             !sweep.figures.is_empty(),
             "{}: names no figure",
             file.display()
         );
     }
-    let tuning = navtwin::sweep::Sweep::load(&root().join("scenarios/sweeps/amcl_tuning.toml"))
-        .expect("loads");
+    let tuning =
+        navtwin::run::sweep::Sweep::load(&root().join("scenarios/sweeps/amcl_tuning.toml"))
+            .expect("loads");
     let point = tuning
         .points()
         .into_iter()

@@ -8,8 +8,9 @@ use common::{root, temp_dir};
 
 use std::process::Command;
 
-use navtwin::scenario::{Scenario, runner};
-use navtwin::viewer::{Destinations, contents, entities};
+use navtwin::edges::viewer::{Destinations, contents, entities};
+use navtwin::run::runner;
+use navtwin::run::scenario::Scenario;
 
 #[test]
 fn a_recording_holds_the_world_the_poses_and_every_scan() {
@@ -22,7 +23,7 @@ fn a_recording_holds_the_world_the_poses_and_every_scan() {
         rrd: Some(rrd.clone()),
         ..Default::default()
     };
-    let (report, _) = navtwin::viewer::with_recorder(&scenario.name, &destinations, |r| {
+    let (report, _) = navtwin::edges::viewer::with_recorder(&scenario.name, &destinations, |r| {
         runner::run_recorded(&scenario, None, &mut [r])
     })
     .expect("runs");
@@ -201,8 +202,8 @@ fn the_online_map_is_shown_at_its_solves_and_after_the_last() {
         rrd: Some(rrd.clone()),
         ..Default::default()
     };
-    let done = navtwin::viewer::with_recorder(&scenario.name, &destinations, |r| {
-        navtwin::survey::run::survey(&scenario, &mut [r])
+    let done = navtwin::edges::viewer::with_recorder(&scenario.name, &destinations, |r| {
+        navtwin::run::survey::survey(&scenario, &mut [r])
     })
     .expect("runs");
     let map = done.online_map().expect("online map");

@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use navtwin::error::Error;
-use navtwin::pose::Pose2;
-use navtwin::shapes::Shape;
+use navtwin::base::error::Error;
+use navtwin::base::pose::Pose2;
+use navtwin::base::shapes::Shape;
 use navtwin::world::file;
 
 const GOOD: &str = r#"
@@ -98,7 +98,7 @@ fn name_defaults_to_the_file_stem_and_start_to_the_origin() {
     let w = file::from_toml_str(text, &world_path()).unwrap();
     assert_eq!(w.name, "flat");
     assert_eq!(w.start, Pose2::default());
-    assert_eq!(w.field, navtwin::field::MagneticField::default());
+    assert_eq!(w.field, navtwin::sim::field::MagneticField::default());
 }
 
 #[test]

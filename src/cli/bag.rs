@@ -1,12 +1,12 @@
 //! `--mcap FILE`, shared by the commands that run a scenario: the run as a
-//! ROS 2 bag ([`navtwin::record`]), beside the Rerun recording if one is
+//! ROS 2 bag ([`navtwin::edges::record`]), beside the Rerun recording if one is
 //! asked for.
 
 use std::path::{Path, PathBuf};
 
-use navtwin::error::{Error, Result, check_not_input, check_writable};
-use navtwin::scenario::Scenario;
-use navtwin::scenario::observe::RunObserver;
+use navtwin::base::error::{Error, Result, check_not_input, check_writable};
+use navtwin::run::observe::RunObserver;
+use navtwin::run::scenario::Scenario;
 
 use super::viewer::ViewerArgs;
 
@@ -46,7 +46,7 @@ pub fn watch<T>(
     viewer: &ViewerArgs,
     body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
 ) -> Result<T> {
-    navtwin::record::with_bag(bag.mcap.as_deref(), scenario, |recorder| {
+    navtwin::edges::record::with_bag(bag.mcap.as_deref(), scenario, |recorder| {
         viewer.watch(&scenario.name, |others| {
             let mut all: Vec<&mut dyn RunObserver> = Vec::new();
             if let Some(r) = recorder {
@@ -80,17 +80,17 @@ pub fn with_outputs<T>(
     scenario: &Scenario,
     outputs: &Outputs,
     body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
-) -> Result<(T, navtwin::scenario::track::Recording)> {
-    let mut readings = navtwin::survey::recorder::SurveyRecorder::default();
+) -> Result<(T, navtwin::run::track::Recording)> {
+    let mut readings = navtwin::run::survey::recorder::SurveyRecorder::default();
     let done = watch(scenario, outputs.bag, outputs.viewer, |others| {
         let mut all: Vec<&mut dyn RunObserver> = vec![&mut readings];
         for o in others.iter_mut() {
             all.push(&mut **o);
         }
-        navtwin::scenario::runner::with_track(outputs.log, &mut all, body)
+        navtwin::run::runner::with_track(outputs.log, &mut all, body)
     })?;
     if let Some(path) = outputs.readings {
-        navtwin::magmap::readings::write_readings(path, &readings.readings)?;
+        navtwin::services::magmap::readings::write_readings(path, &readings.readings)?;
     }
     Ok(done)
 }

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use navtwin::scenario::Scenario;
+use navtwin::run::scenario::Scenario;
 
 /// A run's seed and output files.
 #[derive(clap::Args, Debug, Clone, Default)]

@@ -1,12 +1,12 @@
 //! `navtwin replay BAG --scenario S.toml`: a ROS 2 bag through the
-//! scenario's services ([`navtwin::replay`]), with the outputs of a run.
+//! scenario's services ([`navtwin::edges::replay`]), with the outputs of a run.
 
 use std::path::PathBuf;
 
-use navtwin::error::{Error, Result, check_not_input, check_writable};
-use navtwin::live::names::Names;
-use navtwin::replay::ReplayOptions;
-use navtwin::scenario::Scenario;
+use navtwin::base::error::{Error, Result, check_not_input, check_writable};
+use navtwin::edges::replay::ReplayOptions;
+use navtwin::edges::ros::names::Names;
+use navtwin::run::scenario::Scenario;
 
 use super::bag::{BagArgs, Outputs, with_outputs};
 use super::viewer::ViewerArgs;
@@ -76,7 +76,7 @@ pub fn replay(args: ReplayArgs) -> Result<Outcome> {
         viewer: &args.viewer,
     };
     let (replayed, recording) = with_outputs(&scenario, &outputs, |observers| {
-        navtwin::replay::replay(&scenario, &args.bag, &options, observers)
+        navtwin::edges::replay::replay(&scenario, &args.bag, &options, observers)
     })?;
     let passed = present(
         &scenario,

@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use navtwin::error::Result;
-use navtwin::scenario::observe::RunObserver;
+use navtwin::base::error::Result;
+use navtwin::run::observe::RunObserver;
 
 /// Where a run's Rerun recording goes.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -21,14 +21,14 @@ pub struct ViewerArgs {
     pub spawn: bool,
     /// Stream the run to a running Rerun viewer (default address if no URL).
     #[cfg(feature = "viewer")]
-    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::viewer::sink::DEFAULT_URL)]
+    #[arg(long, num_args = 0..=1, default_missing_value = navtwin::edges::viewer::sink::DEFAULT_URL)]
     pub connect: Option<String>,
 }
 
 #[cfg(feature = "viewer")]
 impl ViewerArgs {
-    fn destinations(&self) -> navtwin::viewer::Destinations {
-        navtwin::viewer::Destinations {
+    fn destinations(&self) -> navtwin::edges::viewer::Destinations {
+        navtwin::edges::viewer::Destinations {
             rrd: self.rrd.clone(),
             spawn: self.spawn,
             connect: self.connect.clone(),
@@ -59,7 +59,7 @@ impl ViewerArgs {
         body: impl FnOnce(&mut [&mut dyn RunObserver]) -> Result<T>,
     ) -> Result<T> {
         if self.any() {
-            navtwin::viewer::with_recorder(name, &self.destinations(), |r| body(&mut [r]))
+            navtwin::edges::viewer::with_recorder(name, &self.destinations(), |r| body(&mut [r]))
         } else {
             body(&mut [])
         }
@@ -70,7 +70,7 @@ impl ViewerArgs {
         let Some(path) = self.rrd() else {
             return Ok(None);
         };
-        let found = navtwin::viewer::contents::read(path)?;
+        let found = navtwin::edges::viewer::contents::read(path)?;
         Ok(Some(format!(
             "  recording {}: {} entities, {} rows on sim_time",
             path.display(),

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Header, Pose, PoseWithCovariance, Quaternion, Twist, Vector3, ros_types};
-use crate::pose::Pose2;
+use crate::base::pose::Pose2;
+use crate::msg::{Header, Pose, PoseWithCovariance, Quaternion, Twist, Vector3, ros_types};
 
 /// `geometry_msgs/TwistStamped`: `/cmd_vel` when the robot wants it stamped.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

@@ -161,7 +161,7 @@ pub struct Pose {
 
 impl Pose {
     /// A pose in the plane.
-    pub fn planar(p: &crate::pose::Pose2) -> Pose {
+    pub fn planar(p: &crate::base::pose::Pose2) -> Pose {
         Pose {
             position: Vector3::new(p.x, p.y, 0.0),
             orientation: Quaternion::from_yaw(p.yaw),
@@ -169,8 +169,8 @@ impl Pose {
     }
 
     /// The planar part of this pose.
-    pub fn to_pose2(&self) -> crate::pose::Pose2 {
-        crate::pose::Pose2::new(self.position.x, self.position.y, self.orientation.yaw())
+    pub fn to_pose2(&self) -> crate::base::pose::Pose2 {
+        crate::base::pose::Pose2::new(self.position.x, self.position.y, self.orientation.yaw())
     }
 }
 
@@ -239,7 +239,7 @@ impl Odometry {
     /// covariance (the firmware publishes none).
     pub fn planar(
         stamp: Time,
-        pose: &crate::pose::Pose2,
+        pose: &crate::base::pose::Pose2,
         linear_x: f64,
         angular_z: f64,
     ) -> Odometry {

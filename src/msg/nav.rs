@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::geometry::PoseStamped;
-use super::{Header, Pose, Time, ros_types};
+use crate::msg::geometry::PoseStamped;
+use crate::msg::{Header, Pose, Time, ros_types};
 
 /// `nav_msgs/MapMetaData`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

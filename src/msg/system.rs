@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Header, Time, ros_types};
+use crate::msg::{Header, Time, ros_types};
 
 /// `rosgraph_msgs/Clock` on `/clock`: simulated time.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

@@ -1,6 +1,8 @@
 //! The robot: a [`RobotModel`] derived from a URDF file plus the small
 //! parameters file beside it (drive limits, wheel loop, floor contact).
 
+pub mod calibration;
+pub mod interface;
 pub mod params;
 pub mod tf_mounts;
 pub mod urdf;
@@ -9,7 +11,7 @@ pub use params::RobotParams;
 
 use std::path::Path;
 
-use crate::error::Result;
+use crate::base::error::Result;
 
 /// A sensor or frame mount: position in `base_footprint` (metres) and yaw (radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,7 +97,7 @@ impl RobotModel {
     /// Loads `robot.urdf` and its parameters file `robot.toml` beside it.
     pub fn load(urdf_path: &Path) -> Result<RobotModel> {
         let params = RobotParams::load(&urdf_path.with_extension("toml"))?;
-        let text = crate::error::read_text(urdf_path)?;
+        let text = crate::base::error::read_text(urdf_path)?;
         urdf::model_from_urdf(&text, urdf_path, params)
     }
 

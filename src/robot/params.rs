@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::bounds;
-use crate::error::Result;
+use crate::base::bounds;
+use crate::base::error::Result;
 
 /// Drive limits and the firmware's command handling.
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -66,14 +66,18 @@ pub struct RobotParams {
 impl RobotParams {
     /// Reads and checks a parameters file.
     pub fn load(path: &Path) -> Result<RobotParams> {
-        let text = crate::error::read_text(path)?;
-        let params: RobotParams = crate::error::parse_toml(path, &text)?;
+        let text = crate::base::error::read_text(path)?;
+        let params: RobotParams = crate::base::error::parse_toml(path, &text)?;
         params.check(path)?;
         Ok(params)
     }
 
     fn check(&self, path: &Path) -> Result<()> {
-        bounds::check(bounds::Source::RobotParams, &bounds::leaves::of(self), &[])
-            .map_err(|v| v.in_file(path))
+        bounds::check(
+            bounds::Source::RobotParams,
+            &crate::base::leaves::of(self),
+            &[],
+        )
+        .map_err(|v| v.in_file(path))
     }
 }

@@ -5,8 +5,8 @@
 
 use std::collections::BTreeMap;
 
-use super::{Mount, RobotModel};
 use crate::msg::geometry::TfMessage;
+use crate::robot::{Mount, RobotModel};
 
 /// How many parents a chain may climb before it is given up as a loop.
 const MAX_DEPTH: usize = 8;

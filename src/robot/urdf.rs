@@ -8,9 +8,9 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
 
-use super::{FixedJoint, Footprint, Mount, RobotModel, RobotParams};
-use crate::bounds;
-use crate::error::{Error, Result};
+use crate::base::bounds;
+use crate::base::error::{Error, Result};
+use crate::robot::{FixedJoint, Footprint, Mount, RobotModel, RobotParams};
 
 /// The robot's root frame on the floor between the wheels.
 pub const ROOT_FRAME: &str = "base_footprint";
@@ -60,7 +60,7 @@ impl Transform {
 pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<RobotModel> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| Error::invalid(path, "robot", format!("not a readable URDF: {e}")))?;
-    if let Some((field, v)) = bounds::leaves::first_non_finite(&robot) {
+    if let Some((field, v)) = crate::base::leaves::first_non_finite(&robot) {
         return Err(Error::invalid(
             path,
             field,
@@ -115,9 +115,9 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
         ("yaw_inertia", yaw_inertia),
         ("footprint_radius", footprint.circumscribed_radius()),
     ];
-    let derived: Vec<(String, bounds::Leaf)> = derived
+    let derived: Vec<(String, crate::base::leaves::Leaf)> = derived
         .iter()
-        .map(|(name, v)| (name.to_string(), bounds::Leaf::Float(*v)))
+        .map(|(name, v)| (name.to_string(), crate::base::leaves::Leaf::Float(*v)))
         .collect();
     bounds::check(bounds::Source::Urdf, &derived, &[]).map_err(|v| {
         Error::invalid(

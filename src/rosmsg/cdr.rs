@@ -11,7 +11,7 @@
 
 use serde_json::{Map, Number, Value};
 
-use super::schema::{Arity, FieldType, MessageDef, Primitive, Registry};
+use crate::rosmsg::schema::{Arity, FieldType, MessageDef, Primitive, Registry};
 
 /// The encapsulation header of little-endian plain CDR.
 pub const HEADER: [u8; 4] = [0, 1, 0, 0];
@@ -41,7 +41,7 @@ fn child(path: &str, name: &str) -> String {
     }
 }
 
-/// Encodes a canonical value of `def` (see [`super::json::normalize`]).
+/// Encodes a canonical value of `def` (see [`crate::rosmsg::json::normalize`]).
 /// JSON has no NaN or ±inf, so a `null` float is written as NaN; a Rust
 /// message keeps its exact floats through [`to_cdr`].
 pub fn encode(reg: &Registry, def: &MessageDef, value: &Value) -> Result<Vec<u8>, CdrError> {

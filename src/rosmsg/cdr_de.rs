@@ -1,11 +1,11 @@
-//! CDR straight into a Rust message, the inverse of [`super::cdr::to_cdr`]:
+//! CDR straight into a Rust message, the inverse of [`crate::rosmsg::cdr::to_cdr`]:
 //! the struct's fields are read in their order and widths (a test checks
 //! them against the definitions), so NaN and ±inf come back exact and no
 //! JSON value is built on the way. Used to read bags.
 
 use serde::de::{self, DeserializeOwned, DeserializeSeed, SeqAccess, Visitor};
 
-use super::cdr::{CdrError, Cursor};
+use crate::rosmsg::cdr::{CdrError, Cursor};
 
 /// Decodes CDR bytes (with their encapsulation header) as the Rust message `T`.
 pub fn from_cdr<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CdrError> {

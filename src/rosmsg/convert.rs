@@ -6,9 +6,9 @@ use serde::de::{self, DeserializeOwned, IntoDeserializer, MapAccess, SeqAccess, 
 use serde::{Deserializer, Serialize};
 use serde_json::Value;
 
-use super::Flavor;
-use super::schema::Registry;
 use crate::msg::Time;
+use crate::rosmsg::Flavor;
+use crate::rosmsg::schema::Registry;
 
 /// A Rust message type and the vendored definition it mirrors.
 pub trait RosMessage: Serialize + DeserializeOwned {
@@ -28,13 +28,15 @@ pub fn from_json<T: RosMessage>(
     reg: &Registry,
     value: &Value,
     now: Time,
-) -> Result<T, super::json::JsonError> {
-    let def = reg.message(T::TYPE).ok_or_else(|| super::json::JsonError {
-        path: String::new(),
-        message: format!("{} is not a vendored type", T::TYPE),
-    })?;
-    let canonical = super::json::normalize(reg, def, value, now)?;
-    from_value(&canonical).map_err(|e| super::json::JsonError {
+) -> Result<T, crate::rosmsg::json::JsonError> {
+    let def = reg
+        .message(T::TYPE)
+        .ok_or_else(|| crate::rosmsg::json::JsonError {
+            path: String::new(),
+            message: format!("{} is not a vendored type", T::TYPE),
+        })?;
+    let canonical = crate::rosmsg::json::normalize(reg, def, value, now)?;
+    from_value(&canonical).map_err(|e| crate::rosmsg::json::JsonError {
         path: String::new(),
         message: e.to_string(),
     })
@@ -49,7 +51,7 @@ pub fn from_value<T: DeserializeOwned>(value: &Value) -> Result<T, serde_json::E
 pub fn to_json_text<T: RosMessage>(reg: &Registry, msg: &T, flavor: Flavor, seq: u32) -> String {
     let mut value = to_value(msg);
     if let Some(def) = reg.message(T::TYPE) {
-        super::json::render(reg, def, &mut value, flavor, seq);
+        crate::rosmsg::json::render(reg, def, &mut value, flavor, seq);
     }
     value.to_string()
 }

@@ -2,8 +2,8 @@
 //! `topics_and_raw_types` and MCAP's `ros2msg` schemas carry it: the type's
 //! own text, then each type it uses after a line of 80 `=` and `MSG: pkg/Name`.
 
-use super::Flavor;
-use super::schema::{Arity, FieldType, Registry, SchemaError, split_name};
+use crate::rosmsg::Flavor;
+use crate::rosmsg::schema::{Arity, FieldType, Registry, SchemaError, split_name};
 
 const SEPARATOR: &str =
     "================================================================================";

@@ -10,9 +10,9 @@
 use base64::Engine;
 use serde_json::{Map, Number, Value};
 
-use super::Flavor;
-use super::schema::{Arity, Field, FieldType, MessageDef, Primitive, Registry};
 use crate::msg::Time;
+use crate::rosmsg::Flavor;
+use crate::rosmsg::schema::{Arity, Field, FieldType, MessageDef, Primitive, Registry};
 
 /// A value that does not fit its type.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

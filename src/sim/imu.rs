@@ -4,9 +4,9 @@
 //! drifts with the bias as on the real board (the Madgwick filter there uses
 //! no magnetometer, so nothing corrects yaw).
 
-use super::config::ImuConfig;
+use crate::base::noise::NoiseStream;
 use crate::msg::{Header, Imu, Quaternion, Time, Vector3};
-use crate::noise::NoiseStream;
+use crate::sim::config::ImuConfig;
 
 /// Standard gravity, m/s².
 const GRAVITY: f64 = 9.80665;
@@ -85,7 +85,7 @@ impl ImuSensor {
             };
         }
         let [rate_x, rate_y, rate_z] = rate;
-        self.yaw = crate::pose::wrap_angle(self.yaw + rate_z * dt);
+        self.yaw = crate::base::pose::wrap_angle(self.yaw + rate_z * dt);
         let accel = Vector3::new(
             motion.acceleration[0] + self.noise.gaussian(c.accel_noise),
             motion.acceleration[1] + self.noise.gaussian(c.accel_noise),

@@ -7,13 +7,13 @@
 //! `start + (beams − 1 − i) · scan_time / beams`. The scan is stamped at the
 //! end of the sweep, as the ROS 2 driver does (facts §10).
 
-use super::config::LidarConfig;
-use super::physics::Physics;
-use super::schedule::Schedule;
+use crate::base::noise::NoiseStream;
+use crate::base::pose::Pose2;
 use crate::msg::{Header, LaserScan, Time};
-use crate::noise::NoiseStream;
-use crate::pose::Pose2;
 use crate::robot::Mount;
+use crate::sim::config::LidarConfig;
+use crate::sim::physics::Physics;
+use crate::sim::schedule::Schedule;
 
 /// The LiDAR's state between beams.
 pub struct Lidar {

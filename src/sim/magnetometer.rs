@@ -7,12 +7,12 @@
 
 use nalgebra::Vector3 as V3;
 
-use super::config::MagnetometerConfig;
-use crate::field::MagneticField;
+use crate::base::noise::NoiseStream;
+use crate::base::pose::Pose2;
 use crate::msg::{Header, MagneticField as MagneticFieldMsg, Time, Vector3};
-use crate::noise::NoiseStream;
-use crate::pose::Pose2;
 use crate::robot::Mount;
+use crate::sim::config::MagnetometerConfig;
+use crate::sim::field::MagneticField;
 
 /// The magnetometer's state.
 pub struct Magnetometer {

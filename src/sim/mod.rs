@@ -5,6 +5,7 @@
 
 pub mod config;
 pub mod drive;
+pub mod field;
 pub mod imu;
 pub mod lidar;
 pub mod magnetometer;
@@ -21,15 +22,15 @@ use odometry::FirmwareOdometry;
 use physics::Physics;
 use schedule::Schedule;
 
-use crate::bounds;
-use crate::error::{Error, Result};
-use crate::field::MagneticField;
-use crate::interface::RobotInterface;
+use crate::base::bounds;
+use crate::base::error::{Error, Result};
+use crate::base::noise::NoiseStream;
+use crate::base::pose::Pose2;
+use crate::base::shapes::Shape;
 use crate::msg::{Message, Time, Twist};
-use crate::noise::NoiseStream;
-use crate::pose::Pose2;
 use crate::robot::RobotModel;
-use crate::shapes::Shape;
+use crate::robot::interface::RobotInterface;
+use crate::sim::field::MagneticField;
 use crate::world::World;
 
 /// The true state of the robot, for evaluation only.
@@ -105,8 +106,8 @@ impl Simulator {
         sensors: &SensorConfig,
         seed: u64,
     ) -> Result<Simulator> {
-        let mut settings = bounds::leaves::under("physics", physics_config);
-        settings.extend(bounds::leaves::under("sensors", sensors));
+        let mut settings = crate::base::leaves::under("physics", physics_config);
+        settings.extend(crate::base::leaves::under("sensors", sensors));
         bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
             Error::Request(format!(
                 "{}: {}",

@@ -6,9 +6,9 @@
 //! longer have ([`OdometryErrors`]); the heading may come from the wheels
 //! instead of the IMU.
 
-use super::config::{HeadingSource, OdometryErrors};
+use crate::base::pose::{Pose2, angle_diff};
 use crate::msg::{Header, JointState, Odometry, Time};
-use crate::pose::{Pose2, angle_diff};
+use crate::sim::config::{HeadingSource, OdometryErrors};
 
 /// Integer encoder ticks of one wheel from its turned angle.
 pub fn ticks(angle: f64, ticks_per_rev: u32) -> i64 {
@@ -72,7 +72,7 @@ impl FirmwareOdometry {
             let mid = self.pose.yaw + dtheta / 2.0;
             self.pose.x += ds * mid.cos();
             self.pose.y += ds * mid.sin();
-            self.pose.yaw = crate::pose::wrap_angle(self.pose.yaw + dtheta);
+            self.pose.yaw = crate::base::pose::wrap_angle(self.pose.yaw + dtheta);
             if dt > 0.0 {
                 v = ds / dt;
                 w = dtheta / dt;

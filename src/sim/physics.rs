@@ -6,11 +6,11 @@
 use rapier2d::prelude::*;
 use std::collections::BTreeMap;
 
-use super::config::PhysicsConfig;
-use crate::error::{Error, Result};
-use crate::pose::Pose2;
+use crate::base::error::{Error, Result};
+use crate::base::pose::Pose2;
+use crate::base::shapes::{Rect, Shape};
 use crate::robot::RobotModel;
-use crate::shapes::{Rect, Shape};
+use crate::sim::config::PhysicsConfig;
 
 /// Friction between the robot's shell and walls or obstacles.
 const SHELL_FRICTION: f32 = 0.3;

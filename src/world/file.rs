@@ -31,7 +31,7 @@
 //! name = "door"
 //! position = [-0.04, 0.84]
 //! [[field.dipoles]]           # and [field.earth], [[field.currents]], [[field.bars]]:
-//! position = [2.1, 1.75, 0.45] # see crate::field::FieldSpec
+//! position = [2.1, 1.75, 0.45] # see crate::sim::field::FieldSpec
 //! moment = [0.5, 1.8, -2.2]
 //! ```
 
@@ -39,13 +39,13 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::map_server::{self, MapServerMap};
-use super::{Landmark, World};
-use crate::bounds::{self, Source};
-use crate::error::{Error, Result, read_text};
-use crate::field::{FieldSpec, MagneticField, exact};
-use crate::pose::Pose2;
-use crate::shapes::{Bounds, Rect, Shape, convex_ccw};
+use crate::base::bounds::{self, Source};
+use crate::base::error::{Error, Result, read_text};
+use crate::base::pose::Pose2;
+use crate::base::shapes::{Bounds, Rect, Shape, convex_ccw};
+use crate::sim::field::{FieldSpec, MagneticField, exact};
+use crate::world::map_server::{self, MapServerMap};
+use crate::world::{Landmark, World};
 
 /// Wall thickness when a `[[walls]]` entry leaves it out, metres.
 pub const DEFAULT_WALL_THICKNESS: f64 = 0.1;
@@ -71,10 +71,10 @@ pub fn load(path: &Path) -> Result<World> {
 /// Parses a TOML world; `path` names it in errors and anchors a relative
 /// `map` (and `extends`).
 pub fn from_toml_str(text: &str, path: &Path) -> Result<World> {
-    let table: toml::Table = crate::error::parse_toml(path, text)?;
+    let table: toml::Table = crate::base::error::parse_toml(path, text)?;
     if !table.contains_key("extends") {
-        let spec: WorldSpec = crate::error::parse_toml(path, text)?;
-        bounds::check(Source::World, &bounds::leaves::of(&table), &[])
+        let spec: WorldSpec = crate::base::error::parse_toml(path, text)?;
+        bounds::check(Source::World, &crate::base::leaves::of(&table), &[])
             .map_err(|v| v.in_file(path))?;
         return build(spec, path);
     }
@@ -82,9 +82,10 @@ pub fn from_toml_str(text: &str, path: &Path) -> Result<World> {
     let spec: WorldSpec = serde_path_to_error::deserialize(toml::Value::Table(merged.clone()))
         .map_err(|e| {
             let field = e.path().to_string();
-            crate::error::toml_error(path, &field, e.inner(), text)
+            crate::base::error::toml_error(path, &field, e.inner(), text)
         })?;
-    bounds::check(Source::World, &bounds::leaves::of(&merged), &[]).map_err(|v| v.in_file(path))?;
+    bounds::check(Source::World, &crate::base::leaves::of(&merged), &[])
+        .map_err(|v| v.in_file(path))?;
     build(spec, path)
 }
 
@@ -115,7 +116,7 @@ fn extended(mut table: toml::Table, path: &Path, depth: usize) -> Result<toml::T
     let dir = path.parent().unwrap_or(Path::new("."));
     let base_path = dir.join(rel);
     let text = read_text(&base_path)?;
-    let base: toml::Table = crate::error::parse_toml(&base_path, &text)?;
+    let base: toml::Table = crate::base::error::parse_toml(&base_path, &text)?;
     let mut merged = extended(base, &base_path, depth + 1)?;
     merged.remove("name");
     if let Some(toml::Value::String(map)) = merged.get_mut("map") {
@@ -179,7 +180,7 @@ struct WorldSpec {
     name: Option<String>,
     map: Option<String>,
     bounds: Option<BoundsSpec>,
-    start: Option<crate::pose::PoseSpec>,
+    start: Option<crate::base::pose::PoseSpec>,
     #[serde(default)]
     walls: Vec<WallSpec>,
     #[serde(default)]

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::bounds;
-use crate::error::{Error, Result, read_text, write_atomic};
-use crate::pose::Pose2;
-use crate::shapes::{Bounds, Rect};
+use crate::base::bounds;
+use crate::base::error::{Error, Result, read_text, write_atomic};
+use crate::base::pose::Pose2;
+use crate::base::shapes::{Bounds, Rect};
 
 /// A cell value: unknown.
 pub const UNKNOWN: i8 = -1;
@@ -126,7 +126,7 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
     let context = [("occupied_thresh", occ)];
     bounds::check(
         bounds::Source::MapYaml,
-        &bounds::leaves::of(&spec),
+        &crate::base::leaves::of(&spec),
         &context,
     )
     .map_err(|v| v.in_file(yaml))?;
@@ -181,7 +181,7 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
     let (width, height) = (img.width() as usize, img.height() as usize);
     let cells = [(
         "cells".to_string(),
-        bounds::Leaf::Int((width * height) as i128),
+        crate::base::leaves::Leaf::Int((width * height) as i128),
     )];
     bounds::check(bounds::Source::MapYaml, &cells, &[]).map_err(|v| {
         Error::invalid(

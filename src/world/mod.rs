@@ -2,11 +2,14 @@
 //! and magnetic field. Loaded from a TOML world file or a ROS map_server map.
 
 pub mod file;
+pub mod grid;
 pub mod map_server;
+pub mod planning_grid;
+pub mod raster;
 
-use crate::field::MagneticField;
-use crate::pose::Pose2;
-use crate::shapes::{Bounds, Shape};
+use crate::base::pose::Pose2;
+use crate::base::shapes::{Bounds, Shape};
+use crate::sim::field::MagneticField;
 
 /// A named place in the world (a destination, the charging station, ...).
 #[derive(Debug, Clone, PartialEq)]
@@ -43,7 +46,7 @@ pub struct World {
 
 impl World {
     /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`file::load`].
-    pub fn load(path: &std::path::Path) -> crate::error::Result<World> {
+    pub fn load(path: &std::path::Path) -> crate::base::error::Result<World> {
         file::load(path)
     }
 

@@ -3,12 +3,12 @@
 
 pub mod interop;
 
-use navtwin::field::MagneticField;
-use navtwin::pose::Pose2;
+use navtwin::base::pose::Pose2;
+use navtwin::base::shapes::{Bounds, Rect, Shape};
 use navtwin::robot::RobotModel;
-use navtwin::shapes::{Bounds, Rect, Shape};
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
+use navtwin::sim::field::MagneticField;
 use navtwin::world::World;
 use std::path::Path;
 

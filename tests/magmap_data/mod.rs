@@ -6,9 +6,9 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, Vector2, Vector3};
-use navtwin::field::MagneticField;
-use navtwin::magmap::Sample;
-use navtwin::magmap::kernel::SeParams;
+use navtwin::services::magmap::Sample;
+use navtwin::services::magmap::kernel::SeParams;
+use navtwin::sim::field::MagneticField;
 use navtwin::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -224,9 +224,9 @@ pub fn survey_readings(
     z: f64,
     noise: f64,
     seed: u64,
-) -> Vec<navtwin::magmap::readings::SurveyReading> {
-    use navtwin::magmap::readings::{SurveyReading, TruePose, sensor_position};
-    use navtwin::pose::Pose2;
+) -> Vec<navtwin::services::magmap::readings::SurveyReading> {
+    use navtwin::base::pose::Pose2;
+    use navtwin::services::magmap::readings::{SurveyReading, TruePose, sensor_position};
     let mask = FreeMask::new(world, 0.05, 0.3);
     let (path, rows) = lawnmower(&mask, spacing, step);
     let mount = Vector2::new(-0.18, 0.0);

@@ -1,0 +1,15 @@
+//! The edges: the twin and its services meeting the outside world, each a
+//! peer of the others over the same message layer and the same `Robot`
+//! seam — rosbridge, MCAP bags written and read, the control panel, a robot
+//! over a rosbridge link, Rerun.
+
+pub mod bag; // reading ROS 2 bags (MCAP, rosbag2 folders, SQLite) into Rust messages
+pub mod bridge; // the rosbridge v2 protocol: hub, rosapi, server and client
+pub mod drive; // navtwin drive: the services against a robot over a rosbridge link
+pub mod panel; // the control panel: a web page served over HTTP, a rosbridge client
+pub mod record; // --mcap: runs written as ROS 2 bags (MCAP, CDR)
+pub mod replay; // navtwin replay: a bag fed through the services
+pub mod ros; // the run as a ROS graph: names, topics, nodes, the publisher
+pub mod serve; // navtwin serve: a run paced to the wall clock, on the network
+#[cfg(feature = "viewer")]
+pub mod viewer; // Rerun recordings: .rrd, spawned or running viewer

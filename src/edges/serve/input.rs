@@ -1,0 +1,267 @@
+//! What clients do to a live run, as inputs stamped with the simulated
+//! time they take effect: a served run applies each at the start of the
+//! next physics step and can record them (`--record-inputs`, JSON lines),
+//! and `navtwin run --inputs` replays such a file into the same scenario
+//! headless — same seed, same inputs, same run.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::base::error::{Error, Result};
+use crate::base::pose::Pose2;
+use crate::msg::Twist;
+use crate::run::observe::RunObserver;
+use crate::run::runner::Run;
+use crate::services::control::navigator::Mode;
+use crate::services::mission::GoToAnswer;
+use crate::services::plan::goal::Goal;
+
+/// One thing a client did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Input {
+    /// A `/cmd_vel`: forward speed (m/s) and turn rate (rad/s).
+    CmdVel {
+        /// m/s.
+        linear: f64,
+        /// rad/s.
+        angular: f64,
+    },
+    /// Go to a destination (a `/goal_pose`, or the go-to service).
+    GoTo {
+        /// As `go_to` takes it: landmark, `x,y`, `max_field`, ...
+        destination: String,
+    },
+    /// The manual/auto switch.
+    SetMode {
+        /// True for auto.
+        auto: bool,
+    },
+    /// `/initialpose`: restart the localizer here.
+    InitialPose {
+        /// m, map frame.
+        x: f64,
+        /// m.
+        y: f64,
+        /// rad.
+        yaw: f64,
+        /// Variances of x, y (m²) and yaw (rad²).
+        variance: [f64; 3],
+    },
+    /// The "read field" button (recorded in the report).
+    ReadField,
+    /// Drop the current goal.
+    Cancel,
+    /// Start the run again from its beginning.
+    Reset,
+    /// The served run ended here (the last line of a recording).
+    End,
+}
+
+/// An input and when it took effect.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InputRecord {
+    /// Simulated time, ns.
+    pub at_ns: u64,
+    /// What.
+    pub input: Input,
+}
+
+/// What applying an input did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Applied {
+    /// Carried out.
+    Done,
+    /// A command or cancel: whether it was taken.
+    Taken(bool),
+    /// A go-to: the navigator's answer.
+    GoTo(GoToAnswer),
+    /// The run must start again (the caller rebuilds it).
+    Restart,
+}
+
+/// Applies `input` to `run` now. Inputs a scenario without services cannot
+/// take (a goal without a navigator) are errors; the run goes on.
+pub fn apply(
+    run: &mut Run,
+    input: &Input,
+    observers: &mut [&mut dyn RunObserver],
+) -> Result<Applied> {
+    let now = run.now();
+    let no_services =
+        || Error::Request("this scenario has no services (navigator, localizer) to take it".into());
+    Ok(match input {
+        Input::CmdVel { linear, angular } => {
+            let cmd = Twist::planar(*linear, *angular);
+            if !(linear.is_finite() && angular.is_finite()) {
+                return Err(Error::Request(format!(
+                    "/cmd_vel ({linear}, {angular}): speeds must be finite"
+                )));
+            }
+            match run.mission_mut() {
+                Some(m) => Applied::Taken(m.drive(cmd, now)),
+                None => {
+                    run.command(cmd, observers)?;
+                    Applied::Taken(true)
+                }
+            }
+        }
+        Input::GoTo { destination } => {
+            let goal: Goal = destination.parse()?;
+            let (mission, world) = run.services().ok_or_else(no_services)?;
+            Applied::GoTo(mission.go_to(&goal, now, world)?)
+        }
+        Input::SetMode { auto } => {
+            let mode = if *auto { Mode::Auto } else { Mode::Manual };
+            let (mission, world) = run.services().ok_or_else(no_services)?;
+            mission.apply(&crate::run::scenario::Action::SetMode(mode), now, world)?;
+            Applied::Done
+        }
+        Input::InitialPose {
+            x,
+            y,
+            yaw,
+            variance,
+        } => {
+            if ![*x, *y, *yaw].iter().chain(variance).all(|v| v.is_finite()) {
+                return Err(Error::Request(
+                    "/initialpose: every number must be finite".into(),
+                ));
+            }
+            let mission = run.mission_mut().ok_or_else(no_services)?;
+            mission.set_initial_pose(Pose2::new(*x, *y, *yaw), *variance);
+            Applied::Done
+        }
+        Input::ReadField => {
+            if let Some((mission, world)) = run.services() {
+                mission.apply(&crate::run::scenario::Action::ReadField, now, world)?;
+            }
+            Applied::Done
+        }
+        Input::Cancel => Applied::Taken(run.mission_mut().ok_or_else(no_services)?.cancel(now)),
+        Input::Reset => Applied::Restart,
+        Input::End => Applied::Done,
+    })
+}
+
+/// Writes inputs as they happen, one JSON line each, under `FILE.partial`
+/// (flushed line by line) until [`InputLog::finish`] renames it.
+pub struct InputLog {
+    path: PathBuf,
+    partial: PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+}
+
+impl InputLog {
+    /// Starts a recording at `path`.
+    pub fn create(path: &Path) -> Result<InputLog> {
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(".partial");
+        let partial = PathBuf::from(partial);
+        let file = std::fs::File::create(&partial).map_err(|e| Error::io(path, e))?;
+        Ok(InputLog {
+            path: path.to_path_buf(),
+            partial,
+            file: std::io::BufWriter::new(file),
+        })
+    }
+
+    /// Records `record` and returns it as a reader of the file will see
+    /// it: the served run applies exactly what a replay will.
+    pub fn write(&mut self, record: &InputRecord) -> Result<InputRecord> {
+        let line = line_of(record);
+        writeln!(self.file, "{line}")
+            .and_then(|_| self.file.flush())
+            .map_err(|e| Error::io(&self.path, e))?;
+        serde_json::from_str(&line).map_err(|e| Error::invalid(&self.path, "input", e.to_string()))
+    }
+
+    /// Ends the recording: the file gets its name.
+    pub fn finish(mut self) -> Result<()> {
+        self.file.flush().map_err(|e| Error::io(&self.path, e))?;
+        std::fs::rename(&self.partial, &self.path).map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Drops an unfinished recording.
+    pub fn abandon(self) {
+        let _ = std::fs::remove_file(&self.partial);
+    }
+}
+
+/// One record as a line of JSON.
+pub fn line_of(record: &InputRecord) -> String {
+    // Inputs are plain numbers and strings: serialisation cannot fail.
+    serde_json::to_string(record).unwrap_or_default()
+}
+
+/// Reads a recording: one record a line, in time order.
+pub fn read_inputs(path: &Path) -> Result<Vec<InputRecord>> {
+    let text = crate::base::error::read_text(path)?;
+    let mut records: Vec<InputRecord> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let at = format!("line {}", i + 1);
+        let record: InputRecord =
+            serde_json::from_str(line).map_err(|e| Error::invalid(path, &at, e.to_string()))?;
+        if records
+            .last()
+            .is_some_and(|r| r.at_ns > record.at_ns && r.input != Input::Reset)
+        {
+            return Err(Error::invalid(
+                path,
+                at,
+                "inputs must be in time order (or follow a reset)",
+            ));
+        }
+        records.push(record);
+    }
+    Ok(records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_round_trip_through_their_line() {
+        let r = InputRecord {
+            at_ns: 1_234_000_000,
+            input: Input::CmdVel {
+                linear: 0.1 + 0.2,
+                angular: -1.0 / 3.0,
+            },
+        };
+        let back: InputRecord = serde_json::from_str(&line_of(&r)).unwrap();
+        assert_eq!(back, r);
+        assert!(line_of(&r).contains("\"cmd_vel\""));
+    }
+
+    #[test]
+    fn an_out_of_order_file_is_refused_by_line() {
+        let dir = std::env::temp_dir().join(format!("navtwin-inputs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("in.jsonl");
+        std::fs::write(
+            &path,
+            "{\"at_ns\":5,\"input\":\"cancel\"}\n{\"at_ns\":2,\"input\":\"cancel\"}\n",
+        )
+        .unwrap();
+        let e = read_inputs(&path).unwrap_err().to_string();
+        assert!(e.contains("line 2"), "{e}");
+        std::fs::write(
+            &path,
+            "{\"at_ns\":5,\"input\":\"reset\"}\n{\"at_ns\":2,\"input\":\"cancel\"}\n",
+        )
+        .unwrap();
+        assert_eq!(
+            read_inputs(&path).unwrap().len(),
+            2,
+            "a reset restarts the clock"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

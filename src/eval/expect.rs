@@ -1,0 +1,152 @@
+//! Expectations: what must hold for a scenario to pass, checked against the
+//! report, each with how far it was off.
+
+use serde::Serialize;
+
+use crate::run::scenario::navigation::Expectations;
+use crate::services::mission::MissionReport;
+
+/// One checked expectation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Checked {
+    /// Its name as in the file.
+    pub name: String,
+    /// Whether it held (true when it could not be checked).
+    pub passed: bool,
+    /// What was measured against what was asked.
+    pub detail: String,
+    /// It needs what this run has not (the truth, the twin's physics): not checked.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub unavailable: bool,
+}
+
+/// A checked expectation.
+pub fn check(name: &str, passed: bool, detail: String) -> Checked {
+    Checked {
+        name: name.into(),
+        passed,
+        detail,
+        unavailable: false,
+    }
+}
+
+/// Needed by an expectation: the true pose (a twin, or a truth topic).
+pub const TRUTH: &str = "the ground truth";
+/// Needed by an expectation: the twin's walls and contacts.
+pub const PHYSICS: &str = "the twin's physics";
+
+/// An expectation this run cannot check: it needs `what` ([`TRUTH`] or [`PHYSICS`]).
+pub fn unavailable(name: &str, what: &str) -> Checked {
+    Checked {
+        name: name.into(),
+        passed: true,
+        detail: format!("not checked: it needs {what}, which this run has not"),
+        unavailable: true,
+    }
+}
+
+/// The check every run gets, asked or not, when the robot left the world's
+/// bounds (at `time`, at `x`, `y`): the run fails saying so and ends there.
+pub fn left_world(time: f64, x: f64, y: f64) -> Checked {
+    check(
+        "inside_world",
+        false,
+        format!("the robot left the world's bounds at {time:.2} s, at ({x:.2}, {y:.2})"),
+    )
+}
+
+/// Checks every expectation set in `expect`.
+pub fn evaluate(
+    expect: &Expectations,
+    mission: Option<&MissionReport>,
+    collisions: Option<u32>,
+) -> Vec<Checked> {
+    let mut out = Vec::new();
+    let goals = mission.map_or(&[][..], |m| &m.goals[..]);
+    if expect.reach_all_goals == Some(true) {
+        // Without a truth the navigator's own "arrived" is all there is.
+        let tolerance = expect.goal_tolerance_m;
+        let missed: Vec<String> = goals
+            .iter()
+            .filter(|g| {
+                !g.reached
+                    || tolerance
+                        .zip(g.final_error_m)
+                        .is_some_and(|(t, e)| e.is_nan() || e > t)
+            })
+            .map(|g| match g.final_error_m {
+                Some(e) if e.is_finite() => format!("{} (off by {e:.3} m)", g.to),
+                _ if g.point.0.is_nan() => format!("{} (never started)", g.to),
+                _ => g.to.clone(),
+            })
+            .collect();
+        let passed = missed.is_empty() && !goals.is_empty();
+        let judged_by_truth = goals.iter().all(|g| g.final_error_m.is_some());
+        let detail = if passed && !judged_by_truth {
+            format!(
+                "{} goals reached (by the navigator; no truth to measure the error)",
+                goals.len()
+            )
+        } else if passed {
+            format!("{} goals reached", goals.len())
+        } else if goals.is_empty() {
+            "no goals".into()
+        } else {
+            format!("not reached: {}", missed.join(", "))
+        };
+        out.push(check("reach_all_goals", passed, detail));
+    }
+    if let Some(limit) = expect.max_time_s {
+        let last = goals
+            .iter()
+            .map(|g| g.time_s)
+            .try_fold(0.0, |latest: f64, t| t.map(|t| latest.max(t)));
+        out.push(check(
+            "max_time_s",
+            last.is_some_and(|t| t <= limit),
+            match last {
+                Some(t) => format!("last goal at {t:.2} s, limit {limit} s"),
+                None => format!("a goal was never reached, limit {limit} s"),
+            },
+        ));
+    }
+    if expect.no_collision == Some(true) {
+        out.push(match collisions {
+            Some(n) => check("no_collision", n == 0, format!("{n} collisions")),
+            None => unavailable("no_collision", PHYSICS),
+        });
+    }
+    if let (Some(limit), Some(m)) = (expect.max_localization_error_m, mission) {
+        out.push(match m.localization.max_m {
+            Some(e) => check(
+                "max_localization_error_m",
+                e <= limit,
+                format!("max error {e:.3} m, limit {limit} m"),
+            ),
+            None => unavailable("max_localization_error_m", TRUTH),
+        });
+    }
+    if let (Some(limit), Some(m)) = (expect.min_obstacle_clearance_m, mission) {
+        out.push(match m.min_clearance_m {
+            Some(c) => check(
+                "min_obstacle_clearance_m",
+                c >= limit,
+                format!("min clearance {c:.3} m, limit {limit} m"),
+            ),
+            None => unavailable("min_obstacle_clearance_m", PHYSICS),
+        });
+    }
+    for wanted in &expect.expect_event {
+        let seen =
+            mission.is_some_and(|m| m.events.iter().any(|e| e.what().contains(wanted.as_str())));
+        out.push(check(
+            "expect_event",
+            seen,
+            format!(
+                "\"{wanted}\" {}",
+                if seen { "happened" } else { "never happened" }
+            ),
+        ));
+    }
+    out
+}

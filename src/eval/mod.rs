@@ -1,0 +1,11 @@
+//! The evaluation layer: a run against the truth, apart from the services —
+//! the localization error and lock, odometry drift and braking, the true
+//! figures of each goal, and the expectations a scenario passes or fails.
+//! It exists only where a truth does (the twin, a served twin's truth
+//! topic, a recording's).
+
+pub mod drive_metrics; // odometry drift, braking, update rate against the truth
+pub mod evaluation; // the run's truth figures, filled into the report
+pub mod expect; // the navigation expectations
+pub mod lock; // when a localizer locks on, and its false locks
+pub mod survey_expect; // the survey's and field goals' expectations

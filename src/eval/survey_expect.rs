@@ -1,0 +1,74 @@
+//! The survey's and the field goals' expectations, checked against the
+//! mission's report (the `[expect]` keys `field_goal_margin_ut`,
+//! `field_goal_within_m`, `max_map_mse_ut2` and `min_readings`).
+
+use crate::eval::expect::{Checked, check};
+use crate::run::scenario::navigation::Expectations;
+use crate::services::mission::MissionReport;
+
+/// Checks every survey expectation set in `expect`; one with nothing to
+/// check (no field goal, no map) fails.
+pub fn evaluate(expect: &Expectations, mission: Option<&MissionReport>) -> Vec<Checked> {
+    let mut out = Vec::new();
+    let field_goals: Vec<_> = mission
+        .map(|m| {
+            m.goals
+                .iter()
+                .filter_map(|g| g.field.as_ref().map(|f| (g.to.as_str(), f)))
+                .collect()
+        })
+        .unwrap_or_default();
+    if let Some(margin) = expect.field_goal_margin_ut {
+        let worst = field_goals
+            .iter()
+            .map(|(to, f)| (to, (f.true_extreme_ut - f.true_b_ut).abs()))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        out.push(match worst {
+            Some((to, off)) => check(
+                "field_goal_margin_ut",
+                off <= margin,
+                format!("{to}: true |B| {off:.2} µT from the true extreme, limit {margin} µT"),
+            ),
+            None => check("field_goal_margin_ut", false, "no field goal".into()),
+        });
+    }
+    if let Some(limit) = expect.field_goal_within_m {
+        let worst = field_goals
+            .iter()
+            .map(|(to, f)| (to, f.distance_m))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        out.push(match worst {
+            Some((to, d)) => check(
+                "field_goal_within_m",
+                d <= limit,
+                format!("{to}: {d:.2} m from the true extreme, limit {limit} m"),
+            ),
+            None => check("field_goal_within_m", false, "no field goal".into()),
+        });
+    }
+    if let Some(limit) = expect.max_map_mse_ut2 {
+        out.push(match mission.and_then(|m| m.mapping.as_ref()) {
+            Some(map) => {
+                let worst = map.mse_ut2.iter().copied().fold(f64::NAN, f64::max);
+                check(
+                    "max_map_mse_ut2",
+                    worst <= limit,
+                    format!(
+                        "MSE x {:.3}, y {:.3}, z {:.3} µT², limit {limit} µT²",
+                        map.mse_ut2[0], map.mse_ut2[1], map.mse_ut2[2]
+                    ),
+                )
+            }
+            None => check("max_map_mse_ut2", false, "no online map".into()),
+        });
+    }
+    if let Some(least) = expect.min_readings {
+        let n = mission.map_or(0, |m| m.readings);
+        out.push(check(
+            "min_readings",
+            n >= least,
+            format!("{n} readings, at least {least}"),
+        ));
+    }
+    out
+}

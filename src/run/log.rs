@@ -1,0 +1,200 @@
+//! `--log DIR`: the message streams as CSV, one file a topic, plus the ground
+//! truth at every physics step. Files are written under temporary names and
+//! renamed when the run ends, so an interrupted run leaves none half-written.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use crate::base::error::{Error, Result};
+use crate::msg::{Message, Twist};
+use crate::run::observe::{RunObserver, RunView};
+use crate::run::report::Report;
+use crate::sim::GroundTruth;
+
+/// The streams and their CSV headers.
+const STREAMS: [(&str, &str); 7] = [
+    (
+        "scan",
+        "stamp,ranges (360 values, m, index i at i degrees CCW; 0 = no return)",
+    ),
+    ("odom", "stamp,x,y,yaw,linear,angular"),
+    (
+        "imu",
+        "stamp,yaw,angular_x,angular_y,angular_z,accel_x,accel_y,accel_z",
+    ),
+    ("magnetic_field", "stamp,bx,by,bz"),
+    (
+        "joint_states",
+        "stamp,left_position,right_position,left_velocity,right_velocity",
+    ),
+    ("truth", "time,x,y,yaw,linear,lateral,angular"),
+    ("cmd_vel", "time,linear,angular"),
+];
+
+/// Open CSV files of one run.
+pub struct Logger {
+    dir: PathBuf,
+    files: Vec<BufWriter<File>>,
+    finished: bool,
+}
+
+fn partial(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.csv.partial"))
+}
+
+impl Logger {
+    /// Creates `dir` (if needed) and the stream files in it.
+    pub fn create(dir: &Path) -> Result<Logger> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let mut files = Vec::with_capacity(STREAMS.len());
+        for (name, header) in STREAMS {
+            let path = partial(dir, name);
+            let mut w = BufWriter::new(File::create(&path).map_err(|e| Error::io(&path, e))?);
+            writeln!(w, "{header}").map_err(|e| Error::io(&path, e))?;
+            files.push(w);
+        }
+        Ok(Logger {
+            dir: dir.to_path_buf(),
+            files,
+            finished: false,
+        })
+    }
+
+    fn write(&mut self, stream: usize, line: std::fmt::Arguments) -> Result<()> {
+        let line = line.to_string();
+        let path = self.dir.join(format!("{}.csv", STREAMS[stream].0));
+        if crate::base::error::has_non_finite_cell(&line) {
+            return Err(Error::invalid(
+                &path,
+                "a message",
+                format!("holds NaN or inf ({line}): the log was not kept"),
+            ));
+        }
+        writeln!(self.files[stream], "{line}").map_err(|e| Error::io(&path, e))
+    }
+
+    /// Logs one message.
+    pub fn message(&mut self, m: &Message) -> Result<()> {
+        match m {
+            Message::Scan(s) => {
+                let mut line = format!("{}", s.header.stamp.seconds());
+                for r in &s.ranges {
+                    line.push(',');
+                    line.push_str(&r.to_string());
+                }
+                self.write(0, format_args!("{line}"))
+            }
+            Message::Odom(o) => {
+                let p = o.pose.pose.to_pose2();
+                let t = &o.twist.twist;
+                self.write(
+                    1,
+                    format_args!(
+                        "{},{},{},{},{},{}",
+                        o.header.stamp.seconds(),
+                        p.x,
+                        p.y,
+                        p.yaw,
+                        t.linear.x,
+                        t.angular.z
+                    ),
+                )
+            }
+            Message::Imu(i) => {
+                let (w, a) = (&i.angular_velocity, &i.linear_acceleration);
+                self.write(
+                    2,
+                    format_args!(
+                        "{},{},{},{},{},{},{},{}",
+                        i.header.stamp.seconds(),
+                        i.orientation.yaw(),
+                        w.x,
+                        w.y,
+                        w.z,
+                        a.x,
+                        a.y,
+                        a.z
+                    ),
+                )
+            }
+            Message::Mag(b) => {
+                let f = &b.magnetic_field;
+                self.write(
+                    3,
+                    format_args!("{},{},{},{}", b.header.stamp.seconds(), f.x, f.y, f.z),
+                )
+            }
+            Message::Joints(j) => self.write(
+                4,
+                format_args!(
+                    "{},{},{},{},{}",
+                    j.header.stamp.seconds(),
+                    j.position[0],
+                    j.position[1],
+                    j.velocity[0],
+                    j.velocity[1]
+                ),
+            ),
+        }
+    }
+
+    /// Logs the ground truth at `time`.
+    pub fn truth(&mut self, time: f64, t: &GroundTruth) -> Result<()> {
+        let p = &t.pose;
+        self.write(
+            5,
+            format_args!(
+                "{time},{},{},{},{},{},{}",
+                p.x, p.y, p.yaw, t.linear, t.lateral, t.angular
+            ),
+        )
+    }
+
+    /// Logs a velocity command sent at `time`.
+    pub fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        self.write(6, format_args!("{time},{},{}", cmd.linear.x, cmd.angular.z))
+    }
+
+    /// Flushes every file and gives it its final name.
+    pub fn finish(&mut self) -> Result<()> {
+        for (i, (name, _)) in STREAMS.iter().enumerate() {
+            let from = partial(&self.dir, name);
+            self.files[i].flush().map_err(|e| Error::io(&from, e))?;
+            let to = self.dir.join(format!("{name}.csv"));
+            std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
+        }
+        self.finished = true;
+        Ok(())
+    }
+}
+
+impl RunObserver for Logger {
+    fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        Logger::command(self, time, cmd)
+    }
+
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
+        for m in messages {
+            self.message(m)?;
+        }
+        match run.truth {
+            Some(t) => self.truth(run.seconds(), &t),
+            None => Ok(()),
+        }
+    }
+
+    fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {
+        Logger::finish(self)
+    }
+}
+
+impl Drop for Logger {
+    fn drop(&mut self) {
+        if !self.finished {
+            for (name, _) in STREAMS {
+                let _ = std::fs::remove_file(partial(&self.dir, name));
+            }
+        }
+    }
+}

@@ -1,0 +1,609 @@
+//! Fits a model on a survey, predicts a map and scores it: against the
+//! world's true field on the map's points, and on held-out survey readings
+//! with two splits (a random hold-out and unseen path segments).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use nalgebra::{Vector2, Vector3};
+use serde::Serialize;
+
+use crate::base::error::{Error, Result};
+use crate::services::magmap::readings::SurveyReading;
+use crate::services::magmap::select::{AxisCounts, ModelKind, ModelSpec};
+use crate::services::magmap::split::{self, Split};
+use crate::services::magmap::thin::thin;
+use crate::services::magmap::{FieldModel, Prediction};
+use crate::world::World;
+use crate::world::grid::OccupancyGrid;
+use crate::world::planning_grid::world_grid;
+use crate::world::raster::DEFAULT_RESOLUTION;
+
+/// Metres added on every side of the data's bounding box when there is no
+/// world to take the domain from (the reduced-rank models add their own
+/// margin on top).
+pub const DOMAIN_MARGIN: f64 = 0.25;
+/// Share of the readings the random split holds out.
+pub const RANDOM_FRACTION: f64 = 0.2;
+/// Path segments of the segment split, and which are held out (every 5th).
+pub const SEGMENTS: (usize, usize) = (10, 5);
+
+/// Where the map is predicted.
+#[derive(Debug, Clone, Copy)]
+pub enum Target<'a> {
+    /// The free cells of the world's grid (0.05 m, no inflation).
+    Grid(&'a World),
+    /// Given points; `world`, when given, bounds them and gives the truth.
+    Points(&'a [Vector2<f64>], Option<&'a World>),
+}
+
+/// What to do: the model, its basis size, the seed of the random split, the
+/// magnetometer's height (for the true field) and where to predict.
+#[derive(Debug, Clone, Copy)]
+pub struct MapRequest<'a> {
+    /// Which model.
+    pub kind: ModelKind,
+    /// Basis size of the reduced-rank models (`None`: the default).
+    pub basis: Option<usize>,
+    /// Seed of the random hold-out.
+    pub seed: u64,
+    /// Height of the magnetometer above the floor, metres.
+    pub sensor_height: f64,
+    /// Keep one reading per this many metres of path ([`thin`]; 0 keeps all).
+    pub spacing: f64,
+    /// Also refit on the two held-out splits and score them (two more fits).
+    pub score: bool,
+    /// σ of the readings' positions, m: with it the noise σ is kept at or
+    /// above what that error makes of the data's own gradient
+    /// ([`noise_floor`]); 0 for no floor.
+    pub pose_sigma: f64,
+    /// Where to predict.
+    pub target: Target<'a>,
+}
+
+/// The fit's cost and numerical notes.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitSummary {
+    /// Seconds, hyperparameter optimisation included.
+    pub seconds: f64,
+    /// Peak bytes of the model's counted matrices during the fit.
+    pub peak_bytes: usize,
+    /// Bytes the fitted model keeps.
+    pub model_bytes: usize,
+    /// Likelihood evaluations.
+    pub evaluations: usize,
+    /// −log marginal likelihood at the chosen hyperparameters (`None` when
+    /// not defined, e.g. for fixed hyperparameters).
+    pub neg_log_likelihood: Option<f64>,
+    /// Numerical warnings.
+    pub warnings: Vec<String>,
+}
+
+/// Mean squared errors per axis, µT².
+#[derive(Debug, Clone, Serialize)]
+pub struct Score {
+    /// What the predictions were compared with.
+    pub against: String,
+    /// Points compared per axis (x, y, z).
+    pub points: [usize; 3],
+    /// MSE per axis (x, y, z), µT²; `None` for an axis with no points.
+    pub mse: [Option<f64>; 3],
+    /// Variance of the reference per axis, µT² (the MSE of predicting its mean).
+    pub variance: [Option<f64>; 3],
+}
+
+/// The score of one held-out split.
+#[derive(Debug, Clone, Serialize)]
+pub struct HeldOut {
+    /// How the split was made.
+    pub split: String,
+    /// Training readings.
+    pub train: usize,
+    /// Held-out readings.
+    pub test: usize,
+    /// Errors against the held-out readings (measurement noise included).
+    pub score: Score,
+    /// Seconds of the split's fit.
+    pub fit_seconds: f64,
+}
+
+/// Everything `navtwin magmap` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapReport {
+    /// The model.
+    pub model: String,
+    /// Basis size of a reduced-rank model.
+    pub basis: Option<usize>,
+    /// Readings in the file.
+    pub readings: usize,
+    /// Readings dropped because their sensor position is outside the world's box.
+    pub dropped_outside: usize,
+    /// The path thinning's spacing, metres.
+    pub spacing: f64,
+    /// Readings left out by the thinning (closer than `spacing` along the
+    /// path to the last kept one).
+    pub thinned_out: usize,
+    /// Readings each axis learned from.
+    pub used: AxisCounts,
+    /// Which readings the model used, in words.
+    pub data: String,
+    /// The rectangle of the reduced-rank basis, [[min x, min y], [max x, max y]], m.
+    pub domain: [[f64; 2]; 2],
+    /// Where the map was predicted, in words.
+    pub predicted_at: String,
+    /// Points of the map.
+    pub map_points: usize,
+    /// `--at` points dropped because they are outside the world's box.
+    pub dropped_points: usize,
+    /// The fit.
+    pub fit: FitSummary,
+    /// Learned hyperparameters by name.
+    pub hyperparameters: Vec<(String, f64)>,
+    /// Errors against the world's true field on the map's points.
+    pub truth: Option<Score>,
+    /// Errors on held-out readings, one per split (with `--score`).
+    pub held_out: Vec<HeldOut>,
+    /// Where the map does worse than predicting the plain mean.
+    pub warnings: Vec<String>,
+    /// The noise floor the fit kept to, µT (from `--pose-sigma`).
+    pub noise_floor_ut: Option<f64>,
+}
+
+/// The median change of the field vector per metre of path between
+/// consecutive complete readings 2–20 cm apart, µT/m: the data's own
+/// gradient, or `None` without such pairs.
+pub fn path_gradient(readings: &[SurveyReading]) -> Option<f64> {
+    let mut rates: Vec<f64> = Vec::new();
+    let mut last: Option<(nalgebra::Vector2<f64>, Vector3<f64>)> = None;
+    for r in readings {
+        let Some(b) = r.field() else { continue };
+        match last {
+            Some((p, f)) => {
+                let d = (r.sensor - p).norm();
+                if d >= 0.02 {
+                    if d <= 0.2 {
+                        rates.push((b - f).norm() / d);
+                    }
+                    last = Some((r.sensor, b));
+                }
+            }
+            None => last = Some((r.sensor, b)),
+        }
+    }
+    if rates.is_empty() {
+        return None;
+    }
+    rates.sort_by(f64::total_cmp);
+    Some(rates[rates.len() / 2])
+}
+
+/// The per-axis noise σ a position error of `pose_sigma` m makes of a field
+/// changing by `gradient` µT/m (a vector change, so √3 less per axis), µT.
+pub fn noise_floor(pose_sigma: f64, gradient: f64) -> f64 {
+    pose_sigma * gradient / 3f64.sqrt()
+}
+
+/// Warnings for every axis of `score` whose MSE exceeds the variance of its
+/// reference (the MSE of predicting the reference's mean).
+pub fn worse_than_mean(what: &str, score: &Score) -> Vec<String> {
+    (0..3)
+        .filter_map(|c| {
+            let (m, v) = (score.mse[c]?, score.variance[c]?);
+            (m > v).then(|| {
+                format!(
+                    "{what}: axis {} MSE {m:.3} µT² is worse than the plain mean ({v:.3} µT²): the map should not be trusted there",
+                    ["x", "y", "z"][c]
+                )
+            })
+        })
+        .collect()
+}
+
+/// A predicted map: its points and the prediction there.
+#[derive(Debug, Clone)]
+pub struct FieldMap {
+    /// Points, metres.
+    pub points: Vec<Vector2<f64>>,
+    /// Mean and variance at each point.
+    pub prediction: Prediction,
+    /// The grid the points are the free cells of, if they are.
+    pub grid: Option<OccupancyGrid>,
+}
+
+/// The centres of the free cells of `world`'s grid (0.05 m, no inflation),
+/// and the grid.
+pub fn free_cells(world: &World) -> Result<(Vec<Vector2<f64>>, OccupancyGrid)> {
+    let grid = world_grid(world, DEFAULT_RESOLUTION, 0.0)?;
+    let points = (0..grid.len())
+        .filter_map(|i| grid.cell_at(i))
+        .filter(|c| grid.is_traversable(*c))
+        .map(|c| {
+            let (x, y) = grid.cell_center(c);
+            Vector2::new(x, y)
+        })
+        .collect();
+    Ok((points, grid))
+}
+
+/// The world's true field at `points` at `height`, µT, map frame.
+pub fn true_field(world: &World, points: &[Vector2<f64>], height: f64) -> Vec<Vector3<f64>> {
+    points
+        .iter()
+        .map(|p| world.field.at(Vector3::new(p.x, p.y, height)) * 1e6)
+        .collect()
+}
+
+/// Keeps the readings whose estimated sensor position is inside the world's
+/// box; returns them and how many were dropped.
+pub fn inside_world(world: &World, readings: &[SurveyReading]) -> (Vec<SurveyReading>, usize) {
+    let kept: Vec<SurveyReading> = readings
+        .iter()
+        .filter(|r| world.bounds.contains(r.sensor.x, r.sensor.y))
+        .copied()
+        .collect();
+    let dropped = readings.len() - kept.len();
+    (kept, dropped)
+}
+
+/// The world's box, or the bounding box of `points` grown by
+/// [`DOMAIN_MARGIN`].
+pub fn domain(
+    world: Option<&World>,
+    points: impl Iterator<Item = Vector2<f64>>,
+) -> (Vector2<f64>, Vector2<f64>) {
+    if let Some(w) = world {
+        let b = &w.bounds;
+        return (
+            Vector2::new(b.min_x, b.min_y),
+            Vector2::new(b.max_x, b.max_y),
+        );
+    }
+    let (lo, hi) = points.fold(
+        (
+            Vector2::repeat(f64::INFINITY),
+            Vector2::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.inf(&p), hi.sup(&p)),
+    );
+    let m = Vector2::repeat(DOMAIN_MARGIN);
+    (lo - m, hi + m)
+}
+
+/// Per-axis MSE of `pred` against `truth`; an axis's reference may be
+/// missing (`None`) at some points.
+pub fn score(against: &str, pred: &[Vector3<f64>], truth: &[[Option<f64>; 3]]) -> Score {
+    let mut points = [0usize; 3];
+    let mut mse = [None; 3];
+    let mut variance = [None; 3];
+    for c in 0..3 {
+        let pairs: Vec<(f64, f64)> = pred
+            .iter()
+            .zip(truth)
+            .filter_map(|(p, t)| t[c].map(|t| (p[c], t)))
+            .collect();
+        points[c] = pairs.len();
+        if pairs.is_empty() {
+            continue;
+        }
+        let n = pairs.len() as f64;
+        mse[c] = Some(pairs.iter().map(|(p, t)| (p - t).powi(2)).sum::<f64>() / n);
+        let mean = pairs.iter().map(|(_, t)| t).sum::<f64>() / n;
+        variance[c] = Some(pairs.iter().map(|(_, t)| (t - mean).powi(2)).sum::<f64>() / n);
+    }
+    Score {
+        against: against.into(),
+        points,
+        mse,
+        variance,
+    }
+}
+
+/// The reference of a score from complete vectors.
+pub fn complete(v: &[Vector3<f64>]) -> Vec<[Option<f64>; 3]> {
+    v.iter()
+        .map(|t| [Some(t.x), Some(t.y), Some(t.z)])
+        .collect()
+}
+
+fn fit_error(survey: &Path, what: &str, e: crate::services::magmap::MagmapError) -> Error {
+    Error::Request(format!("{}: {what}: {e}", survey.display()))
+}
+
+fn held_out(
+    spec: &ModelSpec,
+    survey: &Path,
+    readings: &[SurveyReading],
+    split: &Split,
+) -> Result<HeldOut> {
+    let train: Vec<SurveyReading> = split.train.iter().map(|&i| readings[i]).collect();
+    let test: Vec<&SurveyReading> = split.test.iter().map(|&i| &readings[i]).collect();
+    let model = spec
+        .fit(&train)
+        .map_err(|e| fit_error(survey, &split.name, e))?;
+    let points: Vec<Vector2<f64>> = test.iter().map(|r| r.sensor).collect();
+    let pred = model.predict(&points);
+    let reference: Vec<[Option<f64>; 3]> = test.iter().map(|r| [r.bx, r.by, Some(r.bz)]).collect();
+    Ok(HeldOut {
+        split: split.name.clone(),
+        train: train.len(),
+        test: test.len(),
+        score: score("held-out readings", &pred.mean, &reference),
+        fit_seconds: model.report().fit_seconds,
+    })
+}
+
+fn summary(model: &dyn FieldModel) -> FitSummary {
+    let r = model.report();
+    FitSummary {
+        seconds: r.fit_seconds,
+        peak_bytes: r.peak_bytes,
+        model_bytes: r.model_bytes,
+        evaluations: r.evaluations,
+        neg_log_likelihood: r
+            .neg_log_likelihood
+            .is_finite()
+            .then_some(r.neg_log_likelihood),
+        warnings: r.warnings.clone(),
+    }
+}
+
+/// Fits `req.kind` on `readings` (read from `survey`, named in errors),
+/// predicts the map and scores it.
+pub fn evaluate(
+    survey: &Path,
+    readings: &[SurveyReading],
+    req: &MapRequest,
+) -> Result<(MapReport, FieldMap)> {
+    let world = match req.target {
+        Target::Grid(w) => Some(w),
+        Target::Points(_, w) => w,
+    };
+    let (readings, dropped_outside) = match world {
+        Some(w) => inside_world(w, readings),
+        None => (readings.to_vec(), 0),
+    };
+    let inside = readings.len();
+    let readings = thin(&readings, req.spacing);
+    let (points, grid, dropped_points, predicted_at) = match req.target {
+        Target::Grid(w) => {
+            let (p, g) = free_cells(w)?;
+            let what = format!("free cells of {}'s {DEFAULT_RESOLUTION} m grid", w.name);
+            (p, Some(g), 0, what)
+        }
+        Target::Points(p, w) => {
+            let kept: Vec<Vector2<f64>> = p
+                .iter()
+                .filter(|q| w.is_none_or(|w| w.bounds.contains(q.x, q.y)))
+                .copied()
+                .collect();
+            let dropped = p.len() - kept.len();
+            (kept, None, dropped, "--at points".to_string())
+        }
+    };
+    let floor = (req.pose_sigma > 0.0)
+        .then(|| path_gradient(&readings).map(|g| noise_floor(req.pose_sigma, g)))
+        .flatten();
+    let spec = ModelSpec {
+        kind: req.kind,
+        basis: req.basis.or(req.kind.default_basis()),
+        noise_floor: floor,
+        domain: domain(
+            world,
+            readings
+                .iter()
+                .map(|r| r.sensor)
+                .chain(points.iter().copied()),
+        ),
+    };
+    let used = spec.counts(&readings);
+    let data = if used.xy == readings.len() {
+        format!("all {} readings", readings.len())
+    } else if req.kind.per_axis() {
+        format!(
+            "x, y from the {} readings that have them; z from all {}",
+            used.xy, used.z
+        )
+    } else {
+        format!(
+            "complete readings only ({} of {}): {} couples the axes",
+            used.xy,
+            readings.len(),
+            req.kind.name()
+        )
+    };
+    let thinned_out = inside - readings.len();
+    let model = spec.fit(&readings).map_err(|e| {
+        let what = if thinned_out > 0 {
+            format!(
+                "fit on {} of {inside} readings, one per {} m of path (--spacing 0 keeps all)",
+                readings.len(),
+                req.spacing
+            )
+        } else {
+            "fit".to_string()
+        };
+        fit_error(survey, &what, e)
+    })?;
+    let prediction = model.predict(&points);
+    let truth = world.map(|w| {
+        let t = true_field(w, &points, req.sensor_height);
+        score(
+            &format!(
+                "{}'s true field at z = {} m on the map's points",
+                w.name, req.sensor_height
+            ),
+            &prediction.mean,
+            &complete(&t),
+        )
+    });
+    let held = if req.score {
+        let times: Vec<f64> = readings.iter().map(|r| r.time).collect();
+        let splits = [
+            split::random_holdout(readings.len(), RANDOM_FRACTION, req.seed),
+            split::path_segments(&times, SEGMENTS.0, SEGMENTS.1),
+        ];
+        splits
+            .iter()
+            .map(|s| held_out(&spec, survey, &readings, s))
+            .collect::<Result<Vec<_>>>()?
+    } else {
+        Vec::new()
+    };
+    let mut warnings = Vec::new();
+    if let Some(t) = &truth {
+        warnings.extend(worse_than_mean("true field", t));
+    }
+    for h in &held {
+        warnings.extend(worse_than_mean(&h.split, &h.score));
+    }
+    let (lo, hi) = spec.domain;
+    let report = MapReport {
+        model: req.kind.name().into(),
+        basis: spec.basis,
+        readings: inside + dropped_outside,
+        dropped_outside,
+        spacing: req.spacing,
+        thinned_out,
+        used,
+        data,
+        domain: [[lo.x, lo.y], [hi.x, hi.y]],
+        predicted_at,
+        map_points: points.len(),
+        dropped_points,
+        fit: summary(&*model),
+        hyperparameters: model.hyperparameters(),
+        truth,
+        held_out: held,
+        warnings,
+        noise_floor_ut: floor,
+    };
+    Ok((
+        report,
+        FieldMap {
+            points,
+            prediction,
+            grid,
+        },
+    ))
+}
+
+fn mse_cells(s: &Score) -> String {
+    s.mse
+        .iter()
+        .map(|m| m.map_or("      -".to_string(), |m| format!("{m:>9.4}")))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl MapReport {
+    /// A readable table of the report.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let basis = self.basis.map_or(String::new(), |m| format!(", m = {m}"));
+        let _ = writeln!(s, "model {}{basis}: {}", self.model, self.data);
+        let _ = writeln!(
+            s,
+            "readings {} ({} outside the world's box dropped, {} within {} m of path of the last kept one); map at {} {} ({} dropped outside the box)",
+            self.readings,
+            self.dropped_outside,
+            self.thinned_out,
+            self.spacing,
+            self.map_points,
+            self.predicted_at,
+            self.dropped_points
+        );
+        let f = &self.fit;
+        let _ = writeln!(
+            s,
+            "fit {:.2} s, model peak {:.1} MB (keeps {:.1} MB), {} likelihood evaluations",
+            f.seconds,
+            f.peak_bytes as f64 / 1e6,
+            f.model_bytes as f64 / 1e6,
+            f.evaluations
+        );
+        for w in &f.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        let hyper: Vec<String> = self
+            .hyperparameters
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.4}"))
+            .collect();
+        let _ = writeln!(s, "hyperparameters: {}", hyper.join(", "));
+        let _ = writeln!(
+            s,
+            "{:<66} {:>9} {:>9} {:>9}  (MSE, µT²)",
+            "score", "x", "y", "z"
+        );
+        if let Some(t) = &self.truth {
+            let _ = writeln!(s, "{:<66} {}", t.against, mse_cells(t));
+            let var = Score {
+                mse: t.variance,
+                ..t.clone()
+            };
+            let _ = writeln!(
+                s,
+                "{:<66} {}",
+                "  (its variance: the MSE of predicting its mean)",
+                mse_cells(&var)
+            );
+        }
+        for h in &self.held_out {
+            let name = format!("{} ({} test)", h.split, h.test);
+            let _ = writeln!(s, "{name:<66} {}", mse_cells(&h.score));
+        }
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::pose::Pose2;
+
+    fn at(x: f64, b: Vector3<f64>) -> SurveyReading {
+        SurveyReading {
+            time: x,
+            pose: Pose2::new(x, 0.0, 0.0),
+            sensor: nalgebra::Vector2::new(x, 0.0),
+            bx: Some(b.x),
+            by: Some(b.y),
+            bz: b.z,
+            truth: None,
+            odom: None,
+        }
+    }
+
+    #[test]
+    fn the_path_gradient_is_the_field_change_per_metre() {
+        // 3 µT/m in x and 4 in z: 5 µT/m, readings 1 cm apart (pairs 2 cm).
+        let readings: Vec<SurveyReading> = (0..100)
+            .map(|i| {
+                let x = i as f64 * 0.01;
+                at(x, Vector3::new(20.0 + 3.0 * x, 1.0, -40.0 + 4.0 * x))
+            })
+            .collect();
+        assert!((path_gradient(&readings).unwrap() - 5.0).abs() < 1e-9);
+        assert!((noise_floor(0.03, 5.0) - 0.03 * 5.0 / 3f64.sqrt()).abs() < 1e-15);
+        assert_eq!(path_gradient(&readings[..1]), None);
+    }
+
+    #[test]
+    fn a_map_worse_than_the_mean_is_named_per_axis() {
+        let s = Score {
+            against: "t".into(),
+            points: [10; 3],
+            mse: [Some(1.0), Some(5.0), None],
+            variance: [Some(2.0), Some(4.0), Some(1.0)],
+        };
+        let w = worse_than_mean("unseen path segments", &s);
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].contains("axis y") && w[0].contains("unseen path segments"),
+            "{w:?}"
+        );
+    }
+}

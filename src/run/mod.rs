@@ -1,0 +1,20 @@
+//! The run layer: scenario files, the runner that steps a robot and its
+//! services, what observers see, reports, logs and figures, and the
+//! applications built on runs — surveys, sweeps, studies, offline maps and
+//! localization.
+
+pub mod figures; // figures (PNG, plotters)
+pub mod localize; // navtwin localize: a readings file through a localizer, scored
+pub mod log; // --log DIR: the message streams as CSV
+pub mod magmap; // navtwin magmap: fit, predict and score a field map
+pub mod observe; // what observers of a run see
+pub mod plan; // navtwin plan: a planning request and the comparison table
+pub mod preflight; // a scenario checked against its world and robot
+pub mod report; // the JSON run report
+pub mod robot; // the robot a run drives: the twin, a link, a recording
+pub mod runner; // the stepping loop
+pub mod scenario; // scenario files
+pub mod study; // the planner, map and magnetic-localization studies
+pub mod survey; // navtwin survey and survey calibrate
+pub mod sweep; // parameter sweeps: product, workers, shards, CSV
+pub mod track; // the run's track for figures

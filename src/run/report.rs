@@ -1,0 +1,235 @@
+//! The JSON run report. Everything but `timing` is a pure function of the
+//! scenario, the seed and the build, so two runs compare byte for byte once
+//! `timing` is set aside.
+
+use serde::Serialize;
+use std::path::Path;
+
+use crate::base::error::{Error, Result};
+use crate::base::pose::Pose2;
+
+/// A planar pose in a report.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseReport {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad.
+    pub yaw: f64,
+}
+
+impl From<Pose2> for PoseReport {
+    fn from(p: Pose2) -> Self {
+        PoseReport {
+            x: p.x,
+            y: p.y,
+            yaw: p.yaw,
+        }
+    }
+}
+
+/// How far an estimate is from the truth.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseError {
+    /// Position error, m.
+    pub position_m: f64,
+    /// Heading error, rad (absolute, wrapped).
+    pub heading_rad: f64,
+}
+
+impl PoseError {
+    /// The error of `estimate` against `truth`.
+    pub fn between(estimate: &Pose2, truth: &Pose2) -> PoseError {
+        PoseError {
+            position_m: estimate.distance(truth),
+            heading_rad: crate::base::pose::angle_diff(estimate.yaw, truth.yaw).abs(),
+        }
+    }
+}
+
+/// How many messages of each kind the robot published.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct MessageCounts {
+    /// `/scan`.
+    pub scan: u64,
+    /// `/odom`.
+    pub odom: u64,
+    /// `/imu`.
+    pub imu: u64,
+    /// `/magnetic_field`.
+    pub magnetic_field: u64,
+    /// `/joint_states`.
+    pub joint_states: u64,
+}
+
+/// Wall-clock figures: the only part of a report that differs between runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Timing {
+    /// Wall seconds the run took.
+    pub wall_s: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// Mean wall seconds of an online-map solve (`[mapping]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_solve_mean_s: Option<f64>,
+    /// Longest online-map solve, wall seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_solve_max_s: Option<f64>,
+    /// Mean wall-clock time of one localization filter update, ms
+    /// (`std::time::Instant` around the update); none without updates.
+    pub filter_update_ms: Option<f64>,
+}
+
+/// The report of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Scenario name.
+    pub scenario: String,
+    /// World name.
+    pub world: String,
+    /// Robot name.
+    pub robot: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// Simulated seconds.
+    pub simulated_s: f64,
+    /// Where the robot truly ended (map frame); none without a truth.
+    pub final_truth: Option<PoseReport>,
+    /// Where odometry says it ended, put in the map frame through the start pose.
+    pub final_odometry: PoseReport,
+    /// Odometry against the truth at the end.
+    pub odometry_error: Option<PoseError>,
+    /// Distance truly driven, m.
+    pub distance_m: Option<f64>,
+    /// Distance by odometry, m.
+    pub odometry_distance_m: f64,
+    /// Times the robot came into contact with a wall or an obstacle (the twin).
+    pub collisions: Option<u32>,
+    /// Deepest overlap with a wall or obstacle, m (the twin).
+    pub max_penetration_m: Option<f64>,
+    /// Messages published.
+    pub messages: MessageCounts,
+    /// What the link to a robot over the network did (`navtwin drive`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub link: Option<crate::edges::drive::link::LinkReport>,
+    /// Goals, localization, planner, events: when the navigator drove.
+    pub mission: Option<crate::services::mission::MissionReport>,
+    /// Each expectation and whether it held.
+    pub expectations: Vec<crate::eval::expect::Checked>,
+    /// `pass` when every expectation held (or none were set), else `fail`.
+    pub verdict: String,
+    /// Wall-clock figures.
+    pub timing: Timing,
+}
+
+impl Report {
+    /// Writes the report as pretty JSON, whole or not at all.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        crate::base::error::check_written(path, self)?;
+        let json = serde_json::to_string_pretty(self)
+            .map_err(|e| Error::Request(format!("report: cannot encode: {e}")))?;
+        crate::base::error::write_atomic(path, format!("{json}\n").as_bytes())
+    }
+
+    /// Whether every expectation held.
+    pub fn passed(&self) -> bool {
+        self.expectations.iter().all(|e| e.passed)
+    }
+
+    /// One line: the verdict, and what failed by how much.
+    pub fn verdict_line(&self) -> String {
+        let failed: Vec<String> = self
+            .expectations
+            .iter()
+            .filter(|e| !e.passed)
+            .map(|e| format!("{}: {}", e.name, e.detail))
+            .collect();
+        if failed.is_empty() {
+            format!(
+                "PASS {} ({} expectations)",
+                self.scenario,
+                self.expectations.len()
+            )
+        } else {
+            format!("FAIL {}: {}", self.scenario, failed.join("; "))
+        }
+    }
+
+    /// A few lines for a person.
+    pub fn summary(&self) -> String {
+        let metres = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.3} m"));
+        let mut goals = String::new();
+        if let Some(m) = &self.mission {
+            for g in &m.goals {
+                goals.push_str(&format!(
+                    "\n  goal {:<10} {} at {}, off by {}",
+                    g.to,
+                    if g.reached { "reached" } else { "NOT reached" },
+                    g.time_s.map_or("-".into(), |t| format!("{t:.1} s")),
+                    metres(g.final_error_m)
+                ));
+            }
+            goals.push_str(&format!(
+                "\n  localization {}: RMSE {}, max {}; obstacle stops {}",
+                m.localization.kind,
+                metres(m.localization.rmse_m),
+                metres(m.localization.max_m),
+                m.stop_events
+            ));
+            if m.localization.relocalizations > 0 {
+                goals.push_str(&format!(
+                    "; lost and started over {} time(s)",
+                    m.localization.relocalizations
+                ));
+            }
+        }
+        for e in &self.expectations {
+            let tag = match (e.unavailable, e.passed) {
+                (true, _) => "n/a ",
+                (false, true) => "ok  ",
+                (false, false) => "FAIL",
+            };
+            goals.push_str(&format!("\n  {tag} {}: {}", e.name, e.detail));
+        }
+        let o = &self.final_odometry;
+        let truth = match (&self.final_truth, &self.odometry_error) {
+            (Some(t), Some(e)) => format!(
+                "\n  truth    x {:+.3} y {:+.3} yaw {:+.3}\n  \
+                 odometry x {:+.3} y {:+.3} yaw {:+.3}  (error {:.3} m, {:.3} rad)",
+                t.x, t.y, t.yaw, o.x, o.y, o.yaw, e.position_m, e.heading_rad
+            ),
+            _ => format!(
+                "\n  odometry x {:+.3} y {:+.3} yaw {:+.3}  (no truth to compare)",
+                o.x, o.y, o.yaw
+            ),
+        };
+        let head = format!(
+            "{}: {:.1} s simulated in {:.2} s ({:.0}x real time){truth}\n  \
+             driven {} (odometry {:.3} m), collisions {}",
+            self.scenario,
+            self.simulated_s,
+            self.timing.wall_s,
+            self.timing.real_time_factor,
+            metres(self.distance_m),
+            self.odometry_distance_m,
+            self.collisions.map_or("n/a".to_string(), |c| c.to_string()),
+        );
+        head + &goals
+    }
+}
+
+/// Serialises numbers a report does not know (NaN, as for a goal never
+/// started) as null, so no NaN reaches the file and the NaN guard of
+/// [`Report::write`] still catches every other.
+pub fn unknown_as_null<T, S>(value: &T, serializer: S) -> std::result::Result<S::Ok, S::Error>
+where
+    T: Serialize,
+    S: serde::Serializer,
+{
+    if crate::base::leaves::first_non_finite(value).is_some() {
+        serializer.serialize_none()
+    } else {
+        value.serialize(serializer)
+    }
+}

@@ -1,0 +1,114 @@
+//! The LiDAR obstacle stop (thesis §3.4.4): when any valid beam in the front
+//! cone is closer than the stop distance, command zero and wait; resume when
+//! the cone is clear. Defaults from the thesis: ±20°, 0.5 m (derived there
+//! from a 0.35 m corridor); its truck used 10° at 1.5 m.
+//!
+//! One refinement, on by default (`corridor = true`): a return counts only
+//! when it lies in the strip the robot will sweep (its half-width plus
+//! `corridor_margin` either side of its heading). The bare cone also stops
+//! for door frames and walls beside the path; `corridor = false` restores it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::msg::{LaserScan, Time};
+
+/// Settings of the obstacle stop.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObstacleStopConfig {
+    /// Whether the stop is active.
+    pub enabled: bool,
+    /// Half-angle of the front cone, degrees.
+    pub cone_deg: f64,
+    /// Ranges below this stop the robot, m (measured from the LiDAR).
+    pub stop_distance: f64,
+    /// Seconds to wait before replanning around the obstacle; none waits forever.
+    pub replan_after: Option<f64>,
+    /// Count only returns in the strip the robot sweeps.
+    pub corridor: bool,
+    /// Clearance either side of the robot's half-width that the strip adds, m.
+    pub corridor_margin: f64,
+}
+
+impl Default for ObstacleStopConfig {
+    fn default() -> Self {
+        ObstacleStopConfig {
+            enabled: true,
+            cone_deg: 20.0,
+            stop_distance: 0.5,
+            replan_after: None,
+            corridor: true,
+            corridor_margin: 0.05,
+        }
+    }
+}
+
+/// The stop's state.
+#[derive(Debug, Clone)]
+pub struct ObstacleStop {
+    config: ObstacleStopConfig,
+    half_width: f64,
+    blocked_since: Option<Time>,
+    nearest: Option<f64>,
+}
+
+impl ObstacleStop {
+    /// A stop with nothing seen yet, for a robot `half_width` metres wide either side.
+    pub fn new(config: ObstacleStopConfig, half_width: f64) -> Self {
+        let half_width = half_width + config.corridor_margin;
+        ObstacleStop {
+            config,
+            half_width,
+            blocked_since: None,
+            nearest: None,
+        }
+    }
+
+    /// Takes a scan; returns whether the robot must stand still. Returns
+    /// beyond `within` metres (the distance to where the robot is headed)
+    /// are not in its way and do not stop it.
+    pub fn update(&mut self, scan: &LaserScan, within: f64) -> bool {
+        let half = self.config.cone_deg.to_radians();
+        let mut nearest: Option<f64> = None;
+        for (i, &r) in scan.ranges.iter().enumerate() {
+            let r = r as f64;
+            if !(r.is_finite() && r >= scan.range_min as f64 && r <= scan.range_max as f64) {
+                continue;
+            }
+            let angle = crate::base::pose::wrap_angle(
+                scan.angle_min as f64 + i as f64 * scan.angle_increment as f64,
+            );
+            let in_strip = !self.config.corridor || (r * angle.sin()).abs() <= self.half_width;
+            if angle.abs() <= half && in_strip {
+                nearest = Some(nearest.map_or(r, |n: f64| n.min(r)));
+            }
+        }
+        self.nearest = nearest;
+        let limit = self.config.stop_distance.min(within);
+        let blocked = self.config.enabled && nearest.is_some_and(|n| n < limit);
+        self.blocked_since = match (blocked, self.blocked_since) {
+            (true, None) => Some(scan.header.stamp),
+            (true, since) => since,
+            (false, _) => None,
+        };
+        blocked
+    }
+
+    /// Whether the last scan blocked the robot.
+    pub fn blocked(&self) -> bool {
+        self.blocked_since.is_some()
+    }
+
+    /// The nearest valid range in the cone of the last scan, m.
+    pub fn nearest(&self) -> Option<f64> {
+        self.nearest
+    }
+
+    /// Whether the robot has waited long enough at `now` to replan around the obstacle.
+    pub fn should_replan(&self, now: Time) -> bool {
+        match (self.blocked_since, self.config.replan_after) {
+            (Some(since), Some(wait)) => now.seconds() - since.seconds() >= wait,
+            _ => false,
+        }
+    }
+}
