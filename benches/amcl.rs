@@ -18,13 +18,13 @@ use navtwin::services::localize::AmclParams;
 use navtwin::services::localize::amcl::{Amcl, Step};
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 use navtwin::world::raster::rasterize;
 
 /// The apartment map, a scan at the station and an odometry message after it.
 fn recorded() -> (navtwin::world::grid::OccupancyGrid, LaserScan, Odometry) {
     let root = env!("CARGO_MANIFEST_DIR");
-    let world = World::load(&Path::new(root).join("worlds/apartment.toml")).expect("world");
+    let world = TrueWorld::load(&Path::new(root).join("worlds/apartment.toml")).expect("world");
     let map = rasterize(&world.bounds, &world.shapes, 0.05).expect("map");
     let robot =
         RobotModel::load(&Path::new(root).join("robots/turtlebot3_waffle_pi.urdf")).expect("robot");

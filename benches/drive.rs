@@ -60,7 +60,9 @@ fn main() {
         .mission
         .as_ref()
         .and_then(|m| m.goals.first())
-        .map_or("no goal".to_string(), |g| format!("reached: {}", g.reached));
+        .map_or("no goal".to_string(), |g| {
+            format!("reached: {}", g.outcome.reached)
+        });
     println!(
         "drive/control latency: scan stamp → /cmd_vel sent, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms \
          over {} scans (robot clock offset estimated at {:+.2} ms); goal p99 < 10 ms",

@@ -29,7 +29,7 @@ use navtwin::services::localize::slam::ekf::FieldSlam;
 use navtwin::services::magmap::Sample;
 use navtwin::services::magmap::basis::LaplaceBasis;
 use navtwin::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 use navtwin::world::planning_grid::world_grid;
 
 const MOUNT: Mount = Mount {
@@ -41,10 +41,10 @@ const MOUNT: Mount = Mount {
 
 /// The strong-floor field sampled along passes 0.25 m apart every 2 cm,
 /// a curl-free model on it (fixed hyperparameters, m = 1000) and its grid.
-fn map() -> (World, CurlFreeGp, FieldGrid) {
+fn map() -> (TrueWorld, CurlFreeGp, FieldGrid) {
     let root = env!("CARGO_MANIFEST_DIR");
-    let world =
-        World::load(&Path::new(root).join("worlds/apartment_strong_floor.toml")).expect("world");
+    let world = TrueWorld::load(&Path::new(root).join("worlds/apartment_strong_floor.toml"))
+        .expect("world");
     let b = world.bounds;
     let mut samples = Vec::new();
     let mut y = b.min_y + 0.15;
@@ -83,7 +83,7 @@ fn map() -> (World, CurlFreeGp, FieldGrid) {
     (world, model, field)
 }
 
-fn random_points(world: &World, n: usize) -> Vec<Vector2<f64>> {
+fn random_points(world: &TrueWorld, n: usize) -> Vec<Vector2<f64>> {
     let mut rng = NoiseStream::new(3, "bench-points");
     let b = world.bounds;
     (0..n)
@@ -96,7 +96,7 @@ fn random_points(world: &World, n: usize) -> Vec<Vector2<f64>> {
         .collect()
 }
 
-fn queries(c: &mut Criterion, world: &World, model: &CurlFreeGp, field: &FieldGrid) {
+fn queries(c: &mut Criterion, world: &TrueWorld, model: &CurlFreeGp, field: &FieldGrid) {
     let mut group = c.benchmark_group("field_map_query");
     group.measurement_time(Duration::from_secs(4));
     group.warm_up_time(Duration::from_secs(1));
@@ -130,7 +130,7 @@ fn odometry(t: Time, pose: &Pose2) -> Message {
     Message::Odom(Box::new(Odometry::planar(t, pose, 0.0, 0.0)))
 }
 
-fn reading(world: &World, t: Time, pose: &Pose2) -> Message {
+fn reading(world: &TrueWorld, t: Time, pose: &Pose2) -> Message {
     let (x, y) = pose.transform_point(MOUNT.x, MOUNT.y);
     let b = world.field.at(Vector3::new(x, y, MOUNT.z));
     let (s, c) = pose.yaw.sin_cos();
@@ -141,7 +141,7 @@ fn reading(world: &World, t: Time, pose: &Pose2) -> Message {
     })
 }
 
-fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
+fn filter_updates(c: &mut Criterion, world: &TrueWorld, field: &FieldGrid) {
     let mut group = c.benchmark_group("magnetic_update");
     group.measurement_time(Duration::from_secs(5));
     group.warm_up_time(Duration::from_secs(1));
@@ -191,7 +191,7 @@ fn filter_updates(c: &mut Criterion, world: &World, field: &FieldGrid) {
     group.finish();
 }
 
-fn slam_updates(c: &mut Criterion, world: &World) {
+fn slam_updates(c: &mut Criterion, world: &TrueWorld) {
     let mut group = c.benchmark_group("slam_update");
     group.measurement_time(Duration::from_secs(5));
     group.warm_up_time(Duration::from_secs(1));

@@ -13,9 +13,9 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use navtwin::services::plan::graph::STRAIGHT;
 use navtwin::services::plan::{Algorithm, Connectivity, GridGraph, Heuristic, PlannerWorkspace};
+use navtwin::sim::true_world::TrueWorld;
 use navtwin::world::grid::{Cell, FREE, OCCUPIED, OccupancyGrid};
-use navtwin::world::raster::{rasterize};
-use navtwin::world::World;
+use navtwin::world::raster::rasterize;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -24,7 +24,7 @@ use rand_chacha::ChaCha8Rng;
 /// (the world's start) and the door landmark's cell.
 fn apartment() -> (OccupancyGrid, Cell, Cell) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/apartment.toml");
-    let world = World::load(&path).expect("apartment world loads");
+    let world = TrueWorld::load(&path).expect("apartment world loads");
     let grid = rasterize(&world.bounds, &world.shapes, 0.05).expect("apartment rasterises");
     let station = grid
         .world_to_cell(world.start.x, world.start.y)

@@ -13,14 +13,14 @@ use navtwin::robot::interface::RobotInterface;
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
 use navtwin::sim::physics::Physics;
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 use rapier2d::prelude::*;
 
 const SIMULATED_S: f64 = 2.0;
 
-fn inputs() -> (World, RobotModel) {
+fn inputs() -> (TrueWorld, RobotModel) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let world = World::load(&root.join("worlds/apartment.toml")).expect("apartment loads");
+    let world = TrueWorld::load(&root.join("worlds/apartment.toml")).expect("apartment loads");
     let robot =
         RobotModel::load(&root.join("robots/turtlebot3_waffle_pi.urdf")).expect("robot loads");
     (world, robot)

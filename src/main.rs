@@ -631,7 +631,11 @@ fn magmap(args: MagmapArgs) -> Result<()> {
     let spacing = args.spacing;
     let mount = nalgebra::Vector2::new(args.mount_x, 0.0);
     let survey = readings::read_readings(&args.survey, mount)?;
-    let world = args.world.as_deref().map(World::load).transpose()?;
+    let world = args
+        .world
+        .as_deref()
+        .map(navtwin::sim::true_world::TrueWorld::load)
+        .transpose()?;
     if let Some(w) = &world {
         readings::check_inside(&args.survey, &survey, &w.bounds)?;
     }
@@ -1137,7 +1141,7 @@ fn survey(args: SurveyArgs) -> Result<Outcome> {
     }
     if let Some(file) = &args.calibration {
         let cal = navtwin::robot::calibration::Calibration::load(file)?;
-        let Some(spec) = scenario.survey.as_mut() else {
+        let Some(spec) = scenario.mission.survey.as_mut() else {
             return Err(Error::invalid(
                 &path,
                 "survey",

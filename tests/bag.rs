@@ -218,7 +218,8 @@ fn rosbags_and_mcap_ros2_decode_every_message_of_a_twenty_second_amcl_run() {
         }
     }
 
-    let world = navtwin::world::World::load(&root().join("worlds/apartment.toml")).unwrap();
+    let world =
+        navtwin::sim::true_world::TrueWorld::load(&root().join("worlds/apartment.toml")).unwrap();
     let grid = navtwin::world::planning_grid::world_grid(
         &world,
         navtwin::world::raster::DEFAULT_RESOLUTION,

@@ -73,11 +73,11 @@ fn the_readme_tables_are_the_registry() {
 
 #[test]
 fn every_number_of_the_defaults_has_a_bound_and_is_within_it() {
-    use navtwin::run::scenario::navigation::PlannerSpec;
     use navtwin::services::control::obstacle_stop::ObstacleStopConfig;
     use navtwin::services::control::pure_pursuit::PurePursuitConfig;
     use navtwin::services::control::rotate_then_drive::RotateThenDriveConfig;
     use navtwin::services::localize::AmclParams;
+    use navtwin::services::mission::spec::PlannerSpec;
     use navtwin::sim::config::{PhysicsConfig, SensorConfig};
     let mut found = leaves::under("physics", &PhysicsConfig::default());
     found.extend(leaves::under("sensors", &SensorConfig::default()));

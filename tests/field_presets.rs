@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use navtwin::base::noise::NoiseStream;
 use navtwin::sim::field::MagneticField;
 use navtwin::sim::field::preset::SENSOR_HEIGHT;
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 
 /// Statistics of a field over a world's free space at the sensor height.
 #[derive(Debug)]
@@ -23,7 +23,7 @@ struct FieldStats {
     gradient: f64,
 }
 
-fn stats(world: &World) -> FieldStats {
+fn stats(world: &TrueWorld) -> FieldStats {
     let b = |x: f64, y: f64| world.field.at(Vector3::new(x, y, SENSOR_HEIGHT)) * 1e6;
     let mut rng = NoiseStream::new(5, "field-stats");
     let bounds = world.bounds;
@@ -86,8 +86,8 @@ fn stats(world: &World) -> FieldStats {
     }
 }
 
-fn world(name: &str) -> World {
-    World::load(&common::root().join("worlds").join(name)).expect("world loads")
+fn world(name: &str) -> TrueWorld {
+    TrueWorld::load(&common::root().join("worlds").join(name)).expect("world loads")
 }
 
 #[test]

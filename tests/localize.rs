@@ -9,13 +9,13 @@ use navtwin::robot::interface::RobotInterface;
 use navtwin::services::localize::{self, AmclParams, Localizer, LocalizerKind, PoseEstimate};
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 use navtwin::world::grid::OccupancyGrid;
 use navtwin::world::raster::rasterize;
 use std::path::Path;
 
-fn apartment() -> (World, OccupancyGrid) {
-    let world = World::load(Path::new(concat!(
+fn apartment() -> (TrueWorld, OccupancyGrid) {
+    let world = TrueWorld::load(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/worlds/apartment.toml"
     )))

@@ -14,7 +14,7 @@ use navtwin::run::runner;
 use navtwin::run::scenario::Scenario;
 use navtwin::run::study::magnetic::scenarios::{self, CALIBRATION, Paths, magnetic};
 use navtwin::services::magmap::readings;
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 
 fn paths() -> Paths {
     Paths {
@@ -64,7 +64,7 @@ fn tour(world: &'static str, loops: usize, seed: u64, extra: &str) -> Report {
     runner::run(&scenario("tour.toml", &text), None).expect("tour runs")
 }
 
-fn localization(r: &Report) -> &navtwin::services::mission::LocalizationStats {
+fn localization(r: &Report) -> &navtwin::eval::report::LocalizationStats {
     &r.mission.as_ref().expect("a mission").localization
 }
 
@@ -130,7 +130,7 @@ fn magnitude_only_still_beats_worn_odometry() {
 /// A kidnapped robot with unknown heading on `world`'s map, from a start
 /// drawn from `seed`, random-walking for `seconds`.
 fn kidnapped(world: &'static str, seed: u64, seconds: f64) -> Report {
-    let w = World::load(&world_path(world)).expect("world");
+    let w = TrueWorld::load(&world_path(world)).expect("world");
     let start = scenarios::random_start(&paths(), &w, seed).expect("a start");
     let text = scenarios::kidnapped(&paths(), world, &fixture(world).map, start, seed, seconds);
     runner::run(&scenario("kidnapped.toml", &text), None).expect("kidnapped runs")
@@ -168,7 +168,7 @@ fn a_filter_sure_of_a_wrong_start_finds_itself_lost_and_relocks() {
     // fresh particles over the map and it locks on the truth. Without the
     // test it holds the wrong place.
     let world = "apartment_strong_floor.toml";
-    let w = World::load(&world_path(world)).expect("world");
+    let w = TrueWorld::load(&world_path(world)).expect("world");
     let p = paths();
     for seed in [1, 2] {
         let truth = scenarios::random_start(&p, &w, seed).expect("a start");
@@ -451,8 +451,8 @@ fn the_robots_own_motors_and_a_moved_cabinet_at_most_double_the_error() {
     assert!(rmse(&motors) <= 2.0 * rmse(&base));
     assert!(rmse(&moved) <= 2.0 * rmse(&base));
     // The cabinet does change the field along the route by microtesla.
-    let with = World::load(&world_path("apartment_strong_floor_moved_cabinet.toml")).unwrap();
-    let without = World::load(&world_path("apartment_strong_floor.toml")).unwrap();
+    let with = TrueWorld::load(&world_path("apartment_strong_floor_moved_cabinet.toml")).unwrap();
+    let without = TrueWorld::load(&world_path("apartment_strong_floor.toml")).unwrap();
     let at = nalgebra::Vector3::new(1.8, 1.2, 0.2);
     let change = (with.field.at(at) - without.field.at(at)).norm() * 1e6;
     assert!(change > 2.0, "{change} µT");

@@ -172,7 +172,7 @@ fn a_box_sliding_in_stops_the_robot_short_and_removing_it_releases_it() {
         "came within {:?} m",
         mission.min_clearance_m
     );
-    assert!(mission.goals[0].reached, "{:?}", mission.goals[0]);
+    assert!(mission.goals[0].outcome.reached, "{:?}", mission.goals[0]);
     assert_eq!(report.collisions, Some(0));
 }
 
@@ -297,7 +297,7 @@ fn switching_to_manual_during_a_goal_stops_it() {
         "{:?}",
         mission.events
     );
-    assert!(!mission.goals[0].reached);
+    assert!(!mission.goals[0].outcome.reached);
     // Stopped well short of the goal: 5 s at most 0.1 m/s, less the turn-up.
     let x = report.final_truth.unwrap().x;
     assert!(x < 0.55, "x {x}");

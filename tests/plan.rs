@@ -2,7 +2,9 @@
 //! admissibility, corners, inflation, errors and determinism.
 
 use navtwin::base::shapes::{Bounds, Rect, Shape};
-use navtwin::services::plan::{Algorithm, Connectivity, GridGraph, Heuristic, PlanError, Planner, PlannerWorkspace};
+use navtwin::services::plan::{
+    Algorithm, Connectivity, GridGraph, Heuristic, PlanError, Planner, PlannerWorkspace,
+};
 use navtwin::world::grid::{Cell, FREE, INFLATED, OCCUPIED, OccupancyGrid, UNKNOWN};
 use navtwin::world::raster::{self, inflate, rasterize};
 use rand::{RngExt, SeedableRng};

@@ -6,13 +6,13 @@ mod common;
 use common::{navtwin, root, temp_dir};
 
 use navtwin::services::plan::goal::Goal;
-use navtwin::world::grid::{Cell};
-use navtwin::world::raster::{rasterize};
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
+use navtwin::world::grid::Cell;
 use navtwin::world::planning_grid::{export, world_grid};
+use navtwin::world::raster::rasterize;
 
-fn apartment() -> World {
-    World::load(&root().join("worlds/apartment.toml")).expect("apartment loads")
+fn apartment() -> TrueWorld {
+    TrueWorld::load(&root().join("worlds/apartment.toml")).expect("apartment loads")
 }
 
 #[test]
@@ -108,8 +108,22 @@ fn field_goals_are_the_free_extremes_of_the_field() {
     let grid = world_grid(&w, 0.05, 0.24).expect("grid");
     let height = 0.2;
     let magnitude = |(x, y): (f64, f64)| w.field.at(nalgebra::Vector3::new(x, y, height)).norm();
-    let max = Goal::MaxField.resolve(&w, &grid, height).expect("max");
-    let min = Goal::MinField.resolve(&w, &grid, height).expect("min");
+    let max = Goal::MaxField
+        .resolve(
+            &w,
+            &grid,
+            height,
+            Some(&w.field as &dyn navtwin::services::plan::goal::FieldOracle),
+        )
+        .expect("max");
+    let min = Goal::MinField
+        .resolve(
+            &w,
+            &grid,
+            height,
+            Some(&w.field as &dyn navtwin::services::plan::goal::FieldOracle),
+        )
+        .expect("min");
     let cell = grid.world_to_cell(max.0, max.1).expect("on the grid");
     assert!(grid.is_traversable(cell));
     for y in (0..grid.height()).step_by(3) {
@@ -214,11 +228,11 @@ fn no_path_is_an_error_naming_the_explored_nodes() {
 fn an_exported_map_loads_back_as_the_same_grid() {
     let dir = temp_dir("export");
     for (file, resolution) in [("apartment.toml", 0.05), ("empty_6x6.toml", 0.1)] {
-        let w = World::load(&root().join("worlds").join(file)).expect("world");
+        let w = TrueWorld::load(&root().join("worlds").join(file)).expect("world");
         let grid = rasterize(&w.bounds, &w.shapes, resolution).expect("grid");
         let yaml = dir.join(format!("{}.yaml", w.name));
         export(&grid, &yaml).expect("export");
-        let back = World::load(&yaml).expect("the map loads as a world");
+        let back = TrueWorld::load(&yaml).expect("the map loads as a world");
         let again = rasterize(&back.bounds, &back.shapes, resolution).expect("grid");
         assert_eq!(again, grid, "{file}");
     }

@@ -314,7 +314,8 @@ fn start_poses_and_goals_in_walls_are_refused_before_the_run() {
     // The station's point is free; 0.12 m to its right, the footprint's
     // corner is in the wall below it.
     let mut s = scenario("station_to_table_amcl.toml", 2.0);
-    let world = navtwin::world::World::load(&root().join("worlds/apartment.toml")).expect("world");
+    let world = navtwin::sim::true_world::TrueWorld::load(&root().join("worlds/apartment.toml"))
+        .expect("world");
     let robot = navtwin::robot::RobotModel::load(&root().join("robots/turtlebot3_waffle_pi.urdf"))
         .expect("robot");
     let reach = robot.footprint.circumscribed_radius();
@@ -607,7 +608,7 @@ fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
         values: vec!["a".into()],
         metrics: vec![f64::INFINITY],
         timing: vec![],
-        verdict: "pass".into(),
+        verdict: navtwin::run::sweep::csv::RunEnd::Verdict(navtwin::run::report::Verdict::Pass),
     };
     assert_eq!(row.line(), "0,a,,pass\n");
 }

@@ -8,11 +8,12 @@ use common::{root, temp_dir};
 
 use nalgebra::{Vector2, Vector3};
 use navtwin::base::pose::Pose2;
+use navtwin::eval::map_score::{complete, score};
 use navtwin::msg::{Header, MagneticField, Time, Vector3 as MsgVector3};
-use navtwin::robot::calibration::{Calibration, CalibrationRecorder, fit_ellipse};
-use navtwin::run::magmap::{complete, free_cells, score, true_field};
+use navtwin::robot::calibration::{Calibration, fit_ellipse};
 use navtwin::run::runner;
 use navtwin::run::scenario::Scenario;
+use navtwin::run::survey::calibration_recorder::CalibrationRecorder;
 use navtwin::run::survey::{self, Method};
 use navtwin::services::magmap::FieldModel;
 use navtwin::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
@@ -26,7 +27,8 @@ use navtwin::services::survey::lawnmower;
 use navtwin::services::survey::online;
 use navtwin::services::survey::reading::ReadingFrame;
 use navtwin::services::survey::spec::SurveySpec;
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
+use navtwin::world::planning_grid::free_cells;
 use navtwin::world::planning_grid::world_grid;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
@@ -177,7 +179,7 @@ fn the_same_seed_gives_the_same_survey_file() {
 
 /// A 3 m room, walls at ±1.5, and its planning grid: 5 cm cells, the walls
 /// inflated by the robot's circumscribed radius.
-fn square_room_grid() -> (navtwin::world::World, navtwin::world::grid::OccupancyGrid) {
+fn square_room_grid() -> (TrueWorld, navtwin::world::grid::OccupancyGrid) {
     let world = common::square_room(3.0);
     let radius = common::waffle().footprint.circumscribed_radius();
     let grid = world_grid(&world, 0.05, radius).expect("grid");
@@ -254,10 +256,10 @@ fn the_lawnmower_drives_every_lane() {
     assert!(sv.runs.unwrap_or(0) >= 15, "{sv:?}");
     // Every point of every lane, each 0.1 m, was driven within 0.1 m (the
     // follower's corner tolerance plus AMCL's error).
-    let world = World::load(&s.world).expect("world");
+    let world = TrueWorld::load(&s.world).expect("world");
     let radius = common::waffle().footprint.circumscribed_radius();
     let grid = world_grid(&world, 0.05, radius).expect("grid");
-    let spec = s.survey.as_ref().expect("[survey]");
+    let spec = s.mission.survey.as_ref().expect("[survey]");
     let runs = lawnmower::lanes(
         &grid,
         &world.bounds,
@@ -378,8 +380,8 @@ fn the_reference_fit_recovers_offset_and_gain_on_every_axis() {
 /// The online map's final MSE and the same model fitted offline on the
 /// same readings with the same hyperparameters, scored the same way.
 fn offline_mse(s: &Scenario, readings: &[SurveyReading]) -> [f64; 3] {
-    let world = World::load(&s.world).expect("world");
-    let spec = s.mapping.as_ref().expect("[mapping]");
+    let world = TrueWorld::load(&s.world).expect("world");
+    let spec = s.mission.mapping.as_ref().expect("[mapping]");
     let samples: Vec<_> = thin(readings, spec.spacing)
         .iter()
         .filter_map(|r| r.sample())
@@ -421,7 +423,7 @@ fn offline_mse(s: &Scenario, readings: &[SurveyReading]) -> [f64; 3] {
         }
     };
     let (cells, _) = free_cells(&world).expect("cells");
-    let truth = true_field(&world, &cells, common::waffle().mag_mount.z);
+    let truth = world.field_at(&cells, common::waffle().mag_mount.z);
     score("truth", &model.predict(&cells).mean, &complete(&truth))
         .mse
         .map(|v| v.expect("scored"))
@@ -465,13 +467,13 @@ fn survey_then_visit_finds_the_strongest_field_and_streaming_equals_batch() {
     }
     assert_streaming_equals_batch(&s, &done.readings, &map.mse_ut2);
     let goal = &m.goals[0];
-    assert!(goal.reached);
+    assert!(goal.outcome.reached);
     let check = goal.field.as_ref().expect("a field goal is checked");
     assert!(check.distance_m <= 0.3, "{check:?}");
 }
 
 /// Grid MSE per axis and the field's variance of a reduced-rank map of `readings`.
-fn reduced_rank_grid_mse(world: &World, readings: &[SurveyReading]) -> ([f64; 3], [f64; 3]) {
+fn reduced_rank_grid_mse(world: &TrueWorld, readings: &[SurveyReading]) -> ([f64; 3], [f64; 3]) {
     let b = &world.bounds;
     let spec = ModelSpec {
         kind: ModelKind::ReducedRank,
@@ -484,7 +486,7 @@ fn reduced_rank_grid_mse(world: &World, readings: &[SurveyReading]) -> ([f64; 3]
     };
     let model = spec.fit(readings).expect("fits");
     let (cells, _) = free_cells(world).expect("cells");
-    let truth = true_field(world, &cells, common::waffle().mag_mount.z);
+    let truth = world.field_at(&cells, common::waffle().mag_mount.z);
     let s = score("truth", &model.predict(&cells).mean, &complete(&truth));
     (
         s.mse.map(|v| v.expect("scored")),
@@ -499,7 +501,7 @@ fn thinning_the_path_keeps_the_map_from_fitting_the_pose_error() {
     // readings at their true positions need no thinning.
     let s = scenario("survey_lawnmower.toml");
     let done = survey::survey(&s, &mut []).expect("runs");
-    let world = World::load(&s.world).expect("world");
+    let world = TrueWorld::load(&s.world).expect("world");
     let thinned = thin(&done.readings, DEFAULT_SPACING);
     assert!(thinned.len() * 8 < done.readings.len(), "{}", thinned.len());
     let at_truth: Vec<SurveyReading> = done
@@ -539,7 +541,7 @@ fn thinning_the_path_keeps_the_map_from_fitting_the_pose_error() {
 fn the_reduced_rank_online_map_equals_its_offline_fit() {
     let mut s = scenario("survey_lawnmower.toml");
     s.duration = 200.0;
-    s.mapping = Some(
+    s.mission.mapping = Some(
         toml::from_str("model = \"reduced-rank\"\nbasis = 300\nsolve_every = 25.0")
             .expect("[mapping]"),
     );
@@ -554,8 +556,8 @@ fn the_reduced_rank_online_map_equals_its_offline_fit() {
 fn in_thesis_mode_the_reduced_rank_online_map_learns_z_from_every_heading() {
     let mut s = scenario("survey_lawnmower.toml");
     s.duration = 300.0;
-    s.survey.as_mut().expect("[survey]").thesis_mode = true;
-    s.mapping = Some(
+    s.mission.survey.as_mut().expect("[survey]").thesis_mode = true;
+    s.mission.mapping = Some(
         toml::from_str("model = \"reduced-rank\"\nbasis = 400\nsolve_every = 50.0")
             .expect("[mapping]"),
     );
@@ -600,7 +602,7 @@ fn field_goals_parse_and_resolve_on_a_map_file() {
     let world = common::square_room(3.0);
     let grid = world_grid(&world, 0.05, 0.2).expect("grid");
     // No online map: a named error, not a panic.
-    let e = g.resolve(&world, &grid, 0.2).expect_err("no map");
+    let e = g.resolve(&world, &grid, 0.2, None).expect_err("no map");
     assert!(e.to_string().contains("online map"), "{e}");
     let dir = temp_dir("field-goal-map");
     let file = dir.join("map.csv");
@@ -619,7 +621,7 @@ fn field_goals_parse_and_resolve_on_a_map_file() {
         .expect("parses")
         .relative_to(&dir);
     assert_eq!(
-        max.resolve(&world, &grid, 0.2).expect("resolves"),
+        max.resolve(&world, &grid, 0.2, None).expect("resolves"),
         (0.525, -0.325)
     );
     let min = Goal::MapField {
@@ -627,11 +629,13 @@ fn field_goals_parse_and_resolve_on_a_map_file() {
         source: FieldSource::File(file.clone()),
     };
     assert_eq!(
-        min.resolve(&world, &grid, 0.2).expect("resolves"),
+        min.resolve(&world, &grid, 0.2, None).expect("resolves"),
         (-0.5, 0.5)
     );
     std::fs::write(&file, "x,y,b_norm\n0.0,0.0,abc\n").expect("writes");
-    let e = max.resolve(&world, &grid, 0.2).expect_err("bad number");
+    let e = max
+        .resolve(&world, &grid, 0.2, None)
+        .expect_err("bad number");
     assert!(e.to_string().contains("line 2, column b_norm"), "{e}");
 }
 

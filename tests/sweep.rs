@@ -287,6 +287,7 @@ fn every_shipped_study_loads_and_a_named_axis_sets_all_its_fields() {
     let amcl = tuning
         .scenario_for(&point)
         .expect("scenario")
+        .mission
         .localization
         .amcl;
     assert_eq!((amcl.min_particles, amcl.max_particles), (1000, 1000));

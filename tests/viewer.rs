@@ -192,7 +192,7 @@ fn the_online_map_is_shown_at_its_solves_and_after_the_last() {
     let mut scenario =
         Scenario::load(&root().join("scenarios/survey_lawnmower.toml")).expect("loads");
     scenario.duration = 45.0;
-    scenario.mapping = Some(
+    scenario.mission.mapping = Some(
         toml::from_str("model = \"reduced-rank\"\nbasis = 200\nsolve_every = 20.0")
             .expect("[mapping]"),
     );

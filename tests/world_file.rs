@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use navtwin::base::error::Error;
 use navtwin::base::pose::Pose2;
 use navtwin::base::shapes::Shape;
-use navtwin::world::file;
+use navtwin::sim::true_world::TrueWorld;
 
 const GOOD: &str = r#"
 name = "flat"
@@ -48,7 +48,7 @@ fn world_path() -> PathBuf {
 }
 
 fn err_of(text: &str) -> (String, String) {
-    match file::from_toml_str(text, &world_path()) {
+    match TrueWorld::from_toml_str(text, &world_path()) {
         Err(Error::Invalid {
             path,
             field,
@@ -69,7 +69,7 @@ fn with(from: &str, to: &str) -> String {
 
 #[test]
 fn a_good_world_loads() {
-    let w = file::from_toml_str(GOOD, &world_path()).unwrap();
+    let w = TrueWorld::from_toml_str(GOOD, &world_path()).unwrap();
     assert_eq!(w.name, "flat");
     assert_eq!(w.start, Pose2::new(0.5, 0.5, 0.0));
     assert_eq!((w.bounds.min_x, w.bounds.max_y), (-1.0, 4.0));
@@ -95,7 +95,7 @@ fn a_good_world_loads() {
 #[test]
 fn name_defaults_to_the_file_stem_and_start_to_the_origin() {
     let text = "[bounds]\nmin = [-1.0, -1.0]\nmax = [1.0, 1.0]\n";
-    let w = file::from_toml_str(text, &world_path()).unwrap();
+    let w = TrueWorld::from_toml_str(text, &world_path()).unwrap();
     assert_eq!(w.name, "flat");
     assert_eq!(w.start, Pose2::default());
     assert_eq!(w.field, navtwin::sim::field::MagneticField::default());
@@ -211,7 +211,7 @@ fn data(name: &str) -> PathBuf {
 
 #[test]
 fn a_world_can_import_a_map() {
-    let w = file::load(&data("with_map.toml")).unwrap();
+    let w = TrueWorld::load(&data("with_map.toml")).unwrap();
     assert_eq!(w.name, "with_map");
     // The box plus the map's occupied cells, merged.
     assert!(
@@ -230,7 +230,7 @@ fn a_world_can_import_a_map() {
 
 #[test]
 fn a_map_yaml_loads_as_a_world() {
-    let w = file::load(&data("maps/small.yaml")).unwrap();
+    let w = TrueWorld::load(&data("maps/small.yaml")).unwrap();
     assert_eq!(w.name, "small");
     assert_eq!(
         (
@@ -249,7 +249,7 @@ fn a_map_yaml_loads_as_a_world() {
 
 #[test]
 fn a_map_with_its_origin_occupied_starts_in_the_nearest_free_cell() {
-    let w = file::load(&data("maps/small_origin_occupied.yaml")).unwrap();
+    let w = TrueWorld::load(&data("maps/small_origin_occupied.yaml")).unwrap();
     // Free cells nearest (0, 0): column 1, row 1, centre (0.75, 0.75).
     assert_eq!(w.start, Pose2::new(0.75, 0.75, 0.0));
 }
@@ -261,7 +261,7 @@ fn map_errors_pass_through_naming_the_yaml() {
     let toml = dir.join("bad_map.toml");
     let yaml = data("maps/bad_no_resolution.yaml");
     std::fs::write(&toml, format!("map = {:?}\n", yaml.to_string_lossy())).unwrap();
-    let err = file::load(&toml).unwrap_err().to_string();
+    let err = TrueWorld::load(&toml).unwrap_err().to_string();
     assert!(
         err.contains("bad_no_resolution.yaml") && err.contains("resolution"),
         "{err}"
@@ -270,7 +270,9 @@ fn map_errors_pass_through_naming_the_yaml() {
 
 #[test]
 fn unknown_extension_is_refused() {
-    let err = file::load(Path::new("world.json")).unwrap_err().to_string();
+    let err = TrueWorld::load(Path::new("world.json"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains(".toml"), "{err}");
 }
 
@@ -288,7 +290,7 @@ fn wrong_counts_of_numbers_are_named() {
 
 #[test]
 fn clearance_and_free_space_queries() {
-    let w = file::from_toml_str(GOOD, &world_path()).unwrap();
+    let w = TrueWorld::from_toml_str(GOOD, &world_path()).unwrap();
     // (1, 1): nearest solid is the inner wall at x = 2 − 0.1.
     assert!((w.clearance(1.0, 1.0) - 0.9).abs() < 1e-12);
     assert!(w.is_free(1.0, 1.0));
@@ -303,21 +305,21 @@ fn an_extending_world_replaces_whole_sections_and_refuses_cycles() {
     std::fs::write(dir.join("base.toml"), GOOD).unwrap();
     let child = dir.join("child.toml");
     let text = "extends = \"base.toml\"\n[start]\nx = 3.0\ny = 3.0\n";
-    let w = file::from_toml_str(text, &child).expect("extends loads");
+    let w = TrueWorld::from_toml_str(text, &child).expect("extends loads");
     assert_eq!(w.name, "child", "the name is not inherited");
     assert_eq!(w.landmarks.len(), 2);
     assert_eq!(w.field.dipoles.len(), 1);
     assert_eq!((w.start.x, w.start.y), (3.0, 3.0));
     // A section given replaces the base's whole: no walls left.
-    let w = file::from_toml_str("extends = \"base.toml\"\nwalls = []\n", &child).unwrap();
+    let w = TrueWorld::from_toml_str("extends = \"base.toml\"\nwalls = []\n", &child).unwrap();
     assert_eq!(w.shapes.len(), 3, "a box, a polygon, a circle");
     std::fs::write(dir.join("loop.toml"), "extends = \"loop.toml\"\n").unwrap();
-    let err = file::from_toml_str("extends = \"loop.toml\"\n", &child).unwrap_err();
+    let err = TrueWorld::from_toml_str("extends = \"loop.toml\"\n", &child).unwrap_err();
     assert!(
         err.to_string().contains("extends") && err.to_string().contains("deep"),
         "{err}"
     );
-    let err = file::from_toml_str("extends = \"missing.toml\"\n", &child).unwrap_err();
+    let err = TrueWorld::from_toml_str("extends = \"missing.toml\"\n", &child).unwrap_err();
     assert!(err.to_string().contains("missing.toml"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,7 +5,7 @@ use std::collections::VecDeque;
 use std::path::Path;
 
 use nalgebra::Vector3;
-use navtwin::world::{World, file};
+use navtwin::sim::true_world::TrueWorld;
 
 /// The Waffle Pi's footprint radius, rounded up (turtlebot3-facts §1.2).
 const ROBOT_RADIUS: f64 = 0.22;
@@ -16,14 +16,14 @@ const LANDMARK_CLEARANCE: f64 = 0.25;
 /// Height of the field survey, metres (about the magnetometer mount).
 const SURVEY_Z: f64 = 0.2;
 
-fn load(name: &str) -> World {
+fn load(name: &str) -> TrueWorld {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("worlds")
         .join(name);
-    file::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    TrueWorld::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn clearance(w: &World, x: f64, y: f64) -> f64 {
+fn clearance(w: &TrueWorld, x: f64, y: f64) -> f64 {
     w.shapes
         .iter()
         .map(|s| s.distance(x, y))
@@ -41,7 +41,7 @@ struct Raster {
 }
 
 impl Raster {
-    fn new(w: &World, step: f64, keep: impl Fn(f64, f64) -> bool) -> Raster {
+    fn new(w: &TrueWorld, step: f64, keep: impl Fn(f64, f64) -> bool) -> Raster {
         let b = w.bounds;
         let nx = (b.width() / step).floor() as usize;
         let ny = (b.height() / step).floor() as usize;
@@ -104,7 +104,7 @@ impl Raster {
     }
 }
 
-fn check_places(w: &World) {
+fn check_places(w: &TrueWorld) {
     assert!(!w.landmarks.is_empty(), "{}", w.name);
     for l in &w.landmarks {
         let c = clearance(w, l.x, l.y);
@@ -123,7 +123,7 @@ fn check_places(w: &World) {
     );
 }
 
-fn check_reachable(w: &World) {
+fn check_reachable(w: &TrueWorld) {
     let need = ROBOT_RADIUS + SPARE;
     let r = Raster::new(w, 0.02, |x, y| clearance(w, x, y) >= need);
     let seen = r.flood(r.cell(w.start.x, w.start.y));
@@ -139,7 +139,7 @@ fn check_reachable(w: &World) {
 }
 
 /// |B| in µT over the free space on a 5 cm raster, with the raster.
-fn survey(w: &World) -> (Raster, Vec<f64>) {
+fn survey(w: &TrueWorld) -> (Raster, Vec<f64>) {
     let r = Raster::new(w, 0.05, |x, y| clearance(w, x, y) > 0.0);
     let mut mags = vec![f64::NAN; r.nx * r.ny];
     for j in 0..r.ny {
@@ -174,7 +174,7 @@ fn correlation(r: &Raster, mags: &[f64], mean: f64, k: usize) -> f64 {
     num / (den_a * den_b).sqrt()
 }
 
-fn check_field(w: &World) {
+fn check_field(w: &TrueWorld) {
     let (r, mags) = survey(w);
     let vals: Vec<f64> = mags.iter().copied().filter(|m| m.is_finite()).collect();
     let n = vals.len() as f64;

@@ -31,7 +31,7 @@ pub enum Error {
     Request(String),
     /// SIGINT or SIGTERM asked the command to stop; what was complete is kept.
     #[error("stopped by {}", .0.name())]
-    Interrupted(crate::base::interrupt::Signal),
+    Interrupted(crate::base::signal::Signal),
 }
 
 impl Error {
@@ -88,7 +88,7 @@ pub(crate) fn toml_error(path: &Path, field: &str, e: &toml::de::Error, text: &s
     let field = if field.is_empty() || field == "." {
         "(toml)".to_string()
     } else {
-        crate::base::bounds::display_field(field)
+        display_field(field)
     };
     let at = e.span().map(|s| {
         let before = text.get(..s.start).unwrap_or(text);
@@ -180,5 +180,14 @@ pub fn check_finite(path: &Path, field: impl Into<String>, values: &[f64]) -> Re
             field,
             format!("every number must be finite, got {values:?}"),
         ))
+    }
+}
+
+/// `sensors.lidar.beams` as `[sensors.lidar] beams`, the way the file reads;
+/// top-level keys and paths through arrays stay dotted.
+pub fn display_field(path: &str) -> String {
+    match path.rsplit_once('.') {
+        Some((table, key)) if !table.contains('[') => format!("[{table}] {key}"),
+        _ => path.to_string(),
     }
 }

@@ -8,4 +8,6 @@ pub mod interrupt; // SIGINT/SIGTERM as a flag long commands poll
 pub mod leaves; // every number of a serialisable value, with its dotted path
 pub mod noise; // seeded named random streams
 pub mod pose; // planar poses and angles (REP-103)
+pub mod serde_fields; // exact-length number arrays in, unknown numbers out as null
 pub mod shapes; // planar solids: bounds, rectangles, polygons, discs
+pub mod signal; // the signals that ask a long command to stop

@@ -7,9 +7,9 @@
 use serde::Serialize;
 
 use crate::base::pose::Pose2;
+use crate::eval::ground_truth::GroundTruth;
 use crate::msg::Message;
 use crate::services::control::event::{EventKind, NavEvent};
-use crate::sim::GroundTruth;
 
 /// The robot counts as moving at or above this forward speed, m/s...
 const MOVING_SPEED: f64 = 0.01;

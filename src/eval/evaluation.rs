@@ -8,12 +8,13 @@
 
 use crate::base::pose::Pose2;
 use crate::eval::drive_metrics::DriveMetrics;
+use crate::eval::ground_truth::GroundTruth;
 use crate::eval::lock::{LOCK_RADIUS, LockTracker};
+use crate::eval::report::{FieldGoalCheck, MissionReport};
 use crate::msg::Message;
-use crate::services::mission::{FieldGoalCheck, Mission, MissionReport};
-use crate::services::plan::goal::Goal;
-use crate::sim::GroundTruth;
-use crate::world::World;
+use crate::services::mission::Mission;
+use crate::services::plan::goal::{FieldOracle, Goal};
+use crate::sim::true_world::TrueWorld;
 use crate::world::grid::OccupancyGrid;
 
 /// The truth figures of one goal.
@@ -69,7 +70,7 @@ impl Evaluation {
     }
 
     /// After a control tick: the services' state against the truth.
-    pub fn on_tick(&mut self, now: f64, mission: &Mission, truth: &GroundTruth, world: &World) {
+    pub fn on_tick(&mut self, now: f64, mission: &Mission, truth: &GroundTruth, world: &TrueWorld) {
         let error = mission.estimate().distance(&truth.pose);
         let sigma = mission.localizer().estimate().position_sigma();
         self.lock.push(now, truth.distance, error, sigma);
@@ -120,8 +121,9 @@ impl Evaluation {
     pub fn fill(self, report: &mut MissionReport, truth: &GroundTruth) {
         for (g, t) in report.goals.iter_mut().zip(&self.goals) {
             let unfinished = t.final_error_m.is_none();
+            let point = g.outcome.point;
             g.final_error_m = t.final_error_m.or_else(|| {
-                unfinished.then(|| truth.pose.distance(&Pose2::new(g.point.0, g.point.1, 0.0)))
+                unfinished.then(|| truth.pose.distance(&Pose2::new(point.0, point.1, 0.0)))
             });
             g.driven_m = t.driven_m.or(Some(truth.distance - t.started_at_m));
             g.field = t.field.clone();
@@ -146,7 +148,7 @@ impl Evaluation {
 fn field_check(
     to: &str,
     point: (f64, f64),
-    world: &World,
+    world: &TrueWorld,
     grid: &OccupancyGrid,
     h: f64,
 ) -> Option<FieldGoalCheck> {
@@ -157,8 +159,7 @@ fn field_check(
         _ => return None,
     };
     let field = world.true_field()?;
-    let truth = if max { Goal::MaxField } else { Goal::MinField };
-    let at = truth.resolve(world, grid, h).ok()?;
+    let at = field.extreme(grid, h, max)?;
     let b = |(x, y): (f64, f64)| field.at(nalgebra::Vector3::new(x, y, h)).norm() * 1e6;
     Some(FieldGoalCheck {
         true_b_ut: b(point),

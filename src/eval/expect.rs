@@ -1,10 +1,54 @@
 //! Expectations: what must hold for a scenario to pass, checked against the
 //! report, each with how far it was off.
+//!
+//! ```toml
+//! [expect]
+//! reach_all_goals = true
+//! goal_tolerance_m = 0.1
+//! max_time_s = 60.0
+//! no_collision = true
+//! max_localization_error_m = 0.1
+//! min_obstacle_clearance_m = 0.2
+//! expect_event = ["obstacle stop"]
+//! field_goal_margin_ut = 2.0         # a field goal's true |B| within this of the true extreme
+//! field_goal_within_m = 0.5          # a field goal's point within this of the true extreme
+//! max_map_mse_ut2 = 4.0              # the online map's final MSE, every axis ([mapping])
+//! min_readings = 1000                # magnetometer readings taken
+//! ```
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::run::scenario::navigation::Expectations;
-use crate::services::mission::MissionReport;
+use crate::eval::report::MissionReport;
+
+/// `[expect]`: what must hold for the run to pass.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expectations {
+    /// Every goal reached within `goal_tolerance_m`.
+    pub reach_all_goals: Option<bool>,
+    /// How close to a goal counts as reached, m (default: the follower's tolerance).
+    pub goal_tolerance_m: Option<f64>,
+    /// All goals reached by this simulated time, s.
+    pub max_time_s: Option<f64>,
+    /// No contact with walls or obstacles.
+    pub no_collision: Option<bool>,
+    /// The localizer's estimate never further than this from the truth, m.
+    pub max_localization_error_m: Option<f64>,
+    /// The robot never closer than this to a wall or obstacle, m.
+    pub min_obstacle_clearance_m: Option<f64>,
+    /// Events that must happen (substrings of event texts).
+    #[serde(default)]
+    pub expect_event: Vec<String>,
+    /// Each field goal's point has a true |B| within this of the true
+    /// extreme over the same cells, µT.
+    pub field_goal_margin_ut: Option<f64>,
+    /// Each field goal's point is within this of the true extreme, m.
+    pub field_goal_within_m: Option<f64>,
+    /// The online map's final MSE against the true field, every axis, µT².
+    pub max_map_mse_ut2: Option<f64>,
+    /// At least this many magnetometer readings taken.
+    pub min_readings: Option<u64>,
+}
 
 /// One checked expectation.
 #[derive(Debug, Clone, Serialize)]
@@ -69,15 +113,15 @@ pub fn evaluate(
         let missed: Vec<String> = goals
             .iter()
             .filter(|g| {
-                !g.reached
+                !g.outcome.reached
                     || tolerance
                         .zip(g.final_error_m)
                         .is_some_and(|(t, e)| e.is_nan() || e > t)
             })
             .map(|g| match g.final_error_m {
-                Some(e) if e.is_finite() => format!("{} (off by {e:.3} m)", g.to),
-                _ if g.point.0.is_nan() => format!("{} (never started)", g.to),
-                _ => g.to.clone(),
+                Some(e) if e.is_finite() => format!("{} (off by {e:.3} m)", g.outcome.to),
+                _ if g.outcome.point.0.is_nan() => format!("{} (never started)", g.outcome.to),
+                _ => g.outcome.to.clone(),
             })
             .collect();
         let passed = missed.is_empty() && !goals.is_empty();
@@ -99,7 +143,7 @@ pub fn evaluate(
     if let Some(limit) = expect.max_time_s {
         let last = goals
             .iter()
-            .map(|g| g.time_s)
+            .map(|g| g.outcome.time_s)
             .try_fold(0.0, |latest: f64, t| t.map(|t| latest.max(t)));
         out.push(check(
             "max_time_s",

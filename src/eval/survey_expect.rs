@@ -2,9 +2,8 @@
 //! mission's report (the `[expect]` keys `field_goal_margin_ut`,
 //! `field_goal_within_m`, `max_map_mse_ut2` and `min_readings`).
 
-use crate::eval::expect::{Checked, check};
-use crate::run::scenario::navigation::Expectations;
-use crate::services::mission::MissionReport;
+use crate::eval::expect::{Checked, Expectations, check};
+use crate::eval::report::MissionReport;
 
 /// Checks every survey expectation set in `expect`; one with nothing to
 /// check (no field goal, no map) fails.
@@ -14,7 +13,7 @@ pub fn evaluate(expect: &Expectations, mission: Option<&MissionReport>) -> Vec<C
         .map(|m| {
             m.goals
                 .iter()
-                .filter_map(|g| g.field.as_ref().map(|f| (g.to.as_str(), f)))
+                .filter_map(|g| g.field.as_ref().map(|f| (g.outcome.to.as_str(), f)))
                 .collect()
         })
         .unwrap_or_default();

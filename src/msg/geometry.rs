@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::base::pose::Pose2;
-use crate::msg::{Header, Pose, PoseWithCovariance, Quaternion, Twist, Vector3, ros_types};
+use crate::msg::{Header, Pose, PoseWithCovariance, Quaternion, Twist, Vector3};
 
 /// `geometry_msgs/TwistStamped`: `/cmd_vel` when the robot wants it stamped.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -77,14 +77,4 @@ pub struct TransformStamped {
 pub struct TfMessage {
     /// The transforms.
     pub transforms: Vec<TransformStamped>,
-}
-
-ros_types! {
-    TwistStamped => "geometry_msgs/msg/TwistStamped",
-    PoseStamped => "geometry_msgs/msg/PoseStamped",
-    PoseWithCovarianceStamped => "geometry_msgs/msg/PoseWithCovarianceStamped",
-    PoseArray => "geometry_msgs/msg/PoseArray",
-    Transform => "geometry_msgs/msg/Transform",
-    TransformStamped => "geometry_msgs/msg/TransformStamped",
-    TfMessage => "tf2_msgs/msg/TFMessage",
 }

@@ -399,27 +399,3 @@ pub(crate) mod fixed {
         }
     }
 }
-
-/// Declares which vendored definition each Rust type mirrors.
-macro_rules! ros_types {
-    ($($ty:ty => $name:literal),* $(,)?) => {
-        $(impl $crate::rosmsg::convert::RosMessage for $ty { const TYPE: &'static str = $name; })*
-    };
-}
-pub(crate) use ros_types;
-
-ros_types! {
-    Time => "builtin_interfaces/msg/Time",
-    Header => "std_msgs/msg/Header",
-    Vector3 => "geometry_msgs/msg/Vector3",
-    Quaternion => "geometry_msgs/msg/Quaternion",
-    Twist => "geometry_msgs/msg/Twist",
-    Pose => "geometry_msgs/msg/Pose",
-    PoseWithCovariance => "geometry_msgs/msg/PoseWithCovariance",
-    TwistWithCovariance => "geometry_msgs/msg/TwistWithCovariance",
-    LaserScan => "sensor_msgs/msg/LaserScan",
-    Odometry => "nav_msgs/msg/Odometry",
-    Imu => "sensor_msgs/msg/Imu",
-    MagneticField => "sensor_msgs/msg/MagneticField",
-    JointState => "sensor_msgs/msg/JointState",
-}

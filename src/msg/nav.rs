@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::msg::geometry::PoseStamped;
-use crate::msg::{Header, Pose, Time, ros_types};
+use crate::msg::{Header, Pose, Time};
 
 /// `nav_msgs/MapMetaData`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -53,11 +53,4 @@ pub struct FieldMap {
     pub magnitude_ut: Vec<f32>,
     /// Its predictive standard deviation, µT.
     pub std_ut: Vec<f32>,
-}
-
-ros_types! {
-    MapMetaData => "nav_msgs/msg/MapMetaData",
-    OccupancyGrid => "nav_msgs/msg/OccupancyGrid",
-    Path => "nav_msgs/msg/Path",
-    FieldMap => "navtwin_msgs/msg/FieldMap",
 }

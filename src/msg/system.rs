@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::msg::{Header, Time, ros_types};
+use crate::msg::{Header, Time};
 
 /// `rosgraph_msgs/Clock` on `/clock`: simulated time.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -61,10 +61,4 @@ pub struct Status {
     pub angular: f64,
     /// The last event.
     pub last_event: String,
-}
-
-ros_types! {
-    Clock => "rosgraph_msgs/msg/Clock",
-    Log => "rcl_interfaces/msg/Log",
-    Status => "navtwin_msgs/msg/Status",
 }

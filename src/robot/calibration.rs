@@ -15,8 +15,6 @@ use nalgebra::{Matrix4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
 use crate::base::error::{Error, Result};
-use crate::msg::Message;
-use crate::run::observe::{RunObserver, RunView};
 
 /// A per-axis linear correction of the raw readings.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
@@ -210,29 +208,4 @@ pub fn fit_reference(
             .sqrt();
     }
     Ok((cal, rms))
-}
-
-/// Collects each raw reading (µT, sensor frame) and, for the reference fit,
-/// the noise-free field the sensor saw (the simulator's truth).
-#[derive(Debug, Default)]
-pub struct CalibrationRecorder {
-    /// Raw readings, µT.
-    pub raw: Vec<Vector3<f64>>,
-    /// The true field at the sensor in the sensor frame, µT (evaluation only).
-    pub reference: Vec<Vector3<f64>>,
-}
-
-impl RunObserver for CalibrationRecorder {
-    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
-        for m in messages {
-            if let Message::Mag(b) = m {
-                let f = &b.magnetic_field;
-                self.raw.push(Vector3::new(f.x, f.y, f.z) * 1e6);
-                if let Some(sim) = run.sim {
-                    self.reference.push(sim.ideal_magnetometer() * 1e6);
-                }
-            }
-        }
-        Ok(())
-    }
 }

@@ -16,6 +16,7 @@ pub mod convert;
 pub mod definition;
 pub mod json;
 pub mod schema;
+mod types;
 pub mod vendored;
 
 use std::sync::OnceLock;

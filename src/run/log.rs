@@ -7,10 +7,10 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::base::error::{Error, Result};
+use crate::eval::ground_truth::GroundTruth;
 use crate::msg::{Message, Twist};
 use crate::run::observe::{RunObserver, RunView};
 use crate::run::report::Report;
-use crate::sim::GroundTruth;
 
 /// The streams and their CSV headers.
 const STREAMS: [(&str, &str); 7] = [

@@ -9,14 +9,16 @@ use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
 use crate::base::error::{Error, Result};
+use crate::eval::map_score::{Score, complete, score, worse_than_mean};
 use crate::services::magmap::readings::SurveyReading;
 use crate::services::magmap::select::{AxisCounts, ModelKind, ModelSpec};
 use crate::services::magmap::split::{self, Split};
 use crate::services::magmap::thin::thin;
 use crate::services::magmap::{FieldModel, Prediction};
+use crate::sim::true_world::TrueWorld;
 use crate::world::World;
 use crate::world::grid::OccupancyGrid;
-use crate::world::planning_grid::world_grid;
+use crate::world::planning_grid::free_cells;
 use crate::world::raster::DEFAULT_RESOLUTION;
 
 /// Metres added on every side of the data's bounding box when there is no
@@ -32,9 +34,9 @@ pub const SEGMENTS: (usize, usize) = (10, 5);
 #[derive(Debug, Clone, Copy)]
 pub enum Target<'a> {
     /// The free cells of the world's grid (0.05 m, no inflation).
-    Grid(&'a World),
+    Grid(&'a TrueWorld),
     /// Given points; `world`, when given, bounds them and gives the truth.
-    Points(&'a [Vector2<f64>], Option<&'a World>),
+    Points(&'a [Vector2<f64>], Option<&'a TrueWorld>),
 }
 
 /// What to do: the model, its basis size, the seed of the random split, the
@@ -77,19 +79,6 @@ pub struct FitSummary {
     pub neg_log_likelihood: Option<f64>,
     /// Numerical warnings.
     pub warnings: Vec<String>,
-}
-
-/// Mean squared errors per axis, µT².
-#[derive(Debug, Clone, Serialize)]
-pub struct Score {
-    /// What the predictions were compared with.
-    pub against: String,
-    /// Points compared per axis (x, y, z).
-    pub points: [usize; 3],
-    /// MSE per axis (x, y, z), µT²; `None` for an axis with no points.
-    pub mse: [Option<f64>; 3],
-    /// Variance of the reference per axis, µT² (the MSE of predicting its mean).
-    pub variance: [Option<f64>; 3],
 }
 
 /// The score of one held-out split.
@@ -183,22 +172,6 @@ pub fn noise_floor(pose_sigma: f64, gradient: f64) -> f64 {
     pose_sigma * gradient / 3f64.sqrt()
 }
 
-/// Warnings for every axis of `score` whose MSE exceeds the variance of its
-/// reference (the MSE of predicting the reference's mean).
-pub fn worse_than_mean(what: &str, score: &Score) -> Vec<String> {
-    (0..3)
-        .filter_map(|c| {
-            let (m, v) = (score.mse[c]?, score.variance[c]?);
-            (m > v).then(|| {
-                format!(
-                    "{what}: axis {} MSE {m:.3} µT² is worse than the plain mean ({v:.3} µT²): the map should not be trusted there",
-                    ["x", "y", "z"][c]
-                )
-            })
-        })
-        .collect()
-}
-
 /// A predicted map: its points and the prediction there.
 #[derive(Debug, Clone)]
 pub struct FieldMap {
@@ -208,29 +181,6 @@ pub struct FieldMap {
     pub prediction: Prediction,
     /// The grid the points are the free cells of, if they are.
     pub grid: Option<OccupancyGrid>,
-}
-
-/// The centres of the free cells of `world`'s grid (0.05 m, no inflation),
-/// and the grid.
-pub fn free_cells(world: &World) -> Result<(Vec<Vector2<f64>>, OccupancyGrid)> {
-    let grid = world_grid(world, DEFAULT_RESOLUTION, 0.0)?;
-    let points = (0..grid.len())
-        .filter_map(|i| grid.cell_at(i))
-        .filter(|c| grid.is_traversable(*c))
-        .map(|c| {
-            let (x, y) = grid.cell_center(c);
-            Vector2::new(x, y)
-        })
-        .collect();
-    Ok((points, grid))
-}
-
-/// The world's true field at `points` at `height`, µT, map frame.
-pub fn true_field(world: &World, points: &[Vector2<f64>], height: f64) -> Vec<Vector3<f64>> {
-    points
-        .iter()
-        .map(|p| world.field.at(Vector3::new(p.x, p.y, height)) * 1e6)
-        .collect()
 }
 
 /// Keeps the readings whose estimated sensor position is inside the world's
@@ -267,42 +217,6 @@ pub fn domain(
     );
     let m = Vector2::repeat(DOMAIN_MARGIN);
     (lo - m, hi + m)
-}
-
-/// Per-axis MSE of `pred` against `truth`; an axis's reference may be
-/// missing (`None`) at some points.
-pub fn score(against: &str, pred: &[Vector3<f64>], truth: &[[Option<f64>; 3]]) -> Score {
-    let mut points = [0usize; 3];
-    let mut mse = [None; 3];
-    let mut variance = [None; 3];
-    for c in 0..3 {
-        let pairs: Vec<(f64, f64)> = pred
-            .iter()
-            .zip(truth)
-            .filter_map(|(p, t)| t[c].map(|t| (p[c], t)))
-            .collect();
-        points[c] = pairs.len();
-        if pairs.is_empty() {
-            continue;
-        }
-        let n = pairs.len() as f64;
-        mse[c] = Some(pairs.iter().map(|(p, t)| (p - t).powi(2)).sum::<f64>() / n);
-        let mean = pairs.iter().map(|(_, t)| t).sum::<f64>() / n;
-        variance[c] = Some(pairs.iter().map(|(_, t)| (t - mean).powi(2)).sum::<f64>() / n);
-    }
-    Score {
-        against: against.into(),
-        points,
-        mse,
-        variance,
-    }
-}
-
-/// The reference of a score from complete vectors.
-pub fn complete(v: &[Vector3<f64>]) -> Vec<[Option<f64>; 3]> {
-    v.iter()
-        .map(|t| [Some(t.x), Some(t.y), Some(t.z)])
-        .collect()
 }
 
 fn fit_error(survey: &Path, what: &str, e: crate::services::magmap::MagmapError) -> Error {
@@ -388,7 +302,7 @@ pub fn evaluate(
         basis: req.basis.or(req.kind.default_basis()),
         noise_floor: floor,
         domain: domain(
-            world,
+            world.map(|w| &w.world),
             readings
                 .iter()
                 .map(|r| r.sensor)
@@ -425,8 +339,8 @@ pub fn evaluate(
         fit_error(survey, &what, e)
     })?;
     let prediction = model.predict(&points);
-    let truth = world.map(|w| {
-        let t = true_field(w, &points, req.sensor_height);
+    let truth = world.filter(|w| w.field_known).map(|w| {
+        let t = w.field_at(&points, req.sensor_height);
         score(
             &format!(
                 "{}'s true field at z = {} m on the map's points",

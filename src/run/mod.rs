@@ -4,6 +4,7 @@
 //! localization.
 
 pub mod figures; // figures (PNG, plotters)
+pub mod link; // what a link to a remote robot did, for the report
 pub mod localize; // navtwin localize: a readings file through a localizer, scored
 pub mod log; // --log DIR: the message streams as CSV
 pub mod magmap; // navtwin magmap: fit, predict and score a field map

@@ -5,20 +5,21 @@
 
 use crate::base::error::Result;
 use crate::base::pose::Pose2;
+use crate::eval::ground_truth::GroundTruth;
 use crate::msg::{Message, Time, Twist};
 use crate::robot::RobotModel;
 use crate::run::report::Report;
 use crate::run::scenario::{Action, Scenario};
 use crate::services::mission::Mission;
-use crate::sim::{GroundTruth, Simulator};
-use crate::world::World;
+use crate::sim::Simulator;
+use crate::sim::true_world::TrueWorld;
 
 /// What an observer may look at, read-only.
 pub struct RunView<'a> {
     /// The scenario being run.
     pub scenario: &'a Scenario,
     /// Its world.
-    pub world: &'a World,
+    pub world: &'a TrueWorld,
     /// The run's clock.
     pub now: Time,
     /// The robot's model.

@@ -19,7 +19,7 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
     let half_size = 0.5 * world.bounds.width().min(world.bounds.height());
     bounds::check(
         bounds::Source::Scenario,
-        &crate::base::leaves::under("planner", &scenario.navigation.planner),
+        &crate::base::leaves::under("planner", &scenario.mission.navigation.planner),
         &[("world.half_size", half_size)],
     )
     .map_err(|v| v.in_file(&scenario.path))?;
@@ -52,13 +52,19 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
             ),
         ));
     }
-    let goals = scenario.navigation.goals.iter().enumerate().map(|(i, g)| {
-        (
-            format!("goals[{i}].to"),
-            g.to.parse::<Goal>()
-                .map_err(|e| bad(&format!("goals[{i}].to"), e.to_string())),
-        )
-    });
+    let goals = scenario
+        .mission
+        .navigation
+        .goals
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            (
+                format!("goals[{i}].to"),
+                g.to.parse::<Goal>()
+                    .map_err(|e| bad(&format!("goals[{i}].to"), e.to_string())),
+            )
+        });
     let events = scenario
         .timeline
         .iter()

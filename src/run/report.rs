@@ -112,15 +112,50 @@ pub struct Report {
     pub messages: MessageCounts,
     /// What the link to a robot over the network did (`navtwin drive`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub link: Option<crate::edges::drive::link::LinkReport>,
+    pub link: Option<crate::run::link::LinkReport>,
     /// Goals, localization, planner, events: when the navigator drove.
-    pub mission: Option<crate::services::mission::MissionReport>,
+    pub mission: Option<crate::eval::report::MissionReport>,
     /// Each expectation and whether it held.
     pub expectations: Vec<crate::eval::expect::Checked>,
-    /// `pass` when every expectation held (or none were set), else `fail`.
-    pub verdict: String,
+    /// Pass when every expectation held (or none were set), else fail.
+    pub verdict: Verdict,
     /// Wall-clock figures.
     pub timing: Timing,
+}
+
+/// Whether a run held to its scenario's expectations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Every expectation held (or none were set).
+    Pass,
+    /// One or more did not.
+    Fail,
+}
+
+impl Verdict {
+    /// The verdict on `expectations`.
+    pub fn of(expectations: &[crate::eval::expect::Checked]) -> Verdict {
+        if expectations.iter().all(|e| e.passed) {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        }
+    }
+
+    /// As reports and sweep files write it: `pass` or `fail`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "fail",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Report {
@@ -164,15 +199,19 @@ impl Report {
             for g in &m.goals {
                 goals.push_str(&format!(
                     "\n  goal {:<10} {} at {}, off by {}",
-                    g.to,
-                    if g.reached { "reached" } else { "NOT reached" },
-                    g.time_s.map_or("-".into(), |t| format!("{t:.1} s")),
+                    g.outcome.to,
+                    if g.outcome.reached {
+                        "reached"
+                    } else {
+                        "NOT reached"
+                    },
+                    g.outcome.time_s.map_or("-".into(), |t| format!("{t:.1} s")),
                     metres(g.final_error_m)
                 ));
             }
             goals.push_str(&format!(
                 "\n  localization {}: RMSE {}, max {}; obstacle stops {}",
-                m.localization.kind,
+                m.localization.kind.name(),
                 metres(m.localization.rmse_m),
                 metres(m.localization.max_m),
                 m.stop_events
@@ -216,20 +255,5 @@ impl Report {
             self.collisions.map_or("n/a".to_string(), |c| c.to_string()),
         );
         head + &goals
-    }
-}
-
-/// Serialises numbers a report does not know (NaN, as for a goal never
-/// started) as null, so no NaN reaches the file and the NaN guard of
-/// [`Report::write`] still catches every other.
-pub fn unknown_as_null<T, S>(value: &T, serializer: S) -> std::result::Result<S::Ok, S::Error>
-where
-    T: Serialize,
-    S: serde::Serializer,
-{
-    if crate::base::leaves::first_non_finite(value).is_some() {
-        serializer.serialize_none()
-    } else {
-        value.serialize(serializer)
     }
 }

@@ -4,9 +4,10 @@
 //! for the truth, which only some robots have, for evaluation alone.
 
 use crate::base::error::Result;
+use crate::eval::ground_truth::GroundTruth;
 use crate::robot::RobotModel;
 use crate::robot::interface::RobotInterface;
-use crate::sim::{GroundTruth, Simulator};
+use crate::sim::Simulator;
 
 /// What a run drives.
 pub trait Robot: RobotInterface {
@@ -33,7 +34,7 @@ pub trait Robot: RobotInterface {
     }
 
     /// What the link to the robot did, when there is one.
-    fn link(&self) -> Option<crate::edges::drive::link::LinkReport> {
+    fn link(&self) -> Option<crate::run::link::LinkReport> {
         None
     }
 
@@ -59,7 +60,7 @@ impl Robot for Simulator {
     }
 
     fn truth(&self) -> Option<GroundTruth> {
-        Some(Simulator::truth(self))
+        Some(Simulator::truth(self).into())
     }
 
     fn simulator(&self) -> Option<&Simulator> {

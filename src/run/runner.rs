@@ -8,7 +8,8 @@ use std::time::Instant;
 use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
 use crate::eval::evaluation::Evaluation;
-use crate::msg::{Message, Twist};
+use crate::eval::report::MissionReport;
+use crate::msg::{Message, Time, Twist};
 use crate::robot::RobotModel;
 use crate::run::log::Logger;
 use crate::run::observe::{RunObserver, RunView};
@@ -17,7 +18,9 @@ use crate::run::robot::Robot;
 use crate::run::scenario::{Action, Scenario};
 use crate::run::track::{Recording, TrackRecorder};
 use crate::services::mission::Mission;
+use crate::services::plan::goal::FieldOracle;
 use crate::sim::Simulator;
+use crate::sim::true_world::TrueWorld;
 use crate::world::World;
 
 /// How often a held command is re-sent, s (teleop's 10 Hz keeps it well
@@ -82,7 +85,7 @@ pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver])
 /// services against a robot over the network.
 pub struct Run<'a> {
     scenario: &'a Scenario,
-    world: World,
+    world: TrueWorld,
     robot: Box<dyn Robot + 'a>,
     start: Pose2,
     t0: f64,
@@ -103,7 +106,7 @@ pub struct Run<'a> {
 impl<'a> Run<'a> {
     /// Loads the world and robot of `scenario` and places the twin at its start.
     pub fn new(scenario: &'a Scenario) -> Result<Run<'a>> {
-        let world = World::load(&scenario.world)?;
+        let world = TrueWorld::load(&scenario.world)?;
         let robot = RobotModel::load(&scenario.robot)?;
         let start = crate::run::preflight::check(scenario, &world, &robot)?;
         let sim = Simulator::new(
@@ -122,12 +125,22 @@ impl<'a> Run<'a> {
     /// `start` in `world`; evaluated when the robot has a truth.
     pub fn with_robot(
         scenario: &'a Scenario,
-        world: World,
+        world: TrueWorld,
         robot: Box<dyn Robot + 'a>,
         start: Pose2,
     ) -> Result<Run<'a>> {
         let mission = if scenario.drives() {
-            Some(Mission::new(scenario, &world, robot.model(), start)?)
+            let oracle = world
+                .true_field()
+                .map(|f| Box::new(f.clone()) as Box<dyn FieldOracle>);
+            Some(Mission::new(
+                &scenario.mission,
+                &world,
+                robot.model(),
+                start,
+                scenario.seed,
+                oracle,
+            )?)
         } else {
             None
         };
@@ -202,11 +215,11 @@ impl<'a> Run<'a> {
 
     /// The navigation services with the world they plan in, to act on.
     pub fn services(&mut self) -> Option<(&mut Mission, &World)> {
-        self.mission.as_mut().map(|m| (m, &self.world))
+        self.mission.as_mut().map(|m| (m, &self.world.world))
     }
 
-    /// The world.
-    pub fn world(&self) -> &World {
+    /// The world, with its truth.
+    pub fn world(&self) -> &TrueWorld {
         &self.world
     }
 
@@ -259,7 +272,7 @@ impl<'a> Run<'a> {
         &mut self,
         limit: f64,
         observers: &mut [&mut dyn RunObserver],
-    ) -> Result<Option<crate::base::interrupt::Signal>> {
+    ) -> Result<Option<crate::base::signal::Signal>> {
         while self.seconds() < limit - 1e-9 && !self.ended() {
             if let Some(signal) = crate::base::interrupt::requested() {
                 return Ok(Some(signal));
@@ -288,7 +301,7 @@ impl<'a> Run<'a> {
                 )
             };
             if let Some(m) = self.mission.as_mut() {
-                m.apply(&event.action, self.robot.now(), &self.world)
+                apply_to_mission(m, &event.action, self.robot.now(), &self.world)
                     .map_err(in_timeline)?;
             }
             apply(self.robot.as_mut(), &event.action, &mut self.held).map_err(in_timeline)?;
@@ -379,16 +392,20 @@ impl<'a> Run<'a> {
             .as_ref()
             .map_or(&[][..], |m| m.map_solve_seconds())
             .to_vec();
-        let mut mission = self
-            .mission
-            .take()
-            .map(|m| m.finish(&self.world))
-            .transpose()?;
+        let height = self.robot.model().mag_mount.z;
+        let mut mission = match self.mission.take() {
+            Some(m) => Some(MissionReport::new(
+                m.finish(&self.world)?,
+                &self.world,
+                height,
+            )),
+            None => None,
+        };
         if let (Some(report), Some(e), Some(t)) = (mission.as_mut(), self.evaluation.take(), &truth)
         {
             e.fill(report, t);
         }
-        let expect = &self.scenario.navigation.expect;
+        let expect = &self.scenario.expect;
         let mut expectations =
             crate::eval::expect::evaluate(expect, mission.as_ref(), contacts.map(|c| c.collisions));
         expectations.extend(crate::eval::survey_expect::evaluate(
@@ -396,12 +413,7 @@ impl<'a> Run<'a> {
             mission.as_ref(),
         ));
         expectations.extend(self.left_world.take());
-        let verdict = if expectations.iter().all(|e| e.passed) {
-            "pass"
-        } else {
-            "fail"
-        }
-        .to_string();
+        let verdict = crate::run::report::Verdict::of(&expectations);
         let simulated_s = self.seconds();
         let report = Report {
             scenario: self.scenario.name.clone(),
@@ -435,6 +447,29 @@ impl<'a> Run<'a> {
         }
         Ok(report)
     }
+}
+
+/// Carries out what a timeline action asks of the services: a mode, a key,
+/// a goal, a field reading.
+fn apply_to_mission(
+    mission: &mut Mission,
+    action: &Action,
+    now: Time,
+    world: &World,
+) -> Result<()> {
+    match action {
+        Action::SetMode(mode) => mission.set_mode(*mode, now),
+        Action::Key(key) => mission.key(*key, now),
+        Action::GoTo(goal) => {
+            mission.go_to(goal, now, world)?;
+        }
+        Action::ReadField => mission.read_field(now),
+        Action::Command { .. }
+        | Action::PlaceObstacle { .. }
+        | Action::MoveObstacle { .. }
+        | Action::RemoveObstacle { .. } => {}
+    }
+    Ok(())
 }
 
 /// Carries out what a timeline action asks of the robot: a held command,

@@ -5,7 +5,7 @@ use crate::base::error::Result;
 use crate::base::pose::Pose2;
 use crate::msg::Message;
 use crate::run::observe::{RunObserver, RunView};
-use crate::services::mission::PlannedPath;
+use crate::services::mission::outcome::PlannedPath;
 
 /// How often the track is sampled, s.
 const TRACK_PERIOD: f64 = 0.1;

@@ -12,6 +12,7 @@ pub mod magnetometer;
 pub mod odometry;
 pub mod physics;
 pub mod schedule;
+pub mod true_world;
 
 use config::{PhysicsConfig, SensorConfig};
 use drive::DriveTrain;
@@ -31,11 +32,11 @@ use crate::msg::{Message, Time, Twist};
 use crate::robot::RobotModel;
 use crate::robot::interface::RobotInterface;
 use crate::sim::field::MagneticField;
-use crate::world::World;
+use crate::sim::true_world::TrueWorld;
 
 /// The true state of the robot, for evaluation only.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct GroundTruth {
+pub struct TrueState {
     /// `base_footprint` in the map frame.
     pub pose: Pose2,
     /// Forward speed of `base_footprint`, m/s.
@@ -46,20 +47,6 @@ pub struct GroundTruth {
     pub angular: f64,
     /// Distance truly travelled since the start, m.
     pub distance: f64,
-}
-
-impl GroundTruth {
-    /// The truth at `pose` moving at `[linear, lateral, angular]`, reported
-    /// after `last` (its distance carried on by the straight line between).
-    pub fn after(last: Option<GroundTruth>, pose: Pose2, speeds: [f64; 3]) -> GroundTruth {
-        GroundTruth {
-            pose,
-            linear: speeds[0],
-            lateral: speeds[1],
-            angular: speeds[2],
-            distance: last.map_or(0.0, |l| l.distance + l.pose.distance(&pose)),
-        }
-    }
 }
 
 /// Contact bookkeeping of the robot with walls and obstacles.
@@ -91,7 +78,7 @@ pub struct Simulator {
     now_ns: u64,
     imu_yaw: f64,
     last_imu_point_velocity: Option<(u64, [f64; 2])>,
-    truth: GroundTruth,
+    truth: TrueState,
     contacts: ContactStats,
     outbox: Vec<Message>,
 }
@@ -99,7 +86,7 @@ pub struct Simulator {
 impl Simulator {
     /// A robot at `start` in `world`, every noise stream seeded from `seed`.
     pub fn new(
-        world: &World,
+        world: &TrueWorld,
         robot: &RobotModel,
         start: Pose2,
         physics_config: &PhysicsConfig,
@@ -111,7 +98,7 @@ impl Simulator {
         bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
             Error::Request(format!(
                 "{}: {}",
-                bounds::display_field(&v.field),
+                crate::base::error::display_field(&v.field),
                 v.message
             ))
         })?;
@@ -151,9 +138,9 @@ impl Simulator {
             now_ns: 0,
             imu_yaw: 0.0,
             last_imu_point_velocity: None,
-            truth: GroundTruth {
+            truth: TrueState {
                 pose: start,
-                ..GroundTruth::default()
+                ..TrueState::default()
             },
             contacts: ContactStats::default(),
             outbox: Vec::new(),
@@ -201,7 +188,7 @@ impl Simulator {
         let v = body.velocity_at_point(origin);
         let (s, c) = pose.yaw.sin_cos();
         let (vx, vy) = (v.x as f64, v.y as f64);
-        self.truth = GroundTruth {
+        self.truth = TrueState {
             linear: c * vx + s * vy,
             lateral: -s * vx + c * vy,
             angular: body.angvel() as f64,
@@ -270,7 +257,7 @@ impl Simulator {
     }
 
     /// The true state now (evaluation only).
-    pub fn truth(&self) -> GroundTruth {
+    pub fn truth(&self) -> TrueState {
         self.truth
     }
 

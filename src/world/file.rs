@@ -34,16 +34,21 @@
 //! position = [2.1, 1.75, 0.45] # see crate::sim::field::FieldSpec
 //! moment = [0.5, 1.8, -2.2]
 //! ```
+//!
+//! The `[field]` section is the truth a service must not know: this loader
+//! hands it, parsed as the caller's type, to the simulator's loader
+//! (`crate::sim::true_world`) and keeps it out of [`World`].
 
 use std::path::Path;
 
 use serde::Deserialize;
+use serde::de::{DeserializeOwned, IgnoredAny};
 
 use crate::base::bounds::{self, Source};
 use crate::base::error::{Error, Result, read_text};
 use crate::base::pose::Pose2;
+use crate::base::serde_fields::exact;
 use crate::base::shapes::{Bounds, Rect, Shape, convex_ccw};
-use crate::sim::field::{FieldSpec, MagneticField, exact};
 use crate::world::map_server::{self, MapServerMap};
 use crate::world::{Landmark, World};
 
@@ -54,11 +59,17 @@ pub const DEFAULT_WALL_THICKNESS: f64 = 0.1;
 /// alone (its extent as bounds, occupied cells as shapes, start at the origin
 /// or the free cell nearest to it, no landmarks, Earth's field only).
 pub fn load(path: &Path) -> Result<World> {
+    load_with::<IgnoredAny>(path).map(|(world, _)| world)
+}
+
+/// Loads a world as [`load`] does, with its `[field]` section parsed as `F`
+/// (none for a map_server map, or a file without one).
+pub fn load_with<F: DeserializeOwned>(path: &Path) -> Result<(World, Option<F>)> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some("toml") => from_toml_str(&read_text(path)?, path),
+        Some("toml") => from_toml_str_with(&read_text(path)?, path),
         Some("yaml") | Some("yml") => {
             let map = map_server::load(path)?;
-            from_map(&map, &file_stem(path), path)
+            Ok((from_map(&map, &file_stem(path), path)?, None))
         }
         _ => Err(Error::invalid(
             path,
@@ -71,19 +82,28 @@ pub fn load(path: &Path) -> Result<World> {
 /// Parses a TOML world; `path` names it in errors and anchors a relative
 /// `map` (and `extends`).
 pub fn from_toml_str(text: &str, path: &Path) -> Result<World> {
+    from_toml_str_with::<IgnoredAny>(text, path).map(|(world, _)| world)
+}
+
+/// Parses a TOML world as [`from_toml_str`] does, with its `[field]` section
+/// parsed as `F`.
+pub fn from_toml_str_with<F: DeserializeOwned>(
+    text: &str,
+    path: &Path,
+) -> Result<(World, Option<F>)> {
     let table: toml::Table = crate::base::error::parse_toml(path, text)?;
     if !table.contains_key("extends") {
-        let spec: WorldSpec = crate::base::error::parse_toml(path, text)?;
+        let spec: WorldSpec<F> = crate::base::error::parse_toml(path, text)?;
         bounds::check(Source::World, &crate::base::leaves::of(&table), &[])
             .map_err(|v| v.in_file(path))?;
         return build(spec, path);
     }
     let merged = extended(table, path, 0)?;
-    let spec: WorldSpec = serde_path_to_error::deserialize(toml::Value::Table(merged.clone()))
+    let spec: WorldSpec<F> = serde_path_to_error::deserialize(toml::Value::Table(merged.clone()))
         .map_err(|e| {
-            let field = e.path().to_string();
-            crate::base::error::toml_error(path, &field, e.inner(), text)
-        })?;
+        let field = e.path().to_string();
+        crate::base::error::toml_error(path, &field, e.inner(), text)
+    })?;
     bounds::check(Source::World, &crate::base::leaves::of(&merged), &[])
         .map_err(|v| v.in_file(path))?;
     build(spec, path)
@@ -146,8 +166,6 @@ pub fn from_map(map: &MapServerMap, name: &str, path: &Path) -> Result<World> {
         shapes,
         landmarks: Vec::new(),
         start,
-        field: MagneticField::default(),
-        field_known: false,
     })
 }
 
@@ -176,7 +194,7 @@ fn file_stem(path: &Path) -> String {
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct WorldSpec {
+struct WorldSpec<F> {
     name: Option<String>,
     map: Option<String>,
     bounds: Option<BoundsSpec>,
@@ -191,7 +209,7 @@ struct WorldSpec {
     circles: Vec<CircleSpec>,
     #[serde(default)]
     landmarks: Vec<LandmarkSpec>,
-    field: Option<FieldSpec>,
+    field: Option<F>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -252,7 +270,7 @@ struct LandmarkSpec {
 }
 
 /// Checks the spec and turns it into a world.
-fn build(spec: WorldSpec, path: &Path) -> Result<World> {
+fn build<F>(spec: WorldSpec<F>, path: &Path) -> Result<(World, Option<F>)> {
     let mut shapes: Vec<Shape> = Vec::new();
     let mut labels: Vec<String> = Vec::new();
 
@@ -402,11 +420,6 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         });
     }
 
-    let field = spec
-        .field
-        .as_ref()
-        .map(|f| MagneticField::from_spec(f, path, &bounds))
-        .transpose()?;
     let name = match spec.name {
         Some(n) if n.trim().is_empty() => {
             return Err(Error::invalid(path, "name", "must not be empty"));
@@ -414,13 +427,12 @@ fn build(spec: WorldSpec, path: &Path) -> Result<World> {
         Some(n) => n,
         None => file_stem(path),
     };
-    Ok(World {
+    let world = World {
         name,
         bounds,
         shapes,
         landmarks,
         start,
-        field_known: field.is_some(),
-        field: field.unwrap_or_default(),
-    })
+    };
+    Ok((world, spec.field))
 }

@@ -1,5 +1,8 @@
-//! Worlds: the static geometry the robot drives in, its landmarks, start pose
-//! and magnetic field. Loaded from a TOML world file or a ROS map_server map.
+//! Worlds as a service may know them: the static geometry the robot drives
+//! in, its landmarks and start pose, and the occupancy grid made of them.
+//! Loaded from a TOML world file or a ROS map_server map. The world's true
+//! magnetic field is not here: it is the simulator's
+//! (`crate::sim::true_world`), so a service given a [`World`] cannot read it.
 
 pub mod file;
 pub mod grid;
@@ -9,7 +12,6 @@ pub mod raster;
 
 use crate::base::pose::Pose2;
 use crate::base::shapes::{Bounds, Shape};
-use crate::sim::field::MagneticField;
 
 /// A named place in the world (a destination, the charging station, ...).
 #[derive(Debug, Clone, PartialEq)]
@@ -35,24 +37,12 @@ pub struct World {
     pub landmarks: Vec<Landmark>,
     /// Where a robot starts unless a scenario says otherwise.
     pub start: Pose2,
-    /// The magnetic field the twin simulates everywhere in the world: the
-    /// file's `[field]`, or the Earth's alone when it has none.
-    pub field: MagneticField,
-    /// Whether the file gave the field (`[field]`): only then is `field`
-    /// the world's true field, to score maps and field goals against. A
-    /// real building's world has none.
-    pub field_known: bool,
 }
 
 impl World {
     /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`file::load`].
     pub fn load(path: &std::path::Path) -> crate::base::error::Result<World> {
         file::load(path)
-    }
-
-    /// The world's true field, when its file gives one.
-    pub fn true_field(&self) -> Option<&MagneticField> {
-        self.field_known.then_some(&self.field)
     }
 
     /// Distance from a point to the nearest solid (infinite when there is none).

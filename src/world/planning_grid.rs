@@ -3,12 +3,14 @@
 
 use std::path::Path;
 
+use nalgebra::Vector2;
+
 use crate::base::error::Result;
 use crate::base::pose::Pose2;
 use crate::world::World;
 use crate::world::grid::{INFLATED, OCCUPIED, OccupancyGrid};
 use crate::world::map_server::{self, MapServerMap};
-use crate::world::raster::{inflate, rasterize};
+use crate::world::raster::{DEFAULT_RESOLUTION, inflate, rasterize};
 
 /// How far the robot's centre must keep from obstacles.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,4 +64,19 @@ pub fn to_map_server(grid: &OccupancyGrid) -> MapServerMap {
 /// Writes the grid as `yaml_path` plus its `.pgm` image beside it.
 pub fn export(grid: &OccupancyGrid, yaml_path: &Path) -> Result<()> {
     map_server::save(&to_map_server(grid), yaml_path)
+}
+
+/// The centres of the free cells of `world`'s grid (0.05 m, no inflation),
+/// and the grid.
+pub fn free_cells(world: &World) -> Result<(Vec<Vector2<f64>>, OccupancyGrid)> {
+    let grid = world_grid(world, DEFAULT_RESOLUTION, 0.0)?;
+    let points = (0..grid.len())
+        .filter_map(|i| grid.cell_at(i))
+        .filter(|c| grid.is_traversable(*c))
+        .map(|c| {
+            let (x, y) = grid.cell_center(c);
+            Vector2::new(x, y)
+        })
+        .collect();
+    Ok((points, grid))
 }

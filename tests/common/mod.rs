@@ -9,6 +9,7 @@ use navtwin::robot::RobotModel;
 use navtwin::sim::Simulator;
 use navtwin::sim::config::{PhysicsConfig, SensorConfig};
 use navtwin::sim::field::MagneticField;
+use navtwin::sim::true_world::TrueWorld;
 use navtwin::world::World;
 use std::path::Path;
 
@@ -21,8 +22,9 @@ pub fn waffle() -> RobotModel {
     .expect("the shipped robot loads")
 }
 
-/// A square room of inner side `side` centred on the origin, walls 0.1 m thick.
-pub fn square_room(side: f64) -> World {
+/// A square room of inner side `side` centred on the origin, walls 0.1 m
+/// thick, its true field the Earth's alone.
+pub fn square_room(side: f64) -> TrueWorld {
     let h = side / 2.0;
     let t = 0.05;
     let wall = |cx, cy, hx, hy| {
@@ -34,7 +36,7 @@ pub fn square_room(side: f64) -> World {
             yaw: 0.0,
         })
     };
-    World {
+    let world = World {
         name: "square".into(),
         bounds: Bounds {
             min_x: -h - 2.0 * t,
@@ -50,13 +52,16 @@ pub fn square_room(side: f64) -> World {
         ],
         landmarks: vec![],
         start: Pose2::default(),
+    };
+    TrueWorld {
+        world,
         field: MagneticField::default(),
         field_known: true,
     }
 }
 
 /// A simulator with default physics and sensors.
-pub fn simulator(world: &World, start: Pose2, seed: u64) -> Simulator {
+pub fn simulator(world: &TrueWorld, start: Pose2, seed: u64) -> Simulator {
     Simulator::new(
         world,
         &waffle(),

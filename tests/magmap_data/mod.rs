@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, Vector2, Vector3};
 use navtwin::services::magmap::Sample;
 use navtwin::services::magmap::kernel::SeParams;
 use navtwin::sim::field::MagneticField;
-use navtwin::world::World;
+use navtwin::sim::true_world::TrueWorld;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -20,9 +20,9 @@ pub const NOISE_UT: f64 = 0.015;
 pub const SENSOR_Z: f64 = 0.2;
 
 /// The apartment world of the repository.
-pub fn apartment() -> World {
+pub fn apartment() -> TrueWorld {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/apartment.toml");
-    World::load(&path).expect("apartment world loads")
+    TrueWorld::load(&path).expect("apartment world loads")
 }
 
 /// Free cells of a world on a square grid, for cheap "can the robot be
@@ -38,7 +38,7 @@ pub struct FreeMask {
 impl FreeMask {
     /// Cells of `cell` metres whose centre has at least `clearance` metres
     /// to every solid.
-    pub fn new(world: &World, cell: f64, clearance: f64) -> FreeMask {
+    pub fn new(world: &TrueWorld, cell: f64, clearance: f64) -> FreeMask {
         let b = &world.bounds;
         let min = Vector2::new(b.min_x, b.min_y);
         let cols = ((b.max_x - b.min_x) / cell).ceil() as usize;
@@ -218,7 +218,7 @@ pub fn cpu_seconds() -> Option<f64> {
 /// `z`, the true field there with white noise `noise` µT, 10 readings a
 /// second. The estimated pose is the true one.
 pub fn survey_readings(
-    world: &World,
+    world: &TrueWorld,
     spacing: f64,
     step: f64,
     z: f64,

@@ -14,7 +14,7 @@ pub mod table;
 
 use std::path::Path;
 
-use crate::base::error::Error;
+use crate::base::error::{Error, display_field};
 use crate::base::leaves::{self, Leaf};
 
 /// Which file (or the command line) a parameter is read from.
@@ -165,15 +165,6 @@ impl Violation {
     /// As an error of the file `path`, the field shown as `[table] key`.
     pub fn in_file(self, path: &Path) -> Error {
         Error::invalid(path, display_field(&self.field), self.message)
-    }
-}
-
-/// `sensors.lidar.beams` as `[sensors.lidar] beams`, the way the file reads;
-/// top-level keys and paths through arrays stay dotted.
-pub fn display_field(path: &str) -> String {
-    match path.rsplit_once('.') {
-        Some((table, key)) if !table.contains('[') => format!("[{table}] {key}"),
-        _ => path.to_string(),
     }
 }
 

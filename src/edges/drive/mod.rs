@@ -3,21 +3,21 @@
 //! rosbridge link, in real time, with the same report, logs, readings,
 //! recording and figure as a twin run, minus what needs the truth (marked
 //! unavailable) unless the robot offers one (a served twin's
-//! `/navtwin/truth`). The robot is a [`robot::RemoteRobot`]; [`link`]
+//! `/navtwin/truth`). The robot is a [`robot::RemoteRobot`]; `crate::run::link`
 //! accounts for what the link did.
 
-pub mod link;
 pub mod robot;
 
 use crate::base::error::{Error, Result};
-use crate::base::interrupt::{self, Signal};
+use crate::base::interrupt;
+use crate::base::signal::Signal;
 use crate::edges::serve::{Ready, ServeOptions};
 use crate::robot::RobotModel;
 use crate::run::observe::RunObserver;
 use crate::run::report::Report;
 use crate::run::runner::Run;
 use crate::run::scenario::{Action, Scenario};
-use crate::world::World;
+use crate::sim::true_world::TrueWorld;
 use robot::{LinkOptions, RemoteRobot};
 
 /// How a drive ended.
@@ -58,7 +58,7 @@ pub fn drive(
             ));
         }
     }
-    let world = World::load(&scenario.world)?;
+    let world = TrueWorld::load(&scenario.world)?;
     let model = RobotModel::load(&scenario.robot)?;
     let start = scenario.start.unwrap_or(world.start);
     let robot = RemoteRobot::connect(link, model)?;

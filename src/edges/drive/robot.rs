@@ -14,9 +14,9 @@ use serde_json::Value;
 
 use crate::base::error::{Error, Result};
 use crate::edges::bridge::client::{BridgeClient, ClientConfig, LinkEvent};
-use crate::edges::drive::link::{LinkReport, Outage};
 use crate::edges::ros::names::Names;
 use crate::edges::ros::topics;
+use crate::eval::ground_truth::GroundTruth;
 use crate::msg::geometry::{TfMessage, TwistStamped};
 use crate::msg::system::Clock;
 use crate::msg::{Header, LaserScan, Message, Odometry, Time, Twist};
@@ -24,8 +24,8 @@ use crate::robot::RobotModel;
 use crate::robot::interface::RobotInterface;
 use crate::rosmsg::Flavor;
 use crate::rosmsg::convert::from_value;
+use crate::run::link::{LinkReport, Outage};
 use crate::run::robot::Robot;
-use crate::sim::GroundTruth;
 
 /// How a drive talks to its robot.
 #[derive(Debug, Clone)]

@@ -22,7 +22,7 @@ use crate::run::observe::RunObserver;
 use crate::run::report::Report;
 use crate::run::runner::Run;
 use crate::run::scenario::{Action, Scenario};
-use crate::world::World;
+use crate::sim::true_world::TrueWorld;
 use robot::BagRobot;
 
 /// How a bag is read for a replay.
@@ -91,7 +91,7 @@ pub fn replay(
             "no nav_msgs/msg/Odometry messages: the services have nothing to move by",
         ));
     }
-    let world = World::load(&scenario.world)?;
+    let world = TrueWorld::load(&scenario.world)?;
     let model = RobotModel::load(&scenario.robot)?;
     let step_ns = scenario
         .physics

@@ -7,11 +7,11 @@
 
 use crate::base::error::Result;
 use crate::edges::bag::{Contents, Recorded, Stamped};
+use crate::eval::ground_truth::GroundTruth;
 use crate::msg::{Message, Time, Twist};
 use crate::robot::interface::RobotInterface;
 use crate::robot::{RobotModel, tf_mounts};
 use crate::run::robot::Robot;
-use crate::sim::GroundTruth;
 
 const SECOND_NS: u64 = 1_000_000_000;
 

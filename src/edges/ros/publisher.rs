@@ -346,7 +346,7 @@ impl<S: TopicSink> TwinPublisher<S> {
             Some(m) => {
                 let nav = m.driving_navigator();
                 (
-                    if nav.mode() == crate::services::control::navigator::Mode::Manual {
+                    if nav.mode() == crate::services::control::mode::Mode::Manual {
                         "manual"
                     } else {
                         "auto"
@@ -384,7 +384,7 @@ impl<S: TopicSink> TwinPublisher<S> {
 /// What a published status was made of.
 #[derive(Debug, Clone, PartialEq)]
 struct StatusKey {
-    mode: Option<crate::services::control::navigator::Mode>,
+    mode: Option<crate::services::control::mode::Mode>,
     state: Option<crate::services::control::navigator::NavState>,
     destination: String,
     events: usize,

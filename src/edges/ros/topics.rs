@@ -169,11 +169,11 @@ impl Capabilities {
             services,
             particle_filter: services
                 && matches!(
-                    scenario.localization.method,
+                    scenario.mission.localization.method,
                     LocalizerKind::Amcl | LocalizerKind::Fused
                 ),
             stamped_cmd_vel,
-            field_map: services && scenario.mapping.is_some(),
+            field_map: services && scenario.mission.mapping.is_some(),
         }
     }
 

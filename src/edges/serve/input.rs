@@ -14,8 +14,8 @@ use crate::base::pose::Pose2;
 use crate::msg::Twist;
 use crate::run::observe::RunObserver;
 use crate::run::runner::Run;
-use crate::services::control::navigator::Mode;
-use crate::services::mission::GoToAnswer;
+use crate::services::control::mode::Mode;
+use crate::services::mission::outcome::GoToAnswer;
 use crate::services::plan::goal::Goal;
 
 /// One thing a client did.
@@ -115,8 +115,9 @@ pub fn apply(
         }
         Input::SetMode { auto } => {
             let mode = if *auto { Mode::Auto } else { Mode::Manual };
-            let (mission, world) = run.services().ok_or_else(no_services)?;
-            mission.apply(&crate::run::scenario::Action::SetMode(mode), now, world)?;
+            run.mission_mut()
+                .ok_or_else(no_services)?
+                .set_mode(mode, now);
             Applied::Done
         }
         Input::InitialPose {
@@ -135,8 +136,8 @@ pub fn apply(
             Applied::Done
         }
         Input::ReadField => {
-            if let Some((mission, world)) = run.services() {
-                mission.apply(&crate::run::scenario::Action::ReadField, now, world)?;
+            if let Some(mission) = run.mission_mut() {
+                mission.read_field(now);
             }
             Applied::Done
         }

@@ -21,7 +21,8 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 
 use crate::base::error::{Error, Result};
-use crate::base::interrupt::{self, Signal};
+use crate::base::interrupt;
+use crate::base::signal::Signal;
 use crate::edges::bridge::{Hub, HubConfig, Server, TwinRequest};
 use crate::edges::panel::{Panel, PanelConfig};
 use crate::edges::record::{self, BagWriter, RunInfo, Tee};

@@ -7,7 +7,7 @@ use crate::base::error::Result;
 use crate::base::shapes::Shape;
 use crate::edges::viewer::entities as path;
 use crate::edges::viewer::geometry::colour_scale;
-use crate::world::World;
+use crate::sim::true_world::TrueWorld;
 use crate::world::grid::OCCUPIED_THRESHOLD;
 use crate::world::grid::OccupancyGrid;
 
@@ -37,7 +37,7 @@ pub fn outline(shape: &Shape) -> Vec<[f32; 2]> {
 /// field magnitude, all static.
 pub fn log_world(
     stream: &RecordingStream,
-    world: &World,
+    world: &TrueWorld,
     grid: &OccupancyGrid,
     sensor_height: f64,
 ) -> Result<()> {
@@ -99,7 +99,7 @@ fn log_grid(stream: &RecordingStream, grid: &OccupancyGrid) -> Result<()> {
 /// from the map's minimum to its maximum.
 fn log_field(
     stream: &RecordingStream,
-    world: &World,
+    world: &TrueWorld,
     grid: &OccupancyGrid,
     sensor_height: f64,
 ) -> Result<()> {

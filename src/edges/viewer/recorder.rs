@@ -499,7 +499,7 @@ impl RerunRecorder {
         Ok(())
     }
 
-    fn log_events(&self, events: &[crate::services::control::navigator::NavEvent]) -> Result<()> {
+    fn log_events(&self, events: &[crate::services::control::event::NavEvent]) -> Result<()> {
         for event in events {
             self.stream.set_duration_secs("sim_time", event.time);
             let level = match event.kind.severity() {

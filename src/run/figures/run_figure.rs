@@ -28,7 +28,8 @@ pub fn draw(path: &Path, grid: &OccupancyGrid, report: &Report, run: &Recording)
         let mut chart = map_chart(&left, grid, &format!("{}: trajectories", report.scenario))?;
         draw_grid(&mut chart, grid)?;
         let err = |e: DrawingAreaErrorKind<_>| draw_error(e.to_string());
-        if let Some(crate::services::mission::PlannedPath { points, corners }) = &run.plan {
+        if let Some(crate::services::mission::outcome::PlannedPath { points, corners }) = &run.plan
+        {
             chart
                 .draw_series(LineSeries::new(
                     points.iter().copied(),

@@ -5,9 +5,10 @@ use serde::Serialize;
 use std::time::Duration;
 
 use crate::base::error::{Error, Result};
+use crate::services::plan::algorithm::Algorithm;
 use crate::services::plan::graph::Connectivity;
 use crate::services::plan::metrics::Plan;
-use crate::services::plan::planner::{Algorithm, Planner};
+use crate::services::plan::planner::Planner;
 use crate::world::grid::Cell;
 
 /// One algorithm's row of the comparison.

@@ -6,9 +6,12 @@ use std::path::{Path, PathBuf};
 use crate::base::error::{Error, Result};
 use crate::robot::RobotModel;
 use crate::run::plan::compare::{Compared, compare};
+use crate::services::plan::algorithm::Algorithm;
+use crate::services::plan::goal::FieldOracle;
 use crate::services::plan::goal::Goal;
 use crate::services::plan::graph::Connectivity;
-use crate::services::plan::planner::{Algorithm, Planner};
+use crate::services::plan::planner::Planner;
+use crate::sim::true_world::TrueWorld;
 use crate::world::World;
 use crate::world::grid::OccupancyGrid;
 use crate::world::planning_grid::{Inflation, world_grid};
@@ -65,8 +68,8 @@ pub fn load_grid(
     robot: &Path,
     resolution: f64,
     inflation: Inflation,
-) -> Result<(World, RobotModel, OccupancyGrid)> {
-    let world = World::load(world)?;
+) -> Result<(TrueWorld, RobotModel, OccupancyGrid)> {
+    let world = TrueWorld::load(world)?;
     let robot = RobotModel::load(robot)?;
     let half_size = [(
         "world.half_size",
@@ -90,13 +93,14 @@ impl PlanRequest {
         let (world, robot, grid) =
             load_grid(&self.world, &self.robot, self.resolution, self.inflation)?;
         let height = robot.mag_mount.z;
+        let oracle = world.true_field().map(|f| f as &dyn FieldOracle);
         let start = self
             .from
-            .resolve(&world, &grid, height)
+            .resolve(&world, &grid, height, oracle)
             .map_err(|e| Error::Request(format!("--from: {e}")))?;
         let goal = self
             .to
-            .resolve(&world, &grid, height)
+            .resolve(&world, &grid, height, oracle)
             .map_err(|e| Error::Request(format!("--to: {e}")))?;
         let mut planner = Planner::new(&grid, self.connectivity);
         let plans = compare(
@@ -108,7 +112,7 @@ impl PlanRequest {
             self.repeats,
         )?;
         Ok(Planned {
-            world,
+            world: world.world,
             grid,
             endpoints: (start, goal),
             plans,

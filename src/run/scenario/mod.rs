@@ -38,20 +38,21 @@
 //! remove = true
 //! ```
 
-pub mod navigation;
-
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
 use crate::base::shapes::{Rect, Shape};
-use crate::services::control::navigator::Mode;
+use crate::eval::expect::Expectations;
+use crate::services::control::mode::Mode;
 use crate::services::control::teleop::Key;
 use crate::services::localize::LocalizationConfig;
+use crate::services::mission::spec::{
+    FollowerSpec, GoalSpec, MissionSpec, NavigationSpec, PlannerSpec,
+};
 use crate::services::plan::goal::Goal;
 use crate::sim::config::{PhysicsConfig, SensorConfig};
-use navigation::NavigationSpec;
 
 /// The file as written.
 #[derive(Debug, Deserialize, Serialize)]
@@ -74,15 +75,15 @@ struct ScenarioFile {
     #[serde(default)]
     localization: LocalizationConfig,
     #[serde(default)]
-    planner: navigation::PlannerSpec,
+    planner: PlannerSpec,
     #[serde(default)]
-    follower: navigation::FollowerSpec,
+    follower: FollowerSpec,
     #[serde(default)]
     obstacle_stop: crate::services::control::obstacle_stop::ObstacleStopConfig,
     #[serde(default)]
-    goals: Vec<navigation::GoalSpec>,
+    goals: Vec<GoalSpec>,
     #[serde(default)]
-    expect: navigation::Expectations,
+    expect: Expectations,
     survey: Option<crate::services::survey::spec::SurveySpec>,
     mapping: Option<crate::services::survey::spec::MappingSpec>,
 }
@@ -181,16 +182,10 @@ pub struct Scenario {
     pub sensors: SensorConfig,
     /// Events in time order.
     pub timeline: Vec<Event>,
-    /// Localizer.
-    pub localization: LocalizationConfig,
-    /// Whether the file gave AMCL an initial pose; if not, the start is used.
-    pub initial_pose_given: bool,
-    /// Navigation sections.
-    pub navigation: NavigationSpec,
-    /// `[survey]`: a survey drive before the goals.
-    pub survey: Option<crate::services::survey::spec::SurveySpec>,
-    /// `[mapping]`: online GP mapping of the readings.
-    pub mapping: Option<crate::services::survey::spec::MappingSpec>,
+    /// What the services are asked to do.
+    pub mission: MissionSpec,
+    /// `[expect]`: what must hold for the run to pass.
+    pub expect: Expectations,
 }
 
 impl Scenario {
@@ -206,7 +201,7 @@ impl Scenario {
         let file: ScenarioFile = crate::base::error::parse_toml(path, &text)?;
         let base = path.parent().unwrap_or(Path::new("."));
         let bad = |field: &str, msg: String| {
-            Error::invalid(path, crate::base::bounds::display_field(field), msg)
+            Error::invalid(path, crate::base::error::display_field(field), msg)
         };
         crate::base::bounds::check(
             crate::base::bounds::Source::Scenario,
@@ -235,7 +230,6 @@ impl Scenario {
             follower: file.follower,
             obstacle_stop: file.obstacle_stop,
             goals: file.goals,
-            expect: file.expect,
         };
         navigation
             .check()
@@ -289,20 +283,24 @@ impl Scenario {
             physics: file.physics,
             sensors: file.sensors,
             timeline,
-            localization: file.localization,
-            initial_pose_given,
-            navigation,
-            survey: file.survey,
-            mapping: file.mapping,
+            mission: MissionSpec {
+                path: path.to_path_buf(),
+                navigation,
+                localization: file.localization,
+                initial_pose_given,
+                survey: file.survey,
+                mapping: file.mapping,
+            },
+            expect: file.expect,
         })
     }
 
     /// Whether the run drives by the services (navigator, survey, mapping)
     /// rather than raw timeline commands.
     pub fn drives(&self) -> bool {
-        self.navigation.drives()
-            || self.survey.is_some()
-            || self.mapping.is_some()
+        self.mission.navigation.drives()
+            || self.mission.survey.is_some()
+            || self.mission.mapping.is_some()
             || self.timeline.iter().any(|e| e.action.needs_navigator())
     }
 }

@@ -11,12 +11,14 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::base::error::{Error, Result};
+use crate::eval::map_score::{complete, score};
 use crate::run::figures::chart::{Series, xy_chart};
-use crate::run::magmap::{self as evaluate, complete, free_cells, score, true_field};
+use crate::run::magmap as evaluate;
 use crate::services::magmap::readings::SurveyReading;
 use crate::services::magmap::select::{ModelKind, ModelSpec};
 use crate::services::magmap::thin::thin;
-use crate::world::World;
+use crate::sim::true_world::TrueWorld;
+use crate::world::planning_grid::free_cells;
 
 /// The exact models are not fitted above this many readings: their memory
 /// grows as n² (two n × n matrices per axis at once: 64 MB at 2,000 readings,
@@ -60,7 +62,7 @@ pub struct Study {
 #[derive(Debug, Clone)]
 pub struct StudyRequest<'a> {
     /// The world: its box, grid and true field.
-    pub world: &'a World,
+    pub world: &'a TrueWorld,
     /// Magnetometer height, metres.
     pub sensor_height: f64,
     /// Models to fit.
@@ -82,7 +84,7 @@ pub fn run(survey: &Path, readings: &[SurveyReading], req: &StudyRequest) -> Res
     let (inside, dropped_outside) = evaluate::inside_world(req.world, readings);
     let readings = thin(&inside, req.spacing);
     let (points, _) = free_cells(req.world)?;
-    let truth = complete(&true_field(req.world, &points, req.sensor_height));
+    let truth = complete(&req.world.field_at(&points, req.sensor_height));
     let mut order: Vec<usize> = (0..readings.len()).collect();
     order.shuffle(&mut ChaCha8Rng::seed_from_u64(req.seed));
     let mut sizes: Vec<usize> = req.sizes.iter().map(|&n| n.min(readings.len())).collect();

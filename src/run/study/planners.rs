@@ -10,8 +10,9 @@ use std::path::Path;
 use crate::base::error::{Error, Result};
 use crate::run::figures::chart::{Series, xy_chart};
 use crate::run::plan::compare::{PlanSummary, compare};
+use crate::services::plan::algorithm::Algorithm;
 use crate::services::plan::graph::Connectivity;
-use crate::services::plan::planner::{Algorithm, Planner};
+use crate::services::plan::planner::Planner;
 use crate::world::grid::{Cell, OccupancyGrid};
 
 /// One pair's result for one algorithm.

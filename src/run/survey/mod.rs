@@ -2,16 +2,18 @@
 //! say what it took; and `navtwin survey calibrate`: run a scenario, fit the
 //! magnetometer calibration, and compare it with the twin's configuration.
 
+pub mod calibration_recorder;
 pub mod recorder;
 
 use std::fmt::Write as _;
 
 use crate::base::error::{Error, Result};
-use crate::robot::calibration::{Calibration, CalibrationRecorder, fit_ellipse, fit_reference};
+use crate::robot::calibration::{Calibration, fit_ellipse, fit_reference};
 use crate::run::observe::RunObserver;
 use crate::run::report::Report;
 use crate::run::runner;
 use crate::run::scenario::Scenario;
+use crate::run::survey::calibration_recorder::CalibrationRecorder;
 use crate::run::survey::recorder::SurveyRecorder;
 use crate::services::magmap::readings::SurveyReading;
 

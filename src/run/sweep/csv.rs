@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::base::error::{Error, Result};
+use crate::run::report::Verdict;
 use crate::run::sweep::FigureSpec;
 
 /// The columns of a sweep's files, and its figures.
@@ -39,8 +40,44 @@ pub struct Row {
     pub metrics: Vec<f64>,
     /// Wall-clock metric values (NaN where the report had none).
     pub timing: Vec<f64>,
-    /// `pass`, `fail` or `error: ...`.
-    pub verdict: String,
+    /// The run's verdict, or the error that ended it.
+    pub verdict: RunEnd,
+}
+
+/// How one run of a sweep ended: with a verdict, or an error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunEnd {
+    /// It ran; did it pass?
+    Verdict(Verdict),
+    /// It could not run (the message).
+    Error(String),
+}
+
+impl RunEnd {
+    /// Whether it ran and passed.
+    pub fn passed(&self) -> bool {
+        *self == RunEnd::Verdict(Verdict::Pass)
+    }
+
+    /// Reads what [`RunEnd`]'s `Display` writes: `pass`, `fail` or `error: ...`.
+    pub fn parse(text: &str) -> Option<RunEnd> {
+        match text {
+            "pass" => Some(RunEnd::Verdict(Verdict::Pass)),
+            "fail" => Some(RunEnd::Verdict(Verdict::Fail)),
+            _ => text
+                .strip_prefix("error: ")
+                .map(|m| RunEnd::Error(m.to_string())),
+        }
+    }
+}
+
+impl std::fmt::Display for RunEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunEnd::Verdict(v) => write!(f, "{v}"),
+            RunEnd::Error(m) => write!(f, "error: {m}"),
+        }
+    }
 }
 
 /// Where a metric's values are kept.
@@ -221,7 +258,7 @@ impl Row {
         let mut r = vec![self.run.to_string()];
         r.extend(self.values.iter().cloned());
         r.extend(number_fields(&self.metrics));
-        r.push(self.verdict.clone());
+        r.push(self.verdict.to_string());
         r
     }
 
@@ -323,6 +360,16 @@ fn numbers(path: &Path, r: &Record, fields: &[String]) -> Result<Vec<f64>> {
         .collect()
 }
 
+fn verdict(path: &Path, r: &Record, text: &str) -> Result<RunEnd> {
+    RunEnd::parse(text).ok_or_else(|| {
+        Error::invalid(
+            path,
+            r.at(),
+            format!("the verdict is pass, fail or error: ..., not {text}"),
+        )
+    })
+}
+
 fn run_id(path: &Path, r: &Record) -> Result<usize> {
     r.fields[0]
         .parse()
@@ -367,7 +414,7 @@ pub fn read_runs(dir: &Path, manifest: &Manifest) -> Result<Vec<(u64, Row)>> {
                 values: r.fields[1..1 + na].to_vec(),
                 metrics: numbers(&path, &r, &r.fields[1 + na..1 + na + nm])?,
                 timing: timing.remove(&run).unwrap_or_else(|| vec![f64::NAN; nt]),
-                verdict: r.fields[1 + na + nm].clone(),
+                verdict: verdict(&path, &r, &r.fields[1 + na + nm])?,
             },
         ));
     }

@@ -175,6 +175,8 @@ pub fn write_all(dir: &Path, manifest: &Manifest, rows: &[Row]) -> Result<Vec<St
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::report::Verdict;
+    use crate::run::sweep::csv::RunEnd;
 
     fn row(run: usize, values: [&str; 3], metric: f64) -> Row {
         Row {
@@ -182,7 +184,7 @@ mod tests {
             values: values.iter().map(|s| s.to_string()).collect(),
             metrics: vec![metric],
             timing: vec![],
-            verdict: "pass".into(),
+            verdict: RunEnd::Verdict(Verdict::Pass),
         }
     }
 

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use crate::base::error::{Error, Result};
-use crate::run::sweep::csv::{Manifest, Row, read_runs, write_runs, write_summary};
+use crate::run::sweep::csv::{Manifest, Row, RunEnd, read_runs, write_runs, write_summary};
 use crate::run::sweep::figure;
 use crate::run::sweep::shard::Shard;
 use crate::run::sweep::{RunPoint, Sweep};
@@ -97,7 +97,7 @@ pub fn run(
     let mut robots = std::collections::HashMap::new();
     for (point, scenario) in todo.iter().zip(&scenarios) {
         if !worlds.contains_key(&scenario.world) {
-            let world = crate::world::World::load(&scenario.world)?;
+            let world = crate::sim::true_world::TrueWorld::load(&scenario.world)?;
             worlds.insert(scenario.world.clone(), world);
         }
         if !robots.contains_key(&scenario.robot) {
@@ -158,10 +158,10 @@ pub fn run(
                 let (json, verdict) = match one_run(scenario) {
                     Ok(report) => (
                         serde_json::to_value(&report).unwrap_or(serde_json::Value::Null),
-                        report.verdict.clone(),
+                        RunEnd::Verdict(report.verdict),
                     ),
                     Err(Error::Interrupted(_)) => return None,
-                    Err(e) => (serde_json::Value::Null, format!("error: {e}")),
+                    Err(e) => (serde_json::Value::Null, RunEnd::Error(e.to_string())),
                 };
                 let collect = |names: &[String]| -> Vec<f64> {
                     names
@@ -176,7 +176,7 @@ pub fn run(
                     timing: collect(&manifest.timing),
                     verdict,
                 };
-                if row.verdict != "pass"
+                if !row.verdict.passed()
                     && let Ok(mut f) = failed.lock()
                 {
                     *f += 1;

@@ -6,7 +6,7 @@ use std::fmt;
 use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 
-use crate::services::control::navigator::Mode;
+use crate::services::control::mode::Mode;
 
 /// How much an event matters (as `/rosout` levels go).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

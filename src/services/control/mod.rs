@@ -3,6 +3,7 @@
 //! `geometry_msgs/Twist`. None of them sees the simulator.
 
 pub mod event;
+pub mod mode;
 pub mod navigator;
 pub mod obstacle_stop;
 pub mod pure_pursuit;

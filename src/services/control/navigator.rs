@@ -13,9 +13,10 @@ use crate::services::control::rotate_then_drive::{
     FollowState, RotateThenDrive, RotateThenDriveConfig,
 };
 use crate::services::control::teleop::{Key, Teleop};
+use crate::services::plan::algorithm::Algorithm;
 use crate::services::plan::graph::Connectivity;
 use crate::services::plan::metrics::Plan;
-use crate::services::plan::planner::{Algorithm, Planner};
+use crate::services::plan::planner::Planner;
 use crate::services::plan::waypoints::taut_waypoints;
 use crate::world::grid::{OCCUPIED, OccupancyGrid};
 
@@ -27,16 +28,6 @@ pub enum FollowerKind {
     RotateThenDrive,
     /// Regulated pure pursuit along the whole path.
     PurePursuit,
-}
-
-/// The mode the robot is in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    /// Teleop keys drive; go-to requests are refused.
-    Manual,
-    /// Go-to requests drive.
-    Auto,
 }
 
 /// The states of the machine, as reports list them.
@@ -55,7 +46,8 @@ pub enum NavState {
     Arrived,
 }
 
-pub use crate::services::control::event::{EventKind, NavEvent};
+use crate::services::control::event::{EventKind, NavEvent};
+use crate::services::control::mode::Mode;
 
 /// Settings of the navigator.
 #[derive(Debug, Clone)]

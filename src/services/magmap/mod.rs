@@ -58,6 +58,16 @@ pub struct Prediction {
     pub variance: Vec<Vector3<f64>>,
 }
 
+/// A map's prediction on a set of cells (a world's free cells), for the
+/// evaluation to score against the true field there.
+#[derive(Debug, Clone, Default)]
+pub struct CellPrediction {
+    /// The cell centres, m.
+    pub cells: Vec<Vector2<f64>>,
+    /// The prediction at each, if the map has one yet.
+    pub prediction: Option<Prediction>,
+}
+
 impl Prediction {
     /// |B| at point `i` and its standard deviation to first order,
     /// √(Σ (m_c/|m|)² σ_c²), µT.

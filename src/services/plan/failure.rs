@@ -4,8 +4,8 @@
 use std::fmt;
 
 use crate::base::error::Error;
+use crate::services::plan::algorithm::Algorithm;
 use crate::services::plan::graph::Connectivity;
-use crate::services::plan::planner::Algorithm;
 use crate::world::grid::Cell;
 
 /// Which end of the requested path an error is about.

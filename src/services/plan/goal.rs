@@ -1,6 +1,7 @@
 //! Where to go: a landmark by name, a point, or the free cell with the
 //! strongest or weakest magnetic field — of the world's true field
-//! (`max_field`, `min_field`), of the online GP map of a scenario's
+//! (`max_field`, `min_field`: asked of a [`FieldOracle`], which only the
+//! evaluation, holding the truth, can be), of the online GP map of a scenario's
 //! `[mapping]` (`max_field@online`), or of a map file written by
 //! `navtwin magmap --out` (`max_field@FILE.csv`, read for its `x`, `y` and
 //! `b_norm` columns; relative to the scenario's folder in a scenario).
@@ -15,6 +16,16 @@ use crate::base::error::{Error, Result};
 use crate::services::magmap::FieldModel;
 use crate::world::World;
 use crate::world::grid::{Cell, OccupancyGrid};
+
+/// Answers the field goals on the truth (`max_field`, `min_field`): where
+/// the true |B| is largest or smallest. A service cannot read the truth;
+/// the evaluation, which holds it, implements this.
+pub trait FieldOracle {
+    /// The centre of `grid`'s traversable cell with the largest (`max`) or
+    /// smallest true |B| at `height` m (ties go to the first cell, row by
+    /// row); none when no cell is traversable.
+    fn extreme(&self, grid: &OccupancyGrid, height: f64, max: bool) -> Option<(f64, f64)>;
+}
 
 /// Where a mapped field goal takes its map from.
 #[derive(Debug, Clone, PartialEq)]
@@ -145,21 +156,23 @@ impl Goal {
         world: &World,
         grid: &OccupancyGrid,
         sensor_height: f64,
+        oracle: Option<&dyn FieldOracle>,
     ) -> Result<(f64, f64)> {
-        self.resolve_with(world, grid, sensor_height, None)
+        self.resolve_with(world, grid, sensor_height, None, oracle)
     }
 
     /// The map-frame point this goal stands for. Field goals search the
     /// grid's traversable cells for the extreme magnitude of the world's true
-    /// field at `sensor_height` metres, of the `online` map's mean, or of a
-    /// map file's points that fall in traversable cells (ties go to the first
-    /// cell or row).
+    /// field at `sensor_height` metres (the `oracle`'s answer), of the
+    /// `online` map's mean, or of a map file's points that fall in
+    /// traversable cells (ties go to the first cell or row).
     pub fn resolve_with(
         &self,
         world: &World,
         grid: &OccupancyGrid,
         sensor_height: f64,
         online: Option<&dyn FieldModel>,
+        oracle: Option<&dyn FieldOracle>,
     ) -> Result<(f64, f64)> {
         let none = || Error::Request(format!("world {} has no free cell to go to", world.name));
         match self {
@@ -169,20 +182,16 @@ impl Goal {
                 .map(|l| (l.x, l.y))
                 .map_err(Error::Request),
             Goal::MaxField | Goal::MinField => {
-                let field = world.true_field().ok_or_else(|| {
+                let oracle = oracle.ok_or_else(|| {
                     Error::Request(format!(
                         "{self} needs the world's true field, and world {} gives none ([field]): \
                          use {self}@online (the run's online map) or {self}@FILE.csv (a map from navtwin magmap --out)",
                         world.name
                     ))
                 })?;
-                let values = traversable(grid).map(|(cx, cy)| {
-                    let b = field
-                        .at(nalgebra::Vector3::new(cx, cy, sensor_height))
-                        .norm();
-                    ((cx, cy), b)
-                });
-                extreme(values, *self == Goal::MaxField).ok_or_else(none)
+                oracle
+                    .extreme(grid, sensor_height, *self == Goal::MaxField)
+                    .ok_or_else(none)
             }
             Goal::MapField {
                 max,
@@ -221,7 +230,7 @@ impl Goal {
 }
 
 /// The centres of the grid's traversable cells, row by row.
-fn traversable(grid: &OccupancyGrid) -> impl Iterator<Item = (f64, f64)> + '_ {
+pub fn traversable(grid: &OccupancyGrid) -> impl Iterator<Item = (f64, f64)> + '_ {
     (0..grid.height())
         .flat_map(move |y| (0..grid.width()).map(move |x| Cell::new(x, y)))
         .filter(|c| grid.is_traversable(*c))
@@ -229,7 +238,7 @@ fn traversable(grid: &OccupancyGrid) -> impl Iterator<Item = (f64, f64)> + '_ {
 }
 
 /// The point of the largest (`max`) or smallest value; the first on ties.
-fn extreme(values: impl Iterator<Item = ((f64, f64), f64)>, max: bool) -> Option<(f64, f64)> {
+pub fn extreme(values: impl Iterator<Item = ((f64, f64), f64)>, max: bool) -> Option<(f64, f64)> {
     let sign = if max { 1.0 } else { -1.0 };
     let mut best: Option<((f64, f64), f64)> = None;
     for (p, v) in values {

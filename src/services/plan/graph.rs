@@ -43,6 +43,24 @@ impl Connectivity {
     }
 }
 
+impl serde::Serialize for Connectivity {
+    /// As its degree, 4 or 8, as files write it.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_u8(self.degree() as u8)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Connectivity {
+    /// 4 or 8.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        match i64::deserialize(d)? {
+            4 => Ok(Connectivity::Four),
+            8 => Ok(Connectivity::Eight),
+            n => Err(serde::de::Error::custom(format!("must be 4 or 8, got {n}"))),
+        }
+    }
+}
+
 impl fmt::Display for Connectivity {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {

@@ -3,9 +3,9 @@
 
 use std::time::Duration;
 
+use crate::services::plan::algorithm::Algorithm;
 use crate::services::plan::corners;
 use crate::services::plan::graph::Connectivity;
-use crate::services::plan::planner::Algorithm;
 use crate::world::grid::Cell;
 
 /// The raw result of one search, before the path is read back.

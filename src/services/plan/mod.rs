@@ -11,6 +11,7 @@
 //! assert_eq!(plan.cells.len(), 19);
 //! ```
 
+pub mod algorithm; // the algorithms by name, and where each is optimal
 pub mod astar; // A* and its heuristics
 mod best_first; // the heap search shared by Dijkstra and A*
 pub mod bfs; // breadth-first search
@@ -27,12 +28,13 @@ mod queue; // the radix heap (monotone priority queue) of the best-first searche
 pub mod waypoints; // taut waypoints for followers (line of sight)
 pub mod workspace; // reusable search buffers
 
+pub use algorithm::Algorithm;
 pub use astar::Heuristic;
 pub use corners::corners;
 pub use failure::{Endpoint, PlanError};
 pub use graph::{Connectivity, GridGraph};
 pub use metrics::{Plan, SearchMemory};
-pub use planner::{Algorithm, Planner};
+pub use planner::Planner;
 pub use workspace::PlannerWorkspace;
 
 use crate::world::grid::{Cell, OccupancyGrid};

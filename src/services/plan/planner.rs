@@ -1,110 +1,16 @@
 //! Choosing a planner by name and running it: request checks, dispatch,
 //! path read-back and the metrics.
 
-use std::fmt;
-use std::str::FromStr;
 use std::time::Instant;
 
-use crate::base::error::Error;
-use crate::services::plan::astar::{self, Heuristic};
+use crate::services::plan::algorithm::Algorithm;
+use crate::services::plan::astar;
 use crate::services::plan::failure::{Endpoint, PlanError};
 use crate::services::plan::graph::{Connectivity, GridGraph, MOVES};
 use crate::services::plan::metrics::{Outcome, Plan, SearchMemory};
 use crate::services::plan::workspace::PlannerWorkspace;
 use crate::services::plan::{bfs, dijkstra};
 use crate::world::grid::{Cell, INFLATED, OccupancyGrid, UNKNOWN};
-
-/// A path-planning algorithm. Every one returns an optimal path on the
-/// connectivities it supports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Algorithm {
-    /// Breadth-first search (`bfs`); 4-connected only, where every move costs the same.
-    Bfs,
-    /// Dijkstra's algorithm (`dijkstra`).
-    Dijkstra,
-    /// A* with a heuristic (`astar-euclid`, `astar-manhattan`, `astar-octile`).
-    AStar(Heuristic),
-}
-
-impl Algorithm {
-    /// The thesis's four planners, in its order.
-    pub const THESIS: [Algorithm; 4] = [
-        Algorithm::Bfs,
-        Algorithm::Dijkstra,
-        Algorithm::AStar(Heuristic::Euclidean),
-        Algorithm::AStar(Heuristic::Manhattan),
-    ];
-
-    /// Every planner.
-    pub const ALL: [Algorithm; 5] = [
-        Algorithm::Bfs,
-        Algorithm::Dijkstra,
-        Algorithm::AStar(Heuristic::Euclidean),
-        Algorithm::AStar(Heuristic::Manhattan),
-        Algorithm::AStar(Heuristic::Octile),
-    ];
-
-    /// The name used on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Algorithm::Bfs => "bfs",
-            Algorithm::Dijkstra => "dijkstra",
-            Algorithm::AStar(Heuristic::Euclidean) => "astar-euclid",
-            Algorithm::AStar(Heuristic::Manhattan) => "astar-manhattan",
-            Algorithm::AStar(Heuristic::Octile) => "astar-octile",
-        }
-    }
-
-    /// Whether the algorithm is optimal on this connectivity: BFS ignores the
-    /// √2 diagonal cost and Manhattan overestimates diagonal moves, so
-    /// neither is offered on the 8-connected grid.
-    pub fn supports(self, connectivity: Connectivity) -> bool {
-        match (self, connectivity) {
-            (_, Connectivity::Four) => true,
-            (Algorithm::Bfs, Connectivity::Eight) => false,
-            (Algorithm::Dijkstra, Connectivity::Eight) => true,
-            (Algorithm::AStar(h), Connectivity::Eight) => h.admissible(true),
-        }
-    }
-
-    /// The planners this connectivity supports (for `--algo all`): the
-    /// thesis's four on the 4-connected grid; Dijkstra, A* Euclidean and A*
-    /// octile on the 8-connected one.
-    pub fn for_connectivity(connectivity: Connectivity) -> &'static [Algorithm] {
-        const EIGHT: [Algorithm; 3] = [
-            Algorithm::Dijkstra,
-            Algorithm::AStar(Heuristic::Euclidean),
-            Algorithm::AStar(Heuristic::Octile),
-        ];
-        match connectivity {
-            Connectivity::Four => &Algorithm::THESIS,
-            Connectivity::Eight => &EIGHT,
-        }
-    }
-}
-
-impl fmt::Display for Algorithm {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.pad(self.name())
-    }
-}
-
-impl FromStr for Algorithm {
-    type Err = Error;
-
-    fn from_str(s: &str) -> Result<Self, Error> {
-        let s = s.trim();
-        Algorithm::ALL
-            .into_iter()
-            .find(|a| a.name().eq_ignore_ascii_case(s))
-            .ok_or_else(|| {
-                Error::Request(format!(
-                    "unknown algorithm '{s}': expected one of {}",
-                    Algorithm::ALL.map(Algorithm::name).join(", ")
-                ))
-            })
-    }
-}
 
 impl GridGraph {
     /// Plans from `start` to `goal` (cells) with `algorithm`, reusing `ws`.

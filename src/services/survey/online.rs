@@ -13,15 +13,17 @@ use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
 use crate::base::error::{Error, Result};
-use crate::run::magmap::{complete, free_cells, score, true_field};
 use crate::services::magmap::curlfree::{CurlFreeGp, CurlFreeOptions, CurlParams};
 use crate::services::magmap::kernel::SeParams;
 use crate::services::magmap::readings::SurveyReading;
 use crate::services::magmap::reduced::{ReducedOptions, ReducedRankGp};
 use crate::services::magmap::thin::ReadingThinner;
-use crate::services::magmap::{FieldModel, FitReport, Prediction, Sample, StreamingModel};
+use crate::services::magmap::{
+    CellPrediction, FieldModel, FitReport, Prediction, Sample, StreamingModel,
+};
 use crate::services::survey::spec::{MappingSpec, OnlineModel};
 use crate::world::World;
+use crate::world::planning_grid::free_cells;
 
 /// Default length-scale, m (both models). Maximum likelihood on a
 /// lawnmower survey of the apartment drives ℓ onto the basis's resolution
@@ -123,11 +125,11 @@ pub struct MappingReport {
     pub cells: usize,
     /// MSE of the final map's mean against the true field there, per axis,
     /// µT² (null when there is no true field, or no solve yet).
-    #[serde(serialize_with = "crate::run::report::unknown_as_null")]
+    #[serde(serialize_with = "crate::base::serde_fields::unknown_as_null")]
     pub mse_ut2: [f64; 3],
     /// Variance of the true field over those cells per axis, µT² (the MSE
     /// of a map that knows only the mean; null without a true field).
-    #[serde(serialize_with = "crate::run::report::unknown_as_null")]
+    #[serde(serialize_with = "crate::base::serde_fields::unknown_as_null")]
     pub field_variance_ut2: [f64; 3],
     /// Numerical warnings of the last solve.
     pub warnings: Vec<String>,
@@ -278,23 +280,14 @@ impl OnlineMap {
         w
     }
 
-    /// Scores the current map on `world`'s free cells at `height` against
-    /// the true field (evaluation only; unscored — null — when the world
-    /// gives no true field).
-    pub fn report(&self, world: &World, height: f64) -> Result<MappingReport> {
+    /// What the report says of the map, and its prediction on `world`'s
+    /// free cells (none before the first solve) for the evaluation to score
+    /// against the true field; the scores are left unknown (null) here.
+    pub fn report(&self, world: &World) -> Result<(MappingReport, CellPrediction)> {
         let (cells, _) = free_cells(world)?;
-        let truth = true_field(world, &cells, height);
         let field: &dyn FieldModel = &self.models;
-        let (mse, var) = if world.true_field().is_none() {
-            ([f64::NAN; 3], [None; 3])
-        } else if self.version > 0 {
-            let s = score("truth", &field.predict(&cells).mean, &complete(&truth));
-            (s.mse.map(|v| v.unwrap_or(f64::NAN)), s.variance)
-        } else {
-            let s = score("truth", &truth, &complete(&truth));
-            ([f64::NAN; 3], s.variance)
-        };
-        Ok(MappingReport {
+        let prediction = (self.version > 0).then(|| field.predict(&cells));
+        let report = MappingReport {
             model: self.spec.model.name(),
             basis: self.spec.basis,
             readings: self.count(),
@@ -304,9 +297,10 @@ impl OnlineMap {
             optimised: self.spec.optimise,
             hyperparameters: field.hyperparameters(),
             cells: cells.len(),
-            mse_ut2: mse,
-            field_variance_ut2: var.map(|v| v.unwrap_or(f64::NAN)),
+            mse_ut2: [f64::NAN; 3],
+            field_variance_ut2: [f64::NAN; 3],
             warnings: self.warnings(),
-        })
+        };
+        Ok((report, CellPrediction { cells, prediction }))
     }
 }

@@ -10,9 +10,10 @@ pub mod preset;
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Deserializer};
+use serde::Deserialize;
 
 use crate::base::error::{Error, Result, check_finite};
+use crate::base::serde_fields::exact;
 use crate::base::shapes::Bounds;
 use preset::FieldPreset;
 
@@ -242,17 +243,6 @@ impl Bar {
             - ((id - ua * ua.transpose()) / da + (id - ub * ub.transpose()) / db) * (2.0 * len / q);
         hess * self.moment_per_m * MU0_OVER_4PI
     }
-}
-
-/// Deserializes exactly `N` numbers (serde's fixed arrays would quietly drop
-/// extra ones); used with `#[serde(deserialize_with = "exact")]`.
-pub(crate) fn exact<'de, D: Deserializer<'de>, const N: usize>(
-    d: D,
-) -> std::result::Result<[f64; N], D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
-    let n = v.len();
-    v.try_into()
-        .map_err(|_| serde::de::Error::invalid_length(n, &format!("{N} numbers").as_str()))
 }
 
 /// The `[field]` section of a world file.

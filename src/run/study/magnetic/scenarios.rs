@@ -14,6 +14,7 @@ use crate::run::magmap::{self as evaluate, MapRequest, Target};
 use crate::run::scenario::Scenario;
 use crate::services::magmap::select::ModelKind;
 use crate::services::magmap::{map_file, readings};
+use crate::sim::true_world::TrueWorld;
 use crate::world::World;
 use crate::world::planning_grid::world_grid;
 
@@ -95,7 +96,7 @@ pub fn field_map(paths: &Paths, world: &str, dir: &Path) -> Result<(PathBuf, Vec
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let survey = dir.join("survey.csv");
     readings::write_readings(&survey, &run.readings)?;
-    let w = World::load(&paths.world(world))?;
+    let w = TrueWorld::load(&paths.world(world))?;
     let req = MapRequest {
         kind: ModelKind::CurlFree,
         basis: None,

@@ -1,186 +1,54 @@
 //! A navigation run's services: the localizer's estimate, the navigator,
-//! the goal list, the survey and the online map, and what the report says
-//! of them. They see messages and the clock only: nothing here takes the
-//! truth; the figures against it are the evaluation's
-//! ([`crate::eval::evaluation`]), which exists only when a truth does.
+//! the goal list, the survey and the online map, and what they end with.
+//! They see messages and the clock only: nothing here can name the truth.
+//! Goals on the true field ask a [`FieldOracle`] the runner hands in; the
+//! figures against the truth are the evaluation's (`crate::eval`), which
+//! exists only when a truth does.
 
-use serde::Serialize;
+pub mod outcome; // what the services end with and answer on the way
+pub mod spec; // what the services are asked to do, as a scenario gives it
 
 use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
-use crate::eval::drive_metrics::{Braking, OdometryDrift, UpdateRate};
 use crate::msg::{LaserScan, Message, Time, Twist};
 use crate::robot::RobotModel;
-use crate::run::scenario::Scenario;
-use crate::services::control::navigator::{Mode, NavEvent, NavState, Navigator, NavigatorConfig};
+use crate::services::control::event::EventKind;
+use crate::services::control::mode::Mode;
+use crate::services::control::navigator::{NavState, Navigator, NavigatorConfig};
+use crate::services::control::teleop::Key;
 use crate::services::localize::Localizer;
-use crate::services::magmap::FieldModel;
 use crate::services::magmap::readings::SurveyReading;
-use crate::services::plan::goal::Goal;
-use crate::services::plan::graph::Connectivity;
+use crate::services::magmap::{CellPrediction, FieldModel};
+use crate::services::plan::goal::{FieldOracle, FieldSource, Goal};
 use crate::services::survey::Survey;
-use crate::services::survey::online::{MappingReport, OnlineMap};
+use crate::services::survey::online::OnlineMap;
 use crate::services::survey::reading::ReadingFrame;
 use crate::world::World;
-use crate::world::planning_grid::world_grid;
-
-/// One goal's outcome.
-#[derive(Debug, Clone, Serialize)]
-pub struct GoalResult {
-    /// As written.
-    pub to: String,
-    /// Where that is, m (null for a goal never started).
-    #[serde(serialize_with = "crate::run::report::unknown_as_null")]
-    pub point: (f64, f64),
-    /// Whether the navigator arrived there.
-    pub reached: bool,
-    /// When it arrived, s.
-    pub time_s: Option<f64>,
-    /// Planned path length, m.
-    pub planned_length_m: Option<f64>,
-    /// Distance truly driven for this goal, m (evaluation: none without a truth).
-    pub driven_m: Option<f64>,
-    /// True distance from the goal at arrival (or at the end), m (evaluation).
-    pub final_error_m: Option<f64>,
-    /// For a field goal: how good the chosen point truly is (evaluation only).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub field: Option<FieldGoalCheck>,
-}
-
-/// A field goal's point against the true field's extreme over the same cells.
-#[derive(Debug, Clone, Serialize)]
-pub struct FieldGoalCheck {
-    /// The true |B| at the goal's point, µT.
-    pub true_b_ut: f64,
-    /// The true extreme |B| over the grid's traversable cells, µT.
-    pub true_extreme_ut: f64,
-    /// Where that extreme is, m.
-    pub true_extreme_at: (f64, f64),
-    /// Distance from the goal's point to it, m.
-    pub distance_m: f64,
-}
-
-/// The localizer, and its error against the truth over the run.
-#[derive(Debug, Clone, Serialize)]
-pub struct LocalizationStats {
-    /// Which localizer.
-    pub kind: String,
-    /// Root-mean-square position error, m (evaluation).
-    pub rmse_m: Option<f64>,
-    /// Largest position error, m (evaluation).
-    pub max_m: Option<f64>,
-    /// Samples (one per control tick; 0 without a truth).
-    pub samples: u64,
-    /// Filter updates (AMCL), 0 for odometry alone.
-    pub filter_updates: u64,
-    /// Times the filter found itself lost and started over.
-    pub relocalizations: u64,
-    /// Filter updates per second of motion, and the published estimate's
-    /// error (evaluation).
-    pub update_rate: Option<UpdateRate>,
-    /// When the estimate came within 0.3 m for good, and false locks
-    /// (evaluation).
-    pub lock: Option<crate::eval::lock::LockStats>,
-}
-
-/// The first plan's figures.
-#[derive(Debug, Clone, Serialize)]
-pub struct PlannerMetrics {
-    /// Algorithm.
-    pub algorithm: &'static str,
-    /// Path length, m.
-    pub length_m: f64,
-    /// Expanded nodes.
-    pub expanded: usize,
-    /// Search memory, KiB.
-    pub memory_kib: f64,
-}
-
-/// A magnetometer reading asked for by `read_field`.
-#[derive(Debug, Clone, Serialize)]
-pub struct FieldReading {
-    /// When, s.
-    pub time: f64,
-    /// Where the robot believed it was.
-    pub estimate: (f64, f64),
-    /// The reading, µT, sensor frame.
-    pub field_ut: [f64; 3],
-}
-
-/// What a navigation run adds to the report.
-#[derive(Debug, Clone, Serialize)]
-pub struct MissionReport {
-    /// Per goal.
-    pub goals: Vec<GoalResult>,
-    /// Localization error.
-    pub localization: LocalizationStats,
-    /// The first plan.
-    pub planner: Option<PlannerMetrics>,
-    /// Obstacle stops.
-    pub stop_events: usize,
-    /// Smallest clearance to walls and obstacles seen, m (the twin only).
-    pub min_clearance_m: Option<f64>,
-    /// The states the navigator went through.
-    pub states: Vec<NavState>,
-    /// Everything that happened.
-    pub events: Vec<NavEvent>,
-    /// `read_field` answers.
-    pub field_readings: Vec<FieldReading>,
-    /// Magnetometer readings taken (the survey file's rows).
-    pub readings: u64,
-    /// The survey drive, if the scenario has `[survey]`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub survey: Option<crate::services::survey::SurveyReport>,
-    /// The online map, if the scenario has `[mapping]`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub mapping: Option<MappingReport>,
-    /// The map a SLAM localizer ends with, against the true field on the
-    /// world's free cells (when the world has one).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub learned_map: Option<crate::run::magmap::Score>,
-    /// Odometry against the truth over time (evaluation).
-    pub odometry: Option<OdometryDrift>,
-    /// Each obstacle stop and the braking after it (evaluation).
-    pub braking: Option<Vec<Braking>>,
-}
-
-/// The answer to a go-to request.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GoToAnswer {
-    /// Whether the navigator took it (planned a path there).
-    pub accepted: bool,
-    /// Why not, or where to.
-    pub message: String,
-    /// Where the destination is, m.
-    pub point: (f64, f64),
-}
-
-/// A plan as figures draw it: the path's cell centres and its corners, m.
-#[derive(Debug, Clone, Default)]
-pub struct PlannedPath {
-    /// Every cell centre, start to goal.
-    pub points: Vec<(f64, f64)>,
-    /// The corners.
-    pub corners: Vec<(f64, f64)>,
-}
+use crate::world::grid::OccupancyGrid;
+use crate::world::planning_grid::{free_cells, world_grid};
+use outcome::{
+    FieldReading, GoToAnswer, GoalOutcome, LocalizerOutcome, MissionOutcome, PlannedPath,
+    PlannerMetrics,
+};
+use spec::MissionSpec;
 
 /// A navigation run in progress.
 pub struct Mission {
     navigator: Navigator,
-    grid: crate::world::grid::OccupancyGrid,
+    grid: OccupancyGrid,
     estimate: Pose2,
     localizer: Box<dyn Localizer>,
     scan_mount: (f64, f64),
     sensor_height: f64,
     pending: Vec<(String, Goal)>,
-    current: Option<GoalResult>,
+    current: Option<GoalOutcome>,
     goals_started: usize,
-    results: Vec<GoalResult>,
+    results: Vec<GoalOutcome>,
     scan: Option<LaserScan>,
     last_mag: Option<[f64; 3]>,
     published: Option<Pose2>,
     field_readings: Vec<FieldReading>,
-    kind: String,
+    kind: crate::services::localize::LocalizerKind,
     first_plan: Option<PlannedPath>,
     base: std::path::PathBuf,
     frame: ReadingFrame,
@@ -190,83 +58,37 @@ pub struct Mission {
     survey: Option<Survey>,
     map: Option<OnlineMap>,
     learned_map_out: Option<std::path::PathBuf>,
-    field_cells: Option<crate::world::grid::OccupancyGrid>,
+    field_cells: Option<OccupancyGrid>,
     shared: Option<(u64, f64)>,
+    oracle: Option<Box<dyn FieldOracle>>,
 }
 
 /// Simulated seconds between online maps handed to the localizer.
 const SHARE_EVERY: f64 = 60.0;
 
 impl Mission {
-    /// Prepares the navigator for `scenario` on `world` from `start`.
+    /// Prepares the services `spec` asks for on `world`, the robot starting
+    /// at `start`, their randomness seeded from `seed`; field goals on the
+    /// truth ask `oracle` (none: they fail, saying the world gives no true
+    /// field).
     pub fn new(
-        scenario: &Scenario,
+        spec: &MissionSpec,
         world: &World,
         robot: &RobotModel,
         start: Pose2,
+        seed: u64,
+        oracle: Option<Box<dyn FieldOracle>>,
     ) -> Result<Mission> {
-        let nav = &scenario.navigation;
-        let bad = |field: &str, e: String| Error::invalid(&scenario.path, field, e);
+        let nav = &spec.navigation;
         let radius = nav
+            .planner
             .inflation()
-            .map_err(|e| bad("planner.inflation", e))?
             .radius(robot.footprint.circumscribed_radius());
         let grid = world_grid(world, nav.planner.resolution, radius)?;
-        let algorithm = nav
-            .planner
-            .algorithm
-            .parse()
-            .map_err(|e: Error| bad("planner.algorithm", e.to_string()))?;
-        let connectivity = if nav.planner.connectivity == 8 {
-            Connectivity::Eight
-        } else {
-            Connectivity::Four
-        };
-        let config = NavigatorConfig {
-            algorithm,
-            connectivity,
-            follower: nav.follower.kind,
-            rotate_then_drive: nav.follower.rotate_then_drive.clone(),
-            pure_pursuit: nav.follower.pure_pursuit.clone(),
-            obstacle_stop: nav.obstacle_stop.clone(),
-            obstacle_mark_radius: 0.1,
-            limits: (
-                robot.params.drive.max_linear,
-                robot.params.drive.max_angular,
-            ),
-            lidar_to_front: robot.footprint.max_x - robot.scan_mount.x,
-            half_width: robot.footprint.max_y.max(-robot.footprint.min_y),
-            inflation_radius: radius,
-        };
-        let loc = &scenario.localization;
-        let mut params = loc.amcl.clone();
-        if !scenario.initial_pose_given {
-            (
-                params.initial_pose_x,
-                params.initial_pose_y,
-                params.initial_pose_a,
-            ) = (start.x, start.y, start.yaw);
-        }
+        let config = navigator_config(spec, robot, radius);
         let map = world_grid(world, nav.planner.resolution, 0.0)?;
-        let base = scenario
-            .path
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .to_path_buf();
-        let setup = crate::services::localize::Setup {
-            grid: &map,
-            mag_mount: robot.mag_mount,
-            base: &base,
-            calibration: scenario
-                .survey
-                .as_ref()
-                .map(|s| s.calibration)
-                .unwrap_or_default(),
-            domain: world.bounds,
-        };
-        let localizer =
-            crate::services::localize::create_configured(loc, &params, scenario.seed, &setup)
-                .map_err(|e| bad("localization", e.to_string()))?;
+        let base = spec.base();
+        let localizer = localizer(spec, world, robot, (start, seed), &map)?;
         let field_cells = localizer.wants_online_map().then(|| map.clone());
         let pending = nav
             .goals
@@ -276,27 +98,28 @@ impl Mission {
                     .map(|goal| (g.to.clone(), goal.relative_to(&base)))
             })
             .collect::<Result<Vec<_>>>()?;
-        let survey = scenario.survey.as_ref().map(|spec| {
-            crate::services::survey::build(spec, start, scenario.seed, world, robot, &grid, &config)
-        });
-        let map = scenario
+        let survey = spec
+            .survey
+            .as_ref()
+            .map(|s| crate::services::survey::build(s, start, seed, world, robot, &grid, &config));
+        let thesis_mode = spec.survey.as_ref().is_some_and(|s| s.thesis_mode);
+        let map = spec
             .mapping
             .as_ref()
-            .map(|spec| {
-                let thesis_mode = scenario.survey.as_ref().is_some_and(|s| s.thesis_mode);
-                OnlineMap::new(spec, world, thesis_mode)
-            })
+            .map(|m| OnlineMap::new(m, world, thesis_mode))
             .transpose()
-            .map_err(|e| bad("mapping", e.to_string()))?;
+            .map_err(|e| Error::invalid(&spec.path, "mapping", e.to_string()))?;
+        let loc = &spec.localization;
         Ok(Mission {
             field_cells,
             shared: None,
+            oracle,
             learned_map_out: loc
                 .slam
                 .as_ref()
                 .and_then(|s| s.map_out.as_ref())
                 .map(|p| base.join(p)),
-            frame: ReadingFrame::new(robot.mag_mount, scenario.survey.as_ref()),
+            frame: ReadingFrame::new(robot.mag_mount, spec.survey.as_ref()),
             last_reading: None,
             last_odom: None,
             readings: 0,
@@ -317,7 +140,7 @@ impl Mission {
             last_mag: None,
             published: None,
             field_readings: Vec::new(),
-            kind: loc.method.name().to_string(),
+            kind: loc.method,
             first_plan: None,
         })
     }
@@ -364,34 +187,35 @@ impl Mission {
             self.solve_map()?;
         }
         let online = self.map.as_ref().and_then(|m| m.current()).map(|c| c.0);
-        goal.resolve_with(world, &self.grid, self.sensor_height, online)
+        goal.resolve_with(
+            world,
+            &self.grid,
+            self.sensor_height,
+            online,
+            self.oracle.as_deref(),
+        )
     }
 
-    /// Carries out a timeline action that concerns the navigator.
-    pub fn apply(
-        &mut self,
-        action: &crate::run::scenario::Action,
-        now: Time,
-        world: &World,
-    ) -> Result<()> {
-        match action {
-            crate::run::scenario::Action::SetMode(mode) => self.navigator.set_mode(*mode, now),
-            crate::run::scenario::Action::Key(key) => self.navigator.key(*key, now),
-            crate::run::scenario::Action::GoTo(goal) => {
-                self.go_to(goal, now, world)?;
-            }
-            crate::run::scenario::Action::ReadField => {
-                if let Some(field_ut) = self.last_mag {
-                    self.field_readings.push(FieldReading {
-                        time: now.seconds(),
-                        estimate: (self.estimate.x, self.estimate.y),
-                        field_ut,
-                    });
-                }
-            }
-            _ => {}
+    /// Switches the navigator between manual and auto.
+    pub fn set_mode(&mut self, mode: Mode, now: Time) {
+        self.navigator.set_mode(mode, now);
+    }
+
+    /// A teleop key (manual mode).
+    pub fn key(&mut self, key: Key, now: Time) {
+        self.navigator.key(key, now);
+    }
+
+    /// Notes the magnetometer's last reading at the estimate (the thesis's
+    /// "read field" button); nothing before the first reading.
+    pub fn read_field(&mut self, now: Time) {
+        if let Some(field_ut) = self.last_mag {
+            self.field_readings.push(FieldReading {
+                time: now.seconds(),
+                estimate: (self.estimate.x, self.estimate.y),
+                field_ut,
+            });
         }
-        Ok(())
     }
 
     /// Asks the navigator to go to `goal`: refused in manual mode (the
@@ -457,14 +281,20 @@ impl Mission {
         if online.is_some() {
             goals.extend([true, false].map(|max| Goal::MapField {
                 max,
-                source: crate::services::plan::goal::FieldSource::Online,
+                source: FieldSource::Online,
             }));
         }
         goals
             .into_iter()
             .filter_map(|g| {
                 let at = g
-                    .resolve_with(world, &self.grid, self.sensor_height, online)
+                    .resolve_with(
+                        world,
+                        &self.grid,
+                        self.sensor_height,
+                        online,
+                        self.oracle.as_deref(),
+                    )
                     .ok()?;
                 Some((g.to_string(), at))
             })
@@ -490,15 +320,12 @@ impl Mission {
                 corners: p.corner_points(),
             });
         }
-        self.current = Some(GoalResult {
+        self.current = Some(GoalOutcome {
             to,
             point,
             reached: false,
             time_s: None,
             planned_length_m: planned,
-            driven_m: None,
-            final_error_m: None,
-            field: None,
         });
         outcome
     }
@@ -547,12 +374,12 @@ impl Mission {
     }
 
     /// The goals finished so far, in order.
-    pub fn finished_goals(&self) -> &[GoalResult] {
+    pub fn finished_goals(&self) -> &[GoalOutcome] {
         &self.results
     }
 
     /// The goal being driven to.
-    pub fn current_goal(&self) -> Option<&GoalResult> {
+    pub fn current_goal(&self) -> Option<&GoalOutcome> {
         self.current.as_ref()
     }
 
@@ -562,7 +389,7 @@ impl Mission {
     }
 
     /// The grid the navigator plans on (inflated), without obstacles seen.
-    pub fn grid(&self) -> &crate::world::grid::OccupancyGrid {
+    pub fn grid(&self) -> &OccupancyGrid {
         &self.grid
     }
 
@@ -662,58 +489,37 @@ impl Mission {
     }
 
     /// The localizer's learned map on the world's free cells, written to
-    /// `[localization.slam] map_out` if set and, when the world has a true
-    /// field, scored on it (as the online map's report is).
-    fn learned_map(&self, world: &World) -> Result<Option<crate::run::magmap::Score>> {
-        use crate::run::magmap as evaluate;
-        let (points, _) = evaluate::free_cells(world)?;
-        let Some(pred) = self.localizer.learned_map(&points) else {
+    /// `[localization.slam] map_out` if set.
+    fn learned_map(&self, world: &World) -> Result<Option<CellPrediction>> {
+        let (cells, _) = free_cells(world)?;
+        let Some(pred) = self.localizer.learned_map(&cells) else {
             return Ok(None);
         };
         if let Some(path) = &self.learned_map_out {
-            crate::services::magmap::map_file::write_map(path, &points, &pred)?;
+            crate::services::magmap::map_file::write_map(path, &cells, &pred)?;
         }
-        if world.true_field().is_none() {
-            return Ok(None);
-        }
-        // Scored where the map has seen the field: the cells whose RMS σ is
-        // at most half the largest (the prior's, far from the route).
-        let rms = |v: &nalgebra::Vector3<f64>| (v.sum() / 3.0).sqrt();
-        let largest = pred.variance.iter().map(rms).fold(0.0, f64::max);
-        let (seen, mean): (Vec<_>, Vec<_>) = points
-            .iter()
-            .zip(pred.mean.iter().zip(&pred.variance))
-            .filter(|(_, (_, v))| rms(v) <= 0.5 * largest)
-            .map(|(p, (m, _))| (*p, *m))
-            .unzip();
-        let truth = evaluate::true_field(world, &seen, self.sensor_height);
-        Ok(Some(evaluate::score(
-            "the true field on the free cells the map has seen (RMS σ at most half its largest)",
-            &mean,
-            &evaluate::complete(&truth),
-        )))
+        Ok(Some(CellPrediction {
+            cells,
+            prediction: Some(pred),
+        }))
     }
 
     /// Closes the run: unfinished goals are recorded as not reached, the
-    /// online map is solved a last time and, when the world has a true
-    /// field, scored on it. The figures against the truth are left empty
-    /// for the evaluation to fill.
-    pub fn finish(mut self, world: &World) -> Result<MissionReport> {
+    /// online map is solved a last time, and the outcome is handed over for
+    /// the evaluation to measure against the truth.
+    pub fn finish(mut self, world: &World) -> Result<MissionOutcome> {
         self.finish_goal(false, None);
         while let Some((to, _)) = self.pending.pop() {
-            self.results.push(GoalResult {
+            self.results.push(GoalOutcome {
                 to,
                 point: (f64::NAN, f64::NAN),
                 reached: false,
                 time_s: None,
                 planned_length_m: None,
-                driven_m: None,
-                final_error_m: None,
-                field: None,
             });
         }
         let planner = self.navigator.last_plan().map(|p| PlannerMetrics {
-            algorithm: p.algorithm.name(),
+            algorithm: p.algorithm,
             length_m: p.length_m,
             expanded: p.expanded,
             memory_kib: p.memory.total_bytes() as f64 / 1024.0,
@@ -724,34 +530,20 @@ impl Mission {
             events.sort_by(|a, b| a.time.total_cmp(&b.time));
         }
         self.solve_map()?;
-        let mapping = match self.map.as_ref() {
-            Some(map) => Some(map.report(world, self.sensor_height)?),
-            None => None,
-        };
+        let mapping = self.map.as_ref().map(|m| m.report(world)).transpose()?;
         let learned_map = self.learned_map(world)?;
-        Ok(MissionReport {
+        Ok(MissionOutcome {
             goals: self.results,
-            localization: LocalizationStats {
+            localizer: LocalizerOutcome {
                 kind: self.kind,
-                rmse_m: None,
-                max_m: None,
-                samples: 0,
                 filter_updates: self.localizer.filter_updates(),
                 relocalizations: self.localizer.relocalizations(),
-                update_rate: None,
-                lock: None,
             },
             planner,
             stop_events: events
                 .iter()
-                .filter(|e| {
-                    matches!(
-                        e.kind,
-                        crate::services::control::event::EventKind::ObstacleStop { .. }
-                    )
-                })
+                .filter(|e| matches!(e.kind, EventKind::ObstacleStop { .. }))
                 .count(),
-            min_clearance_m: None,
             states: self.navigator.states().to_vec(),
             events,
             field_readings: self.field_readings,
@@ -759,8 +551,61 @@ impl Mission {
             survey: self.survey.as_ref().map(|s| s.report()),
             mapping,
             learned_map,
-            odometry: None,
-            braking: None,
         })
     }
+}
+
+/// The navigator's settings from `spec` and the robot's model.
+fn navigator_config(spec: &MissionSpec, robot: &RobotModel, radius: f64) -> NavigatorConfig {
+    let nav = &spec.navigation;
+    NavigatorConfig {
+        algorithm: nav.planner.algorithm,
+        connectivity: nav.planner.connectivity,
+        follower: nav.follower.kind,
+        rotate_then_drive: nav.follower.rotate_then_drive.clone(),
+        pure_pursuit: nav.follower.pure_pursuit.clone(),
+        obstacle_stop: nav.obstacle_stop.clone(),
+        obstacle_mark_radius: 0.1,
+        limits: (
+            robot.params.drive.max_linear,
+            robot.params.drive.max_angular,
+        ),
+        lidar_to_front: robot.footprint.max_x - robot.scan_mount.x,
+        half_width: robot.footprint.max_y.max(-robot.footprint.min_y),
+        inflation_radius: radius,
+    }
+}
+
+/// The localizer `spec` asks for on the raw grid `map`, started at `start`
+/// unless the file gave AMCL an initial pose, seeded from `seed`.
+fn localizer(
+    spec: &MissionSpec,
+    world: &World,
+    robot: &RobotModel,
+    (start, seed): (Pose2, u64),
+    map: &OccupancyGrid,
+) -> Result<Box<dyn Localizer>> {
+    let loc = &spec.localization;
+    let mut params = loc.amcl.clone();
+    if !spec.initial_pose_given {
+        (
+            params.initial_pose_x,
+            params.initial_pose_y,
+            params.initial_pose_a,
+        ) = (start.x, start.y, start.yaw);
+    }
+    let base = spec.base();
+    let setup = crate::services::localize::Setup {
+        grid: map,
+        mag_mount: robot.mag_mount,
+        base: &base,
+        calibration: spec
+            .survey
+            .as_ref()
+            .map(|s| s.calibration)
+            .unwrap_or_default(),
+        domain: world.bounds,
+    };
+    crate::services::localize::create_configured(loc, &params, seed, &setup)
+        .map_err(|e| Error::invalid(&spec.path, "localization", e.to_string()))
 }
