@@ -16,7 +16,6 @@ use navtwin::base::pose::Pose2;
 use navtwin::msg::{Header, MagneticField, Message, Odometry, Time, Vector3 as MsgVector3};
 use navtwin::robot::Mount;
 use navtwin::robot::calibration::Calibration;
-use navtwin::services::localize::AmclParams;
 use navtwin::services::localize::amcl::{Amcl, Step};
 use navtwin::services::localize::magnetic::MagneticParams;
 use navtwin::services::localize::magnetic::field_grid::{
@@ -25,6 +24,7 @@ use navtwin::services::localize::magnetic::field_grid::{
 use navtwin::services::localize::magnetic::likelihood::FieldLikelihood;
 use navtwin::services::localize::magnetic::lost::LostDetector;
 use navtwin::services::localize::magnetic::sensor::FieldSensor;
+use navtwin::services::localize::params::AmclParams;
 use navtwin::services::localize::slam::ekf::FieldSlam;
 use navtwin::services::magmap::Sample;
 use navtwin::services::magmap::basis::LaplaceBasis;

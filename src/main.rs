@@ -823,8 +823,9 @@ fn check_localize_flags(args: &LocalizeArgs) -> Result<()> {
 
 fn localize(args: LocalizeArgs) -> Result<()> {
     use navtwin::run::localize::{self as replay, ReplayRequest};
+    use navtwin::services::localize::config::LocalizationConfig;
+    use navtwin::services::localize::kind::LocalizerKind;
     use navtwin::services::localize::magnetic::MagneticParams;
-    use navtwin::services::localize::{LocalizationConfig, LocalizerKind};
     check_localize_flags(&args)?;
     if args.study {
         let (Some(out), [tracking, kidnapped, fusion, slam]) = (&args.out, &args.study_seeds[..])

@@ -76,7 +76,7 @@ fn every_number_of_the_defaults_has_a_bound_and_is_within_it() {
     use navtwin::services::control::obstacle_stop::ObstacleStopConfig;
     use navtwin::services::control::pure_pursuit::PurePursuitConfig;
     use navtwin::services::control::rotate_then_drive::RotateThenDriveConfig;
-    use navtwin::services::localize::AmclParams;
+    use navtwin::services::localize::params::AmclParams;
     use navtwin::services::mission::spec::PlannerSpec;
     use navtwin::sim::config::{PhysicsConfig, SensorConfig};
     let mut found = leaves::under("physics", &PhysicsConfig::default());

@@ -131,7 +131,7 @@ fn a_preset_is_the_same_for_the_same_seed_and_differs_for_another() {
     let a = world("apartment_strong_floor.toml");
     let b = world("apartment_strong_floor.toml");
     assert_eq!(a.field, b.field);
-    let mut spec: navtwin::sim::field::FieldSpec =
+    let mut spec: navtwin::sim::field::spec::FieldSpec =
         toml::from_str("preset = \"strong_floor\"\npreset_seed = 2\n").unwrap();
     let other =
         MagneticField::from_spec(&spec, std::path::Path::new("w.toml"), &a.bounds).expect("builds");

@@ -12,7 +12,7 @@ use crate::eval::lock::LockStats;
 use crate::eval::map_score::{Score, complete, score};
 use crate::services::control::event::NavEvent;
 use crate::services::control::navigator::NavState;
-use crate::services::localize::LocalizerKind;
+use crate::services::localize::kind::LocalizerKind;
 use crate::services::magmap::CellPrediction;
 use crate::services::mission::outcome::{
     FieldReading, GoalOutcome, MissionOutcome, PlannerMetrics,

@@ -9,10 +9,6 @@ pub mod urdf;
 
 pub use params::RobotParams;
 
-use std::path::Path;
-
-use crate::base::error::Result;
-
 /// A sensor or frame mount: position in `base_footprint` (metres) and yaw (radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mount {
@@ -94,13 +90,6 @@ pub struct RobotModel {
 }
 
 impl RobotModel {
-    /// Loads `robot.urdf` and its parameters file `robot.toml` beside it.
-    pub fn load(urdf_path: &Path) -> Result<RobotModel> {
-        let params = RobotParams::load(&urdf_path.with_extension("toml"))?;
-        let text = crate::base::error::read_text(urdf_path)?;
-        urdf::model_from_urdf(&text, urdf_path, params)
-    }
-
     /// Fraction of the robot's weight carried by the two driven wheels (the rest
     /// rests on the casters), from the centre of mass and the caster position.
     pub fn wheel_load_fraction(&self, caster_x: f64) -> f64 {

@@ -12,6 +12,15 @@ use crate::base::bounds;
 use crate::base::error::{Error, Result};
 use crate::robot::{FixedJoint, Footprint, Mount, RobotModel, RobotParams};
 
+impl RobotModel {
+    /// Loads `robot.urdf` and its parameters file `robot.toml` beside it.
+    pub fn load(urdf_path: &Path) -> Result<RobotModel> {
+        let params = RobotParams::load(&urdf_path.with_extension("toml"))?;
+        let text = crate::base::error::read_text(urdf_path)?;
+        model_from_urdf(&text, urdf_path, params)
+    }
+}
+
 /// The robot's root frame on the floor between the wheels.
 pub const ROOT_FRAME: &str = "base_footprint";
 /// The chassis link whose collision box gives the footprint.

@@ -25,7 +25,10 @@ use crate::eval::lock::{LOCK_RADIUS, LockStats, LockTracker};
 use crate::msg::{Header, MagneticField, Message, Odometry, Time, Vector3 as MsgVector3};
 use crate::robot::Mount;
 use crate::robot::calibration::Calibration;
-use crate::services::localize::{AmclParams, LocalizationConfig, Localizer, Setup};
+use crate::services::localize::config::LocalizationConfig;
+use crate::services::localize::factory::Setup;
+use crate::services::localize::localizer::Localizer;
+use crate::services::localize::params::AmclParams;
 use crate::services::magmap::readings::SurveyReading;
 use crate::world::grid::{FREE, OccupancyGrid};
 
@@ -228,7 +231,7 @@ pub fn replay(
         domain,
     };
     let mut localizer: Box<dyn Localizer> =
-        crate::services::localize::create_configured(&config, &params, req.seed, &setup)?;
+        crate::services::localize::factory::create_configured(&config, &params, req.seed, &setup)?;
     let mut rows = Vec::with_capacity(readings.len());
     let mut without_xy = 0;
     for (i, r) in readings.iter().enumerate() {

@@ -8,7 +8,8 @@ use std::path::Path;
 use nalgebra::{Vector2, Vector3};
 
 use crate::base::error::Result;
-use crate::sim::field::{FieldSpec, MagneticField};
+use crate::sim::field::MagneticField;
+use crate::sim::field::spec::FieldSpec;
 use crate::world::World;
 use crate::world::file;
 

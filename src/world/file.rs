@@ -31,7 +31,7 @@
 //! name = "door"
 //! position = [-0.04, 0.84]
 //! [[field.dipoles]]           # and [field.earth], [[field.currents]], [[field.bars]]:
-//! position = [2.1, 1.75, 0.45] # see crate::sim::field::FieldSpec
+//! position = [2.1, 1.75, 0.45] # see crate::sim::field::spec::FieldSpec
 //! moment = [0.5, 1.8, -2.2]
 //! ```
 //!
@@ -54,6 +54,13 @@ use crate::world::{Landmark, World};
 
 /// Wall thickness when a `[[walls]]` entry leaves it out, metres.
 pub const DEFAULT_WALL_THICKNESS: f64 = 0.1;
+
+impl World {
+    /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`load`].
+    pub fn load(path: &Path) -> Result<World> {
+        load(path)
+    }
+}
 
 /// Loads a world: `.toml` as a world file, `.yaml`/`.yml` as a map_server map
 /// alone (its extent as bounds, occupied cells as shapes, start at the origin

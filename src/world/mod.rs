@@ -40,11 +40,6 @@ pub struct World {
 }
 
 impl World {
-    /// Loads a world file (`.toml`) or a map_server map (`.yaml`); see [`file::load`].
-    pub fn load(path: &std::path::Path) -> crate::base::error::Result<World> {
-        file::load(path)
-    }
-
     /// Distance from a point to the nearest solid (infinite when there is none).
     pub fn clearance(&self, x: f64, y: f64) -> f64 {
         self.shapes

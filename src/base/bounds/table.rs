@@ -2,10 +2,10 @@
 //! "why")`. A new parameter adds its line here; `tests/bounds.rs` fails
 //! while a number of a shipped file, or of the defaults, has none.
 
-use crate::base::bounds::Source::{
+use crate::base::bounds::bound::Source::{
     Calibration, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, World,
 };
-use crate::base::bounds::{Bound, OPEN, b, excl, field, field_excl, incl, least};
+use crate::base::bounds::bound::{Bound, OPEN, b, excl, field, field_excl, incl, least};
 
 /// One simulated week, s: the longest run or wait.
 const WEEK: f64 = 604_800.0;

@@ -163,7 +163,7 @@ impl Capabilities {
     /// particle filter when it localizes by AMCL (or fused), a field map
     /// when it maps online.
     pub fn of(scenario: &crate::run::scenario::Scenario, stamped_cmd_vel: bool) -> Capabilities {
-        use crate::services::localize::LocalizerKind;
+        use crate::services::localize::kind::LocalizerKind;
         let services = scenario.drives();
         Capabilities {
             services,

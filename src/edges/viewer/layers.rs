@@ -161,5 +161,5 @@ pub fn log_static(
 ) -> Result<()> {
     stream
         .log_static(entity, archetype)
-        .map_err(crate::edges::viewer::rerun_error)
+        .map_err(crate::edges::viewer::rerun_error::rerun_error)
 }

@@ -12,18 +12,14 @@ pub mod entities; // the entity paths
 pub mod geometry; // footprints, scan endpoints, ellipses, colour scale
 pub mod layers; // the static world, grid and field layers
 pub mod recorder; // the run observer that logs
+pub mod rerun_error; // Rerun's errors as ours
 pub mod sink; // .rrd file, spawned viewer, running viewer
 
-use crate::base::error::{Error, Result};
+use crate::base::error::Result;
 use crate::run::observe::RunObserver;
 
 pub use recorder::RerunRecorder;
 pub use sink::Destinations;
-
-/// Rerun's errors as ours.
-pub(crate) fn rerun_error(e: impl std::fmt::Display) -> Error {
-    Error::Request(format!("rerun: {e}"))
-}
 
 /// Opens a recording for the scenario called `name`, lets `run` drive it
 /// with the Rerun recorder as one of its observers, and closes it: the

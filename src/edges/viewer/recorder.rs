@@ -524,7 +524,7 @@ impl RunObserver for RerunRecorder {
         self.mag_mount = mount_pose(&robot.mag_mount);
         self.stream
             .send_blueprint_opts(&crate::edges::viewer::blueprint::layout())
-            .map_err(crate::edges::viewer::rerun_error)?;
+            .map_err(crate::edges::viewer::rerun_error::rerun_error)?;
         let grid = world_grid(run.world, crate::world::raster::DEFAULT_RESOLUTION, 0.0)?;
         log_world(&self.stream, run.world, &grid, robot.mag_mount.z)?;
         self.gp.grid = Some(grid);
@@ -558,7 +558,7 @@ impl RunObserver for RerunRecorder {
                         format!("{}/{name}", path::OBSTACLES),
                         &rerun::Clear::recursive(),
                     )
-                    .map_err(crate::edges::viewer::rerun_error)
+                    .map_err(crate::edges::viewer::rerun_error::rerun_error)
             }
             _ => Ok(()),
         }
@@ -669,5 +669,5 @@ fn describe(scenario: &Scenario, world: &World) -> String {
 fn log(stream: &RecordingStream, entity: &str, archetype: &impl rerun::AsComponents) -> Result<()> {
     stream
         .log(entity, archetype)
-        .map_err(crate::edges::viewer::rerun_error)
+        .map_err(crate::edges::viewer::rerun_error::rerun_error)
 }

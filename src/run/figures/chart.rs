@@ -5,7 +5,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 use crate::base::error::Result;
-use crate::run::figures::figure::{draw_error, draw_legend, render_png};
+use crate::run::figures::figure::{draw_error, draw_legend, palette, render_png};
 
 /// One named series of points.
 pub struct Series {
@@ -15,23 +15,6 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Draw as a line through the points instead of markers.
     pub line: bool,
-}
-
-/// Distinct colours for series, in order.
-pub fn palette(i: usize) -> RGBColor {
-    const COLOURS: [RGBColor; 10] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(127, 127, 127),
-        RGBColor(188, 189, 34),
-        RGBColor(23, 190, 207),
-    ];
-    COLOURS[i % COLOURS.len()]
 }
 
 fn span(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {

@@ -207,13 +207,25 @@ pub fn error_panel(
         .map_err(draw_error)?;
     for (i, (name, points)) in series.into_iter().enumerate() {
         if !points.is_empty() {
-            labelled_line(
-                &mut chart,
-                points,
-                crate::run::figures::chart::palette(i + 3),
-                name,
-            )?;
+            labelled_line(&mut chart, points, palette(i + 3), name)?;
         }
     }
     draw_legend(&mut chart)
+}
+
+/// Distinct colours for series, in order.
+pub fn palette(i: usize) -> RGBColor {
+    const COLOURS: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    COLOURS[i % COLOURS.len()]
 }

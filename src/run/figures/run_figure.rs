@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 use crate::base::error::Result;
-use crate::run::figures::chart::palette;
+use crate::run::figures::figure::palette;
 use crate::run::figures::figure::{
     draw_error, draw_grid, draw_legend, error_panel, grid_extent, labelled_line, map_chart,
     render_png,

@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use std::path::Path;
 
 use crate::base::error::Result;
-use crate::run::figures::chart::palette;
 use crate::run::figures::field_figure::viridis;
+use crate::run::figures::figure::palette;
 use crate::run::figures::figure::{
     draw_error, draw_legend, error_panel, extent_chart, labelled_line, render_png,
 };

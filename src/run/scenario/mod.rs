@@ -47,7 +47,7 @@ use crate::base::shapes::{Rect, Shape};
 use crate::eval::expect::Expectations;
 use crate::services::control::mode::Mode;
 use crate::services::control::teleop::Key;
-use crate::services::localize::LocalizationConfig;
+use crate::services::localize::config::LocalizationConfig;
 use crate::services::mission::spec::{
     FollowerSpec, GoalSpec, MissionSpec, NavigationSpec, PlannerSpec,
 };

@@ -12,7 +12,24 @@ use std::path::Path;
 
 use crate::base::error::{Error, Result};
 use crate::run::report::Verdict;
-use crate::run::sweep::FigureSpec;
+use crate::run::sweep::{FigureSpec, Sweep, TIMING_PREFIX};
+
+impl Sweep {
+    /// The columns of this sweep's files: metrics under `timing.` apart.
+    pub fn manifest(&self) -> Manifest {
+        let (timing, metrics): (Vec<String>, Vec<String>) = self
+            .metrics
+            .iter()
+            .cloned()
+            .partition(|m| m.starts_with(TIMING_PREFIX));
+        Manifest {
+            axes: self.axes.iter().map(|a| a.name.clone()).collect(),
+            metrics,
+            timing,
+            figures: self.figures.clone(),
+        }
+    }
+}
 
 /// The columns of a sweep's files, and its figures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -237,21 +237,6 @@ impl Sweep {
         Ok(sweep)
     }
 
-    /// The columns of this sweep's files: metrics under `timing.` apart.
-    pub fn manifest(&self) -> csv::Manifest {
-        let (timing, metrics): (Vec<String>, Vec<String>) = self
-            .metrics
-            .iter()
-            .cloned()
-            .partition(|m| m.starts_with(TIMING_PREFIX));
-        csv::Manifest {
-            axes: self.axes.iter().map(|a| a.name.clone()).collect(),
-            metrics,
-            timing,
-            figures: self.figures.clone(),
-        }
-    }
-
     /// Every point of the cartesian product, first axis slowest.
     pub fn points(&self) -> Vec<RunPoint> {
         let mut points = vec![Vec::new()];
@@ -304,6 +289,14 @@ pub fn describe(axes: &[Axis], point: &RunPoint) -> String {
         .join(", ")
 }
 
+/// An axis value as `runs.csv` writes it.
+pub fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
 /// Checks a `[[figures]]` entry against the axes and metrics.
 fn figure(
     path: &Path,
@@ -333,11 +326,9 @@ fn figure(
     }
     let mut only = Vec::new();
     for (name, value) in f.only.unwrap_or_default() {
-        let value = run::value_text(&value);
+        let value = value_text(&value);
         match axes.iter().find(|a| a.name == name) {
-            Some(a) if a.values.iter().any(|v| run::value_text(v) == value) => {
-                only.push((name, value))
-            }
+            Some(a) if a.values.iter().any(|v| value_text(v) == value) => only.push((name, value)),
             _ => {
                 return Err(Error::invalid(
                     path,

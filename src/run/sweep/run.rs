@@ -15,7 +15,7 @@ use crate::base::error::{Error, Result};
 use crate::run::sweep::csv::{Manifest, Row, RunEnd, read_runs, write_runs, write_summary};
 use crate::run::sweep::figure;
 use crate::run::sweep::shard::Shard;
-use crate::run::sweep::{RunPoint, Sweep};
+use crate::run::sweep::{RunPoint, Sweep, value_text};
 
 /// How a sweep ran.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -28,14 +28,6 @@ pub struct SweepOutcome {
     pub failed: usize,
     /// The figures written (file names in the output folder).
     pub figures: Vec<String>,
-}
-
-/// An axis value as `runs.csv` writes it.
-pub fn value_text(v: &toml::Value) -> String {
-    match v {
-        toml::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
 }
 
 /// How a sweep treats an output folder that already holds files.

@@ -12,7 +12,7 @@ use crate::services::localize::likelihood::{LaserModel, LikelihoodField};
 use crate::services::localize::motion::DiffStep;
 use crate::world::grid::{OccupancyGrid, is_traversable_value};
 
-/// Settings of the filter proper (a subset of [`crate::services::localize::AmclParams`]).
+/// Settings of the filter proper (a subset of [`crate::services::localize::params::AmclParams`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FilterConfig {
     /// Fewest particles.

@@ -11,7 +11,8 @@ use crate::base::pose::Pose2;
 use crate::msg::Message;
 use crate::services::localize::amcl::{Amcl, Step};
 use crate::services::localize::estimate::{PoseEstimate, diagonal, propagate};
-use crate::services::localize::{Localizer, LocalizerKind};
+use crate::services::localize::kind::LocalizerKind;
+use crate::services::localize::localizer::Localizer;
 
 /// `amcl`, `fused` or `magnetic`: one filter, published at updates
 /// (`amcl`) or at odometry rate.

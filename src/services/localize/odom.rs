@@ -4,8 +4,8 @@
 
 use crate::base::pose::Pose2;
 use crate::msg::{Message, Time};
-use crate::services::localize::Localizer;
 use crate::services::localize::estimate::{PoseEstimate, diagonal, propagate};
+use crate::services::localize::localizer::Localizer;
 use crate::services::localize::motion::DiffMotionModel;
 
 /// Dead reckoning from `/odom`.
@@ -45,8 +45,8 @@ impl OdomLocalizer {
 }
 
 impl Localizer for OdomLocalizer {
-    fn kind(&self) -> crate::services::localize::LocalizerKind {
-        crate::services::localize::LocalizerKind::Odom
+    fn kind(&self) -> crate::services::localize::kind::LocalizerKind {
+        crate::services::localize::kind::LocalizerKind::Odom
     }
 
     fn update(&mut self, msg: &Message) -> Option<PoseEstimate> {

@@ -16,7 +16,7 @@ use crate::services::control::event::EventKind;
 use crate::services::control::mode::Mode;
 use crate::services::control::navigator::{NavState, Navigator, NavigatorConfig};
 use crate::services::control::teleop::Key;
-use crate::services::localize::Localizer;
+use crate::services::localize::localizer::Localizer;
 use crate::services::magmap::readings::SurveyReading;
 use crate::services::magmap::{CellPrediction, FieldModel};
 use crate::services::plan::goal::{FieldOracle, FieldSource, Goal};
@@ -48,7 +48,7 @@ pub struct Mission {
     last_mag: Option<[f64; 3]>,
     published: Option<Pose2>,
     field_readings: Vec<FieldReading>,
-    kind: crate::services::localize::LocalizerKind,
+    kind: crate::services::localize::kind::LocalizerKind,
     first_plan: Option<PlannedPath>,
     base: std::path::PathBuf,
     frame: ReadingFrame,
@@ -595,7 +595,7 @@ fn localizer(
         ) = (start.x, start.y, start.yaw);
     }
     let base = spec.base();
-    let setup = crate::services::localize::Setup {
+    let setup = crate::services::localize::factory::Setup {
         grid: map,
         mag_mount: robot.mag_mount,
         base: &base,
@@ -606,6 +606,6 @@ fn localizer(
             .unwrap_or_default(),
         domain: world.bounds,
     };
-    crate::services::localize::create_configured(loc, &params, seed, &setup)
+    crate::services::localize::factory::create_configured(loc, &params, seed, &setup)
         .map_err(|e| Error::invalid(&spec.path, "localization", e.to_string()))
 }

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::services::control::event::NavEvent;
 use crate::services::control::navigator::NavState;
-use crate::services::localize::LocalizerKind;
+use crate::services::localize::kind::LocalizerKind;
 use crate::services::magmap::CellPrediction;
 use crate::services::plan::Algorithm;
 use crate::services::survey::SurveyReport;

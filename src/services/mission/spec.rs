@@ -32,7 +32,7 @@ use crate::services::control::navigator::FollowerKind;
 use crate::services::control::obstacle_stop::ObstacleStopConfig;
 use crate::services::control::pure_pursuit::PurePursuitConfig;
 use crate::services::control::rotate_then_drive::RotateThenDriveConfig;
-use crate::services::localize::LocalizationConfig;
+use crate::services::localize::config::LocalizationConfig;
 use crate::services::plan::{Algorithm, Connectivity, Heuristic};
 use crate::services::survey::spec::{MappingSpec, SurveySpec};
 use crate::world::planning_grid::Inflation;

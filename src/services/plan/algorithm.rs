@@ -5,8 +5,8 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::base::error::Error;
-use crate::services::plan::astar::Heuristic;
 use crate::services::plan::graph::Connectivity;
+use crate::services::plan::heuristic::Heuristic;
 
 /// A path-planning algorithm. Every one returns an optimal path on the
 /// connectivities it supports.

@@ -22,6 +22,7 @@ pub mod failure; // why a plan could not be made
 mod fifo; // the ring-buffer queue of breadth-first search
 pub mod goal; // destinations: landmark, point, field extremes
 pub mod graph; // the searchable grid graph, connectivity, move costs
+pub mod heuristic; // A*'s estimates of the cost to go, in fixed point
 pub mod metrics; // the plan result: path, length, expanded, time, memory
 pub mod planner; // planners by name, request checks, dispatch
 mod queue; // the radix heap (monotone priority queue) of the best-first searches
@@ -29,10 +30,10 @@ pub mod waypoints; // taut waypoints for followers (line of sight)
 pub mod workspace; // reusable search buffers
 
 pub use algorithm::Algorithm;
-pub use astar::Heuristic;
 pub use corners::corners;
 pub use failure::{Endpoint, PlanError};
 pub use graph::{Connectivity, GridGraph};
+pub use heuristic::Heuristic;
 pub use metrics::{Plan, SearchMemory};
 pub use planner::Planner;
 pub use workspace::PlannerWorkspace;
