@@ -19,6 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::eval::report::MissionReport;
+use crate::services::control::event::{EventKind, KindTest};
 
 /// `[expect]`: what must hold for the run to pass.
 #[derive(Debug, Clone, Default, Deserialize, Serialize)]
@@ -36,9 +37,9 @@ pub struct Expectations {
     pub max_localization_error_m: Option<f64>,
     /// The robot never closer than this to a wall or obstacle, m.
     pub min_obstacle_clearance_m: Option<f64>,
-    /// Events that must happen (substrings of event texts).
+    /// Events that must happen, by kind (the words their text begins with).
     #[serde(default)]
-    pub expect_event: Vec<String>,
+    pub expect_event: Vec<ExpectedEvent>,
     /// Each field goal's point has a true |B| within this of the true
     /// extreme over the same cells, µT.
     pub field_goal_margin_ut: Option<f64>,
@@ -48,6 +49,52 @@ pub struct Expectations {
     pub max_map_mse_ut2: Option<f64>,
     /// At least this many magnetometer readings taken.
     pub min_readings: Option<u64>,
+}
+
+/// An `expect_event` entry: a kind of navigator event, named by the words
+/// its text begins with ("obstacle stop", "mode auto"; see
+/// [`EventKind::WORDS`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ExpectedEvent {
+    words: &'static str,
+    test: KindTest,
+}
+
+impl ExpectedEvent {
+    /// The kind named `words`.
+    pub fn named(words: &str) -> Option<ExpectedEvent> {
+        EventKind::WORDS
+            .iter()
+            .find(|(w, _)| *w == words)
+            .map(|&(words, test)| ExpectedEvent { words, test })
+    }
+
+    /// Whether `event` is of this kind.
+    pub fn matches(&self, event: &EventKind) -> bool {
+        (self.test)(event)
+    }
+}
+
+impl Serialize for ExpectedEvent {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.words)
+    }
+}
+
+impl<'de> Deserialize<'de> for ExpectedEvent {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let words = String::deserialize(d)?;
+        ExpectedEvent::named(&words).ok_or_else(|| {
+            let known: Vec<String> = EventKind::WORDS
+                .iter()
+                .map(|(w, _)| format!("\"{w}\""))
+                .collect();
+            serde::de::Error::custom(format!(
+                "unknown event \"{words}\": expected one of {}",
+                known.join(", ")
+            ))
+        })
+    }
 }
 
 /// One checked expectation.
@@ -181,13 +228,13 @@ pub fn evaluate(
         });
     }
     for wanted in &expect.expect_event {
-        let seen =
-            mission.is_some_and(|m| m.events.iter().any(|e| e.what().contains(wanted.as_str())));
+        let seen = mission.is_some_and(|m| m.events.iter().any(|e| wanted.matches(&e.kind)));
         out.push(check(
             "expect_event",
             seen,
             format!(
-                "\"{wanted}\" {}",
+                "\"{}\" {}",
+                wanted.words,
                 if seen { "happened" } else { "never happened" }
             ),
         ));

@@ -89,6 +89,47 @@ impl EventKind {
     }
 }
 
+/// Whether an event is of one kind (for [`EventKind::WORDS`]).
+pub type KindTest = fn(&EventKind) -> bool;
+
+impl EventKind {
+    /// The words each kind of event's text begins with, and whether an
+    /// event is of that kind: what a scenario's `expect_event` names.
+    pub const WORDS: [(&'static str, KindTest); 13] = [
+        ("mode manual", |k| {
+            matches!(k, EventKind::Mode(Mode::Manual))
+        }),
+        ("mode auto", |k| matches!(k, EventKind::Mode(Mode::Auto))),
+        ("planned", |k| matches!(k, EventKind::Planned { .. })),
+        ("plan failed", |k| matches!(k, EventKind::PlanFailed(_))),
+        ("manual control active", |k| {
+            matches!(k, EventKind::ManualControlActive)
+        }),
+        ("manual control inactive", |k| {
+            matches!(k, EventKind::CmdVelRefused)
+        }),
+        ("teleop ignored", |k| matches!(k, EventKind::TeleopIgnored)),
+        ("obstacle stop", |k| {
+            matches!(k, EventKind::ObstacleStop { .. })
+        }),
+        ("obstacle cleared", |k| {
+            matches!(k, EventKind::ObstacleCleared)
+        }),
+        ("replanning around the obstacle", |k| {
+            matches!(k, EventKind::Replanning)
+        }),
+        ("goal reached", |k| {
+            matches!(k, EventKind::GoalReached { .. })
+        }),
+        ("goal cancelled: manual control", |k| {
+            matches!(k, EventKind::GoalCancelled { by_manual: true })
+        }),
+        ("goal cancelled", |k| {
+            matches!(k, EventKind::GoalCancelled { .. })
+        }),
+    ];
+}
+
 impl fmt::Display for EventKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -166,5 +207,46 @@ mod tests {
         assert_eq!(json["what"], "obstacle stop at 0.48 m");
         assert_eq!(e.kind.severity(), Severity::Warn);
         assert_eq!(EventKind::ObstacleCleared.severity(), Severity::Info);
+    }
+
+    #[test]
+    fn each_kind_is_named_by_the_words_its_text_begins_with() {
+        let every = [
+            EventKind::Mode(Mode::Manual),
+            EventKind::Mode(Mode::Auto),
+            EventKind::Planned {
+                length_m: 1.0,
+                goal: (1.0, 2.0),
+            },
+            EventKind::PlanFailed("no path".into()),
+            EventKind::ManualControlActive,
+            EventKind::CmdVelRefused,
+            EventKind::TeleopIgnored,
+            EventKind::ObstacleStop { distance_m: 0.4 },
+            EventKind::ObstacleCleared,
+            EventKind::Replanning,
+            EventKind::GoalReached { goal: (0.0, 0.0) },
+            EventKind::GoalCancelled { by_manual: true },
+            EventKind::GoalCancelled { by_manual: false },
+        ];
+        for kind in &every {
+            let named: Vec<&str> = EventKind::WORDS
+                .iter()
+                .filter(|(_, test)| test(kind))
+                .map(|(w, _)| *w)
+                .collect();
+            assert!(!named.is_empty(), "{kind}: no words name it");
+            for words in named {
+                assert!(
+                    kind.to_string().starts_with(words),
+                    "{kind} is not \"{words}…\""
+                );
+            }
+        }
+        let (words, test) = EventKind::WORDS[0];
+        assert!(
+            !test(&EventKind::Mode(Mode::Auto)),
+            "{words} is manual only"
+        );
     }
 }
