@@ -18,7 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::eval::report::MissionReport;
+use crate::eval::report::{GoalResult, MissionReport};
 use crate::services::control::event::{EventKind, KindTest};
 
 /// `[expect]`: what must hold for the run to pass.
@@ -155,51 +155,10 @@ pub fn evaluate(
     let mut out = Vec::new();
     let goals = mission.map_or(&[][..], |m| &m.goals[..]);
     if expect.reach_all_goals == Some(true) {
-        // Without a truth the navigator's own "arrived" is all there is.
-        let tolerance = expect.goal_tolerance_m;
-        let missed: Vec<String> = goals
-            .iter()
-            .filter(|g| {
-                !g.outcome.reached
-                    || tolerance
-                        .zip(g.final_error_m)
-                        .is_some_and(|(t, e)| e.is_nan() || e > t)
-            })
-            .map(|g| match g.final_error_m {
-                Some(e) if e.is_finite() => format!("{} (off by {e:.3} m)", g.outcome.to),
-                _ if g.outcome.point.0.is_nan() => format!("{} (never started)", g.outcome.to),
-                _ => g.outcome.to.clone(),
-            })
-            .collect();
-        let passed = missed.is_empty() && !goals.is_empty();
-        let judged_by_truth = goals.iter().all(|g| g.final_error_m.is_some());
-        let detail = if passed && !judged_by_truth {
-            format!(
-                "{} goals reached (by the navigator; no truth to measure the error)",
-                goals.len()
-            )
-        } else if passed {
-            format!("{} goals reached", goals.len())
-        } else if goals.is_empty() {
-            "no goals".into()
-        } else {
-            format!("not reached: {}", missed.join(", "))
-        };
-        out.push(check("reach_all_goals", passed, detail));
+        out.push(reach_all_goals(goals, expect.goal_tolerance_m));
     }
     if let Some(limit) = expect.max_time_s {
-        let last = goals
-            .iter()
-            .map(|g| g.outcome.time_s)
-            .try_fold(0.0, |latest: f64, t| t.map(|t| latest.max(t)));
-        out.push(check(
-            "max_time_s",
-            last.is_some_and(|t| t <= limit),
-            match last {
-                Some(t) => format!("last goal at {t:.2} s, limit {limit} s"),
-                None => format!("a goal was never reached, limit {limit} s"),
-            },
-        ));
+        out.push(max_time(goals, limit));
     }
     if expect.no_collision == Some(true) {
         out.push(match collisions {
@@ -240,4 +199,55 @@ pub fn evaluate(
         ));
     }
     out
+}
+
+/// `reach_all_goals`: every goal reached, within `tolerance` of it when
+/// given and a truth measured it (without a truth the navigator's own
+/// "arrived" is all there is).
+fn reach_all_goals(goals: &[GoalResult], tolerance: Option<f64>) -> Checked {
+    let missed: Vec<String> = goals
+        .iter()
+        .filter(|g| {
+            !g.outcome.reached
+                || tolerance
+                    .zip(g.final_error_m)
+                    .is_some_and(|(t, e)| e.is_nan() || e > t)
+        })
+        .map(|g| match g.final_error_m {
+            Some(e) if e.is_finite() => format!("{} (off by {e:.3} m)", g.outcome.to),
+            _ if g.outcome.point.0.is_nan() => format!("{} (never started)", g.outcome.to),
+            _ => g.outcome.to.clone(),
+        })
+        .collect();
+    let passed = missed.is_empty() && !goals.is_empty();
+    let judged_by_truth = goals.iter().all(|g| g.final_error_m.is_some());
+    let detail = if passed && !judged_by_truth {
+        format!(
+            "{} goals reached (by the navigator; no truth to measure the error)",
+            goals.len()
+        )
+    } else if passed {
+        format!("{} goals reached", goals.len())
+    } else if goals.is_empty() {
+        "no goals".into()
+    } else {
+        format!("not reached: {}", missed.join(", "))
+    };
+    check("reach_all_goals", passed, detail)
+}
+
+/// `max_time_s`: every goal reached by `limit` seconds.
+fn max_time(goals: &[GoalResult], limit: f64) -> Checked {
+    let last = goals
+        .iter()
+        .map(|g| g.outcome.time_s)
+        .try_fold(0.0, |latest: f64, t| t.map(|t| latest.max(t)));
+    check(
+        "max_time_s",
+        last.is_some_and(|t| t <= limit),
+        match last {
+            Some(t) => format!("last goal at {t:.2} s, limit {limit} s"),
+            None => format!("a goal was never reached, limit {limit} s"),
+        },
+    )
 }

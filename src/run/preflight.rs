@@ -52,6 +52,14 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
             ),
         ));
     }
+    check_goals(scenario, world)?;
+    Ok(start)
+}
+
+/// Checks that every goal and timeline go-to that names a point or a
+/// landmark names a free place of `world` (field goals are found later).
+fn check_goals(scenario: &Scenario, world: &World) -> Result<()> {
+    let bad = |field: &str, message: String| Error::invalid(&scenario.path, field, message);
     let goals = scenario
         .mission
         .navigation
@@ -94,5 +102,5 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
             ));
         }
     }
-    Ok(start)
+    Ok(())
 }

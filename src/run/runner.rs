@@ -286,31 +286,8 @@ impl<'a> Run<'a> {
     /// (the twin's physics, or what a remote robot sent), the services'
     /// control tick and the evaluation; then every observer sees it.
     pub fn step(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
-        let scenario = self.scenario;
         let now = self.seconds();
-        while let Some(event) = scenario
-            .timeline
-            .get(self.next_event)
-            .filter(|e| e.at <= now + 1e-9)
-        {
-            let in_timeline = |e: Error| {
-                Error::invalid(
-                    &scenario.path,
-                    format!("timeline[{}]", self.next_event),
-                    e.to_string(),
-                )
-            };
-            if let Some(m) = self.mission.as_mut() {
-                apply_to_mission(m, &event.action, self.robot.now(), &self.world)
-                    .map_err(in_timeline)?;
-            }
-            apply(self.robot.as_mut(), &event.action, &mut self.held).map_err(in_timeline)?;
-            for o in observers.iter_mut() {
-                o.action(&self.view(), &event.action)?;
-            }
-            self.next_send = now;
-            self.next_event += 1;
-        }
+        self.fire_due_events(now, observers)?;
         if let Some(cmd) = self.held.filter(|_| now >= self.next_send - 1e-9) {
             self.robot.send_command(cmd);
             for o in observers.iter_mut() {
@@ -353,6 +330,45 @@ impl<'a> Run<'a> {
                 self.next_clearance += 0.1;
             }
         }
+        self.count_messages();
+        for o in observers.iter_mut() {
+            o.step(&self.view(), &self.inbox)?;
+        }
+        Ok(())
+    }
+
+    /// Carries out the timeline events due at `now`: on the services, on
+    /// the robot, and shown to each observer.
+    fn fire_due_events(&mut self, now: f64, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        let scenario = self.scenario;
+        while let Some(event) = scenario
+            .timeline
+            .get(self.next_event)
+            .filter(|e| e.at <= now + 1e-9)
+        {
+            let in_timeline = |e: Error| {
+                Error::invalid(
+                    &scenario.path,
+                    format!("timeline[{}]", self.next_event),
+                    e.to_string(),
+                )
+            };
+            if let Some(m) = self.mission.as_mut() {
+                apply_to_mission(m, &event.action, self.robot.now(), &self.world)
+                    .map_err(in_timeline)?;
+            }
+            apply(self.robot.as_mut(), &event.action, &mut self.held).map_err(in_timeline)?;
+            for o in observers.iter_mut() {
+                o.action(&self.view(), &event.action)?;
+            }
+            self.next_send = now;
+            self.next_event += 1;
+        }
+        Ok(())
+    }
+
+    /// Counts the messages the last step brought, and the odometry's distance.
+    fn count_messages(&mut self) {
         for m in &self.inbox {
             match m {
                 Message::Scan(_) => self.counts.scan += 1,
@@ -367,10 +383,6 @@ impl<'a> Run<'a> {
                 Message::Joints(_) => self.counts.joint_states += 1,
             }
         }
-        for o in observers.iter_mut() {
-            o.step(&self.view(), &self.inbox)?;
-        }
-        Ok(())
     }
 
     /// Ends the run: the last map solve, the mission's close and its

@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use crate::base::error::{Error, Result};
 use crate::edges::bridge::client::{BridgeClient, ClientConfig, LinkEvent};
-use crate::edges::ros::names::Names;
+use crate::edges::ros::names::{Names, TopicNames};
 use crate::edges::ros::topics;
 use crate::eval::ground_truth::GroundTruth;
 use crate::msg::geometry::{TfMessage, TwistStamped};
@@ -56,25 +56,14 @@ const STEP_WAIT: Duration = Duration::from_millis(10);
 /// How long the start waits for the first odometry and scan.
 const FIRST_MESSAGES: Duration = Duration::from_secs(10);
 
-/// Every topic's full name.
-struct TopicNames {
-    scan: String,
-    odom: String,
-    imu: String,
-    mag: String,
-    joints: String,
-    tf_static: String,
-    clock: String,
-    cmd_vel: String,
-    truth: Option<String>,
-}
-
 /// The robot over the link.
 pub struct RemoteRobot {
     client: BridgeClient,
     options: LinkOptions,
     model: RobotModel,
     topics: TopicNames,
+    /// The truth topic, when the robot offers one (a served twin's).
+    truth_topic: Option<String>,
     started: Instant,
     /// Our wall clock (Unix seconds) when the link started.
     unix_started: f64,
@@ -100,24 +89,12 @@ impl RemoteRobot {
     /// Connects to the robot and waits for its first odometry and scan;
     /// the mounts come from `/tf_static` when it sends one, else `model`'s.
     pub fn connect(options: LinkOptions, model: RobotModel) -> Result<RemoteRobot> {
-        let n = &options.names;
-        let t = |spec: topics::TopicSpec| n.topic(spec.name);
         let cmd_vel = if options.stamped_cmd_vel {
             topics::CMD_VEL_STAMPED
         } else {
             topics::CMD_VEL
         };
-        let names = TopicNames {
-            scan: t(topics::SCAN),
-            odom: t(topics::ODOM),
-            imu: t(topics::IMU),
-            mag: t(topics::MAGNETIC_FIELD),
-            joints: t(topics::JOINT_STATES),
-            tf_static: t(topics::TF_STATIC),
-            clock: t(topics::CLOCK),
-            cmd_vel: t(cmd_vel),
-            truth: options.truth_topic.clone(),
-        };
+        let names = TopicNames::new(&options.names);
         let mut subscribe: Vec<(String, String)> = [
             (&names.scan, topics::SCAN.ty),
             (&names.odom, topics::ODOM.ty),
@@ -130,7 +107,7 @@ impl RemoteRobot {
         .into_iter()
         .map(|(n, ty)| (n.clone(), ty.to_string()))
         .collect();
-        if let Some(truth) = &names.truth {
+        if let Some(truth) = &options.truth_topic {
             subscribe.push((truth.clone(), topics::TRUTH.ty.to_string()));
         }
         let client = BridgeClient::connect(ClientConfig {
@@ -143,6 +120,7 @@ impl RemoteRobot {
             client,
             model,
             topics: names,
+            truth_topic: options.truth_topic.clone(),
             started: Instant::now(),
             unix_started: std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
@@ -162,7 +140,7 @@ impl RemoteRobot {
             options,
         };
         let deadline = Instant::now() + FIRST_MESSAGES;
-        let waiting_truth = |r: &RemoteRobot| r.topics.truth.is_some() && r.truth.is_none();
+        let waiting_truth = |r: &RemoteRobot| r.truth_topic.is_some() && r.truth.is_none();
         while robot.last_odom.is_none() || robot.last_scan.is_none() || waiting_truth(&robot) {
             if Instant::now() > deadline {
                 return Err(Error::Request(format!(
@@ -173,7 +151,7 @@ impl RemoteRobot {
                     } else if robot.last_scan.is_none() {
                         &robot.topics.scan
                     } else {
-                        robot.topics.truth.as_deref().unwrap_or_default()
+                        robot.truth_topic.as_deref().unwrap_or_default()
                     },
                     FIRST_MESSAGES.as_secs()
                 )));
@@ -246,7 +224,7 @@ impl RemoteRobot {
             }
             return;
         }
-        if self.topics.truth.as_deref() == Some(topic) {
+        if self.truth_topic.as_deref() == Some(topic) {
             if let Ok(o) = from_value::<Odometry>(value) {
                 self.take_truth(&o);
             }

@@ -2,6 +2,8 @@
 //! (`--namespace tb3_0`: `/tb3_0/scan`, frame `tb3_0/base_scan`), as a
 //! multi-robot ROS launch prefixes them.
 
+use crate::edges::ros::topics;
+
 /// The names of one robot.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Names {
@@ -50,6 +52,72 @@ impl Names {
     /// A node: `turtlebot3_node` → `/turtlebot3_node` or `/tb3_0/turtlebot3_node`.
     pub fn node(&self, name: &str) -> String {
         self.topic(name)
+    }
+}
+
+/// Every topic of one robot, by its full name under the namespace,
+/// resolved once.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicNames {
+    /// [`topics::SCAN`].
+    pub scan: String,
+    /// [`topics::ODOM`].
+    pub odom: String,
+    /// [`topics::IMU`].
+    pub imu: String,
+    /// [`topics::MAGNETIC_FIELD`].
+    pub mag: String,
+    /// [`topics::JOINT_STATES`].
+    pub joints: String,
+    /// [`topics::TF`].
+    pub tf: String,
+    /// [`topics::TF_STATIC`].
+    pub tf_static: String,
+    /// [`topics::MAP`].
+    pub map: String,
+    /// [`topics::CLOCK`].
+    pub clock: String,
+    /// [`topics::ROSOUT`].
+    pub rosout: String,
+    /// [`topics::CMD_VEL`].
+    pub cmd_vel: String,
+    /// [`topics::PLAN`].
+    pub plan: String,
+    /// [`topics::AMCL_POSE`].
+    pub amcl_pose: String,
+    /// [`topics::PARTICLE_CLOUD`].
+    pub particles: String,
+    /// [`topics::STATUS`].
+    pub status: String,
+    /// [`topics::TRUTH`].
+    pub truth: String,
+    /// [`topics::FIELD_MAP`].
+    pub field_map: String,
+}
+
+impl TopicNames {
+    /// The topics under `names`.
+    pub fn new(names: &Names) -> TopicNames {
+        let t = |spec: topics::TopicSpec| names.topic(spec.name);
+        TopicNames {
+            scan: t(topics::SCAN),
+            odom: t(topics::ODOM),
+            imu: t(topics::IMU),
+            mag: t(topics::MAGNETIC_FIELD),
+            joints: t(topics::JOINT_STATES),
+            tf: t(topics::TF),
+            tf_static: t(topics::TF_STATIC),
+            map: t(topics::MAP),
+            clock: t(topics::CLOCK),
+            rosout: t(topics::ROSOUT),
+            cmd_vel: t(topics::CMD_VEL),
+            plan: t(topics::PLAN),
+            amcl_pose: t(topics::AMCL_POSE),
+            particles: t(topics::PARTICLE_CLOUD),
+            status: t(topics::STATUS),
+            truth: t(topics::TRUTH),
+            field_map: t(topics::FIELD_MAP),
+        }
     }
 }
 

@@ -9,7 +9,7 @@ use crate::base::error::Result;
 use crate::base::pose::Pose2;
 use crate::edges::bridge::Hub;
 use crate::edges::ros::field_map;
-use crate::edges::ros::names::Names;
+use crate::edges::ros::names::{Names, TopicNames};
 use crate::edges::ros::topics::{self, Capabilities};
 use crate::msg::geometry::{
     PoseArray, PoseStamped, PoseWithCovarianceStamped, TfMessage, Transform, TransformStamped,
@@ -69,27 +69,6 @@ const CLOCK_PERIOD_NS: u64 = 10_000_000;
 /// How often `/navtwin/status` is published when nothing changes, ns (2 Hz).
 const STATUS_PERIOD_NS: u64 = 500_000_000;
 
-/// Every topic's full name, resolved once.
-struct TopicNames {
-    scan: String,
-    odom: String,
-    imu: String,
-    mag: String,
-    joints: String,
-    tf: String,
-    tf_static: String,
-    map: String,
-    clock: String,
-    rosout: String,
-    cmd_vel: String,
-    plan: String,
-    amcl_pose: String,
-    particles: String,
-    status: String,
-    truth: String,
-    field_map: String,
-}
-
 /// Publishes a run's messages.
 pub struct TwinPublisher<S: TopicSink> {
     sink: S,
@@ -111,27 +90,8 @@ pub struct TwinPublisher<S: TopicSink> {
 impl<S: TopicSink> TwinPublisher<S> {
     /// A publisher into `sink` under `names`.
     pub fn new(sink: S, names: Names, capabilities: &Capabilities) -> TwinPublisher<S> {
-        let t = |spec: topics::TopicSpec| names.topic(spec.name);
         TwinPublisher {
-            topics: TopicNames {
-                scan: t(topics::SCAN),
-                odom: t(topics::ODOM),
-                imu: t(topics::IMU),
-                mag: t(topics::MAGNETIC_FIELD),
-                joints: t(topics::JOINT_STATES),
-                tf: t(topics::TF),
-                tf_static: t(topics::TF_STATIC),
-                map: t(topics::MAP),
-                clock: t(topics::CLOCK),
-                rosout: t(topics::ROSOUT),
-                cmd_vel: t(topics::CMD_VEL),
-                plan: t(topics::PLAN),
-                amcl_pose: t(topics::AMCL_POSE),
-                particles: t(topics::PARTICLE_CLOUD),
-                status: t(topics::STATUS),
-                truth: t(topics::TRUTH),
-                field_map: t(topics::FIELD_MAP),
-            },
+            topics: TopicNames::new(&names),
             names,
             stamped_cmd_vel: capabilities.stamped_cmd_vel,
             sink,

@@ -16,14 +16,9 @@ use crate::run::localize::TrackRow;
 /// Picks one trajectory's point out of a track row.
 type Pick = fn(&TrackRow) -> Option<(f64, f64)>;
 
-/// Draws `rows` over the map cells `(x, y, |B|)` (cell size `step`, m) into `path`.
-pub fn draw(
-    path: &Path,
-    title: &str,
-    map: &[((f64, f64), f64)],
-    step: f64,
-    rows: &[TrackRow],
-) -> Result<()> {
+/// The box holding every track and map point (the unit square when there
+/// are none).
+fn extent(map: &[((f64, f64), f64)], rows: &[TrackRow]) -> ((f64, f64), (f64, f64)) {
     let points = rows
         .iter()
         .flat_map(|r| [r.estimate, r.dead_reckoning].into_iter().chain(r.truth))
@@ -40,6 +35,18 @@ pub fn draw(
     if !lo.0.is_finite() {
         (lo, hi) = ((0.0, 0.0), (1.0, 1.0));
     }
+    (lo, hi)
+}
+
+/// Draws `rows` over the map cells `(x, y, |B|)` (cell size `step`, m) into `path`.
+pub fn draw(
+    path: &Path,
+    title: &str,
+    map: &[((f64, f64), f64)],
+    step: f64,
+    rows: &[TrackRow],
+) -> Result<()> {
+    let (lo, hi) = extent(map, rows);
     let pad = 0.2;
     let (xs, ys) = (lo.0 - pad..hi.0 + pad, lo.1 - pad..hi.1 + pad);
     let map_w = 640u32;

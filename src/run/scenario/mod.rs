@@ -219,11 +219,7 @@ impl Scenario {
         file.localization
             .check()
             .map_err(|(field, msg)| bad(&format!("localization.{field}"), msg))?;
-        let initial_pose_given = crate::base::error::parse_toml::<toml::Table>(path, &text)?
-            .get("localization")
-            .and_then(|l| l.get("amcl"))
-            .and_then(|a| a.as_table())
-            .is_some_and(|a| a.keys().any(|k| k.starts_with("initial_pose_")));
+        let initial_pose_given = initial_pose_given(path, &text)?;
         let navigation = NavigationSpec {
             mode: file.mode,
             planner: file.planner,
@@ -240,32 +236,16 @@ impl Scenario {
         if let Some(m) = &file.mapping {
             m.check().map_err(|(field, msg)| bad(&field, msg))?;
         }
-        if file.mapping.is_none() {
-            let goal_needs = navigation.goals.iter().enumerate().find_map(|(i, g)| {
-                g.to.parse::<Goal>()
-                    .is_ok_and(|g| g.needs_online_map())
-                    .then(|| format!("goals[{i}].to"))
-            });
-            let event_needs = timeline.iter().enumerate().find_map(|(i, e)| {
-                matches!(&e.action, Action::GoTo(g) if g.needs_online_map())
-                    .then(|| format!("timeline[{i}]"))
-            });
-            if let Some(field) = goal_needs.or(event_needs) {
-                return Err(bad(
-                    &field,
-                    "a goal @online needs the online map: add a [mapping] section".into(),
-                ));
-            }
-        }
-        let drives = navigation.drives()
-            || file.survey.is_some()
-            || file.mapping.is_some()
-            || timeline.iter().any(|e| e.action.needs_navigator());
-        if drives
-            && timeline
-                .iter()
-                .any(|e| matches!(e.action, Action::Command { .. }))
+        if file.mapping.is_none()
+            && let Some(field) = needs_online_map(&navigation, &timeline)
         {
+            return Err(bad(
+                &field,
+                "a goal @online needs the online map: add a [mapping] section".into(),
+            ));
+        }
+        let drives = navigation.drives() || file.survey.is_some() || file.mapping.is_some();
+        if mixes_commands_with_services(drives, &timeline) {
             return Err(bad("timeline", "raw velocity commands (linear/angular) cannot mix with goals, modes, go_to, [survey] or [mapping]: use key events in manual mode".into()));
         }
         let name = file.name.unwrap_or_else(|| {
@@ -303,6 +283,42 @@ impl Scenario {
             || self.mission.mapping.is_some()
             || self.timeline.iter().any(|e| e.action.needs_navigator())
     }
+}
+
+/// Whether raw velocity commands would mix with the services: a timeline
+/// holds both commands and what the navigator does, or the file's sections
+/// (`drives`) have the services drive.
+fn mixes_commands_with_services(drives: bool, timeline: &[Event]) -> bool {
+    let drives = drives || timeline.iter().any(|e| e.action.needs_navigator());
+    drives
+        && timeline
+            .iter()
+            .any(|e| matches!(e.action, Action::Command { .. }))
+}
+
+/// The first goal or timeline go-to `@online` (which needs `[mapping]`),
+/// as its field.
+fn needs_online_map(navigation: &NavigationSpec, timeline: &[Event]) -> Option<String> {
+    let goal_needs = navigation.goals.iter().enumerate().find_map(|(i, g)| {
+        g.to.parse::<Goal>()
+            .is_ok_and(|g| g.needs_online_map())
+            .then(|| format!("goals[{i}].to"))
+    });
+    let event_needs = timeline.iter().enumerate().find_map(|(i, e)| {
+        matches!(&e.action, Action::GoTo(g) if g.needs_online_map())
+            .then(|| format!("timeline[{i}]"))
+    });
+    goal_needs.or(event_needs)
+}
+
+/// Whether the file `text` gives AMCL an initial pose
+/// (`[localization.amcl] initial_pose_*`).
+fn initial_pose_given(path: &Path, text: &str) -> Result<bool> {
+    Ok(crate::base::error::parse_toml::<toml::Table>(path, text)?
+        .get("localization")
+        .and_then(|l| l.get("amcl"))
+        .and_then(|a| a.as_table())
+        .is_some_and(|a| a.keys().any(|k| k.starts_with("initial_pose_"))))
 }
 
 impl Action {
