@@ -10,7 +10,7 @@ use navtwin::run::scenario::Scenario;
 
 use super::bag::{BagArgs, Outputs, with_outputs};
 use super::viewer::ViewerArgs;
-use crate::{Outcome, present, say};
+use super::{Outcome, present, say};
 
 /// `navtwin replay`.
 #[derive(clap::Args)]
@@ -44,7 +44,7 @@ pub struct ReplayArgs {
 }
 
 /// Replays the bag and presents the run.
-pub fn replay(args: ReplayArgs) -> Result<Outcome> {
+pub fn run(args: ReplayArgs) -> Result<Outcome> {
     let names = Names::new(args.namespace.as_deref()).map_err(Error::Request)?;
     args.viewer.check()?;
     let inputs = [args.scenario.as_path(), args.bag.as_path()];
@@ -100,9 +100,5 @@ pub fn replay(args: ReplayArgs) -> Result<Outcome> {
             "the URDF"
         }
     ));
-    Ok(if passed {
-        Outcome::Passed
-    } else {
-        Outcome::Failed
-    })
+    Ok(Outcome::of(passed))
 }
