@@ -162,6 +162,9 @@ impl LocalizeFlags {
 mod tests {
     use super::*;
 
+    /// One flag changed from the defaults.
+    type Change = fn(&mut LocalizeFlags);
+
     /// The flags as `navtwin localize READINGS --map MAP` has them by default.
     fn flags() -> LocalizeFlags {
         LocalizeFlags {
@@ -196,7 +199,7 @@ mod tests {
 
     #[test]
     fn flags_out_of_bounds_are_refused_by_name() {
-        let cases: [(&str, fn(&mut LocalizeFlags)); 5] = [
+        let cases: [(&str, Change); 5] = [
             ("--particles 0:", |f| f.particles = 0),
             ("--min-particles 0:", |f| f.min_particles = 0),
             ("--mount-x 11:", |f| f.mount_x = 11.0),

@@ -61,6 +61,9 @@ impl MagmapFlags {
 mod tests {
     use super::*;
 
+    /// One flag changed from the defaults.
+    type Change = fn(&mut MagmapFlags);
+
     /// The flags as `navtwin magmap SURVEY --world W` has them by default.
     fn flags() -> MagmapFlags {
         MagmapFlags {
@@ -88,7 +91,7 @@ mod tests {
 
     #[test]
     fn numbers_out_of_bounds_are_refused_by_name() {
-        let cases: [(&str, fn(&mut MagmapFlags)); 6] = [
+        let cases: [(&str, Change); 6] = [
             ("--spacing -1:", |f| f.spacing = -1.0),
             ("--spacing 11:", |f| f.spacing = 11.0),
             ("--mount-x -10.5:", |f| f.mount_x = -10.5),
