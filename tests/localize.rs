@@ -42,7 +42,7 @@ fn localizer(
         initial_pose_a: initial.yaw,
         ..params
     };
-    localize::create(kind, map, &params, seed).expect("localizer builds")
+    localize::factory::create(kind, map, &params, seed).expect("localizer builds")
 }
 
 /// What a drive recorded.
@@ -356,7 +356,7 @@ fn bad_parameters_are_named_errors() {
         ),
     ];
     for (field, params) in cases {
-        let err = localize::create(LocalizerKind::Amcl, &map, &params, 1)
+        let err = localize::factory::create(LocalizerKind::Amcl, &map, &params, 1)
             .err()
             .expect("rejected");
         assert!(err.to_string().contains(field), "{field}: {err}");
