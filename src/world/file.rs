@@ -278,74 +278,148 @@ struct LandmarkSpec {
 
 /// Checks the spec and turns it into a world.
 fn build<F>(spec: WorldSpec<F>, path: &Path) -> Result<(World, Option<F>)> {
-    let mut shapes: Vec<Shape> = Vec::new();
-    let mut labels: Vec<String> = Vec::new();
+    let mut solids = spec_solids(&spec, path)?;
+    let map = match &spec.map {
+        Some(rel) => Some(map_solids(rel, path, &mut solids)?),
+        None => None,
+    };
+    let bounds = world_bounds(spec.bounds.as_ref(), map.as_ref(), path)?;
 
+    let start = match &spec.start {
+        Some(s) => s.pose(),
+        None => Pose2::default(),
+    };
+    solids.check_place(path, &bounds, "start", start.x, start.y)?;
+    let landmarks = landmarks(&spec.landmarks, &solids, &bounds, path)?;
+    let name = world_name(spec.name, path)?;
+    let world = World {
+        name,
+        bounds,
+        shapes: solids.shapes,
+        landmarks,
+        start,
+    };
+    Ok((world, spec.field))
+}
+
+/// A world's solids, each with the label an error names it by.
+#[derive(Default)]
+struct Solids {
+    shapes: Vec<Shape>,
+    labels: Vec<String>,
+}
+
+impl Solids {
+    /// Adds a solid and its label.
+    fn push(&mut self, shape: Shape, label: String) {
+        self.shapes.push(shape);
+        self.labels.push(label);
+    }
+
+    /// Checks that the place (x, y) given as `field` is on the map and in
+    /// free space; the error says which solid is in the way.
+    fn check_place(&self, path: &Path, bounds: &Bounds, field: &str, x: f64, y: f64) -> Result<()> {
+        if !bounds.contains(x, y) {
+            return Err(Error::invalid(
+                path,
+                field,
+                format!(
+                    "({x}, {y}) is outside the bounds x {}..{}, y {}..{}",
+                    bounds.min_x, bounds.max_x, bounds.min_y, bounds.max_y
+                ),
+            ));
+        }
+        if let Some(i) = self.shapes.iter().position(|s| s.contains(x, y)) {
+            return Err(Error::invalid(
+                path,
+                field,
+                format!("({x}, {y}) is inside {}", self.labels[i]),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The spec's walls, boxes, polygons and circles as solids, in that order,
+/// each checked as it comes.
+fn spec_solids<F>(spec: &WorldSpec<F>, path: &Path) -> Result<Solids> {
+    let mut solids = Solids::default();
     for (i, w) in spec.walls.iter().enumerate() {
         let at = format!("walls[{i}]");
         let rect = Rect::from_segment((w.from[0], w.from[1]), (w.to[0], w.to[1]), w.thickness)
             .ok_or_else(|| Error::invalid(path, &at, "zero length: `from` equals `to`"))?;
-        shapes.push(Shape::Rect(rect));
-        labels.push(at);
+        solids.push(Shape::Rect(rect), at);
     }
     for (i, b) in spec.boxes.iter().enumerate() {
         let at = format!("boxes[{i}]");
-        shapes.push(Shape::Rect(Rect {
+        let rect = Rect {
             cx: b.center[0],
             cy: b.center[1],
             half_x: 0.5 * b.size[0],
             half_y: 0.5 * b.size[1],
             yaw: b.yaw,
-        }));
-        labels.push(at);
+        };
+        solids.push(Shape::Rect(rect), at);
     }
     for (i, p) in spec.polygons.iter().enumerate() {
         let at = format!("polygons[{i}]");
-        let mut pts: Vec<(f64, f64)> = Vec::new();
-        for (j, q) in p.points.iter().enumerate() {
-            let field = format!("{at}.points[{j}]");
-            match q[..] {
-                [x, y] => pts.push((x, y)),
-                _ => {
-                    return Err(Error::invalid(
-                        path,
-                        field,
-                        format!("a point is 2 numbers [x, y], got {}", q.len()),
-                    ));
-                }
-            }
-        }
-        let ccw = convex_ccw(&pts).map_err(|m| Error::invalid(path, format!("{at}.points"), m))?;
-        shapes.push(Shape::Polygon(ccw));
-        labels.push(at);
+        let ccw = polygon_ccw(p, &at, path)?;
+        solids.push(Shape::Polygon(ccw), at);
     }
     for (i, c) in spec.circles.iter().enumerate() {
         let at = format!("circles[{i}]");
-        shapes.push(Shape::Circle {
+        let circle = Shape::Circle {
             cx: c.center[0],
             cy: c.center[1],
             radius: c.radius,
-        });
-        labels.push(at);
+        };
+        solids.push(circle, at);
     }
+    Ok(solids)
+}
 
-    let map = match &spec.map {
-        Some(rel) => {
-            let yaml = path.parent().unwrap_or(Path::new(".")).join(rel);
-            let map = map_server::load(&yaml)?;
-            for r in map_server::occupied_rects(&map) {
-                labels.push(format!(
-                    "map {rel} (occupied cells around ({:.2}, {:.2}))",
-                    r.cx, r.cy
+/// The points of the polygon spec `at`, checked to be pairs and a convex
+/// polygon, counter-clockwise.
+fn polygon_ccw(p: &PolygonSpec, at: &str, path: &Path) -> Result<Vec<(f64, f64)>> {
+    let mut pts: Vec<(f64, f64)> = Vec::new();
+    for (j, q) in p.points.iter().enumerate() {
+        let field = format!("{at}.points[{j}]");
+        match q[..] {
+            [x, y] => pts.push((x, y)),
+            _ => {
+                return Err(Error::invalid(
+                    path,
+                    field,
+                    format!("a point is 2 numbers [x, y], got {}", q.len()),
                 ));
-                shapes.push(Shape::Rect(r));
             }
-            Some(map)
         }
-        None => None,
-    };
+    }
+    convex_ccw(&pts).map_err(|m| Error::invalid(path, format!("{at}.points"), m))
+}
 
-    let bounds = match (&spec.bounds, &map) {
+/// Loads the world's map_server map (`rel` to the world file) and adds its
+/// occupied cells to `solids`.
+fn map_solids(rel: &str, path: &Path, solids: &mut Solids) -> Result<MapServerMap> {
+    let yaml = path.parent().unwrap_or(Path::new(".")).join(rel);
+    let map = map_server::load(&yaml)?;
+    for r in map_server::occupied_rects(&map) {
+        let label = format!(
+            "map {rel} (occupied cells around ({:.2}, {:.2}))",
+            r.cx, r.cy
+        );
+        solids.push(Shape::Rect(r), label);
+    }
+    Ok(map)
+}
+
+/// The world's bounds: `[bounds]` if given (checked), else the map's extent.
+fn world_bounds(
+    spec: Option<&BoundsSpec>,
+    map: Option<&MapServerMap>,
+    path: &Path,
+) -> Result<Bounds> {
+    match (spec, map) {
         (Some(b), _) => {
             if !(b.min[0] < b.max[0] && b.min[1] < b.max[1]) {
                 return Err(Error::invalid(
@@ -357,53 +431,31 @@ fn build<F>(spec: WorldSpec<F>, path: &Path) -> Result<(World, Option<F>)> {
                     ),
                 ));
             }
-            Bounds {
+            Ok(Bounds {
                 min_x: b.min[0],
                 min_y: b.min[1],
                 max_x: b.max[0],
                 max_y: b.max[1],
-            }
+            })
         }
-        (None, Some(m)) => m.extent(),
-        (None, None) => {
-            return Err(Error::invalid(
-                path,
-                "bounds",
-                "missing: give [bounds] min and max, or a `map` to take them from",
-            ));
-        }
-    };
+        (None, Some(m)) => Ok(m.extent()),
+        (None, None) => Err(Error::invalid(
+            path,
+            "bounds",
+            "missing: give [bounds] min and max, or a `map` to take them from",
+        )),
+    }
+}
 
-    // A place must be on the map and in free space; say which solid is in the way.
-    let place_check = |field: &str, x: f64, y: f64| -> Result<()> {
-        if !bounds.contains(x, y) {
-            return Err(Error::invalid(
-                path,
-                field,
-                format!(
-                    "({x}, {y}) is outside the bounds x {}..{}, y {}..{}",
-                    bounds.min_x, bounds.max_x, bounds.min_y, bounds.max_y
-                ),
-            ));
-        }
-        if let Some(i) = shapes.iter().position(|s| s.contains(x, y)) {
-            return Err(Error::invalid(
-                path,
-                field,
-                format!("({x}, {y}) is inside {}", labels[i]),
-            ));
-        }
-        Ok(())
-    };
-
-    let start = match &spec.start {
-        Some(s) => s.pose(),
-        None => Pose2::default(),
-    };
-    place_check("start", start.x, start.y)?;
-
+/// The landmarks, in order, each named (uniquely) and placed in free space.
+fn landmarks(
+    specs: &[LandmarkSpec],
+    solids: &Solids,
+    bounds: &Bounds,
+    path: &Path,
+) -> Result<Vec<Landmark>> {
     let mut landmarks: Vec<Landmark> = Vec::new();
-    for (i, l) in spec.landmarks.iter().enumerate() {
+    for (i, l) in specs.iter().enumerate() {
         let at = format!("landmarks[{i}]");
         if l.name.trim().is_empty() {
             return Err(Error::invalid(
@@ -419,27 +471,22 @@ fn build<F>(spec: WorldSpec<F>, path: &Path) -> Result<(World, Option<F>)> {
                 format!("duplicate landmark name `{}`", l.name),
             ));
         }
-        place_check(&format!("{at}.position"), l.position[0], l.position[1])?;
+        let field = format!("{at}.position");
+        solids.check_place(path, bounds, &field, l.position[0], l.position[1])?;
         landmarks.push(Landmark {
             name: l.name.clone(),
             x: l.position[0],
             y: l.position[1],
         });
     }
+    Ok(landmarks)
+}
 
-    let name = match spec.name {
-        Some(n) if n.trim().is_empty() => {
-            return Err(Error::invalid(path, "name", "must not be empty"));
-        }
-        Some(n) => n,
-        None => file_stem(path),
-    };
-    let world = World {
-        name,
-        bounds,
-        shapes,
-        landmarks,
-        start,
-    };
-    Ok((world, spec.field))
+/// The world's name: the spec's (not blank), else the file stem.
+fn world_name(name: Option<String>, path: &Path) -> Result<String> {
+    match name {
+        Some(n) if n.trim().is_empty() => Err(Error::invalid(path, "name", "must not be empty")),
+        Some(n) => Ok(n),
+        None => Ok(file_stem(path)),
+    }
 }
