@@ -111,16 +111,7 @@ enum Negate {
 /// Reads a map_server map: the yaml at `yaml` and the image it names
 /// (relative to the yaml's folder). Errors name the yaml and the field.
 pub fn load(yaml: &Path) -> Result<MapServerMap> {
-    let text = read_text(yaml)?;
-    let spec: MapYaml = serde_path_to_error::deserialize(serde_yaml_ng::Deserializer::from_str(
-        &text,
-    ))
-    .map_err(|e| {
-        let field = e.path().to_string();
-        let field = if field == "." { "(map)".into() } else { field };
-        Error::invalid(yaml, field, e.inner().to_string())
-    })?;
-
+    let spec = read_yaml(yaml)?;
     let occ = spec.occupied_thresh.unwrap_or(DEFAULT_OCCUPIED_THRESH);
     let free = spec.free_thresh.unwrap_or(DEFAULT_FREE_THRESH);
     let context = [("occupied_thresh", occ)];
@@ -130,9 +121,43 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
         &context,
     )
     .map_err(|v| v.in_file(yaml))?;
-    let missing = |f: &str| Error::invalid(yaml, f, "missing (required by map_server)");
-    let resolution = spec.resolution.ok_or_else(|| missing("resolution"))?;
-    let origin = spec.origin.ok_or_else(|| missing("origin"))?;
+    let resolution = spec.resolution.ok_or_else(|| missing(yaml, "resolution"))?;
+    let origin = origin_pose(spec.origin, yaml)?;
+    let negate = negate_flag(spec.negate, yaml)?;
+    check_mode(spec.mode.as_deref(), yaml)?;
+    let image = spec.image.ok_or_else(|| missing(yaml, "image"))?;
+    let image_path = yaml.parent().unwrap_or(Path::new(".")).join(&image);
+    let img = read_image(yaml, &image_path)?;
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    check_image_size(yaml, &image_path, width, height)?;
+    let cells = trinary_cells(&shades(&img), width, height, negate, occ, free);
+    Ok(MapServerMap {
+        resolution,
+        origin,
+        width,
+        height,
+        cells,
+    })
+}
+
+/// Reads and parses the yaml at `yaml`; a parse error names the field.
+fn read_yaml(yaml: &Path) -> Result<MapYaml> {
+    let text = read_text(yaml)?;
+    serde_path_to_error::deserialize(serde_yaml_ng::Deserializer::from_str(&text)).map_err(|e| {
+        let field = e.path().to_string();
+        let field = if field == "." { "(map)".into() } else { field };
+        Error::invalid(yaml, field, e.inner().to_string())
+    })
+}
+
+/// The error of a key map_server requires and the yaml leaves out.
+fn missing(yaml: &Path, field: &str) -> Error {
+    Error::invalid(yaml, field, "missing (required by map_server)")
+}
+
+/// The map's origin pose from the yaml's `origin: [x, y, yaw]`.
+fn origin_pose(origin: Option<Vec<f64>>, yaml: &Path) -> Result<Pose2> {
+    let origin = origin.ok_or_else(|| missing(yaml, "origin"))?;
     if origin.len() != 3 {
         return Err(Error::invalid(
             yaml,
@@ -140,45 +165,55 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
             format!("must be three numbers [x, y, yaw], got {origin:?}"),
         ));
     }
-    let origin = Pose2::new(origin[0], origin[1], origin[2]);
-    let negate = match spec.negate {
-        None | Some(Negate::Int(0)) | Some(Negate::Bool(false)) => false,
-        Some(Negate::Int(1)) | Some(Negate::Bool(true)) => true,
-        Some(Negate::Int(n)) => {
-            return Err(Error::invalid(
-                yaml,
-                "negate",
-                format!("must be 0 or 1, got {n}"),
-            ));
-        }
-    };
-    match spec.mode.as_deref() {
-        None | Some("trinary") => {}
-        Some(other) => {
-            return Err(Error::invalid(
-                yaml,
-                "mode",
-                format!("`{other}` is not supported; only `trinary` is"),
-            ));
-        }
+    Ok(Pose2::new(origin[0], origin[1], origin[2]))
+}
+
+/// Whether the yaml's `negate` asks for inverted shades (absent: no).
+fn negate_flag(negate: Option<Negate>, yaml: &Path) -> Result<bool> {
+    match negate {
+        None | Some(Negate::Int(0)) | Some(Negate::Bool(false)) => Ok(false),
+        Some(Negate::Int(1)) | Some(Negate::Bool(true)) => Ok(true),
+        Some(Negate::Int(n)) => Err(Error::invalid(
+            yaml,
+            "negate",
+            format!("must be 0 or 1, got {n}"),
+        )),
     }
-    let image = spec.image.ok_or_else(|| missing("image"))?;
-    let image_path = yaml.parent().unwrap_or(Path::new(".")).join(&image);
-    let bytes = std::fs::read(&image_path).map_err(|e| {
+}
+
+/// Checks that the yaml's `mode` is absent or `trinary`, the one supported.
+fn check_mode(mode: Option<&str>, yaml: &Path) -> Result<()> {
+    match mode {
+        None | Some("trinary") => Ok(()),
+        Some(other) => Err(Error::invalid(
+            yaml,
+            "mode",
+            format!("`{other}` is not supported; only `trinary` is"),
+        )),
+    }
+}
+
+/// Reads and decodes the map image at `image_path`; errors name the yaml's
+/// `image`.
+fn read_image(yaml: &Path, image_path: &Path) -> Result<image::DynamicImage> {
+    let bytes = std::fs::read(image_path).map_err(|e| {
         Error::invalid(
             yaml,
             "image",
             format!("cannot read {}: {e}", image_path.display()),
         )
     })?;
-    let img = image::load_from_memory(&bytes).map_err(|e| {
+    image::load_from_memory(&bytes).map_err(|e| {
         Error::invalid(
             yaml,
             "image",
             format!("cannot decode {}: {e}", image_path.display()),
         )
-    })?;
-    let (width, height) = (img.width() as usize, img.height() as usize);
+    })
+}
+
+/// Checks the image's cell count against the bounds of a map.
+fn check_image_size(yaml: &Path, image_path: &Path, width: usize, height: usize) -> Result<()> {
     let cells = [(
         "cells".to_string(),
         crate::base::leaves::Leaf::Int((width * height) as i128),
@@ -193,16 +228,32 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
                 v.message
             ),
         )
-    })?;
+    })
+}
+
+/// Each pixel's shade, 0..=255, in image order.
+fn shades(img: &image::DynamicImage) -> Vec<f64> {
     // map_server averages the colour channels (alpha left out) of 8-bit pixels.
-    let shades: Vec<f64> = if img.color().has_color() {
+    if img.color().has_color() {
         img.to_rgb8()
             .pixels()
             .map(|p| (f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2])) / 3.0)
             .collect()
     } else {
         img.to_luma8().pixels().map(|p| f64::from(p[0])).collect()
-    };
+    }
+}
+
+/// The grid's cells from the image's shades with map_server's trinary
+/// thresholds `occ` and `free`, bottom row first.
+fn trinary_cells(
+    shades: &[f64],
+    width: usize,
+    height: usize,
+    negate: bool,
+    occ: f64,
+    free: f64,
+) -> Vec<i8> {
     let mut cells = vec![UNKNOWN; width * height];
     for (i, v) in shades.iter().enumerate() {
         let p = if negate {
@@ -221,13 +272,7 @@ pub fn load(yaml: &Path) -> Result<MapServerMap> {
         let (col, img_row) = (i % width, i / width);
         cells[(height - 1 - img_row) * width + col] = value;
     }
-    Ok(MapServerMap {
-        resolution,
-        origin,
-        width,
-        height,
-        cells,
-    })
+    cells
 }
 
 /// The image written beside `yaml_path`: same folder and stem, `.pgm`.
