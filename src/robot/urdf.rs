@@ -67,6 +67,41 @@ impl Transform {
 
 /// Builds the model from URDF text read from `path` (named in errors).
 pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<RobotModel> {
+    let robot = read_robot(text, path)?;
+    let frames = frame_tree(&robot, path)?;
+    let links: HashMap<&str, &urdf_rs::Link> =
+        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+
+    let (wheel_radius, wheel_separation) = wheels(&robot, &links, &frames, path)?;
+    let footprint = base_footprint_box(&links, &frames, path)?;
+    let (mass, center_of_mass, yaw_inertia) = planar_mass(&robot, &frames, path)?;
+    let derived = [
+        ("wheel_radius", wheel_radius),
+        ("wheel_separation", wheel_separation),
+        ("mass", mass),
+        ("yaw_inertia", yaw_inertia),
+        ("footprint_radius", footprint.circumscribed_radius()),
+    ];
+    check_derived(&derived, path)?;
+    Ok(RobotModel {
+        name: robot.name.clone(),
+        wheel_radius,
+        wheel_separation,
+        footprint,
+        mass,
+        center_of_mass,
+        yaw_inertia,
+        scan_mount: mount(&frames, SENSOR_LINKS[0], path)?,
+        imu_mount: mount(&frames, SENSOR_LINKS[1], path)?,
+        mag_mount: mount(&frames, SENSOR_LINKS[2], path)?,
+        caster_x: caster_x(&frames),
+        fixed_joints: fixed_joints(&robot),
+        params,
+    })
+}
+
+/// Parses the URDF text and checks that every number in it is finite.
+fn read_robot(text: &str, path: &Path) -> Result<urdf_rs::Robot> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| Error::invalid(path, "robot", format!("not a readable URDF: {e}")))?;
     if let Some((field, v)) = crate::base::leaves::first_non_finite(&robot) {
@@ -76,10 +111,17 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
             format!("must be a finite number, got {v}"),
         ));
     }
-    let frames = frame_tree(&robot, path)?;
-    let links: HashMap<&str, &urdf_rs::Link> =
-        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    Ok(robot)
+}
 
+/// Wheel radius (the mean of the two wheels' collision cylinders) and
+/// separation (the lateral distance between the wheel frames).
+fn wheels(
+    robot: &urdf_rs::Robot,
+    links: &HashMap<&str, &urdf_rs::Link>,
+    frames: &HashMap<String, Transform>,
+    path: &Path,
+) -> Result<(f64, f64)> {
     let mut wheel_points = Vec::new();
     let mut wheel_radii = Vec::new();
     for joint_name in WHEEL_JOINTS {
@@ -95,35 +137,36 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
                 )
             })?;
         let link = joint.child.link.as_str();
-        let radius = links
-            .get(link)
-            .and_then(|l| {
-                l.collision.iter().find_map(|c| match c.geometry {
-                    urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
-                    _ => None,
-                })
-            })
-            .ok_or_else(|| {
-                Error::invalid(
-                    path,
-                    format!("link {link}"),
-                    "the wheel needs a cylinder collision",
-                )
-            })?;
-        wheel_radii.push(radius);
-        wheel_points.push(frame(&frames, link, path)?.translation);
+        wheel_radii.push(cylinder_radius(links, link, path)?);
+        wheel_points.push(frame(frames, link, path)?.translation);
     }
     let wheel_radius = (wheel_radii[0] + wheel_radii[1]) / 2.0;
     let wheel_separation = (wheel_points[0].y - wheel_points[1].y).abs();
-    let footprint = base_footprint_box(&links, &frames, path)?;
-    let (mass, center_of_mass, yaw_inertia) = planar_mass(&robot, &frames, path)?;
-    let derived = [
-        ("wheel_radius", wheel_radius),
-        ("wheel_separation", wheel_separation),
-        ("mass", mass),
-        ("yaw_inertia", yaw_inertia),
-        ("footprint_radius", footprint.circumscribed_radius()),
-    ];
+    Ok((wheel_radius, wheel_separation))
+}
+
+/// The radius of the first cylinder collision of the wheel link `link`.
+fn cylinder_radius(links: &HashMap<&str, &urdf_rs::Link>, link: &str, path: &Path) -> Result<f64> {
+    links
+        .get(link)
+        .and_then(|l| {
+            l.collision.iter().find_map(|c| match c.geometry {
+                urdf_rs::Geometry::Cylinder { radius, .. } => Some(radius),
+                _ => None,
+            })
+        })
+        .ok_or_else(|| {
+            Error::invalid(
+                path,
+                format!("link {link}"),
+                "the wheel needs a cylinder collision",
+            )
+        })
+}
+
+/// Checks the quantities derived from the links and joints against their
+/// bounds.
+fn check_derived(derived: &[(&str, f64)], path: &Path) -> Result<()> {
     let derived: Vec<(String, crate::base::leaves::Leaf)> = derived
         .iter()
         .map(|(name, v)| (name.to_string(), crate::base::leaves::Leaf::Float(*v)))
@@ -134,41 +177,34 @@ pub fn model_from_urdf(text: &str, path: &Path, params: RobotParams) -> Result<R
             format!("{} (from the links and joints)", v.field),
             v.message,
         )
-    })?;
-    let mount = |name: &str| -> Result<Mount> {
-        let t = frame(&frames, name, path)?;
-        Ok(Mount {
-            x: t.translation.x,
-            y: t.translation.y,
-            z: t.translation.z,
-            yaw: t.yaw(),
-        })
-    };
-    Ok(RobotModel {
-        name: robot.name.clone(),
-        wheel_radius,
-        wheel_separation,
-        footprint,
-        mass,
-        center_of_mass,
-        yaw_inertia,
-        scan_mount: mount(SENSOR_LINKS[0])?,
-        imu_mount: mount(SENSOR_LINKS[1])?,
-        mag_mount: mount(SENSOR_LINKS[2])?,
-        caster_x: caster_x(&frames),
-        fixed_joints: robot
-            .joints
-            .iter()
-            .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Fixed))
-            .map(|j| FixedJoint {
-                parent: j.parent.link.clone(),
-                child: j.child.link.clone(),
-                xyz: j.origin.xyz.0,
-                rpy: j.origin.rpy.0,
-            })
-            .collect(),
-        params,
     })
+}
+
+/// The mount of the sensor frame `name`: its position and yaw in the root
+/// frame.
+fn mount(frames: &HashMap<String, Transform>, name: &str, path: &Path) -> Result<Mount> {
+    let t = frame(frames, name, path)?;
+    Ok(Mount {
+        x: t.translation.x,
+        y: t.translation.y,
+        z: t.translation.z,
+        yaw: t.yaw(),
+    })
+}
+
+/// The robot's fixed joints, in document order.
+fn fixed_joints(robot: &urdf_rs::Robot) -> Vec<FixedJoint> {
+    robot
+        .joints
+        .iter()
+        .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Fixed))
+        .map(|j| FixedJoint {
+            parent: j.parent.link.clone(),
+            child: j.child.link.clone(),
+            xyz: j.origin.xyz.0,
+            rpy: j.origin.rpy.0,
+        })
+        .collect()
 }
 
 /// The pose of every link in the root frame, walking the joints from the root.
