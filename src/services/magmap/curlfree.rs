@@ -372,6 +372,134 @@ impl CurlFreeGp {
         }
         (h, v)
     }
+
+    /// The length-scale's bounds (lmin, lmax): the options' bounds, the
+    /// lower one raised to what the basis resolves.
+    fn length_bounds(&self) -> (f64, f64) {
+        let o = &self.opt;
+        let lmin = o
+            .length
+            .0
+            .max(o.resolution_factor * self.basis.min_length());
+        let lmax = o.length.1.max(lmin);
+        (lmin, lmax)
+    }
+
+    /// Sets the hyperparameters to the best of the restarts (`n` samples,
+    /// centred statistics `targets`); the evaluations and any warning go
+    /// into `report`.
+    fn search(&mut self, targets: &[(Vec<f64>, f64); 2], n: usize, report: &mut FitReport) {
+        let (lmin, lmax) = self.length_bounds();
+        match self.best_restart(targets, n, (lmin, lmax), report) {
+            Some((x, f)) => {
+                self.params = CurlParams::from_log(&x);
+                report.neg_log_likelihood = f;
+                report.warnings.extend(length_on_bound(
+                    "potential",
+                    self.params.length,
+                    lmin,
+                    self.basis.len(),
+                ));
+            }
+            None => report
+                .warnings
+                .push("no finite likelihood; start values kept".into()),
+        }
+    }
+
+    /// The lowest finite −log p found by L-BFGS from the deterministic
+    /// restarts (length-scales spread log-evenly over `length`), as
+    /// log-parameters of [`CurlParams::to_log`] and value; the evaluations
+    /// are counted into `report`.
+    fn best_restart(
+        &self,
+        targets: &[(Vec<f64>, f64); 2],
+        n: usize,
+        (lmin, lmax): (f64, f64),
+        report: &mut FitReport,
+    ) -> Option<(Vec<f64>, f64)> {
+        let o = &self.opt;
+        let lb = [o.sigma_lin.0, o.sigma_f.0, lmin, o.sigma_noise.0].map(f64::ln);
+        let ub = [o.sigma_lin.1, o.sigma_f.1, lmax, o.sigma_noise.1].map(f64::ln);
+        let std = ((targets[0].1 + targets[1].1) / (3 * n) as f64)
+            .sqrt()
+            .max(1e-6);
+        let mut ws = self.work();
+        let mut best: Option<(Vec<f64>, f64)> = None;
+        let k = o.restarts.max(1);
+        // The search runs in (ln σ_lin, ln σ_B, ln ℓ, ln σ_noise) with
+        // σ_B = σ_f / ℓ, the field's prior standard deviation, so that
+        // σ_B can be capped at SIGMA_CAP data standard deviations by a
+        // box bound (see `reduced::SIGMA_CAP`).
+        let (mut lbb, mut ubb) = (lb, ub);
+        lbb[1] = (o.sigma_f.0 / lmax).ln();
+        ubb[1] = (o.sigma_f.1 / lmin)
+            .ln()
+            .min((SIGMA_CAP * std).ln())
+            .max(lbb[1]);
+        let to_params = |th: &[f64]| CurlParams {
+            sigma_lin: th[0].exp(),
+            sigma_f: (th[1] + th[2]).exp(),
+            length: th[2].exp(),
+            sigma_noise: th[3].exp(),
+        };
+        for i in 0..k {
+            let len = lmin * (lmax / lmin).powf((i as f64 + 0.5) / k as f64);
+            let start = [(0.1 * std).ln(), std.ln(), len.ln(), (0.1 * std).ln()];
+            let res = lbfgs::minimize(
+                |th| match self.both(&to_params(th), &mut ws, targets) {
+                    Some((f, g)) => (f, vec![g[0], g[1], g[2] + g[1], g[3]]),
+                    None => (f64::INFINITY, vec![0.0; 4]),
+                },
+                &start,
+                &lbb,
+                &ubb,
+                &o.lbfgs,
+            );
+            report.evaluations += res.evals;
+            if res.f.is_finite() && best.as_ref().is_none_or(|(_, f)| res.f < *f) {
+                best = Some((to_params(&res.x).to_log().to_vec(), res.f));
+            }
+        }
+        best
+    }
+
+    /// Both blocks' posteriors at the current hyperparameters, from the
+    /// centred statistics `targets`; a jitter a Cholesky needed is warned
+    /// of in `report`.
+    fn posteriors(
+        &self,
+        targets: &[(Vec<f64>, f64); 2],
+        report: &mut FitReport,
+    ) -> Result<Option<[RrPosterior; 2]>, MagmapError> {
+        let mut posts = Vec::with_capacity(2);
+        for (i, (block, gram)) in [
+            (Block::Horizontal, &self.horizontal),
+            (Block::Vertical, &self.vertical),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let t = Target {
+                a: &gram.a,
+                b: &targets[i].0,
+                yy: targets[i].1,
+                n: gram.n(),
+            };
+            let (ll, _) = prior(&self.basis, &self.params, block, false);
+            let post = RrPosterior::new(t, &ll, self.params.sigma_noise, &self.meter)?;
+            if post.jitter > 0.0 {
+                report.warnings.push(format!(
+                    "{block:?} block: Cholesky needed jitter {:e}",
+                    post.jitter
+                ));
+            }
+            posts.push(post);
+        }
+        let v = posts.pop();
+        let hz = posts.pop();
+        Ok(hz.zip(v).map(|(a, b)| [a, b]))
+    }
 }
 
 impl StreamingModel for CurlFreeGp {
@@ -413,100 +541,12 @@ impl StreamingModel for CurlFreeGp {
             h.sum_y[(1, 0)] / h.rows[1] as f64,
             self.vertical.sum_y[(0, 0)] / n as f64,
         );
-        let o = &self.opt;
-        let lmin = o
-            .length
-            .0
-            .max(o.resolution_factor * self.basis.min_length());
-        let lmax = o.length.1.max(lmin);
-        let lb = [o.sigma_lin.0, o.sigma_f.0, lmin, o.sigma_noise.0].map(f64::ln);
-        let ub = [o.sigma_lin.1, o.sigma_f.1, lmax, o.sigma_noise.1].map(f64::ln);
         let mut report = FitReport::default();
         let targets = [self.target(Block::Horizontal), self.target(Block::Vertical)];
-        if o.fixed.is_none() {
-            let std = ((targets[0].1 + targets[1].1) / (3 * n) as f64)
-                .sqrt()
-                .max(1e-6);
-            let mut ws = self.work();
-            let mut best: Option<(Vec<f64>, f64)> = None;
-            let k = o.restarts.max(1);
-            // The search runs in (ln σ_lin, ln σ_B, ln ℓ, ln σ_noise) with
-            // σ_B = σ_f / ℓ, the field's prior standard deviation, so that
-            // σ_B can be capped at SIGMA_CAP data standard deviations by a
-            // box bound (see `reduced::SIGMA_CAP`).
-            let (mut lbb, mut ubb) = (lb, ub);
-            lbb[1] = (o.sigma_f.0 / lmax).ln();
-            ubb[1] = (o.sigma_f.1 / lmin)
-                .ln()
-                .min((SIGMA_CAP * std).ln())
-                .max(lbb[1]);
-            let to_params = |th: &[f64]| CurlParams {
-                sigma_lin: th[0].exp(),
-                sigma_f: (th[1] + th[2]).exp(),
-                length: th[2].exp(),
-                sigma_noise: th[3].exp(),
-            };
-            for i in 0..k {
-                let len = lmin * (lmax / lmin).powf((i as f64 + 0.5) / k as f64);
-                let start = [(0.1 * std).ln(), std.ln(), len.ln(), (0.1 * std).ln()];
-                let res = lbfgs::minimize(
-                    |th| match self.both(&to_params(th), &mut ws, &targets) {
-                        Some((f, g)) => (f, vec![g[0], g[1], g[2] + g[1], g[3]]),
-                        None => (f64::INFINITY, vec![0.0; 4]),
-                    },
-                    &start,
-                    &lbb,
-                    &ubb,
-                    &o.lbfgs,
-                );
-                report.evaluations += res.evals;
-                if res.f.is_finite() && best.as_ref().is_none_or(|(_, f)| res.f < *f) {
-                    best = Some((to_params(&res.x).to_log().to_vec(), res.f));
-                }
-            }
-            match best {
-                Some((x, f)) => {
-                    self.params = CurlParams::from_log(&x);
-                    report.neg_log_likelihood = f;
-                    report.warnings.extend(length_on_bound(
-                        "potential",
-                        self.params.length,
-                        lmin,
-                        self.basis.len(),
-                    ));
-                }
-                None => report
-                    .warnings
-                    .push("no finite likelihood; start values kept".into()),
-            }
+        if self.opt.fixed.is_none() {
+            self.search(&targets, n, &mut report);
         }
-        let mut posts = Vec::with_capacity(2);
-        for (i, (block, gram)) in [
-            (Block::Horizontal, &self.horizontal),
-            (Block::Vertical, &self.vertical),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let t = Target {
-                a: &gram.a,
-                b: &targets[i].0,
-                yy: targets[i].1,
-                n: gram.n(),
-            };
-            let (ll, _) = prior(&self.basis, &self.params, block, false);
-            let post = RrPosterior::new(t, &ll, self.params.sigma_noise, &self.meter)?;
-            if post.jitter > 0.0 {
-                report.warnings.push(format!(
-                    "{block:?} block: Cholesky needed jitter {:e}",
-                    post.jitter
-                ));
-            }
-            posts.push(post);
-        }
-        let v = posts.pop();
-        let hz = posts.pop();
-        self.post = hz.zip(v).map(|(a, b)| [a, b]);
+        self.post = self.posteriors(&targets, &mut report)?;
         report.close(
             self.accumulate_seconds + t0.elapsed().as_secs_f64(),
             &self.meter,
