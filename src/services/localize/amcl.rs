@@ -326,24 +326,9 @@ impl Amcl {
 
     /// Runs the filter on the pending measurement if the robot moved enough.
     fn process(&mut self) -> bool {
-        let Some(stamp) = self.pending_stamp() else {
+        let Some((stamp, last, odom)) = self.due_measurement() else {
             return false;
         };
-        match (self.laser.as_mut(), self.magnetic.as_mut()) {
-            (Some(l), _) => l.scan.consume(),
-            (None, Some(m)) => m.consume(),
-            (None, None) => {}
-        }
-        let (Some(odom), Some(last)) = (self.history.at(stamp), self.filter_odom) else {
-            return false;
-        };
-        let delta = last.inverse().compose(&odom);
-        let moved = delta.x.hypot(delta.y) >= self.update_min.0
-            || angle_diff(odom.yaw, last.yaw).abs() >= self.update_min.1;
-        let no_beams = self.laser.as_ref().is_some_and(|l| l.scan.is_empty());
-        if !(moved || self.force_update) || no_beams {
-            return false;
-        }
         let began = Instant::now();
         let step = self.model.step(&last, &odom);
         self.filter.apply_motion(&step);
@@ -352,21 +337,71 @@ impl Amcl {
             sensor.moved(sensor_travel(&last, &odom, sensor.mount()));
         }
         let fielded = self.field_likelihood(stamp, &odom);
-        // The lost test weighs a field-only update of a cloud that claimed a
-        // position before it.
         let prior_sigma = position_sigma(&self.estimate.cov);
+        let misfit = self.lost_misfit(fielded, prior_sigma);
+        let weighed = self.weigh(fielded);
+        let (estimate, clusters) = self.filter.estimate();
+        self.estimate = estimate;
+        self.clusters = clusters;
+        if self.is_lost(misfit, prior_sigma) {
+            self.start_over();
+        } else if weighed {
+            self.resample_when_due();
+        }
+        self.map_to_odom = Some(self.estimate.mean.compose(&odom.inverse()));
+        self.force_update = false;
+        self.last_update = Some(Time::from_nanos(stamp));
+        self.updates += 1;
+        self.update_time += began.elapsed();
+        true
+    }
+
+    /// Consumes the pending measurement and, if the filter is to take it,
+    /// gives its stamp with the odometry of the last update and at the
+    /// stamp: the robot moved `update_min` (or an update is forced), and a
+    /// scan has beams.
+    fn due_measurement(&mut self) -> Option<(u64, Pose2, Pose2)> {
+        let stamp = self.pending_stamp()?;
+        match (self.laser.as_mut(), self.magnetic.as_mut()) {
+            (Some(l), _) => l.scan.consume(),
+            (None, Some(m)) => m.consume(),
+            (None, None) => {}
+        }
+        let (Some(odom), Some(last)) = (self.history.at(stamp), self.filter_odom) else {
+            return None;
+        };
+        let delta = last.inverse().compose(&odom);
+        let moved = delta.x.hypot(delta.y) >= self.update_min.0
+            || angle_diff(odom.yaw, last.yaw).abs() >= self.update_min.1;
+        let no_beams = self.laser.as_ref().is_some_and(|l| l.scan.is_empty());
+        if !(moved || self.force_update) || no_beams {
+            return None;
+        }
+        Some((stamp, last, odom))
+    }
+
+    /// The cloud's field misfit for the lost test, before the reading is
+    /// weighed: only a field-only update (`fielded`, no laser) of a cloud
+    /// that claimed a position (`prior_sigma`) before it is tested.
+    fn lost_misfit(&mut self, fielded: bool, prior_sigma: f64) -> Option<f64> {
         let tested = fielded && self.laser.is_none() && self.lost.is_some();
-        let misfit = if tested && LostDetector::claims(prior_sigma) {
+        if tested && LostDetector::claims(prior_sigma) {
             self.cloud_nis()
         } else {
             None
-        };
+        }
+    }
+
+    /// Weighs the particles by the scan (times the field's likelihood when
+    /// `fielded`) or by the field alone; false when there was nothing to
+    /// weigh by.
+    fn weigh(&mut self, fielded: bool) -> bool {
         let extra: &[f64] = if fielded {
             &self.field_log_likelihood
         } else {
             &[]
         };
-        let weighed = match self.laser.as_mut() {
+        match self.laser.as_mut() {
             Some(laser) => {
                 let history = self.params.deskew.then_some(&self.history);
                 laser.scan.compute_endpoints(&laser.pose, history);
@@ -382,11 +417,12 @@ impl Amcl {
             }
             // The online map before its first solve: odometry alone.
             None => false,
-        };
-        let (estimate, clusters) = self.filter.estimate();
-        self.estimate = estimate;
-        self.clusters = clusters;
-        let lost = match (self.lost.as_mut(), misfit) {
+        }
+    }
+
+    /// Feeds the lost detector this update's misfit; whether it fires.
+    fn is_lost(&mut self, misfit: Option<f64>, prior_sigma: f64) -> bool {
+        match (self.lost.as_mut(), misfit) {
             (Some(detector), Some(nis)) => detector.push(nis, prior_sigma),
             // No claim, or no field reading weighed: the count starts again.
             (Some(detector), None) => {
@@ -394,27 +430,22 @@ impl Amcl {
                 false
             }
             (None, _) => false,
-        };
-        if lost {
-            self.start_over();
-        } else if weighed {
-            self.resample_count += 1;
-            if self
-                .resample_count
-                .is_multiple_of(self.params.resample_interval)
-            {
-                self.filter.resample();
-                if let Some(sensor) = self.magnetic.as_mut() {
-                    sensor.follow(self.filter.parents());
-                }
+        }
+    }
+
+    /// Counts a weighed update and resamples every `resample_interval` of
+    /// them, the field sensor following the particles' parents.
+    fn resample_when_due(&mut self) {
+        self.resample_count += 1;
+        if self
+            .resample_count
+            .is_multiple_of(self.params.resample_interval)
+        {
+            self.filter.resample();
+            if let Some(sensor) = self.magnetic.as_mut() {
+                sensor.follow(self.filter.parents());
             }
         }
-        self.map_to_odom = Some(self.estimate.mean.compose(&odom.inverse()));
-        self.force_update = false;
-        self.last_update = Some(Time::from_nanos(stamp));
-        self.updates += 1;
-        self.update_time += began.elapsed();
-        true
     }
 
     /// The cloud's normalised innovation squared per axis at the field
