@@ -5,9 +5,8 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 use navtwin::base::shapes::Bounds;
-use navtwin::sim::field::{
-    Bar, BarSpec, CurrentSpec, Dipole, DipoleSpec, EarthSpec, FieldSpec, LineCurrent, MagneticField,
-};
+use navtwin::sim::field::spec::{BarSpec, CurrentSpec, DipoleSpec, EarthSpec, FieldSpec};
+use navtwin::sim::field::{Bar, Dipole, LineCurrent, MagneticField};
 
 /// The world's box the field is built for (only presets use it).
 const BOX: Bounds = Bounds {

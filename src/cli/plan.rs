@@ -8,8 +8,8 @@ use navtwin::run::plan::compare::{self, PlanSummary};
 use navtwin::run::plan::request::{self, PlanRequest};
 use navtwin::run::study::planners as study;
 use navtwin::services::plan::Connectivity;
-use navtwin::services::plan::goal::Goal;
 use navtwin::services::plan::algorithm::Algorithm;
+use navtwin::services::plan::goal::Goal;
 
 use super::grid::GridArgs;
 use super::say;

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use crate::base::bounds::{check_flag, memory_context};
 use crate::base::error::{Error, Result, check_not_input};
-use crate::services::localize::magnetic::MagneticParams;
-use crate::services::localize::slam::SlamParams;
 use crate::services::localize::config::LocalizationConfig;
 use crate::services::localize::kind::LocalizerKind;
+use crate::services::localize::magnetic::MagneticParams;
+use crate::services::localize::slam::SlamParams;
 
 /// The flags of `navtwin localize` that its rules and its config read,
 /// as given on the command line.
