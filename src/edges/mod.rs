@@ -1,7 +1,10 @@
-//! The edges: the twin and its services meeting the outside world, each a
-//! peer of the others over the same message layer and the same `Robot`
-//! seam — rosbridge, MCAP bags written and read, the control panel, a robot
-//! over a rosbridge link, Rerun.
+//! The edges layer: the twin and its services meeting the outside world,
+//! each a peer of the others over the same messages and the same `Robot`
+//! seam ([`crate::run::robot::Robot`]) — the ROS graph's names and topics,
+//! rosbridge, `navtwin serve`, a robot over a rosbridge link
+//! (`navtwin drive`), MCAP bags written and read (`--mcap`,
+//! `navtwin replay`), the control panel, Rerun. It may use every layer
+//! below it.
 
 pub mod bag; // reading ROS 2 bags (MCAP, rosbag2 folders, SQLite) into Rust messages
 pub mod bridge; // the rosbridge v2 protocol: hub, rosapi, server and client

@@ -1,7 +1,9 @@
 //! The evaluation layer: a run against the truth, apart from the services —
-//! the localization error and lock, odometry drift and braking, the true
-//! figures of each goal, and the expectations a scenario passes or fails.
-//! It exists only where a truth does (the twin, a served twin's truth
+//! the robot's true state, the localization error and lock, odometry drift
+//! and braking, the true figures of each goal, the maps' scores, the true
+//! field's answer to field goals, the mission report and the expectations a
+//! scenario passes or fails. It sees the simulator and the services both,
+//! and exists only where a truth does (the twin, a served twin's truth
 //! topic, a recording's).
 
 pub mod drive_metrics; // odometry drift, braking, update rate against the truth

@@ -1,4 +1,5 @@
-//! ROS-shaped messages: the same fields, units (SI, tesla) and frames as
+//! ROS-shaped messages, in the messages layer with [`crate::rosmsg`] (on the
+//! base alone): the same fields, units (SI, tesla) and frames as
 //! `sensor_msgs`, `nav_msgs` and `geometry_msgs`, so a bridge to a real robot
 //! is a translation, not a redesign. Each type mirrors a vendored definition
 //! (`assets/msg/`) field for field, which [`crate::rosmsg`] checks; serde

@@ -1,5 +1,9 @@
-//! The robot: a [`RobotModel`] derived from a URDF file plus the small
-//! parameters file beside it (drive limits, wheel loop, floor contact).
+//! The robot, in the model layer with [`crate::world`]: a [`RobotModel`]
+//! derived from a URDF file ([`urdf`]) plus the small parameters file beside
+//! it (drive limits, wheel loop, floor contact; [`params`]), the sensor
+//! mounts a `/tf_static` gives ([`tf_mounts`]), the magnetometer's
+//! calibration ([`calibration`]) and the robot's face to the services
+//! ([`interface::RobotInterface`]).
 
 pub mod calibration;
 pub mod interface;

@@ -1,10 +1,11 @@
-//! The one message layer (DESIGN §5): the vendored `.msg`/`.srv`
-//! definitions, and from them every encoding the twin speaks — rosbridge
-//! JSON in both ROS flavours, CDR for `cbor-raw` and MCAP, and the definition
-//! text rosapi and MCAP schemas carry. The Rust message types in [`crate::msg`]
-//! convert to and from the definitions' JSON shape by serde, and a test checks
-//! each against its definition, so the server, the client, the recorder and
-//! the replayer cannot disagree about a field.
+//! The messages layer's codecs, beside [`crate::msg`] (DESIGN §5): the
+//! vendored `.msg`/`.srv` definitions, and from them every encoding the twin
+//! speaks — rosbridge JSON in both ROS flavours, CDR for `cbor-raw` and
+//! MCAP, and the definition text rosapi and MCAP schemas carry. The Rust
+//! message types in [`crate::msg`] convert to and from the definitions' JSON
+//! shape by serde, and a test checks each against its definition, so the
+//! server, the client, the recorder and the replayer cannot disagree about a
+//! field.
 //!
 //! The parts: [`schema`] (the grammar), [`vendored`] (the files),
 //! [`definition`] (full definition text), [`json`] (JSON in and out),

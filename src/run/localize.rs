@@ -27,6 +27,7 @@ use crate::robot::Mount;
 use crate::robot::calibration::Calibration;
 use crate::services::localize::config::LocalizationConfig;
 use crate::services::localize::factory::Setup;
+use crate::services::localize::kind::LocalizerKind;
 use crate::services::localize::localizer::Localizer;
 use crate::services::localize::params::AmclParams;
 use crate::services::magmap::readings::SurveyReading;
@@ -168,70 +169,22 @@ pub fn replay(
     let first = readings
         .first()
         .ok_or_else(|| Error::invalid(path, "(rows)", "no readings to replay"))?;
-    let odom_of = |i: usize, r: &SurveyReading| -> Result<Pose2> {
-        match req.pose {
-            PoseSource::Odometry => Ok(r.pose),
-            PoseSource::Estimate => r.odom.ok_or_else(|| {
-                Error::invalid(
-                    path,
-                    format!("line {}, column odom_x", i + 2),
-                    "no odometry: the file needs odom_x, odom_y, odom_heading (or --pose odometry to take x, y, heading as the odometry)",
-                )
-            }),
-        }
-    };
+    let odom_of = |i: usize, r: &SurveyReading| odometry_of(path, req.pose, i, r);
     let initial = req.initial.unwrap_or(first.pose);
-    let mut params: AmclParams = req.config.amcl.clone();
-    (
-        params.initial_pose_x,
-        params.initial_pose_y,
-        params.initial_pose_a,
-    ) = (initial.x, initial.y, initial.yaw);
-    let mut config = req.config.clone();
-    if let Some(m) = config.magnetic.as_mut() {
-        m.calibration = Some(Calibration::default());
-    }
-    if let Some(s) = config.slam.as_mut() {
-        s.calibration = Some(Calibration::default());
-    }
     let odom0 = odom_of(0, first)?;
     let to_map = initial.compose(&odom0.inverse());
     let domain = match req.domain {
         Some(d) => d,
         None => {
-            let mut b = Bounds {
-                min_x: initial.x,
-                min_y: initial.y,
-                max_x: initial.x,
-                max_y: initial.y,
-            };
-            for (i, r) in readings.iter().enumerate() {
-                let p = to_map.compose(&odom_of(i, r)?);
-                b.min_x = b.min_x.min(p.x);
-                b.min_y = b.min_y.min(p.y);
-                b.max_x = b.max_x.max(p.x);
-                b.max_y = b.max_y.max(p.y);
-            }
-            Bounds {
-                min_x: b.min_x - DOMAIN_MARGIN,
-                min_y: b.min_y - DOMAIN_MARGIN,
-                max_x: b.max_x + DOMAIN_MARGIN,
-                max_y: b.max_y + DOMAIN_MARGIN,
-            }
+            let poses = readings
+                .iter()
+                .enumerate()
+                .map(|(i, r)| Ok(to_map.compose(&odom_of(i, r)?)))
+                .collect::<Result<Vec<Pose2>>>()?;
+            track_domain(initial, &poses)
         }
     };
-    // The magnetic filter draws its particles from the map, not a grid; the
-    // grid is only its floor plan (none: one free cell).
-    let open = OccupancyGrid::new(1, 1, 0.05, initial.x, initial.y, FREE)?;
-    let setup = Setup {
-        grid: req.floor_plan.unwrap_or(&open),
-        mag_mount: req.mount,
-        base: req.base,
-        calibration: Calibration::default(),
-        domain,
-    };
-    let mut localizer: Box<dyn Localizer> =
-        crate::services::localize::factory::create_configured(&config, &params, req.seed, &setup)?;
+    let (mut localizer, method) = localizer_for(req, initial, domain)?;
     let mut rows = Vec::with_capacity(readings.len());
     let mut without_xy = 0;
     for (i, r) in readings.iter().enumerate() {
@@ -264,7 +217,7 @@ pub fn replay(
         .sum();
     let n = localizer.filter_updates();
     let report = ReplayReport {
-        method: config.method.name().into(),
+        method: method.name().into(),
         rows: rows.len(),
         without_xy,
         distance_m: distance,
@@ -275,6 +228,78 @@ pub fn replay(
         domain,
     };
     Ok((report, rows, localizer))
+}
+
+/// The odometry pose of row `i` (`r`) of `path`, as `source` takes it.
+fn odometry_of(path: &Path, source: PoseSource, i: usize, r: &SurveyReading) -> Result<Pose2> {
+    match source {
+        PoseSource::Odometry => Ok(r.pose),
+        PoseSource::Estimate => r.odom.ok_or_else(|| {
+            Error::invalid(
+                path,
+                format!("line {}, column odom_x", i + 2),
+                "no odometry: the file needs odom_x, odom_y, odom_heading (or --pose odometry to take x, y, heading as the odometry)",
+            )
+        }),
+    }
+}
+
+/// The box of the dead-reckoned track `poses` and the start, with
+/// [`DOMAIN_MARGIN`] on every side.
+fn track_domain(initial: Pose2, poses: &[Pose2]) -> Bounds {
+    let mut b = Bounds {
+        min_x: initial.x,
+        min_y: initial.y,
+        max_x: initial.x,
+        max_y: initial.y,
+    };
+    for p in poses {
+        b.min_x = b.min_x.min(p.x);
+        b.min_y = b.min_y.min(p.y);
+        b.max_x = b.max_x.max(p.x);
+        b.max_y = b.max_y.max(p.y);
+    }
+    Bounds {
+        min_x: b.min_x - DOMAIN_MARGIN,
+        min_y: b.min_y - DOMAIN_MARGIN,
+        max_x: b.max_x + DOMAIN_MARGIN,
+        max_y: b.max_y + DOMAIN_MARGIN,
+    }
+}
+
+/// The localizer `req` asks for, started at `initial` over `domain`, the
+/// readings' calibration taken as already applied; and which it is.
+fn localizer_for(
+    req: &ReplayRequest,
+    initial: Pose2,
+    domain: Bounds,
+) -> Result<(Box<dyn Localizer>, LocalizerKind)> {
+    let mut params: AmclParams = req.config.amcl.clone();
+    (
+        params.initial_pose_x,
+        params.initial_pose_y,
+        params.initial_pose_a,
+    ) = (initial.x, initial.y, initial.yaw);
+    let mut config = req.config.clone();
+    if let Some(m) = config.magnetic.as_mut() {
+        m.calibration = Some(Calibration::default());
+    }
+    if let Some(s) = config.slam.as_mut() {
+        s.calibration = Some(Calibration::default());
+    }
+    // The magnetic filter draws its particles from the map, not a grid; the
+    // grid is only its floor plan (none: one free cell).
+    let open = OccupancyGrid::new(1, 1, 0.05, initial.x, initial.y, FREE)?;
+    let setup = Setup {
+        grid: req.floor_plan.unwrap_or(&open),
+        mag_mount: req.mount,
+        base: req.base,
+        calibration: Calibration::default(),
+        domain,
+    };
+    let localizer =
+        crate::services::localize::factory::create_configured(&config, &params, req.seed, &setup)?;
+    Ok((localizer, config.method))
 }
 
 /// The score of the rows that have the truth (`None` if none has).

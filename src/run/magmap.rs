@@ -219,6 +219,110 @@ pub fn domain(
     (lo - m, hi + m)
 }
 
+/// Where the map is predicted: the points, their grid (the free cells'),
+/// how many given points fell outside the world, and what they are.
+fn target_points(
+    target: Target,
+) -> Result<(Vec<Vector2<f64>>, Option<OccupancyGrid>, usize, String)> {
+    Ok(match target {
+        Target::Grid(w) => {
+            let (p, g) = free_cells(w)?;
+            let what = format!("free cells of {}'s {DEFAULT_RESOLUTION} m grid", w.name);
+            (p, Some(g), 0, what)
+        }
+        Target::Points(p, w) => {
+            let kept: Vec<Vector2<f64>> = p
+                .iter()
+                .filter(|q| w.is_none_or(|w| w.bounds.contains(q.x, q.y)))
+                .copied()
+                .collect();
+            let dropped = p.len() - kept.len();
+            (kept, None, dropped, "--at points".to_string())
+        }
+    })
+}
+
+/// The map's mean `pred` at `points` against `world`'s true field at
+/// `height`.
+fn truth_score(
+    world: &TrueWorld,
+    points: &[Vector2<f64>],
+    pred: &[Vector3<f64>],
+    height: f64,
+) -> Score {
+    let t = world.field_at(points, height);
+    score(
+        &format!(
+            "{}'s true field at z = {height} m on the map's points",
+            world.name
+        ),
+        pred,
+        &complete(&t),
+    )
+}
+
+/// What was fitted, for an error: the readings kept of those `inside` the
+/// world when thinning dropped some.
+fn fit_what(kept: usize, inside: usize, spacing: f64) -> String {
+    if kept < inside {
+        format!(
+            "fit on {kept} of {inside} readings, one per {spacing} m of path (--spacing 0 keeps all)"
+        )
+    } else {
+        "fit".to_string()
+    }
+}
+
+/// Where the map does worse than the plain mean: against the true field,
+/// then each held-out split.
+fn warnings(truth: Option<&Score>, held: &[HeldOut]) -> Vec<String> {
+    let mut warnings = Vec::new();
+    if let Some(t) = truth {
+        warnings.extend(worse_than_mean("true field", t));
+    }
+    for h in held {
+        warnings.extend(worse_than_mean(&h.split, &h.score));
+    }
+    warnings
+}
+
+/// Which of the `n` readings the fit of `kind` learns from, in words.
+fn data_used(used: &AxisCounts, n: usize, kind: ModelKind) -> String {
+    if used.xy == n {
+        format!("all {n} readings")
+    } else if kind.per_axis() {
+        format!(
+            "x, y from the {} readings that have them; z from all {}",
+            used.xy, used.z
+        )
+    } else {
+        format!(
+            "complete readings only ({} of {n}): {} couples the axes",
+            used.xy,
+            kind.name()
+        )
+    }
+}
+
+/// The refits on the two held-out splits (random with `seed`, and path
+/// segments), each scored on what it held out.
+fn held_out_splits(
+    spec: &ModelSpec,
+    survey: &Path,
+    readings: &[SurveyReading],
+    seed: u64,
+) -> Result<Vec<HeldOut>> {
+    let times: Vec<f64> = readings.iter().map(|r| r.time).collect();
+    let splits = [
+        split::random_holdout(readings.len(), RANDOM_FRACTION, seed),
+        split::path_segments(&times, SEGMENTS.0, SEGMENTS.1),
+    ];
+    splits
+        .iter()
+        .map(|s| held_out(spec, survey, readings, s))
+        .collect()
+}
+
 fn fit_error(survey: &Path, what: &str, e: crate::services::magmap::MagmapError) -> Error {
     Error::Request(format!("{}: {what}: {e}", survey.display()))
 }
@@ -278,22 +382,7 @@ pub fn evaluate(
     };
     let inside = readings.len();
     let readings = thin(&readings, req.spacing);
-    let (points, grid, dropped_points, predicted_at) = match req.target {
-        Target::Grid(w) => {
-            let (p, g) = free_cells(w)?;
-            let what = format!("free cells of {}'s {DEFAULT_RESOLUTION} m grid", w.name);
-            (p, Some(g), 0, what)
-        }
-        Target::Points(p, w) => {
-            let kept: Vec<Vector2<f64>> = p
-                .iter()
-                .filter(|q| w.is_none_or(|w| w.bounds.contains(q.x, q.y)))
-                .copied()
-                .collect();
-            let dropped = p.len() - kept.len();
-            (kept, None, dropped, "--at points".to_string())
-        }
-    };
+    let (points, grid, dropped_points, predicted_at) = target_points(req.target)?;
     let floor = (req.pose_sigma > 0.0)
         .then(|| path_gradient(&readings).map(|g| noise_floor(req.pose_sigma, g)))
         .flatten();
@@ -310,66 +399,22 @@ pub fn evaluate(
         ),
     };
     let used = spec.counts(&readings);
-    let data = if used.xy == readings.len() {
-        format!("all {} readings", readings.len())
-    } else if req.kind.per_axis() {
-        format!(
-            "x, y from the {} readings that have them; z from all {}",
-            used.xy, used.z
-        )
-    } else {
-        format!(
-            "complete readings only ({} of {}): {} couples the axes",
-            used.xy,
-            readings.len(),
-            req.kind.name()
-        )
-    };
+    let data = data_used(&used, readings.len(), req.kind);
     let thinned_out = inside - readings.len();
     let model = spec.fit(&readings).map_err(|e| {
-        let what = if thinned_out > 0 {
-            format!(
-                "fit on {} of {inside} readings, one per {} m of path (--spacing 0 keeps all)",
-                readings.len(),
-                req.spacing
-            )
-        } else {
-            "fit".to_string()
-        };
+        let what = fit_what(readings.len(), inside, req.spacing);
         fit_error(survey, &what, e)
     })?;
     let prediction = model.predict(&points);
-    let truth = world.filter(|w| w.field_known).map(|w| {
-        let t = w.field_at(&points, req.sensor_height);
-        score(
-            &format!(
-                "{}'s true field at z = {} m on the map's points",
-                w.name, req.sensor_height
-            ),
-            &prediction.mean,
-            &complete(&t),
-        )
-    });
+    let truth = world
+        .filter(|w| w.field_known)
+        .map(|w| truth_score(w, &points, &prediction.mean, req.sensor_height));
     let held = if req.score {
-        let times: Vec<f64> = readings.iter().map(|r| r.time).collect();
-        let splits = [
-            split::random_holdout(readings.len(), RANDOM_FRACTION, req.seed),
-            split::path_segments(&times, SEGMENTS.0, SEGMENTS.1),
-        ];
-        splits
-            .iter()
-            .map(|s| held_out(&spec, survey, &readings, s))
-            .collect::<Result<Vec<_>>>()?
+        held_out_splits(&spec, survey, &readings, req.seed)?
     } else {
         Vec::new()
     };
-    let mut warnings = Vec::new();
-    if let Some(t) = &truth {
-        warnings.extend(worse_than_mean("true field", t));
-    }
-    for h in &held {
-        warnings.extend(worse_than_mean(&h.split, &h.score));
-    }
+    let warnings = warnings(truth.as_ref(), &held);
     let (lo, hi) = spec.domain;
     let report = MapReport {
         model: req.kind.name().into(),

@@ -1,7 +1,7 @@
-//! The run layer: scenario files, the runner that steps a robot and its
-//! services, what observers see, reports, logs and figures, and the
-//! applications built on runs — surveys, sweeps, studies, offline maps and
-//! localization.
+//! The run layer: scenario files, the robot a run drives (the twin, a link,
+//! a recording), the runner that steps it and its services, what observers
+//! see, reports, logs and figures, and the applications built on runs —
+//! surveys, sweeps, studies, offline maps and localization.
 
 pub mod batch; // navtwin run --jobs: scenarios with overrides on a pool of workers
 pub mod figures; // figures (PNG, plotters)

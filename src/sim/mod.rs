@@ -1,7 +1,10 @@
-//! The virtual entity: a rapier2d world with the robot, its drive train and
-//! sensors, stepped at a fixed rate on one simulated clock. Services talk to
-//! it only through [`RobotInterface`]: commands in, messages out. Ground truth
-//! is for evaluation and never flows to them.
+//! The sim layer, the virtual entity: a rapier2d world with the robot, its
+//! drive train and sensors, stepped at a fixed rate on one simulated clock,
+//! and the truth — the world's true magnetic field ([`field`],
+//! [`true_world::TrueWorld`]) and the robot's true state ([`TrueState`]).
+//! Services talk to it only through [`RobotInterface`]: commands in,
+//! messages out. The services layer is its peer and neither names the
+//! other; ground truth is for evaluation and never flows to them.
 
 pub mod config;
 pub mod drive;

@@ -1,6 +1,8 @@
-//! Worlds as a service may know them: the static geometry the robot drives
-//! in, its landmarks and start pose, and the occupancy grid made of them.
-//! Loaded from a TOML world file or a ROS map_server map. The world's true
+//! Worlds as a service may know them, in the model layer with
+//! [`crate::robot`]: the static geometry the robot drives in, its landmarks
+//! and start pose, and the occupancy grid made of them ([`grid`],
+//! [`raster`], [`planning_grid`]). Loaded from a TOML world file ([`file`])
+//! or a ROS map_server map ([`map_server`]). The world's true
 //! magnetic field is not here: it is the simulator's
 //! (`crate::sim::true_world`), so a service given a [`World`] cannot read it.
 

@@ -5,18 +5,17 @@
 //! slows the run. What clients do becomes [`input::Input`]s stamped with the
 //! sim time they take effect, recordable and replayable headless.
 //!
-//! The parts: [`names`] (namespaces), [`topics`] (what the twin publishes,
-//! subscribes and offers), [`publisher`] (the run as ROS messages; the
-//! online map's as [`field_map`]),
-//! [`input`] (inputs, their record and replay), [`requests`] (clients'
-//! messages and calls read as inputs, and the answers), [`pacing`].
+//! The parts: [`input`] (inputs, their record and replay), [`requests`]
+//! (clients' messages and calls read as inputs, and the answers),
+//! [`pacing`]; the names, topics and the run as ROS messages are shared
+//! with the other transports, in [`crate::edges::ros`].
 
 pub mod input;
 pub mod pacing;
 pub mod requests;
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 
@@ -156,7 +155,7 @@ pub fn serve_run<'a>(
     scenario: &'a Scenario,
     mut run: Run<'a>,
     options: &ServeOptions,
-    mut restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
+    restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
     others: &mut [&mut dyn RunObserver],
     ready: impl FnOnce(&Ready),
 ) -> Result<Served> {
@@ -170,20 +169,7 @@ pub fn serve_run<'a>(
     let (to_twin, requests) = channel();
     hub.connect_twin(to_twin);
     let server = Server::start(Arc::clone(&hub), options.bind)?;
-    let panel = options
-        .panel
-        .map(|addr| {
-            let config = PanelConfig {
-                rosbridge_port: server.local_addr().port(),
-                namespace: options.namespace.clone().unwrap_or_default(),
-                title: match run.sim() {
-                    Some(_) => format!("twin: {}", scenario.name),
-                    None => format!("robot: {}", scenario.name),
-                },
-            };
-            Panel::start(server.runtime(), addr, &config)
-        })
-        .transpose()?;
+    let panel = start_panel(options, &server, scenario, run.sim().is_some())?;
     let mut log = options
         .record_inputs
         .as_deref()
@@ -199,13 +185,7 @@ pub fn serve_run<'a>(
     let mut bag = options
         .mcap
         .as_deref()
-        .map(|path| {
-            BagWriter::create(
-                path,
-                &record::latched_topics(&names, &capabilities),
-                &RunInfo::of(scenario),
-            )
-        })
+        .map(|path| open_bag(path, &names, &capabilities, scenario))
         .transpose()?;
     let sink = Tee {
         sink: Arc::clone(&hub),
@@ -220,37 +200,14 @@ pub fn serve_run<'a>(
         last_field: None,
         restartable: restart.is_some(),
     };
-    let outcome = (|| -> Result<Option<Signal>> {
-        run.begin(&mut with_publisher(&mut publisher, others))?;
-        let mut pacer = Pacer::new(options.speed, run.seconds());
-        let signal = loop {
-            if let Some(s) = interrupt::requested() {
-                break Some(s);
-            }
-            if options.duration.is_some_and(|d| run.seconds() >= d - 1e-9) || run.ended() {
-                break None;
-            }
-            let mut observers = with_publisher(&mut publisher, others);
-            if session.take_requests(&requests, &mut run, &mut observers)?
-                && let Some(new_run) = restart.as_mut()
-            {
-                run = new_run()?;
-                drop(observers);
-                publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
-                observers = with_publisher(&mut publisher, others);
-                run.begin(&mut observers)?;
-                pacer = Pacer::new(options.speed, run.seconds());
-            }
-            run.step(&mut observers)?;
-            if let Some(bag) = &publisher.sink().bag {
-                bag.check()?;
-            }
-            session.note_field(&run, &names);
-            pacer.wait(run.seconds());
-        };
-        session.record(&run, Input::End)?;
-        Ok(signal)
-    })();
+    let outcome = session.serve(
+        &mut run,
+        restart,
+        &mut publisher,
+        others,
+        options,
+        &requests,
+    );
     run.stop_robot();
     let outcome = outcome.and_then(|signal| {
         let report = run.finish(&mut with_publisher(&mut publisher, others))?;
@@ -259,6 +216,55 @@ pub fn serve_run<'a>(
     drop(panel);
     server.stop();
     drop(publisher);
+    close_outputs(outcome, log, bag)
+}
+
+/// Starts the control panel when `options` ask for one, pointed at
+/// `server`; its title says whether the run is the twin's.
+fn start_panel(
+    options: &ServeOptions,
+    server: &Server,
+    scenario: &Scenario,
+    twin: bool,
+) -> Result<Option<Panel>> {
+    options
+        .panel
+        .map(|addr| {
+            let config = PanelConfig {
+                rosbridge_port: server.local_addr().port(),
+                namespace: options.namespace.clone().unwrap_or_default(),
+                title: if twin {
+                    format!("twin: {}", scenario.name)
+                } else {
+                    format!("robot: {}", scenario.name)
+                },
+            };
+            Panel::start(server.runtime(), addr, &config)
+        })
+        .transpose()
+}
+
+/// The bag (`--mcap`) of a served run under `names`.
+fn open_bag(
+    path: &Path,
+    names: &Names,
+    capabilities: &Capabilities,
+    scenario: &Scenario,
+) -> Result<BagWriter> {
+    BagWriter::create(
+        path,
+        &record::latched_topics(names, capabilities),
+        &RunInfo::of(scenario),
+    )
+}
+
+/// Closes the inputs' log and the bag: whole when the run ended well,
+/// abandoned (nothing half-written) when it failed.
+fn close_outputs(
+    outcome: Result<(Report, Option<Signal>)>,
+    log: Option<InputLog>,
+    bag: Option<BagWriter>,
+) -> Result<Served> {
     match outcome {
         Ok((report, signal)) => {
             if let Some(log) = log {
@@ -328,6 +334,49 @@ struct Session<'a> {
 }
 
 impl Session<'_> {
+    /// Steps `run`, paced, taking what clients send between steps, until
+    /// `options.duration`, the run's own end or a signal (returned); a
+    /// client's reset starts it again when there is a `restart`.
+    fn serve<'a>(
+        &mut self,
+        run: &mut Run<'a>,
+        mut restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
+        publisher: &mut TwinPublisher<Tee<'_, Arc<Hub>>>,
+        others: &mut [&mut dyn RunObserver],
+        options: &ServeOptions,
+        requests: &Receiver<TwinRequest>,
+    ) -> Result<Option<Signal>> {
+        run.begin(&mut with_publisher(publisher, others))?;
+        let mut pacer = Pacer::new(options.speed, run.seconds());
+        let signal = loop {
+            if let Some(s) = interrupt::requested() {
+                break Some(s);
+            }
+            if options.duration.is_some_and(|d| run.seconds() >= d - 1e-9) || run.ended() {
+                break None;
+            }
+            let mut observers = with_publisher(publisher, others);
+            if self.take_requests(requests, run, &mut observers)?
+                && let Some(new_run) = restart.as_mut()
+            {
+                *run = new_run()?;
+                drop(observers);
+                publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
+                observers = with_publisher(publisher, others);
+                run.begin(&mut observers)?;
+                pacer = Pacer::new(options.speed, run.seconds());
+            }
+            run.step(&mut observers)?;
+            if let Some(bag) = &publisher.sink().bag {
+                bag.check()?;
+            }
+            self.note_field(run, self.names);
+            pacer.wait(run.seconds());
+        };
+        self.record(run, Input::End)?;
+        Ok(signal)
+    }
+
     /// Records `input` at the run's time; returns it as the recording reads.
     fn record(&mut self, run: &Run, input: Input) -> Result<Input> {
         let record = InputRecord {

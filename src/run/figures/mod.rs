@@ -1,4 +1,5 @@
-//! Figures (PNG, plotters) and, later, Rerun logging: what a person looks at.
+//! Figures (PNG, plotters): what a person looks at on paper. Rerun
+//! recordings are the edges' (`crate::edges::viewer`).
 
 pub mod chart;
 pub mod field_figure;

@@ -1,6 +1,9 @@
 //! Scenario files: a world, a robot, a start pose, a seed, a duration and a
 //! timeline of commands and obstacle events. Paths are relative to the
-//! scenario file. Later sections (goals, planners, expectations) grow here.
+//! scenario file. The services' sections (`mode`, `[localization]`,
+//! `[planner]`, `[follower]`, `[obstacle_stop]`, `[[goals]]`, `[survey]`,
+//! `[mapping]`) are read into [`crate::services::mission::spec::MissionSpec`],
+//! `[expect]` into [`crate::eval::expect::Expectations`].
 //!
 //! ```toml
 //! name = "station_to_kitchen"        # optional, default: file stem

@@ -12,6 +12,7 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use crate::base::error::{Error, Result};
+use crate::run::scenario::Scenario;
 use crate::run::sweep::csv::{Manifest, Row, RunEnd, read_runs, write_runs, write_summary};
 use crate::run::sweep::figure;
 use crate::run::sweep::shard::Shard;
@@ -85,56 +86,13 @@ pub fn run(
         .iter()
         .map(|p| sweep.scenario_for(p))
         .collect::<Result<Vec<_>>>()?;
-    let mut worlds = std::collections::HashMap::new();
-    let mut robots = std::collections::HashMap::new();
-    for (point, scenario) in todo.iter().zip(&scenarios) {
-        if !worlds.contains_key(&scenario.world) {
-            let world = crate::sim::true_world::TrueWorld::load(&scenario.world)?;
-            worlds.insert(scenario.world.clone(), world);
-        }
-        if !robots.contains_key(&scenario.robot) {
-            let robot = crate::robot::RobotModel::load(&scenario.robot)?;
-            robots.insert(scenario.robot.clone(), robot);
-        }
-        let (world, robot) = (&worlds[&scenario.world], &robots[&scenario.robot]);
-        crate::run::preflight::check(scenario, world, robot).map_err(|e| {
-            Error::Request(format!(
-                "sweep run {} ({}): {e}",
-                point.index,
-                crate::run::sweep::describe(&sweep.axes, point)
-            ))
-        })?;
-    }
-    if let Some(first) = scenarios.first() {
-        crate::run::sweep::metrics::check(sweep, first)?;
-    }
+    preflight(sweep, &todo, &scenarios)?;
     // Only now, with everything checked, touch the folder.
     if existing == Existing::Replace {
         remove_outputs(out)?;
     }
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let runs_path = out.join("runs.csv");
-    let timing_path = out.join("timing.csv");
-    manifest.write(out)?;
-    write_runs(out, &manifest, &done)?;
-    let append = |path: &Path| {
-        OpenOptions::new()
-            .append(true)
-            .open(path)
-            .map_err(|e| Error::io(path, e))
-    };
-    let timing_file = if manifest.timing.is_empty() {
-        None
-    } else {
-        Some(append(&timing_path)?)
-    };
-    let files = Mutex::new((append(&runs_path)?, timing_file));
-    let bar = ProgressBar::new(todo.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg} failed, ETA {eta}")
-            .map_err(|e| Error::Request(e.to_string()))?,
-    );
-    bar.set_message("0");
+    let files = RunFiles::open(out, &manifest, &done)?;
+    let bar = progress_bar(todo.len())?;
     let failed = Mutex::new(0usize);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
@@ -144,48 +102,14 @@ pub fn run(
         todo.par_iter()
             .zip(scenarios.par_iter())
             .map(|(point, scenario)| {
-                if crate::base::interrupt::requested().is_some() {
-                    return None;
-                }
-                let (json, verdict) = match one_run(scenario) {
-                    Ok(report) => (
-                        serde_json::to_value(&report).unwrap_or(serde_json::Value::Null),
-                        RunEnd::Verdict(report.verdict),
-                    ),
-                    Err(Error::Interrupted(_)) => return None,
-                    Err(e) => (serde_json::Value::Null, RunEnd::Error(e.to_string())),
-                };
-                let collect = |names: &[String]| -> Vec<f64> {
-                    names
-                        .iter()
-                        .map(|m| crate::run::sweep::metrics::value(&json, m))
-                        .collect()
-                };
-                let row = Row {
-                    run: point.index,
-                    values: point.values.iter().map(value_text).collect(),
-                    metrics: collect(&manifest.metrics),
-                    timing: collect(&manifest.timing),
-                    verdict,
-                };
+                let row = run_point(point, scenario, &manifest)?;
                 if !row.verdict.passed()
                     && let Ok(mut f) = failed.lock()
                 {
                     *f += 1;
                     bar.set_message(f.to_string());
                 }
-                let written = files
-                    .lock()
-                    .map_err(|_| Error::Request("runs.csv writer poisoned".into()))
-                    .and_then(|mut f| {
-                        f.0.write_all(row.line().as_bytes())
-                            .map_err(|e| Error::io(&runs_path, e))?;
-                        if let Some(t) = f.1.as_mut() {
-                            t.write_all(row.timing_line().as_bytes())
-                                .map_err(|e| Error::io(&timing_path, e))?;
-                        }
-                        Ok(())
-                    });
+                let written = files.append(&row);
                 bar.inc(1);
                 Some(written.map(|()| row))
             })
@@ -211,9 +135,130 @@ pub fn run(
     })
 }
 
+/// Checks every point's scenario against its world and robot (each loaded
+/// once), and the metric paths against the first.
+fn preflight(sweep: &Sweep, todo: &[RunPoint], scenarios: &[Scenario]) -> Result<()> {
+    let mut worlds = std::collections::HashMap::new();
+    let mut robots = std::collections::HashMap::new();
+    for (point, scenario) in todo.iter().zip(scenarios) {
+        if !worlds.contains_key(&scenario.world) {
+            let world = crate::sim::true_world::TrueWorld::load(&scenario.world)?;
+            worlds.insert(scenario.world.clone(), world);
+        }
+        if !robots.contains_key(&scenario.robot) {
+            let robot = crate::robot::RobotModel::load(&scenario.robot)?;
+            robots.insert(scenario.robot.clone(), robot);
+        }
+        let (world, robot) = (&worlds[&scenario.world], &robots[&scenario.robot]);
+        crate::run::preflight::check(scenario, world, robot).map_err(|e| {
+            Error::Request(format!(
+                "sweep run {} ({}): {e}",
+                point.index,
+                crate::run::sweep::describe(&sweep.axes, point)
+            ))
+        })?;
+    }
+    if let Some(first) = scenarios.first() {
+        crate::run::sweep::metrics::check(sweep, first)?;
+    }
+    Ok(())
+}
+
+/// The sweep's row files, open for appending: `runs.csv`, and
+/// `timing.csv` when the manifest has wall-clock metrics.
+struct RunFiles {
+    files: Mutex<(std::fs::File, Option<std::fs::File>)>,
+    runs_path: std::path::PathBuf,
+    timing_path: std::path::PathBuf,
+}
+
+impl RunFiles {
+    /// Creates `out`, writes the manifest and the rows kept (`done`), and
+    /// opens the row files to append to.
+    fn open(out: &Path, manifest: &Manifest, done: &[Row]) -> Result<RunFiles> {
+        std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+        let runs_path = out.join("runs.csv");
+        let timing_path = out.join("timing.csv");
+        manifest.write(out)?;
+        write_runs(out, manifest, done)?;
+        let append = |path: &Path| {
+            OpenOptions::new()
+                .append(true)
+                .open(path)
+                .map_err(|e| Error::io(path, e))
+        };
+        let timing_file = if manifest.timing.is_empty() {
+            None
+        } else {
+            Some(append(&timing_path)?)
+        };
+        Ok(RunFiles {
+            files: Mutex::new((append(&runs_path)?, timing_file)),
+            runs_path,
+            timing_path,
+        })
+    }
+
+    /// Appends `row`'s lines.
+    fn append(&self, row: &Row) -> Result<()> {
+        self.files
+            .lock()
+            .map_err(|_| Error::Request("runs.csv writer poisoned".into()))
+            .and_then(|mut f| {
+                f.0.write_all(row.line().as_bytes())
+                    .map_err(|e| Error::io(&self.runs_path, e))?;
+                if let Some(t) = f.1.as_mut() {
+                    t.write_all(row.timing_line().as_bytes())
+                        .map_err(|e| Error::io(&self.timing_path, e))?;
+                }
+                Ok(())
+            })
+    }
+}
+
+/// The progress bar of `runs` runs, with the failures as its message.
+fn progress_bar(runs: usize) -> Result<ProgressBar> {
+    let bar = ProgressBar::new(runs as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg} failed, ETA {eta}")
+            .map_err(|e| Error::Request(e.to_string()))?,
+    );
+    bar.set_message("0");
+    Ok(bar)
+}
+
+/// Runs one point and makes its row; none when a signal stopped the sweep
+/// before or during it.
+fn run_point(point: &RunPoint, scenario: &Scenario, manifest: &Manifest) -> Option<Row> {
+    if crate::base::interrupt::requested().is_some() {
+        return None;
+    }
+    let (json, verdict) = match one_run(scenario) {
+        Ok(report) => (
+            serde_json::to_value(&report).unwrap_or(serde_json::Value::Null),
+            RunEnd::Verdict(report.verdict),
+        ),
+        Err(Error::Interrupted(_)) => return None,
+        Err(e) => (serde_json::Value::Null, RunEnd::Error(e.to_string())),
+    };
+    let collect = |names: &[String]| -> Vec<f64> {
+        names
+            .iter()
+            .map(|m| crate::run::sweep::metrics::value(&json, m))
+            .collect()
+    };
+    Some(Row {
+        run: point.index,
+        values: point.values.iter().map(value_text).collect(),
+        metrics: collect(&manifest.metrics),
+        timing: collect(&manifest.timing),
+        verdict,
+    })
+}
+
 /// One run of a sweep; a panic inside it is that run's error, not the
 /// sweep's end.
-fn one_run(scenario: &crate::run::scenario::Scenario) -> Result<crate::run::report::Report> {
+fn one_run(scenario: &Scenario) -> Result<crate::run::report::Report> {
     std::panic::catch_unwind(|| crate::run::runner::run(scenario, None)).unwrap_or_else(|panic| {
         let what = panic
             .downcast_ref::<&str>()

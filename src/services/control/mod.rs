@@ -1,5 +1,8 @@
-//! Control services: path followers and the LiDAR obstacle stop. Each is a
-//! plain struct fed with poses (from a localizer) and scans; each returns a
+//! Control services: the navigator ([`navigator`]) with its modes
+//! ([`mode`]) and events ([`event`]), the path followers
+//! ([`rotate_then_drive`], [`pure_pursuit`]), the LiDAR obstacle stop
+//! ([`obstacle_stop`]) and teleop keys ([`teleop`]). Each is a plain struct
+//! fed with poses (from a localizer) and scans; what drives returns a
 //! `geometry_msgs/Twist`. None of them sees the simulator.
 
 pub mod event;

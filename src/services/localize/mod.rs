@@ -1,14 +1,15 @@
 //! Localization behind one interface, chosen by name: `odom` (firmware
 //! odometry alone), `amcl` (a particle filter in the style of ROS amcl /
 //! nav2_amcl, published at its updates), `fused` (odometry at full rate
-//! corrected by every AMCL update) and `magnetic` (the same filter weighted
-//! by the magnetometer against a GP field map, published at odometry rate).
-//! AMCL with `[localization.magnetic]` multiplies the beam and field
+//! corrected by every AMCL update), `magnetic` (the same filter weighted
+//! by the magnetometer against a GP field map, published at odometry rate)
+//! and `magnetic-slam` (an EKF of the pose and the field without a prior
+//! map). AMCL with `[localization.magnetic]` multiplies the beam and field
 //! likelihoods.
 //!
 //! Localizers are services (DESIGN §2): they see only messages (`/odom`,
-//! `/scan`), never the simulator, and take their time from the stamps.
-//! Each publishes a [`estimate::PoseEstimate`] in `map`.
+//! `/scan`, `/magnetic_field`), never the simulator, and take their time
+//! from the stamps. Each publishes a [`estimate::PoseEstimate`] in `map`.
 //!
 //! The parts, one concept a module: [`localizer`] (the interface),
 //! [`kind`] (the localizers by name), [`config`] (the scenario's section),
@@ -17,8 +18,8 @@
 //! [`bins`] (KLD histogram and clusters), [`filter`] (the particle set),
 //! [`scan`] (beams and endpoints), [`history`] (odometry lookup),
 //! [`amcl`] (the node logic), [`estimate`] (the published pose), the
-//! localizers [`odom`] and [`fused`], and [`magnetic`] (the field map and
-//! the field's sensor model).
+//! localizers [`odom`] and [`fused`], [`magnetic`] (the field map and
+//! the field's sensor model) and [`slam`] (the SLAM localizer).
 
 pub mod amcl;
 pub mod bins;

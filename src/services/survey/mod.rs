@@ -1,11 +1,11 @@
-//! Magnetic surveys in the twin: the driving services (random walk,
-//! lawnmower), the readings they take (pose ⊕ mount, map frame), the
-//! magnetometer calibration, online mapping, and the recorder that writes
-//! the survey file.
+//! Magnetic surveys: the driving services (random walk, lawnmower), the
+//! readings they take (calibrated, pose ⊕ mount, map frame), online mapping
+//! and the `[survey]` and `[mapping]` sections.
 //!
-//! The driving and mapping services see only messages (the localizer's
-//! estimate, `/scan`, `/magnetic_field`); the recorder and the map's score
-//! add the simulator's truth for evaluation.
+//! They see only messages (the localizer's estimate, `/scan`,
+//! `/magnetic_field`), never the truth: the recorder that adds the true
+//! pose to the survey file is the run's (`crate::run::survey::recorder`),
+//! the map's score the evaluation's (`crate::eval::map_score`).
 
 pub mod lawnmower; // boustrophedon lanes driven by the navigator
 pub mod online; // the streaming GP map fed while driving
