@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 use tokio::sync::oneshot;
 
+use crate::edges::bridge::names::{BRIDGE_NODE, canonical};
 use crate::edges::bridge::payload::Payload;
 use crate::edges::bridge::protocol::{self, ClientOp, Level, SubscribeOptions};
 use crate::edges::bridge::queue::{ClientQueue, Outgoing, QueueStats};
@@ -157,17 +158,6 @@ pub struct Hub {
     runtime: Mutex<Option<tokio::runtime::Handle>>,
 }
 
-/// Topic and service names as ROS resolves them from the root namespace:
-/// `scan` and `/scan` are one topic.
-pub fn canonical(name: &str) -> String {
-    let trimmed = name.trim().trim_end_matches('/');
-    if trimmed.starts_with('/') {
-        trimmed.to_string()
-    } else {
-        format!("/{trimmed}")
-    }
-}
-
 impl Hub {
     /// An empty hub with rosapi's services.
     pub fn new(config: HubConfig) -> Arc<Hub> {
@@ -181,10 +171,10 @@ impl Hub {
         };
         {
             let mut st = hub.lock();
-            for (name, ty) in rosapi::SERVICES {
-                if let Some(def) = registry().service(ty) {
+            for s in rosapi::SERVICES {
+                if let Some(def) = registry().service(s.ty) {
                     st.services.insert(
-                        canonical(name),
+                        canonical(s.name),
                         ServiceEntry {
                             def,
                             provider: Provider::Rosapi,
@@ -486,7 +476,7 @@ impl Hub {
                             ServiceEntry {
                                 def,
                                 provider: Provider::Client(client),
-                                node: rosapi::BRIDGE_NODE.to_string(),
+                                node: BRIDGE_NODE.to_string(),
                             },
                         );
                         Ok(())
@@ -743,7 +733,7 @@ impl Hub {
         };
         match provider {
             Provider::Rosapi => {
-                let answer = rosapi::answer(self, &key, &request);
+                let answer = rosapi::answer(self, &key, &request).map_err(|e| e.to_string());
                 self.respond(client, id.as_ref(), service, def, answer);
             }
             Provider::Twin => {
@@ -864,56 +854,63 @@ impl Hub {
         );
         Ok(())
     }
+}
 
-    /// For rosapi: every topic with its type, sorted by name.
-    pub(super) fn topic_list(&self) -> Vec<(String, &'static MessageDef)> {
-        let st = self.lock();
-        let mut list: Vec<_> = st
-            .topics
-            .iter()
-            .filter(|(_, t)| {
-                t.twin_node.is_some()
-                    || t.twin_subscriber.is_some()
-                    || !t.client_publishers.is_empty()
-                    || !t.subscriptions.is_empty()
-            })
-            .map(|(n, t)| (n.clone(), t.def))
-            .collect();
-        list.sort_by(|a, b| a.0.cmp(&b.0));
+impl rosapi::Graph for Hub {
+    fn flavor(&self) -> Flavor {
+        Hub::flavor(self)
+    }
+
+    fn now(&self) -> Time {
+        Hub::now(self)
+    }
+
+    fn topics(&self) -> Vec<rosapi::TopicInfo> {
+        let mut list: Vec<rosapi::TopicInfo> = {
+            let st = self.lock();
+            st.topics
+                .iter()
+                .filter(|(_, t)| {
+                    t.twin_node.is_some()
+                        || t.twin_subscriber.is_some()
+                        || !t.client_publishers.is_empty()
+                        || !t.subscriptions.is_empty()
+                })
+                .map(|(name, t)| {
+                    let mut publishers: Vec<String> = t.twin_node.iter().cloned().collect();
+                    let mut subscribers: Vec<String> = t.twin_subscriber.iter().cloned().collect();
+                    if !t.client_publishers.is_empty() {
+                        publishers.push(BRIDGE_NODE.to_string());
+                    }
+                    if !t.subscriptions.is_empty() {
+                        subscribers.push(BRIDGE_NODE.to_string());
+                    }
+                    rosapi::TopicInfo {
+                        name: name.clone(),
+                        def: t.def,
+                        publishers,
+                        subscribers,
+                    }
+                })
+                .collect()
+        };
+        list.sort_by(|a, b| a.name.cmp(&b.name));
         list
     }
 
-    /// For rosapi: every service with its type and node, sorted by name.
-    pub(super) fn service_list(&self) -> Vec<(String, &'static ServiceDef, String)> {
-        let st = self.lock();
-        let mut list: Vec<_> = st
-            .services
-            .iter()
-            .map(|(n, s)| (n.clone(), s.def, s.node.clone()))
-            .collect();
-        list.sort_by(|a, b| a.0.cmp(&b.0));
-        list
-    }
-
-    /// For rosapi: each topic's publishing and subscribing nodes.
-    pub(super) fn graph(&self) -> Vec<(String, Vec<String>, Vec<String>)> {
-        let st = self.lock();
-        let mut list: Vec<_> = st
-            .topics
-            .iter()
-            .map(|(n, t)| {
-                let mut publishers: Vec<String> = t.twin_node.iter().cloned().collect();
-                let mut subscribers: Vec<String> = t.twin_subscriber.iter().cloned().collect();
-                if !t.client_publishers.is_empty() {
-                    publishers.push(rosapi::BRIDGE_NODE.to_string());
-                }
-                if !t.subscriptions.is_empty() {
-                    subscribers.push(rosapi::BRIDGE_NODE.to_string());
-                }
-                (n.clone(), publishers, subscribers)
-            })
-            .collect();
-        list.sort_by(|a, b| a.0.cmp(&b.0));
+    fn services(&self) -> Vec<rosapi::ServiceInfo> {
+        let mut list: Vec<rosapi::ServiceInfo> = {
+            let st = self.lock();
+            st.services
+                .iter()
+                .map(|(name, s)| rosapi::ServiceInfo {
+                    name: name.clone(),
+                    def: s.def,
+                    node: s.node.clone(),
+                })
+                .collect()
+        };
+        list.sort_by(|a, b| a.name.cmp(&b.name));
         list
     }
 }

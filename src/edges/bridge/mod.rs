@@ -3,14 +3,19 @@
 //! unchanged. The protocol, every client quirk it answers and the message
 //! shapes are in `../shared/reference/ros-interop.md` §1 and §2.
 //!
-//! The parts: [`protocol`] (frames in and out), [`payload`] (a message and
-//! its cached encodings), [`queue`] (a client's bounded send queue),
-//! [`hub`] (topics, subscriptions, services, clients), [`rosapi`] (the
-//! introspection services), [`server`] (the WebSocket side, on its own
-//! threads). Messages are encoded by [`crate::rosmsg`].
+//! The parts: [`protocol`] (frames in and out), [`names`] (names as ROS
+//! resolves them), [`error`] (what clients and the log are told),
+//! [`payload`] (a message and its cached encodings), [`queue`] (a client's
+//! bounded send queue), [`hub`] (topics, subscriptions, services, clients),
+//! [`rosapi`] (the introspection services, answered from a graph the hub
+//! keeps), [`server`] (the WebSocket side, on its own threads) and
+//! [`client`] (the other end, for `navtwin drive`). Messages are encoded by
+//! [`crate::rosmsg`].
 
 pub mod client;
+pub mod error;
 pub mod hub;
+pub mod names;
 pub mod payload;
 pub mod protocol;
 pub mod queue;
