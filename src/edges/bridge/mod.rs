@@ -22,5 +22,6 @@ pub mod queue;
 pub mod rosapi;
 pub mod server;
 
+pub use error::{CallError, HubError};
 pub use hub::{Hub, HubConfig, TwinRequest};
 pub use server::Server;

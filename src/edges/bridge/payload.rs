@@ -41,7 +41,7 @@ pub struct Payload {
     seq: u32,
     stamp: Time,
     json: [OnceLock<String>; 2],
-    cdr: OnceLock<Result<Vec<u8>, String>>,
+    cdr: OnceLock<Result<Vec<u8>, cdr::CdrError>>,
 }
 
 impl Payload {
@@ -119,17 +119,13 @@ impl Payload {
 
     /// The message as CDR (with its encapsulation header); a Rust
     /// message keeps its exact floats (NaN, ±inf).
-    pub fn cdr(&self) -> Result<&[u8], &str> {
+    pub fn cdr(&self) -> Result<&[u8], &cdr::CdrError> {
         self.cdr
-            .get_or_init(|| {
-                match &self.source {
-                    Source::Rust(m) => m.cdr(),
-                    Source::Value(v) => cdr::encode(registry(), self.def, v),
-                }
-                .map_err(|e| e.to_string())
+            .get_or_init(|| match &self.source {
+                Source::Rust(m) => m.cdr(),
+                Source::Value(v) => cdr::encode(registry(), self.def, v),
             })
             .as_ref()
             .map(Vec::as_slice)
-            .map_err(String::as_str)
     }
 }

@@ -90,62 +90,23 @@ impl Service {
     }
 }
 
-/// rosapi's services.
+/// rosapi's services, each with its answer.
+#[rustfmt::skip]
 pub const SERVICES: &[Service] = &[
-    Service::new("/rosapi/topics", "rosapi_msgs/srv/Topics", topics),
-    Service::new(
-        "/rosapi/topic_type",
-        "rosapi_msgs/srv/TopicType",
-        topic_type,
-    ),
-    Service::new(
-        "/rosapi/topics_and_raw_types",
-        "rosapi_msgs/srv/TopicsAndRawTypes",
-        topics_and_raw_types,
-    ),
-    Service::new(
-        "/rosapi/topics_for_type",
-        "rosapi_msgs/srv/TopicsForType",
-        topics_for_type,
-    ),
-    Service::new(
-        "/rosapi/publishers",
-        "rosapi_msgs/srv/Publishers",
-        publishers,
-    ),
-    Service::new(
-        "/rosapi/subscribers",
-        "rosapi_msgs/srv/Subscribers",
-        subscribers,
-    ),
-    Service::new("/rosapi/services", "rosapi_msgs/srv/Services", services),
-    Service::new(
-        "/rosapi/service_type",
-        "rosapi_msgs/srv/ServiceType",
-        service_type,
-    ),
-    Service::new(
-        "/rosapi/service_node",
-        "rosapi_msgs/srv/ServiceNode",
-        service_node,
-    ),
-    Service::new("/rosapi/nodes", "rosapi_msgs/srv/Nodes", nodes),
-    Service::new(
-        "/rosapi/node_details",
-        "rosapi_msgs/srv/NodeDetails",
-        node_details,
-    ),
-    Service::new("/rosapi/get_time", "rosapi_msgs/srv/GetTime", get_time),
-    Service::new(
-        "/rosapi/get_ros_version",
-        "rosapi_msgs/srv/GetROSVersion",
-        get_ros_version,
-    ),
-    Service::new(
-        "/rosapi/get_param_names",
-        "rosapi_msgs/srv/GetParamNames",
-        get_param_names,
-    ),
+    Service::new("/rosapi/topics",               "rosapi_msgs/srv/Topics",            topics),
+    Service::new("/rosapi/topic_type",           "rosapi_msgs/srv/TopicType",         topic_type),
+    Service::new("/rosapi/topics_and_raw_types", "rosapi_msgs/srv/TopicsAndRawTypes", topics_and_raw_types),
+    Service::new("/rosapi/topics_for_type",      "rosapi_msgs/srv/TopicsForType",     topics_for_type),
+    Service::new("/rosapi/publishers",           "rosapi_msgs/srv/Publishers",        publishers),
+    Service::new("/rosapi/subscribers",          "rosapi_msgs/srv/Subscribers",       subscribers),
+    Service::new("/rosapi/services",             "rosapi_msgs/srv/Services",          services),
+    Service::new("/rosapi/service_type",         "rosapi_msgs/srv/ServiceType",       service_type),
+    Service::new("/rosapi/service_node",         "rosapi_msgs/srv/ServiceNode",       service_node),
+    Service::new("/rosapi/nodes",                "rosapi_msgs/srv/Nodes",             nodes),
+    Service::new("/rosapi/node_details",         "rosapi_msgs/srv/NodeDetails",       node_details),
+    Service::new("/rosapi/get_time",             "rosapi_msgs/srv/GetTime",           get_time),
+    Service::new("/rosapi/get_ros_version",      "rosapi_msgs/srv/GetROSVersion",     get_ros_version),
+    Service::new("/rosapi/get_param_names",      "rosapi_msgs/srv/GetParamNames",     get_param_names),
 ];
 
 /// The parameters rosapi lists (the twin runs on simulated time).

@@ -17,6 +17,7 @@ use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::handshake::server::{Request, Response};
 
 use crate::base::error::{Error, Result};
+use crate::edges::bridge::error::EncodeError;
 use crate::edges::bridge::hub::Hub;
 use crate::edges::bridge::payload::Payload;
 use crate::edges::bridge::protocol::{self, Compression};
@@ -251,18 +252,19 @@ fn cbor(
     topic: &str,
     compression: Compression,
     flavor: Flavor,
-) -> std::result::Result<Vec<u8>, String> {
+) -> std::result::Result<Vec<u8>, EncodeError> {
     use ciborium::Value as C;
     let text = |s: &str| C::Text(s.to_string());
     let msg = if compression == Compression::CborRaw {
         let stamp = payload.stamp();
+        let bytes = payload.cdr().map_err(|e| e.clone())?;
         C::Map(vec![
-            (text("bytes"), C::Bytes(payload.cdr()?.to_vec())),
+            (text("bytes"), C::Bytes(bytes.to_vec())),
             (text("secs"), C::Integer(stamp.sec.into())),
             (text("nsecs"), C::Integer(stamp.nanosec.into())),
         ])
     } else {
-        C::serialized(&payload.rendered(flavor)).map_err(|e| e.to_string())?
+        C::serialized(&payload.rendered(flavor))?
     };
     let frame = C::Map(vec![
         (text("op"), text("publish")),
@@ -270,6 +272,6 @@ fn cbor(
         (text("msg"), msg),
     ]);
     let mut out = Vec::new();
-    ciborium::into_writer(&frame, &mut out).map_err(|e| e.to_string())?;
+    ciborium::into_writer(&frame, &mut out)?;
     Ok(out)
 }

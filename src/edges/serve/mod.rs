@@ -23,7 +23,7 @@ use std::sync::mpsc::{Receiver, channel};
 use crate::base::error::{Error, Result};
 use crate::base::interrupt;
 use crate::base::signal::Signal;
-use crate::edges::bridge::{Hub, HubConfig, Server, TwinRequest};
+use crate::edges::bridge::{CallError, Hub, HubConfig, HubError, Server, TwinRequest};
 use crate::edges::panel::{Panel, PanelConfig};
 use crate::edges::record::{self, BagWriter, RunInfo, Tee};
 use crate::edges::ros::names::Names;
@@ -283,7 +283,7 @@ pub fn serve_run<'a>(
 
 /// Declares the twin's topics and services on `hub`, and lists them.
 fn register(hub: &Hub, names: &Names, capabilities: &Capabilities) -> Result<Ready> {
-    let bad = |e: String| Error::Request(format!("rosbridge: {e}"));
+    let bad = |e: HubError| Error::Request(format!("rosbridge: {e}"));
     let flavor = hub.flavor();
     let mut ready = Ready {
         url: String::new(),
@@ -378,7 +378,8 @@ impl Session<'_> {
                     reply,
                 } => {
                     let Some(kind) = Service::named(self.names, &service) else {
-                        let _ = reply.send(Err(format!("{service} is not a service of the twin")));
+                        let refusal = format!("{service} is not a service of the twin");
+                        let _ = reply.send(Err(CallError::Refused(refusal)));
                         continue;
                     };
                     let answer = match kind.input(&request) {
