@@ -153,21 +153,8 @@ async fn keep_linked(
         let reason = match tokio_tungstenite::connect_async(config.url.as_str()).await {
             Ok((ws, _)) => {
                 let (mut sink, mut stream) = ws.split();
-                let mut setup = Vec::new();
-                for (i, (topic, ty)) in config.subscribe.iter().enumerate() {
-                    setup.push(
-                        json!({"op": "subscribe", "id": format!("subscribe:{topic}:{i}"),
-                        "topic": topic, "type": config.flavor.type_name(ty), "queue_length": 0}),
-                    );
-                }
-                for (topic, ty) in &config.advertise {
-                    setup.push(
-                        json!({"op": "advertise", "id": format!("advertise:{topic}"),
-                        "topic": topic, "type": config.flavor.type_name(ty)}),
-                    );
-                }
                 let mut failed = None;
-                for frame in setup {
+                for frame in setup(&config) {
                     if let Err(e) = sink.send(Frame::text(frame.to_string())).await {
                         failed = Some(e.to_string());
                         break;
@@ -220,6 +207,24 @@ async fn keep_linked(
         // Commands queued while the link was down are stale: drop them.
         while outgoing.try_recv().is_ok() {}
     }
+}
+
+/// The frames that subscribe and advertise, sent on each (re)connection.
+fn setup(config: &ClientConfig) -> Vec<Value> {
+    let mut frames = Vec::new();
+    for (i, (topic, ty)) in config.subscribe.iter().enumerate() {
+        frames.push(
+            json!({"op": "subscribe", "id": format!("subscribe:{topic}:{i}"),
+            "topic": topic, "type": config.flavor.type_name(ty), "queue_length": 0}),
+        );
+    }
+    for (topic, ty) in &config.advertise {
+        frames.push(
+            json!({"op": "advertise", "id": format!("advertise:{topic}"),
+            "topic": topic, "type": config.flavor.type_name(ty)}),
+        );
+    }
+    frames
 }
 
 /// Hands a publish frame over as its type's canonical value; false when

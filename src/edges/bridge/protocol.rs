@@ -76,6 +76,23 @@ pub struct SubscribeOptions {
     pub compression: Compression,
 }
 
+impl SubscribeOptions {
+    /// A `subscribe` frame's options, each missing or odd one its default.
+    fn parse(frame: &Value) -> SubscribeOptions {
+        // ROS# sends fragment_size 2147483647: "no fragments".
+        let fragment_size = number(frame, "fragment_size")
+            .filter(|n| *n >= 1.0 && *n < i32::MAX as f64)
+            .map(|n| n as usize);
+        SubscribeOptions {
+            throttle_ms: number(frame, "throttle_rate").map_or(0, |n| n.max(0.0) as u64),
+            queue_length: number(frame, "queue_length")
+                .map_or(0, |n| n.clamp(0.0, 10_000.0) as usize),
+            fragment_size,
+            compression: Compression::parse(frame.get("compression")),
+        }
+    }
+}
+
 /// What a client asked for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ClientOp {
@@ -221,24 +238,12 @@ pub fn parse(frame: &Value) -> Result<ClientOp, FrameError> {
             ty: text(frame, "type").map(str::to_string),
             id: id.clone(),
         },
-        "subscribe" => {
-            // ROS# sends fragment_size 2147483647: "no fragments".
-            let fragment_size = number(frame, "fragment_size")
-                .filter(|n| *n >= 1.0 && *n < i32::MAX as f64)
-                .map(|n| n as usize);
-            ClientOp::Subscribe {
-                topic: need("topic")?,
-                ty: text(frame, "type").map(str::to_string),
-                options: SubscribeOptions {
-                    throttle_ms: number(frame, "throttle_rate").map_or(0, |n| n.max(0.0) as u64),
-                    queue_length: number(frame, "queue_length")
-                        .map_or(0, |n| n.clamp(0.0, 10_000.0) as usize),
-                    fragment_size,
-                    compression: Compression::parse(frame.get("compression")),
-                },
-                id: id.clone(),
-            }
-        }
+        "subscribe" => ClientOp::Subscribe {
+            topic: need("topic")?,
+            ty: text(frame, "type").map(str::to_string),
+            options: SubscribeOptions::parse(frame),
+            id: id.clone(),
+        },
         "unsubscribe" => ClientOp::Unsubscribe {
             id: id.clone(),
             topic: need("topic")?,
