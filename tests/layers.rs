@@ -250,11 +250,9 @@ fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 /// A `use` tree without its renames (`a as b` → `a`) and whitespace.
 fn without_renames(tree: &str) -> String {
     let mut out = String::new();
-    let mut words = tree
-        .split_inclusive(|c: char| c.is_whitespace() || matches!(c, '{' | '}' | ','))
-        .peekable();
+    let words = tree.split_inclusive(|c: char| c.is_whitespace() || matches!(c, '{' | '}' | ','));
     let mut skip_next = false;
-    while let Some(w) = words.next() {
+    for w in words {
         let word = w.trim_end_matches(|c: char| c.is_whitespace());
         if skip_next {
             skip_next = false;

@@ -219,12 +219,22 @@ pub fn domain(
     (lo - m, hi + m)
 }
 
+/// Where a map is predicted.
+struct TargetPoints {
+    /// The points, m.
+    points: Vec<Vector2<f64>>,
+    /// Their grid, when they are its free cells.
+    grid: Option<OccupancyGrid>,
+    /// Given points that fell outside the world.
+    dropped: usize,
+    /// What they are, in words.
+    what: String,
+}
+
 /// Where the map is predicted: the points, their grid (the free cells'),
 /// how many given points fell outside the world, and what they are.
-fn target_points(
-    target: Target,
-) -> Result<(Vec<Vector2<f64>>, Option<OccupancyGrid>, usize, String)> {
-    Ok(match target {
+fn target_points(target: Target) -> Result<TargetPoints> {
+    let (points, grid, dropped, what) = match target {
         Target::Grid(w) => {
             let (p, g) = free_cells(w)?;
             let what = format!("free cells of {}'s {DEFAULT_RESOLUTION} m grid", w.name);
@@ -239,6 +249,12 @@ fn target_points(
             let dropped = p.len() - kept.len();
             (kept, None, dropped, "--at points".to_string())
         }
+    };
+    Ok(TargetPoints {
+        points,
+        grid,
+        dropped,
+        what,
     })
 }
 
@@ -382,7 +398,12 @@ pub fn evaluate(
     };
     let inside = readings.len();
     let readings = thin(&readings, req.spacing);
-    let (points, grid, dropped_points, predicted_at) = target_points(req.target)?;
+    let TargetPoints {
+        points,
+        grid,
+        dropped: dropped_points,
+        what: predicted_at,
+    } = target_points(req.target)?;
     let floor = (req.pose_sigma > 0.0)
         .then(|| path_gradient(&readings).map(|g| noise_floor(req.pose_sigma, g)))
         .flatten();
