@@ -10,7 +10,7 @@ use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::Duration;
 
-use common::interop::{Served, python, target_dir};
+use common::interop::{Served, clients, python, target_dir};
 use common::{navtwin, root};
 
 const MINUTE: Duration = Duration::from_secs(60);
@@ -192,10 +192,12 @@ fn the_panel_in_chromium_drives_refuses_reads_goes_to_the_table_and_reconnects()
 
 #[test]
 fn the_panel_in_firefox_loads_drives_reads_and_goes_to_the_table() {
+    // The set-up installs the browsers the first time.
+    clients();
     let firefox = std::path::Path::new("/usr/bin/firefox-esr");
     assert!(
         firefox.exists(),
-        "{} is missing: .ci/run installs it (apt-get install firefox-esr)",
+        "{} is missing: tests/interop/setup.sh installs it (apt-get install firefox-esr)",
         firefox.display()
     );
     let artefacts = target_dir().join("panel");

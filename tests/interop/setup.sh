@@ -3,13 +3,24 @@
 # mcap-ros2-support, websockets and Playwright (for the system's Chromium)
 # from PyPI into a venv, roslib and the Lichtblick decoders from npm — under
 # the target folder, once per version of the requirements (a fresh machine
-# needs only python3 and npm).
+# needs only python3 and npm); and Debian's Chromium and Firefox ESR for
+# the panel's browser tests, when they are missing (apt-get, as root; the
+# downloaded packages kept under the target folder).
 # Prints the folder it installed into.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 target=${CARGO_TARGET_DIR:-$here/../../target}
 mkdir -p "$target/interop"
 dir=$(cd "$target/interop" && pwd)
+missing=()
+[ -x /usr/bin/chromium ] || missing+=(chromium)
+[ -x /usr/bin/firefox-esr ] || missing+=(firefox-esr)
+if [ ${#missing[@]} -gt 0 ]; then
+  apt_cache="$target/apt-cache"
+  mkdir -p "$apt_cache/partial"
+  apt-get update -qq >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq -o Dir::Cache::Archives="$(cd "$apt_cache" && pwd)" "${missing[@]}" >/dev/null
+fi
 stamp=$(cat "$here/requirements.txt" "$here/package.json" "$here/package-lock.json" | sha256sum | cut -c1-16)
 if [ ! -f "$dir/ready-$stamp" ]; then
   rm -f "$dir"/ready-*
