@@ -55,22 +55,26 @@ impl Hub {
         latched: bool,
         node: &str,
     ) -> Result<(), HubError> {
-        let def = registry()
-            .message(ty)
-            .ok_or_else(|| HubError::UnknownType(ty.to_string()))?;
-        let mut st = self.lock();
-        let t = st
-            .topics
-            .entry(canonical(topic))
-            .or_insert_with(|| Topic::new(def));
-        t.latched |= latched;
-        t.twin_node = Some(node.to_string());
-        Ok(())
+        self.with_twin_topic(topic, ty, |t| {
+            t.latched |= latched;
+            t.twin_node = Some(node.to_string());
+        })
     }
 
     /// Declares a topic the twin subscribes to: clients' messages on it
     /// become [`TwinRequest::Message`]s.
     pub fn subscribe_twin(&self, topic: &str, ty: &str, node: &str) -> Result<(), HubError> {
+        self.with_twin_topic(topic, ty, |t| t.twin_subscriber = Some(node.to_string()))
+    }
+
+    /// Declares the twin's side of `topic` of type `ty` (made if new) by
+    /// `declare`.
+    fn with_twin_topic(
+        &self,
+        topic: &str,
+        ty: &str,
+        declare: impl FnOnce(&mut Topic),
+    ) -> Result<(), HubError> {
         let def = registry()
             .message(ty)
             .ok_or_else(|| HubError::UnknownType(ty.to_string()))?;
@@ -79,7 +83,7 @@ impl Hub {
             .topics
             .entry(canonical(topic))
             .or_insert_with(|| Topic::new(def));
-        t.twin_subscriber = Some(node.to_string());
+        declare(t);
         Ok(())
     }
 
