@@ -56,6 +56,8 @@ fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
         clock_offset: 0.0,
         panel: None,
         mcap: None,
+        rosbridge: true,
+        ros2: None,
     }
 }
 
@@ -97,7 +99,7 @@ fn serve(
         let mut clock = Clock::default();
         let cpu = cpu::thread();
         let served = serve::serve(&scenario, &options, &mut [&mut clock], |r| {
-            let _ = tx.send(r.url.clone());
+            let _ = tx.send(r.url.clone().unwrap_or_default());
         })
         .expect("served");
         (clock, served.report, cpu::thread() - cpu)

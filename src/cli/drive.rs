@@ -117,6 +117,8 @@ impl DriveArgs {
             stamps: Stamps::Sim,
             clock_offset: 0.0,
             panel: self.http.map(|port| SocketAddr::new(loopback, port)),
+            rosbridge: true,
+            ros2: None,
         })
     }
 
@@ -157,7 +159,9 @@ pub fn run(args: DriveArgs) -> Result<Outcome> {
             served.as_ref(),
             observers,
             |r| {
-                say(&format!("navtwin drive: the services on {} too", r.url));
+                if let Some(url) = &r.url {
+                    say(&format!("navtwin drive: the services on {url} too"));
+                }
                 if let Some(panel) = &r.panel {
                     say(&format!("  control panel {panel}"));
                 }

@@ -12,7 +12,7 @@ use navtwin::run::scenario::Scenario;
 
 use super::bag::BagArgs;
 use super::outputs::RunOutputs;
-use super::ros::RosArgs;
+use super::ros::{Ros2Args, RosArgs};
 use super::viewer::ViewerArgs;
 use super::{Outcome, present, say};
 
@@ -35,6 +35,11 @@ pub struct ServeArgs {
     duration: Option<f64>,
     #[command(flatten)]
     ros: RosArgs,
+    #[command(flatten)]
+    ros2: Ros2Args,
+    /// Serve no rosbridge: the ROS 2 graph (--ros2) alone.
+    #[arg(long)]
+    no_rosbridge: bool,
     /// Messages a client may have waiting before its oldest are dropped.
     #[arg(long, default_value_t = navtwin::edges::bridge::queue::DEFAULT_CAPACITY)]
     queue: usize,
@@ -99,6 +104,17 @@ impl ServeArgs {
             return Err(Error::Request("--queue 0: at least one message".into()));
         }
         let stamps = self.stamps()?;
+        let ros2 = self.ros2.config(self.bind)?;
+        if self.no_rosbridge && ros2.is_none() {
+            return Err(Error::Request(
+                "--no-rosbridge: only with --ros2 (else nothing is served)".into(),
+            ));
+        }
+        if self.no_rosbridge && self.http.is_some() {
+            return Err(Error::Request(
+                "--http: the control panel is a rosbridge client; not with --no-rosbridge".into(),
+            ));
+        }
         if !(self.clock_offset.is_finite() && self.clock_offset.abs() <= 86_400.0) {
             return Err(Error::Request(format!(
                 "--clock-offset {}: seconds, within a day",
@@ -118,6 +134,8 @@ impl ServeArgs {
             clock_offset: self.clock_offset,
             mcap: self.bag.mcap.clone(),
             panel: self.http.map(|port| SocketAddr::new(self.bind, port)),
+            rosbridge: !self.no_rosbridge,
+            ros2,
         })
     }
 
@@ -131,10 +149,20 @@ impl ServeArgs {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        say(&format!(
-            "navtwin serve: {} on {} (rosbridge v2, {}, speed {})",
-            scenario.name, r.url, self.ros.ros_flavor, self.speed
-        ));
+        if let Some(url) = &r.url {
+            say(&format!(
+                "navtwin serve: {} on {url} (rosbridge v2, {}, speed {})",
+                scenario.name, self.ros.ros_flavor, self.speed
+            ));
+        } else {
+            say(&format!(
+                "navtwin serve: {} (speed {})",
+                scenario.name, self.speed
+            ));
+        }
+        if let Some(graph) = &r.ros2 {
+            say(&format!("  {graph}"));
+        }
         if let Some(panel) = &r.panel {
             say(&format!("  control panel {panel}"));
         }

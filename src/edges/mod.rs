@@ -8,6 +8,7 @@
 
 pub mod bag; // reading ROS 2 bags (MCAP, rosbag2 folders, SQLite) into Rust messages
 pub mod bridge; // the rosbridge v2 protocol: hub, rosapi, server and client
+pub mod dds; // a native ROS 2 participant over DDS: serve --ros2, drive --ros2
 pub mod drive; // navtwin drive: the services against a robot over a rosbridge link
 pub mod panel; // the control panel: a web page served over HTTP, a rosbridge client
 pub mod record; // --mcap: runs written as ROS 2 bags (MCAP, CDR)

@@ -13,6 +13,7 @@
 pub mod input;
 pub mod pacing;
 pub mod requests;
+pub mod wire;
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -23,6 +24,8 @@ use crate::base::error::{Error, Result};
 use crate::base::interrupt;
 use crate::base::signal::Signal;
 use crate::edges::bridge::{CallError, Hub, HubConfig, HubError, Server, TwinRequest};
+use crate::edges::dds::network::{DdsConfig, Reach};
+use crate::edges::dds::twin::start_twin;
 use crate::edges::panel::{Panel, PanelConfig};
 use crate::edges::record::{self, BagWriter, RunInfo, Tee};
 use crate::edges::ros::names::Names;
@@ -37,6 +40,7 @@ use crate::run::scenario::Scenario;
 use input::{Applied, Input, InputLog, InputRecord};
 use pacing::Pacer;
 use requests::Service;
+use wire::Wire;
 
 /// How `navtwin serve` runs.
 #[derive(Debug, Clone)]
@@ -65,6 +69,10 @@ pub struct ServeOptions {
     pub clock_offset: f64,
     /// Where the control panel's HTTP side listens, if it runs.
     pub panel: Option<SocketAddr>,
+    /// Serve rosbridge (else DDS alone).
+    pub rosbridge: bool,
+    /// Join this ROS 2 graph over DDS too.
+    pub ros2: Option<DdsConfig>,
 }
 
 /// What the published stamps count from.
@@ -95,8 +103,10 @@ impl Stamps {
 /// What the server offers, once it listens.
 #[derive(Debug, Clone)]
 pub struct Ready {
-    /// The URL clients connect to.
-    pub url: String,
+    /// The URL rosbridge clients connect to, if rosbridge is served.
+    pub url: Option<String>,
+    /// The ROS 2 graph joined, if one is: its domain and reach.
+    pub ros2: Option<String>,
     /// Topics published: (name, type).
     pub published: Vec<(String, String)>,
     /// Topics subscribed to.
@@ -167,9 +177,20 @@ pub fn serve_run<'a>(
     });
     let offered = register(&hub, &names, &capabilities)?;
     let (to_twin, requests) = channel();
-    hub.connect_twin(to_twin);
-    let server = Server::start(Arc::clone(&hub), options.bind)?;
-    let panel = start_panel(options, &server, scenario, run.sim().is_some())?;
+    hub.connect_twin(to_twin.clone());
+    let dds = options
+        .ros2
+        .as_ref()
+        .map(|config| start_twin(config, &names, &capabilities, to_twin))
+        .transpose()?;
+    let server = options
+        .rosbridge
+        .then(|| Server::start(Arc::clone(&hub), options.bind))
+        .transpose()?;
+    let panel = match &server {
+        Some(server) => start_panel(options, server, scenario, run.sim().is_some())?,
+        None => None,
+    };
     let mut log = options
         .record_inputs
         .as_deref()
@@ -177,7 +198,8 @@ pub fn serve_run<'a>(
         .transpose()?;
     interrupt::install()?;
     ready(&Ready {
-        url: format!("ws://{}/", server.local_addr()),
+        url: server.as_ref().map(|s| format!("ws://{}/", s.local_addr())),
+        ros2: options.ros2.as_ref().map(describe_graph),
         panel: panel.as_ref().map(Panel::url),
         ..offered
     });
@@ -188,7 +210,10 @@ pub fn serve_run<'a>(
         .map(|path| open_bag(path, &names, &capabilities, scenario))
         .transpose()?;
     let sink = Tee {
-        sink: Arc::clone(&hub),
+        sink: Wire {
+            hub: Arc::clone(&hub),
+            dds,
+        },
         bag: bag.as_mut(),
     };
     let mut publisher = TwinPublisher::new(sink, names.clone(), &capabilities);
@@ -214,9 +239,21 @@ pub fn serve_run<'a>(
         Ok((report, signal))
     });
     drop(panel);
-    server.stop();
+    if let Some(server) = server {
+        server.stop();
+    }
     drop(publisher);
     close_outputs(outcome, log, bag)
+}
+
+/// The ROS 2 graph `config` joins, as the start-up lines say it.
+fn describe_graph(config: &DdsConfig) -> String {
+    let reach = match config.reach {
+        Reach::Localhost => "this machine only".to_string(),
+        Reach::Interface(ip) => format!("the network of {ip}"),
+        Reach::Everywhere => "every network".to_string(),
+    };
+    format!("ROS 2 domain {} over DDS, {reach}", config.domain)
 }
 
 /// Starts the control panel when `options` ask for one, pointed at
@@ -292,7 +329,8 @@ fn register(hub: &Hub, names: &Names, capabilities: &Capabilities) -> Result<Rea
     let bad = |e: HubError| Error::Request(format!("rosbridge: {e}"));
     let flavor = hub.flavor();
     let mut ready = Ready {
-        url: String::new(),
+        url: None,
+        ros2: None,
         published: Vec::new(),
         subscribed: Vec::new(),
         services: Vec::new(),
@@ -341,7 +379,7 @@ impl Session<'_> {
         &mut self,
         run: &mut Run<'a>,
         mut restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
-        publisher: &mut TwinPublisher<Tee<'_, Arc<Hub>>>,
+        publisher: &mut TwinPublisher<Tee<'_, Wire>>,
         others: &mut [&mut dyn RunObserver],
         options: &ServeOptions,
         requests: &Receiver<TwinRequest>,

@@ -1,0 +1,157 @@
+//! The twin on a ROS 2 graph: its topics and services (the rosbridge
+//! table, [`crate::edges::ros::topics`]) as DDS endpoints on the nodes of a
+//! real TurtleBot3 bringup; what ROS 2 nodes send handed to the served run
+//! as the same [`TwinRequest`]s rosbridge clients make; the run's messages
+//! written as CDR.
+
+use std::collections::HashMap;
+use std::sync::mpsc::Sender;
+
+use serde_json::Value;
+use tokio::sync::oneshot;
+
+use crate::base::error::{Error, Result};
+use crate::edges::bridge::TwinRequest;
+use crate::edges::dds::network::DdsConfig;
+use crate::edges::dds::participant::{
+    Answer, AnswerState, Endpoint, GraphSpec, Handler, Participant, ServiceEndpoint,
+};
+use crate::edges::dds::qos;
+use crate::edges::dds::raw::RawCdr;
+use crate::edges::ros::names::Names;
+use crate::edges::ros::topics::{Capabilities, TWIN_NODE, TopicSpec};
+use crate::msg::Time;
+use crate::rosmsg::cdr;
+use crate::rosmsg::json;
+use crate::rosmsg::registry;
+
+/// The twin's endpoints under `names`.
+pub fn twin_graph(names: &Names, capabilities: &Capabilities) -> GraphSpec {
+    let endpoint = |t: TopicSpec| Endpoint {
+        topic: names.topic(t.name),
+        ty: t.ty.to_string(),
+        qos: qos::of(&t),
+        node: names.node(t.node),
+    };
+    GraphSpec {
+        writers: capabilities.published().into_iter().map(endpoint).collect(),
+        readers: capabilities
+            .subscribed()
+            .into_iter()
+            .map(endpoint)
+            .collect(),
+        services: capabilities
+            .services()
+            .into_iter()
+            .map(|s| ServiceEndpoint {
+                name: names.topic(s.name),
+                ty: s.ty.to_string(),
+                node: names.node(TWIN_NODE),
+            })
+            .collect(),
+    }
+}
+
+/// Joins the graph of `config` as the twin under `names`; what nodes send
+/// goes to `to_twin`.
+pub fn start_twin(
+    config: &DdsConfig,
+    names: &Names,
+    capabilities: &Capabilities,
+    to_twin: Sender<TwinRequest>,
+) -> Result<Participant> {
+    let spec = twin_graph(names, capabilities);
+    let handler = TwinHandler {
+        topics: spec
+            .readers
+            .iter()
+            .map(|r| (r.topic.clone(), r.ty.clone()))
+            .collect(),
+        services: spec
+            .services
+            .iter()
+            .map(|s| (s.name.clone(), s.ty.clone()))
+            .collect(),
+        to_twin,
+    };
+    Participant::start(config, spec, Box::new(handler)).map_err(Error::Request)
+}
+
+/// Hands samples and calls to the served run.
+struct TwinHandler {
+    /// Topic → its ROS type.
+    topics: HashMap<String, String>,
+    /// Service → its ROS type.
+    services: HashMap<String, String>,
+    to_twin: Sender<TwinRequest>,
+}
+
+impl Handler for TwinHandler {
+    fn sample(&mut self, topic: &str, sample: RawCdr) {
+        let reg = registry();
+        let Some(def) = self.topics.get(topic).and_then(|ty| reg.message(ty)) else {
+            return;
+        };
+        match cdr::decode(reg, def, &sample.0) {
+            Ok(value) => {
+                let _ = self.to_twin.send(TwinRequest::Message {
+                    topic: topic.to_string(),
+                    value,
+                });
+            }
+            Err(e) => eprintln!(
+                "navtwin: DDS: {topic}: a sample that is not a {}: {e}",
+                def.name
+            ),
+        }
+    }
+
+    fn call(&mut self, service: &str, request: RawCdr) -> Answer {
+        let reg = registry();
+        let Some(def) = self.services.get(service).and_then(|ty| reg.service(ty)) else {
+            return Box::new(|| AnswerState::Failed);
+        };
+        let value = match cdr::decode(reg, &def.request, &request.0) {
+            Ok(v) => v,
+            Err(e) => {
+                eprintln!(
+                    "navtwin: DDS: {service}: a request that is not a {}: {e}",
+                    def.name
+                );
+                return Box::new(|| AnswerState::Failed);
+            }
+        };
+        let (reply, mut answer) = oneshot::channel();
+        let _ = self.to_twin.send(TwinRequest::Call {
+            service: service.to_string(),
+            request: value,
+            reply,
+        });
+        let (name, response) = (service.to_string(), def.response.clone());
+        Box::new(move || match answer.try_recv() {
+            Ok(Ok(value)) => match encode_response(&response, &value) {
+                Ok(bytes) => AnswerState::Ready(RawCdr(bytes)),
+                Err(e) => {
+                    eprintln!("navtwin: DDS: {name}: {e}");
+                    AnswerState::Failed
+                }
+            },
+            Ok(Err(e)) => {
+                eprintln!("navtwin: DDS: {name}: {e}");
+                AnswerState::Failed
+            }
+            Err(oneshot::error::TryRecvError::Empty) => AnswerState::Waiting,
+            Err(oneshot::error::TryRecvError::Closed) => AnswerState::Failed,
+        })
+    }
+}
+
+/// The CDR of a canonical-or-partial response `value` of `def`.
+fn encode_response(
+    def: &crate::rosmsg::schema::MessageDef,
+    value: &Value,
+) -> std::result::Result<Vec<u8>, String> {
+    let reg = registry();
+    let value = json::normalize(reg, def, value, Time::default()).map_err(|e| e.to_string())?;
+    cdr::encode(reg, def, &value).map_err(|e| e.to_string())
+}
