@@ -40,6 +40,7 @@ fn main() {
         .expect("the drive scenario loads");
     let link = LinkOptions {
         url: served.url.clone(),
+        ros2: None,
         flavor: Flavor::Ros2,
         names: Names::default(),
         stamped_cmd_vel: false,

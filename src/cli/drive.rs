@@ -14,7 +14,7 @@ use navtwin::run::scenario::Scenario;
 
 use super::bag::{BagArgs, Outputs, with_outputs};
 use super::outputs::RunOutputs;
-use super::ros::RosArgs;
+use super::ros::{Ros2Args, RosArgs};
 use super::viewer::ViewerArgs;
 use super::{Outcome, present, say};
 
@@ -24,11 +24,17 @@ use super::{Outcome, present, say};
 pub struct DriveArgs {
     /// The scenario file (TOML): its world's map, the robot, the goals.
     scenario: PathBuf,
-    /// The robot's rosbridge server, ws://HOST:PORT/.
-    #[arg(long)]
-    robot: String,
+    /// The robot's rosbridge server, ws://HOST:PORT/ (or --ros2).
+    #[arg(long, required_unless_present = "ros2")]
+    robot: Option<String>,
     #[command(flatten)]
     ros: RosArgs,
+    #[command(flatten)]
+    ros2: Ros2Args,
+    /// With --ros2: the interface DDS uses (127.0.0.1: this machine; the
+    /// address on the robot's network, or 0.0.0.0 for every network).
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
+    ros2_bind: IpAddr,
     /// Hold the robot when odometry is older than this, s.
     #[arg(long, default_value_t = 0.5)]
     odom_stale: f64,
@@ -79,15 +85,30 @@ impl DriveArgs {
                 return Err(Error::Request(format!("{flag} {v}: seconds, more than 0")));
             }
         }
-        if !(self.robot.starts_with("ws://") || self.robot.starts_with("wss://")) {
-            return Err(Error::Request(format!(
-                "--robot {}: a rosbridge URL, ws://HOST:PORT/",
-                self.robot
-            )));
-        }
+        let ros2 = self.ros2.config(self.ros2_bind)?;
+        let url = match (&self.robot, &ros2) {
+            (Some(_), Some(_)) => {
+                return Err(Error::Request(
+                    "--robot: not with --ros2 (the robot is found on its ROS 2 graph)".into(),
+                ));
+            }
+            (Some(url), None) if url.starts_with("ws://") || url.starts_with("wss://") => {
+                url.clone()
+            }
+            (Some(url), None) => {
+                return Err(Error::Request(format!(
+                    "--robot {url}: a rosbridge URL, ws://HOST:PORT/"
+                )));
+            }
+            (None, Some(config)) => format!("ros2: domain {}", config.domain),
+            (None, None) => {
+                return Err(Error::Request("--robot: a rosbridge URL, or --ros2".into()));
+            }
+        };
         let names = Names::new(self.ros.namespace.as_deref()).map_err(Error::Request)?;
         Ok(LinkOptions {
-            url: self.robot.clone(),
+            url,
+            ros2,
             flavor,
             names,
             stamped_cmd_vel: self.ros.stamped_cmd_vel,

@@ -197,6 +197,31 @@ pub fn python(script: &str, args: &[&str], limit: Duration) -> serde_json::Value
     last_json(run_bounded(cmd, limit, script))
 }
 
+/// Runs `program ARGS…` inside a private network namespace of its own
+/// (tests/interop/netns.sh: loopback only, with multicast, so DDS
+/// discovery never leaves the machine), bounded by `limit`; panics with
+/// its output when it fails.
+pub fn in_netns(program: &Path, args: &[&str], limit: Duration) -> Output {
+    let mut cmd = Command::new(root().join("tests/interop/netns.sh"));
+    cmd.current_dir(root()).arg(program).args(args);
+    run_bounded(cmd, limit, &program.display().to_string())
+}
+
+/// Runs tests/interop/dds_checks.py CHECK ARGS… (Cyclone DDS against a
+/// `navtwin serve --ros2`) in a network namespace: its JSON line.
+pub fn dds_check(args: &[&str], limit: Duration) -> serde_json::Value {
+    let script = root().join("tests/interop/dds_checks.py");
+    let mut all = vec![
+        script.to_str().expect("path"),
+        "--navtwin",
+        env!("CARGO_BIN_EXE_navtwin"),
+        "--repo",
+        root().to_str().expect("path"),
+    ];
+    all.extend_from_slice(args);
+    last_json(in_netns(&clients().join("venv/bin/python"), &all, limit))
+}
+
 /// Runs a Node script of tests/interop/ beside the installed npm packages.
 pub fn node(script: &str, args: &[&str], limit: Duration) -> serde_json::Value {
     let dir = clients().join("node");

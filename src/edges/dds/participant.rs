@@ -229,6 +229,9 @@ struct Graph {
     readers: Vec<(String, DataReader<RawCdr, RawAdapter>)>,
     servers: Vec<Server>,
     _discovery: DataWriter<RawCdr, RawAdapter>,
+    /// The participant's GUID prefix: its own samples (the twin writes
+    /// `/cmd_vel` as a navigator and reads it as the robot) are not news.
+    own: [u8; 12],
 }
 
 impl Graph {
@@ -312,6 +315,7 @@ impl Graph {
             .write(info, None)
             .map_err(|e| dds(graph::TOPIC, &e))?;
         Ok(Graph {
+            own: prefix(participant.guid()),
             _participant: participant,
             writers,
             readers,
@@ -352,7 +356,9 @@ impl Graph {
     fn take_samples(&mut self, handler: &mut dyn Handler) {
         for (topic, reader) in &mut self.readers {
             while let Ok(Some(sample)) = reader.take_next_sample() {
-                handler.sample(topic, sample.into_value());
+                if prefix(sample.sample_info().writer_guid()) != self.own {
+                    handler.sample(topic, sample.into_value());
+                }
             }
         }
     }
@@ -397,6 +403,14 @@ impl Graph {
             }
         });
     }
+}
+
+/// The participant part of a GUID (its first 12 bytes).
+fn prefix(guid: rustdds::GUID) -> [u8; 12] {
+    let bytes = guid.to_bytes();
+    let mut p = [0; 12];
+    p.copy_from_slice(&bytes[..12]);
+    p
 }
 
 /// The nodes and their endpoints, by name.

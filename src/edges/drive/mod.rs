@@ -1,12 +1,14 @@
-//! `navtwin drive --robot ws://HOST:9090 SCENARIO`: the scenario's services
-//! — navigator, localizer, survey, online map — against a robot over a
-//! rosbridge link, in real time, with the same report, logs, readings,
+//! `navtwin drive --robot ws://HOST:9090 SCENARIO` (or `--ros2`): the
+//! scenario's services — navigator, localizer, survey, online map — against
+//! a robot over a rosbridge link or on its ROS 2 graph
+//! ([`transport::Transport`]), in real time, with the same report, logs, readings,
 //! recording and figure as a twin run, minus what needs the truth (marked
 //! unavailable) unless the robot offers one (a served twin's
 //! `/navtwin/truth`). The robot is a [`robot::RemoteRobot`]; `crate::run::link`
 //! accounts for what the link did.
 
 pub mod robot;
+pub mod transport;
 
 use crate::base::error::{Error, Result};
 use crate::base::interrupt;

@@ -1,5 +1,5 @@
-//! A robot on the other side of a rosbridge link, as a [`Robot`] the
-//! runner drives like the twin. It reads what a real TurtleBot3 sends:
+//! A robot on the other side of a link (rosbridge, or DDS on its ROS 2
+//! graph), as a [`Robot`] the runner drives like the twin. It reads what a real TurtleBot3 sends:
 //! `null` or `inf` ranges and the LDS-01's `0.0` as no return, stamps from
 //! the robot's own clock (its offset from ours estimated and reported, and
 //! every stamp put on the run's clock), late or out-of-order messages
@@ -14,8 +14,11 @@ use serde_json::Value;
 
 use crate::base::error::{Error, Result};
 use crate::edges::bridge::client::{BridgeClient, ClientConfig, LinkEvent};
+use crate::edges::dds::link::DdsLink;
+use crate::edges::dds::network::DdsConfig;
+use crate::edges::drive::transport::Transport;
 use crate::edges::ros::names::{Names, TopicNames};
-use crate::edges::ros::topics;
+use crate::edges::ros::topics::{self, TopicSpec};
 use crate::eval::ground_truth::GroundTruth;
 use crate::msg::geometry::{TfMessage, TwistStamped};
 use crate::msg::system::Clock;
@@ -30,8 +33,11 @@ use crate::run::robot::Robot;
 /// How a drive talks to its robot.
 #[derive(Debug, Clone)]
 pub struct LinkOptions {
-    /// `ws://HOST:PORT/` of the robot's rosbridge server.
+    /// `ws://HOST:PORT/` of the robot's rosbridge server, or how the ROS 2
+    /// graph is named (`ros2: domain 0`).
     pub url: String,
+    /// Reach the robot on its ROS 2 graph over DDS (else by rosbridge).
+    pub ros2: Option<DdsConfig>,
     /// The server's dialect.
     pub flavor: Flavor,
     /// The robot's namespace.
@@ -58,7 +64,7 @@ const FIRST_MESSAGES: Duration = Duration::from_secs(10);
 
 /// The robot over the link.
 pub struct RemoteRobot {
-    client: BridgeClient,
+    client: Box<dyn Transport>,
     options: LinkOptions,
     model: RobotModel,
     topics: TopicNames,
@@ -95,27 +101,37 @@ impl RemoteRobot {
             topics::CMD_VEL
         };
         let names = TopicNames::new(&options.names);
-        let mut subscribe: Vec<(String, String)> = [
-            (&names.scan, topics::SCAN.ty),
-            (&names.odom, topics::ODOM.ty),
-            (&names.imu, topics::IMU.ty),
-            (&names.mag, topics::MAGNETIC_FIELD.ty),
-            (&names.joints, topics::JOINT_STATES.ty),
-            (&names.tf_static, topics::TF_STATIC.ty),
-            (&names.clock, topics::CLOCK.ty),
+        let mut read: Vec<(TopicSpec, String)> = [
+            (topics::SCAN, &names.scan),
+            (topics::ODOM, &names.odom),
+            (topics::IMU, &names.imu),
+            (topics::MAGNETIC_FIELD, &names.mag),
+            (topics::JOINT_STATES, &names.joints),
+            (topics::TF_STATIC, &names.tf_static),
+            (topics::CLOCK, &names.clock),
         ]
         .into_iter()
-        .map(|(n, ty)| (n.clone(), ty.to_string()))
+        .map(|(spec, n)| (spec, n.clone()))
         .collect();
         if let Some(truth) = &options.truth_topic {
-            subscribe.push((truth.clone(), topics::TRUTH.ty.to_string()));
+            read.push((topics::TRUTH, truth.clone()));
         }
-        let client = BridgeClient::connect(ClientConfig {
-            url: options.url.clone(),
-            flavor: options.flavor,
-            subscribe,
-            advertise: vec![(names.cmd_vel.clone(), cmd_vel.ty.to_string())],
-        })?;
+        let write = [(cmd_vel, names.cmd_vel.clone())];
+        let client: Box<dyn Transport> = match &options.ros2 {
+            Some(config) => Box::new(DdsLink::connect(config, &read, &write)?),
+            None => Box::new(BridgeClient::connect(ClientConfig {
+                url: options.url.clone(),
+                flavor: options.flavor,
+                subscribe: read
+                    .iter()
+                    .map(|(spec, n)| (n.clone(), spec.ty.to_string()))
+                    .collect(),
+                advertise: write
+                    .iter()
+                    .map(|(spec, n)| (n.clone(), spec.ty.to_string()))
+                    .collect(),
+            })?),
+        };
         let mut robot = RemoteRobot {
             client,
             model,
@@ -144,7 +160,7 @@ impl RemoteRobot {
         while robot.last_odom.is_none() || robot.last_scan.is_none() || waiting_truth(&robot) {
             if Instant::now() > deadline {
                 return Err(Error::Request(format!(
-                    "{}: no {} within {} s (is it the robot's rosbridge, and the namespace right?)",
+                    "{}: no {} within {} s (is it the robot's {}, and the namespace right?)",
                     robot.options.url,
                     if robot.last_odom.is_none() {
                         &robot.topics.odom
@@ -153,7 +169,12 @@ impl RemoteRobot {
                     } else {
                         robot.truth_topic.as_deref().unwrap_or_default()
                     },
-                    FIRST_MESSAGES.as_secs()
+                    FIRST_MESSAGES.as_secs(),
+                    if robot.options.ros2.is_some() {
+                        "ROS 2 graph (domain, localhost setting)"
+                    } else {
+                        "rosbridge"
+                    }
                 )));
             }
             robot.receive(Duration::from_millis(50));
@@ -317,9 +338,9 @@ impl RemoteRobot {
                 header: Header::new(stamp, &self.options.names.frame("base_link")),
                 twist: cmd,
             };
-            self.client.publish(&topic, &msg);
+            self.client.send_twist_stamped(&topic, &msg);
         } else {
-            self.client.publish(&topic, &cmd);
+            self.client.send_twist(&topic, &cmd);
         }
         self.report.commands += 1;
         if let (Some(stamp), Some(offset)) = (self.pending_scan.take(), self.offset) {
