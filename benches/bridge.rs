@@ -24,88 +24,19 @@ mod cpu;
 #[path = "../tests/common/interop.rs"]
 #[allow(dead_code)]
 mod interop;
+#[path = "common/served.rs"]
+#[allow(dead_code)]
+mod served;
 
-use std::io::{BufRead, BufReader};
-use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::sync::mpsc;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
-use navtwin::base::error::Result;
-use navtwin::edges::serve::{self, ServeOptions};
-use navtwin::msg::Message;
-use navtwin::rosmsg::Flavor;
-use navtwin::run::observe::{RunObserver, RunView};
 use navtwin::run::scenario::Scenario;
+use served::{finish, options, percentile, root, serve, subscribed};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn options(speed: Option<f64>, duration: f64) -> ServeOptions {
-    ServeOptions {
-        bind: "127.0.0.1:0".parse().expect("address"),
-        speed,
-        duration: Some(duration),
-        flavor: Flavor::Ros2,
-        namespace: None,
-        stamped_cmd_vel: false,
-        record_inputs: None,
-        queue_capacity: navtwin::edges::bridge::queue::DEFAULT_CAPACITY,
-        stamps: navtwin::edges::serve::Stamps::Sim,
-        clock_offset: 0.0,
-        panel: None,
-        mcap: None,
-        rosbridge: true,
-        ros2: None,
-    }
-}
-
-/// Notes the wall clock at each scan's publication and the run's progress.
-#[derive(Default)]
-struct Clock {
-    scans: Vec<(u64, u128)>,
-    progress: Vec<(Instant, f64)>,
-}
-
-impl RunObserver for Clock {
-    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
-        for m in messages {
-            if let Message::Scan(s) = m {
-                let wall = SystemTime::now()
-                    .duration_since(UNIX_EPOCH)
-                    .unwrap()
-                    .as_nanos();
-                self.scans.push((s.header.stamp.nanos(), wall));
-                self.progress.push((Instant::now(), run.seconds()));
-            }
-        }
-        Ok(())
-    }
-}
-
-/// What a served run gave back: the observer, the report, and the CPU
-/// seconds of its simulation thread.
-type ServedRun = (Clock, navtwin::run::report::Report, f64);
-
-/// Serves `scenario` on a thread; returns its URL and the thread.
-fn serve(
-    scenario: &'static str,
-    options: ServeOptions,
-) -> (String, std::thread::JoinHandle<ServedRun>) {
-    let (tx, rx) = mpsc::channel();
-    let handle = std::thread::spawn(move || {
-        let scenario = Scenario::load(&root().join(scenario)).expect("scenario");
-        let mut clock = Clock::default();
-        let cpu = cpu::thread();
-        let served = serve::serve(&scenario, &options, &mut [&mut clock], |r| {
-            let _ = tx.send(r.url.clone().unwrap_or_default());
-        })
-        .expect("served");
-        (clock, served.report, cpu::thread() - cpu)
-    });
-    let url = rx.recv_timeout(Duration::from_secs(60)).expect("listening");
-    (url, handle)
+/// The rosbridge URL of a served twin.
+fn url(ready: &navtwin::edges::serve::Ready) -> String {
+    ready.url.clone().expect("rosbridge served")
 }
 
 /// Starts a bench client and waits until it has subscribed.
@@ -117,7 +48,7 @@ fn client(args: &[&str]) -> Child {
 /// a client on another machine would; on two shared cores three clients
 /// reading everything at full speed otherwise starve the run).
 fn client_niced(args: &[&str], nice: u8) -> Child {
-    let mut child = Command::new("nice")
+    let child = Command::new("nice")
         .args(["-n", &nice.to_string()])
         .arg(interop::clients().join("venv/bin/python"))
         .arg(root().join("benches/bridge_client.py"))
@@ -125,22 +56,7 @@ fn client_niced(args: &[&str], nice: u8) -> Child {
         .stdout(Stdio::piped())
         .spawn()
         .expect("client starts");
-    let mut line = String::new();
-    BufReader::new(child.stdout.as_mut().expect("stdout"))
-        .read_line(&mut line)
-        .expect("client speaks");
-    assert!(line.starts_with("subscribed"), "client: {line}");
-    child
-}
-
-fn finish(child: Child) -> serde_json::Value {
-    let out = child.wait_with_output().expect("client ends");
-    let text = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(text.lines().last().unwrap_or("{}")).expect("client JSON")
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+    subscribed(child)
 }
 
 fn latency() {
@@ -148,11 +64,11 @@ fn latency() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(60.0);
-    let (url, server) = serve(
+    let (ready, server) = serve(
         "scenarios/live_apartment.toml",
         options(Some(1.0), seconds + 15.0),
     );
-    let port = url
+    let port = url(&ready)
         .trim_end_matches('/')
         .rsplit(':')
         .next()
@@ -161,23 +77,7 @@ fn latency() {
     let c = client(&["latency", "127.0.0.1", &port, &seconds.to_string()]);
     let arrivals = finish(c);
     let (clock, _, _) = server.join().expect("server");
-    let published: std::collections::HashMap<u64, u128> = clock.scans.into_iter().collect();
-    let mut ms: Vec<f64> = arrivals["arrivals"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter_map(|a| {
-            let (stamp, at) = (a[0].as_u64()?, a[1].as_u64()? as u128);
-            published.get(&stamp).map(|p| (at as f64 - *p as f64) / 1e6)
-        })
-        .collect();
-    ms.sort_by(f64::total_cmp);
-    assert!(
-        !ms.is_empty(),
-        "no scan matched: {} published, arrivals {}",
-        published.len(),
-        arrivals
-    );
+    let ms = clock.latencies_ms(&arrivals["arrivals"]);
     println!(
         "latency /scan → roslibpy at --speed 1: {} scans, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
         ms.len(),
@@ -195,9 +95,9 @@ fn max_speed() {
     let cpu = cpu::thread();
     let alone = navtwin::run::runner::run(&headless, None).expect("runs");
     let alone_cpu = cpu::thread() - cpu;
-    let (url, server) = serve(path, options(None, duration));
+    let (ready, server) = serve(path, options(None, duration));
     let clients: Vec<Child> = (0..3)
-        .map(|_| client_niced(&["everything", &url, "6"], 19))
+        .map(|_| client_niced(&["everything", &url(&ready), "6"], 19))
         .collect();
     let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
     let frames: Vec<u64> = clients
@@ -205,13 +105,7 @@ fn max_speed() {
         .map(|c| finish(c)["frames"].as_u64().unwrap_or(0))
         .collect();
     let (clock, report, served_cpu) = server.join().expect("server");
-    let window: Vec<&(Instant, f64)> = clock
-        .progress
-        .iter()
-        .filter(|(t, _)| *t >= from && *t <= to)
-        .collect();
-    let (first, last) = (window.first().unwrap(), window.last().unwrap());
-    let rtf = (last.1 - first.1) / last.0.duration_since(first.0).as_secs_f64();
+    let rtf = clock.rate_between(from, to);
     println!(
         "--speed max, 3 clients (nice 19) on every topic: real-time factor {:.0}× while they read ({:.0}× over the whole served run) vs {:.0}× headless: {:.2} of headless; frames read per client {:?}",
         rtf,
@@ -233,10 +127,11 @@ fn max_speed() {
 }
 
 fn fanout() {
-    let (url, server) = serve(
+    let (ready, server) = serve(
         "scenarios/station_to_table_amcl.toml",
         options(Some(10.0), 700.0),
     );
+    let url = url(&ready);
     let (c0, w0) = (cpu::process(), Instant::now());
     std::thread::sleep(Duration::from_secs(8));
     let idle = (cpu::process() - c0) / w0.elapsed().as_secs_f64();

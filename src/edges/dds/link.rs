@@ -62,8 +62,8 @@ impl DdsLink {
         self.events.recv_timeout(timeout).ok()
     }
 
-    /// Sends `msg` on `topic` (one of those written).
-    pub fn publish<T: serde::Serialize>(&self, topic: &str, msg: &T) {
+    /// Sends `msg` on `topic` (one of those written), once a reader matched.
+    pub fn publish<T: serde::Serialize + Send + 'static>(&self, topic: &str, msg: T) {
         self.participant.write_message(topic, msg);
     }
 }

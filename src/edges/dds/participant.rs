@@ -2,20 +2,23 @@
 //! service servers a [`GraphSpec`] declares, created there and polled
 //! there. The caller's side never waits on DDS: samples to write go
 //! through a bounded queue (when it is full the sample is dropped and
-//! counted), and what arrives goes to a [`Handler`] on the DDS thread.
+//! counted), messages are encoded on the DDS thread, not the caller's,
+//! and a topic no reader has matched is not written at all unless it is
+//! latched; what arrives goes to a [`Handler`] on the DDS thread.
 
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
 use rustdds::no_key::{DataReader, DataWriter};
 use rustdds::policy::{Durability, History, Reliability};
+use rustdds::qos::HasQoSPolicy;
 use rustdds::{
-    DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, RTPSEntity,
-    TopicKind, WriteOptionsBuilder,
+    DataWriterStatus, DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder,
+    RTPSEntity, StatusEvented, TopicKind, WriteOptionsBuilder,
 };
 
 use crate::edges::dds::graph::{self, NodeEntities};
@@ -82,10 +85,33 @@ pub trait Handler: Send {
     fn call(&mut self, service: &str, request: RawCdr) -> Answer;
 }
 
+/// A message the DDS thread encodes as CDR.
+pub trait Encode: Send {
+    /// Its CDR, encapsulation header first; `None` if it does not encode.
+    fn encode(&self) -> Option<RawCdr>;
+}
+
+impl<T: serde::Serialize + Send> Encode for T {
+    fn encode(&self) -> Option<RawCdr> {
+        crate::rosmsg::cdr::to_cdr(self).ok().map(RawCdr)
+    }
+}
+
+/// A sample on its way to a writer.
+enum Outgoing {
+    /// Encoded already.
+    Cdr(RawCdr),
+    /// To encode on the DDS thread.
+    Message(Box<dyn Encode>),
+}
+
 /// A handle on the participant's thread; dropping it leaves the graph.
 pub struct Participant {
-    queue: Option<SyncSender<(usize, RawCdr)>>,
+    queue: Option<SyncSender<(usize, Outgoing)>>,
     writers: HashMap<String, usize>,
+    /// Per writer: whether a sample would reach anyone (a reader matched,
+    /// or the topic is latched for readers to come).
+    wanted: Arc<Vec<AtomicBool>>,
     dropped: Arc<AtomicU64>,
     thread: Option<JoinHandle<()>>,
 }
@@ -96,6 +122,10 @@ const QUEUE_CAPACITY: usize = 1024;
 /// How long the DDS thread sleeps when nothing is to be written, which
 /// bounds how late it sees what arrives.
 const POLL: Duration = Duration::from_millis(1);
+
+/// How often the DDS thread looks at which writers readers have matched:
+/// a reader's first samples may come this much after it matched.
+const MATCH_CHECK: Duration = Duration::from_millis(20);
 
 impl Participant {
     /// Joins the graph `config` names with `spec`'s endpoints; what
@@ -113,13 +143,20 @@ impl Participant {
             .enumerate()
             .map(|(i, w)| (w.topic.clone(), i))
             .collect();
+        let wanted: Arc<Vec<AtomicBool>> = Arc::new(
+            spec.writers
+                .iter()
+                .map(|w| AtomicBool::new(w.qos.transient_local))
+                .collect(),
+        );
         let config = config.clone();
+        let flags = Arc::clone(&wanted);
         let thread = std::thread::Builder::new()
             .name("navtwin-dds".into())
             .spawn(move || match Graph::open(&config, &spec) {
                 Ok(graph) => {
                     let _ = ready_tx.send(Ok(()));
-                    graph.run(&outgoing, handler);
+                    graph.run(&outgoing, &flags, handler);
                 }
                 Err(e) => {
                     let _ = ready_tx.send(Err(e));
@@ -130,6 +167,7 @@ impl Participant {
             Ok(Ok(())) => Ok(Participant {
                 queue: Some(queue),
                 writers,
+                wanted,
                 dropped: Arc::new(AtomicU64::new(0)),
                 thread: Some(thread),
             }),
@@ -141,31 +179,40 @@ impl Participant {
         }
     }
 
-    /// Whether `topic` (a full ROS name) is written.
-    pub fn writes(&self, topic: &str) -> bool {
-        self.writers.contains_key(topic)
+    /// Whether a sample on `topic` (a full ROS name) would reach a reader:
+    /// it is written, and latched or read by someone.
+    pub fn wants(&self, topic: &str) -> bool {
+        self.writers
+            .get(topic)
+            .is_some_and(|&i| self.wanted[i].load(Ordering::Relaxed))
     }
 
-    /// Queues `cdr` on `topic`; false when the topic is not written or
-    /// the queue is full (the sample is dropped and counted).
+    /// Queues `cdr` on `topic`; false when no one wants it or the queue is
+    /// full (the sample is dropped and counted).
     pub fn write(&self, topic: &str, cdr: RawCdr) -> bool {
+        self.send(topic, Outgoing::Cdr(cdr))
+    }
+
+    /// Queues `msg` on `topic`, to be encoded as CDR on the DDS thread;
+    /// false when no one wants it or the queue is full.
+    pub fn write_message<T: serde::Serialize + Send + 'static>(&self, topic: &str, msg: T) -> bool {
+        self.send(topic, Outgoing::Message(Box::new(msg)))
+    }
+
+    fn send(&self, topic: &str, sample: Outgoing) -> bool {
         let (Some(&index), Some(queue)) = (self.writers.get(topic), self.queue.as_ref()) else {
             return false;
         };
-        match queue.try_send((index, cdr)) {
+        if !self.wanted[index].load(Ordering::Relaxed) {
+            return false;
+        }
+        match queue.try_send((index, sample)) {
             Ok(()) => true,
             Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => {
                 self.dropped.fetch_add(1, Ordering::Relaxed);
                 false
             }
         }
-    }
-
-    /// Queues `msg` on `topic` as CDR ([`Participant::write`]); false when
-    /// the topic is not written, the queue is full or `msg` does not encode.
-    pub fn write_message<T: serde::Serialize>(&self, topic: &str, msg: &T) -> bool {
-        self.writes(topic)
-            && crate::rosmsg::cdr::to_cdr(msg).is_ok_and(|bytes| self.write(topic, RawCdr(bytes)))
     }
 
     /// Samples dropped because the DDS thread was behind.
@@ -325,19 +372,29 @@ impl Graph {
     }
 
     /// Writes what is queued and hands over what arrives until the queue
-    /// closes.
-    fn run(mut self, outgoing: &Receiver<(usize, RawCdr)>, mut handler: Box<dyn Handler>) {
+    /// closes; keeps `wanted` up to date with the readers matched.
+    fn run(
+        mut self,
+        outgoing: &Receiver<(usize, Outgoing)>,
+        wanted: &[AtomicBool],
+        mut handler: Box<dyn Handler>,
+    ) {
         let mut pending: Vec<Pending> = Vec::new();
+        let mut next_match_check = std::time::Instant::now();
         loop {
             match outgoing.recv_timeout(POLL) {
-                Ok((index, cdr)) => {
-                    self.write(index, cdr);
-                    while let Ok((index, cdr)) = outgoing.try_recv() {
-                        self.write(index, cdr);
+                Ok((index, sample)) => {
+                    self.write(index, sample);
+                    while let Ok((index, sample)) = outgoing.try_recv() {
+                        self.write(index, sample);
                     }
                 }
                 Err(RecvTimeoutError::Timeout) => {}
                 Err(RecvTimeoutError::Disconnected) => break,
+            }
+            if std::time::Instant::now() >= next_match_check {
+                next_match_check += MATCH_CHECK;
+                self.note_matches(wanted);
             }
             self.take_samples(handler.as_mut());
             self.take_requests(handler.as_mut(), &mut pending);
@@ -345,11 +402,32 @@ impl Graph {
         }
     }
 
-    fn write(&self, index: usize, cdr: RawCdr) {
+    fn write(&self, index: usize, sample: Outgoing) {
+        let cdr = match sample {
+            Outgoing::Cdr(cdr) => cdr,
+            Outgoing::Message(msg) => match msg.encode() {
+                Some(cdr) => cdr,
+                None => return,
+            },
+        };
         if let Some(w) = self.writers.get(index) {
             // A reliable writer keeps its last samples for readers behind;
             // a failed write is a sample lost, as on a busy network.
             let _ = w.write(cdr, None);
+        }
+    }
+
+    /// Marks each volatile writer wanted while a reader is matched to it
+    /// (latched ones always are, for the readers to come).
+    fn note_matches(&self, wanted: &[AtomicBool]) {
+        for (w, flag) in self.writers.iter().zip(wanted) {
+            while let Some(status) = w.try_recv_status() {
+                if let DataWriterStatus::PublicationMatched { current, .. } = status
+                    && w.qos().is_volatile()
+                {
+                    flag.store(current.count() > 0, Ordering::Relaxed);
+                }
+            }
         }
     }
 

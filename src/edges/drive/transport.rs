@@ -39,10 +39,10 @@ impl Transport for DdsLink {
     }
 
     fn send_twist(&mut self, topic: &str, cmd: &Twist) {
-        self.publish(topic, cmd);
+        self.publish(topic, *cmd);
     }
 
     fn send_twist_stamped(&mut self, topic: &str, cmd: &TwistStamped) {
-        self.publish(topic, cmd);
+        self.publish(topic, cmd.clone());
     }
 }

@@ -117,6 +117,14 @@ impl Hub {
         }
     }
 
+    /// The twin publishes a message on `topic` no client wants
+    /// ([`Hub::wants`] false): only counted, as the ROS 1 `seq` counts it.
+    pub fn count(&self, topic: &str) {
+        if let Some(t) = self.lock().topics.get_mut(topic) {
+            t.seq = t.seq.wrapping_add(1);
+        }
+    }
+
     /// Sends messages that waited out their subscription's throttle (call
     /// every few milliseconds). The pushes happen under the lock, in order
     /// with `deliver`'s.
