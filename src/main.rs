@@ -22,11 +22,13 @@ enum Command {
     /// Run a scenario headless and print a summary.
     Run(cli::run::RunArgs),
     /// Run a scenario live, paced to the wall clock, as a TurtleBot3 on a
-    /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it).
+    /// rosbridge v2 server (roslibpy, roslibjs, ROS#, Foxglove connect to it)
+    /// and, with --ros2, on the ROS 2 graph over DDS (ros2, rviz2, Nav2).
     /// Its report, logs and figure are of the run since its last reset.
     Serve(cli::serve::ServeArgs),
     /// Run a scenario's services (navigator, localizer, survey, online map)
-    /// against a robot over a rosbridge link: a real TurtleBot3 or a served twin.
+    /// against a robot over a rosbridge link or on its ROS 2 graph (--ros2): a
+    /// real TurtleBot3 or a served twin.
     Drive(cli::drive::DriveArgs),
     /// Feed a recorded ROS 2 bag (MCAP or SQLite, a file or a rosbag2 folder)
     /// through a scenario's services, as fast as the machine goes.

@@ -55,6 +55,13 @@ fn a_best_effort_reader_gets_360_beam_scans_at_5_hz_and_clock_advances() {
 }
 
 #[test]
+fn an_initialpose_as_rviz2_sends_it_starts_amcl_over_there() {
+    let r = dds_check(&["initialpose"], LIMIT);
+    assert_eq!(r["ok"], true, "{r}");
+    assert!(f(&r["moved_m"]) >= 0.15 && f(&r["off_m"]) <= 0.25, "{r}");
+}
+
+#[test]
 fn cmd_vel_in_manual_mode_moves_odom_half_a_metre_as_twist_and_stamped() {
     for stamped in [false, true] {
         let args: &[&str] = if stamped {

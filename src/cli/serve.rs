@@ -1,5 +1,6 @@
 //! `navtwin serve`: a scenario live, paced to the wall clock, as a
-//! TurtleBot3 on a rosbridge v2 server ([`navtwin::edges::serve`]).
+//! TurtleBot3 on a rosbridge v2 server and, with `--ros2`, on the ROS 2
+//! graph over DDS ([`navtwin::edges::serve`]).
 
 use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;

@@ -6,7 +6,7 @@ namespace (netns.sh), with the venv's python:
 
     netns.sh VENV/bin/python dds_checks.py --navtwin BIN --repo REPO CHECK [options]
 
-CHECK is latched, scan, clock, cmd_vel, goal_pose, service or discovery. It
+CHECK is latched, scan, clock, initialpose, cmd_vel, goal_pose, service or discovery. It
 starts `navtwin serve SCENARIO --ros2 --no-rosbridge --speed S --duration D`
 (plus each `--serve-arg=ARG`), waits for `Ctrl-C to stop`, runs the check,
 stops navtwin (SIGINT, then SIGKILL after 20 s) and prints one JSON line of
@@ -351,6 +351,31 @@ def check_goal_pose(c):
     require(off <= 0.1, f"arrived within 0.1 m of the table, off by {off:.3f} m")
 
 
+def check_initialpose(c):
+    """rviz2's 2D Pose Estimate: the localizer starts over at the pose given."""
+    pose = Reader(c.dds, "rt/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")
+    before = pose.wait(timeout=10.0, what="an AMCL pose").pose.pose.position
+    target = (before.x + 0.3, before.y + 0.2)
+    sent_at = c.now()
+    w = Writer(c.dds, "rt/initialpose", "geometry_msgs/msg/PoseWithCovarianceStamped")
+    cov = [0.0] * 36
+    cov[0] = cov[7] = 0.0025
+    cov[35] = 0.003
+    w.write(header={"stamp": time_msg(sent_at), "frame_id": "map"},
+            pose={"pose": {"position": {"x": target[0], "y": target[1]}, "orientation": {"w": 1.0}},
+                  "covariance": cov})
+    after = pose.wait(lambda m: secs(m.header.stamp) > sent_at, timeout=10.0 / c.speed + 5.0,
+                      what="an AMCL pose after /initialpose").pose.pose.position
+    # The first update after the reset weighs the scan too, which pulls the
+    # cloud back toward the truth; it starts from the pose given.
+    off = math.hypot(after.x - target[0], after.y - target[1])
+    moved = math.hypot(after.x - before.x, after.y - before.y)
+    c.out.update(before=[round(before.x, 3), round(before.y, 3)], target=[round(t, 3) for t in target],
+                 after=[round(after.x, 3), round(after.y, 3)], off_m=round(off, 4), moved_m=round(moved, 4))
+    require(off <= 0.25 and moved >= 0.15,
+            f"the estimate restarted near the pose given: {off:.3f} m off it, {moved:.3f} m from before")
+
+
 def check_service(c):
     c.set_auto(True)
     x, y = c.landmark("table")
@@ -394,6 +419,7 @@ CHECKS = {  # name: (check, default scenario, default speed)
     "latched": (check_latched, LIVE, 1.0),
     "scan": (check_scan, LIVE, 1.0),
     "clock": (check_clock, LIVE, 1.0),
+    "initialpose": (check_initialpose, LIVE, 1.0),
     "cmd_vel": (check_cmd_vel, LIVE, 1.0),
     "goal_pose": (check_goal_pose, LIVE, 4.0),
     "service": (check_service, LIVE, 1.0),

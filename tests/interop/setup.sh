@@ -4,8 +4,9 @@
 # from PyPI into a venv, roslib and the Lichtblick decoders from npm — under
 # the target folder, once per version of the requirements (a fresh machine
 # needs only python3 and npm); and Debian's Chromium and Firefox ESR for
-# the panel's browser tests, when they are missing (apt-get, as root; the
-# downloaded packages kept under the target folder).
+# the panel's browser tests and iproute2 for the DDS tests' network
+# namespaces, when they are missing (apt-get, as root; the downloaded
+# packages kept under the target folder).
 # Prints the folder it installed into.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -15,6 +16,8 @@ dir=$(cd "$target/interop" && pwd)
 missing=()
 [ -x /usr/bin/chromium ] || missing+=(chromium)
 [ -x /usr/bin/firefox-esr ] || missing+=(firefox-esr)
+# `ip`, for the DDS tests' private network namespaces (netns.sh).
+command -v ip >/dev/null || missing+=(iproute2)
 if [ ${#missing[@]} -gt 0 ]; then
   apt_cache="$target/apt-cache"
   mkdir -p "$apt_cache/partial"

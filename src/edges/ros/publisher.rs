@@ -153,19 +153,25 @@ impl<S: TopicSink> TwinPublisher<S> {
                 }
                 Message::Odom(o) => self.odometry(o, run),
                 Message::Imu(i) => {
-                    let mut i = i.clone();
-                    i.header = self.rename(&i.header);
-                    self.sink.publish(&self.topics.imu, i);
+                    if self.sink.wants(&self.topics.imu) {
+                        let mut i = i.clone();
+                        i.header = self.rename(&i.header);
+                        self.sink.publish(&self.topics.imu, i);
+                    }
                 }
                 Message::Mag(b) => {
-                    let mut b = b.clone();
-                    b.header = self.rename(&b.header);
-                    self.sink.publish(&self.topics.mag, b);
+                    if self.sink.wants(&self.topics.mag) {
+                        let mut b = b.clone();
+                        b.header = self.rename(&b.header);
+                        self.sink.publish(&self.topics.mag, b);
+                    }
                 }
                 Message::Joints(j) => {
-                    let mut j = j.clone();
-                    j.header = self.rename(&j.header);
-                    self.sink.publish(&self.topics.joints, j);
+                    if self.sink.wants(&self.topics.joints) {
+                        let mut j = j.clone();
+                        j.header = self.rename(&j.header);
+                        self.sink.publish(&self.topics.joints, j);
+                    }
                 }
             }
         }

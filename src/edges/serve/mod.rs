@@ -1,5 +1,6 @@
 //! `navtwin serve`: a scenario run live, paced to the wall clock, that
-//! looks like a TurtleBot3 on the network (rosbridge v2, ROS 2 names). The
+//! looks like a TurtleBot3 on the network (rosbridge v2, ROS 2 names; and
+//! with `--ros2` on the ROS 2 graph itself, over DDS). The
 //! simulation loop runs on the calling thread; the network on the bridge's
 //! own threads, joined by the hub's bounded queues, so a slow client never
 //! slows the run. What clients do becomes [`input::Input`]s stamped with the
@@ -241,6 +242,14 @@ pub fn serve_run<'a>(
     drop(panel);
     if let Some(server) = server {
         server.stop();
+    }
+    if let Some(dds) = &publisher.sink().sink.dds
+        && dds.dropped() > 0
+    {
+        eprintln!(
+            "navtwin serve: DDS: {} samples dropped (the DDS thread was behind)",
+            dds.dropped()
+        );
     }
     drop(publisher);
     close_outputs(outcome, log, bag)
