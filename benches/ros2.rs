@@ -94,25 +94,34 @@ fn max_speed() {
     let duration = 3000.0;
     let mut headless = Scenario::load(&root().join(path)).expect("scenario");
     headless.duration = duration;
-    let cpu = cpu::thread();
-    let alone = navtwin::run::runner::run(&headless, None).expect("runs");
-    let alone_cpu = cpu::thread() - cpu;
+    // Headless just before and just after the served run, their mean the
+    // reference: two shared cores drift by tens of percent over a minute.
+    let headless_run = || {
+        let cpu = cpu::thread();
+        let report = navtwin::run::runner::run(&headless, None).expect("runs");
+        (report, cpu::thread() - cpu)
+    };
+    let (before, before_cpu) = headless_run();
     let (_, server) = serve(path, options(None, duration));
     let r = reader(&["everything", "6"], 19);
     let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
     let samples = finish(r);
     let (clock, report, served_cpu) = server.join().expect("server");
+    let (after, after_cpu) = headless_run();
     let rtf = clock.rate_between(from, to);
+    let alone_rtf = (before.timing.real_time_factor + after.timing.real_time_factor) / 2.0;
     println!(
-        "--speed max, a Cyclone reader (nice 19) on every topic: real-time factor {:.0}× while it reads ({:.0}× over the whole run) vs {:.0}× headless: {:.2} of headless",
+        "--speed max, a Cyclone reader (nice 19) on every topic: real-time factor {:.0}× while it reads ({:.0}× over the whole run) vs {:.0}× headless ({:.0}× before, {:.0}× after): {:.2} of headless",
         rtf,
         report.timing.real_time_factor,
-        alone.timing.real_time_factor,
-        rtf / alone.timing.real_time_factor,
+        alone_rtf,
+        before.timing.real_time_factor,
+        after.timing.real_time_factor,
+        rtf / alone_rtf,
     );
     let (served_rate, alone_rate) = (
         report.simulated_s / served_cpu,
-        alone.simulated_s / alone_cpu,
+        (before.simulated_s + after.simulated_s) / (before_cpu + after_cpu),
     );
     println!(
         "  simulation thread: {served_rate:.0} simulated s per CPU s served vs {alone_rate:.0} headless: {:.2} of headless",

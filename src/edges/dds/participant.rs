@@ -9,7 +9,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -119,9 +119,9 @@ pub struct Participant {
 /// Samples that may wait for the DDS thread before new ones are dropped.
 const QUEUE_CAPACITY: usize = 1024;
 
-/// How long the DDS thread sleeps when nothing is to be written, which
-/// bounds how late it sees what arrives.
-const POLL: Duration = Duration::from_millis(1);
+/// How long the DDS thread sleeps when nothing was to be written, which
+/// bounds how late it writes a sample or sees what arrives.
+const POLL: Duration = Duration::from_micros(250);
 
 /// How often the DDS thread looks at which writers readers have matched:
 /// a reader's first samples may come this much after it matched.
@@ -382,15 +382,22 @@ impl Graph {
         let mut pending: Vec<Pending> = Vec::new();
         let mut next_match_check = std::time::Instant::now();
         loop {
-            match outgoing.recv_timeout(POLL) {
-                Ok((index, sample)) => {
-                    self.write(index, sample);
-                    while let Ok((index, sample)) = outgoing.try_recv() {
+            // Polled, not waited on: a sender never has to wake this
+            // thread, which at --speed max would cost the simulation a
+            // system call per message.
+            let mut wrote = false;
+            loop {
+                match outgoing.try_recv() {
+                    Ok((index, sample)) => {
                         self.write(index, sample);
+                        wrote = true;
                     }
+                    Err(TryRecvError::Empty) => break,
+                    Err(TryRecvError::Disconnected) => return,
                 }
-                Err(RecvTimeoutError::Timeout) => {}
-                Err(RecvTimeoutError::Disconnected) => break,
+            }
+            if !wrote {
+                std::thread::sleep(POLL);
             }
             if std::time::Instant::now() >= next_match_check {
                 next_match_check += MATCH_CHECK;
