@@ -155,3 +155,45 @@ fn encode_response(
     let value = json::normalize(reg, def, value, Time::default()).map_err(|e| e.to_string())?;
     cdr::encode(reg, def, &value).map_err(|e| e.to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::edges::ros::topics::{self, Capabilities};
+
+    #[test]
+    fn a_namespace_puts_every_endpoint_and_node_under_it() {
+        let names = Names::new(Some("tb3_0")).unwrap();
+        let caps = Capabilities {
+            services: true,
+            particle_filter: true,
+            stamped_cmd_vel: false,
+            field_map: false,
+        };
+        let spec = twin_graph(&names, &caps);
+        let scan = spec
+            .writers
+            .iter()
+            .find(|w| w.topic == "/tb3_0/scan")
+            .unwrap();
+        assert_eq!(scan.node, "/tb3_0/hlds_laser_publisher");
+        assert_eq!(scan.qos, qos::SENSOR_DATA);
+        let cmd = spec
+            .readers
+            .iter()
+            .find(|r| r.topic == "/tb3_0/cmd_vel")
+            .unwrap();
+        assert_eq!(cmd.node, "/tb3_0/turtlebot3_node");
+        assert!(
+            spec.services
+                .iter()
+                .all(|s| s.name.starts_with("/tb3_0/navtwin/") && s.node == "/tb3_0/navtwin")
+        );
+        assert_eq!(spec.writers.len(), caps.published().len());
+        assert!(
+            spec.readers
+                .iter()
+                .any(|r| r.topic == "/tb3_0/initialpose" && r.ty == topics::INITIAL_POSE.ty)
+        );
+    }
+}
