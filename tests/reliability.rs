@@ -692,3 +692,90 @@ fn a_recording_that_fills_the_disk_names_the_file_and_the_cause() {
     refused(&out, &["small/run.rrd", "No space left on device"]);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+/// What a hostile client sends — an `/initialpose` far off the map, a NaN
+/// and a huge `/cmd_vel`, a goal at 1e308 — is refused with an event (and
+/// `/rosout`), a too-fast `/cmd_vel` clamped to the robot's limits, and the
+/// run's report is still written: the same path every transport's inputs
+/// take (rosbridge, DDS), replayed headless here.
+#[test]
+fn hostile_client_inputs_are_refused_or_clamped_and_the_report_is_kept() {
+    let dir = folder("hostile-inputs");
+    let inputs = dir.join("inputs.jsonl");
+    let mut lines = vec![
+        r#"{"at_ns":100000000,"input":{"initial_pose":{"x":1e308,"y":1e308,"yaw":0.0,"variance":[0.01,0.01,0.01]}}}"#.to_string(),
+        r#"{"at_ns":150000000,"input":{"go_to":{"destination":"1e308,1e308"}}}"#.to_string(),
+        r#"{"at_ns":200000000,"input":{"set_mode":{"auto":false}}}"#.to_string(),
+        r#"{"at_ns":300000000,"input":{"cmd_vel":{"linear":1e308,"angular":0.0}}}"#.to_string(),
+    ];
+    for i in 0..20 {
+        lines.push(format!(
+            r#"{{"at_ns":{},"input":{{"cmd_vel":{{"linear":5.0,"angular":0.0}}}}}}"#,
+            400_000_000u64 + i * 100_000_000
+        ));
+    }
+    lines.push(r#"{"at_ns":5000000000,"input":"end"}"#.to_string());
+    std::fs::write(&inputs, lines.join("\n") + "\n").expect("inputs");
+    let live = root().join("scenarios/live_apartment.toml");
+    let out = navtwin(
+        &dir,
+        &[
+            "run",
+            live.to_str().unwrap(),
+            "--inputs",
+            inputs.to_str().unwrap(),
+            "--report",
+            "report.json",
+        ],
+    );
+    assert!(
+        out.status.code().is_some_and(|c| c <= 1),
+        "{}",
+        stderr(&out)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report"))
+            .expect("JSON");
+    let events: Vec<(String, String)> = report["mission"]["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["kind"].as_str().unwrap().into(),
+                e["what"].as_str().unwrap().into(),
+            )
+        })
+        .collect();
+    let refused: Vec<&String> = events
+        .iter()
+        .filter(|(k, _)| k == "input_refused")
+        .map(|(_, w)| w)
+        .collect();
+    assert_eq!(refused.len(), 3, "{events:?}");
+    assert!(
+        refused[0].contains("/initialpose.x: must be ≤ 4.85 m (world.max_x)"),
+        "{refused:?}"
+    );
+    assert!(refused.iter().all(|w| w.len() < 200), "short: {refused:?}");
+    assert!(refused[1].contains("goal.x"), "{refused:?}");
+    assert!(refused[2].contains("/cmd_vel.linear"), "{refused:?}");
+    let clamped: Vec<&String> = events
+        .iter()
+        .filter(|(k, _)| k == "cmd_vel_clamped")
+        .map(|(_, w)| w)
+        .collect();
+    assert!(
+        (1..=3).contains(&clamped.len()),
+        "said once a second, not per message: {events:?}"
+    );
+    assert!(clamped[0].contains("0.26 m/s"), "{clamped:?}");
+    let rmse = report["mission"]["localization"]["rmse_m"]
+        .as_f64()
+        .expect("a number");
+    assert!(rmse < 0.2, "the localizer kept its estimate: {rmse}");
+    // About 2.4 s at the clamped 0.26 m/s (the commands and the last one's
+    // lapse), not at 5 m/s.
+    let moved = report["distance_m"].as_f64().expect("distance");
+    assert!((0.3..=0.75).contains(&moved), "{moved}");
+}

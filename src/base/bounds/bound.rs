@@ -22,11 +22,13 @@ pub enum Source {
     Readings,
     /// A command-line flag.
     Flag,
+    /// A message or call from a client (rosbridge, DDS).
+    Wire,
 }
 
 impl Source {
     /// Every source, in the README's order.
-    pub const ALL: [Source; 9] = [
+    pub const ALL: [Source; 10] = [
         Source::Scenario,
         Source::World,
         Source::RobotParams,
@@ -36,6 +38,7 @@ impl Source {
         Source::Calibration,
         Source::Readings,
         Source::Flag,
+        Source::Wire,
     ];
 
     /// The heading of its README table.
@@ -50,6 +53,7 @@ impl Source {
             Source::Calibration => "Calibration files",
             Source::Readings => "Survey readings (CSV)",
             Source::Flag => "Command-line flags",
+            Source::Wire => "Messages and calls from clients (rosbridge, DDS)",
         }
     }
 }

@@ -145,6 +145,17 @@ pub fn check_flag(
     .map_err(|v| Error::Request(format!("{flag} {value}: {}", v.message)))
 }
 
+/// Checks one number of a client's message or call (`/cmd_vel.linear`)
+/// against its registered bound; the message names it and its value.
+pub fn check_wire(path: &str, value: f64, context: &[(&str, f64)]) -> Result<(), String> {
+    check(
+        Source::Wire,
+        &[(path.to_string(), Leaf::Float(value))],
+        context,
+    )
+    .map_err(|v| format!("{path}: {}", v.message))
+}
+
 /// Checks `value` against `bound`; the message says the range and why.
 fn within(bound: &Bound, value: f64, resolve: &dyn Fn(&str) -> Option<f64>) -> Result<(), String> {
     let unit = if bound.unit.is_empty() {

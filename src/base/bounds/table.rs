@@ -3,7 +3,7 @@
 //! while a number of a shipped file, or of the defaults, has none.
 
 use crate::base::bounds::bound::Source::{
-    Calibration, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, World,
+    Calibration, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, Wire, World,
 };
 use crate::base::bounds::bound::{Bound, OPEN, b, excl, field, field_excl, incl, least};
 
@@ -256,4 +256,16 @@ pub const BOUNDS: &[Bound] = &[
     b(Flag, "--margin", "m", incl(0.0), field("world.half_size"), "at most half the world's size"),
     b(Flag, "--pairs", "", incl(1.0), incl(5_000.0), "planner pairs: 200 take 0.7 s"),
     b(Flag, "--repeats", "", incl(1.0), incl(10_000.0), "searches a planner"),
+    // Messages and calls from clients: refused outside (with a /rosout
+    // warning); velocities within are clamped to the robot's limits.
+    b(Wire, "/initialpose.x", "m", field("world.min_x"), field("world.max_x"), "on the map"),
+    b(Wire, "/initialpose.y", "m", field("world.min_y"), field("world.max_y"), "on the map"),
+    b(Wire, "/initialpose.yaw", "rad", incl(-ANGLE), incl(ANGLE), "angles wrap"),
+    b(Wire, "/initialpose.variance_x", "m²", incl(0.0), incl(100.0), "a spread within a building"),
+    b(Wire, "/initialpose.variance_y", "m²", incl(0.0), incl(100.0), "a spread within a building"),
+    b(Wire, "/initialpose.variance_yaw", "rad²", incl(0.0), incl(40.0), "about (2π)²: any heading"),
+    b(Wire, "/cmd_vel.linear", "m/s", incl(-100.0), incl(100.0), "beyond any wheeled robot; within, clamped to the robot's max_linear"),
+    b(Wire, "/cmd_vel.angular", "rad/s", incl(-1_000.0), incl(1_000.0), "beyond any wheeled robot; within, clamped to the robot's max_angular"),
+    b(Wire, "goal.x", "m", field("world.min_x"), field("world.max_x"), "on the map (/goal_pose, go_to x,y)"),
+    b(Wire, "goal.y", "m", field("world.min_y"), field("world.max_y"), "on the map (/goal_pose, go_to x,y)"),
 ];

@@ -60,6 +60,45 @@ pub enum Input {
     End,
 }
 
+/// Whether every number `input` carries is within its bound of the
+/// registry ([`crate::base::bounds`], the `Wire` rows): positions on the
+/// world's map, speeds and variances finite and plausible; why not.
+fn within_bounds(run: &Run, input: &Input) -> std::result::Result<(), String> {
+    let b = &run.world().bounds;
+    let map = [
+        ("world.min_x", b.min_x),
+        ("world.max_x", b.max_x),
+        ("world.min_y", b.min_y),
+        ("world.max_y", b.max_y),
+    ];
+    let numbers: Vec<(&str, f64)> = match input {
+        Input::CmdVel { linear, angular } => {
+            vec![("/cmd_vel.linear", *linear), ("/cmd_vel.angular", *angular)]
+        }
+        Input::InitialPose {
+            x,
+            y,
+            yaw,
+            variance,
+        } => vec![
+            ("/initialpose.x", *x),
+            ("/initialpose.y", *y),
+            ("/initialpose.yaw", *yaw),
+            ("/initialpose.variance_x", variance[0]),
+            ("/initialpose.variance_y", variance[1]),
+            ("/initialpose.variance_yaw", variance[2]),
+        ],
+        Input::GoTo { destination } => match destination.parse::<Goal>() {
+            Ok(Goal::Point(x, y)) => vec![("goal.x", x), ("goal.y", y)],
+            _ => Vec::new(),
+        },
+        _ => Vec::new(),
+    };
+    numbers
+        .into_iter()
+        .try_for_each(|(path, v)| crate::base::bounds::check_wire(path, v, &map))
+}
+
 /// An input and when it took effect.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InputRecord {
@@ -92,14 +131,23 @@ pub fn apply(
     let now = run.now();
     let no_services =
         || Error::Request("this scenario has no services (navigator, localizer) to take it".into());
+    if let Err(why) = within_bounds(run, input) {
+        if let Some(mission) = run.mission_mut() {
+            mission.refuse_input(now, why.clone());
+        }
+        return Err(Error::Request(why));
+    }
     Ok(match input {
         Input::CmdVel { linear, angular } => {
-            let cmd = Twist::planar(*linear, *angular);
-            if !(linear.is_finite() && angular.is_finite()) {
-                return Err(Error::Request(format!(
-                    "/cmd_vel ({linear}, {angular}): speeds must be finite"
-                )));
+            let drive = &run.robot().params.drive;
+            let (max_v, max_w) = (drive.max_linear, drive.max_angular);
+            let (v, w) = (linear.clamp(-max_v, max_v), angular.clamp(-max_w, max_w));
+            if (v, w) != (*linear, *angular)
+                && let Some(mission) = run.mission_mut()
+            {
+                mission.note_clamped(now, v, w);
             }
+            let cmd = Twist::planar(v, w);
             match run.mission_mut() {
                 Some(m) => Applied::Taken(m.drive(cmd, now)),
                 None => {
@@ -126,11 +174,6 @@ pub fn apply(
             yaw,
             variance,
         } => {
-            if ![*x, *y, *yaw].iter().chain(variance).all(|v| v.is_finite()) {
-                return Err(Error::Request(
-                    "/initialpose: every number must be finite".into(),
-                ));
-            }
             let mission = run.mission_mut().ok_or_else(no_services)?;
             mission.set_initial_pose(Pose2::new(*x, *y, *yaw), *variance);
             Applied::Done

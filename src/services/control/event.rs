@@ -56,6 +56,16 @@ pub enum EventKind {
         /// Whether switching to manual did it.
         by_manual: bool,
     },
+    /// A client's message or call was refused: what, and why.
+    InputRefused(String),
+    /// A client's `/cmd_vel` was beyond the robot's limits: what it was
+    /// clamped to (m/s, rad/s).
+    CmdVelClamped {
+        /// m/s.
+        linear: f64,
+        /// rad/s.
+        angular: f64,
+    },
 }
 
 impl EventKind {
@@ -66,7 +76,9 @@ impl EventKind {
             | EventKind::ManualControlActive
             | EventKind::CmdVelRefused
             | EventKind::TeleopIgnored
-            | EventKind::ObstacleStop { .. } => Severity::Warn,
+            | EventKind::ObstacleStop { .. }
+            | EventKind::InputRefused(_)
+            | EventKind::CmdVelClamped { .. } => Severity::Warn,
             _ => Severity::Info,
         }
     }
@@ -85,6 +97,8 @@ impl EventKind {
             EventKind::Replanning => "replanning",
             EventKind::GoalReached { .. } => "goal_reached",
             EventKind::GoalCancelled { .. } => "goal_cancelled",
+            EventKind::InputRefused(_) => "input_refused",
+            EventKind::CmdVelClamped { .. } => "cmd_vel_clamped",
         }
     }
 }
@@ -95,7 +109,7 @@ pub type KindTest = fn(&EventKind) -> bool;
 impl EventKind {
     /// The words each kind of event's text begins with, and whether an
     /// event is of that kind: what a scenario's `expect_event` names.
-    pub const WORDS: [(&'static str, KindTest); 13] = [
+    pub const WORDS: [(&'static str, KindTest); 15] = [
         ("mode manual", |k| {
             matches!(k, EventKind::Mode(Mode::Manual))
         }),
@@ -126,6 +140,10 @@ impl EventKind {
         }),
         ("goal cancelled", |k| {
             matches!(k, EventKind::GoalCancelled { .. })
+        }),
+        ("input refused", |k| matches!(k, EventKind::InputRefused(_))),
+        ("cmd_vel clamped", |k| {
+            matches!(k, EventKind::CmdVelClamped { .. })
         }),
     ];
 }
@@ -160,6 +178,11 @@ impl fmt::Display for EventKind {
                 write!(f, "goal cancelled: manual control")
             }
             EventKind::GoalCancelled { by_manual: false } => write!(f, "goal cancelled"),
+            EventKind::InputRefused(what) => write!(f, "input refused: {what}"),
+            EventKind::CmdVelClamped { linear, angular } => write!(
+                f,
+                "cmd_vel clamped to the robot's limits: ({linear:.2} m/s, {angular:.2} rad/s)"
+            ),
         }
     }
 }
@@ -228,6 +251,11 @@ mod tests {
             EventKind::GoalReached { goal: (0.0, 0.0) },
             EventKind::GoalCancelled { by_manual: true },
             EventKind::GoalCancelled { by_manual: false },
+            EventKind::InputRefused("/cmd_vel.linear inf".into()),
+            EventKind::CmdVelClamped {
+                linear: 0.26,
+                angular: 0.0,
+            },
         ];
         for kind in &every {
             let named: Vec<&str> = EventKind::WORDS

@@ -111,6 +111,8 @@ pub struct Navigator {
     plans_made: u64,
     driven: Option<(Twist, f64)>,
     last_refusal: Option<f64>,
+    /// When a clamped `/cmd_vel` was last said, s.
+    last_clamp: Option<f64>,
     was_blocked: bool,
     states: Vec<NavState>,
     events: Vec<NavEvent>,
@@ -139,6 +141,7 @@ impl Navigator {
             plans_made: 0,
             driven: None,
             last_refusal: None,
+            last_clamp: None,
             was_blocked: false,
             states: Vec::new(),
             events: Vec::new(),
@@ -254,6 +257,21 @@ impl Navigator {
             self.event(now, EventKind::CmdVelRefused);
         }
         false
+    }
+
+    /// A client's message or call was refused (`what`: which, and why).
+    pub fn refuse_input(&mut self, now: Time, what: String) {
+        self.event(now, EventKind::InputRefused(what));
+    }
+
+    /// A client's `/cmd_vel` was clamped to the robot's limits (said at
+    /// most once every few seconds, as refusals are).
+    pub fn note_clamped(&mut self, now: Time, linear: f64, angular: f64) {
+        let t = now.seconds();
+        if self.last_clamp.is_none_or(|last| t - last >= REFUSAL_EVERY) {
+            self.last_clamp = Some(t);
+            self.event(now, EventKind::CmdVelClamped { linear, angular });
+        }
     }
 
     /// Plans made so far (a new one is published on `/plan`).

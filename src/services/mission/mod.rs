@@ -249,6 +249,16 @@ impl Mission {
         self.navigator.drive(cmd, now)
     }
 
+    /// A client's message or call was refused: an event (and `/rosout`).
+    pub fn refuse_input(&mut self, now: Time, what: String) {
+        self.navigator.refuse_input(now, what);
+    }
+
+    /// A client's `/cmd_vel` was clamped to the robot's limits.
+    pub fn note_clamped(&mut self, now: Time, linear: f64, angular: f64) {
+        self.navigator.note_clamped(now, linear, angular);
+    }
+
     /// Drops the goal being driven to (recorded as not reached); false when
     /// there was none.
     pub fn cancel(&mut self, now: Time) -> bool {
