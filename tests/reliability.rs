@@ -779,3 +779,69 @@ fn hostile_client_inputs_are_refused_or_clamped_and_the_report_is_kept() {
     let moved = report["distance_m"].as_f64().expect("distance");
     assert!((0.3..=0.75).contains(&moved), "{moved}");
 }
+
+/// Field map files with absurd coordinates or values (a row at y = 1e15,
+/// every x times 1e9, a field of −1e300, a lattice spanning billions of
+/// cells) are refused naming the file, line and column, before anything
+/// is allocated for them.
+#[test]
+fn absurd_field_maps_are_refused_before_they_are_allocated() {
+    let dir = folder("absurd-maps");
+    let header = "x,y,bx,by,bz,bx_std,by_std,bz_std\n";
+    let row = |x: &str, y: &str, bx: &str| format!("{x},{y},{bx},2.0,-40.0,0.1,0.1,0.1\n");
+    let good: Vec<(String, String)> = (0..3)
+        .flat_map(|i| {
+            (0..3).map(move |j| (format!("{}", i as f64 * 0.1), format!("{}", j as f64 * 0.1)))
+        })
+        .collect();
+    let write = |name: &str, rows: &[String]| {
+        let path = dir.join(name);
+        std::fs::write(&path, format!("{header}{}", rows.concat())).unwrap();
+        path
+    };
+    let base: Vec<String> = good.iter().map(|(x, y)| row(x, y, "20.0")).collect();
+    let mut far_y = base.clone();
+    far_y[4] = row("0.1", "1e15", "20.0");
+    let scaled: Vec<String> = good
+        .iter()
+        .map(|(x, y)| row(&format!("{}", x.parse::<f64>().unwrap() * 1e9), y, "20.0"))
+        .collect();
+    let mut huge_field = base.clone();
+    huge_field[2] = row("0.0", "0.2", "-1e300");
+    let sparse: Vec<String> = [
+        ("0", "0"),
+        ("0.0001", "0"),
+        ("0", "0.0001"),
+        ("9999.9999", "9999.9999"),
+    ]
+    .iter()
+    .map(|(x, y)| row(x, y, "20.0"))
+    .collect();
+    for (name, rows, words) in [
+        (
+            "far_y.csv",
+            far_y,
+            vec!["far_y.csv", "line 6, column y", "1e15"],
+        ),
+        ("scaled.csv", scaled, vec!["scaled.csv", "column x"]),
+        (
+            "huge_field.csv",
+            huge_field,
+            vec!["huge_field.csv", "line 4, column bx"],
+        ),
+        ("sparse.csv", sparse, vec!["sparse.csv", "cells"]),
+    ] {
+        let map = write(name, &rows);
+        let out = navtwin(
+            &dir,
+            &["localize", "readings.csv", "--map", map.to_str().unwrap()],
+        );
+        refused(&out, &words);
+    }
+    let ok = write("ok.csv", &base);
+    let out = navtwin(
+        &dir,
+        &["localize", "missing.csv", "--map", ok.to_str().unwrap()],
+    );
+    refused(&out, &["missing.csv"]);
+}

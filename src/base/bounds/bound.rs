@@ -20,6 +20,8 @@ pub enum Source {
     Calibration,
     /// A magnetometer reading in a survey readings file.
     Readings,
+    /// A row of a field map file (`navtwin magmap --out`).
+    FieldMap,
     /// A command-line flag.
     Flag,
     /// A message or call from a client (rosbridge, DDS).
@@ -28,7 +30,7 @@ pub enum Source {
 
 impl Source {
     /// Every source, in the README's order.
-    pub const ALL: [Source; 10] = [
+    pub const ALL: [Source; 11] = [
         Source::Scenario,
         Source::World,
         Source::RobotParams,
@@ -37,6 +39,7 @@ impl Source {
         Source::MapYaml,
         Source::Calibration,
         Source::Readings,
+        Source::FieldMap,
         Source::Flag,
         Source::Wire,
     ];
@@ -52,6 +55,7 @@ impl Source {
             Source::MapYaml => "map_server `.yaml`",
             Source::Calibration => "Calibration files",
             Source::Readings => "Survey readings (CSV)",
+            Source::FieldMap => "Field map files (CSV)",
             Source::Flag => "Command-line flags",
             Source::Wire => "Messages and calls from clients (rosbridge, DDS)",
         }

@@ -3,7 +3,7 @@
 //! while a number of a shipped file, or of the defaults, has none.
 
 use crate::base::bounds::bound::Source::{
-    Calibration, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, Wire, World,
+    Calibration, FieldMap, Flag, MapYaml, Readings, RobotParams, Scenario, Sweep, Urdf, Wire, World,
 };
 use crate::base::bounds::bound::{Bound, OPEN, b, excl, field, field_excl, incl, least};
 
@@ -16,6 +16,8 @@ const ANGLE: f64 = 1_000.0;
 /// Fields, µT: ten times the strongest geomagnetic field, far beyond any
 /// indoor anomaly a magnetometer reads.
 const FIELD_UT: f64 = 1_000.0;
+/// Cells of a field map's grid: 25 bytes each, 500 MB at most.
+pub const MAP_CELLS: f64 = 2e7;
 /// The same in tesla.
 const FIELD_T: f64 = FIELD_UT * 1e-6;
 
@@ -239,6 +241,16 @@ pub const BOUNDS: &[Bound] = &[
     b(Readings, "by", "µT", incl(-FIELD_UT), incl(FIELD_UT), "a plausible field"),
     b(Readings, "bz", "µT", incl(-FIELD_UT), incl(FIELD_UT), "a plausible field"),
     b(Readings, "position", "m", OPEN, incl(1.0), "at most a metre outside the world"),
+    // Field map files: one row a cell centre.
+    b(FieldMap, "x", "m", incl(-COORD), incl(COORD), "a building's extent"),
+    b(FieldMap, "y", "m", incl(-COORD), incl(COORD), "a building's extent"),
+    b(FieldMap, "bx", "µT", incl(-FIELD_UT), incl(FIELD_UT), "a plausible field"),
+    b(FieldMap, "by", "µT", incl(-FIELD_UT), incl(FIELD_UT), "a plausible field"),
+    b(FieldMap, "bz", "µT", incl(-FIELD_UT), incl(FIELD_UT), "a plausible field"),
+    b(FieldMap, "bx_std", "µT", incl(0.0), incl(FIELD_UT), "a spread of a plausible field"),
+    b(FieldMap, "by_std", "µT", incl(0.0), incl(FIELD_UT), "a spread of a plausible field"),
+    b(FieldMap, "bz_std", "µT", incl(0.0), incl(FIELD_UT), "a spread of a plausible field"),
+    b(FieldMap, "cells", "", incl(1.0), incl(MAP_CELLS), "the grid the rows span: 25 bytes a cell, 500 MB at most"),
     // Command-line flags.
     b(Flag, "--jobs", "", incl(1.0), field("runs"), "at most one worker a run"),
     b(Flag, "--basis", "", incl(16.0), least(4_000.0, "memory.basis"), "a fit is O(m³) and holds O(m²); what fits in the memory free"),

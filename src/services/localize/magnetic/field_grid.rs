@@ -11,7 +11,9 @@ use std::path::Path;
 
 use nalgebra::Vector2;
 
+use crate::base::bounds;
 use crate::base::error::{Error, Result};
+use crate::base::leaves::Leaf;
 use crate::services::magmap::FieldModel;
 use crate::services::magmap::map_file::read_columns;
 use crate::world::grid::{FREE, OCCUPIED, OccupancyGrid};
@@ -67,12 +69,13 @@ impl FieldGrid {
             ));
         }
         for (i, r) in rows.iter().enumerate() {
-            if let Some(c) = (5..8).find(|&c| r[c] < 0.0) {
-                return Err(bad(
-                    format!("line {}, column {}", i + 2, names[c]),
-                    format!("a standard deviation must not be negative, got {}", r[c]),
-                ));
-            }
+            let leaves: Vec<(String, Leaf)> = names
+                .iter()
+                .zip(r)
+                .map(|(n, v)| (n.to_string(), Leaf::Float(*v)))
+                .collect();
+            bounds::check(bounds::Source::FieldMap, &leaves, &[])
+                .map_err(|v| bad(format!("line {}, column {}", i + 2, v.field), v.message))?;
         }
         let points: Vec<Vector2<f64>> = rows.iter().map(|r| Vector2::new(r[0], r[1])).collect();
         let step = lattice_step(&points).ok_or_else(|| {
@@ -88,8 +91,10 @@ impl FieldGrid {
                 var: [r[5] * r[5], r[6] * r[6], r[7] * r[7]],
             })
             .collect();
-        Self::from_points(&points, &values, step)
-            .map_err(|(line, msg)| bad(format!("line {}, columns x, y", line + 2), msg))
+        Self::from_points(&points, &values, step).map_err(|(row, msg)| match row {
+            Some(row) => bad(format!("line {}, columns x, y", row + 2), msg),
+            None => bad("x, y".into(), msg),
+        })
     }
 
     /// The map of `model` predicted in one batch at the free cells of
@@ -135,26 +140,45 @@ impl FieldGrid {
     }
 
     /// A grid holding `values` at `points` (all on a lattice of `step`);
-    /// a duplicate point is an error (its index and the problem).
+    /// a duplicate point (its index and the problem) or a span of more
+    /// cells than the budget is an error.
     fn from_points(
         points: &[Vector2<f64>],
         values: &[FieldAt],
         step: f64,
-    ) -> std::result::Result<FieldGrid, (usize, String)> {
+    ) -> std::result::Result<FieldGrid, (Option<usize>, String)> {
         if points.is_empty() {
             return Ok(Self::empty(step));
         }
         let min_x = points.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
         let min_y = points.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+        let max_x = points.iter().map(|p| p.x).fold(f64::NEG_INFINITY, f64::max);
+        let max_y = points.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max);
+        // Counted in floats first: the span may be more cells than exist.
+        let cells =
+            (((max_x - min_x) / step).round() + 1.0) * (((max_y - min_y) / step).round() + 1.0);
+        if let Err(v) = bounds::check(
+            bounds::Source::FieldMap,
+            &[("cells".to_string(), Leaf::Float(cells))],
+            &[],
+        ) {
+            return Err((
+                None,
+                format!(
+                    "the points span {cells:.3e} cells of {step} m: {}",
+                    v.message
+                ),
+            ));
+        }
         let index = |v: f64, lo: f64| ((v - lo) / step).round() as usize;
-        let width = points.iter().map(|p| index(p.x, min_x)).max().unwrap_or(0) + 1;
-        let height = points.iter().map(|p| index(p.y, min_y)).max().unwrap_or(0) + 1;
+        let width = index(max_x, min_x) + 1;
+        let height = index(max_y, min_y) + 1;
         let mut cells = vec![[0.0f32; 6]; width * height];
         let mut known = vec![false; width * height];
         for (k, (p, f)) in points.iter().zip(values).enumerate() {
             let i = index(p.y, min_y) * width + index(p.x, min_x);
             if known[i] {
-                return Err((k, format!("({}, {}) is given twice", p.x, p.y)));
+                return Err((Some(k), format!("({}, {}) is given twice", p.x, p.y)));
             }
             known[i] = true;
             cells[i] = [
