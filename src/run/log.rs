@@ -37,6 +37,8 @@ pub struct Logger {
     dir: PathBuf,
     files: Vec<BufWriter<File>>,
     finished: bool,
+    /// Whether `create` made the folder (an unfinished log takes it away).
+    made_dir: bool,
 }
 
 fn partial(dir: &Path, name: &str) -> PathBuf {
@@ -46,6 +48,7 @@ fn partial(dir: &Path, name: &str) -> PathBuf {
 impl Logger {
     /// Creates `dir` (if needed) and the stream files in it.
     pub fn create(dir: &Path) -> Result<Logger> {
+        let made_dir = !dir.exists();
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let mut files = Vec::with_capacity(STREAMS.len());
         for (name, header) in STREAMS {
@@ -58,6 +61,7 @@ impl Logger {
             dir: dir.to_path_buf(),
             files,
             finished: false,
+            made_dir,
         })
     }
 
@@ -195,6 +199,44 @@ impl Drop for Logger {
             for (name, _) in STREAMS {
                 let _ = std::fs::remove_file(partial(&self.dir, name));
             }
+            if self.made_dir {
+                // Only if empty: nothing but what this log wrote is removed.
+                let _ = std::fs::remove_dir(&self.dir);
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msg::{Header, MagneticField, Time, Vector3};
+
+    #[test]
+    fn a_log_that_fails_leaves_no_folder_it_made_and_keeps_one_it_found() {
+        let base = std::env::temp_dir().join(format!("navtwin-log-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&base);
+        let nan = Message::Mag(MagneticField {
+            header: Header::new(Time::from_nanos(0), "mag_link"),
+            magnetic_field: Vector3::new(f64::NAN, 0.0, 0.0),
+            magnetic_field_covariance: [0.0; 9],
+        });
+        let made = base.join("made");
+        let mut log = Logger::create(&made).unwrap();
+        assert!(log.message(&nan).is_err());
+        drop(log);
+        assert!(!made.exists(), "the folder it made is gone");
+        let found = base.join("found");
+        std::fs::create_dir_all(&found).unwrap();
+        let mut log = Logger::create(&found).unwrap();
+        assert!(log.message(&nan).is_err());
+        drop(log);
+        assert!(found.exists(), "a folder it found stays");
+        assert_eq!(
+            std::fs::read_dir(&found).unwrap().count(),
+            0,
+            "and holds nothing of it"
+        );
+        let _ = std::fs::remove_dir_all(&base);
     }
 }
