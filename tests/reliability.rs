@@ -845,3 +845,24 @@ fn absurd_field_maps_are_refused_before_they_are_allocated() {
     );
     refused(&out, &["missing.csv"]);
 }
+
+/// A 5,000-character destination is quoted in the error by its first 200
+/// characters and its length, not whole (the probe found it echoed back).
+#[test]
+fn long_inputs_are_quoted_by_an_excerpt() {
+    let dir = folder("long-inputs");
+    let long = "k".repeat(5000);
+    for to in [long.clone(), format!("{long},1"), format!("{long}@online")] {
+        let said = format!("({} characters in all)", to.chars().count());
+        let mut s = scenario("station_to_table_amcl.toml", 2.0);
+        let mut goal = toml::Table::new();
+        goal.insert("to".into(), to.into());
+        s.insert("goals".into(), toml::Value::Array(vec![goal.into()]));
+        let file = write(&dir, "s.toml", &s);
+        let out = navtwin(&dir, &["run", &file]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(&said), "{said}: {err}");
+        assert!(err.len() < 800, "{} characters: {err}", err.len());
+    }
+}

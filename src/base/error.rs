@@ -183,11 +183,43 @@ pub fn check_finite(path: &Path, field: impl Into<String>, values: &[f64]) -> Re
     }
 }
 
+/// How much of an offending input an error quotes, characters.
+pub const EXCERPT_CHARS: usize = 200;
+
+/// `text` as an error quotes it: whole up to [`EXCERPT_CHARS`], else its
+/// start and how long it was.
+pub fn excerpt(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= EXCERPT_CHARS {
+        return text.to_string();
+    }
+    let start: String = text.chars().take(EXCERPT_CHARS).collect();
+    format!("{start}… ({n} characters in all)")
+}
+
 /// `sensors.lidar.beams` as `[sensors.lidar] beams`, the way the file reads;
 /// top-level keys and paths through arrays stay dotted.
 pub fn display_field(path: &str) -> String {
     match path.rsplit_once('.') {
         Some((table, key)) if !table.contains('[') => format!("[{table}] {key}"),
         _ => path.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_excerpt_keeps_short_texts_and_cuts_long_ones() {
+        assert_eq!(excerpt("table"), "table");
+        let long = "é".repeat(5000);
+        let cut = excerpt(&long);
+        assert!(cut.starts_with(&"é".repeat(EXCERPT_CHARS)));
+        assert!(cut.ends_with("… (5000 characters in all)"), "{cut}");
+        assert_eq!(
+            cut.chars().count(),
+            EXCERPT_CHARS + "… (5000 characters in all)".len() - 2
+        );
     }
 }

@@ -65,8 +65,9 @@ impl World {
         self.landmark(name).ok_or_else(|| {
             let names: Vec<&str> = self.landmarks.iter().map(|l| l.name.as_str()).collect();
             format!(
-                "world {} has no landmark \"{name}\"; it has: {}",
+                "world {} has no landmark \"{}\"; it has: {}",
                 self.name,
+                crate::base::error::excerpt(name),
                 if names.is_empty() {
                     "none".to_string()
                 } else {

@@ -4,6 +4,8 @@
 
 use serde_json::{Value, json};
 
+use crate::base::error::excerpt;
+
 /// How a subscriber wants its messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Compression {
@@ -209,6 +211,17 @@ fn number(v: &Value, key: &str) -> Option<f64> {
     v.get(key).and_then(Value::as_f64).filter(|n| n.is_finite())
 }
 
+/// The longest topic, type, service or level name a frame may carry.
+pub const MAX_NAME: usize = 256;
+
+/// `op` itself, refused when it is longer than any op.
+fn op_name(op: &str) -> Result<&str, String> {
+    if op.chars().count() > MAX_NAME {
+        return Err(format!("unknown op {:?}", excerpt(op)));
+    }
+    Ok(op)
+}
+
 /// Reads one frame's JSON.
 pub fn parse(frame: &Value) -> Result<ClientOp, FrameError> {
     let id = frame.get("id").filter(|v| !v.is_null()).cloned();
@@ -217,39 +230,51 @@ pub fn parse(frame: &Value) -> Result<ClientOp, FrameError> {
         message,
     };
     let op = text(frame, "op").ok_or_else(|| fail("a frame needs a string \"op\"".into()))?;
+    let op = op_name(op).map_err(&fail)?;
     let need = |key: &str| -> Result<String, FrameError> {
         text(frame, key)
             .map(str::to_string)
             .ok_or_else(|| fail(format!("{op} needs a string \"{key}\"")))
     };
+    // A topic, type, service or level: a ROS name, bounded.
+    let name = |key: &str| -> Result<String, FrameError> {
+        let value = need(key)?;
+        if value.chars().count() > MAX_NAME {
+            return Err(fail(format!(
+                "{op}: \"{key}\" is longer than a ROS name may be here ({MAX_NAME} characters): {}",
+                excerpt(&value)
+            )));
+        }
+        Ok(value)
+    };
     Ok(match op {
         "advertise" => ClientOp::Advertise {
             id: id.clone(),
-            topic: need("topic")?,
-            ty: need("type")?,
+            topic: name("topic")?,
+            ty: name("type")?,
         },
         "unadvertise" => ClientOp::Unadvertise {
             id: id.clone(),
-            topic: need("topic")?,
+            topic: name("topic")?,
         },
         "publish" => ClientOp::Publish {
-            topic: need("topic")?,
+            topic: name("topic")?,
             msg: frame.get("msg").cloned().unwrap_or(Value::Null),
             ty: text(frame, "type").map(str::to_string),
             id: id.clone(),
         },
         "subscribe" => ClientOp::Subscribe {
-            topic: need("topic")?,
+            topic: name("topic")?,
             ty: text(frame, "type").map(str::to_string),
             options: SubscribeOptions::parse(frame),
             id: id.clone(),
         },
         "unsubscribe" => ClientOp::Unsubscribe {
             id: id.clone(),
-            topic: need("topic")?,
+            topic: name("topic")?,
         },
         "call_service" => ClientOp::CallService {
-            service: need("service")?,
+            service: name("service")?,
             args: frame.get("args").cloned().unwrap_or(Value::Null),
             id: id.clone(),
         },
@@ -259,14 +284,14 @@ pub fn parse(frame: &Value) -> Result<ClientOp, FrameError> {
             id: id.clone(),
         },
         "advertise_service" => ClientOp::AdvertiseService {
-            service: need("service")?,
-            ty: need("type")?,
+            service: name("service")?,
+            ty: name("type")?,
         },
         "unadvertise_service" => ClientOp::UnadvertiseService {
-            service: need("service")?,
+            service: name("service")?,
         },
         "set_level" => {
-            let name = need("level")?;
+            let name = name("level")?;
             let level = Level::parse(&name).ok_or_else(|| {
                 fail(format!(
                     "unknown level {name:?}: none, error, warning or info"
@@ -285,7 +310,7 @@ pub fn parse(frame: &Value) -> Result<ClientOp, FrameError> {
             num: number(frame, "num").map_or(0, |n| n as usize),
             total: number(frame, "total").map_or(0, |n| n as usize),
         },
-        other => return Err(fail(format!("unknown op {other:?}"))),
+        other => return Err(fail(format!("unknown op {:?}", excerpt(other)))),
     })
 }
 
@@ -357,6 +382,26 @@ pub fn fragments(frame: &str, id: &Value, size: usize) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_names_and_ops_are_refused_quoting_at_most_an_excerpt() {
+        let long = "x".repeat(5000);
+        for frame in [
+            json!({"op": "subscribe", "topic": long}),
+            json!({"op": "call_service", "service": long, "id": 1}),
+            json!({"op": long}),
+        ] {
+            let e = parse(&frame).expect_err("refused");
+            assert!(e.message.len() < 400, "{}", e.message.len());
+            assert!(
+                e.message.contains("5000 characters in all"),
+                "{}",
+                e.message
+            );
+        }
+        let fragment = json!({"op": "fragment", "id": "f", "data": long, "num": 0, "total": 2});
+        assert!(parse(&fragment).is_ok(), "fragment data is not a name");
+    }
 
     #[test]
     fn subscribe_reads_every_option_leniently() {

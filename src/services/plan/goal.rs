@@ -61,6 +61,7 @@ impl FromStr for Goal {
 
     /// `max_field`, `min_field`, `x,y` in metres, or a landmark name.
     fn from_str(s: &str) -> Result<Goal> {
+        let quoted = || crate::base::error::excerpt(s);
         match s {
             "max_field" => return Ok(Goal::MaxField),
             "min_field" => return Ok(Goal::MinField),
@@ -72,7 +73,8 @@ impl FromStr for Goal {
                 "min_field" => false,
                 _ => {
                     return Err(Error::Request(format!(
-                        "\"{s}\": only max_field and min_field take @online or @FILE"
+                        "\"{}\": only max_field and min_field take @online or @FILE",
+                        quoted()
                     )));
                 }
             };
@@ -80,7 +82,8 @@ impl FromStr for Goal {
                 "online" => FieldSource::Online,
                 "" => {
                     return Err(Error::Request(format!(
-                        "\"{s}\": give @online or @FILE after {which}"
+                        "\"{}\": give @online or @FILE after {which}",
+                        quoted()
                     )));
                 }
                 file => FieldSource::File(PathBuf::from(file)),
@@ -92,7 +95,8 @@ impl FromStr for Goal {
             return match (parse(x), parse(y)) {
                 (Some(x), Some(y)) => Ok(Goal::Point(x, y)),
                 _ => Err(Error::Request(format!(
-                    "\"{s}\" is not a point: expected x,y in metres"
+                    "\"{}\" is not a point: expected x,y in metres",
+                    quoted()
                 ))),
             };
         }
