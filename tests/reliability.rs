@@ -393,12 +393,15 @@ fn sigint_ends_a_run_with_130_and_leaves_no_partial_files() {
         .expect("kill");
     let out = child.wait_with_output().expect("wait");
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    // The log folder the run made goes with its files.
     let left: Vec<String> = std::fs::read_dir(dir.join("log"))
-        .expect("log")
+        .into_iter()
+        .flatten()
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
+    assert!(!dir.join("log").exists(), "the log folder the run made");
     assert!(!dir.join("report.json").exists());
 }
 
@@ -601,7 +604,7 @@ fn every_writer_refuses_nan_and_inf_and_writes_nothing() {
     let cmd = navtwin::msg::Twist::planar(f64::NAN, 0.0);
     assert!(logger.command(0.0, &cmd).is_err());
     drop(logger);
-    assert_eq!(std::fs::read_dir(dir.join("log")).expect("log").count(), 0);
+    assert!(!dir.join("log").exists(), "the folder the log made is gone");
     // The sweep's files write an empty cell, never NaN or inf.
     let row = navtwin::run::sweep::csv::Row {
         run: 0,
