@@ -31,8 +31,7 @@ mod served;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use navtwin::run::scenario::Scenario;
-use served::{finish, options, percentile, root, serve, subscribed};
+use served::{around_headless, finish, options, print_latency, print_max, root, serve, subscribed};
 
 /// The rosbridge URL of a served twin.
 fn url(ready: &navtwin::edges::serve::Ready) -> String {
@@ -78,52 +77,28 @@ fn latency() {
     let arrivals = finish(c);
     let (clock, _, _) = server.join().expect("server");
     let ms = clock.latencies_ms(&arrivals["arrivals"]);
-    println!(
-        "latency /scan → roslibpy at --speed 1: {} scans, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
-        ms.len(),
-        percentile(&ms, 0.5),
-        percentile(&ms, 0.99),
-        ms.last().unwrap()
-    );
+    print_latency("roslibpy", &ms);
 }
 
 fn max_speed() {
     let path = "scenarios/station_to_table_amcl.toml";
     let duration = 3000.0;
-    let mut headless = Scenario::load(&root().join(path)).expect("scenario");
-    headless.duration = duration;
-    let cpu = cpu::thread();
-    let alone = navtwin::run::runner::run(&headless, None).expect("runs");
-    let alone_cpu = cpu::thread() - cpu;
-    let (ready, server) = serve(path, options(None, duration));
-    let clients: Vec<Child> = (0..3)
-        .map(|_| client_niced(&["everything", &url(&ready), "6"], 19))
-        .collect();
-    let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
-    let frames: Vec<u64> = clients
-        .into_iter()
-        .map(|c| finish(c)["frames"].as_u64().unwrap_or(0))
-        .collect();
-    let (clock, report, served_cpu) = server.join().expect("server");
-    let rtf = clock.rate_between(from, to);
-    println!(
-        "--speed max, 3 clients (nice 19) on every topic: real-time factor {:.0}× while they read ({:.0}× over the whole served run) vs {:.0}× headless: {:.2} of headless; frames read per client {:?}",
-        rtf,
-        report.timing.real_time_factor,
-        alone.timing.real_time_factor,
-        rtf / alone.timing.real_time_factor,
-        frames
-    );
-    // Apart from the clients' own CPU (on two cores they starve the run):
-    // simulated seconds per CPU second of the simulation thread.
-    let (served_rate, alone_rate) = (
-        report.simulated_s / served_cpu,
-        alone.simulated_s / alone_cpu,
-    );
-    println!(
-        "  simulation thread: {served_rate:.0} simulated s per CPU s served with 3 clients vs {alone_rate:.0} headless: {:.2} of headless",
-        served_rate / alone_rate
-    );
+    let (headless, (rtf, frames, (_, report, served_cpu))) =
+        around_headless(path, duration, || {
+            let (ready, server) = serve(path, options(None, duration));
+            let clients: Vec<Child> = (0..3)
+                .map(|_| client_niced(&["everything", &url(&ready), "6"], 19))
+                .collect();
+            let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
+            let frames: Vec<u64> = clients
+                .into_iter()
+                .map(|c| finish(c)["frames"].as_u64().unwrap_or(0))
+                .collect();
+            let served = server.join().expect("server");
+            (served.0.rate_between(from, to), frames, served)
+        });
+    print_max("3 clients (nice 19)", rtf, &report, served_cpu, &headless);
+    println!("  frames read per client {frames:?}");
 }
 
 fn fanout() {

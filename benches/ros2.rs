@@ -34,8 +34,7 @@ use std::time::{Duration, Instant};
 use navtwin::edges::dds::graph::GidLayout;
 use navtwin::edges::dds::network::{DdsConfig, Reach};
 use navtwin::edges::serve::ServeOptions;
-use navtwin::run::scenario::Scenario;
-use served::{finish, percentile, root, serve, subscribed};
+use served::{around_headless, finish, print_latency, print_max, root, serve, subscribed};
 
 /// Set in the bench's own run inside its network namespace.
 const IN_NETNS: &str = "NAVTWIN_BENCH_IN_NETNS";
@@ -80,52 +79,27 @@ fn latency() {
     let arrivals = finish(reader(&["latency", &seconds.to_string()], 0));
     let (clock, _, _) = server.join().expect("server");
     let ms = clock.latencies_ms(&arrivals["arrivals"]);
-    println!(
-        "latency /scan → Cyclone DDS reader at --speed 1: {} scans, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
-        ms.len(),
-        percentile(&ms, 0.5),
-        percentile(&ms, 0.99),
-        ms.last().unwrap()
-    );
+    print_latency("a Cyclone DDS reader", &ms);
 }
 
 fn max_speed() {
     let path = "scenarios/station_to_table_amcl.toml";
     let duration = 3000.0;
-    let mut headless = Scenario::load(&root().join(path)).expect("scenario");
-    headless.duration = duration;
-    // Headless just before and just after the served run, their mean the
-    // reference: two shared cores drift by tens of percent over a minute.
-    let headless_run = || {
-        let cpu = cpu::thread();
-        let report = navtwin::run::runner::run(&headless, None).expect("runs");
-        (report, cpu::thread() - cpu)
-    };
-    let (before, before_cpu) = headless_run();
-    let (_, server) = serve(path, options(None, duration));
-    let r = reader(&["everything", "6"], 19);
-    let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
-    let samples = finish(r);
-    let (clock, report, served_cpu) = server.join().expect("server");
-    let (after, after_cpu) = headless_run();
-    let rtf = clock.rate_between(from, to);
-    let alone_rtf = (before.timing.real_time_factor + after.timing.real_time_factor) / 2.0;
-    println!(
-        "--speed max, a Cyclone reader (nice 19) on every topic: real-time factor {:.0}× while it reads ({:.0}× over the whole run) vs {:.0}× headless ({:.0}× before, {:.0}× after): {:.2} of headless",
+    let (headless, (rtf, samples, (_, report, served_cpu))) =
+        around_headless(path, duration, || {
+            let (_, server) = serve(path, options(None, duration));
+            let r = reader(&["everything", "6"], 19);
+            let (from, to) = (Instant::now(), Instant::now() + Duration::from_secs(5));
+            let samples = finish(r);
+            let served = server.join().expect("server");
+            (served.0.rate_between(from, to), samples, served)
+        });
+    print_max(
+        "a Cyclone reader (nice 19)",
         rtf,
-        report.timing.real_time_factor,
-        alone_rtf,
-        before.timing.real_time_factor,
-        after.timing.real_time_factor,
-        rtf / alone_rtf,
-    );
-    let (served_rate, alone_rate) = (
-        report.simulated_s / served_cpu,
-        (before.simulated_s + after.simulated_s) / (before_cpu + after_cpu),
-    );
-    println!(
-        "  simulation thread: {served_rate:.0} simulated s per CPU s served vs {alone_rate:.0} headless: {:.2} of headless",
-        served_rate / alone_rate
+        &report,
+        served_cpu,
+        &headless,
     );
     println!("  samples read: {}", samples["samples"]);
 }

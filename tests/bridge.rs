@@ -5,7 +5,7 @@
 mod common;
 
 use common::interop::{Served, node, python, scenario_with};
-use common::{navtwin, root, temp_dir};
+use common::{navtwin, report_without_timing, root, temp_dir};
 use std::time::Duration;
 
 const MINUTE: Duration = Duration::from_secs(60);
@@ -153,14 +153,6 @@ fn bad_serve_flags_are_named() {
     }
 }
 
-/// The report without its wall-clock part.
-fn without_timing(path: &std::path::Path) -> serde_json::Value {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).expect("report")).expect("JSON");
-    v.as_object_mut().expect("object").remove("timing");
-    v
-}
-
 #[test]
 fn a_served_session_replayed_headless_gives_the_same_report() {
     let dir = temp_dir("bridge-replay");
@@ -205,7 +197,10 @@ fn a_served_session_replayed_headless_gives_the_same_report() {
         replayed.to_str().unwrap(),
     ]);
     assert!(out.status.code().is_some_and(|c| c <= 1), "{out:?}");
-    let (a, b) = (without_timing(&served_report), without_timing(&replayed));
+    let (a, b) = (
+        report_without_timing(&served_report),
+        report_without_timing(&replayed),
+    );
     assert_eq!(a["simulated_s"], 16.0);
     assert!(
         a["mission"]["field_readings"].as_array().unwrap().len() == 1,

@@ -6,7 +6,7 @@
 mod common;
 
 use common::interop::{Served, clients, scenario_with};
-use common::{navtwin, root, temp_dir};
+use common::{navtwin, number as f, root, temp_dir};
 use serde_json::Value;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -78,10 +78,6 @@ fn truth_track(log: &Path) -> Vec<[f64; 5]> {
 
 fn goal(r: &Value) -> &Value {
     &r["mission"]["goals"][0]
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("a number, got {v}"))
 }
 
 #[test]

@@ -8,16 +8,12 @@
 mod common;
 
 use common::interop::{dds_check, in_netns};
-use common::{navtwin, root, temp_dir};
+use common::{navtwin, number as f, report_without_timing, root, temp_dir};
 use serde_json::Value;
 use std::path::Path;
 use std::time::Duration;
 
 const LIMIT: Duration = Duration::from_secs(150);
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("a number, got {v}"))
-}
 
 #[test]
 fn a_late_reliable_transient_local_reader_gets_map_and_tf_static_at_once() {
@@ -130,14 +126,6 @@ fn ros_discovery_info_names_the_bringup_nodes_in_humble_and_jazzy_layouts() {
     }
 }
 
-/// The report without its wall-clock part.
-fn without_timing(path: &Path) -> Value {
-    let mut v: Value =
-        serde_json::from_str(&std::fs::read_to_string(path).expect("report")).expect("JSON");
-    v.as_object_mut().expect("object").remove("timing");
-    v
-}
-
 #[test]
 fn a_dds_served_session_replayed_headless_gives_the_same_report() {
     let dir = temp_dir("ros2-replay");
@@ -164,8 +152,8 @@ fn a_dds_served_session_replayed_headless_gives_the_same_report() {
     ]);
     assert!(out.status.code().is_some_and(|c| c <= 1), "{out:?}");
     assert_eq!(
-        without_timing(&served),
-        without_timing(&replayed),
+        report_without_timing(&served),
+        report_without_timing(&replayed),
         "the DDS-served run and its headless replay differ"
     );
 }

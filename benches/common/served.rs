@@ -147,3 +147,79 @@ pub fn finish(child: Child) -> serde_json::Value {
 pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
+
+/// Prints a scan's publication-to-arrival latencies at `reader`, sorted ms.
+pub fn print_latency(reader: &str, ms: &[f64]) {
+    println!(
+        "latency /scan → {reader} at --speed 1: {} scans, p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        ms.len(),
+        percentile(ms, 0.5),
+        percentile(ms, 0.99),
+        ms.last().unwrap()
+    );
+}
+
+/// The scenario run headless just before and just after a served run
+/// (two shared cores drift by tens of percent over a minute).
+pub struct Headless {
+    /// Real-time factor before, after.
+    pub rtf: (f64, f64),
+    /// Simulated seconds per CPU second of the run's thread, both runs.
+    pub rate: f64,
+}
+
+impl Headless {
+    /// The mean real-time factor.
+    pub fn mean_rtf(&self) -> f64 {
+        (self.rtf.0 + self.rtf.1) / 2.0
+    }
+}
+
+/// Runs `path` for `duration` headless, then `served`, then headless again.
+pub fn around_headless<T>(path: &str, duration: f64, served: impl FnOnce() -> T) -> (Headless, T) {
+    let mut scenario = Scenario::load(&root().join(path)).expect("scenario");
+    scenario.duration = duration;
+    let headless = || {
+        let cpu = cpu::thread();
+        let report = navtwin::run::runner::run(&scenario, None).expect("runs");
+        (report, cpu::thread() - cpu)
+    };
+    let (before, before_cpu) = headless();
+    let out = served();
+    let (after, after_cpu) = headless();
+    let h = Headless {
+        rtf: (
+            before.timing.real_time_factor,
+            after.timing.real_time_factor,
+        ),
+        rate: (before.simulated_s + after.simulated_s) / (before_cpu + after_cpu),
+    };
+    (h, out)
+}
+
+/// Prints a `--speed max` run with `readers` against headless: the
+/// real-time factor while they read (`rtf`) and the simulation thread's
+/// simulated seconds per CPU second (`report`, `served_cpu`).
+pub fn print_max(
+    readers: &str,
+    rtf: f64,
+    report: &navtwin::run::report::Report,
+    served_cpu: f64,
+    h: &Headless,
+) {
+    println!(
+        "--speed max, {readers} on every topic: real-time factor {rtf:.0}× while reading ({:.0}× over the whole run) vs {:.0}× headless ({:.0}× before, {:.0}× after): {:.2} of headless",
+        report.timing.real_time_factor,
+        h.mean_rtf(),
+        h.rtf.0,
+        h.rtf.1,
+        rtf / h.mean_rtf(),
+    );
+    // Apart from the readers' own CPU (on two cores they starve the run).
+    let served_rate = report.simulated_s / served_cpu;
+    println!(
+        "  simulation thread: {served_rate:.0} simulated s per CPU s served vs {:.0} headless: {:.2} of headless",
+        h.rate,
+        served_rate / h.rate
+    );
+}

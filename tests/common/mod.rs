@@ -94,3 +94,16 @@ pub fn navtwin(args: &[&str]) -> std::process::Output {
         .output()
         .expect("navtwin runs")
 }
+
+/// A report file's JSON without its wall-clock part (`timing`).
+pub fn report_without_timing(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("report")).expect("JSON");
+    v.as_object_mut().expect("object").remove("timing");
+    v
+}
+
+/// A JSON number, or a panic naming what it was.
+pub fn number(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("a number, got {v}"))
+}

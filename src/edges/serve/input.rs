@@ -62,15 +62,9 @@ pub enum Input {
 
 /// Whether every number `input` carries is within its bound of the
 /// registry ([`crate::base::bounds`], the `Wire` rows): positions on the
-/// world's map, speeds and variances finite and plausible; why not.
+/// world's map, speeds and variances finite and plausible; why not. A
+/// goal's point is checked once the goal is read ([`goal_within_bounds`]).
 fn within_bounds(run: &Run, input: &Input) -> std::result::Result<(), String> {
-    let b = &run.world().bounds;
-    let map = [
-        ("world.min_x", b.min_x),
-        ("world.max_x", b.max_x),
-        ("world.min_y", b.min_y),
-        ("world.max_y", b.max_y),
-    ];
     let numbers: Vec<(&str, f64)> = match input {
         Input::CmdVel { linear, angular } => {
             vec![("/cmd_vel.linear", *linear), ("/cmd_vel.angular", *angular)]
@@ -88,15 +82,41 @@ fn within_bounds(run: &Run, input: &Input) -> std::result::Result<(), String> {
             ("/initialpose.variance_y", variance[1]),
             ("/initialpose.variance_yaw", variance[2]),
         ],
-        Input::GoTo { destination } => match destination.parse::<Goal>() {
-            Ok(Goal::Point(x, y)) => vec![("goal.x", x), ("goal.y", y)],
-            _ => Vec::new(),
-        },
         _ => Vec::new(),
     };
+    check_wire(run, &numbers)
+}
+
+/// Whether a goal's point is on the world's map (`/goal_pose`, `go_to x,y`).
+fn goal_within_bounds(run: &Run, goal: &Goal) -> std::result::Result<(), String> {
+    match goal {
+        Goal::Point(x, y) => check_wire(run, &[("goal.x", *x), ("goal.y", *y)]),
+        _ => Ok(()),
+    }
+}
+
+/// Each `(Wire row, value)` against the registry, map limits from `run`'s world.
+fn check_wire(run: &Run, numbers: &[(&str, f64)]) -> std::result::Result<(), String> {
+    let b = &run.world().bounds;
+    let map = [
+        ("world.min_x", b.min_x),
+        ("world.max_x", b.max_x),
+        ("world.min_y", b.min_y),
+        ("world.max_y", b.max_y),
+    ];
     numbers
-        .into_iter()
-        .try_for_each(|(path, v)| crate::base::bounds::check_wire(path, v, &map))
+        .iter()
+        .try_for_each(|(path, v)| crate::base::bounds::check_wire(path, *v, &map))
+}
+
+/// Refuses an input: an event (and `/rosout`) when there are services,
+/// and the error.
+fn refuse(run: &mut Run, why: String) -> Error {
+    let now = run.now();
+    if let Some(mission) = run.mission_mut() {
+        mission.refuse_input(now, why.clone());
+    }
+    Error::Request(why)
 }
 
 /// An input and when it took effect.
@@ -132,10 +152,7 @@ pub fn apply(
     let no_services =
         || Error::Request("this scenario has no services (navigator, localizer) to take it".into());
     if let Err(why) = within_bounds(run, input) {
-        if let Some(mission) = run.mission_mut() {
-            mission.refuse_input(now, why.clone());
-        }
-        return Err(Error::Request(why));
+        return Err(refuse(run, why));
     }
     Ok(match input {
         Input::CmdVel { linear, angular } => {
@@ -158,6 +175,9 @@ pub fn apply(
         }
         Input::GoTo { destination } => {
             let goal: Goal = destination.parse()?;
+            if let Err(why) = goal_within_bounds(run, &goal) {
+                return Err(refuse(run, why));
+            }
             let (mission, world) = run.services().ok_or_else(no_services)?;
             Applied::GoTo(mission.go_to(&goal, now, world)?)
         }
