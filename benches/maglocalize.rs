@@ -17,6 +17,7 @@ use navtwin::msg::{Header, MagneticField, Message, Odometry, Time, Vector3 as Ms
 use navtwin::robot::Mount;
 use navtwin::robot::calibration::Calibration;
 use navtwin::services::localize::amcl::{Amcl, Step};
+use navtwin::services::localize::factory::challenge_rule;
 use navtwin::services::localize::magnetic::MagneticParams;
 use navtwin::services::localize::magnetic::field_grid::{
     FieldAt, FieldGrid, FieldLookup, ModelLookup,
@@ -171,7 +172,14 @@ fn filter_updates(c: &mut Criterion, world: &TrueWorld, field: &FieldGrid) {
         let mut amcl = Amcl::magnetic(sensor, &free, &params, (0.05, 0.1), 7)
             .expect("filter")
             .with_floor_plan(&plan)
-            .with_lost_detector(LostDetector::new(defaults.lost_nis, defaults.lost_window));
+            .with_lost_detector(
+                LostDetector::new(
+                    defaults.lost_nis,
+                    defaults.lost_window,
+                    defaults.max_inflation,
+                ),
+                challenge_rule(&defaults),
+            );
         let mut k: u64 = 0;
         group.bench_function(format!("{particles}p"), |b| {
             b.iter(|| {
@@ -187,7 +195,7 @@ fn filter_updates(c: &mut Criterion, world: &TrueWorld, field: &FieldGrid) {
         });
         assert_eq!(amcl.particle_count(), particles);
         assert!(
-            amcl.restarts().is_empty(),
+            amcl.challenges().is_empty(),
             "the bench's robot is never lost"
         );
     }

@@ -354,11 +354,12 @@ speed = 0.2
     assert!(off[off.len() / 2] < 0.005, "median {}", off[off.len() / 2]);
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
     assert!(
-        v.get("restarts").is_none(),
-        "no restart at the defaults: {v}"
+        v.get("challenges").is_none(),
+        "the lost test holds at the defaults: {v}"
     );
     // Every [localization.magnetic] knob is a flag: a lost test far too
-    // strict fires, and each restart says when, what it held and why.
+    // strict fires, and each challenge says when, what it held, why, and
+    // how it ended; a held cloud on the truth is never replaced.
     let strict = |error_length: &str, extra: &[&str]| {
         let mut args = vec![
             "localize",
@@ -375,29 +376,46 @@ speed = 0.2
             error_length,
             "--update-min-d",
             "0.04",
+            "--max-inflation",
+            "2",
+            "--challenge-log-ratio",
+            "8",
+            "--challenge-window",
+            "30",
         ];
         args.extend_from_slice(extra);
         common::navtwin(&args)
     };
     let out = strict("0.4", &["--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    let restarts = v["restarts"].as_array().expect("restarts listed");
-    assert!(!restarts.is_empty(), "{v}");
-    assert_eq!(
-        v["relocalizations"].as_u64().unwrap() as usize,
-        restarts.len()
+    let challenges = v["challenges"].as_array().expect("challenges listed");
+    assert!(!challenges.is_empty(), "{v}");
+    let replaced = challenges
+        .iter()
+        .filter(|c| c["outcome"] == "replaced")
+        .count();
+    assert_eq!(v["relocalizations"].as_u64().unwrap() as usize, replaced);
+    assert!(
+        v["score"]["rmse_m"].as_f64().unwrap() < 0.5 * dead,
+        "a strict test cannot make it worse: {v}"
     );
-    for r in restarts {
+    for c in challenges {
         assert_eq!(
-            (r["threshold"].as_f64(), r["window"].as_u64()),
+            (c["threshold"].as_f64(), c["window"].as_u64()),
             (Some(0.05), Some(3))
         );
-        assert!(r["nis"].as_f64().unwrap() > 0.05, "{r}");
-        assert!(r["held_sigma_m"].as_f64().unwrap() <= 0.3, "{r}");
+        assert!(c["nis"].as_f64().unwrap() > 0.05, "{c}");
+        assert!(c["held_sigma_m"].as_f64().unwrap() <= 0.3, "{c}");
+        let inflation = c["inflation"].as_f64().unwrap();
+        assert!((1.0..=2.0).contains(&inflation), "{c}");
+        let ended = c["outcome"] != "running";
+        assert!(!ended || c["updates"].as_u64().unwrap() <= 30, "{c}");
     }
     let text = String::from_utf8_lossy(&strict("0.4", &[]).stdout).into_owned();
     assert!(
-        text.contains("restart at ") && text.contains("above --lost-nis 0.05"),
+        text.contains("lost test at ")
+            && text.contains("above --lost-nis 0.05")
+            && text.contains("ln Bayes factor"),
         "{text}"
     );
     let out = strict("-1", &[]);
@@ -550,15 +568,21 @@ fn an_online_model_becomes_a_grid_on_every_other_free_cell() {
     }
 }
 
-/// The false alarm the lost test raises on the twin's own data, kept as the
-/// regression a better restart rule must turn around: the strong floor's
-/// lawnmower survey, replayed at the defaults on the curl-free map made from
-/// it, tracks within centimetres of the truth, yet the lost test fires (its
-/// window's NIS just above 1) while the held estimate is on the truth.
+/// The false alarm the lost test raised on the twin's own data, kept as a
+/// regression: the strong floor's lawnmower survey, with the
+/// real-magnetometer preset, replayed at the defaults on the curl-free map
+/// made from the clean survey's estimated poses. Its window's NIS passes 1
+/// while the held estimate is on the truth; the plain restart then threw
+/// that cloud away. Now the misfit inflates σ and a fresh cloud challenges
+/// the held one, which is never replaced while it is on the truth.
 #[test]
-fn the_lost_test_fires_falsely_while_the_estimate_is_on_the_truth() {
+fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
     let dir = common::temp_dir("maglocalize-false-alarm");
-    let (survey, map) = (dir.join("survey.csv"), dir.join("map.csv"));
+    let (clean, real, map) = (
+        dir.join("clean.csv"),
+        dir.join("real.csv"),
+        dir.join("map.csv"),
+    );
     let run = |args: &[&str]| {
         let out = common::navtwin(args);
         assert!(
@@ -568,10 +592,30 @@ fn the_lost_test_fires_falsely_while_the_estimate_is_on_the_truth() {
         );
         out
     };
-    common::strong_floor_survey(&survey);
+    common::strong_floor_survey(&clean);
+    let preset = dir.join("survey_real.toml");
+    let text = std::fs::read_to_string(
+        common::root().join("scenarios/survey_lawnmower_strong_floor.toml"),
+    )
+    .unwrap()
+    .replace(
+        "\"../worlds/",
+        &format!("\"{}/worlds/", common::root().display()),
+    )
+    .replace(
+        "\"../robots/",
+        &format!("\"{}/robots/", common::root().display()),
+    ) + "\n[sensors.magnetometer]\npreset = \"real\"\n";
+    std::fs::write(&preset, text).unwrap();
+    run(&[
+        "survey",
+        preset.to_str().unwrap(),
+        "--out",
+        real.to_str().unwrap(),
+    ]);
     run(&[
         "magmap",
-        survey.to_str().unwrap(),
+        clean.to_str().unwrap(),
         "--world",
         "worlds/apartment_strong_floor.toml",
         "--model",
@@ -579,39 +623,52 @@ fn the_lost_test_fires_falsely_while_the_estimate_is_on_the_truth() {
         "--out",
         map.to_str().unwrap(),
     ]);
-    let out = run(&[
-        "localize",
-        survey.to_str().unwrap(),
-        "--map",
-        map.to_str().unwrap(),
-        "--json",
-    ]);
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    assert!(
-        v["score"]["rmse_m"].as_f64().unwrap() < 0.05,
-        "tracking: {v}"
-    );
-    let mount = nalgebra::Vector2::new(-0.18, 0.0);
-    let rows = readings::read_readings(&survey, mount).expect("readings");
-    let truth_at = |t: f64| {
-        let r = rows
-            .iter()
-            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
-            .unwrap();
-        r.truth.expect("the survey has the truth").pose
-    };
-    let restarts = v["restarts"].as_array().expect("the lost test fired");
-    let false_alarms = restarts
-        .iter()
-        .filter(|r| {
-            let held = navtwin::base::pose::Pose2::new(
-                r["held"]["x"].as_f64().unwrap(),
-                r["held"]["y"].as_f64().unwrap(),
-                0.0,
+    for (survey, strict) in [(&clean, false), (&real, false), (&real, true)] {
+        let mut args = vec![
+            "localize",
+            survey.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            "--json",
+        ];
+        // A stricter test fires far more often: still no harm.
+        if strict {
+            args.extend(["--lost-nis", "0.5"]);
+        }
+        let v: serde_json::Value = serde_json::from_slice(&run(&args).stdout).expect("JSON");
+        let rmse = v["score"]["rmse_m"].as_f64().unwrap();
+        eprintln!(
+            "{} (strict {strict}): RMSE {rmse:.3} m, {} challenge(s), {} replaced",
+            survey.display(),
+            v["challenges"].as_array().map_or(0, |c| c.len()),
+            v["relocalizations"]
+        );
+        assert!(rmse < 0.05, "tracking: {v}");
+        let readings =
+            readings::read_readings(survey, nalgebra::Vector2::new(-0.18, 0.0)).expect("readings");
+        let truth_at = |t: f64| {
+            let r = readings
+                .iter()
+                .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+                .unwrap();
+            r.truth.expect("the survey has the truth").pose
+        };
+        let empty = Vec::new();
+        let challenges = v["challenges"].as_array().unwrap_or(&empty);
+        if strict {
+            assert!(challenges.len() >= 2, "the strict test fired: {v}");
+        }
+        for c in challenges {
+            let held = (
+                c["held"]["x"].as_f64().unwrap(),
+                c["held"]["y"].as_f64().unwrap(),
             );
-            let truth = truth_at(r["at_s"].as_f64().unwrap());
-            (held.x - truth.x).hypot(held.y - truth.y) < 0.3
-        })
-        .count();
-    assert!(false_alarms >= 1, "no false alarm: {restarts:?}");
+            let truth = truth_at(c["at_s"].as_f64().unwrap());
+            let on_truth = (held.0 - truth.x).hypot(held.1 - truth.y) < 0.3;
+            assert!(
+                !(on_truth && c["outcome"] == "replaced"),
+                "a held cloud on the truth was replaced: {c}"
+            );
+        }
+    }
 }

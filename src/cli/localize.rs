@@ -81,9 +81,21 @@ pub struct LocalizeArgs {
     /// claimed lock (0: never lost; see [localization.magnetic] lost_nis).
     #[arg(long, allow_hyphen_values = true)]
     lost_nis: Option<f64>,
-    /// Field updates the lost test averages over.
+    /// Field updates the lost test averages over (and the fewest a fresh cloud runs before
+    /// it may replace the held one).
     #[arg(long)]
     lost_window: Option<usize>,
+    /// The largest factor the lost test inflates the field's σ² by before a fresh cloud
+    /// challenges the held one (1: never inflated).
+    #[arg(long, allow_hyphen_values = true)]
+    max_inflation: Option<f64>,
+    /// The log Bayes factor a fresh cloud needs over the held one to replace it.
+    #[arg(long, allow_hyphen_values = true)]
+    challenge_log_ratio: Option<f64>,
+    /// Field updates after which a challenge with no decisive winner ends, the held cloud
+    /// kept.
+    #[arg(long)]
+    challenge_window: Option<usize>,
     /// Path over which the map's error stays correlated, m (0: readings independent).
     #[arg(long, allow_hyphen_values = true)]
     error_length: Option<f64>,
@@ -138,6 +150,9 @@ impl LocalizeArgs {
             magnetic: MagneticFlags {
                 lost_nis: self.lost_nis,
                 lost_window: self.lost_window,
+                max_inflation: self.max_inflation,
+                challenge_log_ratio: self.challenge_log_ratio,
+                challenge_window: self.challenge_window,
                 error_length: self.error_length,
                 update_min_d: self.update_min_d,
                 update_min_a: self.update_min_a,

@@ -12,6 +12,7 @@ use crate::eval::ground_truth::GroundTruth;
 use crate::eval::lock::{LOCK_RADIUS, LockTracker};
 use crate::eval::report::{FieldGoalCheck, MissionReport};
 use crate::msg::Message;
+use crate::services::localize::localizer::Localizer;
 use crate::services::mission::Mission;
 use crate::services::plan::goal::{FieldOracle, Goal};
 use crate::sim::true_world::TrueWorld;
@@ -30,6 +31,12 @@ struct GoalTruth {
 pub struct Evaluation {
     drive: DriveMetrics,
     lock: LockTracker,
+    /// The error at the last tick, m, and the challenges and replacements
+    /// seen by then.
+    last_error: f64,
+    challenges_seen: (u64, u64),
+    false_alarms: u64,
+    false_replacements: u64,
     error_sq: f64,
     error_max: f64,
     samples: u64,
@@ -53,6 +60,10 @@ impl Evaluation {
         Evaluation {
             drive: DriveMetrics::new(start, initial),
             lock: LockTracker::new(LOCK_RADIUS),
+            last_error: f64::INFINITY,
+            challenges_seen: (0, 0),
+            false_alarms: 0,
+            false_replacements: 0,
             error_sq: 0.0,
             error_max: 0.0,
             samples: 0,
@@ -74,6 +85,8 @@ impl Evaluation {
         let error = mission.estimate().distance(&truth.pose);
         let sigma = mission.localizer().estimate().position_sigma();
         self.lock.push(now, truth.distance, error, sigma);
+        self.judge_challenges(mission.localizer());
+        self.last_error = error;
         self.error_sq += error * error;
         self.error_max = self.error_max.max(error);
         self.samples += 1;
@@ -111,6 +124,20 @@ impl Evaluation {
         }
     }
 
+    /// Counts the lost test's challenges and replacements since the last
+    /// tick that came while the estimate was on the truth (then).
+    fn judge_challenges(&mut self, localizer: &dyn Localizer) {
+        let now = (
+            localizer.challenges().len() as u64,
+            localizer.relocalizations(),
+        );
+        if self.last_error <= LOCK_RADIUS {
+            self.false_alarms += now.0.saturating_sub(self.challenges_seen.0);
+            self.false_replacements += now.1.saturating_sub(self.challenges_seen.1);
+        }
+        self.challenges_seen = now;
+    }
+
     /// The clearance to walls and obstacles measured now (the twin), m.
     pub fn on_clearance(&mut self, clearance: f64) {
         self.min_clearance = Some(self.min_clearance.map_or(clearance, |c| c.min(clearance)));
@@ -136,6 +163,8 @@ impl Evaluation {
         l.samples = self.samples;
         l.update_rate = Some(self.drive.update_rate());
         l.lock = Some(self.lock.stats());
+        l.false_alarms = self.false_alarms;
+        l.false_replacements = self.false_replacements;
         report.min_clearance_m = self.min_clearance;
         report.odometry = Some(self.drive.drift());
         report.braking = Some(self.drive.braking().to_vec());

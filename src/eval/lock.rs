@@ -2,7 +2,9 @@
 //! within a radius to the end (the time and distance travelled to get
 //! there), the error after it, and false locks — stretches where the
 //! localizer claims to know where it is (its position σ within the radius)
-//! while it is farther off. Evaluation only: it compares with the truth.
+//! while it is farther off — and losses: stretches outside the radius
+//! after it was first within it. Evaluation only: it compares with the
+//! truth.
 
 use serde::Serialize;
 
@@ -23,6 +25,14 @@ pub struct LockStats {
     pub rmse_after_lock_m: Option<f64>,
     /// The longest stretch claimed within the radius but truly outside, s.
     pub longest_false_lock_s: f64,
+    /// The longest stretch outside the radius after the error had first
+    /// come within it, s (left out of the JSON when never lost).
+    #[serde(skip_serializing_if = "never")]
+    pub longest_loss_s: f64,
+}
+
+fn never(seconds: &f64) -> bool {
+    *seconds == 0.0
 }
 
 /// Follows the error sample by sample.
@@ -34,6 +44,11 @@ pub struct LockTracker {
     after_n: u64,
     false_since: Option<f64>,
     longest_false: f64,
+    /// When the error last left the radius after a first lock (none while
+    /// within it, or before any lock).
+    lost_since: Option<f64>,
+    ever_within: bool,
+    longest_loss: f64,
 }
 
 impl LockTracker {
@@ -46,6 +61,9 @@ impl LockTracker {
             after_n: 0,
             false_since: None,
             longest_false: 0.0,
+            lost_since: None,
+            ever_within: false,
+            longest_loss: 0.0,
         }
     }
 
@@ -62,6 +80,13 @@ impl LockTracker {
             self.after_n += 1;
         } else {
             self.since = None;
+        }
+        if error <= self.radius {
+            self.ever_within = true;
+            self.lost_since = None;
+        } else if self.ever_within {
+            let start = *self.lost_since.get_or_insert(time);
+            self.longest_loss = self.longest_loss.max(time - start);
         }
         if error > self.radius && sigma <= self.radius {
             let start = *self.false_since.get_or_insert(time);
@@ -80,6 +105,7 @@ impl LockTracker {
             rmse_after_lock_m: (self.since.is_some() && self.after_n > 0)
                 .then(|| (self.after_sq / self.after_n as f64).sqrt()),
             longest_false_lock_s: self.longest_false,
+            longest_loss_s: self.longest_loss,
         }
     }
 }
@@ -111,7 +137,11 @@ mod tests {
         let rmse = ((0.01 + 0.09) / 2.0f64).sqrt();
         assert!((s.rmse_after_lock_m.unwrap() - rmse).abs() < 1e-12);
         assert_eq!(s.longest_false_lock_s, 2.5);
+        // Within at 4 s, out from 5 s, back at 6 s: lost for 1 s.
+        assert_eq!(s.longest_loss_s, 1.0);
         t.push(8.0, 1.4, 0.9, 0.5);
+        t.push(10.5, 1.9, 0.9, 0.5);
         assert_eq!(t.stats().lock_time_s, None);
+        assert_eq!(t.stats().longest_loss_s, 2.5);
     }
 }

@@ -13,6 +13,7 @@ use crate::eval::map_score::{Score, complete, score};
 use crate::services::control::event::NavEvent;
 use crate::services::control::navigator::NavState;
 use crate::services::localize::kind::LocalizerKind;
+use crate::services::localize::magnetic::lost::Challenge;
 use crate::services::magmap::CellPrediction;
 use crate::services::mission::outcome::{
     FieldReading, GoalOutcome, MissionOutcome, PlannerMetrics,
@@ -49,6 +50,10 @@ pub struct FieldGoalCheck {
     pub distance_m: f64,
 }
 
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
 /// The localizer, and its error against the truth over the run.
 #[derive(Debug, Clone, Serialize)]
 pub struct LocalizationStats {
@@ -62,8 +67,21 @@ pub struct LocalizationStats {
     pub samples: u64,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
-    /// Times the filter found itself lost and started over.
+    /// Times a fresh cloud replaced the held one (the magnetic localizer's
+    /// lost test).
     pub relocalizations: u64,
+    /// Each time the lost test fired and a fresh cloud challenged the held
+    /// one: when, why, and how it ended.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub challenges: Vec<Challenge>,
+    /// Of those, the times it fired while the estimate was within
+    /// [`crate::eval::lock::LOCK_RADIUS`] of the truth (evaluation).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub false_alarms: u64,
+    /// Times a fresh cloud replaced a held one that was within the lock
+    /// radius of the truth (evaluation).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub false_replacements: u64,
     /// Filter updates per second of motion, and the published estimate's
     /// error (evaluation).
     pub update_rate: Option<UpdateRate>,
@@ -139,6 +157,9 @@ impl MissionReport {
                 samples: 0,
                 filter_updates: outcome.localizer.filter_updates,
                 relocalizations: outcome.localizer.relocalizations,
+                challenges: outcome.localizer.challenges,
+                false_alarms: 0,
+                false_replacements: 0,
                 update_rate: None,
                 lock: None,
             },

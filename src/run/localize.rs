@@ -29,7 +29,7 @@ use crate::services::localize::config::LocalizationConfig;
 use crate::services::localize::factory::Setup;
 use crate::services::localize::kind::LocalizerKind;
 use crate::services::localize::localizer::Localizer;
-use crate::services::localize::magnetic::lost::Restart;
+use crate::services::localize::magnetic::lost::Challenge;
 use crate::services::localize::params::AmclParams;
 use crate::services::magmap::readings::SurveyReading;
 use crate::world::grid::{FREE, OccupancyGrid};
@@ -113,12 +113,13 @@ pub struct ReplayReport {
     pub distance_m: f64,
     /// Filter updates.
     pub updates: u64,
-    /// Times the filter found itself lost and started over.
+    /// Times a fresh cloud replaced the held one.
     pub relocalizations: u64,
-    /// Each of those times: when, what the held cloud claimed, why, and
-    /// where the estimate went (left out of the JSON when there were none).
+    /// Each time the lost test fired: when, what the held cloud claimed,
+    /// why, and how the fresh cloud's challenge ended (left out of the
+    /// JSON when there were none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub restarts: Vec<Restart>,
+    pub challenges: Vec<Challenge>,
     /// Mean wall-clock time of an update, ms (not deterministic).
     pub update_ms: Option<f64>,
     /// The score, when the file has the truth.
@@ -228,7 +229,7 @@ pub fn replay(
         distance_m: distance,
         updates: n,
         relocalizations: localizer.relocalizations(),
-        restarts: localizer.restarts().to_vec(),
+        challenges: localizer.challenges().to_vec(),
         update_ms: (n > 0).then(|| localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64),
         score: score(&rows),
         domain,
@@ -379,14 +380,15 @@ impl ReplayReport {
         if let Some(ms) = self.update_ms {
             let _ = write!(s, " ({ms:.3} ms each)");
         }
-        if self.relocalizations > 0 {
+        if !self.challenges.is_empty() {
             let _ = write!(
                 s,
-                "; lost and started over {} time(s)",
+                "; the lost test fired {} time(s), a fresh cloud replaced the held one {} time(s)",
+                self.challenges.len(),
                 self.relocalizations
             );
         }
-        for r in &self.restarts {
+        for r in &self.challenges {
             let _ = write!(s, "\n  {}", r.describe());
         }
         match &self.score {

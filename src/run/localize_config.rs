@@ -62,6 +62,12 @@ pub struct MagneticFlags {
     pub lost_nis: Option<f64>,
     /// `--lost-window`: field updates the lost test averages over.
     pub lost_window: Option<usize>,
+    /// `--max-inflation`: the largest factor on the sensor's σ² before a challenge.
+    pub max_inflation: Option<f64>,
+    /// `--challenge-log-ratio`: the log Bayes factor a fresh cloud needs to replace.
+    pub challenge_log_ratio: Option<f64>,
+    /// `--challenge-window`: field updates after which the held cloud stays.
+    pub challenge_window: Option<usize>,
     /// `--error-length`: path over which the map's error stays correlated, m.
     pub error_length: Option<f64>,
     /// `--update-min-d`: odometry translation between field updates, m.
@@ -193,6 +199,11 @@ impl LocalizeFlags {
         let m = &self.magnetic;
         magnetic.lost_nis = m.lost_nis.unwrap_or(magnetic.lost_nis);
         magnetic.lost_window = m.lost_window.unwrap_or(magnetic.lost_window);
+        magnetic.max_inflation = m.max_inflation.unwrap_or(magnetic.max_inflation);
+        magnetic.challenge_log_ratio = m
+            .challenge_log_ratio
+            .unwrap_or(magnetic.challenge_log_ratio);
+        magnetic.challenge_window = m.challenge_window.unwrap_or(magnetic.challenge_window);
         magnetic.error_length = m.error_length.unwrap_or(magnetic.error_length);
         magnetic.update_min_d = m.update_min_d.unwrap_or(magnetic.update_min_d);
         magnetic.update_min_a = m.update_min_a.unwrap_or(magnetic.update_min_a);

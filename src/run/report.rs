@@ -217,11 +217,16 @@ impl Report {
                 metres(m.localization.max_m),
                 m.stop_events
             ));
-            if m.localization.relocalizations > 0 {
+            let l = &m.localization;
+            if !l.challenges.is_empty() {
                 goals.push_str(&format!(
-                    "; lost and started over {} time(s)",
-                    m.localization.relocalizations
+                    "; the lost test fired {} time(s), a fresh cloud replaced the held one {} time(s)",
+                    l.challenges.len(),
+                    l.relocalizations
                 ));
+                for c in &l.challenges {
+                    goals.push_str(&format!("\n    {}", c.describe()));
+                }
             }
         }
         for e in &self.expectations {

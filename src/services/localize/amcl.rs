@@ -17,14 +17,17 @@ use crate::base::error::{Error, Result};
 use crate::base::noise::NoiseStream;
 use crate::base::pose::{Pose2, angle_diff};
 use crate::msg::{Message, Time};
+use crate::services::localize::challenge::{ChallengeRule, Challenger, Verdict};
 use crate::services::localize::estimate::position_sigma;
 use crate::services::localize::filter::{FilterConfig, Gaussian, ParticleFilter};
 use crate::services::localize::history::OdomHistory;
 use crate::services::localize::likelihood::LikelihoodField;
 use crate::services::localize::magnetic::field_grid::FieldGrid;
-use crate::services::localize::magnetic::lost::{LostDetector, Restart, weighted_median};
+use crate::services::localize::magnetic::lost::{
+    Challenge, Fit, LostDetector, Outcome, weighted_median,
+};
 use crate::services::localize::magnetic::sensor::{FieldSensor, MAX_READING_AGE};
-use crate::services::localize::motion::DiffMotionModel;
+use crate::services::localize::motion::{DiffMotionModel, DiffStep};
 use crate::services::localize::params::AmclParams;
 use crate::services::localize::scan::{ScanBeams, stamp_ns};
 use crate::world::grid::{OCCUPIED_THRESHOLD, OccupancyGrid};
@@ -68,11 +71,13 @@ pub struct Amcl {
     laser: Option<Laser>,
     magnetic: Option<FieldSensor>,
     floor_plan: Option<OccupancyGrid>,
-    lost: Option<LostDetector>,
+    lost: Option<(LostDetector, ChallengeRule)>,
     nis_order: Vec<(f64, f64)>,
-    restarts: Vec<Restart>,
-    /// The restart waiting for its `after` estimate, and the updates left.
-    settling: Option<(usize, usize)>,
+    challenges: Vec<Challenge>,
+    /// The fresh cloud of the last challenge while it runs.
+    challenger: Option<Challenger>,
+    fresh_log_likelihood: Vec<f64>,
+    seed: u64,
     update_min: (f64, f64),
     history: OdomHistory,
     filter_odom: Option<Pose2>,
@@ -94,6 +99,25 @@ fn sensor_travel(from: &Pose2, to: &Pose2, mount: (f64, f64)) -> f64 {
     let a = from.transform_point(mount.0, mount.1);
     let b = to.transform_point(mount.0, mount.1);
     (b.0 - a.0).hypot(b.1 - a.1)
+}
+
+/// Multiplies the likelihood of each of `poses` whose centre is in an
+/// occupied cell of the floor `plan` by [`IN_OBSTACLE`] (its log added to
+/// `log_likelihood`); nothing without a plan.
+fn penalise_obstacles(plan: Option<&OccupancyGrid>, poses: &[Pose2], log_likelihood: &mut [f64]) {
+    let Some(plan) = plan else {
+        return;
+    };
+    let penalty = IN_OBSTACLE.ln();
+    for (ll, p) in log_likelihood.iter_mut().zip(poses) {
+        let occupied = plan
+            .world_to_cell(p.x, p.y)
+            .and_then(|c| plan.get(c))
+            .is_some_and(|v| v >= OCCUPIED_THRESHOLD);
+        if occupied {
+            *ll += penalty;
+        }
+    }
 }
 
 impl Amcl {
@@ -136,10 +160,11 @@ impl Amcl {
     }
 
     /// The magnetic localizer's test of being lost (see [`LostDetector`]):
-    /// when it fires, fresh particles are spread over the free cells, any
-    /// heading, beside the cloud.
-    pub fn with_lost_detector(mut self, detector: LostDetector) -> Amcl {
-        self.lost = Some(detector);
+    /// a misfit inflates the sensor's variance, and a fresh cloud over the
+    /// free cells, any heading, challenges the held one by `rule` (see
+    /// [`Challenger`]).
+    pub fn with_lost_detector(mut self, detector: LostDetector, rule: ChallengeRule) -> Amcl {
+        self.lost = Some((detector, rule));
         self
     }
 
@@ -193,8 +218,10 @@ impl Amcl {
             floor_plan: None,
             lost: None,
             nis_order: Vec::new(),
-            restarts: Vec::new(),
-            settling: None,
+            challenges: Vec::new(),
+            challenger: None,
+            fresh_log_likelihood: Vec::new(),
+            seed,
             update_min,
             history: OdomHistory::new(HISTORY),
             filter_odom: None,
@@ -246,6 +273,11 @@ impl Amcl {
         self.resample_count = 0;
         if let Some(sensor) = self.magnetic.as_mut() {
             sensor.reset();
+        }
+        if self.challenger.take().is_some()
+            && let Some(record) = self.challenges.last_mut()
+        {
+            record.outcome = Outcome::Cancelled;
         }
         match self.history.latest() {
             Some((_, odom)) => {
@@ -336,21 +368,30 @@ impl Amcl {
         let step = self.model.step(&last, &odom);
         self.filter.apply_motion(&step);
         self.filter_odom = Some(odom);
+        let travel = self
+            .magnetic
+            .as_ref()
+            .map_or(0.0, |sensor| sensor_travel(&last, &odom, sensor.mount()));
         if let Some(sensor) = self.magnetic.as_mut() {
-            sensor.moved(sensor_travel(&last, &odom, sensor.mount()));
+            sensor.moved(travel);
         }
-        let fielded = self.field_likelihood(stamp, &odom);
+        let shift = self.field_likelihood(stamp, &odom);
+        let fielded = shift.is_some();
         let prior_sigma = position_sigma(&self.estimate.cov);
         let misfit = self.lost_misfit(fielded, prior_sigma);
-        let weighed = self.weigh(fielded);
+        let evidence = self.weigh(fielded);
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;
-        self.settle();
-        if let Some(nis) = self.lost_mean(misfit, prior_sigma) {
-            self.start_over(stamp, nis, prior_sigma);
-        } else if weighed {
+        let challenged = self.challenger.is_some();
+        if let (Some(shift), Some(held)) = (shift, evidence) {
+            self.challenge(stamp, &step, travel, &shift, held);
+        }
+        if evidence.is_some() {
             self.resample_when_due();
+        }
+        if !challenged || self.challenger.is_some() {
+            self.test_fit(misfit, prior_sigma, stamp);
         }
         self.map_to_odom = Some(self.estimate.mean.compose(&odom.inverse()));
         self.force_update = false;
@@ -397,9 +438,9 @@ impl Amcl {
     }
 
     /// Weighs the particles by the scan (times the field's likelihood when
-    /// `fielded`) or by the field alone; false when there was nothing to
-    /// weigh by.
-    fn weigh(&mut self, fielded: bool) -> bool {
+    /// `fielded`) or by the field alone; the log of the measurement's
+    /// likelihood under the cloud, or none when there was nothing to weigh by.
+    fn weigh(&mut self, fielded: bool) -> Option<f64> {
         let extra: &[f64] = if fielded {
             &self.field_log_likelihood
         } else {
@@ -411,43 +452,48 @@ impl Amcl {
                 laser.scan.compute_endpoints(&laser.pose, history);
                 let max_range = laser.scan.max_range();
                 let (x, y) = (laser.scan.x(), laser.scan.y());
-                self.filter
-                    .apply_scan_and(&mut laser.field, x, y, max_range, extra);
-                true
+                let (w_avg, _) =
+                    self.filter
+                        .apply_scan_and(&mut laser.field, x, y, max_range, extra);
+                Some(w_avg.ln())
             }
-            None if fielded => {
-                self.filter.apply_log_likelihood(extra);
-                true
-            }
+            None if fielded => Some(self.filter.apply_log_likelihood(extra)),
             // The online map before its first solve: odometry alone.
-            None => false,
+            None => None,
         }
     }
 
-    /// Feeds the lost detector this update's misfit; the window's mean
-    /// NIS when it fires.
-    fn lost_mean(&mut self, misfit: Option<f64>, prior_sigma: f64) -> Option<f64> {
-        match (self.lost.as_mut(), misfit) {
-            (Some(detector), Some(nis)) => detector.push(nis, prior_sigma),
-            // No claim, or no field reading weighed: the count starts again.
-            (Some(detector), None) => {
-                detector.reset();
-                None
+    /// Feeds the lost detector this update's misfit (none: no claim, or no
+    /// field reading weighed, and the count starts again) and acts on its
+    /// verdict: a new inflation of the sensor's variance, or a challenge of
+    /// the held cloud when none runs.
+    fn test_fit(&mut self, misfit: Option<f64>, prior_sigma: f64, stamp: u64) {
+        let Some((detector, _)) = self.lost.as_mut() else {
+            return;
+        };
+        let Some(nis) = misfit else {
+            detector.reset();
+            return;
+        };
+        match detector.push(nis, prior_sigma) {
+            Fit::Holds => {}
+            Fit::Relaxed(factor) => self.inflate(factor),
+            Fit::Misfit(mean, factor) => {
+                self.inflate(factor);
+                if self.challenger.is_none() {
+                    self.start_challenge(stamp, mean, prior_sigma);
+                }
             }
-            (None, _) => None,
         }
     }
 
-    /// Counts an update towards the last restart's `after` estimate, and
-    /// notes it when the restart's window has passed.
-    fn settle(&mut self) {
-        if let Some((index, left)) = self.settling {
-            if left <= 1 {
-                self.restarts[index].after = Some(self.estimate.mean);
-                self.settling = None;
-            } else {
-                self.settling = Some((index, left - 1));
-            }
+    /// Scales the sensor model's variance by `factor`, for both clouds.
+    fn inflate(&mut self, factor: f64) {
+        if let Some(sensor) = self.magnetic.as_mut() {
+            sensor.set_inflation(factor);
+        }
+        if let Some(c) = self.challenger.as_mut() {
+            c.model.set_inflation(factor);
         }
     }
 
@@ -483,55 +529,109 @@ impl Amcl {
     }
 
     /// Lost (the window's mean NIS `nis`, the held cloud claiming σ
-    /// `held_sigma`): as many fresh particles again over the free cells,
-    /// any heading, beside the cloud so far (which keeps its field
-    /// beliefs, so a cloud that was right through a disturbed stretch wins
-    /// again), the lost test forgotten, the restart recorded.
-    fn start_over(&mut self, stamp: u64, nis: f64, held_sigma: f64) {
-        let held = self.estimate.mean;
-        if !self.filter.add_uniform() {
+    /// `held_sigma`): a fresh cloud of `max_particles` over the free cells,
+    /// any heading, its own random stream, starts beside the held one, and
+    /// the challenge is recorded.
+    fn start_challenge(&mut self, stamp: u64, nis: f64, held_sigma: f64) {
+        let (Some(sensor), Some((detector, _))) = (self.magnetic.as_ref(), self.lost.as_ref())
+        else {
             return;
-        }
-        if let Some(sensor) = self.magnetic.as_mut() {
-            sensor.follow(self.filter.parents());
-        }
-        let (threshold, window) = match self.lost.as_mut() {
-            Some(detector) => {
-                detector.reset();
-                detector.settings()
-            }
-            None => (0.0, 0),
         };
-        let (estimate, clusters) = self.filter.estimate();
-        self.estimate = estimate;
-        self.clusters = clusters;
-        self.resample_count = 0;
-        self.restarts.push(Restart {
+        let name = format!("amcl-challenge-{}", self.challenges.len());
+        let Some(filter) = self
+            .filter
+            .fresh_uniform(NoiseStream::new(self.seed, &name))
+        else {
+            return;
+        };
+        let (threshold, window) = detector.settings();
+        self.challenges.push(Challenge {
             at_s: stamp as f64 * 1e-9,
-            held,
+            held: self.estimate.mean,
             held_sigma_m: held_sigma,
             nis,
             threshold,
             window,
-            fresh_particles: self.params.max_particles,
-            after: None,
+            inflation: detector.inflation(),
+            fresh_particles: filter.len(),
+            outcome: Outcome::Running,
+            ended_s: None,
+            updates: 0,
+            log_ratio: 0.0,
+            fresh: None,
         });
-        self.settling = Some((self.restarts.len() - 1, window.max(1)));
+        self.challenger = Some(Challenger::new(filter, sensor.fresh_model()));
+    }
+
+    /// One update of the running challenge: the fresh cloud moved by `step`
+    /// (its sensor by `travel`) and weighed by the reading (the poses
+    /// moved by `shift` to its instant), its evidence set against the held
+    /// cloud's `held` (ln), and the rule's verdict carried out.
+    fn challenge(&mut self, stamp: u64, step: &DiffStep, travel: f64, shift: &Pose2, held: f64) {
+        let (Some(c), Some(sensor), Some((_, rule))) = (
+            self.challenger.as_mut(),
+            self.magnetic.as_ref(),
+            self.lost.as_ref(),
+        ) else {
+            return;
+        };
+        c.filter.apply_motion(step);
+        c.model.moved(travel);
+        let out = &mut self.fresh_log_likelihood;
+        if !sensor.log_likelihood_by(&mut c.model, c.filter.poses(), shift, out) {
+            return;
+        }
+        penalise_obstacles(self.floor_plan.as_ref(), c.filter.poses(), out);
+        let fresh = c.filter.apply_log_likelihood(out);
+        c.record(fresh, held);
+        c.estimate = c.filter.estimate().0;
+        let verdict = c.judge(rule, &self.estimate);
+        if c.updates() % self.params.resample_interval as usize == 0 {
+            c.filter.resample();
+            c.model.follow(c.filter.parents());
+        }
+        let (Some(record), Some(c)) = (self.challenges.last_mut(), self.challenger.as_ref()) else {
+            return;
+        };
+        record.updates = c.updates();
+        record.log_ratio = c.log_ratio();
+        record.fresh = Some(c.estimate.mean);
+        let outcome = match verdict {
+            Verdict::Running => return,
+            Verdict::Replace => Outcome::Replaced,
+            Verdict::Confirm => Outcome::Confirmed,
+            Verdict::Keep => Outcome::Kept,
+        };
+        record.outcome = outcome;
+        record.ended_s = Some(stamp as f64 * 1e-9);
+        let Some(c) = self.challenger.take() else {
+            return;
+        };
+        if outcome == Outcome::Replaced {
+            self.filter = c.filter;
+            if let Some(sensor) = self.magnetic.as_mut() {
+                sensor.replace_model(c.model);
+            }
+            let (estimate, clusters) = self.filter.estimate();
+            self.estimate = estimate;
+            self.clusters = clusters;
+            self.resample_count = 0;
+        }
+        if let Some((detector, _)) = self.lost.as_mut() {
+            detector.reset();
+        }
     }
 
     /// The field's log-likelihood at every particle into
     /// `field_log_likelihood`, for the measurement at `stamp` with odometry
     /// `odom` then: the latest reading, the particles moved by the odometry
-    /// between the two instants. False without a sensor, map or fresh reading.
-    fn field_likelihood(&mut self, stamp: u64, odom: &Pose2) -> bool {
-        let Some(sensor) = self.magnetic.as_mut() else {
-            return false;
-        };
-        let Some(t) = sensor.latest_stamp() else {
-            return false;
-        };
+    /// between the two instants (the shift returned). None without a
+    /// sensor, map or fresh reading.
+    fn field_likelihood(&mut self, stamp: u64, odom: &Pose2) -> Option<Pose2> {
+        let sensor = self.magnetic.as_mut()?;
+        let t = sensor.latest_stamp()?;
         if (t as f64 - stamp as f64).abs() * 1e-9 > MAX_READING_AGE {
-            return false;
+            return None;
         }
         let shift = match self.history.at(t) {
             Some(then) if t != stamp => odom.inverse().compose(&then),
@@ -539,21 +639,14 @@ impl Amcl {
         };
         let poses = self.filter.poses();
         if !sensor.log_likelihood(poses, &shift, &mut self.field_log_likelihood) {
-            return false;
+            return None;
         }
-        if let Some(plan) = &self.floor_plan {
-            let penalty = IN_OBSTACLE.ln();
-            for (ll, p) in self.field_log_likelihood.iter_mut().zip(poses) {
-                let occupied = plan
-                    .world_to_cell(p.x, p.y)
-                    .and_then(|c| plan.get(c))
-                    .is_some_and(|v| v >= OCCUPIED_THRESHOLD);
-                if occupied {
-                    *ll += penalty;
-                }
-            }
-        }
-        true
+        penalise_obstacles(
+            self.floor_plan.as_ref(),
+            poses,
+            &mut self.field_log_likelihood,
+        );
+        Some(shift)
     }
 
     /// Replaces the field map (a new solve of the online map); no effect
@@ -603,9 +696,9 @@ impl Amcl {
         self.last_update
     }
 
-    /// Every time the lost test started the filter over.
-    pub fn restarts(&self) -> &[Restart] {
-        &self.restarts
+    /// Every time the lost test fired, and how each challenge ended.
+    pub fn challenges(&self) -> &[Challenge] {
+        &self.challenges
     }
 
     /// Filter updates so far.

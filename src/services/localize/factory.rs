@@ -8,6 +8,7 @@ use crate::base::pose::Pose2;
 use crate::robot::Mount;
 use crate::robot::calibration::Calibration;
 use crate::services::localize::amcl::Amcl;
+use crate::services::localize::challenge::ChallengeRule;
 use crate::services::localize::config::LocalizationConfig;
 use crate::services::localize::fused::AmclLocalizer;
 use crate::services::localize::kind::LocalizerKind;
@@ -104,12 +105,25 @@ pub fn create_configured(
             // |B| alone leaves the heading to odometry, which a fresh
             // start would lose, and one axis's NIS is too noisy to test.
             if mp.lost_nis > 0.0 && !mp.magnitude_only {
-                let detector = magnetic::lost::LostDetector::new(mp.lost_nis, mp.lost_window);
-                amcl = amcl.with_lost_detector(detector);
+                let detector = magnetic::lost::LostDetector::new(
+                    mp.lost_nis,
+                    mp.lost_window,
+                    mp.max_inflation,
+                );
+                amcl = amcl.with_lost_detector(detector, challenge_rule(mp));
             }
             Box::new(AmclLocalizer::new(amcl, LocalizerKind::Magnetic, online))
         }
     })
+}
+
+/// When a challenge of the held cloud ends, by `params`.
+pub fn challenge_rule(params: &magnetic::MagneticParams) -> ChallengeRule {
+    ChallengeRule {
+        decisive: params.challenge_log_ratio,
+        min_updates: params.lost_window,
+        max_updates: params.challenge_window.max(params.lost_window),
+    }
 }
 
 /// Builds the localizer `kind` on `map` (the raw occupancy grid, not an

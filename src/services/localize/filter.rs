@@ -152,25 +152,13 @@ impl ParticleFilter {
         true
     }
 
-    /// Adds `max_particles` more spread uniformly over the free cells, any
-    /// heading, the whole set then equally weighted: the cloud so far keeps
-    /// its place among fresh hypotheses. [`parents`](Self::parents) then
-    /// maps the old particles to themselves and the new to `u32::MAX`.
-    /// Returns false (and leaves the set alone) when the map has no free cell.
-    pub fn add_uniform(&mut self) -> bool {
-        if self.free.is_empty() {
-            return false;
-        }
-        let old = self.poses.len();
-        for _ in 0..self.config.max_particles {
-            let p = self.random_free_pose();
-            self.poses.push(p);
-        }
-        self.parents.clear();
-        self.parents.extend(0..old as u32);
-        self.parents.resize(self.poses.len(), u32::MAX);
-        self.reset_weights();
-        true
+    /// A new filter with the same settings over the same free cells,
+    /// `max_particles` spread uniformly, any heading, drawing from `rng`;
+    /// none when the map has no free cell.
+    pub fn fresh_uniform(&self, rng: NoiseStream) -> Option<ParticleFilter> {
+        let mut fresh = self.clone();
+        fresh.rng = rng;
+        fresh.init_uniform().then_some(fresh)
     }
 
     fn reset_weights(&mut self) {
@@ -228,14 +216,17 @@ impl ParticleFilter {
         extra: &[f64],
     ) -> (f64, f64) {
         self.score_scan(field, xs, ys, max_range);
-        self.weigh(Some(self.config.laser_model), extra)
+        let (w_avg, shift, _) = self.weigh(Some(self.config.laser_model), extra);
+        (w_avg, shift)
     }
 
     /// Weights every particle by `exp(log_likelihood[i])` alone (a filter
     /// without a laser), normalises and updates the recovery averages;
-    /// returns the reading's likelihood under the set, `Σ wᵢ·pᵢ`.
+    /// returns the log of the reading's likelihood under the set,
+    /// `ln Σ wᵢ·pᵢ` (−∞ when every weight vanished), up to the constant
+    /// `log_likelihood` leaves out.
     pub fn apply_log_likelihood(&mut self, log_likelihood: &[f64]) -> f64 {
-        self.weigh(None, log_likelihood).0
+        self.weigh(None, log_likelihood).2
     }
 
     /// Each particle's laser score into `self.scores`: `Σ pz³` or `Σ ln pz`.
@@ -276,8 +267,9 @@ impl ParticleFilter {
     /// Multiplies each weight by its likelihood: the laser's (`1 + sᵢ` for
     /// amcl's model, `exp sᵢ` for the product, from `self.scores`; none
     /// without a laser) times `exp(extra[i])`. Normalises, updates the
-    /// recovery averages and returns (`Σ wᵢ·pᵢ`, the log shift applied).
-    fn weigh(&mut self, laser: Option<LaserModel>, extra: &[f64]) -> (f64, f64) {
+    /// recovery averages and returns (`Σ wᵢ·pᵢ`, the log shift applied,
+    /// `ln Σ wᵢ·pᵢ`, which cannot underflow).
+    fn weigh(&mut self, laser: Option<LaserModel>, extra: &[f64]) -> (f64, f64, f64) {
         let n = self.weights.len();
         let extra_at = |i: usize| extra.get(i).copied().unwrap_or(0.0);
         // Everything that multiplies as exp(·) is shifted by its largest
@@ -301,7 +293,7 @@ impl ParticleFilter {
         }
         if !(total > 0.0 && total.is_finite()) {
             self.reset_weights();
-            return (0.0, shift);
+            return (0.0, shift, f64::NEG_INFINITY);
         }
         for w in &mut self.weights {
             *w /= total;
@@ -327,7 +319,7 @@ impl ParticleFilter {
         };
         blend(&mut self.w_slow, self.config.alpha_slow);
         blend(&mut self.w_fast, self.config.alpha_fast);
-        (w_avg, shift)
+        (w_avg, shift, total.ln() + shift)
     }
 
     /// Systematic (low-variance) resampling. The count is KLD sampling's

@@ -13,7 +13,7 @@ use crate::services::localize::amcl::{Amcl, Step};
 use crate::services::localize::estimate::{PoseEstimate, diagonal, propagate};
 use crate::services::localize::kind::LocalizerKind;
 use crate::services::localize::localizer::Localizer;
-use crate::services::localize::magnetic::lost::Restart;
+use crate::services::localize::magnetic::lost::Challenge;
 
 /// `amcl`, `fused` or `magnetic`: one filter, published at updates
 /// (`amcl`) or at odometry rate.
@@ -128,8 +128,8 @@ impl Localizer for AmclLocalizer {
         self.amcl.updates()
     }
 
-    fn restarts(&self) -> &[Restart] {
-        self.amcl.restarts()
+    fn challenges(&self) -> &[Challenge] {
+        self.amcl.challenges()
     }
 
     fn particles(&self) -> &[Pose2] {

@@ -5,7 +5,7 @@ use crate::msg::Message;
 use crate::services::localize::estimate::PoseEstimate;
 use crate::services::localize::kind::LocalizerKind;
 use crate::services::localize::magnetic::field_grid::FieldGrid;
-use crate::services::localize::magnetic::lost::Restart;
+use crate::services::localize::magnetic::lost::Challenge;
 
 /// A localization service: messages in, pose estimates out.
 pub trait Localizer {
@@ -29,15 +29,16 @@ pub trait Localizer {
         0
     }
 
-    /// Every time the filter found itself lost and started over (the
-    /// magnetic localizer's lost test; none for the others).
-    fn restarts(&self) -> &[Restart] {
+    /// Every time the filter found itself maybe lost and let a fresh cloud
+    /// challenge the held one (the magnetic localizer's lost test; none for
+    /// the others).
+    fn challenges(&self) -> &[Challenge] {
         &[]
     }
 
-    /// How many times it started over.
+    /// How many times a fresh cloud replaced the held one.
     fn relocalizations(&self) -> u64 {
-        self.restarts().len() as u64
+        self.challenges().iter().filter(|c| c.replaced()).count() as u64
     }
 
     /// The particle set in `map`, for display (empty without a filter).

@@ -16,6 +16,7 @@
 //! [`factory`] (building one), [`params`] (the ROS parameters),
 //! [`likelihood`] (the likelihood field), [`motion`] (the odometry model),
 //! [`bins`] (KLD histogram and clusters), [`filter`] (the particle set),
+//! [`challenge`] (a fresh cloud against the held one),
 //! [`scan`] (beams and endpoints), [`history`] (odometry lookup),
 //! [`amcl`] (the node logic), [`estimate`] (the published pose), the
 //! localizers [`odom`] and [`fused`], [`magnetic`] (the field map and
@@ -23,6 +24,7 @@
 
 pub mod amcl;
 pub mod bins;
+pub mod challenge;
 pub mod config;
 pub mod estimate;
 pub mod factory;

@@ -554,6 +554,7 @@ impl Mission {
                 kind: self.kind,
                 filter_updates: self.localizer.filter_updates(),
                 relocalizations: self.localizer.relocalizations(),
+                challenges: self.localizer.challenges().to_vec(),
             },
             planner,
             stop_events: events

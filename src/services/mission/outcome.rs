@@ -55,14 +55,16 @@ pub struct FieldReading {
 }
 
 /// The localizer's own figures over the run.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct LocalizerOutcome {
     /// Which localizer.
     pub kind: LocalizerKind,
     /// Filter updates (AMCL), 0 for odometry alone.
     pub filter_updates: u64,
-    /// Times the filter found itself lost and started over.
+    /// Times a fresh cloud replaced the held one.
     pub relocalizations: u64,
+    /// Each time the lost test fired, and how its challenge ended.
+    pub challenges: Vec<crate::services::localize::magnetic::lost::Challenge>,
 }
 
 /// What a navigation run's services end with.

@@ -41,6 +41,7 @@ const FRESH: Residual = Residual {
 pub struct FieldLikelihood {
     mount: Mount,
     sigma2: f64,
+    inflation: f64,
     magnitude_only: bool,
     error_length: f64,
     travelled: f64,
@@ -58,6 +59,7 @@ impl FieldLikelihood {
         FieldLikelihood {
             mount,
             sigma2: sigma_ut * sigma_ut,
+            inflation: 1.0,
             magnitude_only,
             error_length: 0.0,
             travelled: 0.0,
@@ -74,6 +76,22 @@ impl FieldLikelihood {
     pub fn with_error_length(mut self, length: f64) -> FieldLikelihood {
         self.error_length = length;
         self
+    }
+
+    /// The same model with no particle's belief yet: for a fresh cloud
+    /// beside the one this model weighs.
+    pub fn fresh(&self) -> FieldLikelihood {
+        FieldLikelihood {
+            residuals: Vec::new(),
+            travelled: 0.0,
+            ..self.clone()
+        }
+    }
+
+    /// Scales the sensor model's variance σ² by `factor` (≥ 1; the lost
+    /// test's covariance matching).
+    pub fn set_inflation(&mut self, factor: f64) {
+        self.inflation = factor.max(1.0);
     }
 
     /// Where the sensor sits on the robot: forward and left of its centre, m.
@@ -128,12 +146,13 @@ impl FieldLikelihood {
         map.lookup(&self.points, &mut self.looked);
         out.clear();
         self.nis.clear();
+        let sigma2 = self.sigma2 * self.inflation;
         if self.magnitude_only {
             let norm = reading.norm();
             out.extend(self.looked.iter().map(|f| {
                 let m = Vector3::from(f.mean);
                 let n2 = m.norm_squared().max(1e-12);
-                let var = (0..3).map(|c| m[c] * m[c] * f.var[c]).sum::<f64>() / n2 + self.sigma2;
+                let var = (0..3).map(|c| m[c] * m[c] * f.var[c]).sum::<f64>() / n2 + sigma2;
                 let d = norm - n2.sqrt();
                 self.nis.push(d * d / var);
                 -0.5 * (d * d / var + var.ln())
@@ -168,7 +187,7 @@ impl FieldLikelihood {
                 let sd = f.var[k].sqrt();
                 let mean = rho * r.mean[k];
                 let var = rho * rho * r.var[k] + 1.0 - rho * rho;
-                let innovation_var = f.var[k] * var + self.sigma2;
+                let innovation_var = f.var[k] * var + sigma2;
                 let d = bk - f.mean[k] - sd * mean;
                 ll -= 0.5 * (d * d / innovation_var + innovation_var.ln());
                 nis += d * d / innovation_var;

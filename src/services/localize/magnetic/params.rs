@@ -29,16 +29,32 @@ pub struct MagneticParams {
     /// correlation length of a floor-level field (0.3–0.4 m); a map's error
     /// is no smoother than its field.
     pub error_length: f64,
-    /// The filter is lost when, while it claims a position (σ ≤ 0.3 m), the
-    /// mean normalised innovation squared per axis of `lost_window` field
-    /// updates in a row exceeds this; it then starts over from the map's
-    /// surveyed cells (0: never; never with `magnitude_only`). Default 1, the sensor model's own
-    /// budget: the twin's filters track at 0.2–0.6 and held wrong places
-    /// at 0.55–7 (see `lost`).
+    /// The lost test's threshold: while the filter claims a position (σ ≤
+    /// 0.3 m), the mean normalised innovation squared per axis of
+    /// `lost_window` field updates in a row should stay below it. Above it,
+    /// the sensor's variance is inflated to bring it back (up to
+    /// `max_inflation`), and a fresh cloud over the map's surveyed cells
+    /// challenges the held one (0: never; never with `magnitude_only`). Default 1, the sensor model's own budget: the
+    /// twin's filters track at 0.2–0.6 and held wrong places at 0.55–7
+    /// (see `lost`).
     pub lost_nis: f64,
     /// Field updates the lost test averages over (0.05 m of travel each at
-    /// the default `update_min_d`).
+    /// the default `update_min_d`); also the fewest a fresh cloud runs
+    /// before it may replace the held one.
     pub lost_window: usize,
+    /// The largest factor the lost test inflates the sensor's variance σ²
+    /// by (1: never inflated). Default
+    /// 4: σ doubled, 3 → 6 µT, the map's 90th-percentile error on the
+    /// strong floor (see `sigma_ut`).
+    pub max_inflation: f64,
+    /// The log Bayes factor a fresh cloud needs over the held one to
+    /// replace it. Default 5: 2 ln B > 10, "very strong" evidence (Kass &
+    /// Raftery 1995).
+    pub challenge_log_ratio: f64,
+    /// Field updates after which a challenge with no decisive winner ends
+    /// and the held cloud stays. Default 100: 5 m of travel, the distance a
+    /// kidnapped filter locks within.
+    pub challenge_window: usize,
     /// Match only |B| (for an uncalibrated sensor, whose hard iron turns
     /// with the robot); the heading then comes from odometry alone.
     pub magnitude_only: bool,
@@ -64,6 +80,9 @@ impl Default for MagneticParams {
             error_length: 0.3,
             lost_nis: 1.0,
             lost_window: 10,
+            max_inflation: 4.0,
+            challenge_log_ratio: 5.0,
+            challenge_window: 100,
             magnitude_only: false,
             update_min_d: 0.05,
             update_min_a: 0.1,

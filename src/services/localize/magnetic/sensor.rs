@@ -117,4 +117,37 @@ impl FieldSensor {
             .log_likelihood(map, poses, shift, reading, out);
         true
     }
+
+    /// As [`log_likelihood`](Self::log_likelihood), by `model` (a fresh
+    /// cloud's own, with its own particles' beliefs) instead of this
+    /// sensor's.
+    pub fn log_likelihood_by(
+        &self,
+        model: &mut FieldLikelihood,
+        poses: &[Pose2],
+        shift: &Pose2,
+        out: &mut Vec<f64>,
+    ) -> bool {
+        let (Some(map), Some((_, reading))) = (self.map.as_ref(), self.latest) else {
+            return false;
+        };
+        model.log_likelihood(map, poses, shift, reading, out);
+        true
+    }
+
+    /// This sensor's model with no particle's belief yet, for a fresh cloud.
+    pub fn fresh_model(&self) -> FieldLikelihood {
+        self.likelihood.fresh()
+    }
+
+    /// Takes `model` as its own (a fresh cloud replaced the held one).
+    pub fn replace_model(&mut self, model: FieldLikelihood) {
+        self.likelihood = model;
+    }
+
+    /// Scales the model's variance σ² by `factor` (see
+    /// [`FieldLikelihood::set_inflation`]).
+    pub fn set_inflation(&mut self, factor: f64) {
+        self.likelihood.set_inflation(factor);
+    }
 }
