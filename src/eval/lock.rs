@@ -82,8 +82,10 @@ impl LockTracker {
             self.since = None;
         }
         if error <= self.radius {
+            if let Some(start) = self.lost_since.take() {
+                self.longest_loss = self.longest_loss.max(time - start);
+            }
             self.ever_within = true;
-            self.lost_since = None;
         } else if self.ever_within {
             let start = *self.lost_since.get_or_insert(time);
             self.longest_loss = self.longest_loss.max(time - start);

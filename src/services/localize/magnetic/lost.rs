@@ -288,6 +288,7 @@ mod tests {
         // At the model's own σ a fit changes nothing.
         assert!((0..6).all(|_| d.push(0.5, 0.1) == Fit::Holds));
         // A misfit no inflation up to 4 explains (mean 5): the largest.
+        d.reset();
         d.push(5.0, 0.1);
         assert_eq!(d.push(5.0, 0.1), Fit::Misfit(5.0, 4.0));
         assert_eq!(d.inflation(), 4.0);
