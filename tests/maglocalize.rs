@@ -671,4 +671,47 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
             );
         }
     }
+    // The real sensor's mount, 1° off in roll, pitch and yaw, turns the
+    // vertical field into an offset the online estimate takes up; told the
+    // misalignment, the localizer undoes it. Either beats neither.
+    let replay = |extra: &[&str]| {
+        let mut args = vec![
+            "localize",
+            real.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let v: serde_json::Value = serde_json::from_slice(&run(&args).stdout).expect("JSON");
+        (v["score"]["rmse_m"].as_f64().unwrap(), v)
+    };
+    let (neither, v) = replay(&["--bias-length", "0"]);
+    assert!(v.get("field_bias_ut").is_none(), "{v}");
+    let (learnt, v) = replay(&[]);
+    let offset = &v["field_bias_ut"];
+    let size = (0..3)
+        .map(|k| offset[k].as_f64().unwrap().powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let (told, _) = replay(&["--misalignment", "1,1,1", "--bias-length", "0"]);
+    eprintln!(
+        "real preset: RMSE {neither:.3} m plain, {learnt:.3} m with the offset learnt ({size:.2} µT), {told:.3} m told the misalignment"
+    );
+    assert!((0.3..3.0).contains(&size), "{offset}");
+    assert!(learnt <= 0.9 * neither, "{learnt} vs {neither}");
+    assert!(told <= 0.9 * neither, "{told} vs {neither}");
+    for (flag, value) in [("--outlier-fraction", "1.5"), ("--misalignment", "1,2")] {
+        let out = common::navtwin(&[
+            "localize",
+            real.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            flag,
+            value,
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {err}");
+        assert!(err.contains(flag), "{err}");
+    }
 }

@@ -96,6 +96,22 @@ pub struct LocalizeArgs {
     /// kept.
     #[arg(long)]
     challenge_window: Option<usize>,
+    /// The weight of each axis's outlier component (0: a Gaussian alone).
+    #[arg(long, allow_hyphen_values = true)]
+    outlier_fraction: Option<f64>,
+    /// The outlier component's σ beyond the inlier's, µT.
+    #[arg(long, allow_hyphen_values = true)]
+    outlier_sigma: Option<f64>,
+    /// Path over which the reading's residual offset is estimated online, m (0: not
+    /// estimated).
+    #[arg(long, allow_hyphen_values = true)]
+    bias_length: Option<f64>,
+    /// The mount's known misalignment, roll,pitch,yaw in degrees (corrected on every reading).
+    #[arg(long, allow_hyphen_values = true, value_parser = roll_pitch_yaw)]
+    misalignment: Option<[f64; 3]>,
+    /// The mount's unknown misalignment per axis, degrees (its variance added).
+    #[arg(long, allow_hyphen_values = true)]
+    misalignment_std: Option<f64>,
     /// Path over which the map's error stays correlated, m (0: readings independent).
     #[arg(long, allow_hyphen_values = true)]
     error_length: Option<f64>,
@@ -126,6 +142,16 @@ pub struct LocalizeArgs {
     json: bool,
 }
 
+/// `roll,pitch,yaw`: three numbers (their range is checked with the rest).
+fn roll_pitch_yaw(s: &str) -> std::result::Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| format!("expected roll,pitch,yaw in degrees, got {s}"))?;
+    <[f64; 3]>::try_from(v).map_err(|_| format!("expected three numbers, got {s}"))
+}
+
 impl LocalizeArgs {
     /// The flags the library's rules and config read.
     fn flags(&self) -> LocalizeFlags {
@@ -153,6 +179,11 @@ impl LocalizeArgs {
                 max_inflation: self.max_inflation,
                 challenge_log_ratio: self.challenge_log_ratio,
                 challenge_window: self.challenge_window,
+                outlier_fraction: self.outlier_fraction,
+                outlier_sigma: self.outlier_sigma,
+                bias_length: self.bias_length,
+                misalignment: self.misalignment,
+                misalignment_std: self.misalignment_std,
                 error_length: self.error_length,
                 update_min_d: self.update_min_d,
                 update_min_a: self.update_min_a,

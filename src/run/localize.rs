@@ -120,6 +120,10 @@ pub struct ReplayReport {
     /// JSON when there were none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub challenges: Vec<Challenge>,
+    /// The residual offset of the calibrated reading estimated by the end,
+    /// sensor frame, µT (with `--bias-length`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field_bias_ut: Option<[f64; 3]>,
     /// Mean wall-clock time of an update, ms (not deterministic).
     pub update_ms: Option<f64>,
     /// The score, when the file has the truth.
@@ -230,6 +234,7 @@ pub fn replay(
         updates: n,
         relocalizations: localizer.relocalizations(),
         challenges: localizer.challenges().to_vec(),
+        field_bias_ut: localizer.field_bias().map(Into::into),
         update_ms: (n > 0).then(|| localizer.filter_update_time().as_secs_f64() * 1e3 / n as f64),
         score: score(&rows),
         domain,
@@ -390,6 +395,12 @@ impl ReplayReport {
         }
         for r in &self.challenges {
             let _ = write!(s, "\n  {}", r.describe());
+        }
+        if let Some([x, y, z]) = self.field_bias_ut {
+            let _ = write!(
+                s,
+                "\n  residual offset estimated {x:+.3} / {y:+.3} / {z:+.3} µT (sensor x / y / z)"
+            );
         }
         match &self.score {
             Some(sc) => {

@@ -68,6 +68,16 @@ pub struct MagneticFlags {
     pub challenge_log_ratio: Option<f64>,
     /// `--challenge-window`: field updates after which the held cloud stays.
     pub challenge_window: Option<usize>,
+    /// `--outlier-fraction`: the weight of each axis's outlier component.
+    pub outlier_fraction: Option<f64>,
+    /// `--outlier-sigma`: its standard deviation beyond the inlier's, µT.
+    pub outlier_sigma: Option<f64>,
+    /// `--bias-length`: path over which the residual offset is estimated, m.
+    pub bias_length: Option<f64>,
+    /// `--misalignment`: the mount's known roll, pitch, yaw, degrees.
+    pub misalignment: Option<[f64; 3]>,
+    /// `--misalignment-std`: the mount's unknown misalignment, degrees.
+    pub misalignment_std: Option<f64>,
     /// `--error-length`: path over which the map's error stays correlated, m.
     pub error_length: Option<f64>,
     /// `--update-min-d`: odometry translation between field updates, m.
@@ -83,6 +93,9 @@ fn magnetic_flag(field: &str) -> String {
     let name = match field {
         "sigma_ut" => "sigma",
         "surveyed_std_ut" => "surveyed_std",
+        "outlier_sigma_ut" => "outlier_sigma",
+        "misalignment_std_deg" => "misalignment_std",
+        f if f.starts_with("misalignment_deg") => "misalignment",
         other => other,
     };
     format!("--{}", name.replace('_', "-"))
@@ -204,6 +217,11 @@ impl LocalizeFlags {
             .challenge_log_ratio
             .unwrap_or(magnetic.challenge_log_ratio);
         magnetic.challenge_window = m.challenge_window.unwrap_or(magnetic.challenge_window);
+        magnetic.outlier_fraction = m.outlier_fraction.unwrap_or(magnetic.outlier_fraction);
+        magnetic.outlier_sigma_ut = m.outlier_sigma.unwrap_or(magnetic.outlier_sigma_ut);
+        magnetic.bias_length = m.bias_length.unwrap_or(magnetic.bias_length);
+        magnetic.misalignment_deg = m.misalignment.unwrap_or(magnetic.misalignment_deg);
+        magnetic.misalignment_std_deg = m.misalignment_std.unwrap_or(magnetic.misalignment_std_deg);
         magnetic.error_length = m.error_length.unwrap_or(magnetic.error_length);
         magnetic.update_min_d = m.update_min_d.unwrap_or(magnetic.update_min_d);
         magnetic.update_min_a = m.update_min_a.unwrap_or(magnetic.update_min_a);

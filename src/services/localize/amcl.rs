@@ -380,6 +380,15 @@ impl Amcl {
         let prior_sigma = position_sigma(&self.estimate.cov);
         let misfit = self.lost_misfit(fielded, prior_sigma);
         let evidence = self.weigh(fielded);
+        // The offset is learnt only from a cloud that claims a position no
+        // fresh one disputes.
+        if let Some(sensor) = self.magnetic.as_mut()
+            && fielded
+            && self.challenger.is_none()
+            && LostDetector::claims(prior_sigma)
+        {
+            sensor.learn_bias(self.filter.weights());
+        }
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;
@@ -694,6 +703,12 @@ impl Amcl {
     /// Stamp of the last filter update.
     pub fn last_update(&self) -> Option<Time> {
         self.last_update
+    }
+
+    /// The field sensor's estimated residual offset, sensor frame, µT (none
+    /// without a field sensor, or when it is not estimated).
+    pub fn field_bias(&self) -> Option<nalgebra::Vector3<f64>> {
+        self.magnetic.as_ref().and_then(FieldSensor::bias)
     }
 
     /// Every time the lost test fired, and how each challenge ended.

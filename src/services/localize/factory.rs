@@ -78,7 +78,10 @@ pub fn create_configured(
     };
     let likelihood =
         magnetic::likelihood::FieldLikelihood::new(setup.mag_mount, mp.sigma_ut, mp.magnitude_only)
-            .with_error_length(mp.error_length);
+            .with_error_length(mp.error_length)
+            .with_outliers(mp.outlier_fraction, mp.outlier_sigma_ut)
+            .with_misalignment(mp.misalignment_deg, mp.misalignment_std_deg)
+            .with_bias_length(mp.bias_length);
     let calibration = mp.calibration.unwrap_or(setup.calibration);
     let sensor = magnetic::sensor::FieldSensor::new(map.clone(), likelihood, calibration);
     let online = mp.online();

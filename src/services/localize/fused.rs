@@ -136,6 +136,10 @@ impl Localizer for AmclLocalizer {
         self.amcl.particles()
     }
 
+    fn field_bias(&self) -> Option<nalgebra::Vector3<f64>> {
+        self.amcl.field_bias()
+    }
+
     fn filter_update_time(&self) -> std::time::Duration {
         self.amcl.update_time()
     }

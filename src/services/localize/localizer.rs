@@ -41,6 +41,12 @@ pub trait Localizer {
         self.challenges().iter().filter(|c| c.replaced()).count() as u64
     }
 
+    /// The field sensor's estimated residual offset, sensor frame, µT (none
+    /// without one, or when it is not estimated).
+    fn field_bias(&self) -> Option<nalgebra::Vector3<f64>> {
+        None
+    }
+
     /// The particle set in `map`, for display (empty without a filter).
     fn particles(&self) -> &[Pose2] {
         &[]

@@ -55,6 +55,25 @@ pub struct MagneticParams {
     /// and the held cloud stays. Default 100: 5 m of travel, the distance a
     /// kidnapped filter locks within.
     pub challenge_window: usize,
+    /// The weight of each axis's outlier component (0: a Gaussian alone):
+    /// readings far off now and then, from the robot's own electronics or a
+    /// map's heavy-tailed error, then cost at most ln ε. Default 0.
+    pub outlier_fraction: f64,
+    /// The outlier component's standard deviation beyond the inlier's, µT.
+    /// Default 10: a steel cabinet's field at a metre (Storms et al. 2010
+    /// saw 5–20 µT indoor disturbances).
+    pub outlier_sigma_ut: f64,
+    /// Path over which the calibrated reading's residual offset is
+    /// estimated online, m (0: not estimated). Default 10: the offset
+    /// wanders over minutes (Gebre-Egziabher et al. 2001), the map's error
+    /// over 0.3 m.
+    pub bias_length: f64,
+    /// The mount's known misalignment: roll, pitch and yaw of the sensor in
+    /// `mag_link`, degrees (corrected on every reading).
+    pub misalignment_deg: [f64; 3],
+    /// The mount's unknown misalignment per axis, degrees: its δ²(|B|² −
+    /// B_k²) is added to axis k's variance. Default 0.
+    pub misalignment_std_deg: f64,
     /// Match only |B| (for an uncalibrated sensor, whose hard iron turns
     /// with the robot); the heading then comes from odometry alone.
     pub magnitude_only: bool,
@@ -83,6 +102,11 @@ impl Default for MagneticParams {
             max_inflation: 4.0,
             challenge_log_ratio: 5.0,
             challenge_window: 100,
+            outlier_fraction: 0.0,
+            outlier_sigma_ut: 10.0,
+            bias_length: 10.0,
+            misalignment_deg: [0.0; 3],
+            misalignment_std_deg: 0.0,
             magnitude_only: false,
             update_min_d: 0.05,
             update_min_a: 0.1,

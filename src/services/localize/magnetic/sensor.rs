@@ -145,6 +145,18 @@ impl FieldSensor {
         self.likelihood = model;
     }
 
+    /// Moves the model's offset estimate by the last reading's innovations
+    /// under the particles' `weights` (see [`FieldLikelihood::learn_bias`]).
+    pub fn learn_bias(&mut self, weights: &[f64]) {
+        self.likelihood.learn_bias(weights);
+    }
+
+    /// The estimated residual offset of the calibrated reading, sensor
+    /// frame, µT (none when not estimated).
+    pub fn bias(&self) -> Option<Vector3<f64>> {
+        self.likelihood.bias()
+    }
+
     /// Scales the model's variance σ² by `factor` (see
     /// [`FieldLikelihood::set_inflation`]).
     pub fn set_inflation(&mut self, factor: f64) {
