@@ -715,3 +715,81 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
         assert!(err.contains(flag), "{err}");
     }
 }
+
+/// The survey's readings carry the poses the robot believed, not the
+/// truth, so its map has the errors a real survey's has: surveyed on worn
+/// odometry alone, the readings sit a few decimetres off and the map is
+/// far worse against the true field than the same survey on AMCL's poses.
+#[test]
+fn a_map_from_a_surveys_believed_poses_carries_their_error() {
+    let dir = common::temp_dir("maglocalize-believed-poses");
+    let (amcl, odom) = (dir.join("amcl.csv"), dir.join("odom.csv"));
+    common::strong_floor_survey(&amcl);
+    let text = std::fs::read_to_string(
+        common::root().join("scenarios/survey_lawnmower_strong_floor.toml"),
+    )
+    .unwrap()
+    .replace(
+        "\"../worlds/",
+        &format!("\"{}/worlds/", common::root().display()),
+    )
+    .replace(
+        "\"../robots/",
+        &format!("\"{}/robots/", common::root().display()),
+    )
+    .replace("method = \"amcl\"", "method = \"odom\"")
+    .replace("max_localization_error_m = 0.1", "")
+        + "\n[sensors.odometry]\nwear = \"worn\"\n";
+    let scenario = dir.join("survey_odom.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = common::navtwin(&[
+        "survey",
+        scenario.to_str().unwrap(),
+        "--out",
+        odom.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mount = nalgebra::Vector2::new(-0.18, 0.0);
+    let median_offset = |file: &PathBuf| {
+        let rows = readings::read_readings(file, mount).expect("readings");
+        let mut off: Vec<f64> = rows
+            .iter()
+            .map(|r| (r.sensor - r.truth.expect("truth").sensor).norm())
+            .collect();
+        off.sort_by(f64::total_cmp);
+        off[off.len() / 2]
+    };
+    let truth_mse = |file: &PathBuf| {
+        let out = common::navtwin(&[
+            "magmap",
+            file.to_str().unwrap(),
+            "--world",
+            "worlds/apartment_strong_floor.toml",
+            "--model",
+            "curl-free",
+            "--force",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        (0..3)
+            .map(|k| common::number(&v["truth"]["mse"][k]))
+            .sum::<f64>()
+    };
+    let (off_amcl, off_odom) = (median_offset(&amcl), median_offset(&odom));
+    let (mse_amcl, mse_odom) = (truth_mse(&amcl), truth_mse(&odom));
+    eprintln!(
+        "believed poses: AMCL median {off_amcl:.3} m off, map MSE {mse_amcl:.1} µT²; odometry {off_odom:.3} m off, map MSE {mse_odom:.1} µT²"
+    );
+    assert!(off_amcl > 0.001 && off_amcl < 0.05, "{off_amcl}");
+    assert!(off_odom > 0.1, "{off_odom}");
+    assert!(mse_odom > 3.0 * mse_amcl, "{mse_odom} vs {mse_amcl}");
+}

@@ -23,11 +23,13 @@ pub struct LocalizeArgs {
     #[arg(required_unless_present = "study")]
     readings: Option<PathBuf>,
     /// Run the magnetic-localization studies instead (tracking, kidnapped, fusion, SLAM on
-    /// three fields; run from the repository) and write CSV and figures to --out.
+    /// three fields, 20-minute tours with the real magnetometer preset; run from the
+    /// repository) and write CSV and figures to --out.
     #[arg(long, requires = "out")]
     study: bool,
-    /// The study's seeds: tracking, kidnapped, fusion, SLAM (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = [10, 50, 8, 20])]
+    /// The study's seeds: tracking, kidnapped, fusion, SLAM, real (comma-separated; a
+    /// missing fifth is 0).
+    #[arg(long, value_delimiter = ',', default_values_t = [10, 50, 8, 20, 20])]
     study_seeds: Vec<u64>,
     /// Runs of the study at once.
     #[arg(long, default_value_t = 1)]
@@ -304,24 +306,35 @@ fn present(
 /// written to `--out`.
 fn run_study(args: &LocalizeArgs) -> Result<()> {
     use navtwin::run::study::magnetic as study;
-    let (Some(out), [tracking, kidnapped, fusion, slam]) = (&args.out, &args.study_seeds[..])
+    let (Some(out), [tracking, kidnapped, fusion, slam, real @ ..]) =
+        (&args.out, &args.study_seeds[..])
     else {
         return Err(Error::Request(
-            "--study needs --out and --study-seeds TRACKING,KIDNAPPED,FUSION,SLAM".into(),
+            "--study needs --out and --study-seeds TRACKING,KIDNAPPED,FUSION,SLAM[,REAL]".into(),
         ));
+    };
+    let real = match real {
+        [] => 0,
+        [n] => *n,
+        _ => {
+            return Err(Error::Request(
+                "--study-seeds: at most five counts, TRACKING,KIDNAPPED,FUSION,SLAM,REAL".into(),
+            ));
+        }
     };
     let seeds = study::Seeds {
         tracking: *tracking,
         kidnapped: *kidnapped,
         fusion: *fusion,
         slam: *slam,
+        real,
     };
     // Each run stops at SIGINT/SIGTERM (Error::Interrupted): exit 130/143.
     navtwin::base::interrupt::install()?;
     let rows = study::run(Path::new("."), out, seeds, args.jobs)?;
     say(study::table(&rows).trim_end());
     say(&format!(
-        "wrote {}/runs.csv, tracking.png, kidnapped.png, fusion.png, slam.png, maps/",
+        "wrote {}/runs.csv, tracking.png, kidnapped.png, fusion.png, slam.png, real.png, maps/",
         out.display()
     ));
     Ok(())

@@ -2,8 +2,13 @@
 //! 16 on each field (the apartment's own, the strong floor, the weak
 //! office), each map made by a survey of that field: tracking on worn
 //! odometry, the kidnapped robot with unknown heading, LiDAR + field fusion
-//! on the kidnapped AMCL scenario, and SLAM without a prior map. Writes a
-//! CSV per study and its figures; runs on `jobs` threads.
+//! on the kidnapped AMCL scenario, SLAM without a prior map, and the real
+//! magnetometer: 20-minute tours with the sensor's `real` preset on the
+//! strong floor and with its cabinet moved since the survey, counting the
+//! lost test's alarms and replacements while the estimate was on the truth
+//! and the longest loss of the lock. Every map is made from a survey whose
+//! readings carry the poses AMCL believed, not the truth. Writes a CSV per
+//! study and its figures; runs on `jobs` threads.
 
 pub mod scenarios;
 
@@ -38,7 +43,17 @@ pub struct Seeds {
     pub fusion: u64,
     /// SLAM tours (13 loops, 153 m) per field.
     pub slam: u64,
+    /// Tours of 20 minutes (16 loops, about 190 m) with the real
+    /// magnetometer, on the strong floor and with its cabinet moved.
+    pub real: u64,
 }
+
+/// The worlds the real-magnetometer tours drive, all on the strong floor's
+/// map: as surveyed, and with a cabinet moved since.
+pub const REAL_WORLDS: [&str; 2] = [
+    "apartment_strong_floor.toml",
+    "apartment_strong_floor_moved_cabinet.toml",
+];
 
 /// One run's figures.
 #[derive(Debug, Clone, Serialize)]
@@ -63,8 +78,16 @@ pub struct Row {
     pub lock_time_s: Option<f64>,
     /// Longest claimed-but-false lock, s.
     pub longest_false_lock_s: f64,
-    /// Times the filter found itself lost and started over.
+    /// Times a fresh cloud replaced the held one.
     pub relocalizations: u64,
+    /// Times the lost test fired.
+    pub challenges: u64,
+    /// Times it fired while the estimate was within 0.3 m of the truth.
+    pub false_alarms: u64,
+    /// Times a fresh cloud replaced a held one within 0.3 m of the truth.
+    pub false_replacements: u64,
+    /// The longest stretch outside 0.3 m after the first lock, s.
+    pub longest_loss_s: f64,
     /// Mean wall-clock ms of a filter update (not deterministic).
     pub update_ms: f64,
     /// Simulated over wall-clock seconds (not deterministic).
@@ -99,6 +122,10 @@ impl Row {
             lock_time_s: lock.and_then(|l| l.lock_time_s),
             longest_false_lock_s: lock.map_or(f64::NAN, |l| l.longest_false_lock_s),
             relocalizations: l.map_or(0, |l| l.relocalizations),
+            challenges: l.map_or(0, |l| l.challenges.len() as u64),
+            false_alarms: l.map_or(0, |l| l.false_alarms),
+            false_replacements: l.map_or(0, |l| l.false_replacements),
+            longest_loss_s: lock.map_or(f64::NAN, |l| l.longest_loss_s),
             update_ms: r.timing.filter_update_ms.unwrap_or(0.0),
             real_time_factor: r.timing.real_time_factor,
             passed: r.passed(),
@@ -120,6 +147,7 @@ enum Job<'a> {
     Kidnapped(&'a FieldMap, u64),
     Fusion(&'static str, u64, Option<&'a FieldMap>),
     Slam(&'a FieldMap, u64),
+    Real(&'a FieldMap, &'static str, u64),
 }
 
 /// Runs every study into `out` (maps under `out/maps/`), `jobs` at once;
@@ -154,6 +182,11 @@ pub fn run(root: &Path, out: &Path, seeds: Seeds, jobs: usize) -> Result<Vec<Row
         jobs_list.extend((1..=seeds.tracking).map(|s| Job::Tracking(f, s)));
         jobs_list.extend((1..=seeds.kidnapped).map(|s| Job::Kidnapped(f, s)));
         jobs_list.extend((1..=seeds.slam).map(|s| Job::Slam(f, s)));
+    }
+    if let Some(strong) = maps.iter().find(|f| f.world == REAL_WORLDS[0]) {
+        for world in REAL_WORLDS {
+            jobs_list.extend((1..=seeds.real).map(|s| Job::Real(strong, world, s)));
+        }
     }
     let own = maps.iter().find(|f| f.world == "apartment.toml");
     for model in ["likelihood_field_product", "likelihood_field"] {
@@ -212,6 +245,15 @@ fn run_job(paths: &Paths, out: &Path, job: &Job) -> Result<Row> {
             )?;
             Row::of("slam", f.world, seed, &r)
         }
+        Job::Real(f, world, seed) => {
+            let loc = scenarios::magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", "");
+            let real = "[sensors.magnetometer]\npreset = \"real\"";
+            let r = go(
+                "real.toml",
+                scenarios::tour(paths, world, 16, seed, &loc, real),
+            )?;
+            Row::of("real", world, seed, &r)
+        }
     })
 }
 
@@ -222,12 +264,12 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             .map_or(String::new(), |v| format!("{v:.digits$}"))
     };
     let mut s = String::from(
-        "study,case,seed,distance_m,rmse_m,odometry_rmse_m,odometry_max_m,lock_distance_m,lock_time_s,longest_false_lock_s,relocalizations,update_ms,real_time_factor,passed\n",
+        "study,case,seed,distance_m,rmse_m,odometry_rmse_m,odometry_max_m,lock_distance_m,lock_time_s,longest_false_lock_s,relocalizations,challenges,false_alarms,false_replacements,longest_loss_s,update_ms,real_time_factor,passed\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.study,
             r.case,
             r.seed,
@@ -239,6 +281,10 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             cell(r.lock_time_s, 4),
             cell(Some(r.longest_false_lock_s), 2),
             r.relocalizations,
+            r.challenges,
+            r.false_alarms,
+            r.false_replacements,
+            cell(Some(r.longest_loss_s), 2),
             cell(Some(r.update_ms), 3),
             cell(Some(r.real_time_factor), 1),
             r.passed
@@ -331,6 +377,17 @@ fn figures(out: &Path, rows: &[Row]) -> Result<()> {
             &fusion,
         )?;
     }
+    let mut real = per_seed("real", |r| r.rmse_m, " magnetic");
+    real.extend(per_seed("real", |r| r.odometry_rmse_m, " odometry"));
+    if !real.is_empty() {
+        xy_chart(
+            &out.join("real.png"),
+            "20 minutes with the real magnetometer preset on worn odometry: RMSE per seed",
+            "seed",
+            "RMSE (m)",
+            &real,
+        )?;
+    }
     let mut slam = per_seed("slam", |r| r.rmse_m, " SLAM");
     slam.extend(per_seed("slam", |r| r.odometry_rmse_m, " odometry"));
     if !slam.is_empty() {
@@ -348,9 +405,9 @@ fn figures(out: &Path, rows: &[Row]) -> Result<()> {
 /// A table of each study and case: runs, mean RMSE and the lock figures.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "study      case                                 runs  RMSE mean / max (m)  odometry RMSE (m)  locked ≤ 5 m  false lock ≥ 10 s  started over  update ms\n",
+        "study      case                                       runs  RMSE mean / max (m)  odometry RMSE (m)  locked ≤ 5 m  false lock ≥ 10 s  alarms  on truth  replaced  on truth  longest loss (s)  update ms\n",
     );
-    for study in ["tracking", "kidnapped", "fusion", "slam"] {
+    for study in ["tracking", "kidnapped", "fusion", "slam", "real"] {
         for case in cases(rows, study) {
             let rs: Vec<&Row> = rows
                 .iter()
@@ -364,10 +421,15 @@ pub fn table(rows: &[Row]) -> String {
                 .filter(|r| r.lock_distance_m.is_some_and(|d| d <= 5.0) && r.passed)
                 .count();
             let false_locks = rs.iter().filter(|r| r.longest_false_lock_s >= 10.0).count();
-            let restarted = rs.iter().filter(|r| r.relocalizations > 0).count();
+            let total = |f: fn(&Row) -> u64| rs.iter().map(|r| f(r)).sum::<u64>();
+            let longest_loss = rs
+                .iter()
+                .map(|r| r.longest_loss_s)
+                .filter(|l| l.is_finite())
+                .fold(0.0, f64::max);
             let _ = writeln!(
                 s,
-                "{study:<10} {case:<36} {:>4}  {:>8.3} / {:<8.3}  {:>17.3}  {:>5} of {:<3}  {:>17}  {:>12}  {:>9.2}",
+                "{study:<10} {case:<42} {:>4}  {:>8.3} / {:<8.3}  {:>17.3}  {:>5} of {:<3}  {:>17}  {:>6}  {:>8}  {:>8}  {:>8}  {:>16.1}  {:>9.2}",
                 rs.len(),
                 mean(|r| r.rmse_m),
                 max,
@@ -375,7 +437,11 @@ pub fn table(rows: &[Row]) -> String {
                 locked,
                 rs.len(),
                 false_locks,
-                restarted,
+                total(|r| r.challenges),
+                total(|r| r.false_alarms),
+                total(|r| r.relocalizations),
+                total(|r| r.false_replacements),
+                longest_loss,
                 mean(|r| r.update_ms)
             );
         }
