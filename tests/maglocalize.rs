@@ -583,29 +583,10 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
         dir.join("real.csv"),
         dir.join("map.csv"),
     );
-    let run = |args: &[&str]| {
-        let out = common::navtwin(args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        out
-    };
+    let run = common::navtwin_ok;
     common::strong_floor_survey(&clean);
     let preset = dir.join("survey_real.toml");
-    let text = std::fs::read_to_string(
-        common::root().join("scenarios/survey_lawnmower_strong_floor.toml"),
-    )
-    .unwrap()
-    .replace(
-        "\"../worlds/",
-        &format!("\"{}/worlds/", common::root().display()),
-    )
-    .replace(
-        "\"../robots/",
-        &format!("\"{}/robots/", common::root().display()),
-    ) + "\n[sensors.magnetometer]\npreset = \"real\"\n";
+    let text = common::strong_floor_survey_text() + "\n[sensors.magnetometer]\npreset = \"real\"\n";
     std::fs::write(&preset, text).unwrap();
     run(&[
         "survey",
@@ -655,9 +636,10 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
         };
         let empty = Vec::new();
         let challenges = v["challenges"].as_array().unwrap_or(&empty);
-        if strict {
-            assert!(challenges.len() >= 2, "the strict test fired: {v}");
-        }
+        // The alarm the plain restart acted on still fires at the defaults
+        // (once, at 955 s, NIS 1.01): now it does no harm.
+        let least = if strict { 2 } else { 1 };
+        assert!(challenges.len() >= least, "the test fired: {v}");
         for c in challenges {
             let held = (
                 c["held"]["x"].as_f64().unwrap(),
@@ -725,34 +707,18 @@ fn a_map_from_a_surveys_believed_poses_carries_their_error() {
     let dir = common::temp_dir("maglocalize-believed-poses");
     let (amcl, odom) = (dir.join("amcl.csv"), dir.join("odom.csv"));
     common::strong_floor_survey(&amcl);
-    let text = std::fs::read_to_string(
-        common::root().join("scenarios/survey_lawnmower_strong_floor.toml"),
-    )
-    .unwrap()
-    .replace(
-        "\"../worlds/",
-        &format!("\"{}/worlds/", common::root().display()),
-    )
-    .replace(
-        "\"../robots/",
-        &format!("\"{}/robots/", common::root().display()),
-    )
-    .replace("method = \"amcl\"", "method = \"odom\"")
-    .replace("max_localization_error_m = 0.1", "")
+    let text = common::strong_floor_survey_text()
+        .replace("method = \"amcl\"", "method = \"odom\"")
+        .replace("max_localization_error_m = 0.1", "")
         + "\n[sensors.odometry]\nwear = \"worn\"\n";
     let scenario = dir.join("survey_odom.toml");
     std::fs::write(&scenario, text).unwrap();
-    let out = common::navtwin(&[
+    common::navtwin_ok(&[
         "survey",
         scenario.to_str().unwrap(),
         "--out",
         odom.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let mount = nalgebra::Vector2::new(-0.18, 0.0);
     let median_offset = |file: &PathBuf| {
         let rows = readings::read_readings(file, mount).expect("readings");
@@ -764,7 +730,7 @@ fn a_map_from_a_surveys_believed_poses_carries_their_error() {
         off[off.len() / 2]
     };
     let truth_mse = |file: &PathBuf| {
-        let out = common::navtwin(&[
+        let out = common::navtwin_ok(&[
             "magmap",
             file.to_str().unwrap(),
             "--world",
@@ -774,11 +740,6 @@ fn a_map_from_a_surveys_believed_poses_carries_their_error() {
             "--force",
             "--json",
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
         (0..3)
             .map(|k| common::number(&v["truth"]["mse"][k]))
@@ -792,4 +753,40 @@ fn a_map_from_a_surveys_believed_poses_carries_their_error() {
     assert!(off_amcl > 0.001 && off_amcl < 0.05, "{off_amcl}");
     assert!(off_odom > 0.1, "{off_odom}");
     assert!(mse_odom > 3.0 * mse_amcl, "{mse_odom} vs {mse_amcl}");
+}
+
+/// Twenty minutes on worn odometry with the real magnetometer preset, on
+/// the strong floor as surveyed and with a cabinet moved since: the lost
+/// test may fire, but no fresh cloud replaces a held one on the truth, the
+/// tracking stays within a decimetre and the lock is never lost for 10 s.
+/// (`navtwin localize --study` runs 20 seeds of each.)
+#[test]
+fn twenty_minutes_with_a_real_magnetometer_keep_the_lock() {
+    let loc = magnetic(
+        &fixture("apartment_strong_floor.toml").map,
+        "min_particles = 500\nmax_particles = 2000",
+        "",
+    );
+    let real = "[sensors.magnetometer]\npreset = \"real\"";
+    for world in navtwin::run::study::magnetic::REAL_WORLDS {
+        for seed in [1, 2] {
+            let text = scenarios::timed_tour(&paths(), world, 16, 1200.0, seed, &loc, real);
+            let r = runner::run(&scenario("real.toml", &text), None).expect("runs");
+            let l = localization(&r);
+            let loss = lock(&r).longest_loss_s;
+            eprintln!(
+                "{world} seed {seed}: {:.0} m, RMSE {:.3} m, {} alarm(s) ({} on the truth), {} replaced ({} on the truth), longest loss {loss:.1} s",
+                driven(&r),
+                rmse(&r),
+                l.challenges.len(),
+                l.false_alarms,
+                l.relocalizations,
+                l.false_replacements
+            );
+            assert!(driven(&r) > 100.0, "{world} seed {seed}");
+            assert_eq!(l.false_replacements, 0, "{world} seed {seed}: {:?}", l.challenges);
+            assert!(rmse(&r) <= 0.10, "{world} seed {seed}: RMSE {}", rmse(&r));
+            assert!(loss <= 10.0, "{world} seed {seed}: lost for {loss} s");
+        }
+    }
 }

@@ -99,17 +99,34 @@ pub fn navtwin(args: &[&str]) -> std::process::Output {
 /// (`scenarios/survey_lawnmower_strong_floor.toml`: a reading every
 /// centimetre, poses from AMCL) and writes its readings to `path`.
 pub fn strong_floor_survey(path: &Path) {
-    let out = navtwin(&[
+    navtwin_ok(&[
         "survey",
         "scenarios/survey_lawnmower_strong_floor.toml",
         "--out",
         path.to_str().expect("a UTF-8 path"),
     ]);
+}
+
+/// The strong floor's lawnmower survey scenario as text, its world and
+/// robot paths made absolute so it parses from any folder.
+pub fn strong_floor_survey_text() -> String {
+    let at = |folder: &str| format!("\"{}/{folder}/", root().display());
+    std::fs::read_to_string(root().join("scenarios/survey_lawnmower_strong_floor.toml"))
+        .expect("the survey scenario")
+        .replace("\"../worlds/", &at("worlds"))
+        .replace("\"../robots/", &at("robots"))
+}
+
+/// Runs the `navtwin` binary with `args` and asserts it succeeded (its
+/// stderr as the message if not).
+pub fn navtwin_ok(args: &[&str]) -> std::process::Output {
+    let out = navtwin(args);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    out
 }
 
 /// A report file's JSON without its wall-clock part (`timing`).

@@ -380,12 +380,16 @@ impl Amcl {
         let prior_sigma = position_sigma(&self.estimate.cov);
         let misfit = self.lost_misfit(fielded, prior_sigma);
         let evidence = self.weigh(fielded);
-        // The offset is learnt only from a cloud that claims a position no
-        // fresh one disputes.
+        // The offset is learnt only from a cloud that has claimed a position
+        // for a whole window that fits, and that no fresh one disputes.
+        let settled = match &self.lost {
+            Some((detector, _)) => detector.settled(),
+            None => LostDetector::claims(prior_sigma),
+        };
         if let Some(sensor) = self.magnetic.as_mut()
             && fielded
+            && settled
             && self.challenger.is_none()
-            && LostDetector::claims(prior_sigma)
         {
             sensor.learn_bias(self.filter.weights());
         }

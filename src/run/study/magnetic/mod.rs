@@ -43,8 +43,8 @@ pub struct Seeds {
     pub fusion: u64,
     /// SLAM tours (13 loops, 153 m) per field.
     pub slam: u64,
-    /// Tours of 20 minutes (16 loops, about 190 m) with the real
-    /// magnetometer, on the strong floor and with its cabinet moved.
+    /// Tours of 20 minutes (about 135 m) with the real magnetometer, on
+    /// the strong floor and with its cabinet moved.
     pub real: u64,
 }
 
@@ -248,10 +248,9 @@ fn run_job(paths: &Paths, out: &Path, job: &Job) -> Result<Row> {
         Job::Real(f, world, seed) => {
             let loc = scenarios::magnetic(&f.map, "min_particles = 500\nmax_particles = 2000", "");
             let real = "[sensors.magnetometer]\npreset = \"real\"";
-            let r = go(
-                "real.toml",
-                scenarios::tour(paths, world, 16, seed, &loc, real),
-            )?;
+            // 16 loops are more than 20 minutes drive: the tour is cut.
+            let text = scenarios::timed_tour(paths, world, 16, 1200.0, seed, &loc, real);
+            let r = go("real.toml", text)?;
             Row::of("real", world, seed, &r)
         }
     })

@@ -116,7 +116,8 @@ pub fn field_map(paths: &Paths, world: &str, dir: &Path) -> Result<(PathBuf, Vec
 }
 
 /// `loops` tours at 0.2 m/s on worn odometry with the `[localization]`
-/// sections `localization` and any further `extra` sections.
+/// sections `localization` and any further `extra` sections (100 s a loop
+/// at most).
 pub fn tour(
     paths: &Paths,
     world: &str,
@@ -125,9 +126,23 @@ pub fn tour(
     localization: &str,
     extra: &str,
 ) -> String {
+    let seconds = 100.0 * loops as f64;
+    timed_tour(paths, world, loops, seconds, seed, localization, extra)
+}
+
+/// As [`tour`], cut off after `seconds` of simulated time.
+pub fn timed_tour(
+    paths: &Paths,
+    world: &str,
+    loops: usize,
+    seconds: f64,
+    seed: u64,
+    localization: &str,
+    extra: &str,
+) -> String {
     format!(
         "{}{localization}\n[sensors.odometry]\nwear = \"worn\"\n[follower.rotate_then_drive]\nspeed = 0.2\n{extra}\n{}",
-        paths.head(world, seed, 100.0 * loops as f64),
+        paths.head(world, seed, seconds),
         tour_goals(loops)
     )
 }

@@ -624,21 +624,18 @@ mod tests {
         .with_bias_length(2.0);
         assert_eq!(m.bias(), Some(Vector3::zeros()));
         let mut out = Vec::new();
-        for _ in 0..400 {
-            let reading = truth + Vector3::new(1.5, 0.0, 0.0);
-            m.moved(0.05);
-            m.log_likelihood(&Ramp, &pose, &Pose2::default(), reading, &mut out);
-            m.learn_bias(&[1.0]);
-        }
-        let b = m.bias().unwrap();
+        // 20 m of readings `offset` off: the estimate after them.
+        let mut drive = |offset: Vector3<f64>| {
+            for _ in 0..400 {
+                m.moved(0.05);
+                m.log_likelihood(&Ramp, &pose, &Pose2::default(), truth + offset, &mut out);
+                m.learn_bias(&[1.0]);
+            }
+            m.bias().unwrap()
+        };
+        let b = drive(Vector3::new(1.5, 0.0, 0.0));
         assert!((b - Vector3::new(1.5, 0.0, 0.0)).norm() < 0.01, "{b}");
-        for _ in 0..400 {
-            let reading = truth + Vector3::new(1.5, 9.0, 0.0);
-            m.moved(0.05);
-            m.log_likelihood(&Ramp, &pose, &Pose2::default(), reading, &mut out);
-            m.learn_bias(&[1.0]);
-        }
-        let b = m.bias().unwrap();
+        let b = drive(Vector3::new(1.5, 9.0, 0.0));
         assert!((b - Vector3::new(1.5, 3.0, 0.0)).norm() < 0.01, "{b}");
         assert_eq!(model(false).bias(), None);
     }

@@ -203,6 +203,12 @@ impl LostDetector {
         Fit::Holds
     }
 
+    /// Whether the last `window` updates all claimed a position and fitted
+    /// (no verdict among them).
+    pub fn settled(&self) -> bool {
+        self.recent.len() == self.window
+    }
+
     /// The sensor variance's inflation now (1: the model's own σ).
     pub fn inflation(&self) -> f64 {
         self.inflation
