@@ -59,19 +59,20 @@ fn full_run(c: &mut Criterion) {
                 let steps = (SIMULATED_S * physics.rate) as usize;
                 let mut rays = 0.0;
                 let mut hits = 0.0f32;
+                let own = p.robots()[0].body;
                 for k in 0..steps {
-                    let body = &mut p.world.bodies[p.robot];
+                    let body = &mut p.world.bodies[own];
                     let yaw = body.rotation().angle();
                     body.set_linvel(Vector::new(0.1 * yaw.cos(), 0.1 * yaw.sin()), true);
                     body.set_angvel(0.3, true);
                     p.world.step();
-                    let origin = p.world.bodies[p.robot].translation();
+                    let origin = p.world.bodies[own].translation();
                     rays += rays_per_step;
                     while rays >= 1.0 {
                         rays -= 1.0;
                         let a = (k as f32) * 0.0174;
                         let ray = Ray::new(origin, Vector::new(a.cos(), a.sin()));
-                        let filter = QueryFilter::default().exclude_rigid_body(p.robot);
+                        let filter = QueryFilter::default().exclude_rigid_body(own);
                         if let Some((_, toi)) = p.world.cast_ray(&ray, 3.5, true, filter) {
                             hits += toi;
                         }

@@ -784,7 +784,11 @@ fn twenty_minutes_with_a_real_magnetometer_keep_the_lock() {
                 l.false_replacements
             );
             assert!(driven(&r) > 100.0, "{world} seed {seed}");
-            assert_eq!(l.false_replacements, 0, "{world} seed {seed}: {:?}", l.challenges);
+            assert_eq!(
+                l.false_replacements, 0,
+                "{world} seed {seed}: {:?}",
+                l.challenges
+            );
             assert!(rmse(&r) <= 0.10, "{world} seed {seed}: RMSE {}", rmse(&r));
             assert!(loss <= 10.0, "{world} seed {seed}: lost for {loss} s");
         }

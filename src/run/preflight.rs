@@ -40,7 +40,7 @@ pub fn check(scenario: &Scenario, world: &World, robot: &RobotModel) -> Result<P
         ));
     }
     let physics = Physics::new(&world.shapes, robot, start, &scenario.physics)?;
-    if physics.footprint_overlaps() {
+    if physics.footprint_overlaps(0) {
         return Err(bad(
             "start",
             format!(

@@ -331,7 +331,7 @@ impl<'a> Run<'a> {
             if let (Some(e), Some(sim)) = (self.evaluation.as_mut(), self.robot.simulator())
                 && sim.seconds() >= self.next_clearance
             {
-                e.on_clearance(sim.physics().clearance(1.0));
+                e.on_clearance(sim.physics().clearance(0, 1.0));
                 self.next_clearance += 0.1;
             }
         }

@@ -55,8 +55,16 @@ impl Lidar {
         }
     }
 
-    /// Casts every beam due by `now_ns` from `pose`; returns a scan when a sweep ends.
-    pub fn sample(&mut self, now_ns: u64, pose: &Pose2, physics: &Physics) -> Option<LaserScan> {
+    /// Casts every beam due by `now_ns` from `pose` of robot `own` (whose
+    /// body the beams pass through; every other robot's they hit); returns
+    /// a scan when a sweep ends.
+    pub fn sample(
+        &mut self,
+        now_ns: u64,
+        pose: &Pose2,
+        physics: &Physics,
+        own: usize,
+    ) -> Option<LaserScan> {
         let n = self.config.beams as u64;
         let mut done = None;
         let origin = pose.transform_point(self.mount.x, self.mount.y);
@@ -64,7 +72,7 @@ impl Lidar {
             let in_sweep = (k % n) as usize;
             let index = self.config.beams - 1 - in_sweep;
             (self.ranges[index], self.intensities[index]) =
-                self.measure(index, origin, pose.yaw, physics);
+                self.measure(index, origin, pose.yaw, physics, own);
             if in_sweep + 1 == self.config.beams {
                 done = Some(self.scan(Time::from_nanos(self.beams.next_ns())));
             }
@@ -79,11 +87,12 @@ impl Lidar {
         (x, y): (f64, f64),
         yaw: f64,
         physics: &Physics,
+        own: usize,
     ) -> (f32, f32) {
         let angle = yaw + self.mount.yaw + self.angle_increment() * index as f64;
         let c = &self.config;
         let none = (c.no_return.range(), 0.0);
-        let Some((range, facing)) = physics.cast_ray(x, y, angle, c.range_max) else {
+        let Some((range, facing)) = physics.cast_ray(own, (x, y), angle, c.range_max) else {
             return none;
         };
         if self.noise.uniform() < c.dropout {

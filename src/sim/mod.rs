@@ -14,21 +14,16 @@ pub mod lidar;
 pub mod magnetometer;
 pub mod odometry;
 pub mod physics;
+pub mod rig;
 pub mod schedule;
 pub mod true_world;
 
 use config::{PhysicsConfig, SensorConfig};
-use drive::DriveTrain;
-use imu::{ImuSensor, Motion};
-use lidar::Lidar;
-use magnetometer::Magnetometer;
-use odometry::FirmwareOdometry;
 use physics::Physics;
-use schedule::Schedule;
+use rig::Rig;
 
 use crate::base::bounds;
 use crate::base::error::{Error, Result};
-use crate::base::noise::NoiseStream;
 use crate::base::pose::Pose2;
 use crate::base::shapes::Shape;
 use crate::msg::{Message, Time, Twist};
@@ -57,33 +52,22 @@ pub struct TrueState {
 pub struct ContactStats {
     /// Number of times the robot came into contact.
     pub collisions: u32,
+    /// Of those, the contacts that began with another robot.
+    pub robot_collisions: u32,
     /// Whether it touches something now.
     pub touching: bool,
     /// Deepest overlap seen so far, m.
     pub max_penetration: f64,
 }
 
-/// A running simulation.
+/// A running simulation: the world's physics and field, and each robot in
+/// it (robot 0 first).
 pub struct Simulator {
-    robot: RobotModel,
     field: MagneticField,
     physics: Physics,
-    drive: DriveTrain,
-    lidar: Lidar,
-    imu: ImuSensor,
-    magnetometer: Magnetometer,
-    odometry: FirmwareOdometry,
-    control: Schedule,
-    imu_schedule: Schedule,
-    odom_schedule: Schedule,
-    mag_schedule: Schedule,
+    rigs: Vec<Rig>,
     step_ns: u64,
     now_ns: u64,
-    imu_yaw: f64,
-    last_imu_point_velocity: Option<(u64, [f64; 2])>,
-    truth: TrueState,
-    contacts: ContactStats,
-    outbox: Vec<Message>,
 }
 
 impl Simulator {
@@ -108,72 +92,80 @@ impl Simulator {
         let step_ns = physics_config.step_ns().map_err(Error::Request)?;
         let physics = Physics::new(&world.shapes, robot, start, physics_config)?;
         let mut sim = Simulator {
-            robot: robot.clone(),
             field: world.field.clone(),
-            drive: DriveTrain::new(robot, robot.caster_x),
-            lidar: Lidar::new(
-                &sensors.lidar,
-                robot.scan_mount,
-                NoiseStream::new(seed, "lidar"),
-            ),
-            imu: ImuSensor::new(
-                &sensors.imu,
-                sensors.odometry_errors().gyro_scale_error,
-                NoiseStream::new(seed, "imu"),
-            ),
-            magnetometer: Magnetometer::new(
-                &sensors.magnetometer,
-                robot.mag_mount,
-                NoiseStream::new(seed, "magnetometer"),
-            ),
-            odometry: FirmwareOdometry::new(
-                robot.wheel_radius,
-                robot.params.drive.firmware_wheel_separation,
-                robot.params.motor.encoder_ticks,
-                sensors.odometry.heading,
-                sensors.odometry_errors(),
-            ),
-            control: Schedule::new(robot.params.drive.control_rate),
-            imu_schedule: Schedule::new(sensors.imu.rate),
-            odom_schedule: Schedule::new(sensors.odometry.rate),
-            mag_schedule: Schedule::new(sensors.magnetometer.rate),
+            physics,
+            rigs: Vec::new(),
             step_ns,
             now_ns: 0,
-            imu_yaw: 0.0,
-            last_imu_point_velocity: None,
-            truth: TrueState {
-                pose: start,
-                ..TrueState::default()
-            },
-            contacts: ContactStats::default(),
-            outbox: Vec::new(),
-            physics,
         };
-        sim.sense();
+        sim.rigs.push(Rig::new(robot, start, sensors, seed, ""));
+        sim.sense(0);
         Ok(sim)
+    }
+
+    /// Adds another robot of a fleet at `start`, its sensors `sensors`, its
+    /// noise streams seeded from `seed` apart from every other robot's by
+    /// its `name` (its namespace, e.g. `tb3_1`); returns its index. The
+    /// robots collide with each other and each one's LiDAR sees the others.
+    pub fn add_robot(
+        &mut self,
+        name: &str,
+        robot: &RobotModel,
+        start: Pose2,
+        sensors: &SensorConfig,
+        seed: u64,
+    ) -> Result<usize> {
+        if name.is_empty() {
+            return Err(Error::Request("a fleet's robot needs a name".into()));
+        }
+        if self.now_ns > 0 {
+            return Err(Error::Request(format!(
+                "robot {name}: a fleet's robots join before the first step"
+            )));
+        }
+        let settings = crate::base::leaves::under("sensors", sensors);
+        bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
+            Error::Request(format!(
+                "robot {name}: {}: {}",
+                crate::base::error::display_field(&v.field),
+                v.message
+            ))
+        })?;
+        let index = self.physics.add_robot(robot, start);
+        self.rigs.push(Rig::new(robot, start, sensors, seed, name));
+        self.sense(index);
+        Ok(index)
+    }
+
+    /// How many robots the world holds.
+    pub fn robot_count(&self) -> usize {
+        self.rigs.len()
     }
 
     /// Advances the world by one physics step and lets every sensor sample.
     pub fn step(&mut self) {
         let dt = self.step_ns as f64 * 1e-9;
         let now = Time::from_nanos(self.now_ns);
-        if self.control.take_due(self.now_ns).is_some() {
-            self.drive.control_tick(now, &self.robot);
+        for (i, rig) in self.rigs.iter_mut().enumerate() {
+            if rig.control.take_due(self.now_ns).is_some() {
+                rig.drive.control_tick(now, &rig.robot);
+            }
+            rig.drive.advance_motors(dt, &rig.robot);
+            let friction = rig.robot.params.contact.friction;
+            let body = self.physics.robots()[i].body;
+            rig.drive
+                .apply_traction(&mut self.physics.world.bodies[body], dt, friction);
         }
-        self.drive.advance_motors(dt, &self.robot);
-        let body = &mut self.physics.world.bodies[self.physics.robot];
-        self.drive
-            .apply_traction(body, dt, self.robot.params.contact.friction);
         self.physics.world.step();
         self.now_ns += self.step_ns;
-        self.update_truth();
-        let (touching, depth) = self.physics.robot_contact();
-        if touching && !self.contacts.touching {
-            self.contacts.collisions += 1;
+        for i in 0..self.rigs.len() {
+            let pose = self.physics.robot_pose(i);
+            let body = &self.physics.world.bodies[self.physics.robots()[i].body];
+            self.rigs[i].update_truth(pose, body);
+            let contact = self.physics.robot_contact(i);
+            self.rigs[i].contacts.record(contact);
+            self.sense(i);
         }
-        self.contacts.touching = touching;
-        self.contacts.max_penetration = self.contacts.max_penetration.max(depth);
-        self.sense();
     }
 
     /// Steps until the clock reaches `seconds` (passing it by less than a step).
@@ -184,74 +176,13 @@ impl Simulator {
         }
     }
 
-    fn update_truth(&mut self) {
-        let body = &self.physics.world.bodies[self.physics.robot];
-        let pose = self.physics.robot_pose();
-        let origin = body.position().translation;
-        let v = body.velocity_at_point(origin);
-        let (s, c) = pose.yaw.sin_cos();
-        let (vx, vy) = (v.x as f64, v.y as f64);
-        self.truth = TrueState {
-            linear: c * vx + s * vy,
-            lateral: -s * vx + c * vy,
-            angular: body.angvel() as f64,
-            distance: self.truth.distance + pose.distance(&self.truth.pose),
-            pose,
-        };
-    }
-
-    /// Every sensor whose instant has come samples the world as it is now.
-    fn sense(&mut self) {
-        let pose = self.truth.pose;
-        if let Some(scan) = self.lidar.sample(self.now_ns, &pose, &self.physics) {
-            self.outbox.push(Message::Scan(scan));
-        }
-        if self.imu_schedule.take_due(self.now_ns).is_some() {
-            let motion = self.imu_motion();
-            let imu = self.imu.sample(self.now_ns, motion);
-            self.imu_yaw = imu.orientation.yaw();
-            self.outbox.push(Message::Imu(imu));
-        }
-        if self.odom_schedule.take_due(self.now_ns).is_some() {
-            let tpr = self.robot.params.motor.encoder_ticks;
-            let ticks = self.drive.wheels.map(|w| odometry::ticks(w.angle, tpr));
-            let (odom, joints) = self.odometry.update(self.now_ns, ticks, self.imu_yaw);
-            self.outbox.push(Message::Odom(Box::new(odom)));
-            self.outbox.push(Message::Joints(joints));
-        }
-        if self.mag_schedule.take_due(self.now_ns).is_some() {
-            let max = self.robot.params.motor.max_wheel_speed;
-            let load = self.drive.wheels.map(|w| (w.speed / max).clamp(-1.0, 1.0));
-            let reading = self
-                .magnetometer
-                .sample(self.now_ns, &pose, &self.field, load);
-            self.outbox.push(Message::Mag(reading));
-        }
-    }
-
-    /// The IMU point's acceleration from its velocity change since the last sample.
-    fn imu_motion(&mut self) -> Motion {
-        let body = &self.physics.world.bodies[self.physics.robot];
-        let pose = self.truth.pose;
-        let (px, py) = pose.transform_point(self.robot.imu_mount.x, self.robot.imu_mount.y);
-        let v = body.velocity_at_point(rapier2d::prelude::Vector::new(px as f32, py as f32));
-        let v = [v.x as f64, v.y as f64];
-        let accel_world = match self.last_imu_point_velocity {
-            Some((t, v0)) if self.now_ns > t => {
-                let dt = (self.now_ns - t) as f64 * 1e-9;
-                [(v[0] - v0[0]) / dt, (v[1] - v0[1]) / dt]
-            }
-            _ => [0.0, 0.0],
-        };
-        self.last_imu_point_velocity = Some((self.now_ns, v));
-        let (s, c) = pose.yaw.sin_cos();
-        Motion {
-            yaw_rate: self.truth.angular,
-            acceleration: [
-                c * accel_world[0] + s * accel_world[1],
-                -s * accel_world[0] + c * accel_world[1],
-            ],
-        }
+    /// Every sensor of robot `i` whose instant has come samples the world as
+    /// it is now.
+    fn sense(&mut self, i: usize) {
+        let body = &self.physics.world.bodies[self.physics.robots()[i].body];
+        let motion_point = self.rigs[i].imu_point_velocity(body);
+        let (rig, physics, field) = (&mut self.rigs[i], &self.physics, &self.field);
+        rig.sense(self.now_ns, i, physics, field, motion_point);
     }
 
     /// Simulated time, seconds.
@@ -259,36 +190,42 @@ impl Simulator {
         self.now_ns as f64 * 1e-9
     }
 
-    /// The true state now (evaluation only).
+    /// Robot `i`'s rig (0: the first robot), for its truth and state.
+    pub fn rig(&self, i: usize) -> &Rig {
+        &self.rigs[i]
+    }
+
+    /// The first robot's true state now (evaluation only).
     pub fn truth(&self) -> TrueState {
-        self.truth
+        self.rigs[0].truth
     }
 
-    /// Contact statistics so far.
+    /// The first robot's contact statistics so far.
     pub fn contacts(&self) -> ContactStats {
-        self.contacts
+        self.rigs[0].contacts
     }
 
-    /// Distance the robot truly travelled, m.
+    /// Distance the first robot truly travelled, m.
     pub fn distance_travelled(&self) -> f64 {
-        self.truth.distance
+        self.rigs[0].truth.distance
     }
 
-    /// The wheels' speeds (rad/s) and turned angles (rad), left then right.
+    /// The first robot's wheels' speeds (rad/s) and turned angles (rad),
+    /// left then right.
     pub fn wheels(&self) -> [drive::Wheel; 2] {
-        self.drive.wheels
+        self.rigs[0].drive.wheels
     }
 
-    /// The current gyro bias, rad/s (evaluation only).
+    /// The first robot's current gyro bias, rad/s (evaluation only).
     pub fn gyro_bias(&self) -> f64 {
-        self.imu.bias()
+        self.rigs[0].imu.bias()
     }
 
-    /// The field the magnetometer would read now without noise or offsets, tesla
-    /// (evaluation only).
+    /// The field the first robot's magnetometer would read now without
+    /// noise or offsets, tesla (evaluation only).
     pub fn ideal_magnetometer(&self) -> nalgebra::Vector3<f64> {
-        self.magnetometer
-            .ideal_reading(&self.truth.pose, &self.field)
+        let rig = &self.rigs[0];
+        rig.magnetometer.ideal_reading(&rig.truth.pose, &self.field)
     }
 
     /// The physics state, for queries in tests and tools.
@@ -296,9 +233,9 @@ impl Simulator {
         &self.physics
     }
 
-    /// The robot model this simulation runs.
+    /// The first robot's model.
     pub fn robot(&self) -> &RobotModel {
-        &self.robot
+        &self.rigs[0].robot
     }
 
     /// Places (or replaces) a kinematic obstacle.
@@ -315,6 +252,36 @@ impl Simulator {
     pub fn remove_obstacle(&mut self, name: &str) -> bool {
         self.physics.remove_obstacle(name)
     }
+
+    /// Robot `i` of the fleet as a [`RobotInterface`]: its commands and
+    /// messages alone, on the world's clock.
+    pub fn member(&mut self, i: usize) -> Member<'_> {
+        Member {
+            sim: self,
+            index: i,
+        }
+    }
+}
+
+/// One robot of a running simulation, as the services see a robot.
+pub struct Member<'a> {
+    sim: &'a mut Simulator,
+    index: usize,
+}
+
+impl RobotInterface for Member<'_> {
+    fn now(&self) -> Time {
+        Time::from_nanos(self.sim.now_ns)
+    }
+
+    fn send_command(&mut self, cmd: Twist) {
+        let now = Time::from_nanos(self.sim.now_ns);
+        self.sim.rigs[self.index].drive.command(cmd, now);
+    }
+
+    fn take_messages(&mut self, out: &mut Vec<Message>) {
+        out.append(&mut self.sim.rigs[self.index].outbox);
+    }
 }
 
 impl RobotInterface for Simulator {
@@ -323,10 +290,10 @@ impl RobotInterface for Simulator {
     }
 
     fn send_command(&mut self, cmd: Twist) {
-        self.drive.command(cmd, Time::from_nanos(self.now_ns));
+        self.member(0).send_command(cmd);
     }
 
     fn take_messages(&mut self, out: &mut Vec<Message>) {
-        out.append(&mut self.outbox);
+        self.member(0).take_messages(out);
     }
 }

@@ -1,7 +1,8 @@
 //! The rapier2d world, top-down: static walls and furniture, kinematic
-//! obstacles that can come and go, and the robot as one dynamic body with the
-//! URDF's mass, inertia and footprint. No gravity in the plane: the wheels'
-//! weight enters through the traction model (`drive`).
+//! obstacles that can come and go, and each robot as one dynamic body with
+//! its URDF's mass, inertia and footprint (robot 0 first; a fleet's others
+//! after it, each colliding with the rest). No gravity in the plane: the
+//! wheels' weight enters through the traction model (`drive`).
 
 use rapier2d::prelude::*;
 use std::collections::BTreeMap;
@@ -15,14 +16,32 @@ use crate::sim::config::PhysicsConfig;
 /// Friction between the robot's shell and walls or obstacles.
 const SHELL_FRICTION: f32 = 0.3;
 
+/// One robot's body and footprint collider.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotBody {
+    /// The dynamic body.
+    pub body: RigidBodyHandle,
+    /// Its footprint.
+    pub collider: ColliderHandle,
+}
+
+/// What a robot touches now.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Contact {
+    /// Whether it touches anything.
+    pub touching: bool,
+    /// The deepest overlap, m (0 when not touching).
+    pub depth: f64,
+    /// Whether one of the things it touches is another robot.
+    pub robot: bool,
+}
+
 /// The physics state of a run.
 pub struct Physics {
     /// All rapier state.
     pub world: PhysicsWorld,
-    /// The robot's body.
-    pub robot: RigidBodyHandle,
-    /// The robot's footprint collider.
-    pub robot_collider: ColliderHandle,
+    /// Every robot's body, robot 0 first.
+    robots: Vec<RobotBody>,
     /// Kinematic obstacles by name (sorted, so iteration is deterministic).
     obstacles: BTreeMap<String, RigidBodyHandle>,
 }
@@ -78,6 +97,18 @@ impl Physics {
                 &mut world.bodies,
             );
         }
+        let mut physics = Physics {
+            world,
+            robots: Vec::new(),
+            obstacles: BTreeMap::new(),
+        };
+        physics.add_robot(robot, start);
+        Ok(physics)
+    }
+
+    /// Adds a robot at `start` (its footprint, mass and inertia from
+    /// `robot`); returns its index.
+    pub fn add_robot(&mut self, robot: &RobotModel, start: Pose2) -> usize {
         let fp = &robot.footprint;
         let (com_x, com_y) = robot.center_of_mass;
         let body = RigidBodyBuilder::dynamic()
@@ -102,18 +133,19 @@ impl Physics {
             robot.mass as f32,
             robot.yaw_inertia as f32,
         ));
-        let (robot_handle, robot_collider) = world.insert(body, collider);
-        Ok(Physics {
-            world,
-            robot: robot_handle,
-            robot_collider,
-            obstacles: BTreeMap::new(),
-        })
+        let (body, collider) = self.world.insert(body, collider);
+        self.robots.push(RobotBody { body, collider });
+        self.robots.len() - 1
     }
 
-    /// The robot's `base_footprint` pose in the map frame.
-    pub fn robot_pose(&self) -> Pose2 {
-        let p = self.world.bodies[self.robot].position();
+    /// The robots' bodies, robot 0 first.
+    pub fn robots(&self) -> &[RobotBody] {
+        &self.robots
+    }
+
+    /// Robot `i`'s `base_footprint` pose in the map frame.
+    pub fn robot_pose(&self, i: usize) -> Pose2 {
+        let p = self.world.bodies[self.robots[i].body].position();
         Pose2::new(
             p.translation.x as f64,
             p.translation.y as f64,
@@ -163,7 +195,13 @@ impl Physics {
     /// ignoring the robot's own body: the distance to the first surface hit,
     /// m, and the cosine of the angle between the ray and that surface's
     /// normal (1 head-on, towards 0 at grazing incidence).
-    pub fn cast_ray(&self, x: f64, y: f64, angle: f64, max_range: f64) -> Option<(f64, f64)> {
+    pub fn cast_ray(
+        &self,
+        from: usize,
+        (x, y): (f64, f64),
+        angle: f64,
+        max_range: f64,
+    ) -> Option<(f64, f64)> {
         let (s, c) = angle.sin_cos();
         let ray = Ray::new(
             Vector::new(x as f32, y as f32),
@@ -174,7 +212,7 @@ impl Physics {
                 &ray,
                 max_range as f32,
                 true,
-                QueryFilter::default().exclude_rigid_body(self.robot),
+                QueryFilter::default().exclude_rigid_body(self.robots[from].body),
             )
             .map(|(_, hit)| {
                 let facing = -(hit.normal.x * ray.dir.x + hit.normal.y * ray.dir.y);
@@ -182,36 +220,39 @@ impl Physics {
             })
     }
 
-    /// The deepest overlap of the robot with any other collider now, metres
-    /// (0 when not touching), and whether it touches anything.
-    pub fn robot_contact(&self) -> (bool, f64) {
-        let mut touching = false;
-        let mut depth = 0.0f64;
-        for pair in self
-            .world
-            .narrow_phase
-            .contact_pairs_with(self.robot_collider)
-        {
+    /// What robot `i` touches now: walls, obstacles or other robots.
+    pub fn robot_contact(&self, i: usize) -> Contact {
+        let own = self.robots[i].collider;
+        let mut contact = Contact::default();
+        for pair in self.world.narrow_phase.contact_pairs_with(own) {
             // Touching as the solver sees it: it keeps resting contacts a hair
             // apart, so a zero distance would miss them.
             if let PairContacts::Rigid(contacts) = &pair.contacts
                 && contacts.has_any_active_contact()
             {
-                touching = true;
+                contact.touching = true;
+                let other = if pair.collider1 == own {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                contact.robot |= self.robots.iter().any(|r| r.collider == other);
                 for point in contacts.manifolds.iter().flat_map(|m| m.points.iter()) {
-                    depth = depth.max(-point.dist as f64);
+                    contact.depth = contact.depth.max(-point.dist as f64);
                 }
             }
         }
-        (touching, depth)
+        contact
     }
 
-    /// Whether the robot's footprint overlaps a wall or an obstacle (a
-    /// start pose whose point is free can still put a corner in a wall).
-    pub fn footprint_overlaps(&self) -> bool {
-        let robot = &self.world.colliders[self.robot_collider];
+    /// Whether robot `i`'s footprint overlaps a wall, an obstacle or
+    /// another robot (a start pose whose point is free can still put a
+    /// corner in a wall).
+    pub fn footprint_overlaps(&self, i: usize) -> bool {
+        let own = self.robots[i].collider;
+        let robot = &self.world.colliders[own];
         self.world.colliders.iter().any(|(handle, other)| {
-            handle != self.robot_collider
+            handle != own
                 && rapier2d::parry::query::intersection_test(
                     robot.position(),
                     robot.shape(),
@@ -222,13 +263,15 @@ impl Physics {
         })
     }
 
-    /// The distance from the robot's footprint to the nearest wall or
-    /// obstacle (0 when touching), looking no further than `max_range`.
-    pub fn clearance(&self, max_range: f64) -> f64 {
-        let robot = &self.world.colliders[self.robot_collider];
+    /// The distance from robot `i`'s footprint to the nearest wall or
+    /// obstacle (0 when touching; other robots are not walls), looking no
+    /// further than `max_range`.
+    pub fn clearance(&self, i: usize, max_range: f64) -> f64 {
+        let own = self.robots[i].collider;
+        let robot = &self.world.colliders[own];
         let mut nearest = max_range;
         for (handle, other) in self.world.colliders.iter() {
-            if handle == self.robot_collider {
+            if self.robots.iter().any(|r| r.collider == handle) {
                 continue;
             }
             let gap =

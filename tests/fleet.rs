@@ -1,0 +1,165 @@
+//! Many robots in one simulated world: they collide with each other, each
+//! LiDAR sees the others' bodies (and never its own), and each robot's noise
+//! streams are its own.
+
+mod common;
+
+use navtwin::base::pose::Pose2;
+use navtwin::msg::{Message, Twist};
+use navtwin::robot::interface::RobotInterface;
+use navtwin::sim::Simulator;
+use navtwin::sim::config::SensorConfig;
+
+/// A 6 m room with robot 0 at `a` and `tb3_1` at `b`.
+fn pair(a: Pose2, b: Pose2, seed: u64) -> Simulator {
+    let room = common::square_room(6.0);
+    let mut sim = common::simulator(&room, a, seed);
+    let index = sim
+        .add_robot(
+            "tb3_1",
+            &common::waffle(),
+            b,
+            &SensorConfig::default(),
+            seed,
+        )
+        .expect("a second robot joins");
+    assert_eq!((index, sim.robot_count()), (1, 2));
+    sim
+}
+
+/// Robot `i`'s messages so far.
+fn messages(sim: &mut Simulator, i: usize) -> Vec<Message> {
+    let mut out = Vec::new();
+    sim.member(i).take_messages(&mut out);
+    out
+}
+
+fn forward(speed: f64) -> Twist {
+    let mut t = Twist::default();
+    t.linear.x = speed;
+    t
+}
+
+#[test]
+fn two_robots_driven_at_each_other_collide_and_do_not_pass_through() {
+    let mut sim = pair(
+        Pose2::new(-1.0, 0.0, 0.0),
+        Pose2::new(1.0, 0.0, std::f64::consts::PI),
+        1,
+    );
+    for k in 0..150 {
+        if k % 10 == 0 {
+            // Commands at 2 Hz keep the drive's command timeout at bay.
+            sim.member(0).send_command(forward(0.26));
+            sim.member(1).send_command(forward(0.26));
+        }
+        sim.run_until((k + 1) as f64 * 0.05);
+    }
+    let (a, b) = (sim.rig(0).truth().pose, sim.rig(1).truth().pose);
+    let footprint = &common::waffle().footprint;
+    // Face to face, the fronts meet: the centres stay two front overhangs
+    // apart (less the shells' small overlap the solver allows).
+    assert!(a.x < b.x, "{a:?} {b:?}");
+    assert!(
+        b.x - a.x > 2.0 * footprint.max_x - 0.01,
+        "passed into each other: {a:?} {b:?}"
+    );
+    for i in 0..2 {
+        let c = sim.rig(i).contacts();
+        assert!(
+            c.collisions >= 1 && c.robot_collisions >= 1,
+            "robot {i}: {c:?}"
+        );
+        assert!(c.max_penetration < 0.01, "robot {i}: {c:?}");
+    }
+}
+
+#[test]
+fn each_lidar_sees_the_other_robot_and_not_itself() {
+    let mut sim = pair(Pose2::new(0.0, 0.0, 0.0), Pose2::new(1.2, 0.0, 0.0), 2);
+    sim.run_until(0.5);
+    let robot = common::waffle();
+    let scan = |sim: &mut Simulator, i: usize| {
+        messages(sim, i)
+            .into_iter()
+            .rev()
+            .find_map(|m| match m {
+                Message::Scan(s) => Some(s),
+                _ => None,
+            })
+            .expect("a scan")
+    };
+    // Beam 0 looks forward: robot 0 sees tb3_1's back, 1.2 m + its rear
+    // overhang from its own LiDAR.
+    let ahead = scan(&mut sim, 0).ranges[0] as f64;
+    let want = 1.2 + robot.footprint.min_x - robot.scan_mount.x;
+    assert!((ahead - want).abs() < 0.03, "{ahead} vs {want}");
+    // tb3_1 looks forward at the wall 3 m away from the origin; behind
+    // it (beam 180) is robot 0's front.
+    let s1 = scan(&mut sim, 1);
+    let n = s1.ranges.len();
+    let front = s1.ranges[0] as f64;
+    let wall = 3.0 - 1.2 - robot.scan_mount.x;
+    assert!((front - wall).abs() < 0.03, "{front} vs {wall}");
+    let behind = s1.ranges[n / 2] as f64;
+    let want = 1.2 + robot.scan_mount.x - robot.footprint.max_x;
+    assert!((behind - want).abs() < 0.03, "{behind} vs {want}");
+    // Alone in the room, robot 0 sees the wall 3 m ahead through where
+    // tb3_1 stood: nothing of its own body is in any beam.
+    let mut alone = common::simulator(&common::square_room(6.0), Pose2::new(0.0, 0.0, 0.0), 2);
+    alone.run_until(0.5);
+    let s = scan(&mut alone, 0);
+    let ahead = s.ranges[0] as f64;
+    assert!((ahead - (3.0 - robot.scan_mount.x)).abs() < 0.03, "{ahead}");
+    // (A range of 0 is a beam without a return.)
+    let nearest = s
+        .ranges
+        .iter()
+        .copied()
+        .filter(|r| *r > 0.0)
+        .fold(f32::MAX, f32::min) as f64;
+    assert!(nearest > 2.8, "a beam hit the robot itself: {nearest}");
+}
+
+#[test]
+fn each_robot_draws_its_own_noise_and_the_first_is_the_lone_robots() {
+    let start = Pose2::new(-1.0, 0.0, 0.0);
+    let mut sim = pair(start, Pose2::new(1.0, 0.0, 0.0), 3);
+    let mut alone = common::simulator(&common::square_room(6.0), start, 3);
+    sim.run_until(2.0);
+    alone.run_until(2.0);
+    let field = |ms: &[Message]| -> Vec<f64> {
+        ms.iter()
+            .filter_map(|m| match m {
+                Message::Mag(r) => Some(r.magnetic_field.x),
+                _ => None,
+            })
+            .collect()
+    };
+    let (g0, g1) = (field(&messages(&mut sim, 0)), field(&messages(&mut sim, 1)));
+    let lone = field(&messages(&mut alone, 0));
+    // Both stand still, heading the same way in the Earth's field alone:
+    // their magnetometers differ by their noise, each its own.
+    assert_eq!(g0.len(), g1.len());
+    assert!(g0.len() >= 20, "{}", g0.len());
+    assert!(g0.iter().zip(&g1).filter(|(a, b)| a != b).count() > 10);
+    // The first robot is the lone robot's, stream for stream.
+    assert_eq!(g0, lone);
+}
+
+#[test]
+fn a_robot_joins_only_before_the_world_starts_and_with_a_name() {
+    let room = common::square_room(6.0);
+    let mut sim = common::simulator(&room, Pose2::default(), 1);
+    let robot = common::waffle();
+    let sensors = SensorConfig::default();
+    let err = sim
+        .add_robot("", &robot, Pose2::new(1.0, 0.0, 0.0), &sensors, 1)
+        .unwrap_err();
+    assert!(err.to_string().contains("name"), "{err}");
+    sim.step();
+    let err = sim
+        .add_robot("tb3_1", &robot, Pose2::new(1.0, 0.0, 0.0), &sensors, 1)
+        .unwrap_err();
+    assert!(err.to_string().contains("tb3_1"), "{err}");
+}
