@@ -1,10 +1,11 @@
-//! The sim layer, the virtual entity: a rapier2d world with the robot, its
-//! drive train and sensors, stepped at a fixed rate on one simulated clock,
-//! and the truth — the world's true magnetic field ([`field`],
-//! [`true_world::TrueWorld`]) and the robot's true state ([`TrueState`]).
-//! Services talk to it only through [`RobotInterface`]: commands in,
-//! messages out. The services layer is its peer and neither names the
-//! other; ground truth is for evaluation and never flows to them.
+//! The sim layer, the virtual entity: a rapier2d world with the robots in
+//! it (one, or a fleet), each with its drive train and sensors ([`rig`]),
+//! stepped at a fixed rate on one simulated clock, and the truth — the
+//! world's true magnetic field ([`field`], [`true_world::TrueWorld`]) and
+//! each robot's true state ([`TrueState`]). Services talk to it only through
+//! [`RobotInterface`] (each robot of a fleet through its [`Member`]):
+//! commands in, messages out. The services layer is its peer and neither
+//! names the other; ground truth is for evaluation and never flows to them.
 
 pub mod config;
 pub mod drive;
@@ -16,11 +17,13 @@ pub mod odometry;
 pub mod physics;
 pub mod rig;
 pub mod schedule;
+pub mod state;
 pub mod true_world;
 
 use config::{PhysicsConfig, SensorConfig};
 use physics::Physics;
 use rig::Rig;
+pub use state::{ContactStats, TrueState};
 
 use crate::base::bounds;
 use crate::base::error::{Error, Result};
@@ -31,34 +34,6 @@ use crate::robot::RobotModel;
 use crate::robot::interface::RobotInterface;
 use crate::sim::field::MagneticField;
 use crate::sim::true_world::TrueWorld;
-
-/// The true state of the robot, for evaluation only.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct TrueState {
-    /// `base_footprint` in the map frame.
-    pub pose: Pose2,
-    /// Forward speed of `base_footprint`, m/s.
-    pub linear: f64,
-    /// Sideways speed of `base_footprint`, m/s (slip).
-    pub lateral: f64,
-    /// Yaw rate, rad/s.
-    pub angular: f64,
-    /// Distance truly travelled since the start, m.
-    pub distance: f64,
-}
-
-/// Contact bookkeeping of the robot with walls and obstacles.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ContactStats {
-    /// Number of times the robot came into contact.
-    pub collisions: u32,
-    /// Of those, the contacts that began with another robot.
-    pub robot_collisions: u32,
-    /// Whether it touches something now.
-    pub touching: bool,
-    /// Deepest overlap seen so far, m.
-    pub max_penetration: f64,
-}
 
 /// A running simulation: the world's physics and field, and each robot in
 /// it (robot 0 first).

@@ -16,9 +16,9 @@ use crate::sim::imu::{ImuSensor, Motion};
 use crate::sim::lidar::Lidar;
 use crate::sim::magnetometer::Magnetometer;
 use crate::sim::odometry::{self, FirmwareOdometry};
-use crate::sim::physics::{Contact, Physics};
+use crate::sim::physics::Physics;
 use crate::sim::schedule::Schedule;
-use crate::sim::{ContactStats, TrueState};
+use crate::sim::state::{ContactStats, TrueState};
 
 /// One robot's drive train, sensors, truth and outbox.
 pub struct Rig {
@@ -38,20 +38,6 @@ pub struct Rig {
     pub(super) truth: TrueState,
     pub(super) contacts: ContactStats,
     pub(super) outbox: Vec<Message>,
-}
-
-impl ContactStats {
-    /// Counts a contact that began now, and the deepest overlap.
-    pub fn record(&mut self, contact: Contact) {
-        if contact.touching && !self.touching {
-            self.collisions += 1;
-            if contact.robot {
-                self.robot_collisions += 1;
-            }
-        }
-        self.touching = contact.touching;
-        self.max_penetration = self.max_penetration.max(contact.depth);
-    }
 }
 
 impl Rig {

@@ -1,0 +1,84 @@
+//! A fleet in the warehouse: the cost of one simulated second against the
+//! robot count (1, 2, 4, 8, 16, 32), every robot driving a slow circle with
+//! every sensor at its default rate and 500 Hz physics, all in one rapier
+//! world where each LiDAR sees the others. The real-time factor is 1 s over
+//! the reported time; the cost per robot is the time over the count.
+
+use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::path::Path;
+
+use navtwin::base::pose::Pose2;
+use navtwin::msg::Twist;
+use navtwin::robot::RobotModel;
+use navtwin::robot::interface::RobotInterface;
+use navtwin::sim::Simulator;
+use navtwin::sim::config::{PhysicsConfig, SensorConfig};
+use navtwin::sim::true_world::TrueWorld;
+
+const SIMULATED_S: f64 = 1.0;
+
+/// The first `n` points of a 1 m lattice over the warehouse with 0.6 m of
+/// clearance, each robot facing +x.
+fn starts(world: &TrueWorld, n: usize) -> Vec<Pose2> {
+    let b = world.bounds;
+    let mut out = Vec::new();
+    let mut y = b.min_y + 1.0;
+    while y < b.max_y && out.len() < n {
+        let mut x = b.min_x + 1.0;
+        while x < b.max_x && out.len() < n {
+            if world.clearance(x, y) >= 0.6 {
+                out.push(Pose2::new(x, y, 0.0));
+            }
+            x += 1.0;
+        }
+        y += 1.0;
+    }
+    assert_eq!(out.len(), n, "the warehouse holds {n} robots a metre apart");
+    out
+}
+
+fn fleet(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let world = TrueWorld::load(&root.join("worlds/warehouse.toml")).expect("warehouse loads");
+    let robot =
+        RobotModel::load(&root.join("robots/turtlebot3_waffle_pi.urdf")).expect("robot loads");
+    let (physics, sensors) = (PhysicsConfig::default(), SensorConfig::default());
+    let mut group = c.benchmark_group("fleet_1s");
+    group.sample_size(10);
+    for n in [1usize, 2, 4, 8, 16, 32] {
+        let at = starts(&world, n);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
+            b.iter_batched(
+                || {
+                    let mut sim = Simulator::new(&world, &robot, at[0], &physics, &sensors, 1)
+                        .expect("sim builds");
+                    for (k, start) in at.iter().enumerate().skip(1) {
+                        sim.add_robot(&format!("tb3_{k}"), &robot, *start, &sensors, 1)
+                            .expect("a robot joins");
+                    }
+                    sim
+                },
+                |mut sim| {
+                    let mut inbox = Vec::new();
+                    while sim.seconds() < SIMULATED_S {
+                        for i in 0..n {
+                            let mut member = sim.member(i);
+                            member.send_command(Twist::planar(0.1, 0.3));
+                        }
+                        sim.run_until(sim.seconds() + 0.1);
+                        for i in 0..n {
+                            sim.member(i).take_messages(&mut inbox);
+                        }
+                        inbox.clear();
+                    }
+                    sim
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, fleet);
+criterion_main!(benches);
