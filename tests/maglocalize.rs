@@ -604,7 +604,7 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
         "--out",
         map.to_str().unwrap(),
     ]);
-    for (survey, strict) in [(&clean, false), (&real, false), (&real, true)] {
+    let replay = |survey: &PathBuf, extra: &[&str]| -> serde_json::Value {
         let mut args = vec![
             "localize",
             survey.to_str().unwrap(),
@@ -612,11 +612,12 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
             map.to_str().unwrap(),
             "--json",
         ];
+        args.extend_from_slice(extra);
+        serde_json::from_slice(&run(&args).stdout).expect("JSON")
+    };
+    for (survey, strict) in [(&clean, false), (&real, false), (&real, true)] {
         // A stricter test fires far more often: still no harm.
-        if strict {
-            args.extend(["--lost-nis", "0.5"]);
-        }
-        let v: serde_json::Value = serde_json::from_slice(&run(&args).stdout).expect("JSON");
+        let v = replay(survey, if strict { &["--lost-nis", "0.5"] } else { &[] });
         let rmse = v["score"]["rmse_m"].as_f64().unwrap();
         eprintln!(
             "{} (strict {strict}): RMSE {rmse:.3} m, {} challenge(s), {} replaced",
@@ -656,27 +657,19 @@ fn a_misfit_on_the_truth_never_replaces_the_held_cloud() {
     // The real sensor's mount, 1° off in roll, pitch and yaw, turns the
     // vertical field into an offset the online estimate takes up; told the
     // misalignment, the localizer undoes it. Either beats neither.
-    let replay = |extra: &[&str]| {
-        let mut args = vec![
-            "localize",
-            real.to_str().unwrap(),
-            "--map",
-            map.to_str().unwrap(),
-            "--json",
-        ];
-        args.extend_from_slice(extra);
-        let v: serde_json::Value = serde_json::from_slice(&run(&args).stdout).expect("JSON");
+    let scored = |extra: &[&str]| {
+        let v = replay(&real, extra);
         (v["score"]["rmse_m"].as_f64().unwrap(), v)
     };
-    let (neither, v) = replay(&["--bias-length", "0"]);
+    let (neither, v) = scored(&["--bias-length", "0"]);
     assert!(v.get("field_bias_ut").is_none(), "{v}");
-    let (learnt, v) = replay(&[]);
+    let (learnt, v) = scored(&[]);
     let offset = &v["field_bias_ut"];
     let size = (0..3)
         .map(|k| offset[k].as_f64().unwrap().powi(2))
         .sum::<f64>()
         .sqrt();
-    let (told, _) = replay(&["--misalignment", "1,1,1", "--bias-length", "0"]);
+    let (told, _) = scored(&["--misalignment", "1,1,1", "--bias-length", "0"]);
     eprintln!(
         "real preset: RMSE {neither:.3} m plain, {learnt:.3} m with the offset learnt ({size:.2} µT), {told:.3} m told the misalignment"
     );

@@ -35,6 +35,18 @@ use crate::robot::interface::RobotInterface;
 use crate::sim::field::MagneticField;
 use crate::sim::true_world::TrueWorld;
 
+/// Checks physics and sensor `settings` against the bounds registry; a
+/// value out of bounds is named after `prefix`.
+fn check_settings(settings: &[(String, crate::base::leaves::Leaf)], prefix: &str) -> Result<()> {
+    bounds::check(bounds::Source::Scenario, settings, &[]).map_err(|v| {
+        Error::Request(format!(
+            "{prefix}{}: {}",
+            crate::base::error::display_field(&v.field),
+            v.message
+        ))
+    })
+}
+
 /// A running simulation: the world's physics and field, and each robot in
 /// it (robot 0 first).
 pub struct Simulator {
@@ -57,13 +69,7 @@ impl Simulator {
     ) -> Result<Simulator> {
         let mut settings = crate::base::leaves::under("physics", physics_config);
         settings.extend(crate::base::leaves::under("sensors", sensors));
-        bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
-            Error::Request(format!(
-                "{}: {}",
-                crate::base::error::display_field(&v.field),
-                v.message
-            ))
-        })?;
+        check_settings(&settings, "")?;
         let step_ns = physics_config.step_ns().map_err(Error::Request)?;
         let physics = Physics::new(&world.shapes, robot, start, physics_config)?;
         let mut sim = Simulator {
@@ -99,13 +105,7 @@ impl Simulator {
             )));
         }
         let settings = crate::base::leaves::under("sensors", sensors);
-        bounds::check(bounds::Source::Scenario, &settings, &[]).map_err(|v| {
-            Error::Request(format!(
-                "robot {name}: {}: {}",
-                crate::base::error::display_field(&v.field),
-                v.message
-            ))
-        })?;
+        check_settings(&settings, &format!("robot {name}: "))?;
         let index = self.physics.add_robot(robot, start);
         self.rigs.push(Rig::new(robot, start, sensors, seed, name));
         self.sense(index);
