@@ -163,3 +163,74 @@ fn a_robot_joins_only_before_the_world_starts_and_with_a_name() {
         .unwrap_err();
     assert!(err.to_string().contains("tb3_1"), "{err}");
 }
+
+/// A fleet scenario from the shipped file with `edit` applied.
+fn fleet_scenario(edit: impl Fn(String) -> String) -> navtwin::run::scenario::Scenario {
+    let path = common::root().join("scenarios/fleet_face_to_face.toml");
+    let text = edit(std::fs::read_to_string(&path).expect("the fleet scenario"));
+    navtwin::run::scenario::Scenario::from_text(&path, &text).expect("it parses")
+}
+
+fn without_timing(r: &navtwin::run::report::Report) -> serde_json::Value {
+    let mut v = serde_json::to_value(r).expect("JSON");
+    v.as_object_mut().expect("object").remove("timing");
+    v
+}
+
+#[test]
+fn two_robots_sent_at_each_other_down_an_aisle_both_stop_short_of_contact() {
+    let scenario = fleet_scenario(|t| t);
+    let r = navtwin::run::runner::run(&scenario, None).expect("runs");
+    let f = r.fleet.as_ref().expect("a fleet report");
+    assert_eq!(f.robots.len(), 2);
+    assert_eq!(f.robot_contacts, 0, "{f:?}");
+    let gap = f.min_separation_m.expect("a separation");
+    assert!(gap > 0.1, "closest {gap} m");
+    for m in &f.robots {
+        // Each drove towards the other, saw it, stopped and waits.
+        assert!(m.distance_m > 1.5, "{}: {} m", m.name, m.distance_m);
+        assert!(m.mission.stop_events >= 1, "{}", m.name);
+        assert_eq!(m.collisions, 0, "{}", m.name);
+        assert!(!m.mission.goals[0].outcome.reached, "{}", m.name);
+    }
+    let (a, b) = (f.robots[0].final_truth, f.robots[1].final_truth);
+    assert!(a.y < b.y, "they passed through each other: {a:?} {b:?}");
+    assert!(r.passed(), "{}", r.summary());
+    assert!(r.summary().contains("fleet of 2"), "{}", r.summary());
+    // The same seed, the same run.
+    let again = navtwin::run::runner::run(&scenario, None).expect("runs");
+    assert_eq!(without_timing(&r), without_timing(&again));
+}
+
+#[test]
+fn a_fleet_scenario_is_checked_robot_by_robot() {
+    let path = common::root().join("scenarios/fleet_face_to_face.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    // Refused when read, or when the run places the robots.
+    let err = |text: String| {
+        navtwin::run::scenario::Scenario::from_text(&path, &text)
+            .and_then(|s| navtwin::run::runner::run(&s, None).map(|_| ()))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(text.replace("[expect]", "[[goals]]\nto = \"north\"\n[expect]"));
+    assert!(
+        e.contains("fleet_face_to_face.toml") && e.contains("goals"),
+        "{e}"
+    );
+    let e = err(text.replace("name = \"tb3_1\"", "name = \"tb3_0\""));
+    assert!(
+        e.contains("robots[1].name") && e.contains("two robots"),
+        "{e}"
+    );
+    let e = err(text.replace("name = \"tb3_1\"", "name = \"tb3/1\""));
+    assert!(e.contains("namespace"), "{e}");
+    // The second robot on the first one's start: its footprint overlaps.
+    let e = err(text.replace("x = 5.5, y = 13.0", "x = 5.5, y = 7.1"));
+    assert!(
+        e.contains("robots[1].start") && e.contains("overlaps"),
+        "{e}"
+    );
+    let e = err(text.replace("x = 5.5, y = 13.0", "x = 4.0, y = 10.0"));
+    assert!(e.contains("robots[1].start") && e.contains("solid"), "{e}");
+}

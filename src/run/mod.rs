@@ -5,6 +5,8 @@
 
 pub mod batch; // navtwin run --jobs: scenarios with overrides on a pool of workers
 pub mod figures; // figures (PNG, plotters)
+pub mod fleet; // [[robots]]: a fleet's run in one world
+pub mod fleet_report; // what a fleet's run adds to the report
 pub mod inflation_flag; // --inflation robot|RADIUS parsed
 pub mod initial_pose; // --initial x,y,yaw parsed
 pub mod link; // what a link to a remote robot did, for the report
@@ -14,6 +16,7 @@ pub mod log; // --log DIR: the message streams as CSV
 pub mod magmap; // navtwin magmap: fit, predict and score a field map
 pub mod magmap_flags; // navtwin magmap flags: their rules
 pub mod observe; // what observers of a run see
+pub mod odometry_tally; // messages counted, odometry's distance
 pub mod plan; // navtwin plan: a planning request and the comparison table
 pub mod preflight; // a scenario checked against its world and robot
 pub mod report; // the JSON run report

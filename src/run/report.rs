@@ -121,6 +121,9 @@ pub struct Report {
     pub verdict: Verdict,
     /// Wall-clock figures.
     pub timing: Timing,
+    /// A fleet's every robot (the fields above are its first robot's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<crate::run::fleet_report::FleetReport>,
 }
 
 /// Whether a run held to its scenario's expectations.
@@ -227,6 +230,29 @@ impl Report {
                 for c in &l.challenges {
                     goals.push_str(&format!("\n    {}", c.describe()));
                 }
+            }
+        }
+        if let Some(f) = &self.fleet {
+            goals.push_str(&format!(
+                "\n  fleet of {} (above: {}): robot contacts {}, smallest separation {}",
+                f.robots.len(),
+                f.robots.first().map_or("", |r| r.name.as_str()),
+                f.robot_contacts,
+                metres(f.min_separation_m)
+            ));
+            for r in &f.robots {
+                let reached = r.mission.goals.iter().filter(|g| g.outcome.reached).count();
+                goals.push_str(&format!(
+                    "\n    {:<8} at ({:+.3}, {:+.3}), driven {:.3} m, goals {reached} of {}, obstacle stops {}, collisions {} ({} with robots)",
+                    r.name,
+                    r.final_truth.x,
+                    r.final_truth.y,
+                    r.distance_m,
+                    r.mission.goals.len(),
+                    r.mission.stop_events,
+                    r.collisions,
+                    r.robot_collisions
+                ));
             }
         }
         for e in &self.expectations {

@@ -13,7 +13,8 @@ use crate::msg::{Message, Time, Twist};
 use crate::robot::RobotModel;
 use crate::run::log::Logger;
 use crate::run::observe::{RunObserver, RunView};
-use crate::run::report::{MessageCounts, PoseError, Report, Timing};
+use crate::run::odometry_tally::OdometryTally;
+use crate::run::report::{PoseError, Report, Timing};
 use crate::run::robot::Robot;
 use crate::run::scenario::{Action, Scenario};
 use crate::run::track::{Recording, TrackRecorder};
@@ -71,6 +72,9 @@ pub fn with_track<T>(
 
 /// Runs `scenario`, showing every step to each observer.
 pub fn run_observed(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
+    if !scenario.robots.is_empty() {
+        return crate::run::fleet::run(scenario, observers);
+    }
     let mut run = Run::new(scenario)?;
     run.begin(observers)?;
     if let Some(signal) = run.step_until(scenario.duration, observers)? {
@@ -93,9 +97,7 @@ pub struct Run<'a> {
     evaluation: Option<Evaluation>,
     next_clearance: f64,
     wall: Instant,
-    counts: MessageCounts,
-    last_odom: Pose2,
-    odom_distance: f64,
+    tally: OdometryTally,
     held: Option<Twist>,
     next_send: f64,
     next_event: usize,
@@ -163,9 +165,7 @@ impl<'a> Run<'a> {
             evaluation,
             next_clearance: 0.0,
             wall: Instant::now(),
-            counts: MessageCounts::default(),
-            last_odom: Pose2::default(),
-            odom_distance: 0.0,
+            tally: OdometryTally::default(),
             held: None,
             next_send: 0.0,
             next_event: 0,
@@ -184,7 +184,7 @@ impl<'a> Run<'a> {
             truth: self.robot.truth(),
             sim: self.robot.simulator(),
             mission: self.mission.as_ref(),
-            odometry: self.start.compose(&self.last_odom),
+            odometry: self.start.compose(&self.tally.last_odom),
         }
     }
 
@@ -335,7 +335,7 @@ impl<'a> Run<'a> {
                 self.next_clearance += 0.1;
             }
         }
-        self.count_messages();
+        self.tally.take(&self.inbox);
         for o in observers.iter_mut() {
             o.step(&self.view(), &self.inbox)?;
         }
@@ -372,24 +372,6 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Counts the messages the last step brought, and the odometry's distance.
-    fn count_messages(&mut self) {
-        for m in &self.inbox {
-            match m {
-                Message::Scan(_) => self.counts.scan += 1,
-                Message::Odom(o) => {
-                    self.counts.odom += 1;
-                    let p = o.pose.pose.to_pose2();
-                    self.odom_distance += p.distance(&self.last_odom);
-                    self.last_odom = p;
-                }
-                Message::Imu(_) => self.counts.imu += 1,
-                Message::Mag(_) => self.counts.magnetic_field += 1,
-                Message::Joints(_) => self.counts.joint_states += 1,
-            }
-        }
-    }
-
     /// Ends the run: the last map solve, the mission's close and its
     /// evaluation, the expectations and the report, shown to each observer.
     pub fn finish(mut self, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
@@ -401,7 +383,7 @@ impl<'a> Run<'a> {
         }
         let wall_s = self.wall.elapsed().as_secs_f64();
         let truth = self.robot.truth();
-        let odometry = self.start.compose(&self.last_odom);
+        let odometry = self.start.compose(&self.tally.last_odom);
         let contacts = self.robot.simulator().map(Simulator::contacts);
         let filter_update_ms = self.mission.as_ref().and_then(Mission::filter_update_ms);
         let map_solves = self
@@ -442,14 +424,15 @@ impl<'a> Run<'a> {
             final_odometry: odometry.into(),
             odometry_error: truth.map(|t| PoseError::between(&odometry, &t.pose)),
             distance_m: truth.map(|t| t.distance),
-            odometry_distance_m: self.odom_distance,
+            odometry_distance_m: self.tally.distance,
             collisions: contacts.map(|c| c.collisions),
             max_penetration_m: contacts.map(|c| c.max_penetration),
-            messages: self.counts,
+            messages: self.tally.counts,
             link: self.robot.link(),
             mission,
             expectations,
             verdict,
+            fleet: None,
             timing: Timing {
                 wall_s,
                 real_time_factor: simulated_s / wall_s.max(1e-9),

@@ -263,6 +263,17 @@ impl Physics {
         })
     }
 
+    /// The distance between robots `i` and `j`'s footprints, m (0 when
+    /// they touch).
+    pub fn separation(&self, i: usize, j: usize) -> f64 {
+        let (a, b) = (
+            &self.world.colliders[self.robots[i].collider],
+            &self.world.colliders[self.robots[j].collider],
+        );
+        rapier2d::parry::query::distance(a.position(), a.shape(), b.position(), b.shape())
+            .map_or(0.0, |d| d.distance as f64)
+    }
+
     /// The distance from robot `i`'s footprint to the nearest wall or
     /// obstacle (0 when touching; other robots are not walls), looking no
     /// further than `max_range`.

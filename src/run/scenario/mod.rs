@@ -41,6 +41,8 @@
 //! remove = true
 //! ```
 
+pub mod fleet;
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -89,6 +91,8 @@ struct ScenarioFile {
     expect: Expectations,
     survey: Option<crate::services::survey::spec::SurveySpec>,
     mapping: Option<crate::services::survey::spec::MappingSpec>,
+    #[serde(default)]
+    robots: Vec<fleet::RobotEntry>,
 }
 
 /// One timeline entry as written: which kind it is follows from its keys.
@@ -189,6 +193,9 @@ pub struct Scenario {
     pub mission: MissionSpec,
     /// `[expect]`: what must hold for the run to pass.
     pub expect: Expectations,
+    /// `[[robots]]`: a fleet's robots, each with its start and goals (empty:
+    /// the one robot of `robot`, `start` and `[[goals]]`).
+    pub robots: Vec<fleet::FleetRobot>,
 }
 
 impl Scenario {
@@ -251,6 +258,23 @@ impl Scenario {
         if mixes_commands_with_services(drives, &timeline) {
             return Err(bad("timeline", "raw velocity commands (linear/angular) cannot mix with goals, modes, go_to, [survey] or [mapping]: use key events in manual mode".into()));
         }
+        if !file.robots.is_empty() {
+            let own = [
+                ("start", file.start.is_some()),
+                ("goals", !navigation.goals.is_empty()),
+                ("timeline", !timeline.is_empty()),
+                ("survey", file.survey.is_some()),
+                ("mapping", file.mapping.is_some()),
+            ];
+            if let Some((field, _)) = own.iter().find(|(_, given)| *given) {
+                return Err(bad(
+                    field,
+                    "a fleet's robots each have their own start and goals in [[robots]]; a fleet takes no scenario-wide start, goals, timeline, [survey] or [mapping] yet".into(),
+                ));
+            }
+        }
+        let robots = fleet::fleet(file.robots, base, &base.join(&file.robot))
+            .map_err(|(field, msg)| bad(&field, msg))?;
         let name = file.name.unwrap_or_else(|| {
             path.file_stem()
                 .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned())
@@ -275,13 +299,15 @@ impl Scenario {
                 mapping: file.mapping,
             },
             expect: file.expect,
+            robots,
         })
     }
 
     /// Whether the run drives by the services (navigator, survey, mapping)
     /// rather than raw timeline commands.
     pub fn drives(&self) -> bool {
-        self.mission.navigation.drives()
+        !self.robots.is_empty()
+            || self.mission.navigation.drives()
             || self.mission.survey.is_some()
             || self.mission.mapping.is_some()
             || self.timeline.iter().any(|e| e.action.needs_navigator())

@@ -1,0 +1,309 @@
+//! A fleet's run: the robots of `[[robots]]` in one simulated world, each
+//! with its own services (localizer, navigator) built from the scenario's
+//! sections and its own goals, its own evaluation against its truth, and
+//! the fleet's figures: contacts between robots and their smallest
+//! separation. The top of the report is the first robot's (observers see
+//! it alone, as a one-robot run); `fleet` holds every robot's.
+
+use std::time::Instant;
+
+use crate::base::error::{Error, Result};
+use crate::base::pose::Pose2;
+use crate::eval::evaluation::Evaluation;
+use crate::eval::expect::Checked;
+use crate::eval::ground_truth::GroundTruth;
+use crate::eval::report::MissionReport;
+use crate::msg::Message;
+use crate::robot::RobotModel;
+use crate::robot::interface::RobotInterface;
+use crate::run::fleet_report::{FleetReport, MemberReport};
+use crate::run::observe::{RunObserver, RunView};
+use crate::run::odometry_tally::OdometryTally;
+use crate::run::report::{PoseError, Report, Timing, Verdict};
+use crate::run::scenario::Scenario;
+use crate::run::scenario::fleet::FleetRobot;
+use crate::services::mission::Mission;
+use crate::services::plan::goal::FieldOracle;
+use crate::sim::Simulator;
+use crate::sim::true_world::TrueWorld;
+
+/// How often the clearances and the robots' separation are measured, s.
+const MEASURE_PERIOD: f64 = 0.1;
+
+/// One robot's services and evaluation.
+struct Crew {
+    mission: Mission,
+    evaluation: Evaluation,
+    inbox: Vec<Message>,
+    tally: OdometryTally,
+}
+
+/// The seed of robot `index`'s services: the scenario's for the first, and
+/// apart from it for the others.
+fn member_seed(seed: u64, index: usize) -> u64 {
+    seed.wrapping_add((index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// Runs the fleet of `scenario`; `observers` see the first robot.
+pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
+    let wall = Instant::now();
+    let world = TrueWorld::load(&scenario.world)?;
+    let robots = &scenario.robots;
+    let models = robots
+        .iter()
+        .map(|r| RobotModel::load(&r.robot))
+        .collect::<Result<Vec<_>>>()?;
+    let mut sim = build(scenario, &world, &models)?;
+    let mut crew = Vec::with_capacity(robots.len());
+    for (i, r) in robots.iter().enumerate() {
+        let mut spec = scenario.mission.clone();
+        spec.navigation.goals = r.goals.clone();
+        let oracle = world
+            .true_field()
+            .map(|f| Box::new(f.clone()) as Box<dyn FieldOracle>);
+        let seed = member_seed(scenario.seed, i);
+        let mission = Mission::new(&spec, &world, &models[i], r.start, seed, oracle)
+            .map_err(|e| Error::invalid(&scenario.path, format!("robots[{i}]"), e.to_string()))?;
+        let evaluation = Evaluation::new(
+            r.start,
+            mission.estimate(),
+            mission.grid().clone(),
+            models[i].mag_mount.z,
+        );
+        crew.push(Crew {
+            mission,
+            evaluation,
+            inbox: Vec::new(),
+            tally: OdometryTally::default(),
+        });
+    }
+    for o in observers.iter_mut() {
+        o.begin(&first_view(
+            scenario,
+            &world,
+            &models[0],
+            &sim,
+            crew.first(),
+        ))?;
+    }
+    let mut next_measure = 0.0;
+    let mut min_separation: Option<f64> = None;
+    while sim.seconds() < scenario.duration - 1e-9 {
+        if let Some(signal) = crate::base::interrupt::requested() {
+            return Err(Error::Interrupted(signal));
+        }
+        sim.step();
+        let t = sim.seconds();
+        for (i, c) in crew.iter_mut().enumerate() {
+            c.inbox.clear();
+            sim.member(i).take_messages(&mut c.inbox);
+            c.tally.take(&c.inbox);
+            let mut tick = false;
+            for m in &c.inbox {
+                tick |= c.mission.on_message(m)?;
+                c.evaluation.on_message(m, c.mission.just_published());
+            }
+            if tick {
+                let cmd = c.mission.tick(sim.now(), &world)?;
+                sim.member(i).send_command(cmd);
+                if i == 0 {
+                    for o in observers.iter_mut() {
+                        o.command(t, &cmd)?;
+                    }
+                }
+                let truth = GroundTruth::from(sim.rig(i).truth());
+                c.evaluation.on_tick(t, &c.mission, &truth, &world);
+            }
+        }
+        if t >= next_measure {
+            for (i, c) in crew.iter_mut().enumerate() {
+                c.evaluation.on_clearance(sim.physics().clearance(i, 1.0));
+            }
+            min_separation = smallest_separation(&sim).map_or(min_separation, |s| {
+                Some(min_separation.map_or(s, |m: f64| m.min(s)))
+            });
+            next_measure += MEASURE_PERIOD;
+        }
+        for o in observers.iter_mut() {
+            let view = first_view(scenario, &world, &models[0], &sim, crew.first());
+            o.step(&view, &crew[0].inbox)?;
+        }
+    }
+    for c in crew.iter_mut() {
+        c.mission.solve_map()?;
+    }
+    for o in observers.iter_mut() {
+        o.last_step(&first_view(
+            scenario,
+            &world,
+            &models[0],
+            &sim,
+            crew.first(),
+        ))?;
+    }
+    let report = report(scenario, &world, &sim, &models, crew, min_separation, wall)?;
+    for o in observers.iter_mut() {
+        o.finish(
+            &first_view(scenario, &world, &models[0], &sim, None),
+            &report,
+        )?;
+    }
+    Ok(report)
+}
+
+/// What observers see of a fleet's run: its first robot.
+fn first_view<'a>(
+    scenario: &'a Scenario,
+    world: &'a TrueWorld,
+    model: &'a RobotModel,
+    sim: &'a Simulator,
+    first: Option<&'a Crew>,
+) -> RunView<'a> {
+    let odom = first.map_or(Pose2::default(), |c| c.tally.last_odom);
+    RunView {
+        scenario,
+        world,
+        now: sim.now(),
+        robot: model,
+        truth: Some(sim.truth().into()),
+        sim: Some(sim),
+        mission: first.map(|c| &c.mission),
+        odometry: scenario.robots[0].start.compose(&odom),
+    }
+}
+
+/// The world with every robot at its start; a start in a solid, or a
+/// footprint over a wall or another robot, is named.
+fn build(scenario: &Scenario, world: &TrueWorld, models: &[RobotModel]) -> Result<Simulator> {
+    let robots = &scenario.robots;
+    let bad =
+        |i: usize, why: String| Error::invalid(&scenario.path, format!("robots[{i}].start"), why);
+    for (i, r) in robots.iter().enumerate() {
+        if !world.is_free(r.start.x, r.start.y) {
+            return Err(bad(
+                i,
+                format!(
+                    "({}, {}) is outside the world or inside a solid",
+                    r.start.x, r.start.y
+                ),
+            ));
+        }
+    }
+    let first: &FleetRobot = &robots[0];
+    let mut sim = Simulator::new(
+        world,
+        &models[0],
+        first.start,
+        &scenario.physics,
+        &scenario.sensors,
+        scenario.seed,
+    )
+    .map_err(|e| Error::invalid(&scenario.path, "physics/sensors", e.to_string()))?;
+    for (i, r) in robots.iter().enumerate().skip(1) {
+        sim.add_robot(
+            &r.name,
+            &models[i],
+            r.start,
+            &scenario.sensors,
+            scenario.seed,
+        )
+        .map_err(|e| bad(i, e.to_string()))?;
+    }
+    // From the last: of two robots on each other, the later one is named.
+    for (i, r) in robots.iter().enumerate().rev() {
+        if sim.physics().footprint_overlaps(i) {
+            return Err(bad(
+                i,
+                format!(
+                    "{}'s footprint at ({}, {}) overlaps a solid or another robot",
+                    r.name, r.start.x, r.start.y
+                ),
+            ));
+        }
+    }
+    Ok(sim)
+}
+
+/// The smallest distance between two robots' footprints now, m.
+fn smallest_separation(sim: &Simulator) -> Option<f64> {
+    let n = sim.robot_count();
+    (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .map(|(i, j)| sim.physics().separation(i, j))
+        .reduce(f64::min)
+}
+
+/// The fleet's report: the first robot's at the top, every robot's in
+/// `fleet`, each robot's expectations named after it.
+fn report(
+    scenario: &Scenario,
+    world: &TrueWorld,
+    sim: &Simulator,
+    models: &[RobotModel],
+    crew: Vec<Crew>,
+    min_separation_m: Option<f64>,
+    wall: Instant,
+) -> Result<Report> {
+    let mut members = Vec::with_capacity(crew.len());
+    let tally = crew[0].tally;
+    let mut expectations: Vec<Checked> = Vec::new();
+    for (i, (c, r)) in crew.into_iter().zip(&scenario.robots).enumerate() {
+        let truth = GroundTruth::from(sim.rig(i).truth());
+        let mut mission =
+            MissionReport::new(c.mission.finish(world)?, world, models[i].mag_mount.z);
+        c.evaluation.fill(&mut mission, &truth);
+        let contacts = sim.rig(i).contacts();
+        for mut e in crate::eval::expect::evaluate(
+            &scenario.expect,
+            Some(&mission),
+            Some(contacts.collisions),
+        ) {
+            e.name = format!("{}: {}", r.name, e.name);
+            expectations.push(e);
+        }
+        members.push(MemberReport {
+            name: r.name.clone(),
+            final_truth: truth.pose,
+            distance_m: truth.distance,
+            collisions: contacts.collisions,
+            robot_collisions: contacts.robot_collisions,
+            mission,
+        });
+    }
+    let first = sim.rig(0).truth();
+    let odometry = scenario.robots[0].start.compose(&tally.last_odom);
+    let wall_s = wall.elapsed().as_secs_f64();
+    let verdict = Verdict::of(&expectations);
+    let robot_contacts = members.iter().map(|m| m.robot_collisions).sum();
+    Ok(Report {
+        scenario: scenario.name.clone(),
+        world: world.name.clone(),
+        robot: models[0].name.clone(),
+        seed: scenario.seed,
+        simulated_s: sim.seconds(),
+        final_truth: Some(first.pose.into()),
+        final_odometry: odometry.into(),
+        odometry_error: Some(PoseError::between(&odometry, &first.pose)),
+        distance_m: Some(first.distance),
+        odometry_distance_m: tally.distance,
+        collisions: Some(members[0].collisions),
+        max_penetration_m: Some(sim.rig(0).contacts().max_penetration),
+        messages: tally.counts,
+        link: None,
+        mission: Some(members[0].mission.clone()),
+        expectations,
+        verdict,
+        timing: Timing {
+            wall_s,
+            real_time_factor: sim.seconds() / wall_s.max(1e-9),
+            map_solve_mean_s: None,
+            map_solve_max_s: None,
+            filter_update_ms: None,
+        },
+        fleet: Some(FleetReport {
+            robots: members,
+            min_separation_m,
+            robot_contacts,
+        }),
+    })
+}

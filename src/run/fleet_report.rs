@@ -1,0 +1,36 @@
+//! What a fleet's run adds to the report: each robot's part, the contacts
+//! between robots and their smallest separation.
+
+use serde::Serialize;
+
+use crate::base::pose::Pose2;
+use crate::eval::report::MissionReport;
+
+/// One robot's part of a fleet's report.
+#[derive(Debug, Clone, Serialize)]
+pub struct MemberReport {
+    /// Its name and namespace.
+    pub name: String,
+    /// Its true pose at the end (evaluation).
+    pub final_truth: Pose2,
+    /// Distance it truly travelled, m.
+    pub distance_m: f64,
+    /// Contacts it began, with anything.
+    pub collisions: u32,
+    /// Of those, with another robot.
+    pub robot_collisions: u32,
+    /// Its goals, localization and events.
+    pub mission: MissionReport,
+}
+
+/// What a fleet's run adds to the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct FleetReport {
+    /// Every robot, in the order of `[[robots]]`.
+    pub robots: Vec<MemberReport>,
+    /// The smallest distance between two robots' footprints seen, m (none
+    /// with one robot).
+    pub min_separation_m: Option<f64>,
+    /// Contacts between robots, each counted by both.
+    pub robot_contacts: u32,
+}

@@ -1,0 +1,137 @@
+//! `[[robots]]`: a fleet in one world. Each robot has a name (its
+//! namespace: `tb3_0`, `tb3_1`, …), a URDF (the scenario's unless given), a
+//! start, and its own goals; the scenario's other sections (localization,
+//! planner, follower, obstacle stop, sensors, physics) are every robot's.
+//!
+//! ```toml
+//! [[robots]]
+//! name = "tb3_0"
+//! start = { x = 0.5, y = 1.0, yaw = 0.0 }
+//! goals = [{ to = "aisle_1" }]
+//! [[robots]]
+//! name = "tb3_1"
+//! start = { x = 1.5, y = 1.0, yaw = 0.0 }
+//! goals = [{ to = "aisle_2" }]
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::base::pose::{Pose2, PoseSpec};
+use crate::services::mission::spec::GoalSpec;
+
+/// One `[[robots]]` entry as written.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotEntry {
+    /// Its name and namespace.
+    pub name: String,
+    /// Its URDF, relative to the scenario (default: the scenario's `robot`).
+    pub robot: Option<PathBuf>,
+    /// Where it starts in the map.
+    pub start: PoseSpec,
+    /// Its goals, in order.
+    #[serde(default)]
+    pub goals: Vec<GoalSpec>,
+}
+
+/// One robot of a fleet, checked.
+#[derive(Debug, Clone)]
+pub struct FleetRobot {
+    /// Its name and namespace.
+    pub name: String,
+    /// Its URDF.
+    pub robot: PathBuf,
+    /// Where it starts in the map.
+    pub start: Pose2,
+    /// Its goals, in order.
+    pub goals: Vec<GoalSpec>,
+}
+
+/// Whether `name` can be a ROS namespace: a letter, then letters, digits
+/// and underscores.
+fn is_namespace(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The fleet of `entries` (URDFs relative to `base`, `robot` the
+/// scenario's); the field at fault and why when a name is not a namespace
+/// or is taken twice.
+pub fn fleet(
+    entries: Vec<RobotEntry>,
+    base: &Path,
+    robot: &Path,
+) -> Result<Vec<FleetRobot>, (String, String)> {
+    let mut out: Vec<FleetRobot> = Vec::with_capacity(entries.len());
+    for (i, e) in entries.into_iter().enumerate() {
+        let field = format!("robots[{i}].name");
+        if !is_namespace(&e.name) {
+            return Err((
+                field,
+                format!(
+                    "{:?} is not a namespace: a letter, then letters, digits and underscores",
+                    e.name
+                ),
+            ));
+        }
+        if out.iter().any(|r| r.name == e.name) {
+            return Err((field, format!("{} names two robots", e.name)));
+        }
+        out.push(FleetRobot {
+            name: e.name,
+            robot: e
+                .robot
+                .map_or_else(|| robot.to_path_buf(), |r| base.join(r)),
+            start: e.start.pose(),
+            goals: e.goals,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(name: &str) -> RobotEntry {
+        RobotEntry {
+            name: name.into(),
+            robot: None,
+            start: PoseSpec {
+                x: 1.0,
+                y: 2.0,
+                yaw: 0.5,
+            },
+            goals: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn names_are_namespaces_and_each_names_one_robot() {
+        let base = Path::new("scenarios");
+        let urdf = Path::new("robots/tb3.urdf");
+        let f = fleet(vec![entry("tb3_0"), entry("tb3_1")], base, urdf).unwrap();
+        assert_eq!(f[1].name, "tb3_1");
+        assert_eq!(f[0].robot, urdf);
+        assert_eq!(f[0].start, Pose2::new(1.0, 2.0, 0.5));
+        let mut own = entry("scout");
+        own.robot = Some("burger.urdf".into());
+        assert_eq!(
+            fleet(vec![own], base, urdf).unwrap()[0].robot,
+            base.join("burger.urdf")
+        );
+        for bad in ["", "0tb3", "tb3/1", "tb 3"] {
+            let (field, why) = fleet(vec![entry(bad)], base, urdf).unwrap_err();
+            assert_eq!(field, "robots[0].name");
+            assert!(why.contains("namespace"), "{why}");
+        }
+        let (field, why) = fleet(vec![entry("a"), entry("a")], base, urdf).unwrap_err();
+        assert_eq!(
+            (field.as_str(), why.contains("two")),
+            ("robots[1].name", true)
+        );
+    }
+}
