@@ -196,6 +196,28 @@ fn two_robots_sent_at_each_other_down_an_aisle_both_stop_short_of_contact() {
     let (a, b) = (f.robots[0].final_truth, f.robots[1].final_truth);
     assert!(a.y < b.y, "they passed through each other: {a:?} {b:?}");
     assert!(r.passed(), "{}", r.summary());
+    let names: Vec<&str> = r.expectations.iter().map(|e| e.name.as_str()).collect();
+    for want in [
+        "tb3_0: no_collision",
+        "tb3_1: no_collision",
+        "no_robot_contact",
+        "min_robot_separation_m",
+    ] {
+        assert!(names.contains(&want), "{names:?}");
+    }
+    // Asked of a lone robot, the fleet's expectations are not checked.
+    let lone = navtwin::eval::expect::evaluate_fleet(&scenario.expect, None, None);
+    assert!(lone.iter().all(|e| e.unavailable && e.passed), "{lone:?}");
+    // A separation the stop cannot keep fails.
+    let mut strict = scenario.expect.clone();
+    strict.min_robot_separation_m = Some(1.0);
+    let f0 = r.fleet.as_ref().unwrap();
+    let checked = navtwin::eval::expect::evaluate_fleet(&strict, Some(0), f0.min_separation_m);
+    assert!(
+        checked
+            .iter()
+            .any(|e| e.name == "min_robot_separation_m" && !e.passed)
+    );
     assert!(r.summary().contains("fleet of 2"), "{}", r.summary());
     // The same seed, the same run.
     let again = navtwin::run::runner::run(&scenario, None).expect("runs");

@@ -49,6 +49,10 @@ pub struct Expectations {
     pub max_map_mse_ut2: Option<f64>,
     /// At least this many magnetometer readings taken.
     pub min_readings: Option<u64>,
+    /// A fleet's robots never touch each other.
+    pub no_robot_contact: Option<bool>,
+    /// A fleet's robots' footprints never closer than this, m.
+    pub min_robot_separation_m: Option<f64>,
 }
 
 /// An `expect_event` entry: a kind of navigator event, named by the words
@@ -144,6 +148,42 @@ pub fn left_world(time: f64, x: f64, y: f64) -> Checked {
         false,
         format!("the robot left the world's bounds at {time:.2} s, at ({x:.2}, {y:.2})"),
     )
+}
+
+/// Needed by an expectation: a fleet of robots in one world.
+pub const FLEET: &str = "a fleet ([[robots]])";
+
+/// Checks the fleet's expectations set in `expect`: the contacts between
+/// robots (`robot_contacts`, none without a fleet) and their smallest
+/// separation (m).
+pub fn evaluate_fleet(
+    expect: &Expectations,
+    robot_contacts: Option<u32>,
+    min_separation: Option<f64>,
+) -> Vec<Checked> {
+    let mut out = Vec::new();
+    if expect.no_robot_contact == Some(true) {
+        out.push(match robot_contacts {
+            Some(n) => check(
+                "no_robot_contact",
+                n == 0,
+                format!("{n} contacts between robots"),
+            ),
+            None => unavailable("no_robot_contact", FLEET),
+        });
+    }
+    if let Some(limit) = expect.min_robot_separation_m {
+        let name = "min_robot_separation_m";
+        out.push(match (robot_contacts, min_separation) {
+            (Some(_), Some(gap)) => check(
+                name,
+                gap >= limit,
+                format!("closest {gap:.3} m, limit {limit} m"),
+            ),
+            _ => unavailable(name, FLEET),
+        });
+    }
+    out
 }
 
 /// Checks every expectation set in `expect`.

@@ -273,8 +273,13 @@ fn report(
     let first = sim.rig(0).truth();
     let odometry = scenario.robots[0].start.compose(&tally.last_odom);
     let wall_s = wall.elapsed().as_secs_f64();
-    let verdict = Verdict::of(&expectations);
     let robot_contacts = members.iter().map(|m| m.robot_collisions).sum();
+    expectations.extend(crate::eval::expect::evaluate_fleet(
+        &scenario.expect,
+        Some(robot_contacts),
+        min_separation_m,
+    ));
+    let verdict = Verdict::of(&expectations);
     Ok(Report {
         scenario: scenario.name.clone(),
         world: world.name.clone(),

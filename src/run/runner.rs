@@ -411,6 +411,7 @@ impl<'a> Run<'a> {
             expect,
             mission.as_ref(),
         ));
+        expectations.extend(crate::eval::expect::evaluate_fleet(expect, None, None));
         expectations.extend(self.left_world.take());
         let verdict = crate::run::report::Verdict::of(&expectations);
         let simulated_s = self.seconds();

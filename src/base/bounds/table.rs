@@ -172,6 +172,7 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "obstacle_stop.corridor_margin", "m", incl(0.0), incl(10.0), "a clearance"),
     // Scenario: expectations.
     b(Scenario, "expect.goal_tolerance_m", "m", excl(0.0), incl(COORD), "a distance"),
+    b(Scenario, "expect.min_robot_separation_m", "m", incl(0.0), incl(COORD), "a distance"),
     b(Scenario, "expect.max_time_s", "s", excl(0.0), incl(WEEK), "within a run"),
     b(Scenario, "expect.max_localization_error_m", "m", incl(0.0), incl(COORD), "a distance"),
     b(Scenario, "expect.min_obstacle_clearance_m", "m", incl(0.0), incl(COORD), "a distance"),
