@@ -77,14 +77,9 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
             tally: OdometryTally::default(),
         });
     }
+    let view = first_view(scenario, &world, &models[0], &sim, crew.first());
     for o in observers.iter_mut() {
-        o.begin(&first_view(
-            scenario,
-            &world,
-            &models[0],
-            &sim,
-            crew.first(),
-        ))?;
+        o.begin(&view)?;
     }
     let mut next_measure = 0.0;
     let mut min_separation: Option<f64> = None;
@@ -132,14 +127,9 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
     for c in crew.iter_mut() {
         c.mission.solve_map()?;
     }
+    let view = first_view(scenario, &world, &models[0], &sim, crew.first());
     for o in observers.iter_mut() {
-        o.last_step(&first_view(
-            scenario,
-            &world,
-            &models[0],
-            &sim,
-            crew.first(),
-        ))?;
+        o.last_step(&view)?;
     }
     let report = report(scenario, &world, &sim, &models, crew, min_separation, wall)?;
     for o in observers.iter_mut() {
