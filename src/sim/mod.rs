@@ -154,10 +154,7 @@ impl Simulator {
     /// Every sensor of robot `i` whose instant has come samples the world as
     /// it is now.
     fn sense(&mut self, i: usize) {
-        let body = &self.physics.world.bodies[self.physics.robots()[i].body];
-        let motion_point = self.rigs[i].imu_point_velocity(body);
-        let (rig, physics, field) = (&mut self.rigs[i], &self.physics, &self.field);
-        rig.sense(self.now_ns, i, physics, field, motion_point);
+        self.rigs[i].sense(self.now_ns, i, &self.physics, &self.field);
     }
 
     /// Simulated time, seconds.

@@ -120,7 +120,7 @@ impl Rig {
     }
 
     /// The velocity of the IMU's point on `body` now, map frame, m/s.
-    pub(super) fn imu_point_velocity(&self, body: &RigidBody) -> [f64; 2] {
+    fn imu_point_velocity(&self, body: &RigidBody) -> [f64; 2] {
         let pose = self.truth.pose;
         let (px, py) = pose.transform_point(self.robot.imu_mount.x, self.robot.imu_mount.y);
         let v = body.velocity_at_point(rapier2d::prelude::Vector::new(px as f32, py as f32));
@@ -129,21 +129,21 @@ impl Rig {
 
     /// Every sensor whose instant has come samples the world as it is now
     /// (`index`: this robot's body in `physics`, which its LiDAR does not
-    /// see; `imu_velocity`: the IMU point's velocity now).
+    /// see).
     pub(super) fn sense(
         &mut self,
         now_ns: u64,
         index: usize,
         physics: &Physics,
         field: &MagneticField,
-        imu_velocity: [f64; 2],
     ) {
         let pose = self.truth.pose;
         if let Some(scan) = self.lidar.sample(now_ns, &pose, physics, index) {
             self.outbox.push(Message::Scan(scan));
         }
         if self.imu_schedule.take_due(now_ns).is_some() {
-            let motion = self.imu_motion(now_ns, imu_velocity);
+            let body = &physics.world.bodies[physics.robots()[index].body];
+            let motion = self.imu_motion(now_ns, self.imu_point_velocity(body));
             let imu = self.imu.sample(now_ns, motion);
             self.imu_yaw = imu.orientation.yaw();
             self.outbox.push(Message::Imu(imu));

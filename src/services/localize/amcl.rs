@@ -396,14 +396,15 @@ impl Amcl {
         let (estimate, clusters) = self.filter.estimate();
         self.estimate = estimate;
         self.clusters = clusters;
-        let challenged = self.challenger.is_some();
-        if let (Some(shift), Some(held)) = (shift, evidence) {
-            self.challenge(stamp, &step, travel, &shift, held);
-        }
+        let ended = match (shift, evidence) {
+            (Some(shift), Some(held)) => self.challenge(stamp, &step, travel, &shift, held),
+            _ => false,
+        };
         if evidence.is_some() {
             self.resample_when_due();
         }
-        if !challenged || self.challenger.is_some() {
+        // The misfit was the cloud's before a challenge's end: not tested.
+        if !ended {
             self.test_fit(misfit, prior_sigma, stamp);
         }
         self.map_to_odom = Some(self.estimate.mean.compose(&odom.inverse()));
@@ -579,20 +580,28 @@ impl Amcl {
     /// One update of the running challenge: the fresh cloud moved by `step`
     /// (its sensor by `travel`) and weighed by the reading (the poses
     /// moved by `shift` to its instant), its evidence set against the held
-    /// cloud's `held` (ln), and the rule's verdict carried out.
-    fn challenge(&mut self, stamp: u64, step: &DiffStep, travel: f64, shift: &Pose2, held: f64) {
+    /// cloud's `held` (ln), and the rule's verdict carried out; whether
+    /// the challenge ended.
+    fn challenge(
+        &mut self,
+        stamp: u64,
+        step: &DiffStep,
+        travel: f64,
+        shift: &Pose2,
+        held: f64,
+    ) -> bool {
         let (Some(c), Some(sensor), Some((_, rule))) = (
             self.challenger.as_mut(),
             self.magnetic.as_ref(),
             self.lost.as_ref(),
         ) else {
-            return;
+            return false;
         };
         c.filter.apply_motion(step);
         c.model.moved(travel);
         let out = &mut self.fresh_log_likelihood;
         if !sensor.log_likelihood_by(&mut c.model, c.filter.poses(), shift, out) {
-            return;
+            return false;
         }
         penalise_obstacles(self.floor_plan.as_ref(), c.filter.poses(), out);
         let fresh = c.filter.apply_log_likelihood(out);
@@ -604,13 +613,13 @@ impl Amcl {
             c.model.follow(c.filter.parents());
         }
         let (Some(record), Some(c)) = (self.challenges.last_mut(), self.challenger.as_ref()) else {
-            return;
+            return false;
         };
         record.updates = c.updates();
         record.log_ratio = c.log_ratio();
         record.fresh = Some(c.estimate.mean);
         let outcome = match verdict {
-            Verdict::Running => return,
+            Verdict::Running => return false,
             Verdict::Replace => Outcome::Replaced,
             Verdict::Confirm => Outcome::Confirmed,
             Verdict::Keep => Outcome::Kept,
@@ -618,7 +627,7 @@ impl Amcl {
         record.outcome = outcome;
         record.ended_s = Some(stamp as f64 * 1e-9);
         let Some(c) = self.challenger.take() else {
-            return;
+            return false;
         };
         if outcome == Outcome::Replaced {
             self.filter = c.filter;
@@ -633,6 +642,7 @@ impl Amcl {
         if let Some((detector, _)) = self.lost.as_mut() {
             detector.reset();
         }
+        true
     }
 
     /// The field's log-likelihood at every particle into
