@@ -164,11 +164,16 @@ fn a_robot_joins_only_before_the_world_starts_and_with_a_name() {
     assert!(err.to_string().contains("tb3_1"), "{err}");
 }
 
-/// A fleet scenario from the shipped file with `edit` applied.
-fn fleet_scenario(edit: impl Fn(String) -> String) -> navtwin::run::scenario::Scenario {
-    let path = common::root().join("scenarios/fleet_face_to_face.toml");
+/// The shipped fleet scenario `file` with `edit` applied.
+fn scenario_of(file: &str, edit: impl Fn(String) -> String) -> navtwin::run::scenario::Scenario {
+    let path = common::root().join("scenarios").join(file);
     let text = edit(std::fs::read_to_string(&path).expect("the fleet scenario"));
     navtwin::run::scenario::Scenario::from_text(&path, &text).expect("it parses")
+}
+
+/// The face-to-face scenario with `edit` applied.
+fn fleet_scenario(edit: impl Fn(String) -> String) -> navtwin::run::scenario::Scenario {
+    scenario_of("fleet_face_to_face.toml", edit)
 }
 
 fn without_timing(r: &navtwin::run::report::Report) -> serde_json::Value {
@@ -255,4 +260,106 @@ fn a_fleet_scenario_is_checked_robot_by_robot() {
     );
     let e = err(text.replace("x = 5.5, y = 13.0", "x = 4.0, y = 10.0"));
     assert!(e.contains("robots[1].start") && e.contains("solid"), "{e}");
+}
+
+/// Every robot of `r` reached its goals, touched nothing, and kept apart.
+fn assert_all_arrived_untouched(r: &navtwin::run::report::Report) {
+    let f = r.fleet.as_ref().expect("a fleet report");
+    assert_eq!(f.robot_contacts, 0, "{}", r.summary());
+    assert!(
+        f.min_separation_m.expect("a separation") > 0.1,
+        "{}",
+        r.summary()
+    );
+    for m in &f.robots {
+        assert_eq!(m.collisions, 0, "{}", m.name);
+        assert!(
+            m.mission.goals.iter().all(|g| g.outcome.reached),
+            "{}: {}",
+            m.name,
+            r.summary()
+        );
+    }
+    assert!(r.passed(), "{}", r.summary());
+}
+
+#[test]
+fn two_robots_swap_places_through_a_door_when_planned_in_time() {
+    let scenario = scenario_of("fleet_door_swap.toml", |t| t);
+    let r = navtwin::run::runner::run(&scenario, None).expect("runs");
+    assert_all_arrived_untouched(&r);
+    let f = r.fleet.as_ref().unwrap();
+    // The kitchen is too narrow to pass tb3_0 parked at tb3_1's start, so
+    // tb3_0 first fails and the turned order gives tb3_1 the doorway first.
+    assert_eq!(
+        f.priority.as_deref(),
+        Some(&["tb3_1".to_string(), "tb3_0".to_string()][..])
+    );
+    // Each ends where the other began.
+    for (m, other) in f.robots.iter().zip(scenario.robots.iter().rev()) {
+        let d = (m.final_truth.x - other.start.x).hypot(m.final_truth.y - other.start.y);
+        assert!(d < 0.15, "{} is {d} m from its goal", m.name);
+    }
+    // Someone waited for someone: the precedence held a robot back.
+    assert!(f.robots.iter().map(|m| m.holds.unwrap()).sum::<u32>() >= 1);
+    // Planned alone, they meet in the doorway, stop, and stay there.
+    let alone = scenario_of("fleet_door_swap.toml", |t| {
+        t.replace("coordination = \"prioritised\"", "coordination = \"none\"")
+    });
+    let r = navtwin::run::runner::run(&alone, None).expect("runs");
+    let f = r.fleet.as_ref().unwrap();
+    assert!(f.priority.is_none() && f.robots[0].holds.is_none());
+    for m in &f.robots {
+        assert!(!m.mission.goals[0].outcome.reached, "{}", m.name);
+        assert!(m.mission.stop_events >= 1, "{}", m.name);
+    }
+}
+
+#[test]
+fn four_robots_sent_across_the_apartment_at_once_all_arrive_untouched() {
+    let scenario = scenario_of("fleet_apartment_four.toml", |t| t);
+    let r = navtwin::run::runner::run(&scenario, None).expect("runs");
+    assert_all_arrived_untouched(&r);
+    let f = r.fleet.as_ref().unwrap();
+    assert_eq!(f.robots.len(), 4);
+    let order = f.priority.as_ref().expect("a priority order");
+    assert_eq!(order.len(), 4);
+    // The same seed, the same run.
+    let again = navtwin::run::runner::run(&scenario, None).expect("runs");
+    assert_eq!(without_timing(&r), without_timing(&again));
+    // Without the coordination the same four run into each other or stall.
+    let alone = scenario_of("fleet_apartment_four.toml", |t| {
+        t.replace("coordination = \"prioritised\"", "coordination = \"none\"")
+    });
+    let r = navtwin::run::runner::run(&alone, None).expect("runs");
+    assert!(!r.passed(), "{}", r.summary());
+}
+
+#[test]
+fn a_coordinated_fleet_names_what_it_cannot_plan() {
+    let path = common::root().join("scenarios/fleet_door_swap.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let err = |text: String| {
+        navtwin::run::scenario::Scenario::from_text(&path, &text)
+            .and_then(|s| navtwin::run::runner::run(&s, None).map(|_| ()))
+            .unwrap_err()
+            .to_string()
+    };
+    // A goal inside the kitchen units.
+    let e = err(text.replace("to = \"0.05,0.5\"", "to = \"-0.75,-2.0\""));
+    assert!(
+        e.contains("fleet.coordination")
+            && e.contains("tb3_1's goal 0 at (-0.75, -2) is in a solid"),
+        "{e}"
+    );
+    let e = err(text.replace("\"prioritised\"", "\"by_luck\""));
+    assert!(e.contains("coordination"), "{e}");
+    let e = err(text.replace("coordination = \"prioritised\"", "separation_m = 0.0"));
+    assert!(e.contains("[fleet] separation_m"), "{e}");
+    // [fleet] asks for a fleet.
+    let lone = std::fs::read_to_string(common::root().join("scenarios/station_to_kitchen.toml"))
+        .unwrap()
+        + "\n[fleet]\ncoordination = \"prioritised\"\n";
+    let e = err(lone);
+    assert!(e.contains("[[robots]]"), "{e}");
 }

@@ -21,7 +21,9 @@ use crate::run::observe::{RunObserver, RunView};
 use crate::run::odometry_tally::OdometryTally;
 use crate::run::report::{PoseError, Report, Timing, Verdict};
 use crate::run::scenario::Scenario;
-use crate::run::scenario::fleet::FleetRobot;
+use crate::run::scenario::fleet::{Coordination, FleetRobot};
+use crate::services::fleet::coordinator::Coordinator;
+use crate::services::fleet::prioritised::Request;
 use crate::services::mission::Mission;
 use crate::services::plan::goal::FieldOracle;
 use crate::sim::Simulator;
@@ -29,6 +31,10 @@ use crate::sim::true_world::TrueWorld;
 
 /// How often the clearances and the robots' separation are measured, s.
 const MEASURE_PERIOD: f64 = 0.1;
+
+/// What the default separation of coordinated routes adds to the reach it
+/// must clear, m: the followers' corners stray up to 0.08 m from the cells.
+const SEPARATION_MARGIN: f64 = 0.1;
 
 /// One robot's services and evaluation.
 struct Crew {
@@ -77,6 +83,10 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
             tally: OdometryTally::default(),
         });
     }
+    let mut coordinator = match scenario.fleet.coordination {
+        Coordination::None => None,
+        Coordination::Prioritised => Some(coordinate(scenario, &world, &models, &mut crew)?),
+    };
     let view = first_view(scenario, &world, &models[0], &sim, crew.first());
     for o in observers.iter_mut() {
         o.begin(&view)?;
@@ -99,7 +109,11 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
                 c.evaluation.on_message(m, c.mission.just_published());
             }
             if tick {
-                let cmd = c.mission.tick(sim.now(), &world)?;
+                let mut cmd = c.mission.tick(sim.now(), &world)?;
+                if let Some(k) = coordinator.as_mut() {
+                    k.observe(i, &c.mission.estimate());
+                    cmd = k.gate(i, cmd);
+                }
                 sim.member(i).send_command(cmd);
                 if i == 0 {
                     for o in observers.iter_mut() {
@@ -131,7 +145,12 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
     for o in observers.iter_mut() {
         o.last_step(&view)?;
     }
-    let report = report(scenario, &world, &sim, &models, crew, min_separation, wall)?;
+    let measured = Measured {
+        min_separation_m: min_separation,
+        coordinator,
+        wall,
+    };
+    let report = report(scenario, &world, &sim, &models, crew, measured)?;
     for o in observers.iter_mut() {
         o.finish(
             &first_view(scenario, &world, &models[0], &sim, None),
@@ -139,6 +158,77 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
         )?;
     }
     Ok(report)
+}
+
+/// Plans every robot's goals at once and hands each its routes; the
+/// scenario's `[fleet]` is named when no priority order gives every robot
+/// a route. The planner sees each robot's own estimate, never its truth.
+fn coordinate(
+    scenario: &Scenario,
+    world: &TrueWorld,
+    models: &[RobotModel],
+    crew: &mut [Crew],
+) -> Result<Coordinator> {
+    let mut requests = Vec::with_capacity(crew.len());
+    for (c, r) in crew.iter_mut().zip(&scenario.robots) {
+        let start = c.mission.estimate();
+        let goals = c.mission.goal_points(world).map_err(|e| {
+            Error::invalid(&scenario.path, format!("{}.goals", r.name), e.to_string())
+        })?;
+        requests.push(Request {
+            name: r.name.clone(),
+            start: (start.x, start.y),
+            goals,
+        });
+    }
+    // The widest robot's grid keeps every robot off the walls.
+    let widest = (0..crew.len())
+        .max_by(|&a, &b| {
+            let r = |i: usize| models[i].footprint.circumscribed_radius();
+            r(a).total_cmp(&r(b))
+        })
+        .unwrap_or(0);
+    let separation = scenario
+        .fleet
+        .separation_m
+        .unwrap_or_else(|| default_separation(scenario, models));
+    let coordinator = Coordinator::plan(crew[widest].mission.grid(), &requests, separation)
+        .map_err(|why| Error::invalid(&scenario.path, "fleet.coordination", why))?;
+    for (i, c) in crew.iter_mut().enumerate() {
+        c.mission.set_routes(coordinator.legs(i).to_vec());
+    }
+    Ok(coordinator)
+}
+
+/// The distance coordinated routes keep between robots' centres by
+/// default: two robots' circumscribed radii or, with the obstacle stop
+/// on, as far as a robot's stop reaches into another's body (the stop
+/// distance beyond its LiDAR, the LiDAR's offset from the centre, the
+/// other's radius), so that no stop waits on a robot the plan lets by;
+/// and a margin.
+fn default_separation(scenario: &Scenario, models: &[RobotModel]) -> f64 {
+    let radius = models
+        .iter()
+        .map(|m| m.footprint.circumscribed_radius())
+        .fold(0.0, f64::max);
+    let lidar = models
+        .iter()
+        .map(|m| m.scan_mount.x.hypot(m.scan_mount.y))
+        .fold(0.0, f64::max);
+    let stop = &scenario.mission.navigation.obstacle_stop;
+    let reach = if stop.enabled {
+        stop.stop_distance + lidar + radius
+    } else {
+        0.0
+    };
+    (2.0 * radius).max(reach) + SEPARATION_MARGIN
+}
+
+/// What the run measured besides the robots' own reports.
+struct Measured {
+    min_separation_m: Option<f64>,
+    coordinator: Option<Coordinator>,
+    wall: Instant,
 }
 
 /// What observers see of a fleet's run: its first robot.
@@ -231,9 +321,13 @@ fn report(
     sim: &Simulator,
     models: &[RobotModel],
     crew: Vec<Crew>,
-    min_separation_m: Option<f64>,
-    wall: Instant,
+    measured: Measured,
 ) -> Result<Report> {
+    let Measured {
+        min_separation_m,
+        coordinator,
+        wall,
+    } = measured;
     let mut members = Vec::with_capacity(crew.len());
     let tally = crew[0].tally;
     let mut expectations: Vec<Checked> = Vec::new();
@@ -257,6 +351,7 @@ fn report(
             distance_m: truth.distance,
             collisions: contacts.collisions,
             robot_collisions: contacts.robot_collisions,
+            holds: coordinator.as_ref().map(|k| k.holds(i)),
             mission,
         });
     }
@@ -299,6 +394,12 @@ fn report(
             robots: members,
             min_separation_m,
             robot_contacts,
+            priority: coordinator.as_ref().map(|k| {
+                k.order()
+                    .iter()
+                    .map(|&i| scenario.robots[i].name.clone())
+                    .collect()
+            }),
         }),
     })
 }

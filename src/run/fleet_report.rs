@@ -19,6 +19,9 @@ pub struct MemberReport {
     pub collisions: u32,
     /// Of those, with another robot.
     pub robot_collisions: u32,
+    /// With coordination: how many times it was held back for another.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub holds: Option<u32>,
     /// Its goals, localization and events.
     pub mission: MissionReport,
 }
@@ -33,4 +36,7 @@ pub struct FleetReport {
     pub min_separation_m: Option<f64>,
     /// Contacts between robots, each counted by both.
     pub robot_contacts: u32,
+    /// With coordination: the robots by priority, highest first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub priority: Option<Vec<String>>,
 }

@@ -5,6 +5,7 @@
 //! the simulator or the evaluation.
 
 pub mod control; // followers (rotate-then-drive, pure pursuit), obstacle stop, teleop, the navigator
+pub mod fleet; // several robots' goals at once: prioritised space-time planning, precedence while driving
 pub mod localize; // odometry, AMCL, fused and magnetic pose estimates from messages
 pub mod magmap; // Gaussian-process maps of the field: exact, joint, reduced-rank, curl-free
 pub mod mission; // a navigation run's services: localizer, navigator, goals, survey, online map

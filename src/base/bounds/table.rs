@@ -42,6 +42,7 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "robots[].start.x", "m", incl(-COORD), incl(COORD), "a building's extent"),
     b(Scenario, "robots[].start.y", "m", incl(-COORD), incl(COORD), "a building's extent"),
     b(Scenario, "robots[].start.yaw", "rad", incl(-ANGLE), incl(ANGLE), "angles wrap"),
+    b(Scenario, "fleet.separation_m", "m", excl(0.0), incl(COORD), "a distance"),
     b(Scenario, "physics.rate", "Hz", incl(50.0), incl(10_000.0), "contacts need ≥ 50 Hz; more only costs time"),
     b(Scenario, "physics.solver_iterations", "", incl(1.0), incl(100.0), "one body on static walls needs few"),
     // Scenario: sensors.

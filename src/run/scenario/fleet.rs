@@ -13,6 +13,12 @@
 //! start = { x = 1.5, y = 1.0, yaw = 0.0 }
 //! goals = [{ to = "aisle_2" }]
 //! ```
+//!
+//! `[fleet]` says how their goals share the floor: `coordination = "none"`
+//! (the default: each robot plans alone and its LiDAR stop keeps it off
+//! the others) or `"prioritised"` (every robot's goals planned at once in
+//! space and time, in the order of `[[robots]]` as priorities, and kept in
+//! that order while driving; `services::fleet`).
 
 use std::path::{Path, PathBuf};
 
@@ -34,6 +40,28 @@ pub struct RobotEntry {
     /// Its goals, in order.
     #[serde(default)]
     pub goals: Vec<GoalSpec>,
+}
+
+/// How a fleet's goals share the floor.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coordination {
+    /// Each robot plans alone; the LiDAR stop keeps it off the others.
+    #[default]
+    None,
+    /// Prioritised planning in space and time, kept in order while driving.
+    Prioritised,
+}
+
+/// `[fleet]`: how the robots of `[[robots]]` share the floor.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FleetSpec {
+    /// How their goals are planned.
+    pub coordination: Coordination,
+    /// The distance planned routes keep between robots' centres, m
+    /// (default: enough that no robot's LiDAR stop sees another).
+    pub separation_m: Option<f64>,
 }
 
 /// One robot of a fleet, checked.

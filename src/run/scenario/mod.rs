@@ -93,6 +93,7 @@ struct ScenarioFile {
     mapping: Option<crate::services::survey::spec::MappingSpec>,
     #[serde(default)]
     robots: Vec<fleet::RobotEntry>,
+    fleet: Option<fleet::FleetSpec>,
 }
 
 /// One timeline entry as written: which kind it is follows from its keys.
@@ -196,6 +197,8 @@ pub struct Scenario {
     /// `[[robots]]`: a fleet's robots, each with its start and goals (empty:
     /// the one robot of `robot`, `start` and `[[goals]]`).
     pub robots: Vec<fleet::FleetRobot>,
+    /// `[fleet]`: how a fleet's goals share the floor.
+    pub fleet: fleet::FleetSpec,
 }
 
 impl Scenario {
@@ -273,6 +276,9 @@ impl Scenario {
                 ));
             }
         }
+        if file.robots.is_empty() && file.fleet.is_some() {
+            return Err(bad("fleet", "[fleet] needs a fleet: add [[robots]]".into()));
+        }
         let robots = fleet::fleet(file.robots, base, &base.join(&file.robot))
             .map_err(|(field, msg)| bad(&field, msg))?;
         let name = file.name.unwrap_or_else(|| {
@@ -300,6 +306,7 @@ impl Scenario {
             },
             expect: file.expect,
             robots,
+            fleet: file.fleet.unwrap_or_default(),
         })
     }
 

@@ -106,6 +106,9 @@ pub struct Navigator {
     /// When a clamped `/cmd_vel` was last said, s.
     last_clamp: Option<f64>,
     was_blocked: bool,
+    /// Whether the path was given (a fleet's route), not planned here: it
+    /// is waited on, never replanned around an obstacle.
+    path_given: bool,
     states: Vec<NavState>,
     events: Vec<NavEvent>,
 }
@@ -135,6 +138,7 @@ impl Navigator {
             last_refusal: None,
             last_clamp: None,
             was_blocked: false,
+            path_given: false,
             states: Vec::new(),
             events: Vec::new(),
             config,
@@ -328,7 +332,36 @@ impl Navigator {
             return Err("manual control active".into());
         }
         self.goal = Some(goal);
+        self.path_given = false;
         self.replan(from, now)
+    }
+
+    /// Follows `corners` (map frame, m; the first where the robot is, the
+    /// last the goal) as given, planning nothing: a fleet's route, kept in
+    /// time with the others by the coordinator. Refused in manual mode and
+    /// for no corners; returns the path's length, m.
+    pub fn follow(&mut self, corners: Vec<(f64, f64)>, now: Time) -> Result<f64, String> {
+        if self.mode == Mode::Manual {
+            self.event(now, EventKind::ManualControlActive);
+            return Err("manual control active".into());
+        }
+        let Some(&goal) = corners.last() else {
+            return Err("a route needs at least one point".into());
+        };
+        let length_m = corners
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+            .sum();
+        match &mut self.follower {
+            Follower::Corners(f) => f.set_path(corners),
+            Follower::Pursuit(p) => p.set_path(corners),
+        }
+        self.goal = Some(goal);
+        self.path_given = true;
+        self.event(now, EventKind::Planned { length_m, goal });
+        self.plans_made += 1;
+        self.note_state();
+        Ok(length_m)
     }
 
     fn replan(&mut self, from: &Pose2, now: Time) -> Result<(), String> {
@@ -438,7 +471,7 @@ impl Navigator {
                 } else if !blocked && self.was_blocked {
                     self.event(now, EventKind::ObstacleCleared);
                 }
-                if blocked && self.stop.should_replan(now) {
+                if blocked && !self.path_given && self.stop.should_replan(now) {
                     self.replan_around(scan, pose, scan_mount, now);
                     self.stop = ObstacleStop::new(
                         self.config.obstacle_stop.clone(),

@@ -62,6 +62,7 @@ pub struct Mission {
     field_cells: Option<OccupancyGrid>,
     shared: Option<(u64, f64)>,
     oracle: Option<Box<dyn FieldOracle>>,
+    routes: std::collections::VecDeque<Vec<(f64, f64)>>,
 }
 
 /// Simulated seconds between online maps handed to the localizer.
@@ -115,6 +116,7 @@ impl Mission {
             field_cells,
             shared: None,
             oracle,
+            routes: Default::default(),
             learned_map_out: loc
                 .slam
                 .as_ref()
@@ -317,19 +319,54 @@ impl Mission {
             .collect()
     }
 
+    /// Where each goal still to come is, in order (for a fleet's planner);
+    /// a goal on the online map cannot be placed before the run.
+    pub fn goal_points(&mut self, world: &World) -> Result<Vec<(f64, f64)>> {
+        let goals: Vec<Goal> = self.pending.iter().rev().map(|(_, g)| g.clone()).collect();
+        goals.iter().map(|g| self.resolve(g, world)).collect()
+    }
+
+    /// The routes to the goals still to come, one per goal in order, as
+    /// corners (map frame, m): each goal is then driven by its route, not
+    /// planned alone.
+    pub fn set_routes(&mut self, routes: Vec<Vec<(f64, f64)>>) {
+        self.routes = routes.into();
+    }
+
     fn start_goal(
         &mut self,
         to: String,
         point: (f64, f64),
         now: Time,
     ) -> std::result::Result<(), String> {
+        self.start_goal_by(to, point, now, None)
+    }
+
+    /// Starts the goal `to` at `point`: along `route` when given, else by
+    /// the navigator's own plan.
+    fn start_goal_by(
+        &mut self,
+        to: String,
+        point: (f64, f64),
+        now: Time,
+        route: Option<Vec<(f64, f64)>>,
+    ) -> std::result::Result<(), String> {
         self.finish_goal(false, None);
         self.goals_started += 1;
-        let outcome = self.navigator.go_to(point, &self.estimate, now);
-        let planned = outcome
-            .as_ref()
-            .ok()
-            .and_then(|_| self.navigator.last_plan().map(|p| p.length_m));
+        let (outcome, planned) = match route {
+            Some(route) => match self.navigator.follow(route, now) {
+                Ok(length) => (Ok(()), Some(length)),
+                Err(why) => (Err(why), None),
+            },
+            None => {
+                let outcome = self.navigator.go_to(point, &self.estimate, now);
+                let planned = outcome
+                    .as_ref()
+                    .ok()
+                    .and_then(|_| self.navigator.last_plan().map(|p| p.length_m));
+                (outcome, planned)
+            }
+        };
         if self.first_plan.is_none() {
             self.first_plan = self.navigator.last_plan().map(|p| PlannedPath {
                 points: p.points.clone(),
@@ -371,8 +408,9 @@ impl Mission {
             && let Some((to, goal)) = self.pending.pop()
         {
             let point = self.resolve(&goal, world)?;
+            let route = self.routes.pop_front();
             // A goal no path leads to ends as not reached (its event says why).
-            let _ = self.start_goal(to, point, now);
+            let _ = self.start_goal_by(to, point, now, route);
         }
         let cmd = self
             .navigator
