@@ -3,6 +3,11 @@
 //! every sensor at its default rate and 500 Hz physics, all in one rapier
 //! world where each LiDAR sees the others. The real-time factor is 1 s over
 //! the reported time; the cost per robot is the time over the count.
+//!
+//! `fleet_services_10s` adds each robot's services: a fleet scenario of n
+//! robots in the warehouse, each localizing with AMCL on its own LiDAR and
+//! driving rotate-then-drive to a goal 3 m ahead, run for 10 simulated
+//! seconds by the fleet runner (the world built in the timing).
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::path::Path;
@@ -80,5 +85,64 @@ fn fleet(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, fleet);
+/// A fleet scenario: `starts.len()` robots, each with AMCL and a goal 3 m
+/// ahead of its start.
+fn services_scenario(root: &Path, starts: &[Pose2]) -> navtwin::run::scenario::Scenario {
+    let mut text = String::from(
+        "world = \"../worlds/warehouse.toml\"\nrobot = \"../robots/turtlebot3_waffle_pi.urdf\"\n\
+         seed = 1\nduration = 10.0\n[localization]\nmethod = \"amcl\"\n\
+         [follower.rotate_then_drive]\nspeed = 0.2\n",
+    );
+    for (k, p) in starts.iter().enumerate() {
+        text.push_str(&format!(
+            "[[robots]]\nname = \"tb3_{k}\"\nstart = {{ x = {}, y = {}, yaw = 0.0 }}\n\
+             goals = [{{ to = \"{},{}\" }}]\n",
+            p.x,
+            p.y,
+            p.x + 3.0,
+            p.y
+        ));
+    }
+    let path = root.join("scenarios/bench_fleet.toml");
+    navtwin::run::scenario::Scenario::from_text(&path, &text).expect("the bench's scenario")
+}
+
+fn fleet_services(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let world = TrueWorld::load(&root.join("worlds/warehouse.toml")).expect("warehouse loads");
+    let mut group = c.benchmark_group("fleet_services_10s");
+    group.sample_size(10);
+    for n in [1usize, 4, 16] {
+        let scenario = services_scenario(root, &lane_starts(&world, n));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| navtwin::run::runner::run(&scenario, None).expect("the fleet runs"))
+        });
+    }
+    group.finish();
+}
+
+/// `n` starts with 3.6 m free ahead of each (so each robot's goal is in the
+/// open), a metre apart across.
+fn lane_starts(world: &TrueWorld, n: usize) -> Vec<Pose2> {
+    let b = world.bounds;
+    let mut out = Vec::new();
+    let mut y = b.min_y + 1.0;
+    while y < b.max_y && out.len() < n {
+        let mut x = b.min_x + 1.0;
+        while x + 3.6 < b.max_x && out.len() < n {
+            let open = (0..=36).all(|k| world.clearance(x + 0.1 * k as f64, y) >= 0.6);
+            if open {
+                out.push(Pose2::new(x, y, 0.0));
+                x += 4.0;
+            } else {
+                x += 1.0;
+            }
+        }
+        y += 1.0;
+    }
+    assert_eq!(out.len(), n, "the warehouse has {n} open lanes");
+    out
+}
+
+criterion_group!(benches, fleet, fleet_services);
 criterion_main!(benches);
