@@ -363,3 +363,67 @@ fn a_coordinated_fleet_names_what_it_cannot_plan() {
     let e = err(lone);
     assert!(e.contains("[[robots]]"), "{e}");
 }
+
+#[test]
+fn a_fleets_timeline_speaks_to_the_robot_it_names() {
+    // At 1 s tb3_1 is switched to manual and stays put; tb3_0 drives on
+    // up the aisle until its LiDAR sees tb3_1 standing there.
+    let timeline = "[[timeline]]\nat = 1.0\nrobot = \"tb3_1\"\nmode = \"manual\"\n\n[expect]";
+    let scenario = fleet_scenario(|t| t.replace("[expect]", timeline));
+    let r = navtwin::run::runner::run(&scenario, None).expect("runs");
+    let f = r.fleet.as_ref().unwrap();
+    let (a, b) = (&f.robots[0], &f.robots[1]);
+    assert!(b.distance_m < 0.3, "tb3_1 drove {} m", b.distance_m);
+    assert!(a.distance_m > 4.0, "tb3_0 drove {} m", a.distance_m);
+    assert!(a.mission.stop_events >= 1);
+    assert!(
+        b.mission
+            .states
+            .iter()
+            .any(|s| format!("{s:?}") == "Manual"),
+        "{:?}",
+        b.mission.states
+    );
+    assert!(
+        !a.mission
+            .states
+            .iter()
+            .any(|s| format!("{s:?}") == "Manual")
+    );
+    // Named, and named right.
+    let path = common::root().join("scenarios/fleet_face_to_face.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let err = |event: &str| {
+        navtwin::run::scenario::Scenario::from_text(
+            &path,
+            &text.replace(
+                "[expect]",
+                &format!("[[timeline]]\nat = 1.0\n{event}\n[expect]"),
+            ),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let e = err("mode = \"manual\"");
+    assert!(
+        e.contains("timeline[0]") && e.contains("which robot"),
+        "{e}"
+    );
+    let e = err("robot = \"tb3_7\"\nmode = \"manual\"");
+    assert!(e.contains("tb3_7 is not one of"), "{e}");
+    let e = err(
+        "robot = \"tb3_1\"\nobstacle = \"box\"\nshape = \"box\"\nsize = [0.2, 0.2]\nx = 1.0\ny = 1.0",
+    );
+    assert!(e.contains("names no robot"), "{e}");
+    let e = err("robot = \"tb3_1\"\nlinear = 0.1");
+    assert!(e.contains("drive by their services"), "{e}");
+    // Without a fleet, no event names a robot.
+    let lone =
+        std::fs::read_to_string(common::root().join("scenarios/manual_mode_refuses_goals.toml"))
+            .unwrap()
+            .replacen("[[timeline]]\n", "[[timeline]]\nrobot = \"tb3_0\"\n", 1);
+    let e = navtwin::run::scenario::Scenario::from_text(&path, &lone)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no [[robots]] fleet"), "{e}");
+}

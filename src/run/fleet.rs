@@ -93,9 +93,28 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
     }
     let mut next_measure = 0.0;
     let mut min_separation: Option<f64> = None;
+    let mut next_event = 0;
     while sim.seconds() < scenario.duration - 1e-9 {
         if let Some(signal) = crate::base::interrupt::requested() {
             return Err(Error::Interrupted(signal));
+        }
+        while let Some(event) = scenario
+            .timeline
+            .get(next_event)
+            .filter(|e| e.at <= sim.seconds() + 1e-9)
+        {
+            fire(scenario, next_event, &mut sim, &mut crew, &world)?;
+            if event
+                .robot
+                .as_deref()
+                .is_none_or(|r| r == scenario.robots[0].name)
+            {
+                let view = first_view(scenario, &world, &models[0], &sim, crew.first());
+                for o in observers.iter_mut() {
+                    o.action(&view, &event.action)?;
+                }
+            }
+            next_event += 1;
         }
         sim.step();
         let t = sim.seconds();
@@ -158,6 +177,31 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
         )?;
     }
     Ok(report)
+}
+
+/// Carries out timeline event `k`: an obstacle in the world, or what it
+/// asks of its robot's services; errors name the event.
+fn fire(
+    scenario: &Scenario,
+    k: usize,
+    sim: &mut Simulator,
+    crew: &mut [Crew],
+    world: &TrueWorld,
+) -> Result<()> {
+    let event = &scenario.timeline[k];
+    let in_timeline =
+        |e: Error| Error::invalid(&scenario.path, format!("timeline[{k}]"), e.to_string());
+    crate::run::timeline::apply_to_world(sim, &event.action).map_err(in_timeline)?;
+    if let Some(i) = event
+        .robot
+        .as_ref()
+        .and_then(|name| scenario.robots.iter().position(|r| &r.name == name))
+    {
+        let now = sim.now();
+        crate::run::timeline::apply_to_mission(&mut crew[i].mission, &event.action, now, world)
+            .map_err(in_timeline)?;
+    }
+    Ok(())
 }
 
 /// Plans every robot's goals at once and hands each its routes; the

@@ -27,4 +27,5 @@ pub mod study; // the planner, map and magnetic-localization studies
 pub mod summary_figure; // a run's --png on its world
 pub mod survey; // navtwin survey and survey calibrate
 pub mod sweep; // parameter sweeps: product, workers, shards, CSV
+pub mod timeline; // what a timeline action does to the services and the world
 pub mod track; // the run's track for figures

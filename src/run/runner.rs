@@ -9,7 +9,7 @@ use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
 use crate::eval::evaluation::Evaluation;
 use crate::eval::report::MissionReport;
-use crate::msg::{Message, Time, Twist};
+use crate::msg::{Message, Twist};
 use crate::robot::RobotModel;
 use crate::run::log::Logger;
 use crate::run::observe::{RunObserver, RunView};
@@ -359,8 +359,13 @@ impl<'a> Run<'a> {
                 )
             };
             if let Some(m) = self.mission.as_mut() {
-                apply_to_mission(m, &event.action, self.robot.now(), &self.world)
-                    .map_err(in_timeline)?;
+                crate::run::timeline::apply_to_mission(
+                    m,
+                    &event.action,
+                    self.robot.now(),
+                    &self.world,
+                )
+                .map_err(in_timeline)?;
             }
             apply(self.robot.as_mut(), &event.action, &mut self.held).map_err(in_timeline)?;
             for o in observers.iter_mut() {
@@ -450,54 +455,18 @@ impl<'a> Run<'a> {
     }
 }
 
-/// Carries out what a timeline action asks of the services: a mode, a key,
-/// a goal, a field reading.
-fn apply_to_mission(
-    mission: &mut Mission,
-    action: &Action,
-    now: Time,
-    world: &World,
-) -> Result<()> {
-    match action {
-        Action::SetMode(mode) => mission.set_mode(*mode, now),
-        Action::Key(key) => mission.key(*key, now),
-        Action::GoTo(goal) => {
-            mission.go_to(goal, now, world)?;
-        }
-        Action::ReadField => mission.read_field(now),
-        Action::Command { .. }
-        | Action::PlaceObstacle { .. }
-        | Action::MoveObstacle { .. }
-        | Action::RemoveObstacle { .. } => {}
-    }
-    Ok(())
-}
-
 /// Carries out what a timeline action asks of the robot: a held command,
 /// or an obstacle (which only the twin has).
 fn apply(robot: &mut dyn Robot, action: &Action, held: &mut Option<Twist>) -> Result<()> {
-    let twin_only =
-        || Error::Request("obstacles exist only in the twin, not on a real robot".into());
     match action {
         Action::Command { linear, angular } => *held = Some(Twist::planar(*linear, *angular)),
-        Action::PlaceObstacle { name, shape, pose } => robot
-            .simulator_mut()
-            .ok_or_else(twin_only)?
-            .place_obstacle(name, shape, *pose)?,
-        Action::MoveObstacle { name, pose } => robot
-            .simulator_mut()
-            .ok_or_else(twin_only)?
-            .move_obstacle(name, *pose)?,
-        Action::RemoveObstacle { name } => {
-            if !robot
-                .simulator_mut()
-                .ok_or_else(twin_only)?
-                .remove_obstacle(name)
-            {
-                return Err(Error::Request(format!(
-                    "no obstacle named {name} to remove"
-                )));
-            }
+        Action::PlaceObstacle { .. }
+        | Action::MoveObstacle { .. }
+        | Action::RemoveObstacle { .. } => {
+            let sim = robot.simulator_mut().ok_or_else(|| {
+                Error::Request("obstacles exist only in the twin, not on a real robot".into())
+            })?;
+            crate::run::timeline::apply_to_world(sim, action)?;
         }
         Action::SetMode(_) | Action::Key(_) | Action::GoTo(_) | Action::ReadField => {}
     }

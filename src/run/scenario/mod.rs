@@ -115,6 +115,7 @@ struct EventSpec {
     key: Option<Key>,
     go_to: Option<String>,
     read_field: Option<bool>,
+    robot: Option<String>,
 }
 
 /// What happens at an instant of the timeline.
@@ -165,6 +166,9 @@ pub struct Event {
     pub at: f64,
     /// What happens.
     pub action: Action,
+    /// In a fleet, the robot whose services it is for (obstacles are the
+    /// world's and name none).
+    pub robot: Option<String>,
 }
 
 /// A loaded scenario.
@@ -265,17 +269,17 @@ impl Scenario {
             let own = [
                 ("start", file.start.is_some()),
                 ("goals", !navigation.goals.is_empty()),
-                ("timeline", !timeline.is_empty()),
                 ("survey", file.survey.is_some()),
                 ("mapping", file.mapping.is_some()),
             ];
             if let Some((field, _)) = own.iter().find(|(_, given)| *given) {
                 return Err(bad(
                     field,
-                    "a fleet's robots each have their own start and goals in [[robots]]; a fleet takes no scenario-wide start, goals, timeline, [survey] or [mapping] yet".into(),
+                    "a fleet's robots each have their own start and goals in [[robots]]; a fleet takes no scenario-wide start, goals, [survey] or [mapping] yet".into(),
                 ));
             }
         }
+        check_timeline_robots(&timeline, &file.robots).map_err(|(field, msg)| bad(&field, msg))?;
         if file.robots.is_empty() && file.fleet.is_some() {
             return Err(bad("fleet", "[fleet] needs a fleet: add [[robots]]".into()));
         }
@@ -319,6 +323,55 @@ impl Scenario {
             || self.mission.mapping.is_some()
             || self.timeline.iter().any(|e| e.action.needs_navigator())
     }
+}
+
+/// Whether each timeline event names a robot as it must: in a fleet, every
+/// event for the services names one of `[[robots]]` and obstacle events
+/// name none; without a fleet, none does. The field at fault and why.
+fn check_timeline_robots(
+    timeline: &[Event],
+    robots: &[fleet::RobotEntry],
+) -> std::result::Result<(), (String, String)> {
+    for (i, e) in timeline.iter().enumerate() {
+        let field = format!("timeline[{i}].robot");
+        let world_event = matches!(
+            e.action,
+            Action::PlaceObstacle { .. }
+                | Action::MoveObstacle { .. }
+                | Action::RemoveObstacle { .. }
+        );
+        if !robots.is_empty() && matches!(e.action, Action::Command { .. }) {
+            return Err((
+                format!("timeline[{i}]"),
+                "a fleet's robots drive by their services: use mode and key events".into(),
+            ));
+        }
+        match (&e.robot, robots.is_empty(), world_event) {
+            (Some(_), true, _) => {
+                return Err((
+                    field,
+                    "names a robot, but there is no [[robots]] fleet".into(),
+                ));
+            }
+            (Some(_), false, true) => {
+                return Err((
+                    field,
+                    "an obstacle is the world's: it names no robot".into(),
+                ));
+            }
+            (Some(name), false, false) if !robots.iter().any(|r| &r.name == name) => {
+                return Err((field, format!("{name} is not one of [[robots]]")));
+            }
+            (None, false, false) => {
+                return Err((
+                    field,
+                    "a fleet's timeline event for the services says which robot it is for".into(),
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Whether raw velocity commands would mix with the services: a timeline
@@ -379,12 +432,14 @@ fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
     if let Some(mode) = s.mode {
         return Ok(Event {
             at: s.at,
+            robot: s.robot.clone(),
             action: Action::SetMode(mode),
         });
     }
     if let Some(key) = s.key {
         return Ok(Event {
             at: s.at,
+            robot: s.robot.clone(),
             action: Action::Key(key),
         });
     }
@@ -392,12 +447,14 @@ fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
         let goal = to.parse::<Goal>().map_err(|e| format!("go_to: {e}"))?;
         return Ok(Event {
             at: s.at,
+            robot: s.robot.clone(),
             action: Action::GoTo(goal),
         });
     }
     if s.read_field == Some(true) {
         return Ok(Event {
             at: s.at,
+            robot: s.robot.clone(),
             action: Action::ReadField,
         });
     }
@@ -439,7 +496,11 @@ fn event_from_spec(s: EventSpec) -> std::result::Result<Event, String> {
             }
         }
     };
-    Ok(Event { at: s.at, action })
+    Ok(Event {
+        at: s.at,
+        action,
+        robot: s.robot,
+    })
 }
 
 fn obstacle_shape(
