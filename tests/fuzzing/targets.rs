@@ -75,9 +75,10 @@ fn abs(rel: &str) -> String {
 }
 
 /// The scenarios the harness mutates.
-const SCENARIOS: [&str; 7] = [
+const SCENARIOS: [&str; 8] = [
     "station_to_kitchen.toml",
     "fleet_face_to_face.toml",
+    "fleet_door_swap.toml",
     "station_to_table_amcl.toml",
     "replan_around_a_box.toml",
     "survey_random_walk.toml",

@@ -35,6 +35,9 @@ pub struct Schedule {
 /// start nearer a wall than the grid's inflation; none on a grid with no
 /// traversable cell).
 fn cell_of(grid: &OccupancyGrid, p: (f64, f64)) -> Option<Cell> {
+    if grid.is_empty() {
+        return None;
+    }
     let (ox, oy) = grid.origin();
     let res = grid.resolution();
     let clamp = |v: f64, n: usize| ((v / res).floor().max(0.0) as usize).min(n - 1);
