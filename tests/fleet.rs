@@ -229,17 +229,21 @@ fn two_robots_sent_at_each_other_down_an_aisle_both_stop_short_of_contact() {
     assert_eq!(without_timing(&r), without_timing(&again));
 }
 
+/// Why the scenario `text` (as if at `path`) is refused when read, or
+/// when its run starts.
+fn refusal(path: &std::path::Path, text: &str) -> String {
+    navtwin::run::scenario::Scenario::from_text(path, text)
+        .and_then(|s| navtwin::run::runner::run(&s, None).map(|_| ()))
+        .unwrap_err()
+        .to_string()
+}
+
 #[test]
 fn a_fleet_scenario_is_checked_robot_by_robot() {
     let path = common::root().join("scenarios/fleet_face_to_face.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     // Refused when read, or when the run places the robots.
-    let err = |text: String| {
-        navtwin::run::scenario::Scenario::from_text(&path, &text)
-            .and_then(|s| navtwin::run::runner::run(&s, None).map(|_| ()))
-            .unwrap_err()
-            .to_string()
-    };
+    let err = |text: String| refusal(&path, &text);
     let e = err(text.replace("[expect]", "[[goals]]\nto = \"north\"\n[expect]"));
     assert!(
         e.contains("fleet_face_to_face.toml") && e.contains("goals"),
@@ -339,12 +343,7 @@ fn four_robots_sent_across_the_apartment_at_once_all_arrive_untouched() {
 fn a_coordinated_fleet_names_what_it_cannot_plan() {
     let path = common::root().join("scenarios/fleet_door_swap.toml");
     let text = std::fs::read_to_string(&path).unwrap();
-    let err = |text: String| {
-        navtwin::run::scenario::Scenario::from_text(&path, &text)
-            .and_then(|s| navtwin::run::runner::run(&s, None).map(|_| ()))
-            .unwrap_err()
-            .to_string()
-    };
+    let err = |text: String| refusal(&path, &text);
     // A goal inside the kitchen units.
     let e = err(text.replace("to = \"0.05,0.5\"", "to = \"-0.75,-2.0\""));
     assert!(

@@ -5,20 +5,9 @@
 //! leg only when every position on it is within the tolerance of the leg
 //! and the leg keeps line of sight over traversable cells.
 
+use crate::base::shapes::segment_distance as to_segment;
 use crate::services::plan::waypoints::line_of_sight;
 use crate::world::grid::OccupancyGrid;
-
-/// The distance from `p` to the segment `a`–`b`, m.
-fn to_segment(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
-}
 
 /// The indices of `points` kept as corners (the first and the last
 /// always), every other point within `tolerance` of the legs between them.
