@@ -130,6 +130,13 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
             if tick {
                 let mut cmd = c.mission.tick(sim.now(), &world)?;
                 if let Some(k) = coordinator.as_mut() {
+                    let reached = c
+                        .mission
+                        .finished_goals()
+                        .iter()
+                        .take_while(|g| g.reached)
+                        .count();
+                    k.reached(i, reached);
                     k.observe(i, &c.mission.estimate());
                     cmd = k.gate(i, cmd);
                 }

@@ -358,6 +358,7 @@ impl Navigator {
         }
         self.goal = Some(goal);
         self.path_given = true;
+        self.last_plan = None;
         self.event(now, EventKind::Planned { length_m, goal });
         self.plans_made += 1;
         self.note_state();

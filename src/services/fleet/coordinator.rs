@@ -62,7 +62,7 @@ impl Coordinator {
             .collect();
         let n = requests.len();
         Ok(Coordinator {
-            precedence: Precedence::new(&s.routes, separation),
+            precedence: s.precedence,
             routes: s.routes,
             legs,
             order: s.order,
@@ -99,8 +99,10 @@ impl Coordinator {
     }
 
     /// Takes robot `robot`'s pose estimate: its progress moves on to a
-    /// step ahead that is nearer (never back, so a route that comes back
-    /// the way it went is followed in order).
+    /// step up to [`LOOK_AHEAD`] ahead that is nearer (never back). The
+    /// look-ahead lets a follower's corners cut a route's small bends; it
+    /// can also take a one-cell step aside as done before it is driven
+    /// (arc-length progress along the corners would not).
     pub fn observe(&mut self, robot: usize, estimate: &Pose2) {
         let steps = self.routes[robot].steps();
         let p = (estimate.x, estimate.y);
@@ -115,6 +117,16 @@ impl Coordinator {
             }
         }
         self.progress[robot] = at;
+    }
+
+    /// Robot `robot` has reached the goals of its first `legs` legs: its
+    /// progress is at least the last one's end (a follower stops within its
+    /// tolerance of the goal, which may be nearer the step before).
+    pub fn reached(&mut self, robot: usize, legs: usize) {
+        let route = &self.routes[robot];
+        if let Some(k) = legs.checked_sub(1).filter(|&k| k < route.legs()) {
+            self.progress[robot] = self.progress[robot].max(route.leg_end(k));
+        }
     }
 
     /// Robot `robot`'s command, held back when driving on would take it

@@ -6,6 +6,7 @@
 //! motion planning for multiple robots", IROS) note that an order which
 //! fails often has one near it that works.
 
+use crate::services::fleet::precedence::{Precedence, Stuck};
 use crate::services::fleet::reservations::Reservations;
 use crate::services::fleet::route::TimedRoute;
 use crate::services::fleet::spacetime::{LegFailure, LegRequest, plan_leg};
@@ -22,13 +23,16 @@ pub struct Request {
     pub goals: Vec<(f64, f64)>,
 }
 
-/// Every robot's route, and the priority order they were planned in.
+/// Every robot's route, the priority order they were planned in, and the
+/// precedence that keeps them in order while driving.
 #[derive(Debug, Clone)]
 pub struct Schedule {
     /// The routes, one per request, in the requests' order.
     pub routes: Vec<TimedRoute>,
     /// The robots by priority, highest first.
     pub order: Vec<usize>,
+    /// Who waits for whom where.
+    pub precedence: Precedence,
 }
 
 /// The traversable cell a point is in, or the nearest one (a robot may
@@ -78,6 +82,28 @@ fn plan_robot(
     Ok(TimedRoute::from_states(&states, &ends))
 }
 
+/// Where each robot stays at the end: its last goal, or its start.
+fn end_of(q: &Request) -> (f64, f64) {
+    q.goals.last().copied().unwrap_or(q.start)
+}
+
+/// Refuses, naming both, two robots that would end (or stand) closer than
+/// `separation`: no order could plan them.
+fn close_ends(requests: &[Request], separation: f64) -> Result<(), String> {
+    for (i, a) in requests.iter().enumerate() {
+        for b in &requests[i + 1..] {
+            let d = crate::services::fleet::route::distance(end_of(a), end_of(b));
+            if d < separation {
+                return Err(format!(
+                    "{} and {} would end {d:.2} m apart, closer than the separation ({separation:.2} m)",
+                    a.name, b.name
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The priority orders tried, in turn: the given one, each turn of it,
 /// then its reverse.
 fn orders(n: usize) -> Vec<Vec<usize>> {
@@ -98,6 +124,7 @@ pub fn schedule(
     requests: &[Request],
     separation: f64,
 ) -> Result<Schedule, String> {
+    close_ends(requests, separation)?;
     let mut last_failure = String::new();
     'order: for order in orders(requests.len()) {
         let mut reserved = Reservations::default();
@@ -138,10 +165,23 @@ pub fn schedule(
                 }
             }
         }
-        return Ok(Schedule {
-            routes: routes.into_iter().flatten().collect(),
-            order,
-        });
+        let routes: Vec<TimedRoute> = routes.into_iter().flatten().collect();
+        match Precedence::new(&routes, separation) {
+            Ok(precedence) => {
+                return Ok(Schedule {
+                    routes,
+                    order,
+                    precedence,
+                });
+            }
+            Err(Stuck::OnParked { robot, on }) => {
+                let (a, b) = (&requests[robot].name, &requests[on].name);
+                last_failure = format!("{a} would wait for ever for {b} to leave its goal");
+            }
+            Err(Stuck::Circle) => {
+                last_failure = "the robots would wait on each other in a circle".into();
+            }
+        }
     }
     Err(format!(
         "no priority order gives every robot a route: {last_failure}"
@@ -204,6 +244,24 @@ mod tests {
         }];
         let why = schedule(&g, &requests, 0.6).unwrap_err();
         assert!(why.contains("a's goal 0 cannot be reached"), "{why}");
+    }
+
+    #[test]
+    fn robots_that_would_end_too_close_are_named_together() {
+        let requests = [
+            Request {
+                name: "a".into(),
+                start: (0.55, 0.75),
+                goals: vec![(3.55, 0.75)],
+            },
+            Request {
+                name: "b".into(),
+                start: (3.55, 1.25),
+                goals: Vec::new(),
+            },
+        ];
+        let why = schedule(&two_rooms(), &requests, 0.6).unwrap_err();
+        assert!(why.contains("a and b would end 0.50 m apart"), "{why}");
     }
 
     #[test]

@@ -83,6 +83,11 @@ impl TimedRoute {
         &self.steps[from..=self.leg_ends[k]]
     }
 
+    /// The index of the step leg `k` ends at (its goal's).
+    pub fn leg_end(&self, k: usize) -> usize {
+        self.leg_ends[k]
+    }
+
     /// How many legs it has.
     pub fn legs(&self) -> usize {
         self.leg_ends.len()

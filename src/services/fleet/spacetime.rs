@@ -151,15 +151,26 @@ pub fn plan_leg(
         };
         let wait = std::iter::once((cell, STRAIGHT_TICKS));
         for (n, cost) in neighbours(grid, cell).chain(wait) {
-            let (j, tn) = (grid.index(n).unwrap_or(i), t + cost);
+            let (j, tn) = (grid.index(n).unwrap_or(i), t.saturating_add(cost));
             if tn > horizon || h[j] == u32::MAX || parent.contains_key(&(j, tn)) {
                 continue;
             }
-            if reserved.conflicts(grid.cell_center(n), tn, separation) {
+            // Every tick of the move, not its end alone: two robots must not
+            // pass each other between samples.
+            let (a, b) = (grid.cell_center(cell), grid.cell_center(n));
+            let clash = (1..=cost).any(|k| {
+                let f = f64::from(k) / f64::from(cost);
+                let p = (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
+                reserved.conflicts(p, t + k, separation)
+            });
+            if clash {
                 continue;
             }
             parent.insert((j, tn), (i, t));
-            open.push((Reverse(tn + h[j]), tn, j));
+            // A parked leg cannot end before its goal is free: waiting for
+            // it counts in the estimate (still a lower bound).
+            let estimate = h[j].max(free_from.saturating_sub(tn));
+            open.push((Reverse(tn.saturating_add(estimate)), tn, j));
         }
     }
     Err(LegFailure::Blocked)
