@@ -22,23 +22,27 @@ use navtwin::sim::true_world::TrueWorld;
 
 const SIMULATED_S: f64 = 1.0;
 
-/// The first `n` points of a 1 m lattice over the warehouse with 0.6 m of
-/// clearance, each robot facing +x.
-fn starts(world: &TrueWorld, n: usize) -> Vec<Pose2> {
+/// The first `n` starts on a 1 m lattice over the warehouse with 0.6 m of
+/// clearance along `lane` metres ahead of each (0: at the start alone),
+/// each robot facing +x and the next start past its lane.
+fn lattice(world: &TrueWorld, n: usize, lane: f64) -> Vec<Pose2> {
     let b = world.bounds;
     let mut out = Vec::new();
     let mut y = b.min_y + 1.0;
     while y < b.max_y && out.len() < n {
         let mut x = b.min_x + 1.0;
-        while x < b.max_x && out.len() < n {
-            if world.clearance(x, y) >= 0.6 {
+        while x + lane < b.max_x && out.len() < n {
+            let samples = (lane / 0.1).round() as usize;
+            if (0..=samples).all(|k| world.clearance(x + 0.1 * k as f64, y) >= 0.6) {
                 out.push(Pose2::new(x, y, 0.0));
+                x += (lane + 0.4).max(1.0);
+            } else {
+                x += 1.0;
             }
-            x += 1.0;
         }
         y += 1.0;
     }
-    assert_eq!(out.len(), n, "the warehouse holds {n} robots a metre apart");
+    assert_eq!(out.len(), n, "the warehouse holds {n} robots so");
     out
 }
 
@@ -51,7 +55,7 @@ fn fleet(c: &mut Criterion) {
     let mut group = c.benchmark_group("fleet_1s");
     group.sample_size(10);
     for n in [1usize, 2, 4, 8, 16, 32] {
-        let at = starts(&world, n);
+        let at = lattice(&world, n, 0.0);
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
             b.iter_batched(
                 || {
@@ -113,35 +117,12 @@ fn fleet_services(c: &mut Criterion) {
     let mut group = c.benchmark_group("fleet_services_10s");
     group.sample_size(10);
     for n in [1usize, 4, 16] {
-        let scenario = services_scenario(root, &lane_starts(&world, n));
+        let scenario = services_scenario(root, &lattice(&world, n, 3.6));
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| navtwin::run::runner::run(&scenario, None).expect("the fleet runs"))
         });
     }
     group.finish();
-}
-
-/// `n` starts with 3.6 m free ahead of each (so each robot's goal is in the
-/// open), a metre apart across.
-fn lane_starts(world: &TrueWorld, n: usize) -> Vec<Pose2> {
-    let b = world.bounds;
-    let mut out = Vec::new();
-    let mut y = b.min_y + 1.0;
-    while y < b.max_y && out.len() < n {
-        let mut x = b.min_x + 1.0;
-        while x + 3.6 < b.max_x && out.len() < n {
-            let open = (0..=36).all(|k| world.clearance(x + 0.1 * k as f64, y) >= 0.6);
-            if open {
-                out.push(Pose2::new(x, y, 0.0));
-                x += 4.0;
-            } else {
-                x += 1.0;
-            }
-        }
-        y += 1.0;
-    }
-    assert_eq!(out.len(), n, "the warehouse has {n} open lanes");
-    out
 }
 
 criterion_group!(benches, fleet, fleet_services);

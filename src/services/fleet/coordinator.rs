@@ -8,21 +8,20 @@ use crate::base::pose::Pose2;
 use crate::msg::Twist;
 use crate::services::fleet::precedence::Precedence;
 use crate::services::fleet::prioritised::{Request, schedule};
-use crate::services::fleet::route::{TimedRoute, distance};
+use crate::services::fleet::route::TimedRoute;
 use crate::services::fleet::simplify::corners;
+use crate::services::fleet::track::Track;
 use crate::world::grid::OccupancyGrid;
 
 /// How far a follower's legs may stray from the planned cells, m.
 const CORNER_TOLERANCE: f64 = 0.08;
-
-/// Steps ahead a robot's progress looks for a nearer one.
-const LOOK_AHEAD: usize = 2;
 
 /// The fleet's coordinator.
 #[derive(Debug, Clone)]
 pub struct Coordinator {
     routes: Vec<TimedRoute>,
     legs: Vec<Vec<Vec<(f64, f64)>>>,
+    tracks: Vec<Track>,
     order: Vec<usize>,
     precedence: Precedence,
     progress: Vec<usize>,
@@ -39,32 +38,19 @@ impl Coordinator {
         separation: f64,
     ) -> Result<Coordinator, String> {
         let s = schedule(grid, requests, separation)?;
-        let legs = s
-            .routes
-            .iter()
-            .zip(requests)
-            .map(|(route, q)| {
-                (0..route.legs())
-                    .map(|k| {
-                        let points: Vec<(f64, f64)> = route.leg(k).iter().map(|s| s.at).collect();
-                        let mut leg: Vec<(f64, f64)> = corners(grid, &points, CORNER_TOLERANCE)
-                            .into_iter()
-                            .map(|i| points[i])
-                            .collect();
-                        // Drive to the goal itself, not the centre of its cell.
-                        if let Some(last) = leg.last_mut() {
-                            *last = q.goals[k];
-                        }
-                        leg
-                    })
-                    .collect()
-            })
-            .collect();
+        let mut legs = Vec::with_capacity(requests.len());
+        let mut tracks = Vec::with_capacity(requests.len());
+        for (route, q) in s.routes.iter().zip(requests) {
+            let (robot_legs, track) = follow(grid, route, &q.goals);
+            legs.push(robot_legs);
+            tracks.push(track);
+        }
         let n = requests.len();
         Ok(Coordinator {
             precedence: s.precedence,
             routes: s.routes,
             legs,
+            tracks,
             order: s.order,
             progress: vec![0; n],
             held: vec![false; n],
@@ -98,25 +84,12 @@ impl Coordinator {
         self.holds[robot]
     }
 
-    /// Takes robot `robot`'s pose estimate: its progress moves on to a
-    /// step up to [`LOOK_AHEAD`] ahead that is nearer (never back). The
-    /// look-ahead lets a follower's corners cut a route's small bends; it
-    /// can also take a one-cell step aside as done before it is driven
-    /// (arc-length progress along the corners would not).
+    /// Takes robot `robot`'s pose estimate: its progress is the last step
+    /// it has reached along the corners it follows (never back).
     pub fn observe(&mut self, robot: usize, estimate: &Pose2) {
-        let steps = self.routes[robot].steps();
-        let p = (estimate.x, estimate.y);
-        let mut at = self.progress[robot];
-        loop {
-            let here = distance(steps[at].at, p);
-            let ahead = (at + 1..steps.len().min(at + 1 + LOOK_AHEAD))
-                .find(|&k| distance(steps[k].at, p) <= here);
-            match ahead {
-                Some(k) => at = k,
-                None => break,
-            }
-        }
-        self.progress[robot] = at;
+        let track = &mut self.tracks[robot];
+        track.observe((estimate.x, estimate.y));
+        self.progress[robot] = self.progress[robot].max(track.step());
     }
 
     /// Robot `robot` has reached the goals of its first `legs` legs: its
@@ -146,4 +119,34 @@ impl Coordinator {
             cmd
         }
     }
+}
+
+/// A route's legs as corners for the follower (each leg's last corner the
+/// goal itself, not the centre of its cell), and the track that measures
+/// the robot's progress along them.
+fn follow(
+    grid: &OccupancyGrid,
+    route: &TimedRoute,
+    goals: &[(f64, f64)],
+) -> (Vec<Vec<(f64, f64)>>, Track) {
+    let steps: Vec<(f64, f64)> = route.steps().iter().map(|s| s.at).collect();
+    let mut legs = Vec::with_capacity(route.legs());
+    let (mut all, mut at) = (vec![steps[0]], vec![0]);
+    let mut first = 0;
+    for (k, &goal) in goals.iter().enumerate().take(route.legs()) {
+        let end = route.leg_end(k);
+        let kept = corners(grid, &steps[first..=end], CORNER_TOLERANCE);
+        let mut leg: Vec<(f64, f64)> = kept.iter().map(|&i| steps[first + i]).collect();
+        if let Some(last) = leg.last_mut() {
+            *last = goal;
+        }
+        for (&i, &c) in kept.iter().zip(&leg).skip(1) {
+            all.push(c);
+            at.push(first + i);
+        }
+        legs.push(leg);
+        first = end;
+    }
+    let track = Track::new(&steps, all, &at);
+    (legs, track)
 }

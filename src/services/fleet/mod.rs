@@ -10,3 +10,4 @@ pub mod reservations; // the routes a later robot keeps clear of
 pub mod route; // a route in space and time
 pub mod simplify; // a timed route's corners, detours kept
 pub mod spacetime; // space-time A* for one leg
+pub mod track; // a robot's progress along the corners it follows

@@ -36,20 +36,10 @@ pub struct Schedule {
 }
 
 /// The traversable cell a point is in, or the nearest one (a robot may
-/// start nearer a wall than the grid's inflation; none on a grid with no
-/// traversable cell).
+/// start nearer a wall than the grid's inflation; none outside the grid).
 fn cell_of(grid: &OccupancyGrid, p: (f64, f64)) -> Option<Cell> {
-    if grid.is_empty() {
-        return None;
-    }
-    let (ox, oy) = grid.origin();
-    let res = grid.resolution();
-    let clamp = |v: f64, n: usize| ((v / res).floor().max(0.0) as usize).min(n - 1);
-    let c = Cell::new(
-        clamp(p.0 - ox, grid.width()),
-        clamp(p.1 - oy, grid.height()),
-    );
-    grid.nearest_traversable(c)
+    grid.world_to_cell(p.0, p.1)
+        .and_then(|c| grid.nearest_traversable(c))
 }
 
 /// Plans a robot's legs around `reserved`; which leg failed and why when it cannot.
@@ -194,6 +184,14 @@ mod tests {
     use crate::services::fleet::route::distance;
     use crate::world::grid::{FREE, OCCUPIED};
 
+    fn request(name: &str, start: (f64, f64), goals: &[(f64, f64)]) -> Request {
+        Request {
+            name: name.into(),
+            start,
+            goals: goals.to_vec(),
+        }
+    }
+
     /// Two rooms 2 m × 1.5 m joined by a door one cell wide, 0.1 m cells.
     fn two_rooms() -> OccupancyGrid {
         let mut g = OccupancyGrid::new(41, 15, 0.1, 0.0, 0.0, FREE).unwrap();
@@ -209,16 +207,8 @@ mod tests {
     fn two_robots_swap_rooms_through_one_door_and_never_come_near() {
         let g = two_rooms();
         let requests = [
-            Request {
-                name: "a".into(),
-                start: (0.55, 0.75),
-                goals: vec![(3.55, 0.75)],
-            },
-            Request {
-                name: "b".into(),
-                start: (3.55, 0.75),
-                goals: vec![(0.55, 0.75)],
-            },
+            request("a", (0.55, 0.75), &[(3.55, 0.75)]),
+            request("b", (3.55, 0.75), &[(0.55, 0.75)]),
         ];
         let s = schedule(&g, &requests, 0.6).unwrap();
         let end = s.routes.iter().map(TimedRoute::end_tick).max().unwrap();
@@ -237,11 +227,7 @@ mod tests {
     fn an_unreachable_goal_is_named() {
         let mut g = two_rooms();
         g.set(Cell::new(20, 7), OCCUPIED);
-        let requests = [Request {
-            name: "a".into(),
-            start: (0.55, 0.75),
-            goals: vec![(3.55, 0.75)],
-        }];
+        let requests = [request("a", (0.55, 0.75), &[(3.55, 0.75)])];
         let why = schedule(&g, &requests, 0.6).unwrap_err();
         assert!(why.contains("a's goal 0 cannot be reached"), "{why}");
     }
@@ -249,16 +235,8 @@ mod tests {
     #[test]
     fn robots_that_would_end_too_close_are_named_together() {
         let requests = [
-            Request {
-                name: "a".into(),
-                start: (0.55, 0.75),
-                goals: vec![(3.55, 0.75)],
-            },
-            Request {
-                name: "b".into(),
-                start: (3.55, 1.25),
-                goals: Vec::new(),
-            },
+            request("a", (0.55, 0.75), &[(3.55, 0.75)]),
+            request("b", (3.55, 1.25), &[]),
         ];
         let why = schedule(&two_rooms(), &requests, 0.6).unwrap_err();
         assert!(why.contains("a and b would end 0.50 m apart"), "{why}");

@@ -77,12 +77,6 @@ impl TimedRoute {
         &self.steps
     }
 
-    /// The steps of leg `k` (from the step it starts at to its goal's).
-    pub fn leg(&self, k: usize) -> &[Step] {
-        let from = if k == 0 { 0 } else { self.leg_ends[k - 1] };
-        &self.steps[from..=self.leg_ends[k]]
-    }
-
     /// The index of the step leg `k` ends at (its goal's).
     pub fn leg_end(&self, k: usize) -> usize {
         self.leg_ends[k]
@@ -162,8 +156,7 @@ mod tests {
             }
         );
         assert_eq!(r.legs(), 2);
-        assert_eq!(r.leg(0).len(), 1);
-        assert_eq!(r.leg(1).len(), 3);
+        assert_eq!((r.leg_end(0), r.leg_end(1)), (0, 2));
         assert_eq!(r.end_tick(), 15);
     }
 
