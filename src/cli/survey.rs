@@ -18,7 +18,7 @@ use super::{Outcome, say};
 #[command(args_conflicts_with_subcommands = true)]
 pub struct SurveyArgs {
     #[command(subcommand)]
-    calibrate: Option<SurveyCommand>,
+    command: Option<SurveyCommand>,
     /// The scenario file (TOML), with a [survey] section or goals.
     scenario: Option<PathBuf>,
     /// The survey readings file to write (CSV).
@@ -41,6 +41,24 @@ pub struct SurveyArgs {
 
 #[derive(Subcommand)]
 enum SurveyCommand {
+    /// Run a fleet's cooperative survey with its first 1, 2, … robots over
+    /// several seeds: map MSE, coverage and survey time against fleet size.
+    Study {
+        /// The fleet scenario: [[robots]], a lawnmower [survey] and [mapping].
+        scenario: PathBuf,
+        /// How many of its robots each run takes (comma-separated).
+        #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 4])]
+        robots: Vec<usize>,
+        /// The seeds (comma-separated).
+        #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5])]
+        seeds: Vec<u64>,
+        /// Runs at once.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// The folder for runs.csv, means.csv, map_mse.png and survey_time.png.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run a scenario and fit the magnetometer's offset and gain.
     Calibrate {
         /// The scenario file: a rotation in place (ellipse) or a drive over varied field (reference).
@@ -59,14 +77,21 @@ enum SurveyCommand {
 
 /// Drives the survey and writes its readings (or fits the calibration).
 pub fn run(args: SurveyArgs) -> Result<Outcome> {
-    if let Some(SurveyCommand::Calibrate {
-        scenario,
-        method,
-        out,
-        seed,
-    }) = args.calibrate
-    {
-        return calibrate(&scenario, method, &out, seed).map(|()| Outcome::Passed);
+    match args.command {
+        Some(SurveyCommand::Calibrate {
+            scenario,
+            method,
+            out,
+            seed,
+        }) => return calibrate(&scenario, method, &out, seed).map(|()| Outcome::Passed),
+        Some(SurveyCommand::Study {
+            scenario,
+            robots,
+            seeds,
+            jobs,
+            out,
+        }) => return study(&scenario, &robots, &seeds, jobs, &out).map(|()| Outcome::Passed),
+        None => {}
     }
     let (Some(path), Some(out)) = (args.scenario, args.out) else {
         return Err(Error::Request(
@@ -113,6 +138,18 @@ pub fn run(args: SurveyArgs) -> Result<Outcome> {
     say(&format!("wrote {}", out.display()));
     say(&done.report.verdict_line());
     Ok(Outcome::of(done.report.passed()))
+}
+
+/// `navtwin survey study`: the cooperative survey against fleet size.
+fn study(scenario: &Path, robots: &[usize], seeds: &[u64], jobs: usize, out: &Path) -> Result<()> {
+    check_not_input(out, &[scenario])?;
+    let s = Scenario::load(scenario)?;
+    navtwin::base::interrupt::install()?;
+    let rows = navtwin::run::study::fleet_survey::run(&s, robots, seeds, jobs)?;
+    navtwin::run::study::fleet_survey::write(out, &rows)?;
+    say(&navtwin::run::study::fleet_survey::means_table(&rows));
+    say(&format!("wrote {}", out.display()));
+    Ok(())
 }
 
 /// `navtwin survey calibrate`: runs the scenario, fits the calibration

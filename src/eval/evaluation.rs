@@ -7,6 +7,7 @@
 //! report's truth figures, which are otherwise left empty ("unavailable").
 
 use crate::base::pose::Pose2;
+use crate::eval::coverage::Coverage;
 use crate::eval::drive_metrics::DriveMetrics;
 use crate::eval::ground_truth::GroundTruth;
 use crate::eval::lock::{LOCK_RADIUS, LockTracker};
@@ -45,17 +46,21 @@ pub struct Evaluation {
     finished_seen: usize,
     grid: OccupancyGrid,
     sensor_height: f64,
+    coverage: Option<Coverage>,
+    reading_pending: bool,
 }
 
 impl Evaluation {
     /// An evaluation from `start` (odometry's origin in the map), the
     /// localizer's first estimate `initial`; `grid` holds the cells field
-    /// goals were chosen among, at the magnetometer's height.
+    /// goals were chosen among, at the magnetometer's height; `coverage`
+    /// (a survey's) is marked at the true pose of each reading.
     pub fn new(
         start: Pose2,
         initial: Pose2,
         grid: OccupancyGrid,
         sensor_height: f64,
+        coverage: Option<Coverage>,
     ) -> Evaluation {
         Evaluation {
             drive: DriveMetrics::new(start, initial),
@@ -72,16 +77,28 @@ impl Evaluation {
             finished_seen: 0,
             grid,
             sensor_height,
+            coverage,
+            reading_pending: false,
         }
     }
 
     /// A message the services took, and the estimate it made them publish.
     pub fn on_message(&mut self, m: &Message, published: Option<Pose2>) {
         self.drive.on_message(m, published);
+        self.reading_pending |= matches!(m, Message::Mag(_));
+    }
+
+    /// The survey's coverage so far (when it has one).
+    pub fn coverage(&self) -> Option<&Coverage> {
+        self.coverage.as_ref()
     }
 
     /// After a control tick: the services' state against the truth.
     pub fn on_tick(&mut self, now: f64, mission: &Mission, truth: &GroundTruth, world: &TrueWorld) {
+        if let Some(c) = self.coverage.as_mut().filter(|_| self.reading_pending) {
+            c.mark(&truth.pose);
+        }
+        self.reading_pending = false;
         let error = mission.estimate().distance(&truth.pose);
         let sigma = mission.localizer().estimate().position_sigma();
         self.lock.push(now, truth.distance, error, sigma);
@@ -166,6 +183,7 @@ impl Evaluation {
         l.false_alarms = self.false_alarms;
         l.false_replacements = self.false_replacements;
         report.min_clearance_m = self.min_clearance;
+        report.survey_coverage = self.coverage.as_ref().map(Coverage::fraction);
         report.odometry = Some(self.drive.drift());
         report.braking = Some(self.drive.braking().to_vec());
     }

@@ -13,6 +13,7 @@
 //! field_goal_margin_ut = 2.0         # a field goal's true |B| within this of the true extreme
 //! field_goal_within_m = 0.5          # a field goal's point within this of the true extreme
 //! max_map_mse_ut2 = 4.0              # the online map's final MSE, every axis ([mapping])
+//! min_survey_coverage = 0.9          # share of the free floor a reading came within 0.25 m of ([survey])
 //! min_readings = 1000                # magnetometer readings taken
 //! ```
 
@@ -49,6 +50,10 @@ pub struct Expectations {
     pub max_map_mse_ut2: Option<f64>,
     /// At least this many magnetometer readings taken.
     pub min_readings: Option<u64>,
+    /// At least this share (0–1) of the world's free cells had a reading
+    /// truly taken within `eval::coverage::COVERAGE_RADIUS` ([survey]; a
+    /// fleet's robots together).
+    pub min_survey_coverage: Option<f64>,
     /// A fleet's robots never touch each other.
     pub no_robot_contact: Option<bool>,
     /// A fleet's robots' footprints never closer than this, m.

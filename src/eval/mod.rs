@@ -6,6 +6,7 @@
 //! and exists only where a truth does (the twin, a served twin's truth
 //! topic, a recording's).
 
+pub mod coverage; // how much of the free floor a survey's readings truly came near
 pub mod drive_metrics; // odometry drift, braking, update rate against the truth
 pub mod evaluation; // the run's truth figures, filled into the report
 pub mod expect; // the navigation expectations

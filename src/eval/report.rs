@@ -103,6 +103,10 @@ pub struct MissionReport {
     pub stop_events: usize,
     /// Smallest clearance to walls and obstacles seen, m (the twin only).
     pub min_clearance_m: Option<f64>,
+    /// With `[survey]`: the share of the world's free cells a reading was
+    /// truly taken within `eval::coverage::COVERAGE_RADIUS` of (evaluation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub survey_coverage: Option<f64>,
     /// The states the navigator went through.
     pub states: Vec<NavState>,
     /// Everything that happened.
@@ -166,6 +170,7 @@ impl MissionReport {
             planner: outcome.planner,
             stop_events: outcome.stop_events,
             min_clearance_m: None,
+            survey_coverage: None,
             states: outcome.states,
             events: outcome.events,
             field_readings: outcome.field_readings,

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
+use crate::eval::coverage::Coverage;
 use crate::eval::evaluation::Evaluation;
 use crate::eval::expect::Checked;
 use crate::eval::ground_truth::GroundTruth;
@@ -21,13 +22,16 @@ use crate::run::observe::{RunObserver, RunView};
 use crate::run::odometry_tally::OdometryTally;
 use crate::run::report::{PoseError, Report, Timing, Verdict};
 use crate::run::scenario::Scenario;
-use crate::run::scenario::fleet::{Coordination, FleetRobot};
+use crate::run::scenario::fleet::{Coordination, DEFAULT_SURVEY_OVERLAP, FleetRobot};
 use crate::services::fleet::coordinator::Coordinator;
+use crate::services::fleet::partition::partition;
 use crate::services::fleet::prioritised::Request;
 use crate::services::mission::Mission;
 use crate::services::plan::goal::FieldOracle;
+use crate::services::survey::spec::SurveyMode;
 use crate::sim::Simulator;
 use crate::sim::true_world::TrueWorld;
+use crate::world::grid::OccupancyGrid;
 
 /// How often the clearances and the robots' separation are measured, s.
 const MEASURE_PERIOD: f64 = 0.1;
@@ -60,10 +64,22 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
         .map(|r| RobotModel::load(&r.robot))
         .collect::<Result<Vec<_>>>()?;
     let mut sim = build(scenario, &world, &models)?;
+    let regions = survey_regions(scenario, &world, &models)?;
     let mut crew = Vec::with_capacity(robots.len());
     for (i, r) in robots.iter().enumerate() {
         let mut spec = scenario.mission.clone();
         spec.navigation.goals = r.goals.clone();
+        if let (Some(survey), Some(regions)) = (spec.survey.as_mut(), regions.as_ref()) {
+            survey.region = Some(regions[i].clone());
+        }
+        if i > 0 {
+            // The first robot's services hold the fleet's one map.
+            spec.mapping = None;
+        }
+        let stop = &mut spec.navigation.obstacle_stop;
+        if stop.turn_clearance.is_none() {
+            stop.turn_clearance = Some(models[i].footprint.circumscribed_radius());
+        }
         let oracle = world
             .true_field()
             .map(|f| Box::new(f.clone()) as Box<dyn FieldOracle>);
@@ -75,6 +91,7 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
             mission.estimate(),
             mission.grid().clone(),
             models[i].mag_mount.z,
+            Coverage::of_survey(&scenario.mission, &world, &models[i])?,
         );
         crew.push(Crew {
             mission,
@@ -118,7 +135,9 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
         }
         sim.step();
         let t = sim.seconds();
-        for (i, c) in crew.iter_mut().enumerate() {
+        for i in 0..crew.len() {
+            hand_map(&mut crew, i, Hand::Lend);
+            let c = &mut crew[i];
             c.inbox.clear();
             sim.member(i).take_messages(&mut c.inbox);
             c.tally.take(&c.inbox);
@@ -149,6 +168,7 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
                 let truth = GroundTruth::from(sim.rig(i).truth());
                 c.evaluation.on_tick(t, &c.mission, &truth, &world);
             }
+            hand_map(&mut crew, i, Hand::Return);
         }
         if t >= next_measure {
             for (i, c) in crew.iter_mut().enumerate() {
@@ -205,10 +225,75 @@ fn fire(
         .and_then(|name| scenario.robots.iter().position(|r| &r.name == name))
     {
         let now = sim.now();
+        hand_map(crew, i, Hand::Lend);
         crate::run::timeline::apply_to_mission(&mut crew[i].mission, &event.action, now, world)
             .map_err(in_timeline)?;
+        hand_map(crew, i, Hand::Return);
     }
     Ok(())
+}
+
+/// Which way [`hand_map`] hands the fleet's map.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Hand {
+    /// From the first robot to another.
+    Lend,
+    /// Back to the first robot.
+    Return,
+}
+
+/// Hands the fleet's one online map (held by the first robot's services,
+/// which observers and the report see) to robot `i`'s services, or back:
+/// so each robot's readings feed it, at the pose that robot believes, and
+/// each robot's goals and localizer read it.
+fn hand_map(crew: &mut [Crew], i: usize, hand: Hand) {
+    let Some((first, rest)) = crew.split_first_mut() else {
+        return;
+    };
+    let Some(member) = i.checked_sub(1).and_then(|k| rest.get_mut(k)) else {
+        return;
+    };
+    let mut map = None;
+    match hand {
+        Hand::Lend => {
+            first.mission.swap_map(&mut map, 0);
+            member.mission.swap_map(&mut map, i);
+        }
+        Hand::Return => {
+            member.mission.swap_map(&mut map, i);
+            first.mission.swap_map(&mut map, 0);
+        }
+    }
+}
+
+/// A cooperative lawnmower survey's parts of the floor, one per robot in
+/// `[[robots]]` order (`services::fleet::partition`, on the first robot's
+/// planning grid, overlapping by `[fleet] survey_overlap_m`): each
+/// robot's lanes and ways keep to its own. None without a lawnmower survey.
+fn survey_regions(
+    scenario: &Scenario,
+    world: &TrueWorld,
+    models: &[RobotModel],
+) -> Result<Option<Vec<OccupancyGrid>>> {
+    if !scenario
+        .mission
+        .survey
+        .as_ref()
+        .is_some_and(|s| s.mode == SurveyMode::Lawnmower)
+    {
+        return Ok(None);
+    }
+    let grid = Mission::planning_grid(&scenario.mission, world, &models[0])?;
+    let starts: Vec<(f64, f64)> = scenario
+        .robots
+        .iter()
+        .map(|r| (r.start.x, r.start.y))
+        .collect();
+    let overlap = scenario
+        .fleet
+        .survey_overlap_m
+        .unwrap_or(DEFAULT_SURVEY_OVERLAP);
+    Ok(Some(partition(&grid, &starts, overlap)))
 }
 
 /// Plans every robot's goals at once and hands each its routes; the
@@ -382,17 +467,26 @@ fn report(
     let mut members = Vec::with_capacity(crew.len());
     let tally = crew[0].tally;
     let mut expectations: Vec<Checked> = Vec::new();
+    let mut coverage: Option<Coverage> = None;
     for (i, (c, r)) in crew.into_iter().zip(&scenario.robots).enumerate() {
         let truth = GroundTruth::from(sim.rig(i).truth());
         let mut mission =
             MissionReport::new(c.mission.finish(world)?, world, models[i].mag_mount.z);
+        match (coverage.as_mut(), c.evaluation.coverage()) {
+            (Some(all), Some(own)) => all.add(own),
+            (None, own) => coverage = own.cloned(),
+            (Some(_), None) => {}
+        }
         c.evaluation.fill(&mut mission, &truth);
         let contacts = sim.rig(i).contacts();
-        for mut e in crate::eval::expect::evaluate(
+        let own = crate::eval::expect::evaluate(
             &scenario.expect,
             Some(&mission),
             Some(contacts.collisions),
-        ) {
+        );
+        let field_goals =
+            crate::eval::survey_expect::evaluate_field_goals(&scenario.expect, Some(&mission));
+        for mut e in own.into_iter().chain(field_goals) {
             e.name = format!("{}: {}", r.name, e.name);
             expectations.push(e);
         }
@@ -415,6 +509,22 @@ fn report(
         Some(robot_contacts),
         min_separation_m,
     ));
+    let survey_coverage = coverage.as_ref().map(Coverage::fraction);
+    expectations.extend(crate::eval::survey_expect::evaluate_survey(
+        &scenario.expect,
+        &crate::eval::survey_expect::Survey {
+            mapping: members[0].mission.mapping.as_ref(),
+            readings: members.iter().map(|m| m.mission.readings).sum(),
+            coverage: survey_coverage,
+        },
+    ));
+    let survey_finished_s = members
+        .iter()
+        .map(|m| m.mission.survey.as_ref().and_then(|s| s.finished_at_s))
+        .try_fold(None, |last: Option<f64>, t| {
+            t.map(|t| Some(last.map_or(t, |l| l.max(t))))
+        })
+        .flatten();
     let verdict = Verdict::of(&expectations);
     Ok(Report {
         scenario: scenario.name.clone(),
@@ -445,6 +555,8 @@ fn report(
             robots: members,
             min_separation_m,
             robot_contacts,
+            survey_coverage,
+            survey_finished_s,
             priority: coordinator.as_ref().map(|k| {
                 k.order()
                     .iter()

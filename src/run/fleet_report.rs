@@ -36,6 +36,14 @@ pub struct FleetReport {
     pub min_separation_m: Option<f64>,
     /// Contacts between robots, each counted by both.
     pub robot_contacts: u32,
+    /// With `[survey]`: the share of the free floor the robots' readings
+    /// together came near (`eval::coverage`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub survey_coverage: Option<f64>,
+    /// With `[survey]`: when the last robot's survey ended, s (none while
+    /// one still ran at the end).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub survey_finished_s: Option<f64>,
     /// With coordination: the robots by priority, highest first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub priority: Option<Vec<String>>,

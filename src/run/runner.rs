@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
+use crate::eval::coverage::Coverage;
 use crate::eval::evaluation::Evaluation;
 use crate::eval::report::MissionReport;
 use crate::msg::{Message, Twist};
@@ -152,6 +153,7 @@ impl<'a> Run<'a> {
                 m.estimate(),
                 m.grid().clone(),
                 robot.model().mag_mount.z,
+                Coverage::of_survey(&scenario.mission, &world, robot.model())?,
             )),
             _ => None,
         };

@@ -43,6 +43,7 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "robots[].start.y", "m", incl(-COORD), incl(COORD), "a building's extent"),
     b(Scenario, "robots[].start.yaw", "rad", incl(-ANGLE), incl(ANGLE), "angles wrap"),
     b(Scenario, "fleet.separation_m", "m", excl(0.0), incl(COORD), "a distance"),
+    b(Scenario, "fleet.survey_overlap_m", "m", incl(0.0), incl(10.0), "a strip along an edge"),
     b(Scenario, "physics.rate", "Hz", incl(50.0), incl(10_000.0), "contacts need ≥ 50 Hz; more only costs time"),
     b(Scenario, "physics.solver_iterations", "", incl(1.0), incl(100.0), "one body on static walls needs few"),
     // Scenario: sensors.
@@ -171,6 +172,7 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "obstacle_stop.stop_distance", "m", incl(0.0), incl(100.0), "within the LiDAR's reach"),
     b(Scenario, "obstacle_stop.replan_after", "s", excl(0.0), incl(WEEK), "a wait within a run"),
     b(Scenario, "obstacle_stop.corridor_margin", "m", incl(0.0), incl(10.0), "a clearance"),
+    b(Scenario, "obstacle_stop.turn_clearance", "m", incl(0.0), incl(10.0), "about a robot's turning radius"),
     // Scenario: expectations.
     b(Scenario, "expect.goal_tolerance_m", "m", excl(0.0), incl(COORD), "a distance"),
     b(Scenario, "expect.min_robot_separation_m", "m", incl(0.0), incl(COORD), "a distance"),
@@ -180,6 +182,7 @@ pub const BOUNDS: &[Bound] = &[
     b(Scenario, "expect.field_goal_margin_ut", "µT", incl(0.0), incl(FIELD_UT), "a plausible field"),
     b(Scenario, "expect.field_goal_within_m", "m", incl(0.0), incl(COORD), "a distance"),
     b(Scenario, "expect.max_map_mse_ut2", "µT²", incl(0.0), incl(FIELD_UT * FIELD_UT), "a plausible field's square"),
+    b(Scenario, "expect.min_survey_coverage", "", incl(0.0), incl(1.0), "a share"),
     b(Scenario, "expect.min_readings", "", incl(0.0), OPEN, "a count"),
     // Scenario: survey and mapping.
     b(Scenario, "survey.speed", "m/s", excl(0.0), incl(10.0), "forward only; clamped to the robot's limits"),

@@ -19,6 +19,14 @@
 //! the others) or `"prioritised"` (every robot's goals planned at once in
 //! space and time, in the order of `[[robots]]` as priorities, and kept in
 //! that order while driving; `services::fleet`).
+//!
+//! A fleet's `[survey]` and `[mapping]` are cooperative: a lawnmower's
+//! floor is shared out among the robots (`services::fleet::partition`),
+//! each surveying its own part, and every robot's readings feed one online
+//! map, which every robot's `@online` goals and magnetic localizer read.
+//! `survey_overlap_m` is how far each part reaches into its neighbours'
+//! (default 0.3 m, so the lanes either side of an edge meet); where parts
+//! overlap, robots keep apart by their LiDAR stops and turn guards.
 
 use std::path::{Path, PathBuf};
 
@@ -62,7 +70,17 @@ pub struct FleetSpec {
     /// The distance planned routes keep between robots' centres, m
     /// (default: enough that no robot's LiDAR stop sees another).
     pub separation_m: Option<f64>,
+    /// A cooperative survey: how far each robot's part of the floor
+    /// reaches into the others', m (default [`DEFAULT_SURVEY_OVERLAP`]).
+    pub survey_overlap_m: Option<f64>,
 }
+
+/// How far a cooperative survey's parts overlap by default, m: with less,
+/// the strips along the parts' edges go unsurveyed (the lanes keep a
+/// margin from a part's end and the magnetometer rides 0.18 m behind the
+/// wheels). On the strong floor with four robots, parts that touch map
+/// 19 % worse than one robot (`navtwin survey study`).
+pub const DEFAULT_SURVEY_OVERLAP: f64 = 0.3;
 
 /// One robot of a fleet, checked.
 #[derive(Debug, Clone)]

@@ -254,7 +254,7 @@ impl Scenario {
             m.check().map_err(|(field, msg)| bad(&field, msg))?;
         }
         if file.mapping.is_none()
-            && let Some(field) = needs_online_map(&navigation, &timeline)
+            && let Some(field) = needs_online_map(&navigation, &file.robots, &timeline)
         {
             return Err(bad(
                 &field,
@@ -269,13 +269,11 @@ impl Scenario {
             let own = [
                 ("start", file.start.is_some()),
                 ("goals", !navigation.goals.is_empty()),
-                ("survey", file.survey.is_some()),
-                ("mapping", file.mapping.is_some()),
             ];
             if let Some((field, _)) = own.iter().find(|(_, given)| *given) {
                 return Err(bad(
                     field,
-                    "a fleet's robots each have their own start and goals in [[robots]]; a fleet takes no scenario-wide start, goals, [survey] or [mapping] yet".into(),
+                    "a fleet's robots each have their own start and goals in [[robots]]; a fleet takes no scenario-wide start or goals".into(),
                 ));
             }
         }
@@ -385,19 +383,31 @@ fn mixes_commands_with_services(drives: bool, timeline: &[Event]) -> bool {
             .any(|e| matches!(e.action, Action::Command { .. }))
 }
 
-/// The first goal or timeline go-to `@online` (which needs `[mapping]`),
-/// as its field.
-fn needs_online_map(navigation: &NavigationSpec, timeline: &[Event]) -> Option<String> {
-    let goal_needs = navigation.goals.iter().enumerate().find_map(|(i, g)| {
-        g.to.parse::<Goal>()
-            .is_ok_and(|g| g.needs_online_map())
-            .then(|| format!("goals[{i}].to"))
+/// The first goal (the scenario's or a fleet robot's) or timeline go-to
+/// `@online` (which needs `[mapping]`), as its field.
+fn needs_online_map(
+    navigation: &NavigationSpec,
+    robots: &[fleet::RobotEntry],
+    timeline: &[Event],
+) -> Option<String> {
+    let online = |to: &str| to.parse::<Goal>().is_ok_and(|g| g.needs_online_map());
+    let goal_needs = navigation
+        .goals
+        .iter()
+        .enumerate()
+        .find_map(|(i, g)| online(&g.to).then(|| format!("goals[{i}].to")));
+    let robot_needs = robots.iter().enumerate().find_map(|(r, robot)| {
+        robot
+            .goals
+            .iter()
+            .enumerate()
+            .find_map(|(i, g)| online(&g.to).then(|| format!("robots[{r}].goals[{i}].to")))
     });
     let event_needs = timeline.iter().enumerate().find_map(|(i, e)| {
         matches!(&e.action, Action::GoTo(g) if g.needs_online_map())
             .then(|| format!("timeline[{i}]"))
     });
-    goal_needs.or(event_needs)
+    goal_needs.or(robot_needs).or(event_needs)
 }
 
 /// Whether the file `text` gives AMCL an initial pose

@@ -73,6 +73,11 @@ pub struct NavigatorConfig {
 /// Clearance beyond the target within which a return still stops the robot, m.
 const STOP_MARGIN: f64 = 0.05;
 
+/// The longest a turn in place waits for its sweep to clear, s: a robot
+/// passing by at the survey's 0.1 m/s clears a turning robot's circle in
+/// about this.
+const TURN_HOLD_S: f64 = 5.0;
+
 /// A blocked robot turns to face its target when off by more than this, rad.
 const FACE_TARGET_TOLERANCE: f64 = 0.1;
 
@@ -106,6 +111,7 @@ pub struct Navigator {
     /// When a clamped `/cmd_vel` was last said, s.
     last_clamp: Option<f64>,
     was_blocked: bool,
+    turn_held_since: Option<f64>,
     /// Whether the path was given (a fleet's route), not planned here: it
     /// is waited on, never replanned around an obstacle.
     path_given: bool,
@@ -138,6 +144,7 @@ impl Navigator {
             last_refusal: None,
             last_clamp: None,
             was_blocked: false,
+            turn_held_since: None,
             path_given: false,
             states: Vec::new(),
             events: Vec::new(),
@@ -460,7 +467,7 @@ impl Navigator {
                 let ahead = (t.0 - pose.x) * pose.yaw.cos() + (t.1 - pose.y) * pose.yaw.sin();
                 ahead.max(0.0) + self.config.lidar_to_front + STOP_MARGIN
             });
-            let blocked = self.stop.update(scan, within);
+            let blocked = self.stop.update(scan, within, scan_mount);
             if self.mode == Mode::Auto && self.goal.is_some() {
                 if blocked && !self.was_blocked {
                     self.event(
@@ -505,6 +512,19 @@ impl Navigator {
             } else {
                 Twist::default()
             }
+        } else {
+            cmd
+        };
+        // A turn in place waits while it would sweep into something, for a
+        // while: what passes by goes, a wall stays.
+        let turning = cmd.linear.x == 0.0 && cmd.angular.z != 0.0;
+        let hold = self.mode == Mode::Auto && turning && self.stop.turn_blocked();
+        if !hold {
+            self.turn_held_since = None;
+        }
+        let since = *self.turn_held_since.get_or_insert(now.seconds());
+        let cmd = if hold && now.seconds() - since < TURN_HOLD_S {
+            Twist::default()
         } else {
             cmd
         };

@@ -28,6 +28,13 @@ pub struct ObstacleStopConfig {
     pub corridor: bool,
     /// Clearance either side of the robot's half-width that the strip adds, m.
     pub corridor_margin: f64,
+    /// Hold a turn in place while any return is closer than this to the
+    /// robot's centre, m (its turning radius: what the turn would sweep
+    /// into), for at most `TURN_HOLD_S` (a wall or a standing robot does
+    /// not move away). Default none; a fleet's run sets it to the robot's
+    /// circumscribed radius, so a turning robot waits for another one
+    /// passing by.
+    pub turn_clearance: Option<f64>,
 }
 
 impl Default for ObstacleStopConfig {
@@ -39,6 +46,7 @@ impl Default for ObstacleStopConfig {
             replan_after: None,
             corridor: true,
             corridor_margin: 0.05,
+            turn_clearance: None,
         }
     }
 }
@@ -50,6 +58,7 @@ pub struct ObstacleStop {
     half_width: f64,
     blocked_since: Option<Time>,
     nearest: Option<f64>,
+    turn_blocked: bool,
 }
 
 impl ObstacleStop {
@@ -61,15 +70,18 @@ impl ObstacleStop {
             half_width,
             blocked_since: None,
             nearest: None,
+            turn_blocked: false,
         }
     }
 
-    /// Takes a scan; returns whether the robot must stand still. Returns
+    /// Takes a scan from a LiDAR at `mount` (forward, left of the robot's
+    /// centre, m); returns whether the robot must stand still. Returns
     /// beyond `within` metres (the distance to where the robot is headed)
     /// are not in its way and do not stop it.
-    pub fn update(&mut self, scan: &LaserScan, within: f64) -> bool {
+    pub fn update(&mut self, scan: &LaserScan, within: f64, mount: (f64, f64)) -> bool {
         let half = self.config.cone_deg.to_radians();
         let mut nearest: Option<f64> = None;
+        let mut turn_blocked = false;
         for (i, &r) in scan.ranges.iter().enumerate() {
             let r = r as f64;
             if !(r.is_finite() && r >= scan.range_min as f64 && r <= scan.range_max as f64) {
@@ -78,12 +90,17 @@ impl ObstacleStop {
             let angle = crate::base::pose::wrap_angle(
                 scan.angle_min as f64 + i as f64 * scan.angle_increment as f64,
             );
+            if let Some(clearance) = self.config.turn_clearance {
+                let (x, y) = (mount.0 + r * angle.cos(), mount.1 + r * angle.sin());
+                turn_blocked |= x.hypot(y) < clearance;
+            }
             let in_strip = !self.config.corridor || (r * angle.sin()).abs() <= self.half_width;
             if angle.abs() <= half && in_strip {
                 nearest = Some(nearest.map_or(r, |n: f64| n.min(r)));
             }
         }
         self.nearest = nearest;
+        self.turn_blocked = self.config.enabled && turn_blocked;
         let limit = self.config.stop_distance.min(within);
         let blocked = self.config.enabled && nearest.is_some_and(|n| n < limit);
         self.blocked_since = match (blocked, self.blocked_since) {
@@ -102,6 +119,12 @@ impl ObstacleStop {
     /// Changes the stop distance (m, from the LiDAR), from the next scan on.
     pub fn set_stop_distance(&mut self, distance: f64) {
         self.config.stop_distance = distance;
+    }
+
+    /// Whether the last scan had a return within the turn clearance: a
+    /// turn in place now would sweep into it.
+    pub fn turn_blocked(&self) -> bool {
+        self.turn_blocked
     }
 
     /// Whether the last scan blocked the robot.

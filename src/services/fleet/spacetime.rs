@@ -32,12 +32,18 @@ const MOVES: [(i64, i64, u32); 8] = [
 /// Ticks from every cell to `goal` on the static grid (8-connected, the
 /// moves' costs); `u32::MAX` where the goal cannot be reached.
 pub fn ticks_to(grid: &OccupancyGrid, goal: Cell) -> Vec<u32> {
+    ticks_to_nearest(grid, &[goal])
+}
+
+/// Ticks from every cell to the nearest of `goals` on the static grid, as
+/// [`ticks_to`]; `u32::MAX` where none can be reached.
+pub fn ticks_to_nearest(grid: &OccupancyGrid, goals: &[Cell]) -> Vec<u32> {
     let mut ticks = vec![u32::MAX; grid.len()];
-    let Some(g) = grid.index(goal) else {
-        return ticks;
-    };
-    ticks[g] = 0;
-    let mut open = BinaryHeap::from([Reverse((0u32, g))]);
+    let mut open = BinaryHeap::new();
+    for g in goals.iter().filter_map(|&g| grid.index(g)) {
+        ticks[g] = 0;
+        open.push(Reverse((0u32, g)));
+    }
     while let Some(Reverse((t, i))) = open.pop() {
         if t > ticks[i] {
             continue;

@@ -58,6 +58,7 @@ pub struct Mission {
     readings: u64,
     survey: Option<Survey>,
     map: Option<OnlineMap>,
+    map_source: usize,
     learned_map_out: Option<std::path::PathBuf>,
     field_cells: Option<OccupancyGrid>,
     shared: Option<(u64, f64)>,
@@ -82,11 +83,8 @@ impl Mission {
         oracle: Option<Box<dyn FieldOracle>>,
     ) -> Result<Mission> {
         let nav = &spec.navigation;
-        let radius = nav
-            .planner
-            .inflation()
-            .radius(robot.footprint.circumscribed_radius());
-        let grid = world_grid(world, nav.planner.resolution, radius)?;
+        let radius = inflation_radius(spec, robot);
+        let grid = Mission::planning_grid(spec, world, robot)?;
         let config = navigator_config(spec, robot, radius);
         let map = world_grid(world, nav.planner.resolution, 0.0)?;
         let base = spec.base();
@@ -128,6 +126,7 @@ impl Mission {
             readings: 0,
             survey,
             map,
+            map_source: 0,
             base,
             navigator: Navigator::new(grid.clone(), config, nav.mode.unwrap_or(Mode::Auto)),
             grid,
@@ -148,6 +147,17 @@ impl Mission {
         })
     }
 
+    /// The grid the navigator of `spec` plans on for `robot` on `world`:
+    /// the world's, inflated by the planner's radius for the footprint.
+    pub fn planning_grid(
+        spec: &MissionSpec,
+        world: &World,
+        robot: &RobotModel,
+    ) -> Result<OccupancyGrid> {
+        let radius = inflation_radius(spec, robot);
+        world_grid(world, spec.navigation.planner.resolution, radius)
+    }
+
     /// Takes a message; returns true when it is time for a control tick (a
     /// new odometry estimate). A magnetometer reading becomes a survey
     /// reading at the current estimate and feeds the online map.
@@ -160,7 +170,7 @@ impl Mission {
             let mut r = self.frame.reading(&self.estimate, b);
             r.odom = self.last_odom;
             if let Some(map) = self.map.as_mut() {
-                map.add(&r)?;
+                map.add(self.map_source, &r)?;
             }
             self.last_reading = Some(r);
             self.readings += 1;
@@ -496,6 +506,15 @@ impl Mission {
         Ok(())
     }
 
+    /// Swaps the online map with `map`, the services feeding it as robot
+    /// `source`: a fleet's one map is handed to each robot's services in
+    /// turn, so that every robot's readings (at the pose it believes) feed
+    /// it and every robot's goals and localizer read it.
+    pub fn swap_map(&mut self, map: &mut Option<OnlineMap>, source: usize) {
+        std::mem::swap(&mut self.map, map);
+        self.map_source = source;
+    }
+
     /// Wall seconds of each online-map solve (timing only).
     pub fn map_solve_seconds(&self) -> &[f64] {
         self.map.as_ref().map_or(&[], |m| m.solve_seconds())
@@ -608,6 +627,14 @@ impl Mission {
             learned_map,
         })
     }
+}
+
+/// How far the planner of `spec` inflates the walls for `robot`, m.
+fn inflation_radius(spec: &MissionSpec, robot: &RobotModel) -> f64 {
+    spec.navigation
+        .planner
+        .inflation()
+        .radius(robot.footprint.circumscribed_radius())
 }
 
 /// The navigator's settings from `spec` and the robot's model.

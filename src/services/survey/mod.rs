@@ -16,7 +16,6 @@ pub mod spec; // the [survey] and [mapping] sections
 use serde::Serialize;
 
 use crate::base::pose::Pose2;
-use crate::base::shapes::Bounds;
 use crate::msg::{LaserScan, Time, Twist};
 use crate::robot::RobotModel;
 use crate::services::control::mode::Mode;
@@ -59,19 +58,13 @@ pub fn build(
             spec.duration,
         ),
         SurveyMode::Lawnmower => {
-            let area = match spec.area {
-                Some([lo, hi]) => Bounds {
-                    min_x: lo[0],
-                    min_y: lo[1],
-                    max_x: hi[0],
-                    max_y: hi[1],
-                },
-                None => world.bounds,
-            };
+            let area = spec.area_or(world.bounds);
             let mut config = config.clone();
             config.rotate_then_drive.speed = spec.speed;
             config.pure_pursuit.speed = spec.speed;
             let navigator = Navigator::new(grid.clone(), config, Mode::Auto);
+            // A fleet's robot keeps to its part of the floor.
+            let grid = spec.region.as_ref().unwrap_or(grid);
             let runs = lawnmower::order(
                 grid,
                 (start.x, start.y),

@@ -93,7 +93,8 @@ impl FieldModel for OnlineModels {
 pub struct OnlineMap {
     models: OnlineModels,
     spec: MappingSpec,
-    thinner: ReadingThinner,
+    /// One thinning rule per source (robot): each thins its own path.
+    thinners: Vec<ReadingThinner>,
     thinned_out: usize,
     next_solve: f64,
     unsolved: usize,
@@ -184,7 +185,7 @@ impl OnlineMap {
         Ok(OnlineMap {
             models: OnlineModels { all: model, z },
             spec: spec.clone(),
-            thinner: ReadingThinner::new(spec.spacing),
+            thinners: Vec::new(),
             thinned_out: 0,
             next_solve: spec.solve_every,
             unsolved: 0,
@@ -193,11 +194,17 @@ impl OnlineMap {
         })
     }
 
-    /// Feeds one reading as the thinning rule keeps it (the same rule as
+    /// Feeds one reading of robot `source` (0 for a lone robot) as the
+    /// thinning rule keeps it on that robot's own path (the same rule as
     /// `magmap`'s): to the map if all three components are kept, and its z
     /// to the z model if there is one.
-    pub fn add(&mut self, reading: &SurveyReading) -> Result<()> {
-        let kept = self.thinner.keep(reading);
+    pub fn add(&mut self, source: usize, reading: &SurveyReading) -> Result<()> {
+        if self.thinners.len() <= source {
+            let spacing = self.spec.spacing;
+            self.thinners
+                .resize_with(source + 1, || ReadingThinner::new(spacing));
+        }
+        let kept = self.thinners[source].keep(reading);
         let sample = kept.as_ref().and_then(SurveyReading::sample);
         if reading.field().is_some() && sample.is_none() {
             self.thinned_out += 1;

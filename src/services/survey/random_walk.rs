@@ -78,7 +78,7 @@ impl RandomWalk {
         let mut turned = scan.clone();
         turned.angle_min -= turn as f32;
         turned.angle_max -= turn as f32;
-        if self.stop.update(&turned, f64::INFINITY) {
+        if self.stop.update(&turned, f64::INFINITY, self.scan_mount) {
             return false;
         }
         let (sx, sy) = self.scan_mount;

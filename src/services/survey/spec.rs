@@ -33,7 +33,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::base::shapes::Bounds;
 use crate::robot::calibration::Calibration;
+use crate::world::grid::OccupancyGrid;
 
 /// How the survey drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
@@ -94,6 +96,11 @@ pub struct SurveySpec {
     /// The magnetometer calibration applied to every reading.
     #[serde(default)]
     pub calibration: Calibration,
+    /// A fleet's robot: the planning grid with every cell outside its part
+    /// of the floor closed, which its lanes and ways keep to (set by the
+    /// fleet's run, never written in a scenario).
+    #[serde(skip)]
+    pub region: Option<OccupancyGrid>,
 }
 
 fn default_speed() -> f64 {
@@ -113,6 +120,17 @@ fn default_tolerance() -> f64 {
 }
 
 impl SurveySpec {
+    /// The lawnmower's rectangle: `area`, or `world` (the world's box)
+    /// without one.
+    pub fn area_or(&self, world: Bounds) -> Bounds {
+        self.area.map_or(world, |[lo, hi]| Bounds {
+            min_x: lo[0],
+            min_y: lo[1],
+            max_x: hi[0],
+            max_y: hi[1],
+        })
+    }
+
     /// Checks what the bounds registry cannot: that the area's corners are
     /// in order. Returns the dotted field and the problem.
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
