@@ -426,3 +426,118 @@ fn a_fleets_timeline_speaks_to_the_robot_it_names() {
         .to_string();
     assert!(e.contains("no [[robots]] fleet"), "{e}");
 }
+
+#[test]
+fn a_cooperative_survey_makes_one_map_that_another_robot_then_drives_by() {
+    let scenario = scenario_of("fleet_survey_strong_floor.toml", |t| t);
+    let r = navtwin::run::runner::run(&scenario, None).expect("runs");
+    assert!(r.passed(), "{}", r.summary());
+    let f = r.fleet.as_ref().expect("a fleet report");
+    assert_eq!(f.robot_contacts, 0);
+    for m in &f.robots {
+        let survey = m.mission.survey.as_ref().expect("each robot surveys");
+        assert!(survey.finished_at_s.is_some(), "{}: {survey:?}", m.name);
+        assert!(m.mission.readings > 1000, "{}", m.name);
+    }
+    // One map, held with the first robot's services, fed by every robot:
+    // more thinned readings (one per 0.05 m of a robot's path) than the
+    // first robot's path alone gives.
+    let map = f.robots[0]
+        .mission
+        .mapping
+        .as_ref()
+        .expect("the fleet's map");
+    assert!(f.robots[1..].iter().all(|m| m.mission.mapping.is_none()));
+    let first_alone = f.robots[0].distance_m / 0.05;
+    assert!(
+        map.readings as f64 > 2.5 * first_alone,
+        "{} readings, the first robot's path gives {first_alone:.0}",
+        map.readings
+    );
+    // Together they cover more than any one of them.
+    let together = f.survey_coverage.expect("a coverage");
+    for m in &f.robots {
+        assert!(together > m.mission.survey_coverage.expect("its coverage") + 0.3);
+    }
+    // tb3_1, done with its part, drives to the strongest field of the map
+    // all four made: it is the true field's strongest point.
+    let goal = &f.robots[1].mission.goals[0];
+    assert!(goal.outcome.reached, "{goal:?}");
+    let field = goal.field.as_ref().expect("a field goal");
+    assert!(field.distance_m < 0.3, "{field:?}");
+    // The same seed, the same run.
+    let again = navtwin::run::runner::run(&scenario, None).expect("runs");
+    assert_eq!(without_timing(&r), without_timing(&again));
+}
+
+#[test]
+fn four_robots_survey_the_strong_floor_as_well_as_one_in_about_a_quarter_of_the_time() {
+    let dir = common::temp_dir("fleet-survey-study");
+    let out = common::navtwin_ok(&[
+        "survey",
+        "study",
+        "scenarios/fleet_survey_strong_floor.toml",
+        "--robots",
+        "1,4",
+        "--seeds",
+        "1,2",
+        "--jobs",
+        "2",
+        "--out",
+        dir.to_str().expect("a UTF-8 path"),
+    ]);
+    let table = String::from_utf8_lossy(&out.stdout);
+    let means = std::fs::read_to_string(dir.join("means.csv")).expect("means.csv");
+    let row = |robots: &str| -> Vec<f64> {
+        means
+            .lines()
+            .find(|l| l.split(',').next() == Some(robots))
+            .unwrap_or_else(|| panic!("no row for {robots}: {means}"))
+            .split(',')
+            .map(|v| v.parse().expect("a number"))
+            .collect()
+    };
+    // robots, mse mean, std, ratio, survey s, time ratio, coverage, contacts, unfinished
+    let (one, four) = (row("1"), row("4"));
+    assert_eq!((one[3], one[5]), (1.0, 1.0), "{means}");
+    assert!(
+        four[3] <= 1.1,
+        "map MSE {:.3}× one robot's\n{table}",
+        four[3]
+    );
+    assert!(
+        (0.2..=0.32).contains(&four[5]),
+        "survey time {:.3}× one robot's\n{table}",
+        four[5]
+    );
+    assert_eq!((four[7], four[8]), (0.0, 0.0), "{means}");
+    assert!((one[6] - four[6]).abs() < 0.03, "coverage {means}");
+    for file in ["runs.csv", "map_mse.png", "survey_time.png"] {
+        assert!(dir.join(file).is_file(), "{file}");
+    }
+    // A scenario with no fleet, or more robots than it has, is refused.
+    let lone = common::navtwin(&[
+        "survey",
+        "study",
+        "scenarios/survey_lawnmower_strong_floor.toml",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let why = String::from_utf8_lossy(&lone.stderr);
+    assert!(!lone.status.success() && why.contains("robots"), "{why}");
+    let many = common::navtwin(&[
+        "survey",
+        "study",
+        "scenarios/fleet_survey_strong_floor.toml",
+        "--robots",
+        "8",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let why = String::from_utf8_lossy(&many.stderr);
+    assert!(
+        !many.status.success() && why.contains("--robots 8"),
+        "{why}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

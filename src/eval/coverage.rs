@@ -87,3 +87,37 @@ impl Coverage {
         n as f64 / self.free.max(1) as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn room() -> World {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/empty_6x6.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        crate::world::file::from_toml_str(&text, &path).unwrap()
+    }
+
+    #[test]
+    fn a_reading_covers_the_free_cells_within_its_radius_of_the_sensor() {
+        let world = room();
+        let mut c = Coverage::new(&world, (-0.18, 0.0)).unwrap();
+        assert_eq!(c.fraction(), 0.0);
+        // Facing +x at the origin: the sensor is at (-0.18, 0).
+        c.mark(&Pose2::new(0.0, 0.0, 0.0));
+        let free = c.free as f64;
+        let disc = std::f64::consts::PI * COVERAGE_RADIUS * COVERAGE_RADIUS / (0.05 * 0.05);
+        let n = c.fraction() * free;
+        assert!((n - disc).abs() < 0.1 * disc, "{n} cells against {disc:.0}");
+        let cell = |x: f64, y: f64| c.grid.index(c.grid.world_to_cell(x, y).unwrap()).unwrap();
+        assert!(c.covered[cell(-0.18 - 0.2, 0.0)] && !c.covered[cell(0.2, 0.0)]);
+        // The same reading again adds nothing; another robot's adds its own.
+        let once = c.fraction();
+        c.mark(&Pose2::new(0.0, 0.0, 0.0));
+        assert_eq!(c.fraction(), once);
+        let mut other = Coverage::new(&world, (-0.18, 0.0)).unwrap();
+        other.mark(&Pose2::new(2.0, 2.0, std::f64::consts::PI));
+        c.add(&other);
+        assert!((c.fraction() - 2.0 * once).abs() < 1e-12);
+    }
+}

@@ -11,7 +11,7 @@ use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
 use crate::eval::coverage::Coverage;
 use crate::eval::evaluation::Evaluation;
-use crate::eval::expect::Checked;
+use crate::eval::expect::{Checked, Expectations};
 use crate::eval::ground_truth::GroundTruth;
 use crate::eval::report::MissionReport;
 use crate::msg::Message;
@@ -449,6 +449,37 @@ fn smallest_separation(sim: &Simulator) -> Option<f64> {
         .reduce(f64::min)
 }
 
+/// Each robot's expectations, named after it. The goals' expectations are
+/// each goal-driving robot's (field goals' each field-goal-driving
+/// robot's), unless no robot has such goals: then every robot fails them.
+fn member_expectations(expect: &Expectations, members: &[MemberReport]) -> Vec<Checked> {
+    let goals_of = |m: &MemberReport| {
+        let goals = &m.mission.goals;
+        (!goals.is_empty(), goals.iter().any(|g| g.field.is_some()))
+    };
+    let any_goals = members.iter().any(|m| goals_of(m).0);
+    let any_field_goals = members.iter().any(|m| goals_of(m).1);
+    let mut out = Vec::new();
+    for m in members {
+        let mut own = expect.clone();
+        let (has_goals, has_field_goals) = goals_of(m);
+        if any_goals && !has_goals {
+            (own.reach_all_goals, own.max_time_s) = (None, None);
+        }
+        if any_field_goals && !has_field_goals {
+            (own.field_goal_margin_ut, own.field_goal_within_m) = (None, None);
+        }
+        let mission = Some(&m.mission);
+        let checked = crate::eval::expect::evaluate(&own, mission, Some(m.collisions));
+        let field_goals = crate::eval::survey_expect::evaluate_field_goals(&own, mission);
+        for mut e in checked.into_iter().chain(field_goals) {
+            e.name = format!("{}: {}", m.name, e.name);
+            out.push(e);
+        }
+    }
+    out
+}
+
 /// The fleet's report: the first robot's at the top, every robot's in
 /// `fleet`, each robot's expectations named after it.
 fn report(
@@ -464,10 +495,9 @@ fn report(
         coordinator,
         wall,
     } = measured;
-    let mut members = Vec::with_capacity(crew.len());
     let tally = crew[0].tally;
-    let mut expectations: Vec<Checked> = Vec::new();
     let mut coverage: Option<Coverage> = None;
+    let mut members = Vec::with_capacity(crew.len());
     for (i, (c, r)) in crew.into_iter().zip(&scenario.robots).enumerate() {
         let truth = GroundTruth::from(sim.rig(i).truth());
         let mut mission =
@@ -479,17 +509,6 @@ fn report(
         }
         c.evaluation.fill(&mut mission, &truth);
         let contacts = sim.rig(i).contacts();
-        let own = crate::eval::expect::evaluate(
-            &scenario.expect,
-            Some(&mission),
-            Some(contacts.collisions),
-        );
-        let field_goals =
-            crate::eval::survey_expect::evaluate_field_goals(&scenario.expect, Some(&mission));
-        for mut e in own.into_iter().chain(field_goals) {
-            e.name = format!("{}: {}", r.name, e.name);
-            expectations.push(e);
-        }
         members.push(MemberReport {
             name: r.name.clone(),
             final_truth: truth.pose,
@@ -500,6 +519,7 @@ fn report(
             mission,
         });
     }
+    let mut expectations = member_expectations(&scenario.expect, &members);
     let first = sim.rig(0).truth();
     let odometry = scenario.robots[0].start.compose(&tally.last_odom);
     let wall_s = wall.elapsed().as_secs_f64();

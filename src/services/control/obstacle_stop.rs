@@ -145,3 +145,57 @@ impl ObstacleStop {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 360-beam scan (1° apart, from 0) with one return of `range` at
+    /// `degrees`, nothing else.
+    fn one_return(degrees: usize, range: f32) -> LaserScan {
+        let mut ranges = vec![0.0; 360];
+        ranges[degrees] = range;
+        LaserScan {
+            angle_min: 0.0,
+            angle_max: 359f32.to_radians(),
+            angle_increment: 1f32.to_radians(),
+            range_min: 0.12,
+            range_max: 3.5,
+            ranges,
+            ..LaserScan::default()
+        }
+    }
+
+    #[test]
+    fn a_return_beside_the_robot_blocks_a_turn_only_within_the_clearance() {
+        let guarded = ObstacleStopConfig {
+            turn_clearance: Some(0.24),
+            ..ObstacleStopConfig::default()
+        };
+        // The LiDAR 0.064 m behind the centre, as on the Waffle Pi: a return
+        // 0.2 m to its left is 0.21 m from the centre; 0.3 m is 0.307 m.
+        let mount = (-0.064, 0.0);
+        let mut stop = ObstacleStop::new(guarded.clone(), 0.14);
+        assert!(!stop.update(&one_return(90, 0.2), f64::INFINITY, mount));
+        assert!(
+            stop.turn_blocked(),
+            "beside it, not ahead: a turn, not a drive, is held"
+        );
+        stop.update(&one_return(90, 0.3), f64::INFINITY, mount);
+        assert!(!stop.turn_blocked());
+        // Without the guard (a lone robot's default), or with the stop off,
+        // nothing holds a turn.
+        let mut plain = ObstacleStop::new(ObstacleStopConfig::default(), 0.14);
+        plain.update(&one_return(90, 0.2), f64::INFINITY, mount);
+        assert!(!plain.turn_blocked());
+        let mut off = ObstacleStop::new(
+            ObstacleStopConfig {
+                enabled: false,
+                ..guarded
+            },
+            0.14,
+        );
+        off.update(&one_return(90, 0.2), f64::INFINITY, mount);
+        assert!(!off.turn_blocked());
+    }
+}

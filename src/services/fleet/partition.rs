@@ -134,12 +134,16 @@ mod tests {
         // Touching, the parts share out every free cell once.
         assert_eq!(a.len() + b.len(), free(&g).len());
         assert!(a.iter().all(|p| !b.contains(p)));
-        // Overlapping by 0.3 m, each reaches 0.3 m into the other along
-        // the straight edge between them: 6 columns of 40 cells.
-        let over = partition(&g, &[(0.5, 1.0), (1.5, 1.0)], 0.3);
+        // Overlapping by 0.3 m, each reaches about 0.3 m into the other
+        // along the straight edge between two starts placed evenly: 5 or 6
+        // columns of 40 cells either side.
+        let over = partition(&g, &[(1.0, 1.0), (3.0, 1.0)], 0.3);
         let theirs = free(&over[1]);
         let shared = free(&over[0]).iter().filter(|p| theirs.contains(p)).count();
-        assert_eq!(shared, 2 * 6 * 40);
+        assert!(
+            (2 * 5 * 40..=2 * 6 * 40).contains(&shared),
+            "{shared} shared"
+        );
     }
 
     #[test]

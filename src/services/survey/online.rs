@@ -311,3 +311,39 @@ impl OnlineMap {
         Ok((report, CellPrediction { cells, prediction }))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::pose::Pose2;
+
+    #[test]
+    fn each_robot_is_thinned_along_its_own_path() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/empty_6x6.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let world = crate::world::file::from_toml_str(&text, &path).unwrap();
+        let spec: MappingSpec = toml::from_str("model = \"reduced-rank\"\nbasis = 16").unwrap();
+        let mut map = OnlineMap::new(&spec, &world, false).unwrap();
+        let reading = |x: f64, y: f64| SurveyReading {
+            time: 0.0,
+            pose: Pose2::new(x, y, 0.0),
+            sensor: Vector2::new(x, y),
+            bx: Some(1.0),
+            by: Some(2.0),
+            bz: 3.0,
+            truth: None,
+            odom: None,
+        };
+        // Two robots a metre apart, their readings interleaved, each driving
+        // 1 m at a reading per centimetre: each keeps about one per 5 cm of
+        // its own path (thinned as one path, every reading would be kept).
+        for k in 0..100 {
+            let x = k as f64 * 0.01;
+            map.add(0, &reading(x, 0.0)).unwrap();
+            map.add(1, &reading(x, 1.0)).unwrap();
+        }
+        let kept = map.count();
+        assert!((2 * 16..=2 * 20).contains(&kept), "{kept} kept");
+        assert_eq!(map.thinned_out, 200 - kept);
+    }
+}
