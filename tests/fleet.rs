@@ -516,28 +516,22 @@ fn four_robots_survey_the_strong_floor_as_well_as_one_in_about_a_quarter_of_the_
         assert!(dir.join(file).is_file(), "{file}");
     }
     // A scenario with no fleet, or more robots than it has, is refused.
-    let lone = common::navtwin(&[
-        "survey",
-        "study",
-        "scenarios/survey_lawnmower_strong_floor.toml",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    let why = String::from_utf8_lossy(&lone.stderr);
-    assert!(!lone.status.success() && why.contains("robots"), "{why}");
-    let many = common::navtwin(&[
-        "survey",
-        "study",
-        "scenarios/fleet_survey_strong_floor.toml",
-        "--robots",
-        "8",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    let why = String::from_utf8_lossy(&many.stderr);
-    assert!(
-        !many.status.success() && why.contains("--robots 8"),
-        "{why}"
-    );
+    let refused = |scenario: &str, robots: &str| {
+        let out = common::navtwin(&[
+            "survey",
+            "study",
+            scenario,
+            "--robots",
+            robots,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let why = refused("scenarios/survey_lawnmower_strong_floor.toml", "1");
+    assert!(why.contains("robots"), "{why}");
+    let why = refused("scenarios/fleet_survey_strong_floor.toml", "8");
+    assert!(why.contains("--robots 8"), "{why}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -61,6 +61,23 @@ pub struct StudyMean {
     pub unfinished: usize,
 }
 
+impl StudyMean {
+    /// Its figures in the order of `means.csv`'s columns.
+    fn values(&self) -> [f64; 9] {
+        [
+            self.robots as f64,
+            self.mse.0,
+            self.mse.1,
+            self.mse_ratio,
+            self.survey_s,
+            self.time_ratio,
+            self.coverage,
+            f64::from(self.robot_contacts),
+            self.unfinished as f64,
+        ]
+    }
+}
+
 /// Runs `scenario` (a fleet with a lawnmower `[survey]` and `[mapping]`)
 /// with its first `counts` robots, at each of `seeds`, `jobs` at once.
 /// Each run lasts the scenario's duration times its largest count over the
@@ -214,19 +231,8 @@ pub fn write(dir: &Path, rows: &[StudyRow]) -> Result<()> {
         "robots,mse_mean_ut2,mse_std_ut2,mse_ratio,survey_s,time_ratio,coverage,robot_contacts,unfinished\n",
     );
     for m in &means {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{},{}",
-            m.robots,
-            m.mse.0,
-            m.mse.1,
-            m.mse_ratio,
-            m.survey_s,
-            m.time_ratio,
-            m.coverage,
-            m.robot_contacts,
-            m.unfinished
-        );
+        let row: Vec<String> = m.values().iter().map(f64::to_string).collect();
+        let _ = writeln!(csv, "{}", row.join(","));
     }
     crate::base::error::write_numbers(&dir.join("means.csv"), &csv)?;
     let at = |f: &dyn Fn(&StudyMean) -> f64| -> Vec<(f64, f64)> {
@@ -284,23 +290,26 @@ pub fn means_table(rows: &[StudyRow]) -> String {
         "robots  map MSE (µT²)    vs first  survey (s)  vs first  coverage  robot contacts\n",
     );
     for m in means(rows) {
-        let _ = writeln!(
+        let [
+            robots,
+            mse,
+            std,
+            mse_ratio,
+            survey_s,
+            time_ratio,
+            coverage,
+            contacts,
+            unfinished,
+        ] = m.values();
+        let _ = write!(
             out,
-            "{:>6}  {:>6.2} ± {:<5.2}  {:>7.3}  {:>10.1}  {:>8.3}  {:>7.1} %  {:>4}{}",
-            m.robots,
-            m.mse.0,
-            m.mse.1,
-            m.mse_ratio,
-            m.survey_s,
-            m.time_ratio,
-            m.coverage * 100.0,
-            m.robot_contacts,
-            if m.unfinished > 0 {
-                format!("  ({} unfinished)", m.unfinished)
-            } else {
-                String::new()
-            }
+            "{robots:>6}  {mse:>6.2} ± {std:<5.2}  {mse_ratio:>7.3}  {survey_s:>10.1}  {time_ratio:>8.3}  {:>7.1} %  {contacts:>4}",
+            coverage * 100.0,
         );
+        if unfinished > 0.0 {
+            let _ = write!(out, "  ({unfinished} unfinished)");
+        }
+        out.push('\n');
     }
     out
 }
