@@ -81,7 +81,8 @@ impl StudyMean {
 /// Runs `scenario` (a fleet with a lawnmower `[survey]` and `[mapping]`)
 /// with its first `counts` robots, at each of `seeds`, `jobs` at once.
 /// Each run lasts the scenario's duration times its largest count over the
-/// run's (the scenario's duration is for its whole fleet).
+/// run's (the scenario's duration is for its whole fleet), and leaves out
+/// the scenario's goals and timeline: the survey alone.
 pub fn run(
     scenario: &Scenario,
     counts: &[usize],
@@ -97,6 +98,11 @@ pub fn run(
     let results = run_all(&runs, jobs.max(1), |&(k, seed)| {
         let mut s = scenario.clone();
         s.robots.truncate(k);
+        // The survey alone: what the robots do after it is no part of it.
+        s.timeline.clear();
+        for r in &mut s.robots {
+            r.goals.clear();
+        }
         s.seed = seed;
         s.duration = scenario.duration * most as f64 / k as f64;
         let report = crate::run::fleet::run(&s, &mut [])?;
