@@ -533,5 +533,20 @@ fn four_robots_survey_the_strong_floor_as_well_as_one_in_about_a_quarter_of_the_
     assert!(why.contains("robots"), "{why}");
     let why = refused("scenarios/fleet_survey_strong_floor.toml", "8");
     assert!(why.contains("--robots 8"), "{why}");
+    // Coordinated routes are planned from the starts: no survey with them.
+    let path = common::root().join("scenarios/fleet_survey_strong_floor.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let why = refusal(
+        &path,
+        &text.replacen(
+            "[[robots]]",
+            "[fleet]\ncoordination = \"prioritised\"\n[[robots]]",
+            1,
+        ),
+    );
+    assert!(
+        why.contains("fleet.coordination") && why.contains("survey"),
+        "{why}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -278,6 +278,16 @@ impl Scenario {
             }
         }
         check_timeline_robots(&timeline, &file.robots).map_err(|(field, msg)| bad(&field, msg))?;
+        let coordinated = file
+            .fleet
+            .as_ref()
+            .is_some_and(|f| f.coordination == fleet::Coordination::Prioritised);
+        if coordinated && file.survey.is_some() {
+            return Err(bad(
+                "fleet.coordination",
+                "a coordinated fleet cannot survey yet: its routes are planned from the starts, before the survey; with coordination = \"none\" each robot's survey keeps to its own part of the floor".into(),
+            ));
+        }
         if file.robots.is_empty() && file.fleet.is_some() {
             return Err(bad("fleet", "[fleet] needs a fleet: add [[robots]]".into()));
         }
