@@ -545,7 +545,7 @@ fn four_robots_survey_the_strong_floor_as_well_as_one_in_about_a_quarter_of_the_
         ),
     );
     assert!(
-        why.contains("fleet.coordination") && why.contains("survey"),
+        why.contains("[fleet] coordination") && why.contains("survey"),
         "{why}"
     );
     let _ = std::fs::remove_dir_all(&dir);
