@@ -11,7 +11,7 @@ use crate::services::survey::online::MappingReport;
 /// with nothing to check (no field goal, no map) fails.
 pub fn evaluate(expect: &Expectations, mission: Option<&MissionReport>) -> Vec<Checked> {
     let mut out = evaluate_field_goals(expect, mission);
-    let survey = Survey {
+    let survey = Gathered {
         mapping: mission.and_then(|m| m.mapping.as_ref()),
         readings: mission.map_or(0, |m| m.readings),
         coverage: mission.and_then(|m| m.survey_coverage),
@@ -21,7 +21,7 @@ pub fn evaluate(expect: &Expectations, mission: Option<&MissionReport>) -> Vec<C
 }
 
 /// What a survey, of one robot or a fleet, gathered.
-pub struct Survey<'a> {
+pub struct Gathered<'a> {
     /// The online map, scored.
     pub mapping: Option<&'a MappingReport>,
     /// Magnetometer readings taken.
@@ -77,7 +77,7 @@ pub fn evaluate_field_goals(
 
 /// Checks `expect`'s map, readings and coverage keys on what `survey`
 /// gathered.
-pub fn evaluate_survey(expect: &Expectations, survey: &Survey) -> Vec<Checked> {
+pub fn evaluate_survey(expect: &Expectations, survey: &Gathered) -> Vec<Checked> {
     let mut out = Vec::new();
     if let Some(limit) = expect.max_map_mse_ut2 {
         out.push(match survey.mapping {

@@ -84,8 +84,9 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
             .true_field()
             .map(|f| Box::new(f.clone()) as Box<dyn FieldOracle>);
         let seed = member_seed(scenario.seed, i);
-        let mission = Mission::new(&spec, &world, &models[i], r.start, seed, oracle)
+        let mut mission = Mission::new(&spec, &world, &models[i], r.start, seed, oracle)
             .map_err(|e| Error::invalid(&scenario.path, format!("robots[{i}]"), e.to_string()))?;
+        mission.set_map_source(i);
         let evaluation = Evaluation::new(
             r.start,
             mission.estimate(),
@@ -136,7 +137,7 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
         sim.step();
         let t = sim.seconds();
         for i in 0..crew.len() {
-            hand_map(&mut crew, i, Hand::Lend);
+            hand_map(&mut crew, i);
             let c = &mut crew[i];
             c.inbox.clear();
             sim.member(i).take_messages(&mut c.inbox);
@@ -168,7 +169,7 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Resul
                 let truth = GroundTruth::from(sim.rig(i).truth());
                 c.evaluation.on_tick(t, &c.mission, &truth, &world);
             }
-            hand_map(&mut crew, i, Hand::Return);
+            hand_map(&mut crew, i);
         }
         if t >= next_measure {
             for (i, c) in crew.iter_mut().enumerate() {
@@ -225,45 +226,25 @@ fn fire(
         .and_then(|name| scenario.robots.iter().position(|r| &r.name == name))
     {
         let now = sim.now();
-        hand_map(crew, i, Hand::Lend);
+        hand_map(crew, i);
         crate::run::timeline::apply_to_mission(&mut crew[i].mission, &event.action, now, world)
             .map_err(in_timeline)?;
-        hand_map(crew, i, Hand::Return);
+        hand_map(crew, i);
     }
     Ok(())
 }
 
-/// Which way [`hand_map`] hands the fleet's map.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Hand {
-    /// From the first robot to another.
-    Lend,
-    /// Back to the first robot.
-    Return,
-}
-
-/// Hands the fleet's one online map (held by the first robot's services,
-/// which observers and the report see) to robot `i`'s services, or back:
-/// so each robot's readings feed it, at the pose that robot believes, and
+/// Hands the fleet's one online map between the first robot's services
+/// (which hold it, and which observers and the report see) and robot
+/// `i`'s: there to take robot `i`'s messages and tick, and back after. So
+/// each robot's readings feed it, at the pose that robot believes, and
 /// each robot's goals and localizer read it.
-fn hand_map(crew: &mut [Crew], i: usize, hand: Hand) {
-    let Some((first, rest)) = crew.split_first_mut() else {
+fn hand_map(crew: &mut [Crew], i: usize) {
+    if i == 0 || i >= crew.len() {
         return;
-    };
-    let Some(member) = i.checked_sub(1).and_then(|k| rest.get_mut(k)) else {
-        return;
-    };
-    let mut map = None;
-    match hand {
-        Hand::Lend => {
-            first.mission.swap_map(&mut map, 0);
-            member.mission.swap_map(&mut map, i);
-        }
-        Hand::Return => {
-            member.mission.swap_map(&mut map, i);
-            first.mission.swap_map(&mut map, 0);
-        }
     }
+    let (first, rest) = crew.split_at_mut(i);
+    first[0].mission.swap_map(&mut rest[0].mission);
 }
 
 /// A cooperative lawnmower survey's parts of the floor, one per robot in
@@ -532,19 +513,18 @@ fn report(
     let survey_coverage = coverage.as_ref().map(Coverage::fraction);
     expectations.extend(crate::eval::survey_expect::evaluate_survey(
         &scenario.expect,
-        &crate::eval::survey_expect::Survey {
+        &crate::eval::survey_expect::Gathered {
             mapping: members[0].mission.mapping.as_ref(),
             readings: members.iter().map(|m| m.mission.readings).sum(),
             coverage: survey_coverage,
         },
     ));
-    let survey_finished_s = members
+    // When the last survey ended: none while one still ran.
+    let survey_ends: Option<Vec<f64>> = members
         .iter()
         .map(|m| m.mission.survey.as_ref().and_then(|s| s.finished_at_s))
-        .try_fold(None, |last: Option<f64>, t| {
-            t.map(|t| Some(last.map_or(t, |l| l.max(t))))
-        })
-        .flatten();
+        .collect();
+    let survey_finished_s = survey_ends.and_then(|e| e.into_iter().reduce(f64::max));
     let verdict = Verdict::of(&expectations);
     Ok(Report {
         scenario: scenario.name.clone(),

@@ -111,7 +111,8 @@ pub struct Navigator {
     /// When a clamped `/cmd_vel` was last said, s.
     last_clamp: Option<f64>,
     was_blocked: bool,
-    turn_held_since: Option<f64>,
+    /// The last tick a turn in place was free to sweep, s.
+    turn_free_at: Option<f64>,
     /// Whether the path was given (a fleet's route), not planned here: it
     /// is waited on, never replanned around an obstacle.
     path_given: bool,
@@ -144,7 +145,7 @@ impl Navigator {
             last_refusal: None,
             last_clamp: None,
             was_blocked: false,
-            turn_held_since: None,
+            turn_free_at: None,
             path_given: false,
             states: Vec::new(),
             events: Vec::new(),
@@ -520,10 +521,11 @@ impl Navigator {
         let turning = cmd.linear.x == 0.0 && cmd.angular.z != 0.0;
         let hold = self.mode == Mode::Auto && turning && self.stop.turn_blocked();
         if !hold {
-            self.turn_held_since = None;
+            self.turn_free_at = Some(now.seconds());
         }
-        let since = *self.turn_held_since.get_or_insert(now.seconds());
-        let cmd = if hold && now.seconds() - since < TURN_HOLD_S {
+        // The hold counts from the last tick the turn was free.
+        let free_at = *self.turn_free_at.get_or_insert(now.seconds());
+        let cmd = if hold && now.seconds() - free_at < TURN_HOLD_S {
             Twist::default()
         } else {
             cmd

@@ -506,13 +506,18 @@ impl Mission {
         Ok(())
     }
 
-    /// Swaps the online map with `map`, the services feeding it as robot
-    /// `source`: a fleet's one map is handed to each robot's services in
-    /// turn, so that every robot's readings (at the pose it believes) feed
-    /// it and every robot's goals and localizer read it.
-    pub fn swap_map(&mut self, map: &mut Option<OnlineMap>, source: usize) {
-        std::mem::swap(&mut self.map, map);
+    /// A fleet's robot `source`: the readings these services feed the
+    /// online map are thinned as that robot's path.
+    pub fn set_map_source(&mut self, source: usize) {
         self.map_source = source;
+    }
+
+    /// Swaps the online maps of these services and `other`'s: a fleet's one
+    /// map is handed to each robot's services in turn, so that every
+    /// robot's readings (at the pose it believes) feed it and every robot's
+    /// goals and localizer read it.
+    pub fn swap_map(&mut self, other: &mut Mission) {
+        std::mem::swap(&mut self.map, &mut other.map);
     }
 
     /// Wall seconds of each online-map solve (timing only).
