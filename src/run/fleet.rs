@@ -14,7 +14,7 @@ use crate::eval::evaluation::Evaluation;
 use crate::eval::expect::{Checked, Expectations};
 use crate::eval::ground_truth::GroundTruth;
 use crate::eval::report::MissionReport;
-use crate::msg::Message;
+use crate::msg::{Message, Time, Twist};
 use crate::robot::RobotModel;
 use crate::robot::interface::RobotInterface;
 use crate::run::fleet_report::{FleetReport, MemberReport};
@@ -56,155 +56,349 @@ fn member_seed(seed: u64, index: usize) -> u64 {
 
 /// Runs the fleet of `scenario`; `observers` see the first robot.
 pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
-    let wall = Instant::now();
-    let world = TrueWorld::load(&scenario.world)?;
-    let robots = &scenario.robots;
-    let models = robots
-        .iter()
-        .map(|r| RobotModel::load(&r.robot))
-        .collect::<Result<Vec<_>>>()?;
-    let mut sim = build(scenario, &world, &models)?;
-    let regions = survey_regions(scenario, &world, &models)?;
-    let mut crew = Vec::with_capacity(robots.len());
-    for (i, r) in robots.iter().enumerate() {
-        let mut spec = scenario.mission.clone();
-        spec.navigation.goals = r.goals.clone();
-        if let (Some(survey), Some(regions)) = (spec.survey.as_mut(), regions.as_ref()) {
-            survey.region = Some(regions[i].clone());
-        }
-        if i > 0 {
-            // The first robot's services hold the fleet's one map.
-            spec.mapping = None;
-        }
-        let stop = &mut spec.navigation.obstacle_stop;
-        if stop.turn_clearance.is_none() {
-            stop.turn_clearance = Some(models[i].footprint.circumscribed_radius());
-        }
-        let oracle = world
-            .true_field()
-            .map(|f| Box::new(f.clone()) as Box<dyn FieldOracle>);
-        let seed = member_seed(scenario.seed, i);
-        let mut mission = Mission::new(&spec, &world, &models[i], r.start, seed, oracle)
-            .map_err(|e| Error::invalid(&scenario.path, format!("robots[{i}]"), e.to_string()))?;
-        mission.set_map_source(i);
-        let evaluation = Evaluation::new(
-            r.start,
-            mission.estimate(),
-            mission.grid().clone(),
-            models[i].mag_mount.z,
-            Coverage::of_survey(&scenario.mission, &world, &models[i])?,
-        );
-        crew.push(Crew {
-            mission,
-            evaluation,
-            inbox: Vec::new(),
-            tally: OdometryTally::default(),
-        });
-    }
-    let mut coordinator = match scenario.fleet.coordination {
-        Coordination::None => None,
-        Coordination::Prioritised => Some(coordinate(scenario, &world, &models, &mut crew)?),
-    };
-    let view = first_view(scenario, &world, &models[0], &sim, crew.first());
-    for o in observers.iter_mut() {
-        o.begin(&view)?;
-    }
-    let mut next_measure = 0.0;
-    let mut min_separation: Option<f64> = None;
-    let mut next_event = 0;
-    while sim.seconds() < scenario.duration - 1e-9 {
+    let mut fleet = FleetRun::new(scenario)?;
+    fleet.begin(observers)?;
+    while fleet.seconds() < scenario.duration - 1e-9 {
         if let Some(signal) = crate::base::interrupt::requested() {
             return Err(Error::Interrupted(signal));
         }
+        fleet.step(observers)?;
+    }
+    fleet.finish(observers)
+}
+
+/// A fleet's run in progress, one step at a time: the headless runner
+/// steps it as fast as it can, `navtwin serve` paces it and feeds each
+/// robot what its clients send.
+///
+/// Its observers see the first robot as a one-robot run shows its robot;
+/// those that watch every robot bring an observer for each other robot
+/// along ([`RunObserver::member`]), shown that robot the same way.
+pub struct FleetRun<'a> {
+    scenario: &'a Scenario,
+    world: TrueWorld,
+    models: Vec<RobotModel>,
+    sim: Simulator,
+    crew: Vec<Crew>,
+    coordinator: Option<Coordinator>,
+    next_measure: f64,
+    min_separation: Option<f64>,
+    next_event: usize,
+    wall: Instant,
+}
+
+/// One robot of a fleet, to act on between steps (a client's message).
+pub struct Member<'f> {
+    /// The robot's name and namespace.
+    pub name: &'f str,
+    /// The fleet's scenario.
+    pub scenario: &'f Scenario,
+    /// The world, with its truth.
+    pub world: &'f TrueWorld,
+    /// The robot's model.
+    pub model: &'f RobotModel,
+    /// Its services, holding the fleet's map while the member is lent.
+    pub mission: &'f mut Mission,
+    /// The run's clock.
+    pub now: Time,
+}
+
+impl<'a> FleetRun<'a> {
+    /// Loads the world and every robot of `scenario`, places them at their
+    /// starts, builds each robot's services and, when coordinated, plans
+    /// every robot's goals at once.
+    pub fn new(scenario: &'a Scenario) -> Result<FleetRun<'a>> {
+        let world = TrueWorld::load(&scenario.world)?;
+        let robots = &scenario.robots;
+        let models = robots
+            .iter()
+            .map(|r| RobotModel::load(&r.robot))
+            .collect::<Result<Vec<_>>>()?;
+        let sim = build(scenario, &world, &models)?;
+        let regions = survey_regions(scenario, &world, &models)?;
+        let mut crew = Vec::with_capacity(robots.len());
+        for (i, r) in robots.iter().enumerate() {
+            let mut spec = scenario.mission.clone();
+            spec.navigation.goals = r.goals.clone();
+            if r.mode.is_some() {
+                spec.navigation.mode = r.mode;
+            }
+            if let (Some(survey), Some(regions)) = (spec.survey.as_mut(), regions.as_ref()) {
+                survey.region = Some(regions[i].clone());
+            }
+            if i > 0 {
+                // The first robot's services hold the fleet's one map.
+                spec.mapping = None;
+            }
+            let stop = &mut spec.navigation.obstacle_stop;
+            if stop.turn_clearance.is_none() {
+                stop.turn_clearance = Some(models[i].footprint.circumscribed_radius());
+            }
+            let oracle = world
+                .true_field()
+                .map(|f| Box::new(f.clone()) as Box<dyn FieldOracle>);
+            let seed = member_seed(scenario.seed, i);
+            let mut mission = Mission::new(&spec, &world, &models[i], r.start, seed, oracle)
+                .map_err(|e| {
+                    Error::invalid(&scenario.path, format!("robots[{i}]"), e.to_string())
+                })?;
+            mission.set_map_source(i);
+            let evaluation = Evaluation::new(
+                r.start,
+                mission.estimate(),
+                mission.grid().clone(),
+                models[i].mag_mount.z,
+                Coverage::of_survey(&scenario.mission, &world, &models[i])?,
+            );
+            crew.push(Crew {
+                mission,
+                evaluation,
+                inbox: Vec::new(),
+                tally: OdometryTally::default(),
+            });
+        }
+        let coordinator = match scenario.fleet.coordination {
+            Coordination::None => None,
+            Coordination::Prioritised => Some(coordinate(scenario, &world, &models, &mut crew)?),
+        };
+        Ok(FleetRun {
+            scenario,
+            world,
+            models,
+            sim,
+            crew,
+            coordinator,
+            next_measure: 0.0,
+            min_separation: None,
+            next_event: 0,
+            wall: Instant::now(),
+        })
+    }
+
+    /// The scenario being run.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.scenario
+    }
+
+    /// How many robots.
+    pub fn robot_count(&self) -> usize {
+        self.crew.len()
+    }
+
+    /// The run's clock.
+    pub fn now(&self) -> Time {
+        self.sim.now()
+    }
+
+    /// Seconds since the run started.
+    pub fn seconds(&self) -> f64 {
+        self.sim.seconds()
+    }
+
+    /// The world, with its truth.
+    pub fn world(&self) -> &TrueWorld {
+        &self.world
+    }
+
+    /// The messages robot `k`'s last step brought.
+    pub fn messages(&self, k: usize) -> &[Message] {
+        self.crew.get(k).map_or(&[][..], |c| &c.inbox)
+    }
+
+    /// Robot `k`'s model.
+    pub fn model(&self, k: usize) -> &RobotModel {
+        &self.models[k]
+    }
+
+    /// What observers of robot `k` may look at now (its services, when
+    /// `services`; none once the run is reported).
+    pub fn view(&self, k: usize) -> RunView<'_> {
+        self.view_of(k, true)
+    }
+
+    fn view_of(&self, k: usize, services: bool) -> RunView<'_> {
+        let crew = self.crew.get(k).filter(|_| services);
+        let odom = crew.map_or(Pose2::default(), |c| c.tally.last_odom);
+        RunView {
+            scenario: self.scenario,
+            world: &self.world,
+            now: self.sim.now(),
+            robot: &self.models[k],
+            truth: Some(self.sim.rig(k).truth().into()),
+            sim: Some(&self.sim),
+            mission: crew.map(|c| &c.mission),
+            odometry: self.scenario.robots[k].start.compose(&odom),
+        }
+    }
+
+    /// Lends robot `k` (with the fleet's map) to `f`; none when there is
+    /// no such robot.
+    pub fn with_member<R>(&mut self, k: usize, f: impl FnOnce(Member<'_>) -> R) -> Option<R> {
+        if k >= self.crew.len() {
+            return None;
+        }
+        hand_map(&mut self.crew, k);
+        let out = f(Member {
+            name: &self.scenario.robots[k].name,
+            scenario: self.scenario,
+            world: &self.world,
+            model: &self.models[k],
+            mission: &mut self.crew[k].mission,
+            now: self.sim.now(),
+        });
+        hand_map(&mut self.crew, k);
+        Some(out)
+    }
+
+    /// Sends every robot zero velocity (a served run's end).
+    pub fn stop_robots(&mut self) {
+        for k in 0..self.crew.len() {
+            self.sim.member(k).send_command(Twist::default());
+        }
+    }
+
+    /// Shows the run's start to every observer.
+    pub fn begin(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        let n = self.crew.len();
+        show(observers, 0..n, |o, k| o.begin(&self.view(k)))
+    }
+
+    /// One step: due timeline events, the world's physics, each robot's
+    /// services (with the fleet's map lent to them) and evaluation, the
+    /// fleet's measures; then every observer sees it.
+    pub fn step(&mut self, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        let scenario = self.scenario;
         while let Some(event) = scenario
             .timeline
-            .get(next_event)
-            .filter(|e| e.at <= sim.seconds() + 1e-9)
+            .get(self.next_event)
+            .filter(|e| e.at <= self.sim.seconds() + 1e-9)
         {
-            fire(scenario, next_event, &mut sim, &mut crew, &world)?;
-            if event
+            fire(
+                scenario,
+                self.next_event,
+                &mut self.sim,
+                &mut self.crew,
+                &self.world,
+            )?;
+            let robots = match event
                 .robot
                 .as_deref()
-                .is_none_or(|r| r == scenario.robots[0].name)
+                .and_then(|name| scenario.robots.iter().position(|r| r.name == name))
             {
-                let view = first_view(scenario, &world, &models[0], &sim, crew.first());
-                for o in observers.iter_mut() {
-                    o.action(&view, &event.action)?;
-                }
-            }
-            next_event += 1;
+                Some(k) => k..k + 1,
+                None => 0..self.crew.len(),
+            };
+            show(observers, robots, |o, k| {
+                o.action(&self.view(k), &event.action)
+            })?;
+            self.next_event += 1;
         }
-        sim.step();
-        let t = sim.seconds();
-        for i in 0..crew.len() {
-            hand_map(&mut crew, i);
-            let c = &mut crew[i];
-            c.inbox.clear();
-            sim.member(i).take_messages(&mut c.inbox);
-            c.tally.take(&c.inbox);
-            let mut tick = false;
-            for m in &c.inbox {
-                tick |= c.mission.on_message(m)?;
-                c.evaluation.on_message(m, c.mission.just_published());
+        self.sim.step();
+        let t = self.sim.seconds();
+        for i in 0..self.crew.len() {
+            hand_map(&mut self.crew, i);
+            let cmd = self.robot_step(i);
+            hand_map(&mut self.crew, i);
+            if let Some(cmd) = cmd? {
+                show(observers, i..i + 1, |o, _| o.command(t, &cmd))?;
             }
-            if tick {
-                let mut cmd = c.mission.tick(sim.now(), &world)?;
-                if let Some(k) = coordinator.as_mut() {
-                    let reached = c
-                        .mission
-                        .finished_goals()
-                        .iter()
-                        .take_while(|g| g.reached)
-                        .count();
-                    k.reached(i, reached);
-                    k.observe(i, &c.mission.estimate());
-                    cmd = k.gate(i, cmd);
-                }
-                sim.member(i).send_command(cmd);
-                if i == 0 {
-                    for o in observers.iter_mut() {
-                        o.command(t, &cmd)?;
-                    }
-                }
-                let truth = GroundTruth::from(sim.rig(i).truth());
-                c.evaluation.on_tick(t, &c.mission, &truth, &world);
-            }
-            hand_map(&mut crew, i);
         }
-        if t >= next_measure {
-            for (i, c) in crew.iter_mut().enumerate() {
-                c.evaluation.on_clearance(sim.physics().clearance(i, 1.0));
+        if t >= self.next_measure {
+            for (i, c) in self.crew.iter_mut().enumerate() {
+                c.evaluation
+                    .on_clearance(self.sim.physics().clearance(i, 1.0));
             }
-            min_separation = smallest_separation(&sim).map_or(min_separation, |s| {
-                Some(min_separation.map_or(s, |m: f64| m.min(s)))
+            self.min_separation = smallest_separation(&self.sim).map_or(self.min_separation, |s| {
+                Some(self.min_separation.map_or(s, |m: f64| m.min(s)))
             });
-            next_measure += MEASURE_PERIOD;
+            self.next_measure += MEASURE_PERIOD;
         }
-        for o in observers.iter_mut() {
-            let view = first_view(scenario, &world, &models[0], &sim, crew.first());
-            o.step(&view, &crew[0].inbox)?;
+        let n = self.crew.len();
+        show(observers, 0..n, |o, k| {
+            o.step(&self.view(k), &self.crew[k].inbox)
+        })
+    }
+
+    /// Robot `i`'s messages into its services and, at their tick, its
+    /// command out (returned) and its evaluation.
+    fn robot_step(&mut self, i: usize) -> Result<Option<Twist>> {
+        let c = &mut self.crew[i];
+        c.inbox.clear();
+        self.sim.member(i).take_messages(&mut c.inbox);
+        c.tally.take(&c.inbox);
+        let mut tick = false;
+        for m in &c.inbox {
+            tick |= c.mission.on_message(m)?;
+            c.evaluation.on_message(m, c.mission.just_published());
         }
+        if !tick {
+            return Ok(None);
+        }
+        let mut cmd = c.mission.tick(self.sim.now(), &self.world)?;
+        if let Some(k) = self.coordinator.as_mut() {
+            let reached = c
+                .mission
+                .finished_goals()
+                .iter()
+                .take_while(|g| g.reached)
+                .count();
+            k.reached(i, reached);
+            k.observe(i, &c.mission.estimate());
+            cmd = k.gate(i, cmd);
+        }
+        self.sim.member(i).send_command(cmd);
+        let truth = GroundTruth::from(self.sim.rig(i).truth());
+        c.evaluation
+            .on_tick(self.sim.seconds(), &c.mission, &truth, &self.world);
+        Ok(Some(cmd))
     }
-    for c in crew.iter_mut() {
-        c.mission.solve_map()?;
-    }
-    let view = first_view(scenario, &world, &models[0], &sim, crew.first());
-    for o in observers.iter_mut() {
-        o.last_step(&view)?;
-    }
-    let measured = Measured {
-        min_separation_m: min_separation,
-        coordinator,
-        wall,
-    };
-    let report = report(scenario, &world, &sim, &models, crew, measured)?;
-    for o in observers.iter_mut() {
-        o.finish(
-            &first_view(scenario, &world, &models[0], &sim, None),
-            &report,
+
+    /// Ends the run: the map's last solve, every robot's report and
+    /// expectations and the fleet's, shown to every observer.
+    pub fn finish(mut self, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
+        for c in self.crew.iter_mut() {
+            c.mission.solve_map()?;
+        }
+        let n = self.crew.len();
+        show(observers, 0..n, |o, k| o.last_step(&self.view(k)))?;
+        let crew = std::mem::take(&mut self.crew);
+        let measured = Measured {
+            min_separation_m: self.min_separation,
+            coordinator: self.coordinator.take(),
+            wall: self.wall,
+        };
+        let report = report(
+            self.scenario,
+            &self.world,
+            &self.sim,
+            &self.models,
+            crew,
+            measured,
         )?;
+        show(observers, 0..n, |o, k| {
+            o.finish(&self.view_of(k, false), &report)
+        })?;
+        Ok(report)
     }
-    Ok(report)
+}
+
+/// Shows robots `robots` to every observer: robot 0 to the observer
+/// itself, robot `k` to the member it brings along for it, if any.
+fn show(
+    observers: &mut [&mut dyn RunObserver],
+    robots: std::ops::Range<usize>,
+    mut f: impl FnMut(&mut dyn RunObserver, usize) -> Result<()>,
+) -> Result<()> {
+    for o in observers.iter_mut() {
+        for k in robots.clone() {
+            if k == 0 {
+                f(&mut **o, 0)?;
+            } else if let Some(member) = o.member(k) {
+                f(member, k)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Carries out timeline event `k`: an obstacle in the world, or what it
@@ -346,27 +540,6 @@ struct Measured {
     min_separation_m: Option<f64>,
     coordinator: Option<Coordinator>,
     wall: Instant,
-}
-
-/// What observers see of a fleet's run: its first robot.
-fn first_view<'a>(
-    scenario: &'a Scenario,
-    world: &'a TrueWorld,
-    model: &'a RobotModel,
-    sim: &'a Simulator,
-    first: Option<&'a Crew>,
-) -> RunView<'a> {
-    let odom = first.map_or(Pose2::default(), |c| c.tally.last_odom);
-    RunView {
-        scenario,
-        world,
-        now: sim.now(),
-        robot: model,
-        truth: Some(sim.truth().into()),
-        sim: Some(sim),
-        mission: first.map(|c| &c.mission),
-        odometry: scenario.robots[0].start.compose(&odom),
-    }
 }
 
 /// The world with every robot at its start; a start in a solid, or a

@@ -68,4 +68,10 @@ pub trait RunObserver {
     fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {
         Ok(())
     }
+    /// In a fleet's run, the observer of robot `k` (from 1) that this one
+    /// brings along when it watches every robot (a publisher or a bag of
+    /// all of them): it is shown robot `k` as this one is the first robot.
+    fn member(&mut self, _k: usize) -> Option<&mut dyn RunObserver> {
+        None
+    }
 }

@@ -13,6 +13,10 @@
   bags.py poses BAG TOPIC
       Prints one JSON line: every PoseWithCovarianceStamped of TOPIC (the
       localizer's /amcl_pose) as [stamp ns, x, y, yaw], read by rosbags.
+  bags.py topics BAG.mcap
+      Prints one JSON line: the messages per topic as each reader counts
+      them, and the frames of each topic's first message (its header's
+      frame, or a TFMessage's parent and child frames).
   bags.py write LOGDIR OUT mcap|sqlite3
       Writes the CSV streams as a rosbag2 bag with rosbags' own writer:
       /scan, /odom, /imu, /magnetic_field, /joint_states, the truth as
@@ -156,6 +160,25 @@ def stream(bag):
     print(json.dumps({"counts": counts}))
 
 
+def frames_of(msg):
+    if hasattr(msg, "transforms"):
+        return sorted({(t.header.frame_id, t.child_frame_id) for t in msg.transforms})
+    header = getattr(msg, "header", None)
+    return header.frame_id if header is not None else None
+
+
+def topics(bag):
+    counts, frames = {"rosbags": Counter(), "mcap_ros2": Counter()}, {}
+    with AnyReader([Path(bag)]) as reader:
+        for conn, _, raw in reader.messages():
+            counts["rosbags"][conn.topic] += 1
+            if conn.topic not in frames:
+                frames[conn.topic] = frames_of(reader.deserialize(raw, conn.msgtype))
+    for m in read_ros2_messages(bag):
+        counts["mcap_ros2"][m.channel.topic] += 1
+    print(json.dumps({"counts": counts, "frames": frames}))
+
+
 def poses(bag, topic):
     out = []
     with AnyReader([Path(bag)]) as reader:
@@ -289,6 +312,8 @@ if __name__ == "__main__":
         read(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "stream":
         stream(sys.argv[2])
+    elif sys.argv[1] == "topics":
+        topics(sys.argv[2])
     elif sys.argv[1] == "poses":
         poses(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "write":

@@ -6,7 +6,8 @@ namespace (netns.sh), with the venv's python:
 
     netns.sh VENV/bin/python dds_checks.py --navtwin BIN --repo REPO CHECK [options]
 
-CHECK is latched, scan, clock, initialpose, cmd_vel, goal_pose, service or discovery. It
+CHECK is latched, scan, clock, initialpose, cmd_vel, goal_pose, service, discovery or fleet
+(a served fleet: each robot's scan in its frame, one map, /tb3_1/cmd_vel moving tb3_1 alone). It
 starts `navtwin serve SCENARIO --ros2 --no-rosbridge --speed S --duration D`
 (plus each `--serve-arg=ARG`), waits for `Ctrl-C to stop`, runs the check,
 stops navtwin (SIGINT, then SIGKILL after 20 s) and prints one JSON line of
@@ -414,6 +415,40 @@ def check_discovery(c):
     require(need <= nodes.keys(), f"nodes {sorted(need - nodes.keys())} on ros_discovery_info")
 
 
+def check_fleet(c):
+    robots = [r["name"] for r in c.scenario["robots"]]
+    truth = {r: Reader(c.dds, f"rt/{r}/navtwin/truth", "nav_msgs/msg/Odometry") for r in robots}
+    scans = {r: Reader(c.dds, f"rt/{r}/scan", "sensor_msgs/msg/LaserScan", QOS["rt/scan"])
+             .wait(timeout=10.0, what=f"{r}'s scan") for r in robots}
+    grid = Reader(c.dds, "rt/map", "nav_msgs/msg/OccupancyGrid").wait(timeout=10.0, what="the one map")
+    frames = {r: s.header.frame_id for r, s in scans.items()}
+    c.out.update(scan_frames=frames, map_frame=grid.header.frame_id)
+    require(all(f == f"{r}/base_scan" for r, f in frames.items()), f"each scan in its robot's frame: {frames}")
+    require(grid.header.frame_id == "map", "the map in frame map")
+
+    def where(r, pred=lambda m: True):
+        p = truth[r].wait(pred, timeout=3.0 / c.speed + 10.0, what=f"{r}'s truth").pose.pose.position
+        return p.x, p.y
+
+    start = {r: where(r) for r in robots}
+    driven = robots[1]
+    cmd = Writer(c.dds, f"rt/{driven}/cmd_vel", "geometry_msgs/msg/Twist")
+    t0 = c.now()
+    while c.now() < t0 + 5.0:
+        cmd.write(linear={"x": 0.1})
+        time.sleep(0.1 / c.speed)
+    for _ in range(3):
+        cmd.write(linear={"x": 0.0})
+        time.sleep(0.02)
+    t_stop = c.now()
+    moved = {r: round(math.dist(where(r, lambda m: secs(m.header.stamp) > t_stop + 1.5), start[r]), 4)
+             for r in robots}
+    c.out.update(driven=driven, moved_m=moved)
+    require(abs(moved[driven] - 0.5) <= 0.025, f"{driven} moved 0.5 m ± 5 %, got {moved[driven]} m")
+    still = {r: m for r, m in moved.items() if r != driven and m > 0.002}
+    require(not still, f"only {driven} moved: {still}")
+
+
 LIVE = "scenarios/live_apartment.toml"
 CHECKS = {  # name: (check, default scenario, default speed)
     "latched": (check_latched, LIVE, 1.0),
@@ -424,6 +459,7 @@ CHECKS = {  # name: (check, default scenario, default speed)
     "goal_pose": (check_goal_pose, LIVE, 4.0),
     "service": (check_service, LIVE, 1.0),
     "discovery": (check_discovery, LIVE, 1.0),
+    "fleet": (check_fleet, "scenarios/fleet_pair_by_hand.toml", 2.0),
 }
 
 

@@ -52,15 +52,40 @@ pub fn twin_graph(names: &Names, capabilities: &Capabilities) -> GraphSpec {
     }
 }
 
-/// Joins the graph of `config` as the twin under `names`; what nodes send
-/// goes to `to_twin`.
+/// The endpoints of every robot of `robots` (a fleet's, or one), each
+/// under its names; what they share (`/map`, `/clock`) once.
+pub fn fleet_graph(robots: &[Names], capabilities: &Capabilities) -> GraphSpec {
+    let mut all = GraphSpec::default();
+    for names in robots {
+        let spec = twin_graph(names, capabilities);
+        for w in spec.writers {
+            if !all.writers.iter().any(|o| o.topic == w.topic) {
+                all.writers.push(w);
+            }
+        }
+        for r in spec.readers {
+            if !all.readers.iter().any(|o| o.topic == r.topic) {
+                all.readers.push(r);
+            }
+        }
+        for s in spec.services {
+            if !all.services.iter().any(|o| o.name == s.name) {
+                all.services.push(s);
+            }
+        }
+    }
+    all
+}
+
+/// Joins the graph of `config` as the twin of `robots` (each under its
+/// names); what nodes send goes to `to_twin`.
 pub fn start_twin(
     config: &DdsConfig,
-    names: &Names,
+    robots: &[Names],
     capabilities: &Capabilities,
     to_twin: Sender<TwinRequest>,
 ) -> Result<Participant> {
-    let spec = twin_graph(names, capabilities);
+    let spec = fleet_graph(robots, capabilities);
     let handler = TwinHandler {
         topics: spec
             .readers
@@ -196,5 +221,33 @@ mod tests {
                 .iter()
                 .any(|r| r.topic == "/tb3_0/initialpose" && r.ty == topics::INITIAL_POSE.ty)
         );
+    }
+
+    #[test]
+    fn a_fleet_has_each_robots_endpoints_and_one_map_and_clock() {
+        let caps = Capabilities {
+            services: true,
+            particle_filter: true,
+            stamped_cmd_vel: false,
+            field_map: true,
+        };
+        let robots = [
+            Names::member("tb3_0").unwrap(),
+            Names::member("tb3_1").unwrap(),
+        ];
+        let spec = fleet_graph(&robots, &caps);
+        let writers = |topic: &str| spec.writers.iter().filter(|w| w.topic == topic).count();
+        assert_eq!((writers("/map"), writers("/clock")), (1, 1));
+        assert_eq!((writers("/tb3_0/scan"), writers("/tb3_1/scan")), (1, 1));
+        assert_eq!(writers("/navtwin/field_map"), 1);
+        assert!(spec.readers.iter().any(|r| r.topic == "/tb3_1/cmd_vel"));
+        assert_eq!(
+            spec.services
+                .iter()
+                .filter(|s| s.name == "/navtwin/reset")
+                .count(),
+            1
+        );
+        assert_eq!(spec.writers.len(), 2 * caps.published().len() - 3);
     }
 }

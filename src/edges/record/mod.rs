@@ -11,16 +11,17 @@
 pub mod qos;
 pub mod writer;
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::base::error::Result;
+use crate::base::error::{Error, Result};
 use crate::edges::ros::names::Names;
-use crate::edges::ros::publisher::TwinPublisher;
+use crate::edges::ros::publisher::Publishers;
 use crate::edges::ros::topics::Capabilities;
 use crate::msg::{Message, Twist};
 use crate::run::observe::{RunObserver, RunView};
-use crate::run::scenario::{Action, Scenario};
+use crate::run::scenario::Scenario;
 
 pub use writer::{BagWriter, RunInfo, Tee};
 
@@ -38,38 +39,53 @@ impl RunInfo {
     }
 }
 
-/// Topics offered transient-local under `names` (`/map`, `/tf_static`).
-pub fn latched_topics(names: &Names, capabilities: &Capabilities) -> Vec<String> {
-    capabilities
-        .published()
-        .into_iter()
-        .filter(|t| t.latched)
-        .map(|t| names.topic(t.name))
-        .collect()
+/// Topics offered transient-local (`/map`, `/tf_static`) by `robots`,
+/// each under its names, once each.
+pub fn latched_topics(robots: &[Names], capabilities: &Capabilities) -> Vec<String> {
+    let mut topics: Vec<String> = Vec::new();
+    for names in robots {
+        for t in capabilities.published().into_iter().filter(|t| t.latched) {
+            let name = names.topic(t.name);
+            if !topics.contains(&name) {
+                topics.push(name);
+            }
+        }
+    }
+    topics
 }
 
-/// A headless run watched by the twin's publisher writing into a bag.
+/// A headless run watched by the twin's publishers (a fleet's robots
+/// each under its names) writing into a bag.
 struct Recorder<'a> {
-    publisher: TwinPublisher<&'a mut BagWriter>,
+    publishers: Publishers<&'a RefCell<BagWriter>>,
+}
+
+impl Recorder<'_> {
+    /// Whether the bag is still being written well.
+    fn check(&self) -> Result<()> {
+        self.publishers
+            .sink()
+            .map_or(Ok(()), |bag| bag.borrow().check())
+    }
 }
 
 impl RunObserver for Recorder<'_> {
     fn begin(&mut self, run: &RunView) -> Result<()> {
-        self.publisher.begin(run)?;
-        self.publisher.sink().check()
-    }
-
-    fn action(&mut self, run: &RunView, action: &Action) -> Result<()> {
-        self.publisher.action(run, action)
+        self.publishers.begin(run)?;
+        self.check()
     }
 
     fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
-        self.publisher.command(time, cmd)
+        self.publishers.command(time, cmd)
     }
 
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
-        self.publisher.step(run, messages)?;
-        self.publisher.sink().check()
+        self.publishers.step(run, messages)?;
+        self.check()
+    }
+
+    fn member(&mut self, k: usize) -> Option<&mut dyn RunObserver> {
+        self.publishers.member(k)
     }
 }
 
@@ -84,19 +100,20 @@ pub fn with_bag<T>(
     let Some(path) = path else {
         return run(None);
     };
-    let names = Names::default();
+    let robots = crate::edges::ros::names::of_scenario(scenario, None).map_err(Error::Request)?;
     let capabilities = Capabilities::of(scenario, false);
-    let mut bag = BagWriter::create(
+    let bag = RefCell::new(BagWriter::create(
         path,
-        &latched_topics(&names, &capabilities),
+        &latched_topics(&robots, &capabilities),
         &RunInfo::of(scenario),
-    )?;
+    )?);
     let outcome = {
         let mut recorder = Recorder {
-            publisher: TwinPublisher::new(&mut bag, names, &capabilities),
+            publishers: Publishers::new(&bag, &robots, &capabilities),
         };
         run(Some(&mut recorder))
     };
+    let bag = bag.into_inner();
     match outcome {
         Ok(value) => {
             bag.finish()?;

@@ -1,13 +1,29 @@
 //! Topic, service and frame names under an optional namespace
 //! (`--namespace tb3_0`: `/tb3_0/scan`, frame `tb3_0/base_scan`), as a
-//! multi-robot ROS launch prefixes them.
+//! multi-robot ROS launch prefixes them. A fleet's robots are each under
+//! their own name, but share what is the world's: one `/map` in frame
+//! `map`, one `/clock`, the fleet's one field map and its reset.
 
 use crate::edges::ros::topics;
+
+/// What a fleet's robots share, by name under the root: the world's map,
+/// the clock, the fleet's one online field map, and the reset (of them all).
+const SHARED: [&str; 4] = [
+    topics::MAP.name,
+    topics::CLOCK.name,
+    topics::FIELD_MAP.name,
+    topics::RESET.name,
+];
+
+/// The frame a fleet's robots share.
+const SHARED_FRAME: &str = "map";
 
 /// The names of one robot.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Names {
     namespace: String,
+    /// A fleet's robot: the world's names stay at the root.
+    member: bool,
 }
 
 impl Names {
@@ -27,13 +43,28 @@ impl Names {
         }
         Ok(Names {
             namespace: ns.to_string(),
+            member: false,
         })
+    }
+
+    /// The names of fleet robot `name` (a namespace): its own under it,
+    /// the world's ([`SHARED`], frame `map`) at the root.
+    pub fn member(name: &str) -> Result<Names, String> {
+        Ok(Names {
+            member: true,
+            ..Names::new(Some(name))?
+        })
+    }
+
+    /// Whether `name` is the world's rather than this robot's.
+    fn shared(&self, name: &str) -> bool {
+        self.member && SHARED.contains(&name)
     }
 
     /// A topic or service: `scan` → `/scan` or `/tb3_0/scan`.
     pub fn topic(&self, name: &str) -> String {
         let name = name.trim_start_matches('/');
-        if self.namespace.is_empty() {
+        if self.namespace.is_empty() || self.shared(name) {
             format!("/{name}")
         } else {
             format!("/{}/{name}", self.namespace)
@@ -42,7 +73,7 @@ impl Names {
 
     /// A frame: `base_scan` → `base_scan` or `tb3_0/base_scan`.
     pub fn frame(&self, name: &str) -> String {
-        if self.namespace.is_empty() {
+        if self.namespace.is_empty() || (self.member && name == SHARED_FRAME) {
             name.to_string()
         } else {
             format!("{}/{name}", self.namespace)
@@ -53,6 +84,23 @@ impl Names {
     pub fn node(&self, name: &str) -> String {
         self.topic(name)
     }
+}
+
+/// The names each robot of `scenario` is published under: a fleet's
+/// robots under theirs ([`Names::member`]), a lone robot under
+/// `namespace` (or the root).
+pub fn of_scenario(
+    scenario: &crate::run::scenario::Scenario,
+    namespace: Option<&str>,
+) -> Result<Vec<Names>, String> {
+    if scenario.robots.is_empty() {
+        return Ok(vec![Names::new(namespace)?]);
+    }
+    scenario
+        .robots
+        .iter()
+        .map(|r| Names::member(&r.name))
+        .collect()
 }
 
 /// Every topic of one robot, by its full name under the namespace,
@@ -138,5 +186,25 @@ mod tests {
         );
         assert!(Names::new(Some("tb 3")).is_err());
         assert!(Names::new(Some("0tb")).is_err());
+    }
+
+    #[test]
+    fn a_fleet_robot_shares_the_worlds_names_and_keeps_its_own() {
+        let n = Names::member("tb3_1").unwrap();
+        assert_eq!(n.topic("scan"), "/tb3_1/scan");
+        assert_eq!(n.topic("navtwin/go_to"), "/tb3_1/navtwin/go_to");
+        assert_eq!(n.frame("odom"), "tb3_1/odom");
+        assert_eq!(
+            (n.topic("map"), n.topic("clock"), n.frame("map")),
+            ("/map".into(), "/clock".into(), "map".into())
+        );
+        assert_eq!(n.topic("navtwin/field_map"), "/navtwin/field_map");
+        assert_eq!(n.topic("navtwin/reset"), "/navtwin/reset");
+        let lone = Names::new(Some("tb3_1")).unwrap();
+        assert_eq!(
+            (lone.topic("map"), lone.frame("map")),
+            ("/tb3_1/map".into(), "tb3_1/map".into()),
+            "a lone robot under a namespace keeps everything under it"
+        );
     }
 }

@@ -19,7 +19,8 @@ use crate::edges::bridge::parameter::{Change, Parameter};
 use crate::edges::bridge::rosapi;
 use crate::edges::ros::names::Names;
 use crate::edges::ros::topics::{Capabilities, LIDAR_NODE, LOCALIZER_NODE, ROBOT_NODE, TWIN_NODE};
-use crate::run::runner::Run;
+use crate::robot::RobotModel;
+use crate::run::scenario::Scenario;
 use crate::services::control::follower_kind::FollowerKind;
 use crate::services::control::tuning::Tuning;
 
@@ -67,10 +68,14 @@ pub fn tuning(name: &str, value: &Value) -> Result<Tuning, String> {
     read(name, value)
 }
 
-/// Every parameter of the graph of `run` under `names`.
-pub fn of_run(run: &Run, names: &Names, capabilities: &Capabilities) -> Vec<Parameter> {
-    let scenario = run.scenario();
-    let robot = run.robot();
+/// Every parameter of the graph of a robot of `scenario` (its model
+/// `robot`) under `names`.
+pub fn of_robot(
+    scenario: &Scenario,
+    robot: &RobotModel,
+    names: &Names,
+    capabilities: &Capabilities,
+) -> Vec<Parameter> {
     let fixed = |why: &str| Change::Fixed(format!("{why}; it cannot change while the twin runs"));
     let sim_time = "the twin's nodes run on the simulator's clock only";
     let mut list = Vec::new();

@@ -49,6 +49,21 @@ impl<S: TopicSink + ?Sized> TopicSink for &mut S {
     }
 }
 
+/// One sink shared by several publishers (a fleet's robots, each with its own).
+impl<S: TopicSink> TopicSink for &std::cell::RefCell<S> {
+    fn wants(&self, topic: &str) -> bool {
+        self.borrow().wants(topic)
+    }
+
+    fn publish<T: RosMessage + Send + Sync + 'static>(&mut self, topic: &str, msg: T) {
+        self.borrow_mut().publish(topic, msg)
+    }
+
+    fn set_time(&mut self, now: Time) {
+        self.borrow_mut().set_time(now)
+    }
+}
+
 impl TopicSink for Arc<Hub> {
     fn wants(&self, topic: &str) -> bool {
         Hub::wants(self, topic)
@@ -85,6 +100,9 @@ pub struct TwinPublisher<S: TopicSink> {
     last_cmd: Twist,
     shift_ns: i128,
     field_map: Option<field_map::FieldMapTopic>,
+    /// Whether it publishes the world's topics (`/map`, `/clock`): a
+    /// fleet's first robot's publisher does, the others' do not.
+    world: bool,
 }
 
 impl<S: TopicSink> TwinPublisher<S> {
@@ -104,6 +122,16 @@ impl<S: TopicSink> TwinPublisher<S> {
             last_cmd: Twist::default(),
             shift_ns: 0,
             field_map: None,
+            world: true,
+        }
+    }
+
+    /// The same, leaving the world's topics (`/map`, `/clock`) to another
+    /// robot's publisher.
+    pub fn without_world(self) -> TwinPublisher<S> {
+        TwinPublisher {
+            world: false,
+            ..self
         }
     }
 
@@ -386,7 +414,9 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
             info: field_map::grid_info(&grid, now),
             data: grid.cells().to_vec(),
         };
-        self.sink.publish(&self.topics.map, map);
+        if self.world {
+            self.sink.publish(&self.topics.map, map);
+        }
         self.field_map = Some(field_map::FieldMapTopic::new(grid));
         self.next_clock_ns = 0;
         self.events_seen = (0, 0);
@@ -415,7 +445,7 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
     fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
         let now = run.now;
         self.sink.set_time(now);
-        if now.nanos() >= self.next_clock_ns {
+        if self.world && now.nanos() >= self.next_clock_ns {
             self.next_clock_ns = now.nanos() + CLOCK_PERIOD_NS;
             let clock = self.shifted(now);
             self.sink.publish(&self.topics.clock, Clock { clock });
@@ -424,5 +454,67 @@ impl<S: TopicSink> RunObserver for TwinPublisher<S> {
         self.services(run, now);
         self.status(run, now);
         Ok(())
+    }
+}
+
+/// Every robot's publisher of a run into one sink, each under its names
+/// (a lone robot's one): the first robot's publishes the world's topics
+/// and is the observer; the others' are its members
+/// ([`RunObserver::member`]).
+pub struct Publishers<S: TopicSink> {
+    list: Vec<TwinPublisher<S>>,
+}
+
+impl<S: TopicSink + Clone> Publishers<S> {
+    /// A publisher into `sink` for each of `robots`, in the run's order.
+    pub fn new(sink: S, robots: &[Names], capabilities: &Capabilities) -> Publishers<S> {
+        let list = robots
+            .iter()
+            .enumerate()
+            .map(|(k, names)| {
+                let p = TwinPublisher::new(sink.clone(), names.clone(), capabilities);
+                if k == 0 { p } else { p.without_world() }
+            })
+            .collect();
+        Publishers { list }
+    }
+}
+
+impl<S: TopicSink> Publishers<S> {
+    /// Puts every stamp `seconds` later ([`TwinPublisher::set_shift`]).
+    pub fn set_shift(&mut self, seconds: f64) {
+        for p in self.list.iter_mut() {
+            p.set_shift(seconds);
+        }
+    }
+
+    /// Where the messages go (none for no robot).
+    pub fn sink(&self) -> Option<&S> {
+        self.list.first().map(TwinPublisher::sink)
+    }
+}
+
+impl<S: TopicSink> RunObserver for Publishers<S> {
+    fn begin(&mut self, run: &RunView) -> Result<()> {
+        self.list.first_mut().map_or(Ok(()), |p| p.begin(run))
+    }
+
+    fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
+        self.list
+            .first_mut()
+            .map_or(Ok(()), |p| p.command(time, cmd))
+    }
+
+    fn step(&mut self, run: &RunView, messages: &[Message]) -> Result<()> {
+        self.list
+            .first_mut()
+            .map_or(Ok(()), |p| p.step(run, messages))
+    }
+
+    fn member(&mut self, k: usize) -> Option<&mut dyn RunObserver> {
+        match k {
+            0 => None,
+            k => self.list.get_mut(k).map(|p| p as &mut dyn RunObserver),
+        }
     }
 }

@@ -11,13 +11,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::error::{Error, Result};
 use crate::base::pose::Pose2;
-use crate::msg::Twist;
+use crate::msg::{Time, Twist};
+use crate::robot::RobotModel;
+use crate::run::fleet::Member;
 use crate::run::observe::RunObserver;
 use crate::run::runner::Run;
+use crate::run::scenario::Scenario;
 use crate::services::control::mode::Mode;
 use crate::services::control::tuning::Tuning;
+use crate::services::mission::Mission;
 use crate::services::mission::outcome::GoToAnswer;
 use crate::services::plan::goal::Goal;
+use crate::sim::true_world::TrueWorld;
+use crate::world::World;
 
 /// One thing a client did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,11 +72,80 @@ pub enum Input {
     End,
 }
 
+/// What a client's input acts on: a one-robot run, or one robot of a
+/// fleet's.
+pub trait Steerable {
+    /// The run's clock.
+    fn now(&self) -> Time;
+    /// The world, with its truth.
+    fn world(&self) -> &TrueWorld;
+    /// The robot's model.
+    fn model(&self) -> &RobotModel;
+    /// The scenario being run.
+    fn scenario(&self) -> &Scenario;
+    /// The robot's services, when it drives by them.
+    fn mission_mut(&mut self) -> Option<&mut Mission>;
+    /// The robot's services with the world they plan in.
+    fn services(&mut self) -> Option<(&mut Mission, &World)>;
+    /// A velocity command straight to a robot without services.
+    fn command(&mut self, cmd: Twist, observers: &mut [&mut dyn RunObserver]) -> Result<()>;
+}
+
+impl Steerable for Run<'_> {
+    fn now(&self) -> Time {
+        Run::now(self)
+    }
+    fn world(&self) -> &TrueWorld {
+        Run::world(self)
+    }
+    fn model(&self) -> &RobotModel {
+        self.robot()
+    }
+    fn scenario(&self) -> &Scenario {
+        Run::scenario(self)
+    }
+    fn mission_mut(&mut self) -> Option<&mut Mission> {
+        Run::mission_mut(self)
+    }
+    fn services(&mut self) -> Option<(&mut Mission, &World)> {
+        Run::services(self)
+    }
+    fn command(&mut self, cmd: Twist, observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        Run::command(self, cmd, observers)
+    }
+}
+
+impl Steerable for Member<'_> {
+    fn now(&self) -> Time {
+        self.now
+    }
+    fn world(&self) -> &TrueWorld {
+        self.world
+    }
+    fn model(&self) -> &RobotModel {
+        self.model
+    }
+    fn scenario(&self) -> &Scenario {
+        self.scenario
+    }
+    fn mission_mut(&mut self) -> Option<&mut Mission> {
+        Some(self.mission)
+    }
+    fn services(&mut self) -> Option<(&mut Mission, &World)> {
+        Some((self.mission, &self.world.world))
+    }
+    fn command(&mut self, cmd: Twist, _observers: &mut [&mut dyn RunObserver]) -> Result<()> {
+        // A fleet's robots all have services: a command goes through them.
+        self.mission.drive(cmd, self.now);
+        Ok(())
+    }
+}
+
 /// Whether every number `input` carries is within its bound of the
 /// registry ([`crate::base::bounds`], the `Wire` rows): positions on the
 /// world's map, speeds and variances finite and plausible; why not. A
 /// goal's point is checked once the goal is read ([`goal_within_bounds`]).
-fn within_bounds(run: &Run, input: &Input) -> std::result::Result<(), String> {
+fn within_bounds(run: &dyn Steerable, input: &Input) -> std::result::Result<(), String> {
     let numbers: Vec<(&str, f64)> = match input {
         Input::CmdVel { linear, angular } => {
             vec![("/cmd_vel.linear", *linear), ("/cmd_vel.angular", *angular)]
@@ -94,7 +169,7 @@ fn within_bounds(run: &Run, input: &Input) -> std::result::Result<(), String> {
 }
 
 /// Whether a goal's point is on the world's map (`/goal_pose`, `go_to x,y`).
-fn goal_within_bounds(run: &Run, goal: &Goal) -> std::result::Result<(), String> {
+fn goal_within_bounds(run: &dyn Steerable, goal: &Goal) -> std::result::Result<(), String> {
     match goal {
         Goal::Point(x, y) => check_wire(run, &[("goal.x", *x), ("goal.y", *y)]),
         _ => Ok(()),
@@ -102,7 +177,7 @@ fn goal_within_bounds(run: &Run, goal: &Goal) -> std::result::Result<(), String>
 }
 
 /// Each `(Wire row, value)` against the registry, map limits from `run`'s world.
-fn check_wire(run: &Run, numbers: &[(&str, f64)]) -> std::result::Result<(), String> {
+fn check_wire(run: &dyn Steerable, numbers: &[(&str, f64)]) -> std::result::Result<(), String> {
     let b = &run.world().bounds;
     let map = [
         ("world.min_x", b.min_x),
@@ -117,16 +192,16 @@ fn check_wire(run: &Run, numbers: &[(&str, f64)]) -> std::result::Result<(), Str
 
 /// The limits a tuning is held to: the robot's top speed (m/s) and the
 /// LiDAR's longest range (m).
-pub fn tuning_limits(run: &Run) -> (f64, f64) {
+pub fn tuning_limits(run: &dyn Steerable) -> (f64, f64) {
     (
-        run.robot().params.drive.max_linear,
+        run.model().params.drive.max_linear,
         run.scenario().sensors.lidar.range_max,
     )
 }
 
 /// Refuses an input: an event (and `/rosout`) when there are services,
 /// and the error.
-fn refuse(run: &mut Run, why: String) -> Error {
+fn refuse(run: &mut dyn Steerable, why: String) -> Error {
     let now = run.now();
     if let Some(mission) = run.mission_mut() {
         mission.refuse_input(now, why.clone());
@@ -139,6 +214,9 @@ fn refuse(run: &mut Run, why: String) -> Error {
 pub struct InputRecord {
     /// Simulated time, ns.
     pub at_ns: u64,
+    /// Which of a fleet's robots it was for (a lone robot's name none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// What.
     pub input: Input,
 }
@@ -159,7 +237,7 @@ pub enum Applied {
 /// Applies `input` to `run` now. Inputs a scenario without services cannot
 /// take (a goal without a navigator) are errors; the run goes on.
 pub fn apply(
-    run: &mut Run,
+    run: &mut dyn Steerable,
     input: &Input,
     observers: &mut [&mut dyn RunObserver],
 ) -> Result<Applied> {
@@ -171,7 +249,7 @@ pub fn apply(
     }
     Ok(match input {
         Input::CmdVel { linear, angular } => {
-            let drive = &run.robot().params.drive;
+            let drive = &run.model().params.drive;
             let (max_v, max_w) = (drive.max_linear, drive.max_angular);
             let (v, w) = (linear.clamp(-max_v, max_v), angular.clamp(-max_w, max_w));
             if (v, w) != (*linear, *angular)
@@ -319,6 +397,7 @@ mod tests {
     fn records_round_trip_through_their_line() {
         let r = InputRecord {
             at_ns: 1_234_000_000,
+            robot: None,
             input: Input::CmdVel {
                 linear: 0.1 + 0.2,
                 angular: -1.0 / 3.0,

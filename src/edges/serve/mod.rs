@@ -14,8 +14,10 @@
 pub mod input;
 pub mod pacing;
 pub mod requests;
+pub mod served;
 pub mod wire;
 
+use std::cell::RefCell;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -33,10 +35,11 @@ use crate::edges::panel::{Panel, PanelConfig};
 use crate::edges::record::{self, BagWriter, RunInfo, Tee};
 use crate::edges::ros::names::Names;
 use crate::edges::ros::parameters;
-use crate::edges::ros::publisher::TwinPublisher;
+use crate::edges::ros::publisher::Publishers;
 use crate::edges::ros::topics::Capabilities;
 use crate::msg::MagneticField;
 use crate::rosmsg::Flavor;
+use crate::run::fleet::FleetRun;
 use crate::run::observe::RunObserver;
 use crate::run::report::Report;
 use crate::run::runner::Run;
@@ -44,6 +47,7 @@ use crate::run::scenario::Scenario;
 use input::{Applied, Input, InputLog, InputRecord};
 use pacing::Pacer;
 use requests::Service;
+use served::ServedRun;
 use wire::Wire;
 
 /// How `navtwin serve` runs.
@@ -131,70 +135,78 @@ pub struct Served {
     pub signal: Option<Signal>,
 }
 
-/// The observers of a served run: the publisher first, then the caller's.
-fn with_publisher<'o>(
-    publisher: &'o mut dyn RunObserver,
-    others: &'o mut [&mut dyn RunObserver],
-) -> Vec<&'o mut dyn RunObserver> {
-    let mut all: Vec<&mut dyn RunObserver> = vec![publisher];
-    for o in others.iter_mut() {
-        all.push(&mut **o);
-    }
-    all
-}
-
-/// Serves `scenario`'s twin until `options.duration` or a signal; `others`
-/// watch the run too (logs, figures, Rerun); `ready` hears where it listens.
-/// A client's reset starts the run again.
+/// Serves `scenario`'s twin (one robot, or a fleet's, each under its own
+/// name) until `options.duration` or a signal; `others` watch the run too
+/// (logs, figures, Rerun: a fleet's first robot); `ready` hears where it
+/// listens. A client's reset starts the run again.
 pub fn serve(
     scenario: &Scenario,
     options: &ServeOptions,
     others: &mut [&mut dyn RunObserver],
     ready: impl FnOnce(&Ready),
 ) -> Result<Served> {
+    if scenario.robots.is_empty() {
+        return serve_run(
+            scenario,
+            Run::new(scenario)?,
+            options,
+            Some(&mut || Run::new(scenario)),
+            others,
+            ready,
+        );
+    }
+    if options.namespace.is_some() {
+        return Err(Error::Request(
+            "--namespace: a fleet's robots are each served under their own [[robots]] name".into(),
+        ));
+    }
     serve_run(
         scenario,
-        Run::new(scenario)?,
+        FleetRun::new(scenario)?,
         options,
-        Some(&mut || Run::new(scenario)),
+        Some(&mut || FleetRun::new(scenario)),
         others,
         ready,
     )
 }
 
-/// Serves `run` of `scenario` — the twin, or the services driving a robot
-/// over a link — until `options.duration`, a signal or the run's own end;
-/// `restart` makes the run a client's reset asks for (without one, a reset
-/// is refused). The robot is sent zero velocity at the end.
-pub fn serve_run<'a>(
-    scenario: &'a Scenario,
-    mut run: Run<'a>,
+/// The sink every robot's publisher writes into: the network and the bag.
+type Sink<'s, 'b> = &'s RefCell<Tee<'b, Wire>>;
+
+/// Serves `run` of `scenario` — the twin, a fleet, or the services driving
+/// a robot over a link — until `options.duration`, a signal or the run's
+/// own end; `restart` makes the run a client's reset asks for (without
+/// one, a reset is refused). The robots are sent zero velocity at the end.
+pub fn serve_run<T: ServedRun>(
+    scenario: &Scenario,
+    mut run: T,
     options: &ServeOptions,
-    restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
+    restart: Option<&mut dyn FnMut() -> Result<T>>,
     others: &mut [&mut dyn RunObserver],
     ready: impl FnOnce(&Ready),
 ) -> Result<Served> {
-    let names = Names::new(options.namespace.as_deref()).map_err(Error::Request)?;
+    let robots = crate::edges::ros::names::of_scenario(scenario, options.namespace.as_deref())
+        .map_err(Error::Request)?;
     let capabilities = Capabilities::of(scenario, options.stamped_cmd_vel);
     let hub = Hub::new(HubConfig {
         flavor: options.flavor,
         limits: options.limits,
     });
-    let offered = register(&hub, &names, &capabilities)?;
-    hub.declare_parameters(parameters::of_run(&run, &names, &capabilities));
+    let offered = register(&hub, &robots, &capabilities)?;
+    hub.declare_parameters(all_parameters(&run, &robots, &capabilities));
     let (to_twin, requests) = channel();
     hub.connect_twin(to_twin.clone());
     let dds = options
         .ros2
         .as_ref()
-        .map(|config| start_twin(config, &names, &capabilities, to_twin))
+        .map(|config| start_twin(config, &robots, &capabilities, to_twin))
         .transpose()?;
     let server = options
         .rosbridge
         .then(|| Server::start(Arc::clone(&hub), options.bind))
         .transpose()?;
     let panel = match &server {
-        Some(server) => start_panel(options, server, scenario, run.sim().is_some())?,
+        Some(server) => start_panel(options, server, scenario, run.is_twin())?,
         None => None,
     };
     let mut log = options
@@ -213,44 +225,47 @@ pub fn serve_run<'a>(
     let mut bag = options
         .mcap
         .as_deref()
-        .map(|path| open_bag(path, &names, &capabilities, scenario))
+        .map(|path| open_bag(path, &robots, &capabilities, scenario))
         .transpose()?;
-    let sink = Tee {
+    let sink = RefCell::new(Tee {
         sink: Wire {
             hub: Arc::clone(&hub),
             dds,
         },
         bag: bag.as_mut(),
-    };
-    let mut publisher = TwinPublisher::new(sink, names.clone(), &capabilities);
-    publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
+    });
+    let mut publishers = Publishers::new(&sink, &robots, &capabilities);
+    publishers.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
     let mut session = Session {
-        names: &names,
+        scenario,
+        robots: &robots,
         capabilities: &capabilities,
         hub: &hub,
         stamped: options.stamped_cmd_vel,
         log: log.as_mut(),
-        last_field: None,
+        last_field: vec![None; robots.len()],
         restartable: restart.is_some(),
     };
     let outcome = session.serve(
         &mut run,
         restart,
-        &mut publisher,
+        &mut publishers,
         others,
         options,
         &requests,
     );
-    run.stop_robot();
+    run.stop_robots();
     let outcome = outcome.and_then(|signal| {
-        let report = run.finish(&mut with_publisher(&mut publisher, others))?;
+        let report = run.finish(&mut with_publisher(&mut publishers, others))?;
         Ok((report, signal))
     });
     drop(panel);
     if let Some(server) = server {
         server.stop();
     }
-    if let Some(dds) = &publisher.sink().sink.dds
+    drop(publishers);
+    let sink = sink.into_inner();
+    if let Some(dds) = &sink.sink.dds
         && dds.dropped() > 0
     {
         eprintln!(
@@ -258,8 +273,33 @@ pub fn serve_run<'a>(
             dds.dropped()
         );
     }
-    drop(publisher);
+    drop(sink);
     close_outputs(outcome, log, bag)
+}
+
+/// The observers of a served run: the publishers first, then the caller's.
+fn with_publisher<'o>(
+    publishers: &'o mut dyn RunObserver,
+    others: &'o mut [&mut dyn RunObserver],
+) -> Vec<&'o mut dyn RunObserver> {
+    let mut all: Vec<&mut dyn RunObserver> = vec![publishers];
+    for o in others.iter_mut() {
+        all.push(&mut **o);
+    }
+    all
+}
+
+/// Every robot's parameters, each under its names.
+fn all_parameters<T: ServedRun>(
+    run: &T,
+    robots: &[Names],
+    capabilities: &Capabilities,
+) -> Vec<crate::edges::bridge::parameter::Parameter> {
+    robots
+        .iter()
+        .enumerate()
+        .flat_map(|(k, names)| run.parameters(k, names, capabilities))
+        .collect()
 }
 
 /// The ROS 2 graph `config` joins, as the start-up lines say it.
@@ -297,16 +337,16 @@ fn start_panel(
         .transpose()
 }
 
-/// The bag (`--mcap`) of a served run under `names`.
+/// The bag (`--mcap`) of a served run of `robots`, each under its names.
 fn open_bag(
     path: &Path,
-    names: &Names,
+    robots: &[Names],
     capabilities: &Capabilities,
     scenario: &Scenario,
 ) -> Result<BagWriter> {
     BagWriter::create(
         path,
-        &record::latched_topics(names, capabilities),
+        &record::latched_topics(robots, capabilities),
         &RunInfo::of(scenario),
     )
 }
@@ -340,8 +380,9 @@ fn close_outputs(
     }
 }
 
-/// Declares the twin's topics and services on `hub`, and lists them.
-fn register(hub: &Hub, names: &Names, capabilities: &Capabilities) -> Result<Ready> {
+/// Declares every robot's topics and services on `hub` (what they share
+/// once), and lists them.
+fn register(hub: &Hub, robots: &[Names], capabilities: &Capabilities) -> Result<Ready> {
     let bad = |e: HubError| Error::Request(format!("rosbridge: {e}"));
     let flavor = hub.flavor();
     let mut ready = Ready {
@@ -352,42 +393,54 @@ fn register(hub: &Hub, names: &Names, capabilities: &Capabilities) -> Result<Rea
         services: Vec::new(),
         panel: None,
     };
-    for t in capabilities.published() {
-        let name = names.topic(t.name);
-        let ty = crate::rosmsg::ros1_types::served_type(flavor, t.ty);
-        hub.advertise(&name, ty, t.latched, &names.node(t.node))
+    let mut declared = std::collections::HashSet::new();
+    for names in robots {
+        for t in capabilities.published() {
+            let name = names.topic(t.name);
+            if !declared.insert(name.clone()) {
+                continue;
+            }
+            let ty = crate::rosmsg::ros1_types::served_type(flavor, t.ty);
+            hub.advertise(&name, ty, t.latched, &names.node(t.node))
+                .map_err(bad)?;
+            ready.published.push((name, flavor.type_name(ty)));
+        }
+        for t in capabilities.subscribed() {
+            let name = names.topic(t.name);
+            hub.subscribe_twin(&name, t.ty, &names.node(t.node))
+                .map_err(bad)?;
+            ready.subscribed.push((name, flavor.type_name(t.ty)));
+        }
+        for s in capabilities.services() {
+            let name = names.topic(s.name);
+            if !declared.insert(name.clone()) {
+                continue;
+            }
+            hub.advertise_twin_service(
+                &name,
+                s.ty,
+                &names.node(crate::edges::ros::topics::TWIN_NODE),
+            )
             .map_err(bad)?;
-        ready.published.push((name, flavor.type_name(ty)));
-    }
-    for t in capabilities.subscribed() {
-        let name = names.topic(t.name);
-        hub.subscribe_twin(&name, t.ty, &names.node(t.node))
-            .map_err(bad)?;
-        ready.subscribed.push((name, flavor.type_name(t.ty)));
-    }
-    for s in capabilities.services() {
-        let name = names.topic(s.name);
-        hub.advertise_twin_service(
-            &name,
-            s.ty,
-            &names.node(crate::edges::ros::topics::TWIN_NODE),
-        )
-        .map_err(bad)?;
-        ready.services.push((name, flavor.type_name(s.ty)));
+            ready.services.push((name, flavor.type_name(s.ty)));
+        }
     }
     Ok(ready)
 }
 
 /// The served run's handling of what clients send.
 struct Session<'a> {
-    names: &'a Names,
+    scenario: &'a Scenario,
+    /// Each robot's names, in the run's order.
+    robots: &'a [Names],
     /// What the run has (its parameters are declared again on a reset).
     capabilities: &'a Capabilities,
     /// Where refusals of a client's message are told (in a status).
     hub: &'a Hub,
     stamped: bool,
     log: Option<&'a mut InputLog>,
-    last_field: Option<MagneticField>,
+    /// Each robot's newest magnetometer message, renamed into its namespace.
+    last_field: Vec<Option<MagneticField>>,
     /// Whether a reset may start the run again (not a robot's drive).
     restartable: bool,
 }
@@ -396,16 +449,16 @@ impl Session<'_> {
     /// Steps `run`, paced, taking what clients send between steps, until
     /// `options.duration`, the run's own end or a signal (returned); a
     /// client's reset starts it again when there is a `restart`.
-    fn serve<'a>(
+    fn serve<T: ServedRun>(
         &mut self,
-        run: &mut Run<'a>,
-        mut restart: Option<&mut dyn FnMut() -> Result<Run<'a>>>,
-        publisher: &mut TwinPublisher<Tee<'_, Wire>>,
+        run: &mut T,
+        mut restart: Option<&mut dyn FnMut() -> Result<T>>,
+        publishers: &mut Publishers<Sink>,
         others: &mut [&mut dyn RunObserver],
         options: &ServeOptions,
         requests: &Receiver<TwinRequest>,
     ) -> Result<Option<Signal>> {
-        run.begin(&mut with_publisher(publisher, others))?;
+        run.begin(&mut with_publisher(publishers, others))?;
         let mut pacer = Pacer::new(options.speed, run.seconds());
         let signal = loop {
             if let Some(s) = interrupt::requested() {
@@ -414,34 +467,39 @@ impl Session<'_> {
             if options.duration.is_some_and(|d| run.seconds() >= d - 1e-9) || run.ended() {
                 break None;
             }
-            let mut observers = with_publisher(publisher, others);
-            if self.take_requests(requests, run, &mut observers)?
+            if self.take_requests(requests, run, others)?
                 && let Some(new_run) = restart.as_mut()
             {
                 *run = new_run()?;
-                let fresh = parameters::of_run(run, self.names, self.capabilities);
+                let fresh = all_parameters(run, self.robots, self.capabilities);
                 self.hub.declare_parameters(fresh);
-                drop(observers);
-                publisher.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
-                observers = with_publisher(publisher, others);
-                run.begin(&mut observers)?;
+                publishers.set_shift(options.stamps.shift(options.clock_offset, run.seconds()));
+                run.begin(&mut with_publisher(publishers, others))?;
                 pacer = Pacer::new(options.speed, run.seconds());
             }
-            run.step(&mut observers)?;
-            if let Some(bag) = &publisher.sink().bag {
+            run.step(&mut with_publisher(publishers, others))?;
+            if let Some(sink) = publishers.sink()
+                && let Some(bag) = &sink.borrow().bag
+            {
                 bag.check()?;
             }
-            self.note_field(run, self.names);
+            self.note_field(run);
             pacer.wait(run.seconds());
         };
-        self.record(run, Input::End)?;
+        self.record(run.now(), 0, Input::End)?;
         Ok(signal)
     }
 
-    /// Records `input` at the run's time; returns it as the recording reads.
-    fn record(&mut self, run: &Run, input: Input) -> Result<Input> {
+    /// Records robot `k`'s `input` at `now`; returns it as the recording
+    /// reads. A fleet's records name their robot.
+    fn record(&mut self, now: crate::msg::Time, k: usize, input: Input) -> Result<Input> {
+        let robot = match input {
+            Input::End => None,
+            _ => self.scenario.robots.get(k).map(|r| r.name.clone()),
+        };
         let record = InputRecord {
-            at_ns: run.now().nanos(),
+            at_ns: now.nanos(),
+            robot,
             input,
         };
         Ok(match self.log.as_mut() {
@@ -450,35 +508,44 @@ impl Session<'_> {
         })
     }
 
-    /// Keeps the newest magnetometer message, renamed into the namespace.
-    fn note_field(&mut self, run: &Run, names: &Names) {
-        for m in run.messages() {
-            if let crate::msg::Message::Mag(b) = m {
-                let mut b = b.clone();
-                b.header.frame_id = names.frame(&b.header.frame_id);
-                self.last_field = Some(b);
+    /// Keeps each robot's newest magnetometer message, renamed into its
+    /// namespace.
+    fn note_field<T: ServedRun>(&mut self, run: &T) {
+        for (k, names) in self.robots.iter().enumerate() {
+            for m in run.messages(k) {
+                if let crate::msg::Message::Mag(b) = m {
+                    let mut b = b.clone();
+                    b.header.frame_id = names.frame(&b.header.frame_id);
+                    self.last_field[k] = Some(b);
+                }
             }
         }
     }
 
+    /// The robot a client's message on `topic` is for, and what it asks.
+    fn topic_input(&self, topic: &str, value: &serde_json::Value) -> Option<(usize, Input)> {
+        self.robots.iter().enumerate().find_map(|(k, names)| {
+            requests::topic_input(names, topic, value, self.stamped).map(|input| (k, input))
+        })
+    }
+
     /// Applies every request waiting; true when one asked for a reset.
-    fn take_requests(
+    fn take_requests<T: ServedRun>(
         &mut self,
         requests: &Receiver<TwinRequest>,
-        run: &mut Run,
-        observers: &mut [&mut dyn RunObserver],
+        run: &mut T,
+        others: &mut [&mut dyn RunObserver],
     ) -> Result<bool> {
         let mut restart = false;
         while let Ok(request) = requests.try_recv() {
             match request {
                 TwinRequest::Message { topic, value, from } => {
-                    let Some(input) =
-                        requests::topic_input(self.names, &topic, &value, self.stamped)
-                    else {
+                    let Some((k, input)) = self.topic_input(&topic, &value) else {
                         continue;
                     };
-                    let input = self.record(run, input)?;
-                    if let Err(e) = input::apply(run, &input, &mut observers[1..]) {
+                    let input = self.record(run.now(), k, input)?;
+                    let applied = run.steer(k, |r| input::apply(r, &input, others));
+                    if let Some(Err(e)) = applied {
                         match from {
                             Some(client) => {
                                 let msg = format!("publish {topic}: {e}");
@@ -489,11 +556,17 @@ impl Session<'_> {
                     }
                 }
                 TwinRequest::Parameter { node, name, value } => {
+                    let k = self
+                        .robots
+                        .iter()
+                        .rposition(|names| node.starts_with(&names.topic("")))
+                        .unwrap_or(0);
                     // The hub let only a checked value of a live one through.
                     match parameters::tuning(&name, &value) {
                         Ok(tuning) => {
-                            let input = self.record(run, Input::Tune { tuning })?;
-                            if let Err(e) = input::apply(run, &input, &mut observers[1..]) {
+                            let input = self.record(run.now(), k, Input::Tune { tuning })?;
+                            if let Some(Err(e)) = run.steer(k, |r| input::apply(r, &input, others))
+                            {
                                 eprintln!("navtwin serve: set_param {node}:{name}: {e}");
                             }
                         }
@@ -505,35 +578,34 @@ impl Session<'_> {
                     request,
                     reply,
                 } => {
-                    let Some(kind) = Service::named(self.names, &service) else {
+                    let Some((k, kind)) = self
+                        .robots
+                        .iter()
+                        .enumerate()
+                        .find_map(|(k, names)| Service::named(names, &service).map(|s| (k, s)))
+                    else {
                         let refusal = format!("{service} is not a service of the twin");
                         let _ = reply.send(Err(CallError::Refused(refusal)));
                         continue;
                     };
                     let answer = match kind.input(&request) {
                         Some(input) => {
-                            let input = self.record(run, input)?;
-                            let applied = match input::apply(run, &input, &mut observers[1..]) {
+                            let input = self.record(run.now(), k, input)?;
+                            let applied = run
+                                .steer(k, |r| input::apply(r, &input, others))
+                                .unwrap_or_else(|| {
+                                    Err(Error::Request(format!("no robot {k} to take it")))
+                                });
+                            let applied = match applied {
                                 Ok(Applied::Restart) if !self.restartable => Err(Error::Request(
                                     "a drive cannot reset a robot: restart navtwin drive".into(),
                                 )),
                                 applied => applied,
                             };
                             restart |= matches!(applied, Ok(Applied::Restart));
-                            kind.answer(&applied, self.last_field.as_ref())
+                            kind.answer(&applied, self.last_field[k].as_ref())
                         }
-                        None => {
-                            let list = match run.services() {
-                                Some((mission, world)) => mission.destinations(world),
-                                None => run
-                                    .world()
-                                    .landmarks
-                                    .iter()
-                                    .map(|l| (l.name.clone(), (l.x, l.y)))
-                                    .collect(),
-                            };
-                            requests::destinations(&list)
-                        }
+                        None => requests::destinations(&run.destinations(k)),
                     };
                     let _ = reply.send(Ok(answer));
                 }
@@ -546,10 +618,43 @@ impl Session<'_> {
     }
 }
 
-/// Runs `scenario` headless with recorded inputs applied at their times,
-/// until the recording's end (or the scenario's duration without one).
+/// Runs `scenario` headless (one robot or a fleet) with recorded inputs
+/// applied at their times, until the recording's end (or the scenario's
+/// duration without one).
 pub fn run_with_inputs(
     scenario: &Scenario,
+    records: &[InputRecord],
+    observers: &mut [&mut dyn RunObserver],
+) -> Result<Report> {
+    if scenario.robots.is_empty() {
+        replay(scenario, || Run::new(scenario), records, observers)
+    } else {
+        replay(scenario, || FleetRun::new(scenario), records, observers)
+    }
+}
+
+/// Which robot of `scenario` a record is for: the named one of a fleet,
+/// else the only one.
+fn robot_of(scenario: &Scenario, record: &InputRecord) -> Result<usize> {
+    match &record.robot {
+        None => Ok(0),
+        Some(name) => scenario
+            .robots
+            .iter()
+            .position(|r| &r.name == name)
+            .ok_or_else(|| {
+                Error::Request(format!(
+                    "inputs: {name} is not one of {}'s [[robots]]",
+                    scenario.name
+                ))
+            }),
+    }
+}
+
+/// [`run_with_inputs`] on the run `make` builds (again at each reset).
+fn replay<T: ServedRun>(
+    scenario: &Scenario,
+    make: impl Fn() -> Result<T>,
     records: &[InputRecord],
     observers: &mut [&mut dyn RunObserver],
 ) -> Result<Report> {
@@ -558,7 +663,7 @@ pub fn run_with_inputs(
         .rev()
         .find(|r| r.input == Input::End)
         .map(|r| r.at_ns);
-    let mut run = Run::new(scenario)?;
+    let mut run = make()?;
     run.begin(observers)?;
     let mut next = 0;
     loop {
@@ -566,18 +671,15 @@ pub fn run_with_inputs(
         let mut restart = false;
         while let Some(r) = records.get(next).filter(|r| r.at_ns <= now && !restart) {
             next += 1;
-            match &r.input {
-                Input::End => {}
-                input => {
-                    restart = matches!(
-                        input::apply(&mut run, input, observers),
-                        Ok(Applied::Restart)
-                    )
-                }
+            if r.input == Input::End {
+                continue;
             }
+            let k = robot_of(scenario, r)?;
+            let applied = run.steer(k, |s| input::apply(s, &r.input, observers));
+            restart = matches!(applied, Some(Ok(Applied::Restart)));
         }
         if restart {
-            run = Run::new(scenario)?;
+            run = make()?;
             run.begin(observers)?;
             continue;
         }

@@ -12,6 +12,7 @@
 //! name = "tb3_1"
 //! start = { x = 1.5, y = 1.0, yaw = 0.0 }
 //! goals = [{ to = "aisle_2" }]
+//! mode = "manual"   # its own mode: driven from outside (teleop, `navtwin drive`)
 //! ```
 //!
 //! `[fleet]` says how their goals share the floor: `coordination = "none"`
@@ -33,6 +34,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::base::pose::{Pose2, PoseSpec};
+use crate::services::control::mode::Mode;
 use crate::services::mission::spec::GoalSpec;
 
 /// One `[[robots]]` entry as written.
@@ -48,6 +50,10 @@ pub struct RobotEntry {
     /// Its goals, in order.
     #[serde(default)]
     pub goals: Vec<GoalSpec>,
+    /// Its navigator's starting mode (default: the scenario's `mode`):
+    /// `"manual"` for a robot driven from outside (teleop, `navtwin drive`).
+    #[serde(default)]
+    pub mode: Option<Mode>,
 }
 
 /// How a fleet's goals share the floor.
@@ -93,6 +99,8 @@ pub struct FleetRobot {
     pub start: Pose2,
     /// Its goals, in order.
     pub goals: Vec<GoalSpec>,
+    /// Its navigator's starting mode, when not the scenario's.
+    pub mode: Option<Mode>,
 }
 
 /// Whether `name` can be a ROS namespace: a letter, then letters, digits
@@ -133,6 +141,7 @@ pub fn fleet(
                 .map_or_else(|| robot.to_path_buf(), |r| base.join(r)),
             start: e.start.pose(),
             goals: e.goals,
+            mode: e.mode,
         });
     }
     Ok(out)
@@ -152,6 +161,7 @@ mod tests {
                 yaw: 0.5,
             },
             goals: Vec::new(),
+            mode: None,
         }
     }
 
