@@ -215,3 +215,52 @@ fn the_online_map_is_shown_at_its_solves_and_after_the_last() {
         assert_eq!(found.rows_of(entity), 2, "{entity}");
     }
 }
+
+#[test]
+fn a_fleets_recording_draws_every_robot_under_its_name_and_the_world_once() {
+    let mut scenario =
+        Scenario::load(&root().join("scenarios/fleet_face_to_face.toml")).expect("loads");
+    scenario.duration = 6.0;
+    let dir = temp_dir("viewer_fleet");
+    let rrd = dir.join("fleet.rrd");
+    let destinations = Destinations {
+        rrd: Some(rrd.clone()),
+        ..Default::default()
+    };
+    let (report, _) = navtwin::edges::viewer::with_recorder(&scenario.name, &destinations, |r| {
+        runner::run_recorded(&scenario, None, &mut [r])
+    })
+    .expect("runs");
+    let found = contents::read(&rrd).expect("Rerun decodes it");
+    let rows = &found.rows;
+    let poses = (report.simulated_s / 0.1 + 1e-6).floor() as usize + 1;
+    for robot in ["tb3_0", "tb3_1"] {
+        for entity in [
+            format!("robot/{robot}/truth"),
+            format!("robot/{robot}/estimate"),
+        ] {
+            assert_eq!(rows.get(&entity), Some(&poses), "{entity} in {rows:?}");
+        }
+        for entity in [
+            format!("lidar/{robot}/scan/truth"),
+            format!("plan/{robot}/path"),
+            format!("series/error/{robot}"),
+            format!("series/cmd_vel/{robot}"),
+        ] {
+            assert!(
+                rows.get(&entity).is_some_and(|&n| n > 0),
+                "{entity} in {rows:?}"
+            );
+        }
+    }
+    // The world is drawn once, by the first robot's recorder.
+    assert!(found.statics.iter().any(|s| s == entities::WALLS));
+    for lone in [
+        entities::TRUTH,
+        entities::SCAN_TRUTH,
+        entities::SERIES_ERROR,
+    ] {
+        assert!(rows.get(lone).is_none(), "{lone} in a fleet's recording");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -25,7 +25,7 @@ pub fn layout() -> BlueprintOpts {
         series("localization error", &[path::SERIES_ERROR]),
         series("magnetometer (µT)", &[path::SERIES_FIELD]),
         TextLogView::new("events")
-            .with_contents([format!("/{}", path::EVENTS)])
+            .with_contents([format!("/{}/**", path::EVENTS)])
             .into(),
     ]);
     let root = Horizontal::new([map.into(), side.into()]).with_column_shares([2.0, 1.0]);

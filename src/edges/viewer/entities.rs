@@ -42,6 +42,8 @@ pub const FIELD_READINGS: &str = "field/readings";
 pub const FIELD_GP_MEAN: &str = "field/gp_mean";
 /// The online GP map's standard deviation (RMS over the axes), µT, as an image.
 pub const FIELD_GP_STD: &str = "field/gp_std";
+/// The root of the time series.
+pub const SERIES_ROOT: &str = "series";
 /// Wheel speeds as reported in `/joint_states` (left, right), rad/s, 10 Hz.
 pub const SERIES_WHEELS: &str = "series/wheels";
 /// Velocity commands sent on `/cmd_vel` (linear m/s, angular rad/s), at

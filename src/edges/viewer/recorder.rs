@@ -115,17 +115,17 @@ impl Pieces {
 
 /// One of the three poses drawn, with its trail.
 struct Track {
-    entity: &'static str,
+    entity: String,
     colour: [u8; 3],
     trail: Pieces,
 }
 
 impl Track {
-    fn new(entity: &'static str, colour: [u8; 3]) -> Track {
+    fn new(entity: String, colour: [u8; 3]) -> Track {
         Track {
+            trail: Pieces::new(format!("{entity}/trail")),
             entity,
             colour,
-            trail: Pieces::new(format!("{entity}/trail")),
         }
     }
 
@@ -143,7 +143,7 @@ impl Track {
         let nose = [[pose.x as f32, pose.y as f32], heading_tip(pose, 0.15)];
         log(
             stream,
-            self.entity,
+            &self.entity,
             &rerun::LineStrips2D::new([body, nose.to_vec()])
                 .with_colors([self.colour])
                 .with_radii([0.008])
@@ -176,6 +176,13 @@ pub struct RerunRecorder {
     obstacles: std::collections::BTreeMap<String, crate::base::shapes::Shape>,
     survey_events_seen: usize,
     gp: GpImages,
+    /// A fleet's robot's name: its entities are under it.
+    name: Option<String>,
+    /// Whether it draws the world (walls, obstacles, the field, the run's
+    /// description and verdict): a lone robot's or a fleet's first robot's.
+    world: bool,
+    /// The recorders of a fleet's other robots, into the same stream.
+    members: Vec<RerunRecorder>,
 }
 
 /// The online map's images: the grid they sit on, the map version last
@@ -258,6 +265,13 @@ fn mount_pose(m: &Mount) -> Pose2 {
 impl RerunRecorder {
     /// A recorder logging to `stream`.
     pub fn new(stream: RecordingStream) -> RerunRecorder {
+        RerunRecorder::of_robot(stream, None, true)
+    }
+
+    /// A recorder of robot `name` (none: a lone robot), which draws the
+    /// world when `world`.
+    fn of_robot(stream: RecordingStream, name: Option<String>, world: bool) -> RerunRecorder {
+        let at = |entity: &str| entity_of(name.as_deref(), entity);
         RerunRecorder {
             stream,
             footprint: Footprint {
@@ -269,22 +283,30 @@ impl RerunRecorder {
             scan_mount: Pose2::default(),
             mag_mount: Pose2::default(),
             tracks: [
-                Track::new(path::TRUTH, COLOURS[0]),
-                Track::new(path::ODOM, COLOURS[1]),
-                Track::new(path::ESTIMATE, COLOURS[2]),
+                Track::new(at(path::TRUTH), COLOURS[0]),
+                Track::new(at(path::ODOM), COLOURS[1]),
+                Track::new(at(path::ESTIMATE), COLOURS[2]),
             ],
             next_pose: 0.0,
             plan_signature: None,
             filter_updates: None,
             events_seen: 0,
-            readings: Pieces::new(path::FIELD_READINGS.to_string()),
+            readings: Pieces::new(at(path::FIELD_READINGS)),
             ticks: 0,
             next_wheels: 0.0,
             last_command: None,
             obstacles: Default::default(),
             survey_events_seen: 0,
             gp: GpImages::default(),
+            name,
+            world,
+            members: Vec::new(),
         }
+    }
+
+    /// Where this robot's `entity` is logged.
+    fn at(&self, entity: &str) -> String {
+        entity_of(self.name.as_deref(), entity)
     }
 
     /// Gives the stream back (to flush it and close the file).
@@ -307,7 +329,7 @@ impl RerunRecorder {
             let Some(base) = base else { continue };
             log(
                 &self.stream,
-                entity,
+                &self.at(entity),
                 &rerun::Points2D::new(scan_points(scan, &base, &self.scan_mount))
                     .with_colors([colour])
                     .with_radii([0.015])
@@ -320,7 +342,11 @@ impl RerunRecorder {
     fn magnetometer(&mut self, run: &RunView, b: &crate::msg::MagneticField) -> Result<()> {
         let f = &b.magnetic_field;
         let ut = [f.x * 1e6, f.y * 1e6, f.z * 1e6];
-        log(&self.stream, path::SERIES_FIELD, &rerun::Scalars::new(ut))?;
+        log(
+            &self.stream,
+            &self.at(path::SERIES_FIELD),
+            &rerun::Scalars::new(ut),
+        )?;
         let at = Self::belief(run).compose(&self.mag_mount);
         let magnitude = (ut[0] * ut[0] + ut[1] * ut[1] + ut[2] * ut[2]).sqrt();
         let (lo, hi) = READING_SCALE;
@@ -340,9 +366,10 @@ impl RerunRecorder {
         let poses = [truth, Some(run.odometry), Some(belief)];
         let redraw = self.ticks.is_multiple_of(REDRAW_EVERY);
         self.ticks += 1;
-        for (track, pose) in self.tracks.iter_mut().zip(poses) {
+        for (k, (track, pose)) in self.tracks.iter_mut().zip(poses).enumerate() {
             let Some(pose) = pose else { continue };
-            if track.entity == path::ESTIMATE && run.mission.is_none() {
+            // The third track is the estimate, which needs a localizer.
+            if k == 2 && run.mission.is_none() {
                 continue;
             }
             track.log(&self.stream, &self.footprint, &pose, time, redraw)?;
@@ -358,14 +385,14 @@ impl RerunRecorder {
             let heading_error = crate::base::pose::angle_diff(belief.yaw, truth.yaw).abs();
             log(
                 &self.stream,
-                path::SERIES_ERROR,
+                &self.at(path::SERIES_ERROR),
                 &rerun::Scalars::new([position_error, heading_error]),
             )?;
         }
         let c = mission.localizer().estimate().covariance;
         log(
             &self.stream,
-            path::COVARIANCE,
+            &self.at(path::COVARIANCE),
             &rerun::LineStrips2D::new([covariance_ellipse(
                 (belief.x, belief.y),
                 [[c[0][0], c[0][1]], [c[1][0], c[1][1]]],
@@ -383,7 +410,7 @@ impl RerunRecorder {
             .collect();
         log(
             &self.stream,
-            path::PLAN_TARGET,
+            &self.at(path::PLAN_TARGET),
             &rerun::Points2D::new(target)
                 .with_colors([[240, 200, 0]])
                 .with_radii([0.05])
@@ -409,7 +436,7 @@ impl RerunRecorder {
         };
         log(
             &self.stream,
-            path::PLAN_PATH,
+            &self.at(path::PLAN_PATH),
             &rerun::LineStrips2D::new([points(&plan.points)])
                 .with_colors([[250, 120, 0]])
                 .with_radii([0.01])
@@ -417,7 +444,7 @@ impl RerunRecorder {
         )?;
         log(
             &self.stream,
-            path::PLAN_CORNERS,
+            &self.at(path::PLAN_CORNERS),
             &rerun::Points2D::new(points(&plan.corner_points()))
                 .with_colors([[250, 120, 0]])
                 .with_radii([0.03])
@@ -430,7 +457,7 @@ impl RerunRecorder {
             .collect();
         log(
             &self.stream,
-            path::PLAN_EXPANDED,
+            &self.at(path::PLAN_EXPANDED),
             &rerun::Points2D::new(points(&expanded))
                 .with_colors([[150, 200, 255]])
                 .with_radii([(grid.resolution() * 0.5) as f32])
@@ -456,7 +483,7 @@ impl RerunRecorder {
             .collect();
         log(
             &self.stream,
-            path::PARTICLES,
+            &self.at(path::PARTICLES),
             &rerun::Points2D::new(shown)
                 .with_colors([[120, 60, 200]])
                 .with_radii([0.01])
@@ -508,7 +535,7 @@ impl RerunRecorder {
             };
             log(
                 &self.stream,
-                path::EVENTS,
+                &self.at(path::EVENTS),
                 &rerun::TextLog::new(event.what()).with_level(level),
             )?;
         }
@@ -518,23 +545,40 @@ impl RerunRecorder {
 
 impl RunObserver for RerunRecorder {
     fn begin(&mut self, run: &RunView) -> Result<()> {
+        if self.world
+            && let Some((first, others)) = run.scenario.robots.split_first()
+        {
+            // A fleet: every robot under its name, the others' own recorders.
+            *self = RerunRecorder::of_robot(self.stream.clone(), Some(first.name.clone()), true);
+            self.members = others
+                .iter()
+                .map(|r| RerunRecorder::of_robot(self.stream.clone(), Some(r.name.clone()), false))
+                .collect();
+        }
         let robot = run.robot;
         self.footprint = robot.footprint;
         self.scan_mount = mount_pose(&robot.scan_mount);
         self.mag_mount = mount_pose(&robot.mag_mount);
+        for (entity, names) in SERIES_NAMES {
+            let names = names.iter().map(|n| match &self.name {
+                Some(robot) => format!("{robot} {n}"),
+                None => n.to_string(),
+            });
+            log_static(
+                &self.stream,
+                &self.at(entity),
+                &rerun::SeriesLines::new().with_names(names),
+            )?;
+        }
+        if !self.world {
+            return Ok(());
+        }
         self.stream
             .send_blueprint_opts(&crate::edges::viewer::blueprint::layout())
             .map_err(crate::edges::viewer::rerun_error::rerun_error)?;
         let grid = world_grid(run.world, crate::world::raster::DEFAULT_RESOLUTION, 0.0)?;
         log_world(&self.stream, run.world, &grid, robot.mag_mount.z)?;
         self.gp.grid = Some(grid);
-        for (entity, names) in SERIES_NAMES {
-            log_static(
-                &self.stream,
-                entity,
-                &rerun::SeriesLines::new().with_names(names.iter().copied()),
-            )?;
-        }
         self.stream.set_duration_secs("sim_time", 0.0);
         log(
             &self.stream,
@@ -544,6 +588,9 @@ impl RunObserver for RerunRecorder {
     }
 
     fn action(&mut self, run: &RunView, action: &Action) -> Result<()> {
+        if !self.world {
+            return Ok(());
+        }
         self.stream.set_duration_secs("sim_time", run.seconds());
         match action {
             Action::PlaceObstacle { name, shape, pose } => {
@@ -577,7 +624,7 @@ impl RunObserver for RerunRecorder {
         self.stream.set_duration_secs("sim_time", time);
         log(
             &self.stream,
-            path::SERIES_COMMAND,
+            &self.at(path::SERIES_COMMAND),
             &rerun::Scalars::new(value),
         )
     }
@@ -604,7 +651,7 @@ impl RunObserver for RerunRecorder {
                     self.next_wheels += POSE_PERIOD;
                     log(
                         &self.stream,
-                        path::SERIES_WHEELS,
+                        &self.at(path::SERIES_WHEELS),
                         &rerun::Scalars::new(j.velocity.iter().copied()),
                     )?;
                 }
@@ -636,6 +683,9 @@ impl RunObserver for RerunRecorder {
         if !self.readings.points.is_empty() {
             self.readings.log_points(&self.stream)?;
         }
+        if !self.world {
+            return Ok(());
+        }
         for e in &report.expectations {
             let (level, word) = if e.passed {
                 (rerun::TextLogLevel::INFO, "passed")
@@ -654,6 +704,25 @@ impl RunObserver for RerunRecorder {
             path::EVENTS,
             &rerun::TextLog::new(report.verdict_line()),
         )
+    }
+
+    fn member(&mut self, k: usize) -> Option<&mut dyn RunObserver> {
+        let member = self.members.get_mut(k.checked_sub(1)?)?;
+        Some(member)
+    }
+}
+
+/// Where robot `name`'s `entity` is logged: a lone robot's where
+/// [`path`] says; a fleet robot's map entities under its name after the
+/// root (`robot/tb3_1/truth`), its series and events beneath theirs
+/// (`series/error/tb3_1`, so that one view plots every robot).
+fn entity_of(name: Option<&str>, entity: &str) -> String {
+    let Some(name) = name else {
+        return entity.to_string();
+    };
+    match entity.split_once('/') {
+        Some((root, rest)) if root != path::SERIES_ROOT => format!("{root}/{name}/{rest}"),
+        _ => format!("{entity}/{name}"),
     }
 }
 
