@@ -284,3 +284,29 @@ fn the_same_page_drives_a_robot_through_navtwin_drive() {
     let field = r["field_shown_ut"].as_f64().unwrap() - r["field_message_ut"].as_f64().unwrap();
     assert!(field.abs() <= 0.2, "{r}");
 }
+
+#[test]
+fn the_panel_of_a_fleet_picks_the_robot_its_keys_and_goals_go_to_and_draws_the_other() {
+    let artefacts = target_dir().join("panel");
+    std::fs::create_dir_all(&artefacts).unwrap();
+    let r = python(
+        "panel_fleet.py",
+        &[
+            env!("CARGO_BIN_EXE_navtwin"),
+            root()
+                .join("scenarios/fleet_pair_by_hand.toml")
+                .to_str()
+                .unwrap(),
+            artefacts.to_str().unwrap(),
+        ],
+        3 * MINUTE,
+    );
+    assert_eq!(r["picker"], serde_json::json!(["tb3_0", "tb3_1"]), "{r}");
+    assert!(r["keys_moved_m"]["tb3_1"].as_f64().unwrap() >= 0.1, "{r}");
+    assert!(r["keys_moved_m"]["tb3_0"].as_f64().unwrap() <= 0.002, "{r}");
+    assert!(r["table_off_m"].as_f64().unwrap() <= 0.1, "{r}");
+    assert!(
+        r["tb3_1_moved_meanwhile_m"].as_f64().unwrap() <= 0.002,
+        "{r}"
+    );
+}

@@ -1,6 +1,7 @@
 // The map canvas: the occupancy grid and the online field map as images,
 // and over them the destinations, plan, target, particles, scan, the robot
-// at its estimate and (the twin only) at its true pose. Drag or one finger
+// at its estimate and (the twin only) at its true pose, and a fleet's
+// other robots where they truly are. Drag or one finger
 // pans, the wheel or a pinch zooms, a click or tap picks a point.
 
 const WALL = [34, 34, 34, 255];
@@ -16,6 +17,7 @@ export const COLOURS = {
   target: "#d62728",
   landmark: "#333333",
   field: "#008080",
+  other: "#555555",
 };
 // Viridis, 9 stops, for |B|.
 const VIRIDIS = [
@@ -235,6 +237,7 @@ export class MapView extends EventTarget {
         ctx.fillRect(u - size / 2, v - size / 2, size, size);
       }
     }
+    for (const [name, pose] of Object.entries(scene.others || {})) this.drawOther(name, pose);
     if (show.truth && scene.truth) this.drawRobot(scene.truth, COLOURS.truth, true);
     if (scene.robot) this.drawRobot(scene.robot, COLOURS.estimate, false);
     this.drawScaleBar();
@@ -284,6 +287,21 @@ export class MapView extends EventTarget {
       ctx.lineTo(u + len * Math.cos(p.yaw), v - len * Math.sin(p.yaw));
     }
     ctx.stroke();
+  }
+
+  // A fleet's other robot, where it truly is, with its name.
+  drawOther(name, pose) {
+    this.drawRobot(pose, COLOURS.other, true);
+    const ctx = this.ctx;
+    const [u, v] = this.toScreen(pose.x, pose.y);
+    const r = Math.max(5, ROBOT_RADIUS_M * this.scale);
+    ctx.font = "12px system-ui, sans-serif";
+    ctx.textBaseline = "middle";
+    ctx.lineWidth = 3;
+    ctx.strokeStyle = "rgba(255,255,255,0.85)";
+    ctx.strokeText(name, u + r + 4, v);
+    ctx.fillStyle = COLOURS.other;
+    ctx.fillText(name, u + r + 4, v);
   }
 
   drawRobot(pose, colour, outline) {

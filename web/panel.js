@@ -11,12 +11,16 @@ import { Teleop, KEYS } from "./teleop.js";
 const $ = (id) => document.getElementById(id);
 const LOG_LINES = 200;
 const DESTINATIONS_EVERY_MS = 30000; // and at each new field map
+// What a fleet's robots share, at the root: the world's map, the clock,
+// the fleet's field map and its reset.
+const SHARED = ["map", "clock", "navtwin/field_map", "navtwin/reset"];
 const LEVELS = { 1: "debug", 2: "info", 4: "warn", 8: "error", 16: "error", 10: "debug", 20: "info", 30: "warn", 40: "error", 50: "error" };
 
 // What the map shows: the newest of each.
 const scene = {
   grid: null, field: null, destinations: [], plan: null, target: null,
   particles: null, scan: null, robot: null, truth: null, layers: {},
+  others: {}, // a fleet's other robots: name -> true pose
 };
 // For the tests and the figures: when the map was first drawn, frames drawn.
 const stats = { firstMapMs: null, frames: 0, messages: 0 };
@@ -38,9 +42,12 @@ main().catch((e) => showAlert(`the panel could not start: ${e.message}`));
 
 async function main() {
   const config = await (await fetch("config.json", { cache: "no-store" })).json();
-  const ns = (config.namespace || "").replace(/^\/|\/$/g, "");
-  names = (t) => "/" + (ns ? `${ns}/${t}` : t);
+  const robots = config.robots || [];
+  const ns = robots.length ? pickRobot(robots) : (config.namespace || "").replace(/^\/|\/$/g, "");
+  const own = (t) => ns && !(robots.length && SHARED.includes(t));
+  names = (t) => "/" + (own(t) ? `${ns}/${t}` : t);
   const frame = (f) => (ns ? `${ns}/${f}` : f);
+  window.panel.robot = ns;
   $("title").textContent = config.title || "";
   document.title = `navtwin panel — ${config.title || ""}`;
   const url = new URLSearchParams(location.search).get("rosbridge") || `ws://${location.hostname}:${config.rosbridge_port}/`;
@@ -67,12 +74,34 @@ async function main() {
   ros.addEventListener("state", (e) => connection(e.detail, url));
   ros.addEventListener("status", (e) => log("error", `server: ${e.detail.msg}`));
   subscribe(frame);
+  for (const other of robots.filter((r) => r !== ns)) {
+    ros.subscribe(`/${other}/navtwin/truth`, "nav_msgs/msg/Odometry", (m) => {
+      scene.others[other] = planar(m.pose.pose);
+      redraw();
+    }, { queue_length: 1, throttle_rate: 100 });
+  }
   wireControls();
   ros.connect();
   setInterval(() => {
     if (ros.state === "connected") refreshDestinations();
   }, DESTINATIONS_EVERY_MS);
   setInterval(showRetry, 500);
+}
+
+// A fleet's robot the keys and goals go to: `?robot=` when it names one,
+// else the first; the picker in the header switches (a fresh page for it).
+function pickRobot(robots) {
+  const query = new URLSearchParams(location.search);
+  const asked = query.get("robot");
+  const chosen = robots.includes(asked) ? asked : robots[0];
+  const picker = $("robot");
+  for (const name of robots) picker.add(new Option(name, name, false, name === chosen));
+  picker.hidden = false;
+  picker.addEventListener("change", () => {
+    query.set("robot", picker.value);
+    location.search = query.toString();
+  });
+  return chosen;
 }
 
 function subscribe(frame) {

@@ -26,6 +26,10 @@ pub struct PanelConfig {
     pub rosbridge_port: u16,
     /// The namespace every topic and service is under (`""` for none).
     pub namespace: String,
+    /// A fleet's robots, by name (empty for one robot): the page picks
+    /// which one its keys and goals go to (the first unless `?robot=`),
+    /// and draws the others where they truly are.
+    pub robots: Vec<String>,
     /// What the page serves, for its title (e.g. `twin: apartment live`).
     pub title: String,
 }

@@ -323,9 +323,14 @@ fn start_panel(
     options
         .panel
         .map(|addr| {
+            let robots: Vec<String> = scenario.robots.iter().map(|r| r.name.clone()).collect();
             let config = PanelConfig {
                 rosbridge_port: server.local_addr().port(),
-                namespace: options.namespace.clone().unwrap_or_default(),
+                namespace: match robots.first() {
+                    Some(first) => first.clone(),
+                    None => options.namespace.clone().unwrap_or_default(),
+                },
+                robots,
                 title: if twin {
                     format!("twin: {}", scenario.name)
                 } else {
