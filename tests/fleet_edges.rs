@@ -162,16 +162,41 @@ fn on_dds_each_robot_is_under_its_name_and_its_cmd_vel_moves_it_alone() {
 }
 
 #[test]
-fn a_fleets_bag_holds_every_robot_under_its_name_and_one_map_and_clock() {
+fn a_fleets_bag_and_log_hold_every_robot_under_its_name_and_one_map_and_clock() {
     let dir = temp_dir("fleet-bag");
-    let bag = dir.join("fleet.mcap");
+    let (bag, log, json) = (dir.join("fleet.mcap"), dir.join("log"), dir.join("r.json"));
     let out = navtwin(&[
         "run",
         "scenarios/fleet_face_to_face.toml",
         "--mcap",
         bag.to_str().unwrap(),
+        "--log",
+        log.to_str().unwrap(),
+        "--report",
+        json.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{out:?}");
+    // The log: the first robot's streams at its top, the others' each in
+    // the folder of its name; each truth ends where the report says.
+    let report = report(&json);
+    for (k, folder) in [(0, log.clone()), (1, log.join("tb3_1"))] {
+        let scans = std::fs::read_to_string(folder.join("scan.csv")).expect("scan.csv");
+        assert_eq!(scans.lines().count(), 301, "a header and 300 scans");
+        let truth = std::fs::read_to_string(folder.join("truth.csv")).expect("truth.csv");
+        let last: Vec<f64> = truth
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let end = &report["fleet"]["robots"][k]["final_truth"];
+        assert!(
+            (last[1] - number(&end["x"])).abs() < 1e-4
+                && (last[2] - number(&end["y"])).abs() < 1e-4,
+            "robot {k}: {last:?} against {end}"
+        );
+    }
     let r = python("bags.py", &["topics", bag.to_str().unwrap()], MINUTE);
     let counts = &r["counts"]["rosbags"];
     assert_eq!(counts, &r["counts"]["mcap_ros2"], "the two readers agree");

@@ -33,7 +33,8 @@ const STREAMS: [(&str, &str); 7] = [
     ("cmd_vel", "time,linear,angular"),
 ];
 
-/// Open CSV files of one run.
+/// Open CSV files of one run (of a fleet's, the first robot's here and
+/// each other robot's in the folder of its name).
 pub struct Logger {
     dir: PathBuf,
     files: Vec<BufWriter<File>>,
@@ -45,6 +46,11 @@ pub struct Logger {
     /// The cells written empty because they were NaN or inf: rows of
     /// `null_cells.csv`.
     nulls: Vec<String>,
+    /// Whether it is the run's own log (not a fleet robot's beside it).
+    own: bool,
+    /// In a fleet's run, the other robots' logs, each in the folder of its
+    /// name (the first robot's streams are this log's).
+    members: Vec<Logger>,
 }
 
 /// The file that lists the cells a log wrote empty, and its header.
@@ -73,6 +79,8 @@ impl Logger {
             made_dir,
             lines: [1; STREAMS.len()],
             nulls: Vec::new(),
+            own: true,
+            members: Vec::new(),
         })
     }
 
@@ -193,6 +201,20 @@ impl Logger {
 }
 
 impl RunObserver for Logger {
+    fn begin(&mut self, run: &RunView) -> Result<()> {
+        if self.own
+            && self.members.is_empty()
+            && let Some((_, others)) = run.scenario.robots.split_first()
+        {
+            for r in others {
+                let mut log = Logger::create(&self.dir.join(&r.name))?;
+                log.own = false;
+                self.members.push(log);
+            }
+        }
+        Ok(())
+    }
+
     fn command(&mut self, time: f64, cmd: &Twist) -> Result<()> {
         Logger::command(self, time, cmd)
     }
@@ -209,6 +231,11 @@ impl RunObserver for Logger {
 
     fn finish(&mut self, _run: &RunView, _report: &Report) -> Result<()> {
         Logger::finish(self)
+    }
+
+    fn member(&mut self, k: usize) -> Option<&mut dyn RunObserver> {
+        let member = self.members.get_mut(k.checked_sub(1)?)?;
+        Some(member)
     }
 }
 
