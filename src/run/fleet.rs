@@ -3,7 +3,8 @@
 //! sections and its own goals, its own evaluation against its truth, and
 //! the fleet's figures: contacts between robots and their smallest
 //! separation. The top of the report is the first robot's (observers see
-//! it alone, as a one-robot run); `fleet` holds every robot's.
+//! it as a one-robot run's, and the other robots through the members they
+//! bring: [`RunObserver::member`]); `fleet` holds every robot's.
 
 use std::time::Instant;
 
@@ -54,7 +55,7 @@ fn member_seed(seed: u64, index: usize) -> u64 {
     seed.wrapping_add((index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
-/// Runs the fleet of `scenario`; `observers` see the first robot.
+/// Runs the fleet of `scenario`, shown to `observers` (and their members).
 pub fn run(scenario: &Scenario, observers: &mut [&mut dyn RunObserver]) -> Result<Report> {
     let mut fleet = FleetRun::new(scenario)?;
     fleet.begin(observers)?;
