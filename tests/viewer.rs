@@ -12,12 +12,20 @@ use navtwin::edges::viewer::{Destinations, contents, entities};
 use navtwin::run::runner;
 use navtwin::run::scenario::Scenario;
 
-#[test]
-fn a_recording_holds_the_world_the_poses_and_every_scan() {
-    let mut scenario =
-        Scenario::load(&root().join("scenarios/station_to_door_amcl.toml")).expect("loads");
-    scenario.duration = 12.0;
-    let dir = temp_dir("viewer_rrd");
+/// Runs the first `seconds` of scenario `file` into `DIR/run.rrd` (in a
+/// fresh folder `name`): the report, the folder and what Rerun reads back.
+fn recorded(
+    file: &str,
+    seconds: f64,
+    name: &str,
+) -> (
+    navtwin::run::report::Report,
+    std::path::PathBuf,
+    contents::Contents,
+) {
+    let mut scenario = Scenario::load(&root().join("scenarios").join(file)).expect("loads");
+    scenario.duration = seconds;
+    let dir = temp_dir(name);
     let rrd = dir.join("run.rrd");
     let destinations = Destinations {
         rrd: Some(rrd.clone()),
@@ -27,11 +35,17 @@ fn a_recording_holds_the_world_the_poses_and_every_scan() {
         runner::run_recorded(&scenario, None, &mut [r])
     })
     .expect("runs");
+    let found = contents::read(&rrd).expect("Rerun decodes it");
+    (report, dir, found)
+}
+
+#[test]
+fn a_recording_holds_the_world_the_poses_and_every_scan() {
+    let (report, dir, found) = recorded("station_to_door_amcl.toml", 12.0, "viewer_rrd");
     assert!(
         !dir.join("run.rrd.partial").exists(),
         "the partial file is renamed"
     );
-    let found = contents::read(&rrd).expect("Rerun decodes it");
     let (rows, statics) = (&found.rows, &found.statics);
 
     for entity in [
@@ -218,20 +232,7 @@ fn the_online_map_is_shown_at_its_solves_and_after_the_last() {
 
 #[test]
 fn a_fleets_recording_draws_every_robot_under_its_name_and_the_world_once() {
-    let mut scenario =
-        Scenario::load(&root().join("scenarios/fleet_face_to_face.toml")).expect("loads");
-    scenario.duration = 6.0;
-    let dir = temp_dir("viewer_fleet");
-    let rrd = dir.join("fleet.rrd");
-    let destinations = Destinations {
-        rrd: Some(rrd.clone()),
-        ..Default::default()
-    };
-    let (report, _) = navtwin::edges::viewer::with_recorder(&scenario.name, &destinations, |r| {
-        runner::run_recorded(&scenario, None, &mut [r])
-    })
-    .expect("runs");
-    let found = contents::read(&rrd).expect("Rerun decodes it");
+    let (report, dir, found) = recorded("fleet_face_to_face.toml", 6.0, "viewer_fleet");
     let rows = &found.rows;
     let poses = (report.simulated_s / 0.1 + 1e-6).floor() as usize + 1;
     for robot in ["tb3_0", "tb3_1"] {

@@ -1,4 +1,5 @@
-"""The newest message of a topic, for the roslibpy scripts here."""
+"""The newest message of a topic, a stamp in seconds and a service call,
+for the roslibpy scripts here."""
 
 import threading
 import time
@@ -47,3 +48,13 @@ def connect(host, port, check):
         newest("/navtwin/truth", "nav_msgs/msg/Odometry"),
         newest("/magnetic_field", "sensor_msgs/msg/MagneticField"),
     )
+
+
+def stamp(s):
+    """A ROS 2 time's seconds."""
+    return s["sec"] + s["nanosec"] * 1e-9
+
+
+def call(ros, name, ty, args):
+    """Calls service `name` of type `ty` with `args`; the response."""
+    return roslibpy.Service(ros, name, ty).call(roslibpy.ServiceRequest(args), timeout=20)

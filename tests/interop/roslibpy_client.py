@@ -10,7 +10,7 @@ import sys
 import time
 
 import roslibpy
-from latest import Latest
+from latest import Latest, call, stamp
 
 HOST, PORT, SPEED = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 TURTLEBOT3 = {
@@ -38,14 +38,6 @@ def check(ok, what):
     if not ok:
         print(json.dumps(result))
         raise SystemExit(f"FAILED: {what}")
-
-
-def stamp(s):
-    return s["sec"] + s["nanosec"] * 1e-9
-
-
-def call(ros, name, ty, args):
-    return roslibpy.Service(ros, name, ty).call(roslibpy.ServiceRequest(args), timeout=20)
 
 
 ros = roslibpy.Ros(host=HOST, port=PORT, transport="asyncio")

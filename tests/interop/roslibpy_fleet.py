@@ -11,7 +11,7 @@ import sys
 import time
 
 import roslibpy
-from latest import Latest
+from latest import Latest, call, stamp
 
 HOST, PORT, SPEED = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
 ROBOTS = ("tb3_0", "tb3_1")
@@ -24,14 +24,6 @@ def check(ok, what):
     if not ok:
         print(json.dumps(result))
         raise SystemExit(f"FAILED: {what}")
-
-
-def stamp(s):
-    return s["sec"] + s["nanosec"] * 1e-9
-
-
-def call(ros, name, ty, args):
-    return roslibpy.Service(ros, name, ty).call(roslibpy.ServiceRequest(args), timeout=20)
 
 
 def where(odometry):
