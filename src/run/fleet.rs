@@ -90,8 +90,6 @@ pub struct FleetRun<'a> {
 
 /// One robot of a fleet, to act on between steps (a client's message).
 pub struct Member<'f> {
-    /// The robot's name and namespace.
-    pub name: &'f str,
     /// The fleet's scenario.
     pub scenario: &'f Scenario,
     /// The world, with its truth.
@@ -196,11 +194,6 @@ impl<'a> FleetRun<'a> {
         self.sim.seconds()
     }
 
-    /// The world, with its truth.
-    pub fn world(&self) -> &TrueWorld {
-        &self.world
-    }
-
     /// The messages robot `k`'s last step brought.
     pub fn messages(&self, k: usize) -> &[Message] {
         self.crew.get(k).map_or(&[][..], |c| &c.inbox)
@@ -240,7 +233,6 @@ impl<'a> FleetRun<'a> {
         }
         hand_map(&mut self.crew, k);
         let out = f(Member {
-            name: &self.scenario.robots[k].name,
             scenario: self.scenario,
             world: &self.world,
             model: &self.models[k],
