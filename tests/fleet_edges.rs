@@ -159,6 +159,15 @@ fn on_dds_each_robot_is_under_its_name_and_its_cmd_vel_moves_it_alone() {
     assert_eq!(r["scan_frames"]["tb3_0"], "tb3_0/base_scan", "{r}");
     assert_eq!(r["map_frame"], "map", "{r}");
     assert!(number(&r["moved_m"]["tb3_0"]) <= 0.002, "{r}");
+    // ros_discovery_info: each robot's bringup nodes under its name.
+    let nodes = r["nodes"].to_string();
+    for node in [
+        "/tb3_0/turtlebot3_node",
+        "/tb3_1/turtlebot3_node",
+        "/tb3_1/amcl",
+    ] {
+        assert!(nodes.contains(node), "{node}: {r}");
+    }
 }
 
 #[test]

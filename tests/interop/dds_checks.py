@@ -392,27 +392,39 @@ def check_service(c):
     require(cancel.success, f"cancel dropped the goal: {cancel.message}")
 
 
-def check_discovery(c):
+def discovered(c, need):
+    """The node entities on ros_discovery_info, once the full names `need`
+    ("/ns/name") are all there and a second has passed for updates."""
     r = Reader(c.dds, "ros_discovery_info", discovery_type(c.args.gid_size))
     own = c.dds.dp.get_guid().bytes
-    need = {"turtlebot3_node", "robot_state_publisher", "map_server", "navtwin"}
-    if c.scenario.get("localization", {}).get("method") == "amcl":
-        need.add("amcl")
     latest, end, settle = {}, time.monotonic() + 10.0, None
     while time.monotonic() < (settle or end):
         for s in r.poll():
             gid = bytes(s.gid.data)
             if gid[:16] != own:
                 latest[gid] = s
-        names = {n.node_name for s in latest.values() for n in s.node_entities_info_seq}
+        names = {full_name(n) for s in latest.values() for n in s.node_entities_info_seq}
         if settle is None and need <= names:
             settle = time.monotonic() + 1.0  # for the updates that follow
         time.sleep(0.02)
+    c.out.update(participants=len(latest))
+    return [n for s in latest.values() for n in s.node_entities_info_seq]
+
+
+def full_name(node):
+    return node.node_namespace.rstrip("/") + "/" + node.node_name
+
+
+def check_discovery(c):
+    need = {"/turtlebot3_node", "/robot_state_publisher", "/map_server", "/navtwin"}
+    if c.scenario.get("localization", {}).get("method") == "amcl":
+        need.add("/amcl")
     nodes = {n.node_name: {"namespace": n.node_namespace, "readers": len(n.reader_gid_seq),
                            "writers": len(n.writer_gid_seq)}
-             for s in latest.values() for n in s.node_entities_info_seq}
-    c.out.update(participants=len(latest), nodes=nodes)
-    require(need <= nodes.keys(), f"nodes {sorted(need - nodes.keys())} on ros_discovery_info")
+             for n in discovered(c, need)}
+    c.out.update(nodes=nodes)
+    missing = {n.lstrip("/") for n in need} - nodes.keys()
+    require(not missing, f"nodes {sorted(missing)} on ros_discovery_info")
 
 
 def check_fleet(c):
@@ -444,6 +456,10 @@ def check_fleet(c):
     moved = {r: round(math.dist(where(r, lambda m: secs(m.header.stamp) > t_stop + 1.5), start[r]), 4)
              for r in robots}
     c.out.update(driven=driven, moved_m=moved)
+    need = {f"/{r}/{n}" for r in robots for n in ("turtlebot3_node", "hlds_laser_publisher", "amcl")}
+    nodes = sorted(full_name(n) for n in discovered(c, need))
+    c.out.update(nodes=nodes)
+    require(need <= set(nodes), f"each robot's nodes under its name on ros_discovery_info: {nodes}")
     require(abs(moved[driven] - 0.5) <= 0.025, f"{driven} moved 0.5 m ± 5 %, got {moved[driven]} m")
     still = {r: m for r, m in moved.items() if r != driven and m > 0.002}
     require(not still, f"only {driven} moved: {still}")
