@@ -113,6 +113,23 @@ fn roslibpy_drives_tb3_1_alone_and_the_session_replays_headless() {
 }
 
 #[test]
+fn the_fleets_one_reset_restarts_every_robot() {
+    let served = Served::start(&pair(), &["--speed", "2"]);
+    let port = served.port.to_string();
+    let r = python(
+        "roslibpy_fleet.py",
+        &["127.0.0.1", &port, "2", "RESET"],
+        MINUTE,
+    );
+    let (status, log) = served.stop();
+    assert!(status.success(), "{log}");
+    assert!(number(&r["driven_m"]) >= 0.2, "{r}");
+    for robot in ["tb3_0", "tb3_1"] {
+        assert!(number(&r["after_reset_m"][robot]) <= 0.01, "{r}");
+    }
+}
+
+#[test]
 fn navtwin_drive_takes_one_robot_of_a_served_fleet_to_the_table_and_leaves_the_other() {
     let dir = temp_dir("fleet-drive");
     let (served_report, driven_report) = (dir.join("served.json"), dir.join("driven.json"));

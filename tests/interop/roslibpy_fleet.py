@@ -2,7 +2,9 @@
 scenarios/fleet_pair_by_hand.toml`): each robot's topics under its name, one
 /map and one /clock, each robot's frames under its name, and /tb3_1/cmd_vel
 moving tb3_1 alone (tb3_0, put in auto mode by its own service, refuses its
-/cmd_vel and stays). Usage: roslibpy_fleet.py HOST PORT SPEED. Prints one
+/cmd_vel and stays). With RESET, only: tb3_1 driven a while, then
+/navtwin/reset restarts the whole fleet (the clock and every robot back at
+its start). Usage: roslibpy_fleet.py HOST PORT SPEED [RESET]. Prints one
 JSON line of what it measured; exits non-zero when a check fails."""
 
 import json
@@ -14,6 +16,7 @@ import roslibpy
 from latest import Latest, call, stamp
 
 HOST, PORT, SPEED = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+RESET = sys.argv[4:] == ["RESET"]
 ROBOTS = ("tb3_0", "tb3_1")
 OWN = ("scan", "odom", "imu", "magnetic_field", "joint_states", "tf", "tf_static",
        "cmd_vel", "rosout", "amcl_pose", "navtwin/truth", "navtwin/status")
@@ -39,6 +42,37 @@ def twist(linear):
 ros = roslibpy.Ros(host=HOST, port=PORT, transport="asyncio")
 ros.run(timeout=20)
 check(ros.is_connected, "connected")
+
+
+def reset():
+    """tb3_1 driven for 3 s of sim time, then the fleet's reset."""
+    clock = Latest(ros, "/clock", "rosgraph_msgs/msg/Clock", check)
+    truth = {r: Latest(ros, f"/{r}/navtwin/truth", "nav_msgs/msg/Odometry", check) for r in ROBOTS}
+    start = {r: where(truth[r].wait()) for r in ROBOTS}
+    drive = roslibpy.Topic(ros, "/tb3_1/cmd_vel", "geometry_msgs/msg/Twist")
+    t0 = stamp(clock.wait()["clock"])
+    while stamp(clock.msg["clock"]) < t0 + 3.0:
+        drive.publish(twist(0.1))
+        time.sleep(0.05 / SPEED)
+    drive.publish(twist(0.0))
+    before = stamp(clock.msg["clock"])
+    result["driven_m"] = math.dist(where(truth["tb3_1"].wait()), start["tb3_1"])
+    check(result["driven_m"] >= 0.2, f"tb3_1 drove before the reset: {result['driven_m']:.3f} m")
+    answer = call(ros, "/navtwin/reset", "std_srvs/srv/Trigger", {})
+    check(answer["success"], f"reset: {answer}")
+    clock.wait(lambda m: stamp(m["clock"]) < before - 1.0)
+    result["after_reset_m"] = {
+        r: math.dist(where(truth[r].wait(lambda m: stamp(m["header"]["stamp"]) < before - 1.0)), start[r])
+        for r in ROBOTS}
+    check(all(d <= 0.01 for d in result["after_reset_m"].values()),
+          f"every robot back at its start: {result['after_reset_m']}")
+
+
+if RESET:
+    reset()
+    ros.terminate()
+    print(json.dumps(result))
+    raise SystemExit(0)
 
 # 1. Each robot's topics under its name; the world's once, at the root.
 names = set(ros.get_topics())
