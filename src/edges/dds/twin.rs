@@ -18,63 +18,40 @@ use crate::edges::dds::participant::{
 };
 use crate::edges::dds::qos;
 use crate::edges::dds::raw::RawCdr;
-use crate::edges::ros::names::Names;
+use crate::edges::ros::names::{Names, once_each};
 use crate::edges::ros::topics::{Capabilities, TWIN_NODE, TopicSpec};
 use crate::msg::Time;
 use crate::rosmsg::cdr;
 use crate::rosmsg::json;
 use crate::rosmsg::registry;
 
-/// The twin's endpoints under `names`.
-pub fn twin_graph(names: &Names, capabilities: &Capabilities) -> GraphSpec {
-    let endpoint = |t: TopicSpec| Endpoint {
-        topic: names.topic(t.name),
+/// The endpoints of every robot of `robots` (a fleet's, or one), each
+/// under its names; what they share (`/map`, `/clock`) once.
+pub fn twin_graph(robots: &[Names], capabilities: &Capabilities) -> GraphSpec {
+    let endpoint = |(names, t, topic): (&Names, TopicSpec, String)| Endpoint {
+        topic,
         ty: t.ty.to_string(),
         qos: qos::of(&t),
         node: names.node(t.node),
     };
-    GraphSpec {
-        writers: capabilities.published().into_iter().map(endpoint).collect(),
-        readers: capabilities
-            .subscribed()
+    let topics = |specs: Vec<TopicSpec>| -> Vec<Endpoint> {
+        once_each(robots, &specs, |t| t.name)
             .into_iter()
             .map(endpoint)
-            .collect(),
-        services: capabilities
-            .services()
+            .collect()
+    };
+    GraphSpec {
+        writers: topics(capabilities.published()),
+        readers: topics(capabilities.subscribed()),
+        services: once_each(robots, &capabilities.services(), |s| s.name)
             .into_iter()
-            .map(|s| ServiceEndpoint {
-                name: names.topic(s.name),
+            .map(|(names, s, name)| ServiceEndpoint {
+                name,
                 ty: s.ty.to_string(),
                 node: names.node(TWIN_NODE),
             })
             .collect(),
     }
-}
-
-/// The endpoints of every robot of `robots` (a fleet's, or one), each
-/// under its names; what they share (`/map`, `/clock`) once.
-pub fn fleet_graph(robots: &[Names], capabilities: &Capabilities) -> GraphSpec {
-    let mut all = GraphSpec::default();
-    for names in robots {
-        let spec = twin_graph(names, capabilities);
-        for w in spec.writers {
-            if !all.writers.iter().any(|o| o.topic == w.topic) {
-                all.writers.push(w);
-            }
-        }
-        for r in spec.readers {
-            if !all.readers.iter().any(|o| o.topic == r.topic) {
-                all.readers.push(r);
-            }
-        }
-        for s in spec.services {
-            if !all.services.iter().any(|o| o.name == s.name) {
-                all.services.push(s);
-            }
-        }
-    }
-    all
 }
 
 /// Joins the graph of `config` as the twin of `robots` (each under its
@@ -85,7 +62,7 @@ pub fn start_twin(
     capabilities: &Capabilities,
     to_twin: Sender<TwinRequest>,
 ) -> Result<Participant> {
-    let spec = fleet_graph(robots, capabilities);
+    let spec = twin_graph(robots, capabilities);
     let handler = TwinHandler {
         topics: spec
             .readers
@@ -196,7 +173,7 @@ mod tests {
             stamped_cmd_vel: false,
             field_map: false,
         };
-        let spec = twin_graph(&names, &caps);
+        let spec = twin_graph(std::slice::from_ref(&names), &caps);
         let scan = spec
             .writers
             .iter()
@@ -235,7 +212,7 @@ mod tests {
             Names::member("tb3_0").unwrap(),
             Names::member("tb3_1").unwrap(),
         ];
-        let spec = fleet_graph(&robots, &caps);
+        let spec = twin_graph(&robots, &caps);
         let writers = |topic: &str| spec.writers.iter().filter(|w| w.topic == topic).count();
         assert_eq!((writers("/map"), writers("/clock")), (1, 1));
         assert_eq!((writers("/tb3_0/scan"), writers("/tb3_1/scan")), (1, 1));

@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::base::error::{Error, Result};
-use crate::edges::ros::names::Names;
+use crate::edges::ros::names::{Names, once_each};
 use crate::edges::ros::publisher::Publishers;
 use crate::edges::ros::topics::Capabilities;
 use crate::msg::{Message, Twist};
@@ -42,16 +42,15 @@ impl RunInfo {
 /// Topics offered transient-local (`/map`, `/tf_static`) by `robots`,
 /// each under its names, once each.
 pub fn latched_topics(robots: &[Names], capabilities: &Capabilities) -> Vec<String> {
-    let mut topics: Vec<String> = Vec::new();
-    for names in robots {
-        for t in capabilities.published().into_iter().filter(|t| t.latched) {
-            let name = names.topic(t.name);
-            if !topics.contains(&name) {
-                topics.push(name);
-            }
-        }
-    }
-    topics
+    let latched: Vec<_> = capabilities
+        .published()
+        .into_iter()
+        .filter(|t| t.latched)
+        .collect();
+    once_each(robots, &latched, |t| t.name)
+        .into_iter()
+        .map(|(_, _, name)| name)
+        .collect()
 }
 
 /// A headless run watched by the twin's publishers (a fleet's robots

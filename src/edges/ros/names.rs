@@ -103,6 +103,27 @@ pub fn of_scenario(
         .collect()
 }
 
+/// Each of `specs` (topics or services, named by `name`) under each of
+/// `robots`' names, with its full name, robot by robot and once each: what
+/// the robots share (`/map`, `/clock`) comes with the first robot.
+pub fn once_each<'n, T: Copy>(
+    robots: &'n [Names],
+    specs: &[T],
+    name: impl Fn(&T) -> &'static str,
+) -> Vec<(&'n Names, T, String)> {
+    let mut seen = std::collections::HashSet::new();
+    let mut out = Vec::new();
+    for names in robots {
+        for spec in specs {
+            let full = names.topic(name(spec));
+            if seen.insert(full.clone()) {
+                out.push((names, *spec, full));
+            }
+        }
+    }
+    out
+}
+
 /// Every topic of one robot, by its full name under the namespace,
 /// resolved once.
 #[derive(Debug, Clone, PartialEq, Eq)]

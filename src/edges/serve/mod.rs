@@ -33,7 +33,7 @@ use crate::edges::dds::network::{DdsConfig, Reach};
 use crate::edges::dds::twin::start_twin;
 use crate::edges::panel::{Panel, PanelConfig};
 use crate::edges::record::{self, BagWriter, RunInfo, Tee};
-use crate::edges::ros::names::Names;
+use crate::edges::ros::names::{Names, once_each};
 use crate::edges::ros::parameters;
 use crate::edges::ros::publisher::Publishers;
 use crate::edges::ros::topics::Capabilities;
@@ -398,37 +398,25 @@ fn register(hub: &Hub, robots: &[Names], capabilities: &Capabilities) -> Result<
         services: Vec::new(),
         panel: None,
     };
-    let mut declared = std::collections::HashSet::new();
-    for names in robots {
-        for t in capabilities.published() {
-            let name = names.topic(t.name);
-            if !declared.insert(name.clone()) {
-                continue;
-            }
-            let ty = crate::rosmsg::ros1_types::served_type(flavor, t.ty);
-            hub.advertise(&name, ty, t.latched, &names.node(t.node))
-                .map_err(bad)?;
-            ready.published.push((name, flavor.type_name(ty)));
-        }
-        for t in capabilities.subscribed() {
-            let name = names.topic(t.name);
-            hub.subscribe_twin(&name, t.ty, &names.node(t.node))
-                .map_err(bad)?;
-            ready.subscribed.push((name, flavor.type_name(t.ty)));
-        }
-        for s in capabilities.services() {
-            let name = names.topic(s.name);
-            if !declared.insert(name.clone()) {
-                continue;
-            }
-            hub.advertise_twin_service(
-                &name,
-                s.ty,
-                &names.node(crate::edges::ros::topics::TWIN_NODE),
-            )
+    for (names, t, name) in once_each(robots, &capabilities.published(), |t| t.name) {
+        let ty = crate::rosmsg::ros1_types::served_type(flavor, t.ty);
+        hub.advertise(&name, ty, t.latched, &names.node(t.node))
             .map_err(bad)?;
-            ready.services.push((name, flavor.type_name(s.ty)));
-        }
+        ready.published.push((name, flavor.type_name(ty)));
+    }
+    for (names, t, name) in once_each(robots, &capabilities.subscribed(), |t| t.name) {
+        hub.subscribe_twin(&name, t.ty, &names.node(t.node))
+            .map_err(bad)?;
+        ready.subscribed.push((name, flavor.type_name(t.ty)));
+    }
+    for (names, s, name) in once_each(robots, &capabilities.services(), |s| s.name) {
+        hub.advertise_twin_service(
+            &name,
+            s.ty,
+            &names.node(crate::edges::ros::topics::TWIN_NODE),
+        )
+        .map_err(bad)?;
+        ready.services.push((name, flavor.type_name(s.ty)));
     }
     Ok(ready)
 }
